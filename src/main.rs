@@ -43,10 +43,16 @@ enum Command {
         /// Replace the results in a non-empty --out folder.
         #[arg(long)]
         overwrite: bool,
+        /// auto: a hardware GPU if there is one, else the CPU; gpu: a GPU or an error.
         #[arg(long, value_enum, default_value = "auto")]
         backend: BackendArg,
-        #[arg(long, value_enum, default_value = "f64")]
-        precision: PrecisionArg,
+        /// Use the adapter whose name contains this, software ones included (e.g. llvmpipe);
+        /// see `drivelanes adapters`.
+        #[arg(long)]
+        adapter: Option<String>,
+        /// Default: f64 on the CPU, f32 on a GPU (f64 there needs SHADER_F64).
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -73,6 +79,8 @@ enum Command {
     },
     /// List the scenarios embedded in the binary.
     Scenarios,
+    /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
+    Adapters,
     /// Rate data from elsewhere with drivelanes' fatigue code.
     Rate {
         #[command(subcommand)]
@@ -208,6 +216,20 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             }
             Ok(())
         }
+        Command::Adapters => {
+            let found = drivelanes::solve::gpu::list_adapters();
+            if found.is_empty() {
+                println!("no adapters found (a Vulkan driver is needed; Debian: apt install mesa-vulkan-drivers libvulkan1)");
+            }
+            for a in found {
+                println!(
+                    "{}  (f64: {})",
+                    a.describe(),
+                    if a.shader_f64 { "yes" } else { "no" }
+                );
+            }
+            Ok(())
+        }
         Command::Check {
             scenario,
             set,
@@ -240,6 +262,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             out,
             overwrite,
             backend,
+            adapter,
             precision,
             threads,
             cases,
@@ -259,10 +282,11 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     BackendArg::Gpu => Backend::Gpu,
                     BackendArg::Auto => Backend::Auto,
                 },
-                precision: match precision {
+                adapter,
+                precision: precision.map(|p| match p {
                     PrecisionArg::F64 => Precision::F64,
                     PrecisionArg::F32 => Precision::F32,
-                },
+                }),
                 threads,
                 cases,
                 series,

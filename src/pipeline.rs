@@ -12,9 +12,11 @@ use crate::output::{utc_now, Column, TableWriter};
 use crate::program::{LaneInput, EXCITATION_CHANNELS};
 use crate::reduce::LaneResult;
 use crate::scenario::{self, Aero, Case, CaseFilter, LoadedStudy, Study, WindModel};
+use crate::solve::gpu::{self, AdapterRecord, Gpu};
 use crate::solve::{self, ChunkPartial, Lanes, Plan, Precision, Sink};
 use bytemuck::Zeroable;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
@@ -373,6 +375,22 @@ impl Sink for Collect<'_> {
     }
 }
 
+/// Where a batch's lanes run.
+#[derive(Clone, Copy)]
+pub enum Engine<'a> {
+    Cpu,
+    Gpu(&'a Gpu),
+}
+
+impl Engine<'_> {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Engine::Cpu => "cpu",
+            Engine::Gpu(_) => "gpu",
+        }
+    }
+}
+
 /// Solves lanes of one variant on the CPU and returns their merged results.
 pub fn solve_lanes(
     prep: &Prepared,
@@ -382,6 +400,21 @@ pub fn solve_lanes(
     precision: Precision,
     progress: &Progress,
 ) -> Vec<LaneResult> {
+    solve_lanes_on(prep, v, setups, series, precision, progress, Engine::Cpu)
+        .expect("the CPU backend reports no device errors")
+}
+
+/// Solves lanes of one variant on either backend; an error is the device's, and the lanes'
+/// results are then incomplete.
+pub fn solve_lanes_on(
+    prep: &Prepared,
+    v: &VariantModel,
+    setups: &[LaneSetup],
+    series: &[bool],
+    precision: Precision,
+    progress: &Progress,
+    engine: Engine,
+) -> std::result::Result<Vec<LaneResult>, String> {
     let n_dof = v.model.program.dofs.len();
     let inputs: Vec<LaneInput> = setups.iter().map(|s| s.input).collect();
     let psi: Vec<f64> = setups.iter().flat_map(|s| s.psi.iter().copied()).collect();
@@ -404,11 +437,19 @@ pub fn solve_lanes(
         progress,
         steps: prep.plan.steps,
     };
-    solve::cpu::run_batch(&v.model.program, &lanes, &prep.plan, precision, &sink);
-    sink.results
+    match engine {
+        Engine::Cpu => {
+            solve::cpu::run_batch(&v.model.program, &lanes, &prep.plan, precision, &sink)
+        }
+        Engine::Gpu(gpu) => {
+            gpu.run_batch(&v.model.program, &lanes, &prep.plan, precision, &sink)?
+        }
+    }
+    Ok(sink
+        .results
         .into_iter()
         .map(|m| m.into_inner().expect("no panics while merging"))
-        .collect()
+        .collect())
 }
 
 pub struct RunOptions {
@@ -416,7 +457,10 @@ pub struct RunOptions {
     pub out: Option<PathBuf>,
     pub overwrite: bool,
     pub backend: Backend,
-    pub precision: Precision,
+    /// A software or specific adapter, by (part of) its name, e.g. `llvmpipe`.
+    pub adapter: Option<String>,
+    /// None: f64 on the CPU, f32 on a GPU.
+    pub precision: Option<Precision>,
     pub threads: Option<usize>,
     pub cases: Option<String>,
     pub series: Option<String>,
@@ -433,7 +477,8 @@ impl Default for RunOptions {
             out: None,
             overwrite: false,
             backend: Backend::Auto,
-            precision: Precision::F64,
+            adapter: None,
+            precision: None,
             threads: None,
             cases: None,
             series: None,
@@ -464,7 +509,7 @@ pub struct RunSummary {
     pub lane_steps: u64,
     pub rows: Vec<SummaryRow>,
     pub baseline: String,
-    pub backend_notice: Option<String>,
+    pub notices: Vec<String>,
 }
 
 const OUTPUT_FILES: &[&str] = &[
@@ -503,19 +548,57 @@ fn output_dir(opts: &RunOptions, study: &str) -> Result<PathBuf> {
     }
 }
 
-fn backend_choice(b: Backend) -> Result<Option<String>> {
-    match b {
-        Backend::Cpu => Ok(None),
-        Backend::Gpu => Err(Error::Backend("--backend gpu: this build has no GPU backend yet; use --backend cpu (or auto, which runs on the CPU)".into())),
-        Backend::Auto => Ok(Some("backend auto: no GPU backend in this build, running on the CPU".into())),
+/// The backend a run starts on, its precision, and what to tell the user about the choice.
+fn backend_choice(opts: &RunOptions) -> Result<(Option<Gpu>, Precision, Vec<String>)> {
+    let cpu = |notices| Ok((None, opts.precision.unwrap_or(Precision::F64), notices));
+    match opts.backend {
+        Backend::Cpu => cpu(vec![]),
+        Backend::Gpu => {
+            let g = gpu::open(opts.adapter.as_deref()).map_err(|e| {
+                Error::Backend(format!("--backend gpu: {e}; or run with --backend cpu"))
+            })?;
+            let precision = opts.precision.unwrap_or(Precision::F32);
+            if precision == Precision::F64 && !g.has_f64() {
+                return Err(Error::Backend(format!("--backend gpu --precision f64: {} has no SHADER_F64; use --precision f32, or --backend cpu for f64", g.record.describe())));
+            }
+            let n = format!(
+                "running on the GPU {} in {}",
+                g.record.describe(),
+                precision.name()
+            );
+            Ok((Some(g), precision, vec![n]))
+        }
+        Backend::Auto => match gpu::open(opts.adapter.as_deref()) {
+            Err(e) => cpu(vec![format!("backend auto: {e}; running on the CPU")]),
+            Ok(g) => {
+                let precision = opts.precision.unwrap_or(Precision::F32);
+                if precision == Precision::F64 && !g.has_f64() {
+                    return cpu(vec![format!("backend auto: {} has no SHADER_F64 for --precision f64; running on the CPU", g.record.describe())]);
+                }
+                let n = format!(
+                    "backend auto: running on the GPU {} in {}",
+                    g.record.describe(),
+                    precision.name()
+                );
+                Ok((Some(g), precision, vec![n]))
+            }
+        },
     }
+}
+
+/// Test hook: `DRIVELANES_FAULT_GPU_LOST_AT_BATCH=N` destroys the device before the N-th GPU
+/// batch (1-based), so that tests see a real device loss end the GPU part of a run.
+fn injected_gpu_loss(batch: usize) -> bool {
+    std::env::var("DRIVELANES_FAULT_GPU_LOST_AT_BATCH")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        == Some(batch)
 }
 
 /// Runs a study end to end and writes its results.
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let started = Instant::now();
     let (_, started_utc) = utc_now();
-    let notice = backend_choice(opts.backend)?;
     let prep = prepare(
         opts.scenario.as_deref(),
         &opts.overrides,
@@ -532,8 +615,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         .build()
         .map_err(|e| Error::Backend(format!("cannot start {threads} worker threads: {e}")))?;
     let out = output_dir(opts, &prep.study.base.study.name)?;
-    if let Some(n) = &notice {
-        if !opts.quiet {
+    let (mut device, precision, mut notices) = backend_choice(opts)?;
+    let adapter: Option<AdapterRecord> = device.as_ref().map(|g| g.record.clone());
+    if !opts.quiet {
+        for n in &notices {
             eprintln!("note: {n}");
         }
     }
@@ -591,19 +676,64 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     };
     let mut hss: Vec<HssForce> = Vec::new();
     let dt = prep.study.base.study.time_step_s;
-    let batch_lanes = prep.study.base.run.batch_lanes as usize;
+    let cpu_batch_lanes = prep.study.base.run.batch_lanes as usize;
     let mut excitation_s = 0.0;
     let mut failure: Option<Error> = None;
-    for batch in prep.cases.chunks(batch_lanes) {
+    let mut backends_used: Vec<&str> = Vec::new();
+    let mut next = 0usize;
+    let mut gpu_batches = 0usize;
+    while next < prep.cases.len() {
+        let engine = match &device {
+            Some(g) => Engine::Gpu(g),
+            None => Engine::Cpu,
+        };
+        let size = match engine {
+            Engine::Cpu => cpu_batch_lanes,
+            Engine::Gpu(g) => gpu_batch_lanes(g, &prep, precision),
+        };
+        let batch = &prep.cases[next..(next + size).min(prep.cases.len())];
         let t0 = Instant::now();
-        let outcomes = solve_batch(
+        if let Engine::Gpu(g) = engine {
+            gpu_batches += 1;
+            if injected_gpu_loss(gpu_batches) {
+                g.lose_device();
+            }
+        }
+        let outcomes = match solve_batch(
             &mut excitation_s,
             &prep,
             batch,
             &pool,
-            opts.precision,
+            precision,
             &progress,
-        );
+            engine,
+        ) {
+            Ok(o) => o,
+            Err(why) => {
+                // The device failed: nothing of this batch is written. Every batch before it
+                // is; `auto` carries on with this batch on the CPU, `gpu` stops here.
+                let done = next;
+                if opts.backend == Backend::Auto {
+                    let n = format!("the GPU failed after {done} of {} cases ({why}); the remaining cases run on the CPU", prep.cases.len());
+                    if !opts.quiet {
+                        progress.bar.suspend(|| eprintln!("note: {n}"));
+                    }
+                    notices.push(n);
+                    // The precision stays, so that the two parts of the run stay comparable.
+                    device = None;
+                    continue;
+                }
+                failure = Some(Error::Backend(format!(
+                    "the GPU failed after {done} of {} cases were written: {why}",
+                    prep.cases.len()
+                )));
+                break;
+            }
+        };
+        if !backends_used.contains(&engine.name()) {
+            backends_used.push(engine.name());
+        }
+        next += batch.len();
         let share = t0.elapsed().as_secs_f64() / batch.len() as f64;
         let mut rows = BatchRows::default();
         for (case, outcome) in batch.iter().zip(&outcomes) {
@@ -644,7 +774,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                     (format!("failed: {why}"), None)
                 }
             };
-            rows.add_case(case, &prep, &status, diverged_at_s, share, opts.precision);
+            rows.add_case(
+                case,
+                &prep,
+                &status,
+                diverged_at_s,
+                share,
+                (engine.name(), precision),
+            );
         }
         let written = t_cases
             .write(&rows.cases())
@@ -693,8 +830,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             .map(|(k, v)| format!("{k}={v}"))
             .collect(),
         command: opts.command.clone(),
-        backend: "cpu".into(),
-        precision: opts.precision.name().into(),
+        backend: if backends_used.is_empty() {
+            engine_name_of(&adapter).into()
+        } else {
+            backends_used.join(", then ")
+        },
+        adapter,
+        notices: notices.clone(),
+        precision: precision.name().into(),
         threads,
         cases: counts.clone(),
         status: match &failure {
@@ -734,7 +877,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         lane_steps: done_steps,
         rows: summarise(&hss, &baseline, &prep),
         baseline,
-        backend_notice: notice,
+        notices,
     })
 }
 
@@ -764,20 +907,28 @@ fn solve_batch(
     pool: &rayon::ThreadPool,
     precision: Precision,
     progress: &Progress,
-) -> Vec<Outcome> {
-    use rayon::prelude::*;
+    engine: Engine,
+) -> std::result::Result<Vec<Outcome>, String> {
     let mut outcomes: Vec<Option<Outcome>> = (0..batch.len()).map(|_| None).collect();
     let mut groups: Vec<(&VariantModel, Vec<usize>, Vec<LaneSetup>)> = Vec::new();
     let t0 = Instant::now();
     for v in &prep.variants {
         let mut idx = Vec::new();
         let mut setups = Vec::new();
-        for (i, case) in batch
+        let members: Vec<(usize, &Case)> = batch
             .iter()
             .enumerate()
             .filter(|(_, c)| c.variant == v.name)
-        {
-            match lane_setup(prep, v, case) {
+            .collect();
+        // Each case's excitation depends only on the case, so the cases are set up in parallel.
+        let prepared: Vec<std::result::Result<LaneSetup, String>> = pool.install(|| {
+            members
+                .par_iter()
+                .map(|(_, case)| lane_setup(prep, v, case))
+                .collect()
+        });
+        for ((i, _), setup) in members.into_iter().zip(prepared) {
+            match setup {
                 Ok(s) => {
                     idx.push(i);
                     setups.push(s);
@@ -793,28 +944,47 @@ fn solve_batch(
         }
     }
     *excitation_s += t0.elapsed().as_secs_f64();
-    let solved: Vec<std::result::Result<Vec<LaneResult>, String>> = pool.install(|| {
-        groups
-            .par_iter()
-            .map(|(v, idx, setups)| {
-                let flags: Vec<bool> = idx
-                    .iter()
-                    .map(|&i| prep.series.matches(&batch[i]))
-                    .collect();
-                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    solve_lanes(prep, v, setups, &flags, precision, progress)
-                }))
-                .map_err(|e| {
-                    let why = e
-                        .downcast_ref::<String>()
-                        .cloned()
-                        .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
-                        .unwrap_or_else(|| "unknown".into());
-                    format!("backend error: {why}")
+    let solve_group = |(v, idx, setups): &(&VariantModel, Vec<usize>, Vec<LaneSetup>)| {
+        let flags: Vec<bool> = idx
+            .iter()
+            .map(|&i| prep.series.matches(&batch[i]))
+            .collect();
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            solve_lanes_on(prep, v, setups, &flags, precision, progress, engine)
+        }))
+        .map_err(|e| {
+            let why = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown".into());
+            format!("backend error: {why}")
+        })
+    };
+    let solved: Vec<std::result::Result<Vec<LaneResult>, String>> = match engine {
+        // Variant groups side by side so that small groups still fill every thread.
+        Engine::Cpu => pool.install(|| {
+            groups
+                .par_iter()
+                .map(|g| {
+                    solve_group(g).map(|r| r.expect("the CPU backend reports no device errors"))
                 })
-            })
-            .collect()
-    });
+                .collect()
+        }),
+        // One device: groups one after another, each as wide as it is.
+        Engine::Gpu(_) => {
+            let mut solved = Vec::new();
+            for g in &groups {
+                // A panic inside the device's host code counts as the device failing: the
+                // batch is not written, and `auto` reruns it on the CPU.
+                match pool.install(|| solve_group(g)) {
+                    Ok(Ok(r)) => solved.push(Ok(r)),
+                    Ok(Err(why)) | Err(why) => return Err(why),
+                }
+            }
+            solved
+        }
+    };
     for ((_, idx, _), result) in groups.iter().zip(solved) {
         match result {
             Ok(results) => {
@@ -829,10 +999,34 @@ fn solve_batch(
             }
         }
     }
-    outcomes
+    Ok(outcomes
         .into_iter()
         .map(|o| o.expect("every case has an outcome"))
-        .collect()
+        .collect())
+}
+
+/// Lanes per GPU batch: as many as the device holds for every variant, but no more than the study
+/// has cases.
+fn gpu_batch_lanes(g: &Gpu, prep: &Prepared, precision: Precision) -> usize {
+    let fits = prep
+        .variants
+        .iter()
+        .map(|v| g.max_batch_lanes(&v.model.program, &prep.plan, prep.wind_samples, precision))
+        .min()
+        .unwrap_or(1);
+    let asked = match prep.study.base.run.gpu_batch_lanes {
+        0 => usize::MAX,
+        n => n as usize,
+    };
+    fits.min(asked).min(prep.cases.len()).max(1)
+}
+
+fn engine_name_of(adapter: &Option<AdapterRecord>) -> &'static str {
+    if adapter.is_some() {
+        "gpu"
+    } else {
+        "cpu"
+    }
 }
 
 struct HssForce {
@@ -984,7 +1178,7 @@ impl BatchRows {
         status: &str,
         diverged_at_s: Option<f64>,
         wall: f64,
-        precision: Precision,
+        (backend, precision): (&str, Precision),
     ) {
         self.c_id.push(case.id.clone());
         self.c_design.push(case.design.clone());
@@ -997,7 +1191,7 @@ impl BatchRows {
         self.c_duration.push(prep.study.base.study.duration_s);
         self.c_status.push(status.to_string());
         self.c_div.push(diverged_at_s);
-        self.c_backend.push("cpu".into());
+        self.c_backend.push(backend.into());
         self.c_precision.push(precision.name().into());
         self.c_wall.push(wall);
     }
@@ -1246,6 +1440,18 @@ pub fn solve_cases(
     series: bool,
     precision: Precision,
 ) -> Result<Vec<LaneResult>> {
+    solve_cases_on(prep, variant, cases, series, precision, Engine::Cpu)
+}
+
+/// `solve_cases` on a chosen backend.
+pub fn solve_cases_on(
+    prep: &Prepared,
+    variant: &str,
+    cases: &[Case],
+    series: bool,
+    precision: Precision,
+    engine: Engine,
+) -> Result<Vec<LaneResult>> {
     let v = prep
         .variants
         .iter()
@@ -1259,5 +1465,5 @@ pub fn solve_cases(
         .collect::<Result<Vec<_>>>()?;
     let flags = vec![series; setups.len()];
     let progress = Progress::hidden();
-    Ok(solve_lanes(prep, v, &setups, &flags, precision, &progress))
+    solve_lanes_on(prep, v, &setups, &flags, precision, &progress, engine).map_err(Error::Backend)
 }

@@ -346,12 +346,22 @@ fn a_non_empty_output_folder_is_not_overwritten_without_leave() {
 }
 
 #[test]
-fn gpu_backend_is_refused_clearly_until_it_exists() {
+fn an_unknown_adapter_is_refused_with_the_adapters_found() {
     let out = temp_path("gpu");
-    let o = drivelanes(&["run", "--backend", "gpu", "--out", out.to_str().unwrap()]);
+    let o = drivelanes(&[
+        "run",
+        "--backend",
+        "gpu",
+        "--adapter",
+        "no-such-gpu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
     assert!(
-        !o.status.success() && text(&o).contains("no GPU backend") && !out.exists(),
-        "{}",
-        text(&o)
+        msg.contains("--backend gpu: no adapter named like `no-such-gpu`; found: "),
+        "{msg}"
     );
+    assert!(!out.exists(), "nothing written");
 }

@@ -21,7 +21,12 @@ pub struct Manifest {
     pub scenario_sha256: String,
     pub overrides: Vec<String>,
     pub command: Vec<String>,
+    /// `cpu`, `gpu`, or `gpu, then cpu` when a GPU failure moved the rest of a run to the CPU.
     pub backend: String,
+    /// The GPU adapter the run opened, if any.
+    pub adapter: Option<crate::solve::gpu::AdapterRecord>,
+    /// What the run said about its backend: the choice made, and any fallback.
+    pub notices: Vec<String>,
     pub precision: String,
     pub threads: usize,
     pub cases: CaseCounts,

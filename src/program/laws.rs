@@ -86,10 +86,12 @@ pub fn torque_schedule<R: Real>(c: &Controller, speed: R, pitch_rad: R) -> R {
 /// The controller's state between samples.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ControllerState<R> {
-    /// Filtered generator speed minus the pitch reference speed. Kept as a deviation so that
-    /// single precision resolves the filter's small increments (near 120 rad/s an f32 ulp is
-    /// 8e-6 rad/s, which would swallow them).
-    pub speed_error_filtered: R,
+    /// Filtered generator speed minus the caller's reference speed (the kernels use the rigid
+    /// generator speed of the rotor speed their chunk started from). Kept as a small deviation so
+    /// that single precision resolves the filter's increments: near 70 rad/s an f32 ulp is
+    /// 7.6e-6 rad/s, while one sample moves the filter by 4e-4 of a speed change, about 4e-6 rad/s
+    /// for a 0.01 rad/s change; a deviation from a fixed speed far away would swallow them.
+    pub speed_filtered_dev: R,
     pub torque_nm: R,
     pub pitch_rad: R,
     pub speed_error_integral: R,
@@ -97,15 +99,21 @@ pub struct ControllerState<R> {
 
 /// One controller sample: speed filter, torque law with its rate limit, gain-scheduled pitch PI
 /// with its integrator clamp and rate limit, in the order DISCON.F90 evaluates them.
+/// `speed_dev` is the measured generator speed minus `ref_speed`.
 #[inline(always)]
-/// `speed_error` is the measured generator speed minus the pitch reference speed.
-pub fn controller_sample<R: Real>(c: &Controller, s: &mut ControllerState<R>, speed_error: R) {
+pub fn controller_sample<R: Real>(
+    c: &Controller,
+    s: &mut ControllerState<R>,
+    speed_dev: R,
+    ref_speed: R,
+) {
     let f = R::from_f64;
     let dt = f(c.sample_period_s);
     let alpha = f(c.filter_alpha);
-    s.speed_error_filtered = (f(1.0) - alpha) * speed_error + alpha * s.speed_error_filtered;
-    let err = s.speed_error_filtered;
-    let w = f(c.pitch_ref_speed_radps) + err;
+    s.speed_filtered_dev = (f(1.0) - alpha) * speed_dev + alpha * s.speed_filtered_dev;
+    let w = ref_speed + s.speed_filtered_dev;
+    // Speed error of the pitch loop: the large parts cancel before the small deviation is added.
+    let err = (ref_speed - f(c.pitch_ref_speed_radps)) + s.speed_filtered_dev;
 
     let demand = torque_schedule(c, w, s.pitch_rad);
     let max_step = f(c.max_torque_rate_nmps) * dt;

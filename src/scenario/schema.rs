@@ -580,6 +580,9 @@ pub struct RunSection {
     pub batch_lanes: u32,
     /// Steps per chunk: the unit of partial reductions and of progress.
     pub chunk_steps: u32,
+    /// Lanes per batch on a GPU; 0: as many as the device holds (tens of thousands keep a GPU
+    /// busy). A smaller batch bounds the results a device failure can take with it.
+    pub gpu_batch_lanes: u32,
 }
 
 impl Default for RunSection {
@@ -587,6 +590,7 @@ impl Default for RunSection {
         RunSection {
             batch_lanes: 256,
             chunk_steps: 2000,
+            gpu_batch_lanes: 0,
         }
     }
 }

@@ -531,8 +531,9 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         }
         x[2 * n + 1 + g][l] = f(inp.electrical_angle_rad);
         let gen_speed = k.h_ratio_gen * inp.rotor_speed_radps;
+        let gen_ref = k.ratio[k.h.generator_dof as usize] * f(inp.rotor_speed_radps);
         ctl[l] = ControllerState {
-            speed_error_filtered: f(gen_speed - k.ctl.pitch_ref_speed_radps),
+            speed_filtered_dev: f(gen_speed - gen_ref.to_f64()),
             torque_nm: f(inp.generator_torque_nm),
             pitch_rad: f(inp.pitch_rad),
             speed_error_integral: f(inp.pitch_integral),
@@ -677,15 +678,14 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
         for l in 0..BLOCK {
             block.held.rotor_speed_base[l] = f(block.rotor_speed[l]);
         }
-        let pitch_ref = f(k.ctl.pitch_ref_speed_radps);
         while step < chunk_end {
             if step.is_multiple_of(k.h.controller_every as u64) {
                 for l in 0..BLOCK {
-                    // (n w_ref - w_pitch_ref) + psi': the large parts cancel before the small
-                    // deviation is added.
-                    let wref = block.held.rotor_speed_base[l] + block.x[2 * n][l];
-                    let error = (k.ratio[gen] * wref - pitch_ref) + block.x[n + gen][l];
-                    controller_sample(&k.ctl, &mut block.ctl[l], error);
+                    // Measured against the rigid generator speed of the chunk's base: both
+                    // parts of the deviation are small, so f32 keeps its digits.
+                    let gen_ref = k.ratio[gen] * block.held.rotor_speed_base[l];
+                    let dev = k.ratio[gen] * block.x[2 * n][l] + block.x[n + gen][l];
+                    controller_sample(&k.ctl, &mut block.ctl[l], dev, gen_ref);
                     block.held.torque[l] = block.ctl[l].torque_nm;
                     block.held.pitch[l] = block.ctl[l].pitch_rad;
                 }
@@ -742,7 +742,8 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     if block.diverged[l].is_none() {
                         acc.count[l] += 1;
                     }
-                    inv[l] = f(1.0 / acc.count[l].max(1) as f64);
+                    // In the lanes' precision, as the GPU kernel computes it.
+                    inv[l] = f(1.0) / f(acc.count[l].max(1) as f64);
                 }
                 if block.alive == BLOCK {
                     for c in 0..nc {
@@ -831,6 +832,11 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             block.rotor_speed[l] =
                 block.held.rotor_speed_base[l].to_f64() + block.x[2 * n][l].to_f64();
             block.x[2 * n][l] = R::zero();
+            // The controller's filter is a deviation from the base's generator speed: it moves
+            // with the base.
+            let old_ref = k.ratio[gen] * block.held.rotor_speed_base[l];
+            let new_ref = k.ratio[gen] * f(block.rotor_speed[l]);
+            block.ctl[l].speed_filtered_dev -= new_ref - old_ref;
         }
         for (l, &lane) in block.lanes.iter().enumerate() {
             partial.first_step = chunk_first;

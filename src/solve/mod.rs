@@ -3,6 +3,7 @@
 //! chunk to a sink that merges them in f64.
 
 pub mod cpu;
+pub mod gpu;
 
 use crate::program::LaneInput;
 

@@ -1,0 +1,779 @@
+//! LaneProgram -> WGSL. The template in shaders/lanes.wgsl holds the fixed algorithm (controller,
+//! aerodynamics, trigonometry); this module writes the model-specific parts as straight-line code
+//! with the program's constants inlined, in the same operation order as the CPU kernel, so that
+//! both read the same program and round alike.
+
+use super::super::Precision;
+use crate::program::*;
+use std::fmt::Write;
+
+const TEMPLATE: &str = include_str!("../../../shaders/lanes.wgsl");
+
+/// Where each per-lane quantity lives in the kernel's buffers (slot-major, one value per lane).
+#[derive(Clone, Debug)]
+pub struct Layout {
+    pub n_dof: usize,
+    pub n_state: usize,
+    pub n_channel: usize,
+    pub n_ripple: usize,
+    pub n_ldd_bins: usize,
+    /// lane_state slots: x[0..n_state], then these.
+    pub slot_base: usize,
+    pub slot_ctl: usize,
+    pub slot_ripple_cos: usize,
+    pub slot_ripple_sin: usize,
+    pub slot_ripple_ref_inv: usize,
+    pub slot_series_sum: usize,
+    pub n_lane_state: usize,
+    /// accumulator slots: 4 per channel (mean, M2, min, max), then one per LDD bin.
+    pub n_accumulators: usize,
+}
+
+impl Layout {
+    pub fn new(p: &LaneProgram) -> Self {
+        let n_dof = p.dofs.len();
+        let n_state = p.n_state();
+        let nc = p.channels.len();
+        let n_ripple = p.header.n_ripple as usize;
+        let slot_base = n_state;
+        let slot_ctl = slot_base + 1;
+        let slot_ripple_cos = slot_ctl + 4;
+        let slot_ripple_sin = slot_ripple_cos + n_ripple;
+        let slot_ripple_ref_inv = slot_ripple_sin + n_ripple;
+        let slot_series_sum = slot_ripple_ref_inv + 1;
+        Layout {
+            n_dof,
+            n_state,
+            n_channel: nc,
+            n_ripple,
+            n_ldd_bins: p.n_ldd_bins(),
+            slot_base,
+            slot_ctl,
+            slot_ripple_cos,
+            slot_ripple_sin,
+            slot_ripple_ref_inv,
+            slot_series_sum,
+            n_lane_state: slot_series_sum + nc,
+            n_accumulators: 4 * nc + p.n_ldd_bins(),
+        }
+    }
+}
+
+/// Literals of the lanes' precision: the f64 value rounded once to the lane type, printed so
+/// that it reads back exactly (Rust's shortest round-trip form).
+#[derive(Clone, Copy)]
+struct Lit(Precision);
+
+impl Lit {
+    fn of(self, x: f64) -> String {
+        assert!(x.is_finite(), "the assembly writes finite constants");
+        let s = match self.0 {
+            Precision::F32 => format!("{:?}f", x as f32),
+            Precision::F64 => format!("{x:?}lf"),
+        };
+        if s.starts_with('-') {
+            format!("({s})")
+        } else {
+            s
+        }
+    }
+}
+
+/// What the kernel is specialised for besides the program: both enter as exact constants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Specialisation {
+    pub steps_per_sample: u32,
+    pub series_every: u32,
+}
+
+fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// Highest stiffness harmonic any mesh uses (the CPU kernel computes the same count).
+fn n_harmonics(p: &LaneProgram) -> usize {
+    p.meshes
+        .iter()
+        .flat_map(|m| {
+            m.sin_coef
+                .iter()
+                .zip(&m.cos_coef)
+                .enumerate()
+                .filter(|(_, (s, c))| **s != 0.0 || **c != 0.0)
+                .map(|(h, _)| h + 1)
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// The WGSL source of a program's kernel.
+pub fn generate(p: &LaneProgram, precision: Precision, spec: Specialisation) -> String {
+    let l = Lit(precision);
+    let lay = Layout::new(p);
+    let real = match precision {
+        Precision::F32 => "alias R = f32;",
+        Precision::F64 => "alias R = f64;",
+    };
+    let src = TEMPLATE
+        .replace("//@real", real)
+        .replace("//@constants", &constants(p, l, spec))
+        .replace("//@cq", &cq_line(p))
+        .replace("//@load", &load(p, &lay, l))
+        .replace("//@step", &step(p, &lay, l, spec))
+        .replace("//@store", &store(&lay));
+    debug_assert!(!src.contains("//@"), "every marker is filled");
+    src
+}
+
+fn cq_line(p: &LaneProgram) -> String {
+    if p.header.aero_model == AERO_HEIER {
+        "    let cq = cq_heier_at(tsr, pitch);".into()
+    } else {
+        "    let cq = cq_lookup(tsr, pitch);".into()
+    }
+}
+
+fn constants(p: &LaneProgram, l: Lit, spec: Specialisation) -> String {
+    let h = &p.header;
+    let c = &p.controller;
+    let mut o = String::new();
+    let mut k = |name: &str, v: f64| {
+        let _ = writeln!(o, "const {name}: R = {};", l.of(v));
+    };
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    k("ZERO", 0.0);
+    k("ONE", 1.0);
+    k("TWO", 2.0);
+    k("ONE_HALF", 0.5);
+    k("PI", PI);
+    k("HALF_PI", FRAC_PI_2);
+    k("TWO_PI", TAU);
+    k("INV_TWO_PI", 1.0 / TAU);
+    let sin_c = [
+        1.0,
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362880.0,
+        -1.0 / 39916800.0,
+        1.0 / 6227020800.0,
+        -1.0 / 1307674368000.0,
+        1.0 / 355687428096000.0,
+    ];
+    for (i, v) in sin_c.iter().enumerate() {
+        k(&format!("SIN_C{i}"), *v);
+    }
+    k("DT", h.time_step_s);
+    k("HALF_DT", 0.5 * h.time_step_s);
+    k("SIXTH_DT", h.time_step_s / 6.0);
+    k("REV_PER_RAD_STEP", h.time_step_s / TAU);
+    k("INV_SPS", 1.0 / spec.steps_per_sample as f64);
+    k("INV_SERIES_EVERY", 1.0 / spec.series_every.max(1) as f64);
+    k("ROTOR_RADIUS", h.rotor_radius_m);
+    k(
+        "AERO_K",
+        0.5 * h.air_density_kgpm3 * PI * h.rotor_radius_m.powi(3),
+    );
+    k("HEIER_TSR_SCALE", h.heier_tsr_scale);
+    let table = h.aero_model == AERO_CQ_TABLE;
+    k("CQ_TSR0", if table { h.cq_tsr0 } else { 0.0 });
+    k("CQ_DTSR", if table { h.cq_dtsr } else { 1.0 });
+    k("CQ_PITCH0", if table { h.cq_pitch0_rad } else { 0.0 });
+    k("CQ_DPITCH", if table { h.cq_dpitch_rad } else { 1.0 });
+    k("CQ_TSR_TOP", h.cq_n_tsr.saturating_sub(2) as f64);
+    k("CQ_PITCH_TOP", h.cq_n_pitch.saturating_sub(2) as f64);
+    k("CTL_FILTER_ALPHA", c.filter_alpha);
+    k("CTL_DT", c.sample_period_s);
+    k("CTL_CUT_IN_SPEED", c.cut_in_speed_radps);
+    k("CTL_REGION2_START", c.region2_start_radps);
+    k("CTL_REGION2_END", c.region2_end_radps);
+    k("CTL_RATED_SPEED", c.rated_speed_radps);
+    k("CTL_REGION2_GAIN", c.region2_gain);
+    k("CTL_SLOPE15", c.slope15);
+    k("CTL_SLOPE25", c.slope25);
+    k("CTL_SYNC_SPEED", c.sync_speed_radps);
+    k("CTL_RATED_POWER", c.rated_power_w);
+    k("CTL_MAX_TORQUE", c.max_torque_nm);
+    k("CTL_MAX_TORQUE_RATE", c.max_torque_rate_nmps);
+    k("CTL_REGION3_MIN_PITCH", c.region3_min_pitch_rad);
+    k("CTL_PITCH_REF_SPEED", c.pitch_ref_speed_radps);
+    k("CTL_PITCH_KP", c.pitch_kp);
+    k("CTL_PITCH_KI", c.pitch_ki);
+    k("CTL_PITCH_KK", c.pitch_kk_rad);
+    k("CTL_PITCH_MIN", c.pitch_min_rad);
+    k("CTL_PITCH_MAX", c.pitch_max_rad);
+    k("CTL_PITCH_MAX_RATE", c.pitch_max_rate_radps);
+    k("RATIO_GEN", p.dofs[h.generator_dof as usize].ratio);
+    let _ = writeln!(o, "const CQ_N_PITCH: u32 = {}u;", h.cq_n_pitch);
+    let _ = writeln!(o, "const EXC: u32 = {}u;", EXCITATION_CHANNELS);
+    let _ = writeln!(o, "const SPS: u32 = {}u;", spec.steps_per_sample);
+    let _ = writeln!(
+        o,
+        "const SERIES_EVERY: u32 = {}u;",
+        spec.series_every.max(1)
+    );
+    let _ = writeln!(o, "const NC: u32 = {}u;", p.channels.len());
+    let _ = writeln!(
+        o,
+        "const CONTROLLER_EVERY: u32 = {}u;",
+        h.controller_every.max(1)
+    );
+    o
+}
+
+fn load(p: &LaneProgram, lay: &Layout, l: Lit) -> String {
+    let mut o = String::new();
+    for i in 0..lay.n_state {
+        let _ = writeln!(o, "    var x{i} = lane_state[st({i}u, lane)];");
+    }
+    let _ = writeln!(
+        o,
+        "    var base = lane_state[st({}u, lane)];",
+        lay.slot_base
+    );
+    let c = lay.slot_ctl;
+    let _ = writeln!(
+        o,
+        "    var ctl = Ctl(lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)]);",
+        c,
+        c + 1,
+        c + 2,
+        c + 3
+    );
+    for j in 0..lay.n_ripple {
+        let _ = writeln!(
+            o,
+            "    let rc{j} = lane_state[st({}u, lane)];\n    let rs{j} = lane_state[st({}u, lane)];",
+            lay.slot_ripple_cos + j,
+            lay.slot_ripple_sin + j
+        );
+    }
+    let _ = writeln!(
+        o,
+        "    let ref_inv = lane_state[st({}u, lane)];",
+        lay.slot_ripple_ref_inv
+    );
+    let _ = writeln!(o, "    let INF = R(bitcast<f32>(params.inf_bits));");
+    for ch in 0..lay.n_channel {
+        let _ = writeln!(
+            o,
+            "    var ss{ch} = lane_state[st({}u, lane)];",
+            lay.slot_series_sum + ch
+        );
+        let _ = writeln!(
+            o,
+            "    var mean{ch} = ZERO;\n    var m2{ch} = ZERO;\n    var mn{ch} = INF;\n    var mx{ch} = -INF;"
+        );
+    }
+    let _ = writeln!(o, "    if (params.chunk_start == 0u) {{");
+    for ch in 0..lay.n_channel {
+        for (j, name) in ["mean", "m2", "mn", "mx"].iter().enumerate() {
+            let _ = writeln!(
+                o,
+                "        {name}{ch} = accumulators[st({}u, lane)];",
+                4 * ch + j
+            );
+        }
+    }
+    let _ = writeln!(o, "    }}");
+    let _ = l;
+    let _ = p;
+    o
+}
+
+fn store(lay: &Layout) -> String {
+    let mut o = String::new();
+    let re = 2 * lay.n_dof;
+    let _ = writeln!(
+        o,
+        "    if (params.chunk_end == 1u) {{\n        // Re-base the reference speed: the state keeps only the change within a chunk, and the\n        // controller's filter, a deviation from the base's generator speed, moves with it.\n        let new_base = base + x{re};\n        ctl.speed_filtered_dev = ctl.speed_filtered_dev - (RATIO_GEN * new_base - RATIO_GEN * base);\n        base = new_base;\n        x{re} = ZERO;\n    }}"
+    );
+    for i in 0..lay.n_state {
+        let _ = writeln!(o, "    lane_state[st({i}u, lane)] = x{i};");
+    }
+    let _ = writeln!(o, "    lane_state[st({}u, lane)] = base;", lay.slot_base);
+    for (j, f) in [
+        "speed_filtered_dev",
+        "torque",
+        "pitch",
+        "speed_error_integral",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let _ = writeln!(
+            o,
+            "    lane_state[st({}u, lane)] = ctl.{f};",
+            lay.slot_ctl + j
+        );
+    }
+    for ch in 0..lay.n_channel {
+        let _ = writeln!(
+            o,
+            "    lane_state[st({}u, lane)] = ss{ch};",
+            lay.slot_series_sum + ch
+        );
+        for (j, name) in ["mean", "m2", "mn", "mx"].iter().enumerate() {
+            let _ = writeln!(
+                o,
+                "    accumulators[st({}u, lane)] = {name}{ch};",
+                4 * ch + j
+            );
+        }
+    }
+    o
+}
+
+/// Straight-line right-hand side at stage `s`, reading state `input(i)` and writing `k{s}_{i}`;
+/// stage 0 also names the recorded quantities the channels read.
+fn rhs(
+    p: &LaneProgram,
+    l: Lit,
+    s: usize,
+    input: &dyn Fn(usize) -> String,
+    n_harm: usize,
+) -> String {
+    let mut o = String::new();
+    let n = p.dofs.len();
+    let g = p.phase_groups.len();
+    let pf = format!("s{s}_");
+    let w = |o: &mut String, line: String| {
+        let _ = writeln!(o, "        {line}");
+    };
+    w(&mut o, format!("let {pf}wref = base + {};", input(2 * n)));
+    for (i, d) in p.dofs.iter().enumerate() {
+        w(
+            &mut o,
+            format!(
+                "let {pf}om{i} = {} * {pf}wref + {};",
+                l.of(d.ratio),
+                input(n + i)
+            ),
+        );
+        w(&mut o, format!("var {pf}q{i} = ZERO;"));
+    }
+    for (si, sp) in p.springs.iter().enumerate() {
+        let (a, sa, k, c) = (
+            sp.a as usize,
+            l.of(sp.s_a),
+            l.of(sp.stiffness),
+            l.of(sp.damping),
+        );
+        if sp.b == GROUND {
+            w(
+                &mut o,
+                format!(
+                    "let {pf}ld{si} = {k} * {sa} * {} + {c} * {sa} * {};",
+                    input(a),
+                    input(n + a)
+                ),
+            );
+        } else {
+            let (b, sb) = (sp.b as usize, l.of(sp.s_b));
+            w(
+                &mut o,
+                format!(
+                    "let {pf}ld{si} = {k} * ({sa} * {} - {sb} * {}) + {c} * ({sa} * {} - {sb} * {});",
+                    input(a),
+                    input(b),
+                    input(n + a),
+                    input(n + b)
+                ),
+            );
+            w(&mut o, format!("{pf}q{b} = {pf}q{b} + {sb} * {pf}ld{si};"));
+        }
+        w(&mut o, format!("{pf}q{a} = {pf}q{a} - {sa} * {pf}ld{si};"));
+    }
+    if n_harm > 0 {
+        for gi in 0..g {
+            w(
+                &mut o,
+                format!("let {pf}h{gi} = sin_cos({});", input(2 * n + 1 + gi)),
+            );
+            w(&mut o, format!("let {pf}hs{gi}_0 = {pf}h{gi}.x;"));
+            w(&mut o, format!("let {pf}hc{gi}_0 = {pf}h{gi}.y;"));
+            for h in 1..n_harm {
+                w(
+                    &mut o,
+                    format!(
+                        "let {pf}hs{gi}_{h} = {pf}hs{gi}_{m} * {pf}hc{gi}_0 + {pf}hc{gi}_{m} * {pf}hs{gi}_0;",
+                        m = h - 1
+                    ),
+                );
+                w(
+                    &mut o,
+                    format!(
+                        "let {pf}hc{gi}_{h} = {pf}hc{gi}_{m} * {pf}hc{gi}_0 - {pf}hs{gi}_{m} * {pf}hs{gi}_0;",
+                        m = h - 1
+                    ),
+                );
+            }
+        }
+    }
+    for (mi, m) in p.meshes.iter().enumerate() {
+        let terms: Vec<(usize, f64)> = m
+            .dofs
+            .iter()
+            .zip(&m.g)
+            .filter(|(_, g)| **g != 0.0)
+            .map(|(d, g)| (*d as usize, *g))
+            .collect();
+        let sum = |off: usize| {
+            if terms.is_empty() {
+                return "ZERO".to_string();
+            }
+            terms
+                .iter()
+                .map(|(d, gj)| format!("{} * {}", l.of(*gj), input(off + d)))
+                .collect::<Vec<_>>()
+                .join(" + ")
+        };
+        w(&mut o, format!("let {pf}dl{mi} = {};", sum(0)));
+        w(&mut o, format!("let {pf}rt{mi} = {};", sum(n)));
+        // k(phi) factor: 1 + sum over harmonics of (a sin + b cos), in the CPU kernel's order.
+        let mut kf = "ONE".to_string();
+        let gi = m.phase_group as usize;
+        for h in 0..n_harm {
+            let (cs, cc) = (m.sin_coef[h], m.cos_coef[h]);
+            let term = match (cs != 0.0, cc != 0.0) {
+                (false, false) => continue,
+                (true, false) => format!("{} * {pf}hs{gi}_{h}", l.of(cs)),
+                (false, true) => format!("{} * {pf}hc{gi}_{h}", l.of(cc)),
+                (true, true) => format!(
+                    "({} * {pf}hs{gi}_{h} + {} * {pf}hc{gi}_{h})",
+                    l.of(cs),
+                    l.of(cc)
+                ),
+            };
+            kf = format!("{kf} + {term}");
+        }
+        let hb = l.of(m.half_backlash);
+        w(
+            &mut o,
+            format!(
+                "let {pf}ov{mi} = maxr({pf}dl{mi} - {hb}, ZERO) + minr({pf}dl{mi} + {hb}, ZERO);"
+            ),
+        );
+        w(
+            &mut o,
+            format!(
+                "let {pf}f{mi} = {} * ({kf}) * {pf}ov{mi} + select(ZERO, {} * {pf}rt{mi}, {pf}ov{mi} != ZERO);",
+                l.of(m.stiffness_mean),
+                l.of(m.damping)
+            ),
+        );
+        for (d, gj) in &terms {
+            w(
+                &mut o,
+                format!("{pf}q{d} = {pf}q{d} - {} * {pf}f{mi};", l.of(*gj)),
+            );
+        }
+    }
+    let gen = p.header.generator_dof as usize;
+    if p.header.aero_model == AERO_INPUT {
+        w(&mut o, format!("let {pf}aero = ex{s}_1;"));
+    } else {
+        w(
+            &mut o,
+            format!("let {pf}aero = aero_torque({pf}wref, ex{s}_0, ctl.pitch);"),
+        );
+    }
+    let demand = if p.header.generator_from_input == 1 {
+        format!("ex{s}_2")
+    } else {
+        "ctl.torque".to_string()
+    };
+    let n_r = p.header.n_ripple as usize;
+    if n_r > 0 {
+        let orders = &p.header.ripple_orders[..n_r];
+        let base = orders.iter().fold(0, |a, &o| gcd(a, o)).max(1);
+        w(
+            &mut o,
+            format!(
+                "let {pf}r1 = sin_cos({} * {});",
+                l.of(base as f64),
+                input(2 * n + 1 + g)
+            ),
+        );
+        w(&mut o, format!("var {pf}rs = {pf}r1.x;"));
+        w(&mut o, format!("var {pf}rc = {pf}r1.y;"));
+        let mut kk = 1;
+        let mut ripple = String::new();
+        for (j, &ord) in orders.iter().enumerate() {
+            let step = ord / base;
+            while kk < step {
+                w(
+                    &mut o,
+                    format!(
+                        "let {pf}rn{kk} = vec2<R>({pf}rs * {pf}r1.y + {pf}rc * {pf}r1.x, {pf}rc * {pf}r1.y - {pf}rs * {pf}r1.x);"
+                    ),
+                );
+                w(&mut o, format!("{pf}rs = {pf}rn{kk}.x;"));
+                w(&mut o, format!("{pf}rc = {pf}rn{kk}.y;"));
+                kk += 1;
+            }
+            w(
+                &mut o,
+                format!("let {pf}rt_{j} = rc{j} * {pf}rc + rs{j} * {pf}rs;"),
+            );
+            ripple = if j == 0 {
+                format!("{pf}rt_{j}")
+            } else {
+                format!("({ripple} + {pf}rt_{j})")
+            };
+        }
+        w(&mut o, format!("let {pf}demand = {demand};"));
+        w(
+            &mut o,
+            format!(
+                "let {pf}gt = {pf}demand + select(ONE, {pf}demand * ref_inv, ref_inv > ZERO) * {ripple};"
+            ),
+        );
+    } else {
+        w(&mut o, format!("let {pf}gt = {demand};"));
+    }
+    w(&mut o, format!("{pf}q0 = {pf}q0 + {pf}aero;"));
+    w(&mut o, format!("{pf}q{gen} = {pf}q{gen} - {pf}gt;"));
+    w(
+        &mut o,
+        format!(
+            "let {pf}alpha = {pf}q0 * {};",
+            l.of(1.0 / p.dofs[0].inertia)
+        ),
+    );
+    // Derivatives, in the state layout: psi[n], psi'[n], reference speed, phases, electrical angle.
+    w(&mut o, format!("let k{s}_0 = ZERO;"));
+    w(&mut o, format!("let k{s}_{n} = ZERO;"));
+    for i in 1..n {
+        w(&mut o, format!("let k{s}_{i} = {};", input(n + i)));
+        w(
+            &mut o,
+            format!(
+                "let k{s}_{} = {pf}q{i} * {} - {} * {pf}alpha;",
+                n + i,
+                l.of(1.0 / p.dofs[i].inertia),
+                l.of(p.dofs[i].ratio)
+            ),
+        );
+    }
+    w(&mut o, format!("let k{s}_{} = {pf}alpha;", 2 * n));
+    for (gi, grp) in p.phase_groups.iter().enumerate() {
+        w(
+            &mut o,
+            format!(
+                "let k{s}_{} = {} * {pf}om{} + {} * {pf}om{};",
+                2 * n + 1 + gi,
+                l.of(grp.rate[0]),
+                grp.dofs[0],
+                l.of(grp.rate[1]),
+                grp.dofs[1]
+            ),
+        );
+    }
+    w(
+        &mut o,
+        format!(
+            "let k{s}_{} = {} * {pf}om{gen};",
+            2 * n + 1 + g,
+            l.of(p.header.pole_pairs)
+        ),
+    );
+    o
+}
+
+/// The channel values recorded at stage 0, as the CPU kernel's `channel_values` computes them.
+fn channel_expr(p: &LaneProgram, l: Lit, c: &Channel) -> String {
+    let sc = l.of(c.scale);
+    let i = c.index;
+    let q = match c.kind {
+        CH_DOF_SPEED => format!("s0_om{i}"),
+        CH_SPRING_LOAD => format!("s0_ld{i}"),
+        CH_MESH_FORCE => format!("s0_f{i}"),
+        CH_AERO_TORQUE => "s0_aero".into(),
+        CH_GENERATOR_TORQUE => "s0_gt".into(),
+        CH_WIND_SPEED => "ex0_0".into(),
+        CH_PITCH => "ctl.pitch".into(),
+        CH_GENERATOR_POWER => {
+            return format!("{sc} * s0_gt * s0_om{}", p.header.generator_dof);
+        }
+        other => unreachable!("channel kind {other} is written by the assembly"),
+    };
+    format!("{sc} * {q}")
+}
+
+fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: Specialisation) -> String {
+    let mut o = String::new();
+    let n = lay.n_dof;
+    let ns = lay.n_state;
+    let gen = p.header.generator_dof as usize;
+    let n_harm = n_harmonics(p);
+    let w = |o: &mut String, line: String| {
+        let _ = writeln!(o, "        {line}");
+    };
+    w(&mut o, "if (istep % CONTROLLER_EVERY == 0u) {".into());
+    w(
+        &mut o,
+        format!(
+            "    ctl = controller_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base);",
+            2 * n,
+            n + gen
+        ),
+    );
+    w(&mut o, "}".into());
+    // Excitation at t_n, t_n + dt/2 and t_n + dt from the integer step count.
+    w(&mut o, "let si = istep / SPS - params.exc_first;".into());
+    w(&mut o, "let rr = R(istep % SPS);".into());
+    for c in 0..EXCITATION_CHANNELS {
+        w(
+            &mut o,
+            format!("let e0_{c} = excitation[(si * EXC + {c}u) * params.n_lanes + lane];"),
+        );
+        w(
+            &mut o,
+            format!("let e1_{c} = excitation[((si + 1u) * EXC + {c}u) * params.n_lanes + lane];"),
+        );
+    }
+    for (s, frac) in [(0, "ZERO"), (1, "ONE_HALF"), (3, "ONE")] {
+        w(&mut o, format!("let u{s} = (rr + {frac}) * INV_SPS;"));
+        for c in 0..EXCITATION_CHANNELS {
+            w(
+                &mut o,
+                format!("let ex{s}_{c} = e0_{c} + u{s} * (e1_{c} - e0_{c});"),
+            );
+        }
+    }
+    for c in 0..EXCITATION_CHANNELS {
+        w(&mut o, format!("let ex2_{c} = ex1_{c};"));
+    }
+    o.push_str(&rhs(p, l, 0, &|i| format!("x{i}"), n_harm));
+    for i in 0..ns {
+        w(&mut o, format!("let t1_{i} = x{i} + HALF_DT * k0_{i};"));
+    }
+    o.push_str(&rhs(p, l, 1, &|i| format!("t1_{i}"), n_harm));
+    for i in 0..ns {
+        w(&mut o, format!("let t2_{i} = x{i} + HALF_DT * k1_{i};"));
+    }
+    o.push_str(&rhs(p, l, 2, &|i| format!("t2_{i}"), n_harm));
+    for i in 0..ns {
+        w(&mut o, format!("let t3_{i} = x{i} + DT * k2_{i};"));
+    }
+    o.push_str(&rhs(p, l, 3, &|i| format!("t3_{i}"), n_harm));
+    for i in 0..ns {
+        w(
+            &mut o,
+            format!("x{i} = x{i} + SIXTH_DT * (k0_{i} + TWO * (k1_{i} + k2_{i}) + k3_{i});"),
+        );
+    }
+    // Phases stay wrapped in [0, 2 pi) so that f32 keeps their digits.
+    for i in 2 * n + 1..ns {
+        w(
+            &mut o,
+            format!("x{i} = x{i} - TWO_PI * floor(x{i} * INV_TWO_PI);"),
+        );
+    }
+    let nc = lay.n_channel;
+    for (c, ch) in p.channels.iter().enumerate() {
+        w(&mut o, format!("let v{c} = {};", channel_expr(p, l, ch)));
+    }
+    let sum = (0..nc)
+        .map(|c| format!("v{c}"))
+        .collect::<Vec<_>>()
+        .join(" + ");
+    w(
+        &mut o,
+        format!(
+            "if (diverged == 0u && !is_finite({})) {{",
+            if nc == 0 { "ZERO".into() } else { sum }
+        ),
+    );
+    w(&mut o, "    diverged = istep + 1u;".into());
+    w(&mut o, "}".into());
+    w(
+        &mut o,
+        "if (istep >= params.stats_from_step && diverged == 0u) {".into(),
+    );
+    w(&mut o, "    count = count + 1u;".into());
+    w(&mut o, "    let inv = ONE / R(count);".into());
+    for c in 0..nc {
+        w(&mut o, format!("    let d{c} = v{c} - mean{c};"));
+        w(&mut o, format!("    mean{c} = mean{c} + d{c} * inv;"));
+        w(
+            &mut o,
+            format!("    m2{c} = m2{c} + d{c} * (v{c} - mean{c});"),
+        );
+        w(&mut o, format!("    mn{c} = minr(mn{c}, v{c});"));
+        w(&mut o, format!("    mx{c} = maxr(mx{c}, v{c});"));
+    }
+    let mut off = 0usize;
+    for (li, d) in p.ldds.iter().enumerate() {
+        w(
+            &mut o,
+            format!(
+                "    let at{li} = {off}u + u32(clampr(floor((v{} - {}) * {} + ONE), ZERO, {}));",
+                d.channel,
+                l.of(d.lo),
+                l.of(1.0 / d.width),
+                l.of(d.n_bins as f64 + 1.0)
+            ),
+        );
+        w(
+            &mut o,
+            format!(
+                "    let rv{li} = abs({} * s0_om{} + {} * s0_om{}) * REV_PER_RAD_STEP;",
+                l.of(d.speed_coef[0]),
+                d.speed_dofs[0],
+                l.of(d.speed_coef[1]),
+                d.speed_dofs[1]
+            ),
+        );
+        w(
+            &mut o,
+            format!("    let ai{li} = st({}u + at{li}, lane);", 4 * nc),
+        );
+        w(
+            &mut o,
+            format!("    accumulators[ai{li}] = accumulators[ai{li}] + rv{li};"),
+        );
+        w(&mut o, format!("    let bi{li} = st(at{li}, lane);"));
+        w(
+            &mut o,
+            format!("    ldd_steps[bi{li}] = ldd_steps[bi{li}] + 1u;"),
+        );
+        off += d.n_bins as usize + 2;
+    }
+    w(&mut o, "}".into());
+    if spec.series_every > 0 {
+        w(
+            &mut o,
+            "if (series_slot != NO_SERIES && istep >= params.series_from_step && istep < params.series_to_step) {".into(),
+        );
+        for c in 0..nc {
+            w(&mut o, format!("    ss{c} = ss{c} + v{c};"));
+        }
+        w(
+            &mut o,
+            "    if ((istep + 1u) % SERIES_EVERY == 0u) {".into(),
+        );
+        w(
+            &mut o,
+            "        let blk = (istep + 1u) / SERIES_EVERY - 1u - params.series_first_block;"
+                .into(),
+        );
+        for c in 0..nc {
+            w(
+                &mut o,
+                format!(
+                    "        series_out[(blk * NC + {c}u) * params.n_series + series_slot] = ss{c} * INV_SERIES_EVERY;"
+                ),
+            );
+            w(&mut o, format!("        ss{c} = ZERO;"));
+        }
+        w(&mut o, "    }".into());
+        w(&mut o, "}".into());
+    }
+    o
+}

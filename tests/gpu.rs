@@ -1,0 +1,536 @@
+//! The GPU backend against the CPU backend, lane for lane, and its behaviour in a run: adapter
+//! choice, batches and chunks, lavapipe's loop limit, device loss.
+//!
+//! These tests need an adapter. Without one they skip with a printed reason, unless
+//! DRIVELANES_REQUIRE_ADAPTER=1 (CI sets it), when they fail. They take a hardware GPU if there is
+//! one and Mesa's lavapipe (llvmpipe) otherwise; DRIVELANES_TEST_ADAPTER names another.
+
+mod common;
+
+use common::*;
+use drivelanes::pipeline::{prepare, solve_cases, solve_cases_on, Engine, Prepared};
+use drivelanes::reduce::LaneResult;
+use drivelanes::solve::gpu::{self, Gpu};
+use drivelanes::solve::Precision;
+
+fn adapter() -> Option<Gpu> {
+    // lavapipe warns about XDG_RUNTIME_DIR when it is unset; the warning is harmless.
+    let named = std::env::var("DRIVELANES_TEST_ADAPTER").ok();
+    let attempt = match &named {
+        Some(n) => gpu::open(Some(n)),
+        None => gpu::open(None).or_else(|_| gpu::open(Some("llvmpipe"))),
+    };
+    match attempt {
+        Ok(g) => Some(g),
+        Err(e) => {
+            if std::env::var("DRIVELANES_REQUIRE_ADAPTER").as_deref() == Ok("1") {
+                panic!("DRIVELANES_REQUIRE_ADAPTER=1 and no adapter: {e}");
+            }
+            eprintln!("skipped: no adapter for the GPU tests ({e})");
+            None
+        }
+    }
+}
+
+fn sets(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+/// Every variant's cases on one engine.
+fn solve_all(
+    prep: &Prepared,
+    precision: Precision,
+    engine: Engine,
+    series: bool,
+) -> Vec<(String, LaneResult)> {
+    let mut out = Vec::new();
+    for v in &prep.variants {
+        let cases: Vec<_> = prep
+            .cases
+            .iter()
+            .filter(|c| c.variant == v.name)
+            .cloned()
+            .collect();
+        let r = match engine {
+            Engine::Cpu => solve_cases(prep, &v.name, &cases, series, precision),
+            e => solve_cases_on(prep, &v.name, &cases, series, precision, e),
+        }
+        .unwrap();
+        out.extend(cases.iter().map(|c| c.id.clone()).zip(r));
+    }
+    out
+}
+
+fn e4(w: [f64; 4]) -> String {
+    format!("[{:.2e}, {:.2e}, {:.2e}, {:.2e}]", w[0], w[1], w[2], w[3])
+}
+
+/// Tolerances of one comparison, each relative to the channel's scale (its mean, or its standard
+/// deviation where the mean is near zero).
+struct Tol {
+    mean: f64,
+    std: f64,
+    extreme: f64,
+    /// Largest gap between the two cumulative LDDs, as a share of the steps counted.
+    ldd_cdf: f64,
+}
+
+/// Compares two solutions case by case and channel by channel; returns the worst relative
+/// differences seen (mean, std, extremes, LDD) so that a test can report them.
+fn compare(
+    prep: &Prepared,
+    a: &[(String, LaneResult)],
+    b: &[(String, LaneResult)],
+    tol: &Tol,
+    what: &str,
+) -> [f64; 4] {
+    let mut worst = [0.0f64; 4];
+    assert_eq!(a.len(), b.len());
+    for ((id, x), (id_b, y)) in a.iter().zip(b) {
+        assert_eq!(id, id_b);
+        assert_eq!(x.diverged_at_step, None, "{what}: {id} diverged");
+        assert_eq!(y.diverged_at_step, None, "{what}: {id} diverged");
+        let v = prep
+            .variants
+            .iter()
+            .find(|v| id.contains(&format!("-{}-", v.name)))
+            .unwrap_or(&prep.variants[0]);
+        for (c, ch) in v.model.channels.iter().enumerate() {
+            let (s, t) = (&x.stats[c], &y.stats[c]);
+            assert_eq!(s.count, t.count, "{what}: {id} {}: sample counts", ch.name);
+            let scale = s.mean.abs().max(s.std()).max(1e-9);
+            let d = [
+                (s.mean - t.mean).abs() / scale,
+                (s.std() - t.std()).abs() / scale,
+                (s.min - t.min).abs().max((s.max - t.max).abs()) / scale,
+            ];
+            for (k, (dk, tk)) in d.iter().zip([tol.mean, tol.std, tol.extreme]).enumerate() {
+                worst[k] = worst[k].max(*dk);
+                assert!(
+                    *dk <= tk,
+                    "{what}: {id} {}: {} differs by {dk:.3e} of {scale:.4e} (allowed {tk:.1e}): {:?} vs {:?}",
+                    ch.name,
+                    ["mean", "std", "min/max"][k],
+                    (s.mean, s.std(), s.min, s.max),
+                    (t.mean, t.std(), t.min, t.max)
+                );
+            }
+        }
+        // LDDs: the cumulative step counts over the bins, which a value crossing a bin edge in
+        // one backend and not the other shifts by one step.
+        let total: u64 = x.ldd_steps.iter().sum();
+        assert_eq!(
+            total,
+            y.ldd_steps.iter().sum::<u64>(),
+            "{what}: {id}: LDD steps"
+        );
+        let (mut ca, mut cb) = (0i64, 0i64);
+        for (p, q) in x.ldd_steps.iter().zip(&y.ldd_steps) {
+            ca += *p as i64;
+            cb += *q as i64;
+            let gap = (ca - cb).abs() as f64 / total.max(1) as f64;
+            worst[3] = worst[3].max(gap);
+            assert!(
+                gap <= tol.ldd_cdf,
+                "{what}: {id}: cumulative LDD differs by {gap:.2e} of the steps (allowed {:.1e})",
+                tol.ldd_cdf
+            );
+        }
+        let (ra, rb): (f64, f64) = (
+            x.ldd_revolutions.iter().sum(),
+            y.ldd_revolutions.iter().sum(),
+        );
+        assert!(
+            (ra - rb).abs() <= tol.mean * ra.abs().max(1e-9),
+            "{what}: {id}: LDD revolutions {ra} vs {rb}"
+        );
+    }
+    worst
+}
+
+// GPU f32 against CPU f32: the same operations in the same order, except where the GPU may fuse a
+// multiply and an add or round a division and an exponential differently (within 2.5 ulp in
+// Vulkan). Those ulp-level differences are then carried by the dynamics as f32 round-off is, so
+// the bound is the one for any two f32 solutions of the same lanes, which is also the bound for
+// f32 against f64:
+// - means and standard deviations: f32 carries 7 digits, the kernels integrate deviations and
+//   re-base the rotor speed every chunk, and they agree to a few 1e-5 (seen: 5e-5), hence 2e-4;
+// - extremes are single samples of the 466 Hz mesh oscillation, whose f32 phases (mesh phase and
+//   electrical angle, integrated over 60,000 to 80,000 steps) drift by up to ~1e-2 rad; that moves
+//   a sampled peak by ~1e-2 of the oscillation's amplitude, which at 4 m/s is a third of the mean
+//   force: 3e-3 of the mean (seen: 3.1e-3), hence 5e-3;
+// - cumulative LDDs may differ where samples sit within round-off of a bin edge: 64 bins over the
+//   load range and values moved by ~1e-5 of the load leave about 1e-4 of the samples that close
+//   to an edge (seen: 1.1e-4), hence 1e-3.
+const F32_VS_F32: Tol = Tol {
+    mean: 2e-4,
+    std: 2e-4,
+    extreme: 5e-3,
+    ldd_cdf: 1e-3,
+};
+// GPU f32 against CPU f64: the f32 solution's own error, the same bound.
+const F32_VS_F64: Tol = F32_VS_F32;
+
+#[test]
+fn gpu_f32_matches_the_cpu_on_the_default_study() {
+    let Some(g) = adapter() else { return };
+    // The default study cut to 3 s (1 s transient): all 36 cases, both variants.
+    let prep = prepare(
+        Some("nrel5mw-ripple"),
+        &sets(&[("study.duration_s", "3.0"), ("study.transient_s", "1.0")]),
+        None,
+        None,
+    )
+    .unwrap();
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
+    let w32 = compare(&prep, &gpu, &cpu32, &F32_VS_F32, "GPU f32 vs CPU f32");
+    let w64 = compare(&prep, &gpu, &cpu64, &F32_VS_F64, "GPU f32 vs CPU f64");
+    eprintln!(
+        "{}: worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
+        g.record.name,
+        e4(w32),
+        e4(w64)
+    );
+}
+
+#[test]
+fn gpu_f32_matches_the_cpu_under_turbulent_wind() {
+    let Some(g) = adapter() else { return };
+    // Stochastic wind: IEC turbulence synthesised per seed, two seeds at two wind speeds.
+    let prep = prepare(
+        Some("nrel5mw-turbulent-short"),
+        &sets(&[
+            ("study.duration_s", "4.0"),
+            ("study.transient_s", "1.0"),
+            ("matrix.seeds", "2"),
+        ]),
+        None,
+        None,
+    )
+    .unwrap();
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
+    let w32 = compare(
+        &prep,
+        &gpu,
+        &cpu32,
+        &F32_VS_F32,
+        "turbulent GPU f32 vs CPU f32",
+    );
+    let w64 = compare(
+        &prep,
+        &gpu,
+        &cpu64,
+        &F32_VS_F64,
+        "turbulent GPU f32 vs CPU f64",
+    );
+    eprintln!(
+        "{} turbulent ({} cases): worst vs CPU f32 {}, vs CPU f64 {}",
+        g.record.name,
+        gpu.len(),
+        e4(w32),
+        e4(w64)
+    );
+}
+
+#[test]
+fn gpu_f64_matches_cpu_f64_where_the_adapter_has_it() {
+    let Some(g) = adapter() else { return };
+    if !g.has_f64() {
+        eprintln!("skipped: {} has no SHADER_F64", g.record.describe());
+        return;
+    }
+    let prep = prepare(
+        Some("nrel5mw-ripple"),
+        &sets(&[("study.duration_s", "2.0"), ("study.transient_s", "0.5")]),
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
+    let gpu = solve_all(&prep, Precision::F64, Engine::Gpu(&g), false);
+    let cpu = solve_all(&prep, Precision::F64, Engine::Cpu, false);
+    // Both in f64 with the same polynomial trigonometry: only fused multiply-adds and divisions
+    // rounded within an ulp or two of 1e-16 differ, carried by the dynamics to about 1e-12 of a
+    // channel; 1e-9 leaves room and still fails on any f32 leak (1e-7 and worse). Extremes and
+    // LDD edges the same: no f64 sample moves 1e-9 of the load.
+    let tol = Tol {
+        mean: 1e-9,
+        std: 1e-9,
+        extreme: 1e-9,
+        ldd_cdf: 1e-4,
+    };
+    let w = compare(&prep, &gpu, &cpu, &tol, "GPU f64 vs CPU f64");
+    eprintln!("{} f64: worst vs CPU f64 {}", g.record.name, e4(w));
+}
+
+fn assert_identical(a: &[LaneResult], b: &[LaneResult], what: &str) {
+    assert_eq!(a.len(), b.len());
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        for (s, t) in x.stats.iter().zip(&y.stats) {
+            assert_eq!(
+                (
+                    s.count,
+                    s.mean.to_bits(),
+                    s.m2.to_bits(),
+                    s.min.to_bits(),
+                    s.max.to_bits()
+                ),
+                (
+                    t.count,
+                    t.mean.to_bits(),
+                    t.m2.to_bits(),
+                    t.min.to_bits(),
+                    t.max.to_bits()
+                ),
+                "{what}: lane {i}"
+            );
+        }
+        assert_eq!(x.ldd_steps, y.ldd_steps, "{what}: lane {i}");
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&x.ldd_revolutions),
+            bits(&y.ldd_revolutions),
+            "{what}: lane {i}"
+        );
+        assert_eq!(
+            x.series_first_block, y.series_first_block,
+            "{what}: lane {i}"
+        );
+        assert_eq!(bits(&x.series), bits(&y.series), "{what}: lane {i}");
+    }
+}
+
+#[test]
+fn one_batch_and_several_smaller_batches_give_identical_results() {
+    let Some(g) = adapter() else { return };
+    // 12 DT1 cases over 0.6 s in chunks of 700 steps (12000 steps: 18 chunks, the last one short),
+    // with series so that the series slots of every batch layout are exercised too.
+    let prep = prepare(
+        Some("nrel5mw-ripple"),
+        &sets(&[
+            ("study.duration_s", "0.6"),
+            ("study.transient_s", "0.1"),
+            ("run.chunk_steps", "700"),
+            ("series.sample_rate_hz", "2000"),
+        ]),
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
+    let cases = prep.cases.clone();
+    assert_eq!(cases.len(), 18);
+    let whole =
+        solve_cases_on(&prep, "DT1", &cases, true, Precision::F32, Engine::Gpu(&g)).unwrap();
+    let mut parts = Vec::new();
+    for part in cases.chunks(5) {
+        parts.extend(
+            solve_cases_on(&prep, "DT1", part, true, Precision::F32, Engine::Gpu(&g)).unwrap(),
+        );
+    }
+    assert!(!whole[0].series.is_empty());
+    assert_identical(&whole, &parts, "one batch of 18 vs batches of 5");
+    // A lane's result does not depend on the other lanes of its batch either: the 18 cases in
+    // reverse order give the same results, reversed.
+    let reversed: Vec<_> = cases.iter().rev().cloned().collect();
+    let mut back = solve_cases_on(
+        &prep,
+        "DT1",
+        &reversed,
+        true,
+        Precision::F32,
+        Engine::Gpu(&g),
+    )
+    .unwrap();
+    back.reverse();
+    assert_identical(&whole, &back, "reversed batch");
+}
+
+#[test]
+fn lanes_longer_than_lavapipes_loop_limit_run_every_step() {
+    let Some(g) = adapter() else { return };
+    // 70,000 steps in one chunk: more than the 65,535 loop iterations after which lavapipe ends
+    // every loop of an invocation without an error. The backend must split the chunk into
+    // dispatches; if it did not, the lanes would stop counting at 65,535 and the sample counts and
+    // statistics would differ from the CPU's.
+    let prep = prepare(
+        Some("nrel5mw-steady"),
+        &sets(&[
+            ("study.duration_s", "3.5"),
+            ("study.transient_s", "0.0"),
+            ("run.chunk_steps", "70000"),
+            ("matrix.wind_speeds_mps", "[9.0, 16.0]"),
+        ]),
+        None,
+        None,
+    )
+    .unwrap();
+    assert_eq!(prep.plan.steps, 70_000);
+    assert!(prep.plan.steps > 65_535);
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    for (_, r) in &gpu {
+        assert_eq!(r.stats[0].count, 70_000, "every step counted");
+        assert_eq!(r.steps_done, 70_000);
+    }
+    let w = compare(
+        &prep,
+        &gpu,
+        &cpu,
+        &F32_VS_F32,
+        "70,000 steps, GPU f32 vs CPU f32",
+    );
+    eprintln!(
+        "{}: 70,000-step lanes, worst vs CPU f32 {}",
+        g.record.name,
+        e4(w)
+    );
+}
+
+#[test]
+fn the_manifest_names_the_adapter_and_the_cases_their_backend() {
+    let Some(g) = adapter() else { return };
+    let out = temp_path("gpu-run");
+    let name = g.record.name.clone();
+    drop(g);
+    let o = drivelanes(&[
+        "run",
+        "--backend",
+        "gpu",
+        "--adapter",
+        &name,
+        "--set",
+        "study.duration_s=0.5",
+        "--set",
+        "study.transient_s=0.1",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["backend"], "gpu");
+    assert_eq!(m["precision"], "f32");
+    assert_eq!(m["adapter"]["name"], name.as_str());
+    for key in ["driver", "backend_api", "device_type"] {
+        assert!(m["adapter"][key].is_string(), "adapter.{key} in {m}");
+    }
+    let rows = rows(&out.join("cases.parquet"));
+    assert_eq!(rows.len(), 36);
+    assert!(rows.iter().all(|r| s(r, "backend") == "gpu"));
+}
+
+#[test]
+fn a_lost_device_keeps_the_written_batches_and_auto_finishes_on_the_cpu() {
+    let Some(g) = adapter() else { return };
+    let name = g.record.name.clone();
+    drop(g);
+    let run = |backend: &str, out: &std::path::Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_drivelanes"))
+            .args([
+                "run",
+                "--backend",
+                backend,
+                "--adapter",
+                &name,
+                "--set",
+                "study.duration_s=0.3",
+                "--set",
+                "study.transient_s=0.1",
+                "--set",
+                "run.gpu_batch_lanes=12",
+                "--out",
+                out.to_str().unwrap(),
+                "-q",
+            ])
+            .env("DRIVELANES_FAULT_GPU_LOST_AT_BATCH", "2")
+            .output()
+            .unwrap()
+    };
+    // --backend gpu: the second batch loses the device; the run stops with a message, and the
+    // first batch's 12 cases are in the tables.
+    let out = temp_path("gpu-lost");
+    let o = run("gpu", &out);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let msg = text(&o);
+    assert!(msg.contains("the GPU failed after 12 of 36 cases"), "{msg}");
+    assert_eq!(rows(&out.join("cases.parquet")).len(), 12);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert!(
+        m["status"]
+            .as_str()
+            .unwrap()
+            .starts_with("stopped after 12 of 36"),
+        "{m}"
+    );
+    // --backend auto: the same loss, then the remaining 24 cases on the CPU, with a notice.
+    let out = temp_path("gpu-lost-auto");
+    let o = run("auto", &out);
+    assert!(o.status.success(), "{}", text(&o));
+    let rows = rows(&out.join("cases.parquet"));
+    assert_eq!(rows.len(), 36);
+    let on = |b: &str| rows.iter().filter(|r| s(r, "backend") == b).count();
+    assert_eq!((on("gpu"), on("cpu")), (12, 24));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["backend"], "gpu, then cpu");
+    assert_eq!(m["status"], "complete");
+    assert!(
+        m["notices"].as_array().unwrap().iter().any(|n| n
+            .as_str()
+            .unwrap()
+            .contains("remaining cases run on the CPU")),
+        "{m}"
+    );
+}
+
+#[test]
+fn without_a_hardware_gpu_auto_runs_on_the_cpu_and_gpu_says_what_it_found() {
+    if gpu::open(None).is_ok() {
+        eprintln!("skipped: this machine has a hardware GPU");
+        return;
+    }
+    let out = temp_path("auto-cpu");
+    let o = drivelanes(&[
+        "run",
+        "--set",
+        "study.duration_s=0.2",
+        "--set",
+        "study.transient_s=0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("running on the CPU"), "{}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["backend"], "cpu");
+    assert_eq!(m["precision"], "f64");
+    assert!(m["adapter"].is_null());
+
+    let out = temp_path("gpu-none");
+    let o = drivelanes(&["run", "--backend", "gpu", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let msg = text(&o);
+    assert!(
+        msg.contains("--backend gpu: no GPU adapter; found: "),
+        "{msg}"
+    );
+    if gpu::list_adapters()
+        .iter()
+        .any(|a| a.name.contains("llvmpipe"))
+    {
+        assert!(
+            msg.contains("llvmpipe") && msg.contains("--adapter llvmpipe"),
+            "{msg}"
+        );
+    }
+    assert!(!out.exists(), "nothing written");
+}

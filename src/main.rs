@@ -156,6 +156,12 @@ fn print_rating(r: &drivelanes::fatigue::rate::Rating, json: bool) {
 }
 
 fn main() -> ExitCode {
+    // Mesa's Vulkan drivers print "error: XDG_RUNTIME_DIR is invalid or not set" whenever an
+    // instance is created without it (containers, CI, cron), which reads like a drivelanes error
+    // in every run that looks for a GPU. Still single-threaded here, so setting it is sound.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
+    }
     let cli = Cli::parse();
     match dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,

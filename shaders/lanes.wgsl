@@ -35,8 +35,10 @@ struct Params {
     n_series: u32,
     // 0x7f800000: the bits of +infinity, which WGSL cannot write as a literal.
     inf_bits: u32,
-    _pad0: u32,
-    _pad1: u32,
+    // Index of the chunk's first rainflow block, and where the rainflow blocks start in
+    // series_out (after the series slots).
+    rf_first_block: u32,
+    rf_offset: u32,
     _pad2: u32,
     _pad3: u32,
 }
@@ -53,7 +55,8 @@ struct Params {
 // Per lane and chunk: mean, M2, min, max of every channel, then revolutions per LDD bin.
 @group(0) @binding(5) var<storage, read_write> accumulators: array<R>;
 @group(0) @binding(6) var<storage, read_write> ldd_steps: array<u32>;
-// Series block means of this chunk: [(block * NC + channel) * n_series + slot].
+// Series block means of this chunk, [(block * NC + channel) * n_series + slot], then from
+// rf_offset the rainflow block means of every lane, [(block * NRF + channel) * n_lanes + lane].
 @group(0) @binding(7) var<storage, read_write> series_out: array<R>;
 
 const NO_SERIES: u32 = 0xffffffffu;

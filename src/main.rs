@@ -155,6 +155,39 @@ fn print_rating(r: &drivelanes::fatigue::rate::Rating, json: bool) {
     }
 }
 
+/// Lifetime damage per design against the baseline: the HSS pinion, the bearings and the shaft
+/// DELs (every gear is in lifetime.parquet).
+fn print_lifetime(s: &pipeline::RunSummary) {
+    let rows: Vec<_> = s
+        .lifetime
+        .iter()
+        .filter(|r| r.component == "hss_pinion" || r.mode == "bearing" || r.mode == "shaft_del")
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    println!();
+    println!(
+        "Lifetime damage (shafts: lifetime DEL), mean over seeds, change against {} (all components in lifetime.parquet):",
+        s.baseline
+    );
+    println!(
+        "{:<8} {:<8} {:<12} {:<11} {:>12} {:>10} {:>6}",
+        "variant", "design", "component", "mode", "value", "change", "seeds"
+    );
+    for r in rows {
+        let value = r.damage.unwrap_or(r.equivalent_load);
+        let change = r
+            .change_vs_baseline_pct
+            .map(|c| format!("{c:+.2}%"))
+            .unwrap_or_else(|| "-".into());
+        println!(
+            "{:<8} {:<8} {:<12} {:<11} {:>12.4e} {:>10} {:>6}",
+            r.variant, r.design, r.component, r.mode, value, change, r.seeds
+        );
+    }
+}
+
 fn main() -> ExitCode {
     // Mesa's Vulkan drivers print "error: XDG_RUNTIME_DIR is invalid or not set" whenever an
     // instance is created without it (containers, CI, cron), which reads like a drivelanes error
@@ -333,6 +366,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     r.std_change_pct
                 );
             }
+            print_lifetime(&s);
             Ok(())
         }
     }

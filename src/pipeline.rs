@@ -5,6 +5,8 @@ use crate::error::{Error, InputError, Result};
 use crate::excitation::aero::AeroSurface;
 use crate::excitation::controller::operating_point;
 use crate::excitation::{decoupled, ripple, wind};
+use crate::fatigue::assess::{self, DamageRow};
+use crate::fatigue::lifetime::{self, CaseWeight, LifetimeRow, LifetimeSettings};
 use crate::model::{self, modal, Assembled};
 use crate::output::manifest::{self, CaseCounts, Manifest};
 use crate::output::tables;
@@ -39,6 +41,8 @@ pub struct VariantModel {
     /// Largest stable RK4 step and highest natural frequency of the linearised model.
     pub max_step_s: f64,
     pub max_frequency_hz: f64,
+    /// The shaft channels rainflow-counted per case, with their Wöhler exponents.
+    pub rainflow: Vec<(usize, f64)>,
 }
 
 /// A study ready to run: validated, assembled, its cases selected.
@@ -98,12 +102,54 @@ pub fn prepare_loaded(
                 .help(format!("the largest stable step is {max_step_s:.4e} s; choose one that also divides the wind sample period"))
                 .into());
         }
+        let mut rainflow = vec![];
+        for (i, sh) in s.fatigue.shafts.iter().enumerate() {
+            match model.channel_index(&sh.channel) {
+                Some(c) => rainflow.push((c, sh.wohler_exponent)),
+                None => {
+                    let names: Vec<&str> = model.channels.iter().map(|c| c.name.as_str()).collect();
+                    let mut e = study.error_at(
+                        &format!("fatigue.shafts[{i}].channel"),
+                        format!("variant `{name}` has no channel `{}`", sh.channel),
+                    );
+                    e = match crate::error::nearest(&sh.channel, names.iter().copied()) {
+                        Some(n) => e.help(format!("did you mean `{n}`?")),
+                        None => e.help(format!("channels: {}", names.join(", "))),
+                    };
+                    return Err(e.into());
+                }
+            }
+        }
+        let gear_names: Vec<&str> = model
+            .gearings
+            .iter()
+            .flat_map(|g| g.gears.iter().map(|x| x.name.as_str()))
+            .collect();
+        if let Some(unknown) = s
+            .fatigue
+            .gears
+            .keys()
+            .find(|k| !gear_names.contains(&k.as_str()))
+        {
+            let mut e = study.error_at(
+                &format!("fatigue.gears.{unknown}"),
+                format!("variant `{name}` has no rated gear `{unknown}`"),
+            );
+            e = match crate::error::nearest(unknown, gear_names.iter().copied()) {
+                Some(n) => e.help(format!(
+                    "did you mean `{n}`? (gears of stages with a face_width_m are rated)"
+                )),
+                None => e.help(format!("rated gears: {}", gear_names.join(", "))),
+            };
+            return Err(e.into());
+        }
         variants.push(VariantModel {
             name: name.clone(),
             study: s.clone(),
             model,
             max_step_s,
             max_frequency_hz,
+            rainflow,
         });
     }
     for name in &study.base.series.channels {
@@ -158,6 +204,8 @@ pub fn prepare_loaded(
         series_from_step: steps_of(b.series.start_s.unwrap_or(b.study.transient_s), dt),
         series_to_step: steps_of(b.series.end_s.unwrap_or(b.study.duration_s), dt),
         steps_per_wind_sample: sps,
+        rainflow_channels: vec![],
+        rainflow_every: steps_of(1.0 / b.fatigue.rainflow_sample_rate_hz, dt).max(1) as u32,
     };
     let wind_samples = (steps / sps as u64) as usize + 2;
     let series_files = decoupled_files(&study, wind_samples)?;
@@ -432,18 +480,15 @@ pub fn solve_lanes_on(
     };
     let sink = Collect {
         results: (0..setups.len())
-            .map(|_| Mutex::new(LaneResult::default()))
+            .map(|_| Mutex::new(LaneResult::with_rainflow(v.rainflow.len())))
             .collect(),
         progress,
         steps: prep.plan.steps,
     };
+    let plan = prep.plan_for(v);
     match engine {
-        Engine::Cpu => {
-            solve::cpu::run_batch(&v.model.program, &lanes, &prep.plan, precision, &sink)
-        }
-        Engine::Gpu(gpu) => {
-            gpu.run_batch(&v.model.program, &lanes, &prep.plan, precision, &sink)?
-        }
+        Engine::Cpu => solve::cpu::run_batch(&v.model.program, &lanes, &plan, precision, &sink),
+        Engine::Gpu(gpu) => gpu.run_batch(&v.model.program, &lanes, &plan, precision, &sink)?,
     }
     Ok(sink
         .results
@@ -510,6 +555,17 @@ pub struct RunSummary {
     pub rows: Vec<SummaryRow>,
     pub baseline: String,
     pub notices: Vec<String>,
+    pub lifetime: Vec<LifetimeRow>,
+}
+
+/// The lifetime weighting of a study: its design life, availability and record length.
+pub fn lifetime_settings(prep: &Prepared) -> LifetimeSettings {
+    let b = &prep.study.base;
+    LifetimeSettings {
+        design_life_years: b.fatigue.design_life_years,
+        availability: b.fatigue.availability,
+        record_s: b.study.duration_s - b.study.transient_s,
+    }
 }
 
 const OUTPUT_FILES: &[&str] = &[
@@ -517,6 +573,8 @@ const OUTPUT_FILES: &[&str] = &[
     "channel_stats.parquet",
     "ldd.parquet",
     "series.parquet",
+    "damage.parquet",
+    "lifetime.parquet",
     "manifest.json",
 ];
 
@@ -646,6 +704,23 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let mut t_cases = TableWriter::create(&out, "cases", tables::CASES, &meta)?;
     let mut t_stats = TableWriter::create(&out, "channel_stats", tables::CHANNEL_STATS, &meta)?;
     let mut t_ldd = TableWriter::create(&out, "ldd", tables::LDD, &meta)?;
+    let settings = lifetime_settings(&prep);
+    let baseline = prep
+        .study
+        .base
+        .matrix
+        .baseline_design
+        .clone()
+        .unwrap_or_else(|| prep.study.base.matrix.designs[0].clone());
+    // What `aggregate` needs to recompute the lifetime tables from damage.parquet alone.
+    let mut fatigue_meta = meta.clone();
+    fatigue_meta.push((
+        "drivelanes.lifetime".into(),
+        serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
+    ));
+    let mut t_damage = TableWriter::create(&out, "damage", tables::DAMAGE, &fatigue_meta)?;
+    let mut weights: Vec<CaseWeight> = Vec::with_capacity(prep.cases.len());
+    let mut case_damage: Vec<Option<Vec<DamageRow>>> = Vec::with_capacity(prep.cases.len());
     let any_series = prep.cases.iter().any(|c| prep.series.matches(c));
     let mut t_series = if any_series {
         Some(TableWriter::create(&out, "series", tables::SERIES, &meta)?)
@@ -738,6 +813,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         let mut rows = BatchRows::default();
         for (case, outcome) in batch.iter().zip(&outcomes) {
             let v = prep.variant(&case.variant);
+            let mut dmg: Option<Vec<DamageRow>> = None;
             let (status, diverged_at_s) = match outcome {
                 Outcome::Solved(r) => match r.diverged_at_step {
                     Some(s) => {
@@ -753,6 +829,22 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                     None => {
                         counts.ok += 1;
                         rows.add_results(&prep, v, case, r);
+                        let d = if r.rainflow_broken {
+                            None
+                        } else {
+                            Some(assess::case_damage(
+                                &v.model,
+                                &v.study.fatigue,
+                                &v.rainflow,
+                                r,
+                                settings.record_s,
+                            ))
+                        };
+                        if let Some(d) = &d {
+                            rows.damage
+                                .extend(d.iter().map(|x| (case.id.clone(), x.clone())));
+                        }
+                        dmg = d;
                         if prep.study.base.series.openfast && failure.is_none() {
                             failure = write_openfast_series(&out, &prep, v, case, r).err();
                         }
@@ -782,11 +874,20 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 share,
                 (engine.name(), precision),
             );
+            weights.push(CaseWeight {
+                design: case.design.clone(),
+                variant: case.variant.clone(),
+                wind_speed_mps: case.wind_speed_mps,
+                seed: case.seed,
+                probability: case.wind_bin_probability,
+            });
+            case_damage.push(dmg);
         }
         let written = t_cases
             .write(&rows.cases())
             .and_then(|_| t_stats.write(&rows.stats()))
             .and_then(|_| t_ldd.write(&rows.ldd()))
+            .and_then(|_| t_damage.write(&tables::damage_columns(&rows.damage)))
             .and_then(|_| match t_series.as_mut() {
                 Some(t) => t.write(&rows.series()),
                 None => Ok(()),
@@ -802,9 +903,30 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     }
     progress.bar.finish_and_clear();
     let mut files = vec![];
-    for t in [Some(t_cases), Some(t_stats), Some(t_ldd), t_series]
-        .into_iter()
-        .flatten()
+    // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate.
+    let lifetime_rows = if failure.is_none() {
+        let rows = lifetime::lifetime(&weights, &case_damage, &settings, &baseline);
+        let mut t = TableWriter::create(&out, "lifetime", tables::LIFETIME, &fatigue_meta)?;
+        t.write(&tables::lifetime_columns(&rows))?;
+        let p = t.finish()?;
+        files.push(
+            p.file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default(),
+        );
+        rows
+    } else {
+        vec![]
+    };
+    for t in [
+        Some(t_cases),
+        Some(t_stats),
+        Some(t_ldd),
+        Some(t_damage),
+        t_series,
+    ]
+    .into_iter()
+    .flatten()
     {
         let p = t.finish()?;
         files.push(
@@ -863,13 +985,6 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     if let Some(e) = failure {
         return Err(e);
     }
-    let baseline = prep
-        .study
-        .base
-        .matrix
-        .baseline_design
-        .clone()
-        .unwrap_or_else(|| prep.study.base.matrix.designs[0].clone());
     Ok(RunSummary {
         out_dir: out,
         counts,
@@ -878,6 +993,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         rows: summarise(&hss, &baseline, &prep),
         baseline,
         notices,
+        lifetime: lifetime_rows,
     })
 }
 
@@ -890,6 +1006,14 @@ enum Outcome {
 }
 
 impl Prepared {
+    /// The plan of one variant's lanes: the study's, with that variant's rainflow channels.
+    pub fn plan_for(&self, v: &VariantModel) -> Plan {
+        Plan {
+            rainflow_channels: v.rainflow.iter().map(|(c, _)| *c as u32).collect(),
+            ..self.plan.clone()
+        }
+    }
+
     pub fn variant(&self, name: &str) -> &VariantModel {
         self.variants
             .iter()
@@ -1168,6 +1292,7 @@ struct BatchRows {
     l_v: [Vec<f64>; 4],
     ts_s: [Vec<String>; 2],
     ts_v: [Vec<f64>; 2],
+    damage: Vec<(String, DamageRow)>,
 }
 
 impl BatchRows {

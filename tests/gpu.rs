@@ -8,6 +8,7 @@
 mod common;
 
 use common::*;
+use drivelanes::fatigue::rainflow::{damage_equivalent_load, Residue};
 use drivelanes::pipeline::{prepare, solve_cases, solve_cases_on, Engine, Prepared};
 use drivelanes::reduce::LaneResult;
 use drivelanes::solve::gpu::{self, Gpu};
@@ -137,6 +138,26 @@ fn compare(
                 gap <= tol.ldd_cdf,
                 "{what}: {id}: cumulative LDD differs by {gap:.2e} of the steps (allowed {:.1e})",
                 tol.ldd_cdf
+            );
+        }
+        // Shaft DELs from the streamed rainflow blocks (m = 4, per unit of N_eq). With m = 4 the
+        // DEL is carried by the largest ranges, differences of extremes, so it takes the
+        // extremes' tolerance, relative to the channel's mean (the size of its f32 round-off).
+        assert_eq!(x.rainflow.len(), v.rainflow.len());
+        assert_eq!(y.rainflow.len(), v.rainflow.len());
+        for ((p, q), (c, _)) in x.rainflow.iter().zip(&y.rainflow).zip(&v.rainflow) {
+            let del = |c: &drivelanes::fatigue::rainflow::Rainflow| {
+                let cycles = c.clone().finish(Residue::Half);
+                damage_equivalent_load(&cycles, 4.0, 1.0)
+            };
+            let (dp, dq) = (del(p), del(q));
+            let scale = dq.abs().max(y.stats[*c].mean.abs()).max(1e-9);
+            let gap = (dp - dq).abs() / scale;
+            worst[2] = worst[2].max(gap);
+            assert!(
+                gap <= tol.extreme,
+                "{what}: {id}: DEL of {} {dp} vs {dq} ({gap:.2e} of {scale:.4e})",
+                v.model.channels[*c].name
             );
         }
         let (ra, rb): (f64, f64) = (
@@ -303,6 +324,13 @@ fn assert_identical(a: &[LaneResult], b: &[LaneResult], what: &str) {
             "{what}: lane {i}"
         );
         assert_eq!(bits(&x.series), bits(&y.series), "{what}: lane {i}");
+        for (p, q) in x.rainflow.iter().zip(&y.rainflow) {
+            let (cp, cq) = (
+                p.clone().finish(Residue::Half),
+                q.clone().finish(Residue::Half),
+            );
+            assert_eq!(cp, cq, "{what}: lane {i}: rainflow cycles");
+        }
     }
 }
 

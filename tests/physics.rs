@@ -107,6 +107,8 @@ fn run_program(
         series_from_step: 0,
         series_to_step: steps,
         steps_per_wind_sample: 1,
+        rainflow_channels: vec![],
+        rainflow_every: 1,
     };
     let keep = Keep(
         (0..inputs.len())

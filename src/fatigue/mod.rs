@@ -1,9 +1,12 @@
-//! Fatigue post-processing of load series: rainflow counting and damage-equivalent loads (DEL),
-//! load-duration-distribution (LDD) equivalent loads and ISO 6336 life factors, bearing life to
-//! ISO 281, Miner's rule damage sums, and `rate` for data from elsewhere. Lifetime weighting
-//! over wind bins and the per-case damage tables come next.
+//! Fatigue from the reduced loads: rainflow counting and damage-equivalent loads (DEL), equivalent
+//! loads of load-revolution distributions, ISO 6336 tooth stresses and life factors, ISO 281
+//! bearing life, Miner's damage per case (`assess`), lifetime weighting over wind bins with the
+//! spread over seeds (`lifetime`), and `rate` for data from elsewhere.
 
+pub mod assess;
 pub mod iso281;
+pub mod iso6336;
 pub mod ldd;
+pub mod lifetime;
 pub mod rainflow;
 pub mod rate;

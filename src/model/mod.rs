@@ -27,6 +27,46 @@ pub struct LddInfo {
     pub shaft: String,
 }
 
+/// One gear of a mesh, as the ISO 6336 rating sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GearInMesh {
+    /// The gear's component name (`stage1_sun`, `stage1_planet2`, `hss_pinion`, ...).
+    pub name: String,
+    pub teeth: u32,
+    /// Its revolutions relative to its carrier per revolution the mesh's LDD counts.
+    pub revolutions_per_ldd_revolution: f64,
+    pub base_radius_m: f64,
+}
+
+/// What the gear rating needs of one mesh: its LDD and both gears' geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshGearing {
+    pub mesh: String,
+    pub ldd: usize,
+    /// The pinion (the smaller gear of an external mesh, the planet of an internal one), then
+    /// the wheel.
+    pub gears: [GearInMesh; 2],
+    pub normal_module_m: f64,
+    pub pressure_angle_deg: f64,
+    pub helix_angle_deg: f64,
+    pub face_width_m: f64,
+    /// A ring gear mesh: the flank curvatures subtract, (u - 1)/u in the contact stress.
+    pub internal: bool,
+}
+
+/// A bearing whose equivalent dynamic load is a channel (static reactions of its shaft to its
+/// stage's mesh force) with an LDD over its shaft's revolutions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BearingRating {
+    pub name: String,
+    pub channel: usize,
+    pub ldd: usize,
+    pub dynamic_rating_n: f64,
+    pub life_exponent: f64,
+    /// P over the mesh force: the static reaction and the X, Y of P = X F_r + Y F_a.
+    pub load_per_mesh_force: f64,
+}
+
 /// A LaneProgram with the names the assembly gave its parts.
 #[derive(Debug, Clone)]
 pub struct Assembled {
@@ -38,6 +78,9 @@ pub struct Assembled {
     pub ldds: Vec<LddInfo>,
     /// Generator speed over rotor speed for a rigid rotation.
     pub gear_ratio: f64,
+    /// Meshes of stages with a face width, for the ISO 6336 ratings.
+    pub gearings: Vec<MeshGearing>,
+    pub bearings: Vec<BearingRating>,
 }
 
 impl Assembled {
@@ -176,6 +219,10 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     let mut ratio = 1.0;
     let n_stages = d.stages.len();
     let mut extra_channels: Vec<(String, u32, u32)> = vec![]; // (name, kind, index)
+    let mut gearings: Vec<MeshGearing> = vec![];
+    // Parallel stages by name: mesh, pinion and wheel DOFs, pressure and helix angles, pinion
+    // base radius.
+    let mut parallel: Vec<(String, usize, u32, u32, f64, f64, f64)> = vec![];
     for (si, stage) in d.stages.iter().enumerate() {
         let last = si + 1 == n_stages;
         match stage {
@@ -196,6 +243,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 sun_planet_stiffness_npm,
                 ring_planet_stiffness_npm,
                 output_shaft,
+                face_width_m,
             } => {
                 let carrier_j = carrier_inertia_kgm2 + *planets as f64 * planet_mass_kg * rc * rc;
                 let carrier = match input.take() {
@@ -213,6 +261,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                     base_radius(*m, *zp, *alpha, *beta),
                     base_radius(*m, *zr, *alpha, *beta),
                 );
+                let (zs_n, zp_n, zr_n) = (*zs, *zp, *zr);
                 let (zs, zp, zr) = (*zs as f64, *zp as f64, *zr as f64);
                 let backlash = transverse_backlash(d.backlash_m, *alpha, *beta);
                 let sun_ratio = ratio * (1.0 + zr / zs);
@@ -255,6 +304,42 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         backlash,
                         shaft,
                     );
+                    if let Some(width) = face_width_m {
+                        // The LDDs count the planet's revolutions relative to the carrier; the
+                        // sun and the ring turn zp/zs and zp/zr times as much relative to it.
+                        let gear = |n: String, z: u32, revs: f64, rb: f64| GearInMesh {
+                            name: n,
+                            teeth: z,
+                            revolutions_per_ldd_revolution: revs,
+                            base_radius_m: rb,
+                        };
+                        let planet_gear = gear(format!("{name}_planet{}", p + 1), zp_n, 1.0, rbp);
+                        let sun_gear = gear(format!("{name}_sun"), zs_n, zp / zs, rbs);
+                        let ring_gear = gear(format!("{name}_ring"), zr_n, zp / zr, rbr);
+                        let n_mesh = b.meshes.len();
+                        let sun_mesh = if zp_n <= zs_n {
+                            [planet_gear.clone(), sun_gear]
+                        } else {
+                            [sun_gear, planet_gear.clone()]
+                        };
+                        for (k, (gears, internal)) in
+                            [(sun_mesh, false), ([planet_gear, ring_gear], true)]
+                                .into_iter()
+                                .enumerate()
+                        {
+                            let mesh_index = n_mesh - 2 + k;
+                            gearings.push(MeshGearing {
+                                mesh: b.mesh_names[mesh_index].clone(),
+                                ldd: 1 + mesh_index,
+                                gears,
+                                normal_module_m: *m,
+                                pressure_angle_deg: *alpha,
+                                helix_angle_deg: *beta,
+                                face_width_m: *width,
+                                internal,
+                            });
+                        }
+                    }
                 }
                 ratio = sun_ratio;
                 upstream = sun;
@@ -275,6 +360,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 pinion_inertia_kgm2,
                 mesh_stiffness_npm,
                 output_shaft,
+                face_width_m,
             } => {
                 let wheel = match input.take() {
                     Some(dof) => {
@@ -318,6 +404,33 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                     backlash,
                     ([pinion, pinion], [1.0, 0.0], pinion_name.clone()),
                 );
+                let mesh_index = b.meshes.len() - 1;
+                parallel.push((name.clone(), mesh_index, pinion, wheel, *alpha, *beta, rbp));
+                if let Some(width) = face_width_m {
+                    gearings.push(MeshGearing {
+                        mesh: b.mesh_names[mesh_index].clone(),
+                        ldd: 1 + mesh_index,
+                        gears: [
+                            GearInMesh {
+                                name: format!("{name}_pinion"),
+                                teeth: *zp,
+                                revolutions_per_ldd_revolution: 1.0,
+                                base_radius_m: rbp,
+                            },
+                            GearInMesh {
+                                name: format!("{name}_wheel"),
+                                teeth: *zw,
+                                revolutions_per_ldd_revolution: *zp as f64 / *zw as f64,
+                                base_radius_m: rbw,
+                            },
+                        ],
+                        normal_module_m: *m,
+                        pressure_angle_deg: *alpha,
+                        helix_angle_deg: *beta,
+                        face_width_m: *width,
+                        internal: false,
+                    });
+                }
                 ratio = pinion_ratio;
                 upstream = pinion;
                 match output_shaft {
@@ -365,16 +478,23 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     // Channels: the names the README lists, then every spring and mesh by its element name.
     let mut channels = vec![];
     let mut infos = vec![];
-    let mut push = |name: &str, unit: &str, kind: u32, index: u32, scale: f64| {
-        channels.push(Channel { kind, index, scale });
-        infos.push(ChannelInfo {
-            name: name.into(),
-            unit: unit.into(),
-        });
-    };
-    push("wind_speed_mps", "m/s", CH_WIND_SPEED, 0, 1.0);
-    push("rotor_speed_rpm", "rpm", CH_DOF_SPEED, rotor, RPM_PER_RADPS);
-    push(
+    // A macro rather than a closure, so that the channel count can be read between pushes.
+    macro_rules! push {
+        ($name:expr, $unit:expr, $kind:expr, $index:expr, $scale:expr $(,)?) => {{
+            channels.push(Channel {
+                kind: $kind,
+                index: $index,
+                scale: $scale,
+            });
+            infos.push(ChannelInfo {
+                name: String::from($name),
+                unit: String::from($unit),
+            });
+        }};
+    }
+    push!("wind_speed_mps", "m/s", CH_WIND_SPEED, 0, 1.0);
+    push!("rotor_speed_rpm", "rpm", CH_DOF_SPEED, rotor, RPM_PER_RADPS);
+    push!(
         "generator_speed_rpm",
         "rpm",
         CH_DOF_SPEED,
@@ -382,14 +502,14 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         RPM_PER_RADPS,
     );
     for (name, kind, idx) in &extra_channels {
-        push(name, "rpm", *kind, *idx, RPM_PER_RADPS);
+        push!(name.as_str(), "rpm", *kind, *idx, RPM_PER_RADPS);
     }
-    push("aero_torque_nm", "N m", CH_AERO_TORQUE, 0, 1.0);
-    push("generator_torque_nm", "N m", CH_GENERATOR_TORQUE, 0, 1.0);
-    push("generator_power_w", "W", CH_GENERATOR_POWER, 0, 1.0);
-    push("pitch_angle_rad", "rad", CH_PITCH, 0, 1.0);
+    push!("aero_torque_nm", "N m", CH_AERO_TORQUE, 0, 1.0);
+    push!("generator_torque_nm", "N m", CH_GENERATOR_TORQUE, 0, 1.0);
+    push!("generator_power_w", "W", CH_GENERATOR_POWER, 0, 1.0);
+    push!("pitch_angle_rad", "rad", CH_PITCH, 0, 1.0);
     for (i, name) in b.spring_names.iter().enumerate() {
-        push(
+        push!(
             &format!("{name}_torque_nm"),
             "N m",
             CH_SPRING_LOAD,
@@ -398,7 +518,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         );
     }
     for (i, name) in b.mesh_names.iter().enumerate() {
-        push(
+        push!(
             &format!("{name}_force_n"),
             "N",
             CH_MESH_FORCE,
@@ -407,6 +527,23 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         );
     }
     let first_mesh_channel = channels.len() - b.mesh_names.len();
+    if let (Some(Stage::Parallel { .. }), Some(&(_, mesh, _, _, _, _, rbp))) =
+        (d.stages.last(), parallel.last())
+    {
+        // The high-speed shaft's torque as the mesh puts it on the pinion.
+        push!("hss_torque_nm", "N m", CH_MESH_FORCE, mesh as u32, rbp);
+    }
+    let bearing_loads = bearing_loads(&study.fatigue.bearings, &parallel)?;
+    let first_bearing_channel = channels.len();
+    for bl in &bearing_loads {
+        push!(
+            &format!("{}_load_n", bl.name),
+            "N",
+            CH_MESH_FORCE,
+            bl.mesh as u32,
+            bl.load_per_mesh_force,
+        );
+    }
 
     let header = Header {
         n_dof: b.dofs.len() as u32,
@@ -492,6 +629,33 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
             shaft: shaft.clone(),
         });
     }
+    let mut bearings = vec![];
+    for (i, bl) in bearing_loads.iter().enumerate() {
+        let rated =
+            bl.load_per_mesh_force * modal::mesh_force_static(&program.meshes[bl.mesh], &psi);
+        bearings.push(BearingRating {
+            name: bl.name.clone(),
+            channel: first_bearing_channel + i,
+            ldd: ldds.len(),
+            dynamic_rating_n: bl.dynamic_rating_n,
+            life_exponent: bl.life_exponent,
+            load_per_mesh_force: bl.load_per_mesh_force,
+        });
+        ldds.push(Ldd {
+            channel: (first_bearing_channel + i) as u32,
+            n_bins: bins,
+            speed_dofs: [bl.shaft_dof, bl.shaft_dof],
+            speed_coef: [1.0, 0.0],
+            lo: r0 * span(rated),
+            width: (r1 - r0) * span(rated) / bins as f64,
+        });
+        ldd_infos.push(LddInfo {
+            component: bl.name.clone(),
+            quantity: "force".into(),
+            unit: "N".into(),
+            shaft: b.dof_names[bl.shaft_dof as usize].clone(),
+        });
+    }
     program.header.n_ldd = ldds.len() as u32;
     program.ldds = ldds;
     Ok(Assembled {
@@ -502,7 +666,95 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         channels: infos,
         ldds: ldd_infos,
         gear_ratio: ratio,
+        gearings,
+        bearings,
     })
+}
+
+struct BearingLoad {
+    name: String,
+    mesh: usize,
+    shaft_dof: u32,
+    load_per_mesh_force: f64,
+    dynamic_rating_n: f64,
+    life_exponent: f64,
+}
+
+/// Each bearing's equivalent dynamic load per unit mesh force. The mesh force along the
+/// transverse line of action is the gear's whole in-plane force, so its shaft's bearings share it
+/// by the static reactions of a beam on two supports: the bearings on either side of the gear act
+/// as one support at their mean position and share its reaction equally (three bearings on a
+/// shaft are statically indeterminate; this is the simplest split that keeps the total). The
+/// helix's axial force F_t tan(beta), F_t = F_bt cos(alpha_t), goes to the bearings marked axial,
+/// shared equally. P = X F_r + Y F_a (ISO 281) is then a fixed multiple of |F_bt|.
+fn bearing_loads(
+    specs: &[crate::scenario::BearingSpec],
+    parallel: &[(String, usize, u32, u32, f64, f64, f64)],
+) -> Result<Vec<BearingLoad>> {
+    use crate::scenario::{BearingType, MeshGear};
+    let mut out = vec![];
+    for spec in specs {
+        let Some(&(_, mesh, pinion, wheel, alpha, beta, _)) =
+            parallel.iter().find(|p| p.0 == spec.stage)
+        else {
+            return Err(Error::Model(format!(
+                "bearing `{}`: stage `{}` is not a parallel stage of this drivetrain",
+                spec.name, spec.stage
+            )));
+        };
+        let shaft: Vec<&crate::scenario::BearingSpec> = specs
+            .iter()
+            .filter(|o| o.stage == spec.stage && o.gear == spec.gear)
+            .collect();
+        let side = |s: f64| -> Vec<f64> {
+            shaft
+                .iter()
+                .map(|o| o.position_m)
+                .filter(|x| x.signum() == s)
+                .collect()
+        };
+        let (left, right) = (side(-1.0), side(1.0));
+        if left.is_empty() || right.is_empty() {
+            return Err(Error::Model(format!("bearing `{}`: the {:?} shaft of stage `{}` needs bearings on both sides of its gear (positions of either sign)", spec.name, spec.gear, spec.stage)));
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (xl, xr) = (mean(&left), mean(&right));
+        let fr = if spec.position_m < 0.0 {
+            xr / (xr - xl) / left.len() as f64
+        } else {
+            -xl / (xr - xl) / right.len() as f64
+        };
+        let (a, bt) = (alpha.to_radians(), beta.to_radians());
+        let alpha_t = (a.tan() / bt.cos()).atan();
+        let n_axial = shaft.iter().filter(|o| o.axial).count().max(1) as f64;
+        let fa = if spec.axial {
+            alpha_t.cos() * bt.tan() / n_axial
+        } else {
+            0.0
+        };
+        let p = crate::fatigue::iso281::equivalent_dynamic_load(
+            fr,
+            fa,
+            spec.e,
+            (1.0, 0.0),
+            (spec.x, spec.y),
+        );
+        out.push(BearingLoad {
+            name: spec.name.clone(),
+            mesh,
+            shaft_dof: match spec.gear {
+                MeshGear::Pinion => pinion,
+                MeshGear::Wheel => wheel,
+            },
+            load_per_mesh_force: p,
+            dynamic_rating_n: spec.dynamic_rating_n,
+            life_exponent: match spec.kind {
+                BearingType::Ball => 3.0,
+                BearingType::Roller => 10.0 / 3.0,
+            },
+        });
+    }
+    Ok(out)
 }
 
 /// For the rigid rotation q_i = ratio_i theta, every spring stretch and mesh deflection must

@@ -48,3 +48,65 @@ pub const SERIES: &[(&str, Kind)] = &[
     ("t_s", Kind::F64),
     ("value", Kind::F64),
 ];
+
+pub const DAMAGE: &[(&str, Kind)] = &[
+    ("case_id", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("exponent", Kind::F64),
+    ("equivalent_load", Kind::F64),
+    ("unit", Kind::Str),
+    ("cycles", Kind::F64),
+    ("damage", Kind::OptF64),
+    ("equivalent_cycles", Kind::OptF64),
+];
+
+pub const LIFETIME: &[(&str, Kind)] = &[
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("exponent", Kind::F64),
+    ("unit", Kind::Str),
+    ("damage", Kind::OptF64),
+    ("ci_low", Kind::OptF64),
+    ("ci_high", Kind::OptF64),
+    ("equivalent_load", Kind::F64),
+    ("seeds", Kind::I64),
+    ("change_vs_baseline_pct", Kind::OptF64),
+];
+
+/// damage.parquet columns of (case id, row) pairs.
+pub fn damage_columns(rows: &[(String, crate::fatigue::assess::DamageRow)]) -> Vec<super::Column> {
+    use super::Column;
+    vec![
+        Column::Str(rows.iter().map(|(c, _)| c.clone()).collect()),
+        Column::Str(rows.iter().map(|(_, r)| r.component.clone()).collect()),
+        Column::Str(rows.iter().map(|(_, r)| r.mode.to_string()).collect()),
+        Column::F64(rows.iter().map(|(_, r)| r.exponent).collect()),
+        Column::F64(rows.iter().map(|(_, r)| r.equivalent_load).collect()),
+        Column::Str(rows.iter().map(|(_, r)| r.unit.clone()).collect()),
+        Column::F64(rows.iter().map(|(_, r)| r.cycles).collect()),
+        Column::OptF64(rows.iter().map(|(_, r)| r.damage).collect()),
+        Column::OptF64(rows.iter().map(|(_, r)| r.equivalent_cycles).collect()),
+    ]
+}
+
+/// lifetime.parquet columns.
+pub fn lifetime_columns(rows: &[crate::fatigue::lifetime::LifetimeRow]) -> Vec<super::Column> {
+    use super::Column;
+    vec![
+        Column::Str(rows.iter().map(|r| r.design.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.variant.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.component.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
+        Column::F64(rows.iter().map(|r| r.exponent).collect()),
+        Column::Str(rows.iter().map(|r| r.unit.clone()).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage).collect()),
+        Column::OptF64(rows.iter().map(|r| r.ci_low).collect()),
+        Column::OptF64(rows.iter().map(|r| r.ci_high).collect()),
+        Column::F64(rows.iter().map(|r| r.equivalent_load).collect()),
+        Column::I64(rows.iter().map(|r| r.seeds as i64).collect()),
+        Column::OptF64(rows.iter().map(|r| r.change_vs_baseline_pct).collect()),
+    ]
+}

@@ -1,6 +1,7 @@
 //! Partials -> per-case results, merged in f64: channel statistics (Chan's parallel merge of
 //! count, mean and M2), LDD bins (steps and revolutions summed), decimated series (appended).
 
+use crate::fatigue::rainflow::Rainflow;
 use crate::solve::ChunkPartial;
 
 /// Running statistics of one channel.
@@ -60,10 +61,34 @@ pub struct LaneResult {
     pub series: Vec<f64>,
     pub diverged_at_step: Option<u64>,
     pub steps_done: u64,
+    /// Streaming rainflow counters of the plan's rainflow channels: the block means are counted
+    /// as they arrive and dropped, so no lane holds its series.
+    pub rainflow: Vec<Rainflow>,
+    /// A rainflow block was not finite (the lane diverged); its counts are then meaningless.
+    pub rainflow_broken: bool,
 }
 
 impl LaneResult {
+    /// A result that counts `n_rainflow` rainflow channels.
+    pub fn with_rainflow(n_rainflow: usize) -> Self {
+        LaneResult {
+            rainflow: vec![Rainflow::new(); n_rainflow],
+            ..Default::default()
+        }
+    }
+
     pub fn absorb(&mut self, p: &ChunkPartial) {
+        let n_rf = self.rainflow.len();
+        if n_rf > 0 && !self.rainflow_broken && !p.rainflow.is_empty() {
+            let mut column = Vec::with_capacity(p.rainflow.len() / n_rf);
+            for (j, counter) in self.rainflow.iter_mut().enumerate() {
+                column.clear();
+                column.extend(p.rainflow.iter().skip(j).step_by(n_rf));
+                if counter.try_push(&column).is_err() {
+                    self.rainflow_broken = true;
+                }
+            }
+        }
         if self.stats.is_empty() {
             self.stats = vec![ChannelStats::default(); p.mean.len()];
             self.ldd_steps = vec![0; p.ldd_steps.len()];

@@ -605,6 +605,8 @@ struct ChunkAcc<R> {
     ldd_revs: Vec<V<R>>,
     series_sum: Vec<V<R>>,
     series: Vec<Vec<R>>,
+    rainflow_sum: Vec<V<R>>,
+    rainflow: Vec<Vec<R>>,
 }
 
 #[inline(always)]
@@ -651,7 +653,11 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
         ldd_revs: vec![zero; n_ldd_bins],
         series_sum: vec![zero; nc],
         series: vec![Vec::new(); BLOCK],
+        rainflow_sum: vec![zero; plan.rainflow_channels.len()],
+        rainflow: vec![Vec::new(); BLOCK],
     };
+    let rf_every = plan.rainflow_every.max(1) as u64;
+    let inv_rf_every = f(1.0 / rf_every as f64);
     let every = plan.series_every.max(1) as u64;
     let mut partial = ChunkPartial::default();
     let mut step = 0u64;
@@ -672,6 +678,9 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             *r = zero;
         }
         for s in acc.series.iter_mut() {
+            s.clear();
+        }
+        for s in acc.rainflow.iter_mut() {
             s.clear();
         }
         let series_first_block = step.max(plan.series_from_step).div_ceil(every);
@@ -803,6 +812,25 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     }
                 }
             }
+            if step >= plan.stats_from_step && !plan.rainflow_channels.is_empty() {
+                // Every lane, diverged ones included: the reducer drops a lane's count at its
+                // first non-finite block.
+                for (j, &c) in plan.rainflow_channels.iter().enumerate() {
+                    for l in 0..BLOCK {
+                        acc.rainflow_sum[j][l] += values[c as usize][l];
+                    }
+                }
+                if (step + 1 - plan.stats_from_step).is_multiple_of(rf_every) {
+                    for l in 0..BLOCK {
+                        for j in 0..plan.rainflow_channels.len() {
+                            acc.rainflow[l].push(acc.rainflow_sum[j][l] * inv_rf_every);
+                        }
+                    }
+                    for j in 0..plan.rainflow_channels.len() {
+                        acc.rainflow_sum[j] = zero;
+                    }
+                }
+            }
             if step >= plan.series_from_step && step < plan.series_to_step {
                 for l in 0..BLOCK {
                     if !block.series[l] {
@@ -865,6 +893,10 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             partial
                 .series
                 .extend(acc.series[l].iter().map(|v| v.to_f64()));
+            partial.rainflow.clear();
+            partial
+                .rainflow
+                .extend(acc.rainflow[l].iter().map(|v| v.to_f64()));
             partial.diverged_at_step = block.diverged[l];
             sink.absorb(lane, &partial);
         }

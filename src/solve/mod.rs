@@ -35,6 +35,10 @@ pub struct Plan {
     pub series_from_step: u64,
     pub series_to_step: u64,
     pub steps_per_wind_sample: u32,
+    /// Channels whose block means every lane hands the reducer for rainflow counting (shaft
+    /// torques), in blocks of `rainflow_every` steps counted from `stats_from_step`.
+    pub rainflow_channels: Vec<u32>,
+    pub rainflow_every: u32,
 }
 
 /// The lanes of one batch: their inputs, initial deviations, wind samples and series flags.
@@ -75,6 +79,9 @@ pub struct ChunkPartial {
     /// Block means, block-major, channels within a block; the first block's index.
     pub series_first_block: u64,
     pub series: Vec<f64>,
+    /// Rainflow block means of this chunk, block-major, the plan's rainflow channels within a
+    /// block.
+    pub rainflow: Vec<f64>,
     /// The step at which the lane first produced a non-finite value.
     pub diverged_at_step: Option<u64>,
 }

@@ -24,13 +24,15 @@ pub struct Layout {
     pub slot_ripple_sin: usize,
     pub slot_ripple_ref_inv: usize,
     pub slot_series_sum: usize,
+    pub slot_rainflow_sum: usize,
+    pub n_rainflow: usize,
     pub n_lane_state: usize,
     /// accumulator slots: 4 per channel (mean, M2, min, max), then one per LDD bin.
     pub n_accumulators: usize,
 }
 
 impl Layout {
-    pub fn new(p: &LaneProgram) -> Self {
+    pub fn new(p: &LaneProgram, n_rainflow: usize) -> Self {
         let n_dof = p.dofs.len();
         let n_state = p.n_state();
         let nc = p.channels.len();
@@ -53,7 +55,9 @@ impl Layout {
             slot_ripple_sin,
             slot_ripple_ref_inv,
             slot_series_sum,
-            n_lane_state: slot_series_sum + nc,
+            slot_rainflow_sum: slot_series_sum + nc,
+            n_rainflow,
+            n_lane_state: slot_series_sum + nc + n_rainflow,
             n_accumulators: 4 * nc + p.n_ldd_bins(),
         }
     }
@@ -79,11 +83,13 @@ impl Lit {
     }
 }
 
-/// What the kernel is specialised for besides the program: both enter as exact constants.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// What the kernel is specialised for besides the program: all enter as exact constants.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Specialisation {
     pub steps_per_sample: u32,
     pub series_every: u32,
+    pub rainflow_channels: Vec<u32>,
+    pub rainflow_every: u32,
 }
 
 fn gcd(a: u32, b: u32) -> u32 {
@@ -111,9 +117,9 @@ fn n_harmonics(p: &LaneProgram) -> usize {
 }
 
 /// The WGSL source of a program's kernel.
-pub fn generate(p: &LaneProgram, precision: Precision, spec: Specialisation) -> String {
+pub fn generate(p: &LaneProgram, precision: Precision, spec: &Specialisation) -> String {
     let l = Lit(precision);
-    let lay = Layout::new(p);
+    let lay = Layout::new(p, spec.rainflow_channels.len());
     let real = match precision {
         Precision::F32 => "alias R = f32;",
         Precision::F64 => "alias R = f64;",
@@ -137,7 +143,7 @@ fn cq_line(p: &LaneProgram) -> String {
     }
 }
 
-fn constants(p: &LaneProgram, l: Lit, spec: Specialisation) -> String {
+fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     let h = &p.header;
     let c = &p.controller;
     let mut o = String::new();
@@ -173,6 +179,7 @@ fn constants(p: &LaneProgram, l: Lit, spec: Specialisation) -> String {
     k("REV_PER_RAD_STEP", h.time_step_s / TAU);
     k("INV_SPS", 1.0 / spec.steps_per_sample as f64);
     k("INV_SERIES_EVERY", 1.0 / spec.series_every.max(1) as f64);
+    k("INV_RF_EVERY", 1.0 / spec.rainflow_every.max(1) as f64);
     k("ROTOR_RADIUS", h.rotor_radius_m);
     k(
         "AERO_K",
@@ -217,6 +224,8 @@ fn constants(p: &LaneProgram, l: Lit, spec: Specialisation) -> String {
         spec.series_every.max(1)
     );
     let _ = writeln!(o, "const NC: u32 = {}u;", p.channels.len());
+    let _ = writeln!(o, "const NRF: u32 = {}u;", spec.rainflow_channels.len());
+    let _ = writeln!(o, "const RF_EVERY: u32 = {}u;", spec.rainflow_every.max(1));
     let _ = writeln!(
         o,
         "const CONTROLLER_EVERY: u32 = {}u;",
@@ -269,6 +278,13 @@ fn load(p: &LaneProgram, lay: &Layout, l: Lit) -> String {
             "    var mean{ch} = ZERO;\n    var m2{ch} = ZERO;\n    var mn{ch} = INF;\n    var mx{ch} = -INF;"
         );
     }
+    for j in 0..lay.n_rainflow {
+        let _ = writeln!(
+            o,
+            "    var rf{j} = lane_state[st({}u, lane)];",
+            lay.slot_rainflow_sum + j
+        );
+    }
     let _ = writeln!(o, "    if (params.chunk_start == 0u) {{");
     for ch in 0..lay.n_channel {
         for (j, name) in ["mean", "m2", "mn", "mx"].iter().enumerate() {
@@ -309,6 +325,13 @@ fn store(lay: &Layout) -> String {
             o,
             "    lane_state[st({}u, lane)] = ctl.{f};",
             lay.slot_ctl + j
+        );
+    }
+    for j in 0..lay.n_rainflow {
+        let _ = writeln!(
+            o,
+            "    lane_state[st({}u, lane)] = rf{j};",
+            lay.slot_rainflow_sum + j
         );
     }
     for ch in 0..lay.n_channel {
@@ -605,7 +628,7 @@ fn channel_expr(p: &LaneProgram, l: Lit, c: &Channel) -> String {
     format!("{sc} * {q}")
 }
 
-fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: Specialisation) -> String {
+fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String {
     let mut o = String::new();
     let n = lay.n_dof;
     let ns = lay.n_state;
@@ -746,6 +769,31 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: Specialisation) -> String {
         off += d.n_bins as usize + 2;
     }
     w(&mut o, "}".into());
+    if !spec.rainflow_channels.is_empty() {
+        w(&mut o, "if (istep >= params.stats_from_step) {".into());
+        for (j, c) in spec.rainflow_channels.iter().enumerate() {
+            w(&mut o, format!("    rf{j} = rf{j} + v{c};"));
+        }
+        w(
+            &mut o,
+            "    if ((istep + 1u - params.stats_from_step) % RF_EVERY == 0u) {".into(),
+        );
+        w(
+            &mut o,
+            "        let rb = (istep + 1u - params.stats_from_step) / RF_EVERY - 1u - params.rf_first_block;".into(),
+        );
+        for j in 0..spec.rainflow_channels.len() {
+            w(
+                &mut o,
+                format!(
+                    "        series_out[params.rf_offset + (rb * NRF + {j}u) * params.n_lanes + lane] = rf{j} * INV_RF_EVERY;"
+                ),
+            );
+            w(&mut o, format!("        rf{j} = ZERO;"));
+        }
+        w(&mut o, "    }".into());
+        w(&mut o, "}".into());
+    }
     if spec.series_every > 0 {
         w(
             &mut o,

@@ -237,7 +237,9 @@ struct Params {
     series_first_block: u32,
     n_series: u32,
     inf_bits: u32,
-    _pad: [u32; 4],
+    rf_first_block: u32,
+    rf_offset: u32,
+    _pad: [u32; 2],
 }
 
 fn align(x: u64) -> u64 {
@@ -282,7 +284,7 @@ impl Gpu {
         wind_samples: usize,
         precision: Precision,
     ) -> usize {
-        let lay = Layout::new(program);
+        let lay = Layout::new(program, plan.rainflow_channels.len());
         let rb = real_bytes(precision);
         let binding = self
             .limits
@@ -290,7 +292,12 @@ impl Gpu {
             .min(self.limits.max_buffer_size);
         // Staging holds words, accumulators, LDD steps and series together.
         let per_lane_staging = 12 + rb * lay.n_accumulators as u64 + 4 * lay.n_ldd_bins as u64;
+        let rf_per_lane = rb
+            * (plan.chunk_steps as u64 / plan.rainflow_every.max(1) as u64 + 1)
+            * plan.rainflow_channels.len() as u64;
+        let per_lane_staging = per_lane_staging + rf_per_lane;
         let per_lane = [
+            rf_per_lane,
             rb * lay.n_lane_state as u64,
             rb * lay.n_accumulators as u64,
             4 * lay.n_ldd_bins.max(1) as u64,
@@ -387,9 +394,11 @@ impl Gpu {
         let spec = Specialisation {
             steps_per_sample: plan.steps_per_wind_sample,
             series_every: plan.series_every.max(1),
+            rainflow_channels: plan.rainflow_channels.clone(),
+            rainflow_every: plan.rainflow_every.max(1),
         };
-        let pipeline = self.pipeline(codegen::generate(program, precision, spec))?;
-        let lay = Layout::new(program);
+        let pipeline = self.pipeline(codegen::generate(program, precision, &spec))?;
+        let lay = Layout::new(program, plan.rainflow_channels.len());
         let rb = real_bytes(precision);
         let l64 = n_lanes as u64;
         let sps = plan.steps_per_wind_sample.max(1) as u64;
@@ -475,7 +484,10 @@ impl Gpu {
             ldd_bytes,
             storage | wgpu::BufferUsages::COPY_SRC,
         );
-        let series_bytes = rb * max_blocks * lay.n_channel as u64 * n_series as u64;
+        // Series slots of the flagged lanes, then every lane's rainflow blocks.
+        let rf_offset = max_blocks * lay.n_channel as u64 * n_series as u64;
+        let rf_blocks = plan.chunk_steps as u64 / plan.rainflow_every.max(1) as u64 + 1;
+        let series_bytes = rb * (rf_offset + rf_blocks * plan.rainflow_channels.len() as u64 * l64);
         let series_buf = empty(
             "series",
             series_bytes,
@@ -524,6 +536,7 @@ impl Gpu {
         let (gx, gy) = (groups.min(max_x), groups.div_ceil(max_x));
 
         let regions = Regions {
+            rf_offset,
             off_acc,
             off_ldd,
             off_series,
@@ -579,7 +592,11 @@ impl Gpu {
                     series_first_block: (a / every) as u32,
                     n_series: n_series as u32,
                     inf_bits: f32::INFINITY.to_bits(),
-                    _pad: [0; 4],
+                    rf_first_block: (chunk_first.max(plan.stats_from_step) - plan.stats_from_step)
+                        .div_euclid(plan.rainflow_every.max(1) as u64)
+                        as u32,
+                    rf_offset: rf_offset as u32,
+                    _pad: [0; 2],
                 };
                 self.queue
                     .write_buffer(&params_buf, 0, bytemuck::bytes_of(&params));
@@ -722,6 +739,15 @@ impl Gpu {
         let a = p.first.max(plan.series_from_step);
         let b = p.end.min(plan.series_to_step);
         let blocks = blocks_between(a, b, every) as usize;
+        let s0 = plan.stats_from_step;
+        let rf_every = plan.rainflow_every.max(1) as u64;
+        let n_rf = plan.rainflow_channels.len();
+        let rf_blocks = if p.end > s0 {
+            ((p.end - s0) / rf_every - (p.first.max(s0) - s0) / rf_every) as usize
+        } else {
+            0
+        };
+        let rf_at = r.rf_offset as usize;
         let n_series = series_lanes.len();
         let mut slot_of = vec![usize::MAX; n];
         for (s, &l) in series_lanes.iter().enumerate() {
@@ -759,6 +785,12 @@ impl Gpu {
                         }
                     }
                 }
+                part.rainflow.clear();
+                for blk in 0..rf_blocks {
+                    for j in 0..n_rf {
+                        part.rainflow.push(series[rf_at + (blk * n_rf + j) * n + l]);
+                    }
+                }
                 part.diverged_at_step = match words[l] {
                     0 => None,
                     s => Some(s as u64 - 1),
@@ -770,6 +802,8 @@ impl Gpu {
 }
 
 struct Regions {
+    /// Where the rainflow blocks start in the series region, in values.
+    rf_offset: u64,
     off_acc: u64,
     off_ldd: u64,
     off_series: u64,

@@ -5,6 +5,7 @@
 //! statistics, load-duration distributions and series, written as Parquet. See DESIGN.md for the
 //! architecture: each module below is one stage of the data flow.
 
+pub mod aggregate;
 pub mod error;
 pub mod excitation;
 pub mod fatigue;

@@ -81,6 +81,14 @@ enum Command {
     Scenarios,
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
+    /// Recompute lifetime.parquet from one or several result folders of one study (its shards).
+    Aggregate {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where lifetime.parquet goes (default: the first folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Rate data from elsewhere with drivelanes' fatigue code.
     Rate {
         #[command(subcommand)]
@@ -115,6 +123,19 @@ enum RateWhat {
         /// Life exponent: 3 (ball) or 3.333 (roller).
         #[arg(long)]
         p: f64,
+        #[arg(long)]
+        json: bool,
+    },
+    /// ISO 6336 root and flank rating of a gear's torque LDD (stresses per bin, Miner, T_eq).
+    Gear {
+        /// CSV or Parquet: `load` (torque on the gear, N m) and `revolutions`, or `load`,
+        /// `time_s` and `speed_rpm`.
+        #[arg(long)]
+        ldd: PathBuf,
+        /// The gear: teeth, mating_teeth, module, angles, face width, contacts per revolution,
+        /// and [factors] (README: rate gear).
+        #[arg(long)]
+        gear: PathBuf,
         #[arg(long)]
         json: bool,
     },
@@ -219,6 +240,17 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     }
                     print_rating(&rate::rate_bearing(&ldd, c_n, p)?, json);
                 }
+                RateWhat::Gear { ldd, gear, json } => {
+                    let r = rate::rate_gear(&ldd, &gear)?;
+                    if json {
+                        println!("{}", serde_json::to_string(&r).unwrap_or_default());
+                    } else {
+                        println!("tooth root (ISO 6336-3), equivalent torque in N m:");
+                        print_rating(&r.gear_root, false);
+                        println!("flank (ISO 6336-2), equivalent torque in N m:");
+                        print_rating(&r.gear_flank, false);
+                    }
+                }
                 RateWhat::Shaft {
                     series,
                     column,
@@ -253,6 +285,18 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             for (name, text) in scenario::EMBEDDED {
                 println!("{name:<18} {}", scenario::summary(text));
             }
+            Ok(())
+        }
+        Command::Aggregate { dirs, out } => {
+            let a = drivelanes::aggregate::aggregate(&dirs, out.as_deref())?;
+            println!(
+                "lifetime.parquet in {}: {} rows from {} cases of {} folder(s), baseline {}",
+                a.out.display(),
+                a.rows.len(),
+                a.cases,
+                dirs.len(),
+                a.baseline
+            );
             Ok(())
         }
         Command::Adapters => {

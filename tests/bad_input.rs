@@ -365,3 +365,64 @@ fn an_unknown_adapter_is_refused_with_the_adapters_found() {
     );
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn fatigue_inputs_are_checked_by_key() {
+    // A bearing on a stage that is not parallel.
+    let t = refused(
+        "bearing-stage",
+        |s| {
+            s + "\n[fatigue]\nbearings = [{ name = \"x\", stage = \"stage1\", gear = \"pinion\", position_m = 0.3, type = \"roller\", dynamic_rating_n = 1e6 }]\n"
+        },
+        &[],
+    );
+    assert!(
+        t.contains("key `fatigue.bearings[0].stage`")
+            && t.contains("no parallel stage `stage1`")
+            && t.contains("hss"),
+        "{t}"
+    );
+    // Bearings on one side of the gear leave the shaft's reactions undefined.
+    let t = refused(
+        "bearing-side",
+        |s| {
+            s + "\n[fatigue]\nbearings = [{ name = \"x\", stage = \"hss\", gear = \"pinion\", position_m = 0.3, type = \"roller\", dynamic_rating_n = 1e6 }]\n"
+        },
+        &[],
+    );
+    assert!(
+        t.contains("key `fatigue.bearings[0].position_m`") && t.contains("one side"),
+        "{t}"
+    );
+    // A gear override for a gear the model does not rate, with the nearest name.
+    let t = refused(
+        "gear-name",
+        |s| s + "\n[fatigue.gears.hss_pinon]\nsigma_flim_mpa = 450.0\n",
+        &[],
+    );
+    assert!(
+        t.contains("key `fatigue.gears.hss_pinon`") && t.contains("did you mean `hss_pinion`?"),
+        "{t}"
+    );
+    // A shaft channel that does not exist.
+    let t = refused(
+        "shaft-channel",
+        |s| s + "\n[fatigue]\nshafts = [{ channel = \"lss_torqe_nm\", wohler_exponent = 4.0 }]\n",
+        &[],
+    );
+    assert!(
+        t.contains("key `fatigue.shafts[0].channel`")
+            && t.contains("did you mean `lss_torque_nm`?"),
+        "{t}"
+    );
+    // A negative material limit.
+    let t = refused(
+        "sigma",
+        |s| s + "\n[fatigue.gear]\nsigma_hlim_mpa = -1500.0\n",
+        &[],
+    );
+    assert!(
+        t.contains("key `fatigue.gear.sigma_hlim_mpa`") && t.contains("positive"),
+        "{t}"
+    );
+}

@@ -162,3 +162,119 @@ pub fn rate_shaft(
         ),
     })
 }
+
+/// A gear to rate with `rate gear`, as GEAR.toml gives it.
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearSpec {
+    /// Teeth of the rated gear and of its mate.
+    pub teeth: u32,
+    pub mating_teeth: u32,
+    /// A ring-gear pair (internal teeth).
+    #[serde(default)]
+    pub internal: bool,
+    pub normal_module_m: f64,
+    pub pressure_angle_deg: f64,
+    #[serde(default)]
+    pub helix_angle_deg: f64,
+    pub face_width_m: f64,
+    /// Tooth contacts per revolution of the LDD (a sun with three planets: 3).
+    #[serde(default = "one_contact")]
+    pub contacts_per_revolution: u32,
+    #[serde(default = "iso_reference")]
+    pub sn_beyond_knee: crate::scenario::BeyondKnee,
+    #[serde(default)]
+    pub factors: crate::scenario::GearFactors,
+}
+
+fn one_contact() -> u32 {
+    1
+}
+fn iso_reference() -> crate::scenario::BeyondKnee {
+    crate::scenario::BeyondKnee::IsoReference
+}
+
+/// Root and flank ratings of one gear.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct GearRating {
+    pub gear_root: Rating,
+    pub gear_flank: Rating,
+}
+
+/// ISO 6336 rating of a torque LDD of one gear (`load` in N m on that gear, `revolutions` of it,
+/// relative to its carrier): stresses per bin, Miner over the tooth cycles, T_eq per mode with
+/// the torque exponent of the curve's finite-life line.
+pub fn rate_gear(ldd: &Path, gear: &Path) -> Result<GearRating> {
+    use super::iso6336::{self, PairGeometry};
+    let src = gear.display().to_string();
+    let text = std::fs::read_to_string(gear)
+        .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;
+    let spec: GearSpec = toml::from_str(&text).map_err(|e| {
+        InputError::new(&src, e.message().to_string())
+            .line(e.span().map(|s| text[..s.start].lines().count().max(1)))
+    })?;
+    for (k, v) in [
+        ("normal_module_m", spec.normal_module_m),
+        ("pressure_angle_deg", spec.pressure_angle_deg),
+        ("face_width_m", spec.face_width_m),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(
+                InputError::new(&src, format!("key `{k}` must be positive, got {v}")).into(),
+            );
+        }
+    }
+    if spec.teeth == 0 || spec.mating_teeth == 0 || spec.contacts_per_revolution == 0 {
+        return Err(InputError::new(
+            &src,
+            "teeth, mating_teeth and contacts_per_revolution must be at least 1",
+        )
+        .into());
+    }
+    let g = PairGeometry {
+        normal_module_m: spec.normal_module_m,
+        pressure_angle_deg: spec.pressure_angle_deg,
+        helix_angle_deg: spec.helix_angle_deg,
+        face_width_m: spec.face_width_m,
+        pinion_teeth: spec.teeth.min(spec.mating_teeth),
+        wheel_teeth: spec.teeth.max(spec.mating_teeth),
+        internal: spec.internal,
+    };
+    let beta = spec.helix_angle_deg.to_radians();
+    let base_radius =
+        spec.normal_module_m * spec.teeth as f64 / (2.0 * beta.cos()) * g.alpha_t().cos();
+    let bins = read_ldd(ldd)?;
+    let k = &spec.factors;
+    let (pitting, root) = iso6336::life_curves(k.material, spec.sn_beyond_knee);
+    let mut out = [(0.0, 0.0, 0.0); 2]; // damage, sum n T^p, cycles
+    let exponent = [root.stress_exponent(), pitting.stress_exponent() / 2.0];
+    for &(torque, revs) in &bins {
+        let n = revs * spec.contacts_per_revolution as f64;
+        let force = torque / base_radius;
+        let r = [
+            iso6336::root_stress_mpa(force, &g, k)
+                / (k.sigma_flim_mpa * k.y_st * k.root_life_factors),
+            iso6336::contact_stress_mpa(force, &g, k) / (k.sigma_hlim_mpa * k.flank_life_factors),
+        ];
+        let curves = [root, pitting];
+        for m in 0..2 {
+            out[m].0 += n / curves[m].cycles_to_failure(r[m]);
+            out[m].1 += n * torque.abs().powf(exponent[m]);
+            out[m].2 += n;
+        }
+    }
+    let rating = |m: usize| Rating {
+        equivalent_load: if out[m].2 > 0.0 {
+            (out[m].1 / out[m].2).powf(1.0 / exponent[m])
+        } else {
+            0.0
+        },
+        damage: Some(out[m].0),
+        life_revolutions: None,
+        cycles: None,
+    };
+    Ok(GearRating {
+        gear_root: rating(0),
+        gear_flank: rating(1),
+    })
+}

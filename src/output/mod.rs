@@ -2,6 +2,7 @@
 //! run's manifest.
 
 pub mod manifest;
+pub mod read;
 pub mod table;
 pub mod tables;
 

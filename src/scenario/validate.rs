@@ -362,7 +362,121 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
     Ok(())
 }
 
+fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
+    let f = &s.fatigue;
+    c.positive("fatigue.design_life_years", f.design_life_years)?;
+    if !(f.availability > 0.0 && f.availability <= 1.0) {
+        return Err(c.fail(
+            "fatigue.availability",
+            format!("{} is not a share of the design life", f.availability),
+            "a value in (0, 1]",
+        ));
+    }
+    c.positive("fatigue.equivalent_frequency_hz", f.equivalent_frequency_hz)?;
+    c.positive("fatigue.rainflow_sample_rate_hz", f.rainflow_sample_rate_hz)?;
+    let dt = s.study.time_step_s;
+    if f.rainflow_sample_rate_hz * dt > 1.0 + 1e-9 {
+        return Err(c.fail(
+            "fatigue.rainflow_sample_rate_hz",
+            format!(
+                "{} Hz is faster than the time step ({} Hz)",
+                f.rainflow_sample_rate_hz,
+                1.0 / dt
+            ),
+            format!("at most {} Hz", 1.0 / dt),
+        ));
+    }
+    for (i, sh) in f.shafts.iter().enumerate() {
+        c.positive(
+            &format!("fatigue.shafts[{i}].wohler_exponent"),
+            sh.wohler_exponent,
+        )?;
+    }
+    let gear_checks = |key: &str, g: &super::GearFactors| -> Result<()> {
+        for (name, v) in [
+            ("sigma_flim_mpa", g.sigma_flim_mpa),
+            ("sigma_hlim_mpa", g.sigma_hlim_mpa),
+            ("form_factor_y_f", g.form_factor_y_f),
+            ("stress_correction_y_s", g.stress_correction_y_s),
+            ("rim_y_b", g.rim_y_b),
+            ("deep_tooth_y_dt", g.deep_tooth_y_dt),
+            ("k_f_beta", g.k_f_beta),
+            ("k_f_alpha", g.k_f_alpha),
+            ("k_h_beta", g.k_h_beta),
+            ("k_h_alpha", g.k_h_alpha),
+            ("elasticity_z_e", g.elasticity_z_e),
+            ("contact_ratio_z_epsilon", g.contact_ratio_z_epsilon),
+            ("single_contact_z_b", g.single_contact_z_b),
+            ("zone_factor_z_h", g.zone_factor_z_h.unwrap_or(1.0)),
+            ("flank_life_factors", g.flank_life_factors),
+            ("y_st", g.y_st),
+            ("root_life_factors", g.root_life_factors),
+        ] {
+            c.positive(&format!("{key}.{name}"), v)?;
+        }
+        Ok(())
+    };
+    gear_checks("fatigue.gear", &f.gear)?;
+    for (name, o) in &f.gears {
+        gear_checks(&format!("fatigue.gears.{name}"), &f.gear.with(o))?;
+    }
+    for (i, b) in f.bearings.iter().enumerate() {
+        let k = |field: &str| format!("fatigue.bearings[{i}].{field}");
+        let parallel = s
+            .drivetrain
+            .stages
+            .iter()
+            .any(|st| matches!(st, Stage::Parallel { name, .. } if *name == b.stage));
+        if !parallel {
+            let names: Vec<&str> = s
+                .drivetrain
+                .stages
+                .iter()
+                .filter(|st| matches!(st, Stage::Parallel { .. }))
+                .map(|st| st.name())
+                .collect();
+            return Err(c.fail(
+                &k("stage"),
+                format!("no parallel stage `{}`", b.stage),
+                format!("the name of a parallel stage: {}", names.join(", ")),
+            ));
+        }
+        c.positive(&k("dynamic_rating_n"), b.dynamic_rating_n)?;
+        if !(b.position_m.is_finite() && b.position_m != 0.0) {
+            return Err(c.fail(
+                &k("position_m"),
+                format!("{} is not beside the gear", b.position_m),
+                "a distance from the gear's centre plane, negative on one side, positive on the other",
+            ));
+        }
+        for (field, v) in [("e", b.e), ("x", b.x), ("y", b.y)] {
+            c.non_negative(&k(field), v)?;
+        }
+        if f.bearings[..i].iter().any(|o| o.name == b.name) {
+            return Err(c.fail(
+                &k("name"),
+                format!("`{}` is named twice", b.name),
+                "a name per bearing",
+            ));
+        }
+        let side = |sign: f64| {
+            f.bearings
+                .iter()
+                .any(|o| o.stage == b.stage && o.gear == b.gear && o.position_m.signum() == sign)
+        };
+        if !(side(-1.0) && side(1.0)) {
+            return Err(c.fail(
+                &k("position_m"),
+                format!("the {:?} shaft of stage `{}` has bearings on one side of its gear only", b.gear, b.stage),
+                "bearings at negative and at positive positions, so that the shaft's reactions are defined",
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
+    validate_fatigue(c, s)?;
     let t = &s.turbine;
     c.positive("turbine.rotor_radius_m", t.rotor_radius_m)?;
     c.positive("turbine.air_density_kgpm3", t.air_density_kgpm3)?;
@@ -402,6 +516,14 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     }
     for (i, stage) in d.stages.iter().enumerate() {
         let k = |f: &str| format!("drivetrain.stages[{i}].{f}");
+        let face_width = match stage {
+            Stage::Planetary { face_width_m, .. } | Stage::Parallel { face_width_m, .. } => {
+                *face_width_m
+            }
+        };
+        if let Some(b) = face_width {
+            c.positive(&k("face_width_m"), b)?;
+        }
         match stage {
             Stage::Planetary {
                 planets,

@@ -1,0 +1,154 @@
+//! `drivelanes aggregate`: the lifetime tables recomputed from written results, one folder or
+//! several (the shards of one study), from `cases.parquet` and `damage.parquet` alone.
+
+use crate::error::{Error, Result};
+use crate::fatigue::assess::DamageRow;
+use crate::fatigue::lifetime::{self, CaseWeight, LifetimeRow, LifetimeSettings};
+use crate::output::read::{number, read_table, text};
+use crate::output::{tables, TableWriter};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+pub struct Aggregated {
+    pub out: PathBuf,
+    pub cases: usize,
+    pub rows: Vec<LifetimeRow>,
+    pub baseline: String,
+}
+
+fn mode_name(m: &str) -> Option<&'static str> {
+    ["gear_root", "gear_flank", "bearing", "shaft_del"]
+        .into_iter()
+        .find(|k| *k == m)
+}
+
+/// Reads every folder, checks that they come from one study, and writes lifetime.parquet to
+/// `out` (default: the first folder).
+pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
+    if dirs.is_empty() {
+        return Err(Error::Usage(
+            "aggregate: give at least one result folder".into(),
+        ));
+    }
+    let mut weights: Vec<CaseWeight> = vec![];
+    let mut damage: Vec<Option<Vec<DamageRow>>> = vec![];
+    let mut where_from: HashMap<String, PathBuf> = HashMap::new();
+    let mut first: Option<(String, String, LifetimeSettings, String, PathBuf)> = None;
+    let mut meta = vec![];
+    for dir in dirs {
+        let cases_path = dir.join("cases.parquet");
+        let damage_path = dir.join("damage.parquet");
+        for p in [&cases_path, &damage_path] {
+            if !p.exists() {
+                return Err(Error::Usage(format!(
+                    "aggregate: {} is missing: {} is not a complete result folder",
+                    p.display(),
+                    dir.display()
+                )));
+            }
+        }
+        let cases = read_table(&cases_path)?;
+        let dmg = read_table(&damage_path)?;
+        let hash = dmg
+            .metadata
+            .get("drivelanes.scenario_sha256")
+            .cloned()
+            .unwrap_or_default();
+        let study = dmg
+            .metadata
+            .get("drivelanes.study")
+            .cloned()
+            .unwrap_or_default();
+        let life: serde_json::Value = dmg
+            .metadata
+            .get("drivelanes.lifetime")
+            .and_then(|s| serde_json::from_str(s).ok())
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "aggregate: {} has no lifetime settings (written by an older drivelanes?)",
+                    damage_path.display()
+                ))
+            })?;
+        let settings: LifetimeSettings =
+            serde_json::from_value(life["settings"].clone()).map_err(|e| {
+                Error::Usage(format!("{}: lifetime settings: {e}", damage_path.display()))
+            })?;
+        let baseline = life["baseline"].as_str().unwrap_or("").to_string();
+        match &first {
+            None => {
+                meta = dmg
+                    .metadata
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.clone()))
+                    .collect();
+                first = Some((hash, study, settings, baseline, dir.clone()));
+            }
+            Some((h, s, _, _, d)) if *h != hash => {
+                return Err(Error::Usage(format!(
+                    "aggregate: {} (study `{study}`, scenario sha256 {}) and {} (study `{s}`, sha256 {}) come from different studies; aggregate the folders of one study",
+                    dir.display(),
+                    &hash[..hash.len().min(12)],
+                    d.display(),
+                    &h[..h.len().min(12)]
+                )))
+            }
+            _ => {}
+        }
+        let mut by_case: HashMap<String, Vec<DamageRow>> = HashMap::new();
+        for (i, r) in dmg.rows.iter().enumerate() {
+            let id = text(r, "case_id", &damage_path, i)?;
+            let mode = text(r, "mode", &damage_path, i)?;
+            let need = |k: &str| -> Result<f64> {
+                number(r, k, &damage_path, i)?.ok_or_else(|| {
+                    Error::Usage(format!("{} row {i}: `{k}` is null", damage_path.display()))
+                })
+            };
+            by_case.entry(id).or_default().push(DamageRow {
+                component: text(r, "component", &damage_path, i)?,
+                mode: mode_name(&mode).ok_or_else(|| {
+                    Error::Usage(format!(
+                        "{} row {i}: unknown mode `{mode}`",
+                        damage_path.display()
+                    ))
+                })?,
+                exponent: need("exponent")?,
+                equivalent_load: need("equivalent_load")?,
+                unit: text(r, "unit", &damage_path, i)?,
+                cycles: need("cycles")?,
+                damage: number(r, "damage", &damage_path, i)?,
+                equivalent_cycles: number(r, "equivalent_cycles", &damage_path, i)?,
+            });
+        }
+        for (i, r) in cases.rows.iter().enumerate() {
+            let id = text(r, "case_id", &cases_path, i)?;
+            if let Some(other) = where_from.insert(id.clone(), dir.clone()) {
+                return Err(Error::Usage(format!(
+                    "aggregate: case {id} is in both {} and {}; give each part of the study once",
+                    other.display(),
+                    dir.display()
+                )));
+            }
+            weights.push(CaseWeight {
+                design: text(r, "design", &cases_path, i)?,
+                variant: text(r, "variant", &cases_path, i)?,
+                wind_speed_mps: number(r, "wind_speed_mps", &cases_path, i)?.unwrap_or(0.0),
+                seed: number(r, "seed", &cases_path, i)?.unwrap_or(0.0) as u64,
+                probability: number(r, "wind_bin_probability", &cases_path, i)?,
+            });
+            damage.push(by_case.remove(&id));
+        }
+    }
+    let (_, _, settings, baseline, first_dir) = first.expect("one folder at least");
+    let rows = lifetime::lifetime(&weights, &damage, &settings, &baseline);
+    let out = out.map(Path::to_path_buf).unwrap_or(first_dir);
+    std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
+    let mut t = TableWriter::create(&out, "lifetime", tables::LIFETIME, &meta)?;
+    t.write(&tables::lifetime_columns(&rows))?;
+    t.finish()?;
+    Ok(Aggregated {
+        out,
+        cases: weights.len(),
+        rows,
+        baseline,
+    })
+}

@@ -1,0 +1,341 @@
+//! Fatigue end to end: per-case damage from solved lanes, lifetime tables of a run, `aggregate`
+//! and `rate gear`, each against a closed form or an independent route.
+
+mod common;
+
+use common::*;
+use drivelanes::fatigue::assess::{case_damage, DamageRow};
+use drivelanes::pipeline::{prepare, solve_cases, Prepared};
+use drivelanes::solve::Precision;
+use std::collections::BTreeMap;
+
+fn sets(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
+/// Damage rows of the DT1 case at 16 m/s of the steady study, with the given duration and a 1 s
+/// transient; and the mean rotor speed of its record.
+fn steady_damage(duration: &str) -> (Prepared, Vec<DamageRow>, f64) {
+    let prep = prepare(
+        Some("nrel5mw-steady"),
+        &sets(&[
+            ("study.duration_s", duration),
+            ("study.transient_s", "1.0"),
+            ("matrix.wind_speeds_mps", "[16.0]"),
+        ]),
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let v = &prep.variants[0];
+    let record = prep.study.base.study.duration_s - 1.0;
+    let rows = case_damage(&v.model, &v.study.fatigue, &v.rainflow, &r[0], record);
+    let rotor = v.model.channel_index("rotor_speed_rpm").unwrap();
+    let omega = r[0].stats[rotor].mean * std::f64::consts::PI / 30.0;
+    (prep, rows, omega)
+}
+
+fn find<'a>(rows: &'a [DamageRow], component: &str, mode: &str) -> &'a DamageRow {
+    rows.iter()
+        .find(|r| r.component == component && r.mode == mode)
+        .unwrap_or_else(|| panic!("no {component} {mode}"))
+}
+
+#[test]
+fn doubling_the_record_doubles_gear_and_bearing_damage() {
+    let (_, one, _) = steady_damage("3.0");
+    let (_, two, _) = steady_damage("5.0");
+    assert_eq!(one.len(), two.len());
+    for (a, b) in one.iter().zip(&two) {
+        if let (Some(da), Some(db)) = (a.damage, b.damage) {
+            // Steady wind, so the last two seconds repeat the first two: twice the cycles in the
+            // same bins. The part-period at the record's ends is what differs: stage 1 meshes 11
+            // times a second, so 2 s hold 22 periods and the highest bins, which carry a damage
+            // going as the stress to the 50th power beyond the knee, may gain or lose a visit of
+            // a period in 22: hence 5 %.
+            assert!(da > 0.0, "{} {} has no damage", a.component, a.mode);
+            let ratio = db / da;
+            assert!(
+                (ratio - 2.0).abs() < 0.1,
+                "{} {}: damage ratio {ratio}",
+                a.component,
+                a.mode
+            );
+            // Cycles are revolutions: twice, to the speed's small drift (1e-3).
+            assert!((b.cycles / a.cycles - 2.0).abs() < 2e-3);
+        }
+    }
+}
+
+#[test]
+fn planetary_cycle_counts_follow_the_relative_speeds() {
+    let (prep, rows, omega) = steady_damage("2.0");
+    let t = 1.0;
+    let turns = |rad_per_s: f64| t * rad_per_s / std::f64::consts::TAU;
+    // Stage 1 (ring fixed, carrier at rotor speed): the planet turns at omega zr/zp relative to
+    // the carrier and meshes with the sun and the ring once each per relative turn; the sun turns
+    // at omega zr/zs relative to it and meets 3 planets per turn; the ring turns at omega relative
+    // to the carrier and meets 3 planets per turn. The LDDs count the deviation speeds too, which
+    // in steady wind add well under 1e-3.
+    let (zs, zp, zr) = (19.0, 17.0, 56.0);
+    for (component, want) in [
+        ("stage1_planet1", 2.0 * turns(omega * zr / zp)),
+        ("stage1_sun", 3.0 * turns(omega * zr / zs)),
+        ("stage1_ring", 3.0 * turns(omega)),
+    ] {
+        let got = find(&rows, component, "gear_root").cycles;
+        assert!(
+            (got / want - 1.0).abs() < 1e-3,
+            "{component}: {got} cycles, expected {want}"
+        );
+    }
+    // The HSS pinion: one contact per revolution at the rotor speed times the gear ratio.
+    let ratio = prep.variants[0].model.gear_ratio;
+    let got = find(&rows, "hss_pinion", "gear_flank").cycles;
+    assert!((got / turns(omega * ratio) - 1.0).abs() < 1e-3, "{got}");
+    // HS-A turns with the pinion: its revolutions are the pinion's.
+    assert!((find(&rows, "hs_a", "bearing").cycles / got - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_hss_bearing_loads_are_the_static_reactions_of_the_mesh_force() {
+    let (prep, rows, _) = steady_damage("2.0");
+    let v = &prep.variants[0];
+    let r = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let mesh = v.model.channel_index("hss_mesh_force_n").unwrap();
+    let f = r[0].stats[mesh].mean;
+    // Default positions: HS-A at -0.35 m, HS-B and HS-C at +0.30 and +0.45 m (their support at
+    // +0.375 m). HS-A carries 0.375 / 0.725 of the in-plane force; HS-B and HS-C half of
+    // 0.35 / 0.725 each plus half the axial force F_t tan(10 deg), F_t = F cos(alpha_t); their
+    // P = F_r while F_a / F_r <= e = 0.43, else 0.4 F_r + 1.4 F_a.
+    let at = (20f64.to_radians().tan() / 10f64.to_radians().cos()).atan();
+    let fr_b = 0.5 * 0.35 / 0.725;
+    let fa_b = 0.5 * at.cos() * 10f64.to_radians().tan();
+    let p_b = if fa_b / fr_b <= 0.43 {
+        fr_b
+    } else {
+        0.4 * fr_b + 1.4 * fa_b
+    };
+    for (name, share) in [("hs_a", 0.375 / 0.725), ("hs_b", p_b), ("hs_c", p_b)] {
+        let c = v.model.channel_index(&format!("{name}_load_n")).unwrap();
+        let p = r[0].stats[c].mean;
+        assert!(
+            (p / (share * f) - 1.0).abs() < 1e-9,
+            "{name}: {p} vs {}",
+            share * f
+        );
+        // The bearing's equivalent load over revolutions is within the LDD's bin quantisation
+        // (half a bin of 3/64 of the rated load) of the mean load, the load being nearly steady.
+        let eq = find(&rows, name, "bearing").equivalent_load;
+        assert!((eq / p - 1.0).abs() < 0.03, "{name}: P_eq {eq} vs mean {p}");
+    }
+}
+
+fn lifetime_rows(dir: &std::path::Path) -> Vec<BTreeMap<String, parquet::record::Field>> {
+    rows(&dir.join("lifetime.parquet"))
+}
+
+fn opt(r: &BTreeMap<String, parquet::record::Field>, k: &str) -> Option<f64> {
+    match &r[k] {
+        parquet::record::Field::Null => None,
+        _ => Some(f(r, k)),
+    }
+}
+
+#[test]
+fn the_default_study_rates_every_gear_bearing_and_shaft_against_the_baseline() {
+    let out = temp_path("lifetime");
+    let o = drivelanes(&[
+        "run",
+        "--set",
+        "study.duration_s=3.0",
+        "--set",
+        "study.transient_s=1.0",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("Lifetime damage"), "{}", text(&o));
+    let life = lifetime_rows(&out);
+    let mut gears = vec![];
+    for stage in ["stage1", "stage2"] {
+        gears.push(format!("{stage}_sun"));
+        gears.push(format!("{stage}_ring"));
+        for p in 1..=3 {
+            gears.push(format!("{stage}_planet{p}"));
+        }
+    }
+    gears.push("hss_pinion".into());
+    gears.push("hss_wheel".into());
+    for variant in ["DT1", "DT2"] {
+        for design in ["LC0", "LC1", "LC2"] {
+            let mine: Vec<_> = life
+                .iter()
+                .filter(|r| s(r, "variant") == variant && s(r, "design") == design)
+                .collect();
+            let has = |c: &str, m: &str| {
+                mine.iter()
+                    .any(|r| s(r, "component") == c && s(r, "mode") == m)
+            };
+            for g in &gears {
+                assert!(
+                    has(g, "gear_root") && has(g, "gear_flank"),
+                    "{variant} {design} {g}"
+                );
+            }
+            for b in ["hs_a", "hs_b", "hs_c"] {
+                assert!(has(b, "bearing"), "{variant} {design} {b}");
+            }
+            for sh in ["lss", "hss"] {
+                assert!(has(sh, "shaft_del"), "{variant} {design} {sh}");
+            }
+            for r in &mine {
+                let change = opt(r, "change_vs_baseline_pct");
+                assert!(change.is_some(), "{r:?}");
+                if design == "LC0" {
+                    assert_eq!(change, Some(0.0));
+                }
+                // Two seeds: an interval around the mean.
+                assert_eq!(f(r, "seeds"), 2.0);
+                let value = opt(r, "damage").unwrap_or(f(r, "equivalent_load"));
+                let (lo, hi) = (opt(r, "ci_low").unwrap(), opt(r, "ci_high").unwrap());
+                assert!(lo <= value && value <= hi, "{r:?}");
+            }
+        }
+    }
+    let root = |design: &str| {
+        life.iter()
+            .find(|r| {
+                s(r, "variant") == "DT1"
+                    && s(r, "design") == design
+                    && s(r, "component") == "hss_pinion"
+                    && s(r, "mode") == "gear_root"
+            })
+            .map(|r| f(r, "damage"))
+            .unwrap()
+    };
+    assert!(
+        root("LC1") > root("LC0"),
+        "LC1 {} vs LC0 {}",
+        root("LC1"),
+        root("LC0")
+    );
+
+    // aggregate recomputes the same table from cases.parquet and damage.parquet alone.
+    let again = temp_path("aggregate");
+    let o = drivelanes(&[
+        "aggregate",
+        out.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(lifetime_rows(&again), life);
+    // The same folder twice holds every case twice, which aggregate refuses.
+    let o = drivelanes(&["aggregate", out.to_str().unwrap(), out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("is in both"), "{}", text(&o));
+    // A folder of another study is refused by its scenario hash.
+    let other = temp_path("aggregate-other");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-steady",
+        "--set",
+        "study.duration_s=1.5",
+        "--set",
+        "study.transient_s=1.0",
+        "--out",
+        other.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = drivelanes(&["aggregate", out.to_str().unwrap(), other.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("come from different studies"),
+        "{}",
+        text(&o)
+    );
+    // One seed: the interval is reported as not available, not as zero width.
+    for r in lifetime_rows(&other) {
+        assert_eq!(f(&r, "seeds"), 1.0);
+        assert_eq!((opt(&r, "ci_low"), opt(&r, "ci_high")), (None, None));
+    }
+}
+
+const PINION: &str = "teeth = 24\nmating_teeth = 95\nnormal_module_m = 0.014\npressure_angle_deg = 20.0\nhelix_angle_deg = 10.0\nface_width_m = 0.360\n";
+
+fn rate_gear(ldd: &str, gear: &str) -> serde_json::Value {
+    let dir = temp_path("rate-gear");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("ldd.csv"), ldd).unwrap();
+    std::fs::write(dir.join("gear.toml"), gear).unwrap();
+    let o = drivelanes(&[
+        "rate",
+        "gear",
+        "--ldd",
+        dir.join("ldd.csv").to_str().unwrap(),
+        "--gear",
+        dir.join("gear.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn rate_gear_gives_a_constant_load_as_its_equivalent_and_damage_in_proportion() {
+    // 45 kN m on the HSS pinion in three rows: T_eq is that load in both modes (each has its own
+    // exponent, 8.738 and 6.611), exactly up to round-off.
+    let once = rate_gear(
+        "load,revolutions\n45000,1e7\n45000,2e7\n45000,5e6\n",
+        PINION,
+    );
+    let twice = rate_gear(
+        "load,revolutions\n45000,2e7\n45000,4e7\n45000,1e7\n",
+        PINION,
+    );
+    for mode in ["gear_root", "gear_flank"] {
+        let t = once[mode]["equivalent_load"].as_f64().unwrap();
+        assert!((t / 45000.0 - 1.0).abs() < 1e-12, "{mode}: {t}");
+        let (d1, d2) = (
+            once[mode]["damage"].as_f64().unwrap(),
+            twice[mode]["damage"].as_f64().unwrap(),
+        );
+        assert!(
+            d1 > 0.0 && (d2 / d1 - 2.0).abs() < 1e-12,
+            "{mode}: {d1} {d2}"
+        );
+    }
+    // The flank by hand: sigma_H of 45 kN m through the ISO 6336-2 formula with the default
+    // factors; N from Z_NT's finite-life line, (5e7 / N)^0.0756 = sigma_H / sigma_Hlim, if it is
+    // above the limit, else from the reference line beyond the knee.
+    let (m, z1, z2, b) = (0.014f64, 24.0f64, 95.0f64, 0.360f64);
+    let beta = 10f64.to_radians();
+    let at = (20f64.to_radians().tan() / beta.cos()).atan();
+    let d1 = z1 * m / beta.cos();
+    let ft = 45000.0 / (d1 / 2.0); // tangential force at the reference circle
+    let beta_b = (beta.tan() * at.cos()).atan();
+    let z_h = (2.0 * beta_b.cos() / (at.cos() * at.sin())).sqrt();
+    let u = z2 / z1;
+    let sigma_h = z_h * 189.8 * 0.9 / beta.cos().sqrt()
+        * (ft * (u + 1.0) / (d1 * 1e3 * b * 1e3 * u)).sqrt()
+        * 1.15f64.sqrt();
+    let ratio = sigma_h / 1500.0;
+    let n = if ratio > 1.0 {
+        5e7 * ratio.powf(-1.0 / 0.0756)
+    } else {
+        5e7 * ratio.powf(-1.0 / 0.0306)
+    };
+    let want = 3.5e7 / n;
+    let got = once["gear_flank"]["damage"].as_f64().unwrap();
+    assert!(
+        (got / want - 1.0).abs() < 1e-9,
+        "{got} vs {want} (sigma_H {sigma_h})"
+    );
+}

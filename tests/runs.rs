@@ -202,6 +202,8 @@ want = {
  "channel_stats": ["case_id","channel","unit","mean","std","min","max"],
  "ldd": ["case_id","component","quantity","unit","bin_lo","bin_hi","time_s","revolutions","shaft"],
  "series": ["case_id","channel","t_s","value"],
+ "damage": ["case_id","component","mode","exponent","equivalent_load","unit","cycles","damage","equivalent_cycles"],
+ "lifetime": ["design","variant","component","mode","exponent","unit","damage","ci_low","ci_high","equivalent_load","seeds","change_vs_baseline_pct"],
 }
 for name, cols in want.items():
     t = pq.read_table(f"{d}/{name}.parquet")
@@ -211,6 +213,9 @@ for name, cols in want.items():
     assert meta[b"drivelanes.study"] == b"nrel5mw-steady", meta
 c = pq.read_table(f"{d}/cases.parquet").to_pylist()
 assert [r["status"] for r in c] == ["ok", "ok"], c
+life = pq.read_table(f"{d}/lifetime.parquet").to_pylist()
+assert {r["mode"] for r in life} == {"gear_root", "gear_flank", "bearing", "shaft_del"}, life
+assert all(r["ci_low"] is None for r in life), "one seed: no interval"
 print("pyarrow ok")
 "#;
     let o = std::process::Command::new("python3")

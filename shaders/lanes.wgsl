@@ -60,6 +60,8 @@ struct Params {
 @group(0) @binding(7) var<storage, read_write> series_out: array<R>;
 
 const NO_SERIES: u32 = 0xffffffffu;
+// An event step meaning "never" (program::NEVER).
+const NEVER: u32 = 0xffffffffu;
 
 // Selects rather than the max/min built-ins, whose NaN behaviour WGSL leaves open: these match
 // the CPU kernel's `Real::max`/`Real::min` exactly.

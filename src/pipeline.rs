@@ -16,7 +16,6 @@ use crate::reduce::LaneResult;
 use crate::scenario::{self, Aero, Case, CaseFilter, LoadedStudy, Study, WindModel};
 use crate::solve::gpu::{self, AdapterRecord, Gpu};
 use crate::solve::{self, ChunkPartial, Lanes, Plan, Precision, Sink};
-use bytemuck::Zeroable;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -305,12 +304,23 @@ pub fn lane_setup(
     let p = &v.model.program;
     let op = operating_point(&p.header, &p.cq_table, &p.controller, v.model.gear_ratio, case.wind_speed_mps)
         .ok_or_else(|| format!("no steady operating point at {} m/s (below what the rotor can turn at, or beyond what pitch can shed)", case.wind_speed_mps))?;
-    let psi = modal::static_deflection(p, op.aero_torque_nm, op.generator_torque_nm);
-    let mut input = LaneInput::zeroed();
+    let mut psi = modal::static_deflection(p, op.aero_torque_nm, op.generator_torque_nm);
+    let mut input = LaneInput::no_events();
     input.rotor_speed_radps = op.rotor_speed_radps;
     input.pitch_rad = op.pitch_rad;
     input.generator_torque_nm = op.generator_torque_nm;
     input.pitch_integral = op.pitch_integral;
+    if case.fault != "none" {
+        let fault = &v.study.faults[&case.fault];
+        apply_fault(prep, v, case, fault, &mut input, &mut psi);
+    }
+    if p.electrical.model == crate::program::GEN_DFIG {
+        input.electrical_state = model::dfig_steady_state(
+            &p.electrical,
+            p.header.pole_pairs,
+            input.generator_torque_nm,
+        );
+    }
     let orders = ripple::study_orders(&v.study.designs);
     ripple::fill_lane(&v.study.designs[&case.design], &orders, &mut input);
     let excitation = match &v.study.wind.model {
@@ -358,6 +368,69 @@ pub fn lane_setup(
         psi,
         excitation,
     })
+}
+
+/// A fault's event windows in steps, and for a start-up its initial conditions: the rotor idling
+/// slowly with the generator disengaged and nothing loaded.
+fn apply_fault(
+    prep: &Prepared,
+    v: &VariantModel,
+    case: &Case,
+    fault: &scenario::Fault,
+    input: &mut LaneInput,
+    psi: &mut [f64],
+) {
+    use rand::{Rng, SeedableRng};
+    let dt = v.study.study.time_step_s;
+    let step = |t: f64| (t / dt).round().clamp(0.0, u32::MAX as f64 - 1.0) as u32;
+    match fault {
+        scenario::Fault::VoltageDip {
+            start_s,
+            duration_s,
+            duration_jitter_s,
+            remaining_voltage,
+        } => {
+            // Drawn per wind realisation, not per case, so that designs and variants compare
+            // under the same dip (common random numbers, as for the wind).
+            let label = format!(
+                "fault/{}/ws{}/s{}",
+                case.fault, case.wind_speed_mps, case.seed
+            );
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(scenario::stream_seed(
+                prep.study.base.study.seed,
+                &label,
+            ));
+            let jitter = duration_jitter_s * (2.0 * rng.random::<f64>() - 1.0);
+            input.dip_start_step = step(*start_s);
+            input.dip_end_step = step(start_s + duration_s + jitter);
+            input.dip_voltage = *remaining_voltage;
+        }
+        scenario::Fault::Disconnection { at_s } => input.disconnect_step = step(*at_s),
+        scenario::Fault::EmergencyStop {
+            disconnect_s,
+            brake_start_s,
+            brake_full_s,
+            pitch_rate_degps,
+        } => {
+            input.disconnect_step = step(*disconnect_s);
+            input.estop_step = step(*brake_start_s);
+            input.brake_ramp_steps = step(brake_full_s - brake_start_s).max(1);
+            input.feather_rate_radps = pitch_rate_degps.to_radians();
+        }
+        scenario::Fault::StartUp {
+            connect_s,
+            connect_ramp_s,
+            initial_rotor_speed_rpm,
+        } => {
+            input.connect_step = step(*connect_s);
+            input.connect_ramp_steps = step(*connect_ramp_s);
+            input.rotor_speed_radps = initial_rotor_speed_rpm * std::f64::consts::PI / 30.0;
+            input.generator_torque_nm = 0.0;
+            input.pitch_rad = v.model.program.controller.pitch_min_rad;
+            input.pitch_integral = 0.0;
+            psi.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
 }
 
 /// Progress of a run, shared by the worker threads: lane-steps and cases done, shown on a bar.
@@ -575,6 +648,7 @@ const OUTPUT_FILES: &[&str] = &[
     "series.parquet",
     "damage.parquet",
     "lifetime.parquet",
+    "contacts.parquet",
     "manifest.json",
 ];
 
@@ -719,6 +793,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
     ));
     let mut t_damage = TableWriter::create(&out, "damage", tables::DAMAGE, &fatigue_meta)?;
+    let mut t_contacts = TableWriter::create(&out, "contacts", tables::CONTACTS, &meta)?;
     let mut weights: Vec<CaseWeight> = Vec::with_capacity(prep.cases.len());
     let mut case_damage: Vec<Option<Vec<DamageRow>>> = Vec::with_capacity(prep.cases.len());
     let any_series = prep.cases.iter().any(|c| prep.series.matches(c));
@@ -888,6 +963,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             .and_then(|_| t_stats.write(&rows.stats()))
             .and_then(|_| t_ldd.write(&rows.ldd()))
             .and_then(|_| t_damage.write(&tables::damage_columns(&rows.damage)))
+            .and_then(|_| t_contacts.write(&rows.contacts()))
             .and_then(|_| match t_series.as_mut() {
                 Some(t) => t.write(&rows.series()),
                 None => Ok(()),
@@ -923,6 +999,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         Some(t_stats),
         Some(t_ldd),
         Some(t_damage),
+        Some(t_contacts),
         t_series,
     ]
     .into_iter()
@@ -1001,7 +1078,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
 /// deviation, and their change against the baseline design over the same cases.
 /// What became of one case of a batch.
 enum Outcome {
-    Solved(LaneResult),
+    Solved(Box<LaneResult>),
     Failed(String),
 }
 
@@ -1113,7 +1190,7 @@ fn solve_batch(
         match result {
             Ok(results) => {
                 for (&i, r) in idx.iter().zip(results) {
-                    outcomes[i] = Some(Outcome::Solved(r));
+                    outcomes[i] = Some(Outcome::Solved(Box::new(r)));
                 }
             }
             Err(why) => {
@@ -1293,6 +1370,11 @@ struct BatchRows {
     ts_s: [Vec<String>; 2],
     ts_v: [Vec<f64>; 2],
     damage: Vec<(String, DamageRow)>,
+    k_id: Vec<String>,
+    k_mesh: Vec<String>,
+    k_events: Vec<i64>,
+    k_time: Vec<f64>,
+    k_first: Vec<Option<f64>>,
 }
 
 impl BatchRows {
@@ -1321,7 +1403,33 @@ impl BatchRows {
         self.c_wall.push(wall);
     }
 
+    fn contacts(&mut self) -> Vec<Column> {
+        vec![
+            Column::Str(std::mem::take(&mut self.k_id)),
+            Column::Str(std::mem::take(&mut self.k_mesh)),
+            Column::I64(std::mem::take(&mut self.k_events)),
+            Column::F64(std::mem::take(&mut self.k_time)),
+            Column::OptF64(std::mem::take(&mut self.k_first)),
+        ]
+    }
+
     fn add_results(&mut self, prep: &Prepared, v: &VariantModel, case: &Case, r: &LaneResult) {
+        let dt = prep.study.base.study.time_step_s;
+        for (m, name) in v.model.mesh_names.iter().enumerate() {
+            self.k_id.push(case.id.clone());
+            self.k_mesh.push(name.clone());
+            self.k_events
+                .push(r.contact_events.get(m).copied().unwrap_or(0) as i64);
+            self.k_time
+                .push(r.contact_steps.get(m).copied().unwrap_or(0) as f64 * dt);
+            self.k_first.push(
+                r.contact_first_step
+                    .get(m)
+                    .copied()
+                    .flatten()
+                    .map(|s| s as f64 * dt),
+            );
+        }
         for (ch, st) in v.model.channels.iter().zip(&r.stats) {
             self.s[0].push(case.id.clone());
             self.s[1].push(ch.name.clone());

@@ -72,6 +72,7 @@ fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         }],
         ldds: vec![],
         cq_table: vec![0.0; 4],
+        electrical: Zeroable::zeroed(),
     }
 }
 
@@ -133,7 +134,7 @@ fn rk4_converges_at_fourth_order_on_a_linear_oscillator() {
         let p = oscillator(j0, j1, k, dt);
         let r = run_program(
             &p,
-            &[LaneInput::zeroed()],
+            &[LaneInput::no_events()],
             &[0.0, amp],
             n + 1,
             Precision::F64,

@@ -110,3 +110,11 @@ pub fn lifetime_columns(rows: &[crate::fatigue::lifetime::LifetimeRow]) -> Vec<s
         Column::OptF64(rows.iter().map(|r| r.change_vs_baseline_pct).collect()),
     ]
 }
+
+pub const CONTACTS: &[(&str, Kind)] = &[
+    ("case_id", Kind::Str),
+    ("component", Kind::Str),
+    ("events", Kind::I64),
+    ("time_s", Kind::F64),
+    ("first_t_s", Kind::OptF64),
+];

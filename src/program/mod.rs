@@ -128,6 +128,44 @@ pub const CH_GENERATOR_TORQUE: u32 = 4;
 pub const CH_WIND_SPEED: u32 = 5;
 pub const CH_PITCH: u32 = 6;
 pub const CH_GENERATOR_POWER: u32 = 7;
+/// The mechanical brake's torque on the generator shaft.
+pub const CH_BRAKE_TORQUE: u32 = 8;
+/// The grid voltage as a fraction of nominal (1 outside dips).
+pub const CH_GRID_VOLTAGE: u32 = 9;
+
+/// Generator models.
+pub const GEN_PMSG: u32 = 0;
+pub const GEN_INDUCTION: u32 = 1;
+pub const GEN_DFIG: u32 = 2;
+/// Electrical states of a DFIG: stator flux d and q, rotor current d and q (synchronous frame
+/// aligned with the nominal stator voltage, rotor quantities referred to the stator).
+pub const DFIG_STATES: usize = 4;
+/// A step index meaning "never" in a lane's event windows.
+pub const NEVER: u32 = u32::MAX;
+
+/// The generator's electrical model and the brake, SI units on the generator shaft.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Electrical {
+    pub model: u32,
+    /// Extra states after the electrical angle: DFIG_STATES for a DFIG, else 0.
+    pub n_states: u32,
+    pub induction_slope_nms: f64,
+    pub induction_sync_radps: f64,
+    pub induction_pull_out_nm: f64,
+    pub induction_connect_radps: f64,
+    pub dfig_stator_resistance_ohm: f64,
+    pub dfig_stator_inductance_h: f64,
+    pub dfig_magnetizing_h: f64,
+    pub dfig_grid_radps: f64,
+    /// Peak phase voltage (amplitude-invariant Park transform): sqrt(2/3) V_LL.
+    pub dfig_voltage_peak_v: f64,
+    /// 0: ideal current control.
+    pub dfig_current_bandwidth_radps: f64,
+    pub brake_torque_nm: f64,
+    pub brake_full_speed_radps: f64,
+    pub brake_off_speed_radps: f64,
+}
 
 /// A named output the reductions consume: `scale * quantity(kind, index)`.
 #[repr(C)]
@@ -195,6 +233,40 @@ pub struct LaneInput {
     pub generator_torque_nm: f64,
     pub pitch_integral: f64,
     pub electrical_angle_rad: f64,
+    /// Event windows in steps (NEVER: not in this case): the grid voltage is `dip_voltage` in
+    /// [dip_start, dip_end); the generator is disconnected from `disconnect_step`; from
+    /// `estop_step` the blades pitch to feather and the brake ramps in over `brake_ramp_steps`;
+    /// a start-up connects the generator from `connect_step` over `connect_ramp_steps`.
+    pub dip_start_step: u32,
+    pub dip_end_step: u32,
+    pub disconnect_step: u32,
+    pub estop_step: u32,
+    pub connect_step: u32,
+    pub connect_ramp_steps: u32,
+    pub brake_ramp_steps: u32,
+    pub _pad: u32,
+    pub dip_voltage: f64,
+    /// Feathering rate of an emergency stop, rad/s.
+    pub feather_rate_radps: f64,
+    /// Initial electrical states (DFIG: stator flux d, q in Wb; rotor current d, q in A).
+    pub electrical_state: [f64; DFIG_STATES],
+}
+
+impl LaneInput {
+    /// A lane with no events.
+    pub fn no_events() -> Self {
+        LaneInput {
+            dip_start_step: NEVER,
+            dip_end_step: NEVER,
+            disconnect_step: NEVER,
+            estop_step: NEVER,
+            connect_step: 0,
+            connect_ramp_steps: 0,
+            brake_ramp_steps: 1,
+            dip_voltage: 1.0,
+            ..Zeroable::zeroed()
+        }
+    }
 }
 
 /// The whole program of one batch.
@@ -210,13 +282,19 @@ pub struct LaneProgram {
     pub ldds: Vec<Ldd>,
     /// Cq values, row-major over TSR (rows) and pitch (columns).
     pub cq_table: Vec<f64>,
+    pub electrical: Electrical,
 }
 
 impl LaneProgram {
     /// Number of continuous states per lane: psi and psi' per DOF, the reference speed, one phase
-    /// per phase group and the generator's electrical angle.
+    /// per phase group, the generator's electrical angle, then the electrical model's states.
     pub fn n_state(&self) -> usize {
-        2 * self.dofs.len() + 1 + self.phase_groups.len() + 1
+        2 * self.dofs.len() + 1 + self.phase_groups.len() + 1 + self.electrical.n_states as usize
+    }
+
+    /// Index of the first electrical state.
+    pub fn first_electrical_state(&self) -> usize {
+        2 * self.dofs.len() + 2 + self.phase_groups.len()
     }
 
     /// Total LDD bins, underflow and overflow included.
@@ -236,6 +314,7 @@ impl LaneProgram {
             bytemuck::cast_slice(&self.channels),
             bytemuck::cast_slice(&self.ldds),
             bytemuck::cast_slice(&self.cq_table),
+            bytemuck::bytes_of(&self.electrical),
         ]
     }
 }

@@ -66,6 +66,10 @@ pub struct LaneResult {
     pub rainflow: Vec<Rainflow>,
     /// A rainflow block was not finite (the lane diverged); its counts are then meaningless.
     pub rainflow_broken: bool,
+    /// Per mesh: steps in counter-flank contact, contacts begun, first step of one.
+    pub contact_steps: Vec<u64>,
+    pub contact_events: Vec<u64>,
+    pub contact_first_step: Vec<Option<u64>>,
 }
 
 impl LaneResult {
@@ -96,6 +100,18 @@ impl LaneResult {
         }
         for c in 0..p.mean.len() {
             self.stats[c].merge(p.count, p.mean[c], p.m2[c], p.min[c], p.max[c]);
+        }
+        if self.contact_steps.len() < p.contact_steps.len() {
+            self.contact_steps.resize(p.contact_steps.len(), 0);
+            self.contact_events.resize(p.contact_steps.len(), 0);
+            self.contact_first_step.resize(p.contact_steps.len(), None);
+        }
+        for m in 0..p.contact_steps.len() {
+            self.contact_steps[m] += p.contact_steps[m];
+            self.contact_events[m] += p.contact_events[m];
+            if self.contact_first_step[m].is_none() {
+                self.contact_first_step[m] = p.contact_first_step[m];
+            }
         }
         for (a, b) in self.ldd_steps.iter_mut().zip(&p.ldd_steps) {
             *a += b;

@@ -6,7 +6,7 @@ pub mod matrix;
 pub mod schema;
 mod validate;
 
-pub use matrix::{expand_cases, Case, CaseFilter};
+pub use matrix::{expand_cases, stream_seed, Case, CaseFilter};
 pub use schema::*;
 
 use crate::error::{nearest, InputError, Result};

@@ -29,6 +29,9 @@ pub struct Study {
     pub run: RunSection,
     #[serde(default)]
     pub fatigue: FatigueSection,
+    /// Grid faults and manoeuvres the matrix's `faults` axis names.
+    #[serde(default)]
+    pub faults: BTreeMap<String, Fault>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -93,6 +96,29 @@ pub struct Drivetrain {
     pub stages: Vec<Stage>,
     pub coupling: Coupling,
     pub generator: GeneratorSection,
+    /// Mechanical brake on the generator shaft, used by emergency stops.
+    #[serde(default)]
+    pub brake: BrakeSection,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BrakeSection {
+    /// Full brake torque (its rating), N m on the generator shaft.
+    pub torque_nm: f64,
+    /// Generator speeds over which the brake is released (paper 002: from 10 down to 1 rad/s).
+    pub full_speed_radps: f64,
+    pub off_speed_radps: f64,
+}
+
+impl Default for BrakeSection {
+    fn default() -> Self {
+        BrakeSection {
+            torque_nm: 0.0,
+            full_speed_radps: 10.0,
+            off_speed_radps: 1.0,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -169,6 +195,110 @@ pub struct Coupling {
 pub struct GeneratorSection {
     pub inertia_kgm2: f64,
     pub pole_pairs: u32,
+    #[serde(default)]
+    pub model: GeneratorModel,
+    /// The induction generator's slip law (model = "induction").
+    #[serde(default)]
+    pub induction: Option<InductionSection>,
+    /// The DFIG's machine (model = "dfig").
+    #[serde(default)]
+    pub dfig: DfigSection,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum GeneratorModel {
+    /// Permanent magnet: the controller's torque plus the design's ripple harmonics.
+    #[default]
+    Pmsg,
+    /// Squirrel-cage induction: T = slope (omega - omega_sync), saturated at pull-out.
+    Induction,
+    /// Doubly fed induction generator: stator flux dynamics, rotor currents from the converter.
+    Dfig,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InductionSection {
+    /// R_T of paper 002, T = R_T (omega - omega_sync) on the generator shaft, N m s/rad.
+    pub slip_slope_nms_per_rad: f64,
+    pub sync_speed_rpm: f64,
+    pub pull_out_torque_nm: f64,
+    /// Connected only above this generator speed.
+    #[serde(default)]
+    pub connect_speed_rpm: f64,
+}
+
+/// Defaults: the 2 MW machine of Abad et al. (2011, ch. 3; reference/excitation_models.md 3.1),
+/// scaled to the turbine's rated power at the same per-unit impedances.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DfigSection {
+    pub line_voltage_v: f64,
+    pub grid_frequency_hz: f64,
+    pub stator_resistance_ohm: f64,
+    pub stator_leakage_h: f64,
+    pub magnetizing_h: f64,
+    /// The rating the impedances above are for; they scale by this over the turbine's rated
+    /// power (Z_base = V^2 / S).
+    pub parameter_power_w: f64,
+    /// Bandwidth of the rotor-side current control, rad/s; 0: ideal (rotor currents follow
+    /// their references at once).
+    pub current_bandwidth_radps: f64,
+}
+
+impl Default for DfigSection {
+    fn default() -> Self {
+        DfigSection {
+            line_voltage_v: 690.0,
+            grid_frequency_hz: 50.0,
+            stator_resistance_ohm: 2.6e-3,
+            stator_leakage_h: 87e-6,
+            magnetizing_h: 2.5e-3,
+            parameter_power_w: 2.0e6,
+            current_bandwidth_radps: 0.0,
+        }
+    }
+}
+
+/// A grid fault or manoeuvre, one value of the matrix's fault axis; times from the case's start.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Fault {
+    /// Symmetric voltage dip to `remaining_voltage` of nominal.
+    VoltageDip {
+        start_s: f64,
+        duration_s: f64,
+        /// The duration varies uniformly by up to this much either way, per seed (a whole number
+        /// of grid cycles nearly cancels the recovery transient, a half one doubles it).
+        #[serde(default)]
+        duration_jitter_s: f64,
+        remaining_voltage: f64,
+    },
+    /// The generator is disconnected: its torque drops to zero.
+    Disconnection { at_s: f64 },
+    /// Disconnection, then pitch to feather and the mechanical brake ramped in.
+    EmergencyStop {
+        disconnect_s: f64,
+        brake_start_s: f64,
+        brake_full_s: f64,
+        #[serde(default = "feather_rate")]
+        pitch_rate_degps: f64,
+    },
+    /// The rotor runs up with the generator disengaged, which is then connected progressively.
+    StartUp {
+        connect_s: f64,
+        connect_ramp_s: f64,
+        #[serde(default = "idle_rpm")]
+        initial_rotor_speed_rpm: f64,
+    },
+}
+
+fn feather_rate() -> f64 {
+    8.0
+}
+fn idle_rpm() -> f64 {
+    3.0
 }
 
 /// Defaults are Jonkman's baseline controller (DISCON.F90, reference/excitation_models.md 2.4(a)).

@@ -273,14 +273,20 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         }
     }
     for f in &m.faults {
-        if f != "none" {
+        if f != "none" && !s.faults.contains_key(f) {
+            let names: Vec<&str> = s.faults.keys().map(|k| k.as_str()).collect();
+            let help = match nearest(f, names.iter().copied()) {
+                Some(n) => format!("did you mean `{n}`? (\"none\" or a [faults.NAME])"),
+                None => format!("\"none\" or one of [faults]: {}", names.join(", ")),
+            };
             return Err(c.fail(
                 "matrix.faults",
-                format!("fault `{f}` is not available in this version"),
-                "allowed: \"none\" (grid faults and manoeuvres are planned)",
+                format!("fault `{f}` is not defined in [faults]"),
+                help,
             ));
         }
     }
+    validate_faults(&c, s)?;
     let mut orders: Vec<u32> = Vec::new();
     for (name, d) in &s.designs {
         let base = format!("designs.{name}");
@@ -358,6 +364,124 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             variant: Some(name),
         };
         validate_machine(&vc, variant)?;
+    }
+    Ok(())
+}
+
+fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
+    use super::Fault;
+    let dur = s.study.duration_s;
+    for (name, f) in &s.faults {
+        let k = |field: &str| format!("faults.{name}.{field}");
+        match f {
+            Fault::VoltageDip {
+                start_s,
+                duration_s,
+                duration_jitter_s,
+                remaining_voltage,
+            } => {
+                c.range(&k("start_s"), *start_s, 0.0, dur)?;
+                c.positive(&k("duration_s"), *duration_s)?;
+                c.range(
+                    &k("duration_jitter_s"),
+                    *duration_jitter_s,
+                    0.0,
+                    *duration_s,
+                )?;
+                c.range(&k("remaining_voltage"), *remaining_voltage, 0.0, 1.0)?;
+                if s.drivetrain.generator.model != super::GeneratorModel::Dfig {
+                    return Err(c.fail(
+                        &format!("faults.{name}"),
+                        "a voltage dip acts through the DFIG's stator flux",
+                        "drivetrain.generator.model = \"dfig\" (the PMSG and induction models have no grid voltage)",
+                    ));
+                }
+            }
+            Fault::Disconnection { at_s } => c.range(&k("at_s"), *at_s, 0.0, dur)?,
+            Fault::EmergencyStop {
+                disconnect_s,
+                brake_start_s,
+                brake_full_s,
+                pitch_rate_degps,
+            } => {
+                c.range(&k("disconnect_s"), *disconnect_s, 0.0, dur)?;
+                c.range(&k("brake_start_s"), *brake_start_s, *disconnect_s, dur)?;
+                c.range(&k("brake_full_s"), *brake_full_s, *brake_start_s, dur)?;
+                c.positive(&k("pitch_rate_degps"), *pitch_rate_degps)?;
+                if !(s.drivetrain.brake.torque_nm > 0.0) {
+                    return Err(c.fail(
+                        "drivetrain.brake.torque_nm",
+                        format!(
+                            "fault `{name}` brakes, but the brake's torque is {}",
+                            s.drivetrain.brake.torque_nm
+                        ),
+                        "the brake's rating in N m on the generator shaft, > 0",
+                    ));
+                }
+            }
+            Fault::StartUp {
+                connect_s,
+                connect_ramp_s,
+                initial_rotor_speed_rpm,
+            } => {
+                c.range(&k("connect_s"), *connect_s, 0.0, dur)?;
+                c.non_negative(&k("connect_ramp_s"), *connect_ramp_s)?;
+                c.positive(&k("initial_rotor_speed_rpm"), *initial_rotor_speed_rpm)?;
+            }
+        }
+    }
+    let b = &s.drivetrain.brake;
+    c.non_negative("drivetrain.brake.torque_nm", b.torque_nm)?;
+    c.non_negative("drivetrain.brake.off_speed_radps", b.off_speed_radps)?;
+    if !(b.full_speed_radps > b.off_speed_radps) {
+        return Err(c.fail(
+            "drivetrain.brake.full_speed_radps",
+            format!(
+                "{} rad/s is not above off_speed_radps ({})",
+                b.full_speed_radps, b.off_speed_radps
+            ),
+            "the speed above which the brake acts fully, above the one where it lets go",
+        ));
+    }
+    let g = &s.drivetrain.generator;
+    match g.model {
+        super::GeneratorModel::Induction => match &g.induction {
+            None => {
+                return Err(c.fail(
+                    "drivetrain.generator.induction",
+                    "model = \"induction\" needs its slip law",
+                    "[drivetrain.generator.induction] with slip_slope_nms_per_rad, sync_speed_rpm, pull_out_torque_nm (and connect_speed_rpm)",
+                ))
+            }
+            Some(i) => {
+                c.positive("drivetrain.generator.induction.slip_slope_nms_per_rad", i.slip_slope_nms_per_rad)?;
+                c.positive("drivetrain.generator.induction.sync_speed_rpm", i.sync_speed_rpm)?;
+                c.positive("drivetrain.generator.induction.pull_out_torque_nm", i.pull_out_torque_nm)?;
+                c.non_negative("drivetrain.generator.induction.connect_speed_rpm", i.connect_speed_rpm)?;
+            }
+        },
+        super::GeneratorModel::Dfig => {
+            let d = &g.dfig;
+            for (key, v) in [
+                ("line_voltage_v", d.line_voltage_v),
+                ("grid_frequency_hz", d.grid_frequency_hz),
+                ("stator_resistance_ohm", d.stator_resistance_ohm),
+                ("stator_leakage_h", d.stator_leakage_h),
+                ("magnetizing_h", d.magnetizing_h),
+                ("parameter_power_w", d.parameter_power_w),
+            ] {
+                c.positive(&format!("drivetrain.generator.dfig.{key}"), v)?;
+            }
+            c.non_negative("drivetrain.generator.dfig.current_bandwidth_radps", d.current_bandwidth_radps)?;
+            if d.current_bandwidth_radps * s.study.time_step_s > 1.0 {
+                return Err(c.fail(
+                    "drivetrain.generator.dfig.current_bandwidth_radps",
+                    format!("{} rad/s is too fast for RK4 at a {} s step", d.current_bandwidth_radps, s.study.time_step_s),
+                    format!("at most {:.0} rad/s, or 0 for ideal current control", 1.0 / s.study.time_step_s),
+                ));
+            }
+        }
+        super::GeneratorModel::Pmsg => {}
     }
     Ok(())
 }

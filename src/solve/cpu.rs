@@ -41,6 +41,31 @@ struct Kernel<R: Real> {
     ripple_base: u32,
     ripple_steps: Vec<u32>,
     n_harm: usize,
+    el: Electrical,
+    /// The electrical model's constants in the lanes' precision.
+    el_r: ElectricalR<R>,
+}
+
+/// Electrical constants cast once: names as in program::Electrical.
+#[derive(Clone, Copy)]
+struct ElectricalR<R> {
+    slope: R,
+    sync: R,
+    pull_out: R,
+    connect_speed: R,
+    rs: R,
+    inv_ls: R,
+    lm: R,
+    w_grid: R,
+    v_peak: R,
+    bandwidth: R,
+    /// i_rd per N m of torque demand, and i_rq: the rotor-current references.
+    ird_per_nm: R,
+    irq_ref: R,
+    torque_factor: R,
+    brake: R,
+    brake_full: R,
+    inv_brake_span: R,
 }
 
 struct KMesh<R> {
@@ -146,6 +171,8 @@ impl<R: Real> Kernel<R> {
             ripple_base: base,
             ripple_steps: orders.iter().map(|o| o / base).collect(),
             n_harm,
+            el: p.electrical,
+            el_r: electrical_constants(&p.electrical, p.header.pole_pairs),
         }
     }
 
@@ -153,7 +180,37 @@ impl<R: Real> Kernel<R> {
         self.ratio.len()
     }
     fn n_state(&self) -> usize {
-        2 * self.n_dof() + 2 + self.groups.len()
+        2 * self.n_dof() + 2 + self.groups.len() + self.el.n_states as usize
+    }
+}
+
+/// The electrical constants in the lanes' precision, each computed in f64 and rounded once
+/// (the GPU kernel's code generator rounds the same values).
+fn electrical_constants<R: Real>(e: &Electrical, pole_pairs: f64) -> ElectricalR<R> {
+    let f = R::from_f64;
+    let (ird, irq) = crate::model::dfig_rotor_current_reference(e, pole_pairs, 1.0);
+    let dfig = e.model == GEN_DFIG;
+    ElectricalR {
+        slope: f(e.induction_slope_nms),
+        sync: f(e.induction_sync_radps),
+        pull_out: f(e.induction_pull_out_nm),
+        connect_speed: f(e.induction_connect_radps),
+        rs: f(e.dfig_stator_resistance_ohm),
+        inv_ls: f(if dfig {
+            1.0 / e.dfig_stator_inductance_h
+        } else {
+            0.0
+        }),
+        lm: f(e.dfig_magnetizing_h),
+        w_grid: f(e.dfig_grid_radps),
+        v_peak: f(e.dfig_voltage_peak_v),
+        bandwidth: f(e.dfig_current_bandwidth_radps),
+        ird_per_nm: f(if dfig { ird } else { 0.0 }),
+        irq_ref: f(if dfig { irq } else { 0.0 }),
+        torque_factor: f(1.5 * pole_pairs),
+        brake: f(e.brake_torque_nm),
+        brake_full: f(e.brake_full_speed_radps),
+        inv_brake_span: f(1.0 / (e.brake_full_speed_radps - e.brake_off_speed_radps).max(1e-9)),
     }
 }
 
@@ -166,6 +223,11 @@ struct Held<R> {
     ripple_ref_inv: V<R>,
     /// The reference speed at the start of the chunk; the state holds only the change since.
     rotor_speed_base: V<R>,
+    /// This step's event factors: generator connection (0 to 1), grid voltage (per unit),
+    /// brake engagement (0 to 1).
+    connection: V<R>,
+    voltage: V<R>,
+    brake: V<R>,
 }
 
 /// Quantities of the stage that channels are read from.
@@ -176,6 +238,9 @@ struct Record<R> {
     aero: V<R>,
     gen: V<R>,
     wind: V<R>,
+    brake: V<R>,
+    /// Each mesh's deflection beyond the backlash (negative: counter-flank contact).
+    over: Vec<V<R>>,
 }
 
 impl<R: Real> Record<R> {
@@ -187,6 +252,8 @@ impl<R: Real> Record<R> {
             aero: splat(R::zero()),
             gen: splat(R::zero()),
             wind: splat(R::zero()),
+            brake: splat(R::zero()),
+            over: vec![splat(R::zero()); k.meshes.len()],
         }
     }
 }
@@ -325,6 +392,7 @@ impl<R: Real> Kernel<R> {
             }
             if RECORD {
                 rec.mesh[mi] = force;
+                rec.over[mi] = over;
             }
         }
         let gen = self.h.generator_dof as usize;
@@ -370,9 +438,67 @@ impl<R: Real> Kernel<R> {
                 R::from_f64(1.0)
             }
         });
-        let gen_torque = zip2(demand, zip2(scale, ripple, |a, b| a * b), |a, b| a + b);
+        let demand = zip2(demand, zip2(scale, ripple, |a, b| a * b), |a, b| a + b);
+        let e = &self.el_r;
+        let w_gen = s.omega[gen];
+        let el0 = 2 * n + 2 + g;
+        let mut gen_torque = match self.el.model {
+            GEN_INDUCTION => {
+                // Paper 002's slip law on the generator shaft, saturated at pull-out, connected
+                // only above the connection speed.
+                map1(w_gen, |w| {
+                    let t = (e.slope * (w - e.sync)).clamp_to(-e.pull_out, e.pull_out);
+                    if w >= e.connect_speed {
+                        t
+                    } else {
+                        R::zero()
+                    }
+                })
+            }
+            GEN_DFIG => {
+                // Stator flux in the synchronous frame aligned with the nominal voltage (d);
+                // the rotor-side converter sets the rotor currents (ideal, or a first-order lag).
+                let (psd, psq) = (rest[1 + g + 1], rest[1 + g + 2]);
+                let (ird, irq) = if self.el.dfig_current_bandwidth_radps > 0.0 {
+                    (rest[1 + g + 3], rest[1 + g + 4])
+                } else {
+                    (map1(demand, |t| t * e.ird_per_nm), splat(e.irq_ref))
+                };
+                let isd = zip2(psd, ird, |p, i| (p - e.lm * i) * e.inv_ls);
+                let isq = zip2(psq, irq, |p, i| (p - e.lm * i) * e.inv_ls);
+                let vd = map1(held.voltage, |u| u * e.v_peak);
+                dx[el0] = zip2(zip2(vd, isd, |v, i| v - e.rs * i), psq, |a, p| {
+                    a + e.w_grid * p
+                });
+                dx[el0 + 1] = zip2(isq, psd, |i, p| -(e.rs * i) - e.w_grid * p);
+                if self.el.dfig_current_bandwidth_radps > 0.0 {
+                    dx[el0 + 2] = zip2(demand, ird, |t, i| e.bandwidth * (t * e.ird_per_nm - i));
+                    dx[el0 + 3] = map1(irq, |i| e.bandwidth * (e.irq_ref - i));
+                } else {
+                    dx[el0 + 2] = zero;
+                    dx[el0 + 3] = zero;
+                }
+                // T_e = 1.5 p (psi_d i_q - psi_q i_d), motor convention: the generator's load
+                // on the shaft is -T_e.
+                let te = zip2(
+                    zip2(psd, isq, |a, b| a * b),
+                    zip2(psq, isd, |a, b| a * b),
+                    |a, b| a - b,
+                );
+                map1(te, |t| -(e.torque_factor * t))
+            }
+            _ => demand,
+        };
+        gen_torque = zip2(gen_torque, held.connection, |t, c| t * c);
+        // The brake holds against the rotation and lets go between its two speeds.
+        let brake = zip2(w_gen, held.brake, |w, b| {
+            let engage = ((w - e.brake_full) * e.inv_brake_span + R::from_f64(1.0))
+                .clamp_to(R::zero(), R::from_f64(1.0));
+            e.brake * b * engage
+        });
         s.q[0] = zip2(s.q[0], aero, |a, b| a + b);
         s.q[gen] = zip2(s.q[gen], gen_torque, |a, b| a - b);
+        s.q[gen] = zip2(s.q[gen], brake, |a, b| a - b);
 
         let (dpsi, drest) = dx.split_at_mut(n);
         let (dpsid, drest) = drest.split_at_mut(n);
@@ -396,6 +522,7 @@ impl<R: Real> Kernel<R> {
             rec.omega.clone_from(&s.omega);
             rec.aero = aero;
             rec.gen = gen_torque;
+            rec.brake = brake;
             rec.wind = *wind;
         }
     }
@@ -410,6 +537,8 @@ impl<R: Real> Kernel<R> {
             CH_GENERATOR_TORQUE => &rec.gen,
             CH_WIND_SPEED => &rec.wind,
             CH_PITCH => &held.pitch,
+            CH_BRAKE_TORQUE => &rec.brake,
+            CH_GRID_VOLTAGE => &held.voltage,
             CH_GENERATOR_POWER => {
                 let w = &rec.omega[self.h.generator_dof as usize];
                 for l in 0..BLOCK {
@@ -470,6 +599,10 @@ struct Block<R: Real> {
     /// speed near 1.3 rad/s has an ulp of 1.2e-7 rad/s, larger than the 1e-8 rad/s a step adds,
     /// so the kernel integrates only the change within a chunk and the block re-bases here.
     rotor_speed: [f64; BLOCK],
+    /// Each lane's event windows (padding lanes repeat the last lane's).
+    events: [LaneInput; BLOCK],
+    /// Per mesh and lane: in counter-flank contact at the last step.
+    in_contact: Vec<[bool; BLOCK]>,
 }
 
 /// Runs a batch on the CPU with `threads` worker threads (0: rayon's default pool).
@@ -515,7 +648,11 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         ripple_sin: vec![splat(R::zero()); n_h],
         ripple_ref_inv: splat(R::zero()),
         rotor_speed_base: splat(R::zero()),
+        connection: splat(R::from_f64(1.0)),
+        voltage: splat(R::from_f64(1.0)),
+        brake: splat(R::zero()),
     };
+    let mut events = [LaneInput::no_events(); BLOCK];
     let mut excitation = vec![[splat(R::zero()); EXCITATION_CHANNELS]; lanes.wind_samples];
     let mut series = [false; BLOCK];
     for l in 0..BLOCK {
@@ -530,6 +667,10 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
             x[2 * n + 1 + gi][l] = k.group_phase0[gi];
         }
         x[2 * n + 1 + g][l] = f(inp.electrical_angle_rad);
+        for j in 0..k.el.n_states as usize {
+            x[2 * n + 2 + g + j][l] = f(inp.electrical_state[j]);
+        }
+        events[l] = *inp;
         let gen_speed = k.h_ratio_gen * inp.rotor_speed_radps;
         let gen_ref = k.ratio[k.h.generator_dof as usize] * f(inp.rotor_speed_radps);
         ctl[l] = ControllerState {
@@ -567,7 +708,35 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         diverged: [None; BLOCK],
         alive: BLOCK,
         rotor_speed,
+        events,
+        in_contact: vec![[false; BLOCK]; k.meshes.len()],
     }
+}
+
+/// A lane's event factors at one step, from integers only (program::LaneInput's windows):
+/// generator connection, grid voltage and brake engagement.
+#[inline(always)]
+fn event_factors<R: Real>(e: &LaneInput, step: u64) -> (R, R, R) {
+    let f = R::from_f64;
+    let at = |s: u32| s != NEVER && step >= s as u64;
+    let connection = if at(e.disconnect_step) || step < e.connect_step as u64 {
+        R::zero()
+    } else if step < e.connect_step as u64 + e.connect_ramp_steps as u64 {
+        f((step - e.connect_step as u64) as f64) / f(e.connect_ramp_steps as f64)
+    } else {
+        f(1.0)
+    };
+    let voltage = if at(e.dip_start_step) && !at(e.dip_end_step) {
+        f(e.dip_voltage)
+    } else {
+        f(1.0)
+    };
+    let brake = if at(e.estop_step) {
+        (f((step - e.estop_step as u64) as f64) / f(e.brake_ramp_steps.max(1) as f64)).min(f(1.0))
+    } else {
+        R::zero()
+    };
+    (connection, voltage, brake)
 }
 
 fn run_block_dispatch<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &dyn Sink) {
@@ -607,6 +776,9 @@ struct ChunkAcc<R> {
     series: Vec<Vec<R>>,
     rainflow_sum: Vec<V<R>>,
     rainflow: Vec<Vec<R>>,
+    contact_steps: Vec<[u64; BLOCK]>,
+    contact_events: Vec<[u64; BLOCK]>,
+    contact_first: Vec<[Option<u64>; BLOCK]>,
 }
 
 #[inline(always)]
@@ -655,6 +827,9 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
         series: vec![Vec::new(); BLOCK],
         rainflow_sum: vec![zero; plan.rainflow_channels.len()],
         rainflow: vec![Vec::new(); BLOCK],
+        contact_steps: vec![[0; BLOCK]; k.meshes.len()],
+        contact_events: vec![[0; BLOCK]; k.meshes.len()],
+        contact_first: vec![[None; BLOCK]; k.meshes.len()],
     };
     let rf_every = plan.rainflow_every.max(1) as u64;
     let inv_rf_every = f(1.0 / rf_every as f64);
@@ -683,6 +858,11 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
         for s in acc.rainflow.iter_mut() {
             s.clear();
         }
+        for m in 0..k.meshes.len() {
+            acc.contact_steps[m] = [0; BLOCK];
+            acc.contact_events[m] = [0; BLOCK];
+            acc.contact_first[m] = [None; BLOCK];
+        }
         let series_first_block = step.max(plan.series_from_step).div_ceil(every);
         for l in 0..BLOCK {
             block.held.rotor_speed_base[l] = f(block.rotor_speed[l]);
@@ -692,12 +872,28 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                 for l in 0..BLOCK {
                     // Measured against the rigid generator speed of the chunk's base: both
                     // parts of the deviation are small, so f32 keeps its digits.
-                    let gen_ref = k.ratio[gen] * block.held.rotor_speed_base[l];
-                    let dev = k.ratio[gen] * block.x[2 * n][l] + block.x[n + gen][l];
-                    controller_sample(&k.ctl, &mut block.ctl[l], dev, gen_ref);
+                    let e = &block.events[l];
+                    if e.estop_step != NEVER && step >= e.estop_step as u64 {
+                        // Emergency stop: the blades go to feather at their rate, the
+                        // controller's loops no longer act.
+                        let c = &mut block.ctl[l];
+                        c.pitch_rad = (c.pitch_rad
+                            + f(e.feather_rate_radps) * f(k.ctl.sample_period_s))
+                        .min(f(k.ctl.pitch_max_rad));
+                    } else {
+                        let gen_ref = k.ratio[gen] * block.held.rotor_speed_base[l];
+                        let dev = k.ratio[gen] * block.x[2 * n][l] + block.x[n + gen][l];
+                        controller_sample(&k.ctl, &mut block.ctl[l], dev, gen_ref);
+                    }
                     block.held.torque[l] = block.ctl[l].torque_nm;
                     block.held.pitch[l] = block.ctl[l].pitch_rad;
                 }
+            }
+            for l in 0..BLOCK {
+                let (c, v, b) = event_factors::<R>(&block.events[l], step);
+                block.held.connection[l] = c;
+                block.held.voltage[l] = v;
+                block.held.brake[l] = b;
             }
             // Excitation at the stage times t_n, t_n + dt/2 and t_n + dt, from the integer step count.
             let i = (step / sps) as usize;
@@ -723,7 +919,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             k.rhs::<false>(&tmp, &mut k4, &wc, &block.held, &mut scratch, &mut dummy);
             rk4_combine(&mut block.x, sixth_dt, [&k1, &k2, &k3, &k4]);
             // Phases stay wrapped in [0, 2 pi) so that f32 keeps their digits.
-            for s in 2 * n + 1..ns {
+            for s in 2 * n + 1..2 * n + 2 + g {
                 for l in 0..BLOCK {
                     let p = block.x[s][l];
                     block.x[s][l] = p - two_pi * (p * inv_two_pi).floor();
@@ -812,6 +1008,20 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     }
                 }
             }
+            // Counter-flank contact, over every step: start-ups and stops matter from t = 0.
+            for (mi, over) in rec.over.iter().enumerate() {
+                for l in 0..BLOCK {
+                    let contact = over[l] < R::zero();
+                    if contact {
+                        acc.contact_steps[mi][l] += 1;
+                        if !block.in_contact[mi][l] {
+                            acc.contact_events[mi][l] += 1;
+                            acc.contact_first[mi][l].get_or_insert(step);
+                        }
+                    }
+                    block.in_contact[mi][l] = contact;
+                }
+            }
             if step >= plan.stats_from_step && !plan.rainflow_channels.is_empty() {
                 // Every lane, diverged ones included: the reducer drops a lane's count at its
                 // first non-finite block.
@@ -897,6 +1107,14 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             partial
                 .rainflow
                 .extend(acc.rainflow[l].iter().map(|v| v.to_f64()));
+            partial.contact_steps.clear();
+            partial.contact_events.clear();
+            partial.contact_first_step.clear();
+            for m in 0..k.meshes.len() {
+                partial.contact_steps.push(acc.contact_steps[m][l]);
+                partial.contact_events.push(acc.contact_events[m][l]);
+                partial.contact_first_step.push(acc.contact_first[m][l]);
+            }
             partial.diverged_at_step = block.diverged[l];
             sink.absorb(lane, &partial);
         }

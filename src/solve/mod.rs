@@ -82,6 +82,11 @@ pub struct ChunkPartial {
     /// Rainflow block means of this chunk, block-major, the plan's rainflow channels within a
     /// block.
     pub rainflow: Vec<f64>,
+    /// Per mesh: steps in counter-flank contact (deflection beyond the backlash on the other
+    /// flank), contacts begun, and the step of the first, in this chunk.
+    pub contact_steps: Vec<u64>,
+    pub contact_events: Vec<u64>,
+    pub contact_first_step: Vec<Option<u64>>,
     /// The step at which the lane first produced a non-finite value.
     pub diverged_at_step: Option<u64>,
 }

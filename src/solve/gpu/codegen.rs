@@ -26,7 +26,17 @@ pub struct Layout {
     pub slot_series_sum: usize,
     pub slot_rainflow_sum: usize,
     pub n_rainflow: usize,
+    /// Emergency-stop feathering rate and dip voltage.
+    pub slot_feather_rate: usize,
+    pub slot_dip_voltage: usize,
     pub n_lane_state: usize,
+    pub n_mesh: usize,
+    /// lane_words: diverged, count, series slot, then the 7 event steps (WORD_EVENTS), then one
+    /// contact flag per mesh.
+    pub n_words: usize,
+    /// ldd_steps holds the LDD bins, then per mesh the contact steps, contacts begun and the
+    /// first contact's step + 1 of the chunk.
+    pub n_step_counters: usize,
     /// accumulator slots: 4 per channel (mean, M2, min, max), then one per LDD bin.
     pub n_accumulators: usize,
 }
@@ -57,11 +67,20 @@ impl Layout {
             slot_series_sum,
             slot_rainflow_sum: slot_series_sum + nc,
             n_rainflow,
-            n_lane_state: slot_series_sum + nc + n_rainflow,
+            slot_feather_rate: slot_series_sum + nc + n_rainflow,
+            slot_dip_voltage: slot_series_sum + nc + n_rainflow + 1,
+            n_lane_state: slot_series_sum + nc + n_rainflow + 2,
+            n_mesh: p.meshes.len(),
+            n_words: WORD_EVENTS + 7 + p.meshes.len(),
+            n_step_counters: p.n_ldd_bins() + 3 * p.meshes.len(),
             n_accumulators: 4 * nc + p.n_ldd_bins(),
         }
     }
 }
+
+/// First lane_words slot of the event steps: dip start, dip end, disconnect, emergency stop,
+/// connect, connect ramp, brake ramp.
+pub const WORD_EVENTS: usize = 3;
 
 /// Literals of the lanes' precision: the f64 value rounded once to the lane type, printed so
 /// that it reads back exactly (Rust's shortest round-trip form).
@@ -215,6 +234,36 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     k("CTL_PITCH_MAX", c.pitch_max_rad);
     k("CTL_PITCH_MAX_RATE", c.pitch_max_rate_radps);
     k("RATIO_GEN", p.dofs[h.generator_dof as usize].ratio);
+    let e = &p.electrical;
+    let dfig = e.model == GEN_DFIG;
+    let (ird, irq) = crate::model::dfig_rotor_current_reference(e, h.pole_pairs, 1.0);
+    k("EL_SLOPE", e.induction_slope_nms);
+    k("EL_SYNC", e.induction_sync_radps);
+    k("EL_PULL_OUT", e.induction_pull_out_nm);
+    k("EL_CONNECT", e.induction_connect_radps);
+    k("EL_RS", e.dfig_stator_resistance_ohm);
+    k(
+        "EL_INV_LS",
+        if dfig {
+            1.0 / e.dfig_stator_inductance_h
+        } else {
+            0.0
+        },
+    );
+    k("EL_LM", e.dfig_magnetizing_h);
+    k("EL_W_GRID", e.dfig_grid_radps);
+    k("EL_V_PEAK", e.dfig_voltage_peak_v);
+    k("EL_BANDWIDTH", e.dfig_current_bandwidth_radps);
+    k("EL_IRD_PER_NM", if dfig { ird } else { 0.0 });
+    k("EL_IRQ_REF", if dfig { irq } else { 0.0 });
+    k("EL_TORQUE_FACTOR", 1.5 * h.pole_pairs);
+    k("BRAKE_TORQUE", e.brake_torque_nm);
+    k("BRAKE_FULL", e.brake_full_speed_radps);
+    k(
+        "INV_BRAKE_SPAN",
+        1.0 / (e.brake_full_speed_radps - e.brake_off_speed_radps).max(1e-9),
+    );
+    k("CTL_SAMPLE", c.sample_period_s);
     let _ = writeln!(o, "const CQ_N_PITCH: u32 = {}u;", h.cq_n_pitch);
     let _ = writeln!(o, "const EXC: u32 = {}u;", EXCITATION_CHANNELS);
     let _ = writeln!(o, "const SPS: u32 = {}u;", spec.steps_per_sample);
@@ -267,6 +316,41 @@ fn load(p: &LaneProgram, lay: &Layout, l: Lit) -> String {
         lay.slot_ripple_ref_inv
     );
     let _ = writeln!(o, "    let INF = R(bitcast<f32>(params.inf_bits));");
+    for (j, name) in [
+        "ev_dip_start",
+        "ev_dip_end",
+        "ev_disconnect",
+        "ev_estop",
+        "ev_connect",
+        "ev_connect_ramp",
+        "ev_brake_ramp",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let _ = writeln!(
+            o,
+            "    let {name} = lane_words[st({}u, lane)];",
+            WORD_EVENTS + j
+        );
+    }
+    let _ = writeln!(
+        o,
+        "    let feather_rate = lane_state[st({}u, lane)];",
+        lay.slot_feather_rate
+    );
+    let _ = writeln!(
+        o,
+        "    let dip_voltage = lane_state[st({}u, lane)];",
+        lay.slot_dip_voltage
+    );
+    for m in 0..lay.n_mesh {
+        let _ = writeln!(
+            o,
+            "    var in_contact{m} = lane_words[st({}u, lane)];",
+            WORD_EVENTS + 7 + m
+        );
+    }
     for ch in 0..lay.n_channel {
         let _ = writeln!(
             o,
@@ -312,6 +396,13 @@ fn store(lay: &Layout) -> String {
         let _ = writeln!(o, "    lane_state[st({i}u, lane)] = x{i};");
     }
     let _ = writeln!(o, "    lane_state[st({}u, lane)] = base;", lay.slot_base);
+    for m in 0..lay.n_mesh {
+        let _ = writeln!(
+            o,
+            "    lane_words[st({}u, lane)] = in_contact{m};",
+            WORD_EVENTS + 7 + m
+        );
+    }
     for (j, f) in [
         "speed_filtered_dev",
         "torque",
@@ -549,18 +640,95 @@ fn rhs(
                 format!("({ripple} + {pf}rt_{j})")
             };
         }
-        w(&mut o, format!("let {pf}demand = {demand};"));
+        w(&mut o, format!("let {pf}demand0 = {demand};"));
         w(
             &mut o,
             format!(
-                "let {pf}gt = {pf}demand + select(ONE, {pf}demand * ref_inv, ref_inv > ZERO) * {ripple};"
+                "let {pf}demand = {pf}demand0 + select(ONE, {pf}demand0 * ref_inv, ref_inv > ZERO) * {ripple};"
             ),
         );
     } else {
-        w(&mut o, format!("let {pf}gt = {demand};"));
+        w(&mut o, format!("let {pf}demand = {demand};"));
     }
+    let el0 = 2 * n + 2 + g;
+    match p.electrical.model {
+        GEN_INDUCTION => {
+            w(&mut o, format!("let {pf}wg = {pf}om{gen};"));
+            w(&mut o, format!("let {pf}law = clampr(EL_SLOPE * ({pf}wg - EL_SYNC), -EL_PULL_OUT, EL_PULL_OUT);"));
+            w(
+                &mut o,
+                format!("let {pf}gt0 = select(ZERO, {pf}law, {pf}wg >= EL_CONNECT);"),
+            );
+        }
+        GEN_DFIG => {
+            let (psd, psq) = (input(el0), input(el0 + 1));
+            let ideal = p.electrical.dfig_current_bandwidth_radps <= 0.0;
+            let (ird, irq) = if ideal {
+                (
+                    format!("({pf}demand * EL_IRD_PER_NM)"),
+                    "EL_IRQ_REF".to_string(),
+                )
+            } else {
+                (input(el0 + 2), input(el0 + 3))
+            };
+            w(
+                &mut o,
+                format!("let {pf}isd = ({psd} - EL_LM * {ird}) * EL_INV_LS;"),
+            );
+            w(
+                &mut o,
+                format!("let {pf}isq = ({psq} - EL_LM * {irq}) * EL_INV_LS;"),
+            );
+            w(&mut o, format!("let {pf}vd = vfac * EL_V_PEAK;"));
+            w(
+                &mut o,
+                format!("let k{s}_{el0} = {pf}vd - EL_RS * {pf}isd + EL_W_GRID * {psq};"),
+            );
+            w(
+                &mut o,
+                format!(
+                    "let k{s}_{} = -(EL_RS * {pf}isq) - EL_W_GRID * {psd};",
+                    el0 + 1
+                ),
+            );
+            if ideal {
+                w(&mut o, format!("let k{s}_{} = ZERO;", el0 + 2));
+                w(&mut o, format!("let k{s}_{} = ZERO;", el0 + 3));
+            } else {
+                w(
+                    &mut o,
+                    format!(
+                        "let k{s}_{} = EL_BANDWIDTH * ({pf}demand * EL_IRD_PER_NM - {ird});",
+                        el0 + 2
+                    ),
+                );
+                w(
+                    &mut o,
+                    format!(
+                        "let k{s}_{} = EL_BANDWIDTH * (EL_IRQ_REF - {irq});",
+                        el0 + 3
+                    ),
+                );
+            }
+            w(
+                &mut o,
+                format!("let {pf}te = {psd} * {pf}isq - {psq} * {pf}isd;"),
+            );
+            w(
+                &mut o,
+                format!("let {pf}gt0 = -(EL_TORQUE_FACTOR * {pf}te);"),
+            );
+        }
+        _ => w(&mut o, format!("let {pf}gt0 = {pf}demand;")),
+    }
+    w(&mut o, format!("let {pf}gt = {pf}gt0 * connection;"));
+    w(
+        &mut o,
+        format!("let {pf}brake = BRAKE_TORQUE * brake_factor * clampr(({pf}om{gen} - BRAKE_FULL) * INV_BRAKE_SPAN + ONE, ZERO, ONE);"),
+    );
     w(&mut o, format!("{pf}q0 = {pf}q0 + {pf}aero;"));
     w(&mut o, format!("{pf}q{gen} = {pf}q{gen} - {pf}gt;"));
+    w(&mut o, format!("{pf}q{gen} = {pf}q{gen} - {pf}brake;"));
     w(
         &mut o,
         format!(
@@ -620,6 +788,8 @@ fn channel_expr(p: &LaneProgram, l: Lit, c: &Channel) -> String {
         CH_GENERATOR_TORQUE => "s0_gt".into(),
         CH_WIND_SPEED => "ex0_0".into(),
         CH_PITCH => "ctl.pitch".into(),
+        CH_BRAKE_TORQUE => "s0_brake".into(),
+        CH_GRID_VOLTAGE => "vfac".into(),
         CH_GENERATOR_POWER => {
             return format!("{sc} * s0_gt * s0_om{}", p.header.generator_dof);
         }
@@ -640,11 +810,52 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
     w(&mut o, "if (istep % CONTROLLER_EVERY == 0u) {".into());
     w(
         &mut o,
+        "    if (ev_estop != NEVER && istep >= ev_estop) {".into(),
+    );
+    w(
+        &mut o,
+        "        ctl.pitch = minr(ctl.pitch + feather_rate * CTL_SAMPLE, CTL_PITCH_MAX);".into(),
+    );
+    w(&mut o, "    } else {".into());
+    w(
+        &mut o,
         format!(
-            "    ctl = controller_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base);",
+            "        ctl = controller_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base);",
             2 * n,
             n + gen
         ),
+    );
+    w(&mut o, "    }".into());
+    w(&mut o, "}".into());
+    // The lane's event factors at this step (solve/cpu.rs event_factors).
+    w(&mut o, "var connection = ONE;".into());
+    w(
+        &mut o,
+        "if ((ev_disconnect != NEVER && istep >= ev_disconnect) || istep < ev_connect) {".into(),
+    );
+    w(&mut o, "    connection = ZERO;".into());
+    w(
+        &mut o,
+        "} else if (istep < ev_connect + ev_connect_ramp) {".into(),
+    );
+    w(
+        &mut o,
+        "    connection = R(istep - ev_connect) / R(ev_connect_ramp);".into(),
+    );
+    w(&mut o, "}".into());
+    w(&mut o, "let in_dip = (ev_dip_start != NEVER && istep >= ev_dip_start) && !(ev_dip_end != NEVER && istep >= ev_dip_end);".into());
+    w(
+        &mut o,
+        "let vfac = select(ONE, dip_voltage, in_dip);".into(),
+    );
+    w(&mut o, "var brake_factor = ZERO;".into());
+    w(
+        &mut o,
+        "if (ev_estop != NEVER && istep >= ev_estop) {".into(),
+    );
+    w(
+        &mut o,
+        "    brake_factor = minr(R(istep - ev_estop) / R(max(ev_brake_ramp, 1u)), ONE);".into(),
     );
     w(&mut o, "}".into());
     // Excitation at t_n, t_n + dt/2 and t_n + dt from the integer step count.
@@ -692,11 +903,46 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
         );
     }
     // Phases stay wrapped in [0, 2 pi) so that f32 keeps their digits.
-    for i in 2 * n + 1..ns {
+    for i in 2 * n + 1..2 * n + 2 + p.phase_groups.len() {
         w(
             &mut o,
             format!("x{i} = x{i} - TWO_PI * floor(x{i} * INV_TWO_PI);"),
         );
+    }
+    // Counter-flank contacts, every step (solve/cpu.rs).
+    let nb = p.n_ldd_bins();
+    for m in 0..p.meshes.len() {
+        w(&mut o, format!("if (s0_ov{m} < ZERO) {{"));
+        w(
+            &mut o,
+            format!("    let cs{m} = st({}u, lane);", nb + 3 * m),
+        );
+        w(
+            &mut o,
+            format!("    ldd_steps[cs{m}] = ldd_steps[cs{m}] + 1u;"),
+        );
+        w(&mut o, format!("    if (in_contact{m} == 0u) {{"));
+        w(
+            &mut o,
+            format!("        let ce{m} = st({}u, lane);", nb + 3 * m + 1),
+        );
+        w(
+            &mut o,
+            format!("        ldd_steps[ce{m}] = ldd_steps[ce{m}] + 1u;"),
+        );
+        w(
+            &mut o,
+            format!("        let cf{m} = st({}u, lane);", nb + 3 * m + 2),
+        );
+        w(
+            &mut o,
+            format!("        if (ldd_steps[cf{m}] == 0u) {{ ldd_steps[cf{m}] = istep + 1u; }}"),
+        );
+        w(&mut o, "    }".into());
+        w(&mut o, format!("    in_contact{m} = 1u;"));
+        w(&mut o, "} else {".into());
+        w(&mut o, format!("    in_contact{m} = 0u;"));
+        w(&mut o, "}".into());
     }
     let nc = lay.n_channel;
     for (c, ch) in p.channels.iter().enumerate() {

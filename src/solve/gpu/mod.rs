@@ -291,7 +291,9 @@ impl Gpu {
             .max_storage_buffer_binding_size
             .min(self.limits.max_buffer_size);
         // Staging holds words, accumulators, LDD steps and series together.
-        let per_lane_staging = 12 + rb * lay.n_accumulators as u64 + 4 * lay.n_ldd_bins as u64;
+        let per_lane_staging = 4 * lay.n_words as u64
+            + rb * lay.n_accumulators as u64
+            + 4 * lay.n_step_counters as u64;
         let rf_per_lane = rb
             * (plan.chunk_steps as u64 / plan.rainflow_every.max(1) as u64 + 1)
             * plan.rainflow_channels.len() as u64;
@@ -300,7 +302,7 @@ impl Gpu {
             rf_per_lane,
             rb * lay.n_lane_state as u64,
             rb * lay.n_accumulators as u64,
-            4 * lay.n_ldd_bins.max(1) as u64,
+            4 * lay.n_step_counters.max(1) as u64,
             per_lane_staging,
             // Excitation window of the longest dispatch.
             rb * EXCITATION_CHANNELS as u64
@@ -457,7 +459,22 @@ impl Gpu {
             ),
             storage,
         );
-        let mut words = vec![0u32; 3 * n_lanes];
+        let nw = lay.n_words;
+        let mut words = vec![0u32; nw * n_lanes];
+        for (l, inp) in lanes.inputs.iter().enumerate() {
+            let ev = [
+                inp.dip_start_step,
+                inp.dip_end_step,
+                inp.disconnect_step,
+                inp.estop_step,
+                inp.connect_step,
+                inp.connect_ramp_steps,
+                inp.brake_ramp_steps,
+            ];
+            for (j, v) in ev.iter().enumerate() {
+                words[(codegen::WORD_EVENTS + j) * n_lanes + l] = *v;
+            }
+        }
         for (slot, &l) in series_lanes.iter().enumerate() {
             words[2 * n_lanes + l] = slot as u32;
         }
@@ -478,7 +495,7 @@ impl Gpu {
             acc_bytes,
             storage | wgpu::BufferUsages::COPY_SRC,
         );
-        let ldd_bytes = 4 * lay.n_ldd_bins as u64 * l64;
+        let ldd_bytes = 4 * lay.n_step_counters as u64 * l64;
         let ldd_buf = empty(
             "ldd steps",
             ldd_bytes,
@@ -721,6 +738,7 @@ impl Gpu {
                 .get_mapped_range()
                 .map_err(|e| format!("{}: {e}", self.record.describe()))?;
             let words: Vec<u32> = bytemuck::pod_collect_to_vec(&view[..12 * n]);
+            // (the first three word slots: diverged, count, series slot)
             let acc = from_bytes(
                 precision,
                 &view[r.off_acc as usize..(r.off_acc + r.acc_bytes) as usize],
@@ -785,6 +803,18 @@ impl Gpu {
                         }
                     }
                 }
+                part.contact_steps.clear();
+                part.contact_events.clear();
+                part.contact_first_step.clear();
+                for m in 0..lay.n_mesh {
+                    let at = |j: usize| ldd[(nb + 3 * m + j) * n + l];
+                    part.contact_steps.push(at(0) as u64);
+                    part.contact_events.push(at(1) as u64);
+                    part.contact_first_step.push(match at(2) {
+                        0 => None,
+                        s => Some(s as u64 - 1),
+                    });
+                }
                 part.rainflow.clear();
                 for blk in 0..rf_blocks {
                     for j in 0..n_rf {
@@ -838,6 +868,11 @@ fn initial_state(p: &LaneProgram, lay: &Layout, lanes: &Lanes, precision: Precis
         }
         set(2 * nd + 1 + g, inp.electrical_angle_rad);
         set(lay.slot_base, inp.rotor_speed_radps);
+        for j in 0..p.electrical.n_states as usize {
+            set(2 * nd + 2 + g + j, inp.electrical_state[j]);
+        }
+        set(lay.slot_feather_rate, inp.feather_rate_radps);
+        set(lay.slot_dip_voltage, inp.dip_voltage);
         // The filter starts at the rigid generator speed, as a deviation from the generator speed
         // of the base, computed as the kernel computes it.
         let gen_ref = match precision {

@@ -110,10 +110,11 @@ fn sin_cos(x: R) -> vec2<R> {
     return vec2<R>(sin_folded(fold(y)), sin_folded(fold(yc)));
 }
 
-// Bilinear Cq on the uniform grid, extended linearly outside it (program/laws.rs cq_table).
+// Bilinear Cq on the uniform grid: extended linearly above its TSR range, held below it, pitch
+// held within it and tapered to zero at feather beyond it (program/laws.rs cq_table).
 fn cq_lookup(tsr: R, pitch: R) -> R {
-    let ft = (tsr - CQ_TSR0) / CQ_DTSR;
-    let fp = (pitch - CQ_PITCH0) / CQ_DPITCH;
+    let ft = maxr((tsr - CQ_TSR0) / CQ_DTSR, ZERO);
+    let fp = clampr((pitch - CQ_PITCH0) / CQ_DPITCH, ZERO, CQ_PITCH_TOP + ONE);
     let it = clampr(floor(ft), ZERO, CQ_TSR_TOP);
     let ip = clampr(floor(fp), ZERO, CQ_PITCH_TOP);
     let ti = u32(it);
@@ -124,7 +125,11 @@ fn cq_lookup(tsr: R, pitch: R) -> R {
     let c01 = cq_table[ti * CQ_N_PITCH + pi + 1u];
     let c10 = cq_table[(ti + 1u) * CQ_N_PITCH + pi];
     let c11 = cq_table[(ti + 1u) * CQ_N_PITCH + pi + 1u];
-    return (ONE - u) * ((ONE - v) * c00 + v * c01) + u * ((ONE - v) * c10 + v * c11);
+    let cq = (ONE - u) * ((ONE - v) * c00 + v * c01) + u * ((ONE - v) * c10 + v * c11);
+    if (pitch > CQ_PITCH_LAST) {
+        return cq * clampr((FEATHER - pitch) * CQ_INV_FEATHER_SPAN, ZERO, ONE);
+    }
+    return cq;
 }
 
 // Heier's Cp(lambda, beta) as Cq = Cp / lambda (program/laws.rs cq_heier). exp is evaluated in

@@ -562,3 +562,62 @@ fn without_a_hardware_gpu_auto_runs_on_the_cpu_and_gpu_says_what_it_found() {
     }
     assert!(!out.exists(), "nothing written");
 }
+
+#[test]
+fn faults_and_manoeuvres_run_beside_normal_cases_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // One batch mixing normal production, a DFIG voltage dip, an emergency stop and a start-up,
+    // 6 s each at two wind speeds.
+    let text = shipped("nrel5mw-steady").replace(
+        "pole_pairs = 3                        # paper 003: surface-mounted PM machine with 6 poles, 54 slots",
+        "pole_pairs = 3\nmodel = \"dfig\"\n\n[drivetrain.brake]\ntorque_nm = 90.0e3",
+    ) + "\n[faults.dip]\nkind = \"voltage_dip\"\nstart_s = 2.0\nduration_s = 0.15\nremaining_voltage = 0.9\n\
+         [faults.stop]\nkind = \"emergency_stop\"\ndisconnect_s = 2.0\nbrake_start_s = 2.1\nbrake_full_s = 2.6\n\
+         [faults.start]\nkind = \"start_up\"\nconnect_s = 1.0\nconnect_ramp_s = 1.0\n";
+    let path = scenario_file("gpu-faults", &text);
+    let sets = sets(&[
+        ("study.duration_s", "6.0"),
+        ("study.transient_s", "1.0"),
+        ("matrix.faults", "[\"none\", \"dip\", \"stop\", \"start\"]"),
+    ]);
+    let loaded = drivelanes::scenario::load(path.to_str(), &sets).unwrap();
+    let prep = drivelanes::pipeline::prepare_loaded(loaded, None, None).unwrap();
+    assert_eq!(prep.cases.len(), 8);
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    // Backlash impacts (the stop's counter-flank contacts) are not smooth: a contact that begins
+    // a step earlier in one backend moves the impact's peak, so the extremes and the DELs they
+    // carry get a wider bound than in smooth operation, 3e-2 of the mean (seen: 1.6e-2); means
+    // and standard deviations keep theirs.
+    let tol = Tol {
+        extreme: 3e-2,
+        ..F32_VS_F32
+    };
+    let w = compare(&prep, &gpu, &cpu, &tol, "faults, GPU f32 vs CPU f32");
+    // Counter-flank contacts: the same contacts, up to the chatter of the HSS mesh after the
+    // stop, where round-off opens or closes a short impact a step earlier or later (seen: 16
+    // against 17 impacts, 14.5 against 16 ms). Allowed: one event plus a tenth, and 2.5 ms plus
+    // 5 % of the contact time.
+    let dt = prep.study.base.study.time_step_s;
+    let mut any = 0;
+    for ((id, x), (_, y)) in gpu.iter().zip(&cpu) {
+        for m in 0..x.contact_events.len() {
+            let (ex, ey) = (x.contact_events[m] as f64, y.contact_events[m] as f64);
+            assert!(
+                (ex - ey).abs() <= 1.0 + 0.1 * ey,
+                "{id} mesh {m}: {ex} vs {ey} contacts"
+            );
+            let (tx, ty) = (
+                x.contact_steps[m] as f64 * dt,
+                y.contact_steps[m] as f64 * dt,
+            );
+            assert!(
+                (tx - ty).abs() <= 2.5e-3 + 0.05 * ty,
+                "{id} mesh {m}: {tx} vs {ty} s"
+            );
+            any += y.contact_events[m];
+        }
+    }
+    assert!(any > 0, "the stop makes counter-flank contacts");
+    eprintln!("{}: faults, worst vs CPU f32 {}", g.record.name, e4(w));
+}

@@ -4,14 +4,20 @@
 use super::real::Real;
 use super::{Controller, Header, AERO_HEIER};
 
-/// Bilinear Cq(TSR, pitch) on the uniform grid of the header; outside the grid the nearest cell
-/// is extended linearly, so that a rotor spinning faster than the table still meets falling Cq.
+/// Bilinear Cq(TSR, pitch) on the uniform grid of the header. Above the table's TSR range the
+/// last cell is extended linearly, so that a rotor spinning faster than the table still meets
+/// falling Cq; below it (a rotor nearly at rest) Cq holds its value at the lowest TSR. Pitch is
+/// held within the table, and beyond its last column Cq falls linearly to zero at feather
+/// (90 deg): the ROSCO table stops at 30 deg, and a linear extrapolation to feather at low TSR
+/// gives torques of twice rated on a feathered rotor (an assumption, U: no feathered data).
 #[inline(always)]
 pub fn cq_table<R: Real>(h: &Header, table: &[R], tsr: R, pitch_rad: R) -> R {
     let nt = h.cq_n_tsr as usize;
     let np = h.cq_n_pitch as usize;
-    let ft = (tsr - R::from_f64(h.cq_tsr0)) / R::from_f64(h.cq_dtsr);
-    let fp = (pitch_rad - R::from_f64(h.cq_pitch0_rad)) / R::from_f64(h.cq_dpitch_rad);
+    let ft = ((tsr - R::from_f64(h.cq_tsr0)) / R::from_f64(h.cq_dtsr)).max(R::zero());
+    let top = R::from_f64((np - 1) as f64);
+    let fp = ((pitch_rad - R::from_f64(h.cq_pitch0_rad)) / R::from_f64(h.cq_dpitch_rad))
+        .clamp_to(R::zero(), top);
     let it = ft.floor().clamp_to(R::zero(), R::from_f64((nt - 2) as f64));
     let ip = fp.floor().clamp_to(R::zero(), R::from_f64((np - 2) as f64));
     let (ti, pi) = (it.to_f64() as usize, ip.to_f64() as usize);
@@ -21,7 +27,15 @@ pub fn cq_table<R: Real>(h: &Header, table: &[R], tsr: R, pitch_rad: R) -> R {
     let c10 = table[(ti + 1) * np + pi];
     let c11 = table[(ti + 1) * np + pi + 1];
     let one = R::from_f64(1.0);
-    (one - u) * ((one - v) * c00 + v * c01) + u * ((one - v) * c10 + v * c11)
+    let cq = (one - u) * ((one - v) * c00 + v * c01) + u * ((one - v) * c10 + v * c11);
+    let last = h.cq_pitch0_rad + (np - 1) as f64 * h.cq_dpitch_rad;
+    let feather = std::f64::consts::FRAC_PI_2;
+    if pitch_rad > R::from_f64(last) {
+        cq * ((R::from_f64(feather) - pitch_rad) * R::from_f64(1.0 / (feather - last)))
+            .clamp_to(R::zero(), one)
+    } else {
+        cq
+    }
 }
 
 /// Heier's Cp(lambda, beta), beta in degrees (reference/excitation_models.md 2.2), as Cq = Cp/lambda.

@@ -27,6 +27,12 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "nrel5mw-turbulent",
         include_str!("../../scenarios/nrel5mw-turbulent.toml"),
     ),
+    ("grid-dip", include_str!("../../scenarios/grid-dip.toml")),
+    (
+        "emergency-stop",
+        include_str!("../../scenarios/emergency-stop.toml"),
+    ),
+    ("start-up", include_str!("../../scenarios/start-up.toml")),
     (
         "nrel5mw-turbulent-short",
         include_str!("../../scenarios/nrel5mw-turbulent-short.toml"),

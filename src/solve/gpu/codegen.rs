@@ -212,6 +212,13 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     k("CQ_DPITCH", if table { h.cq_dpitch_rad } else { 1.0 });
     k("CQ_TSR_TOP", h.cq_n_tsr.saturating_sub(2) as f64);
     k("CQ_PITCH_TOP", h.cq_n_pitch.saturating_sub(2) as f64);
+    let last = h.cq_pitch0_rad + h.cq_n_pitch.saturating_sub(1) as f64 * h.cq_dpitch_rad;
+    k("CQ_PITCH_LAST", if table { last } else { 0.0 });
+    k("FEATHER", FRAC_PI_2);
+    k(
+        "CQ_INV_FEATHER_SPAN",
+        if table { 1.0 / (FRAC_PI_2 - last) } else { 0.0 },
+    );
     k("CTL_FILTER_ALPHA", c.filter_alpha);
     k("CTL_DT", c.sample_period_s);
     k("CTL_CUT_IN_SPEED", c.cut_in_speed_radps);

@@ -157,6 +157,8 @@ struct Ctl {
     torque: R,
     pitch: R,
     speed_error_integral: R,
+    // Speed tracking only: the last sample's error.
+    error_prev: R,
 }
 
 // The baseline torque schedule without the rate limit (program/laws.rs torque_schedule).
@@ -194,12 +196,28 @@ fn controller_sample(s0: Ctl, speed_dev: R, ref_speed: R) -> Ctl {
     return s;
 }
 
+// One sample of the speed-tracking PID (program/laws.rs tracking_sample).
+fn tracking_sample(s0: Ctl, speed_dev: R, ref_speed: R, reference: R) -> Ctl {
+    var s = s0;
+    s.speed_filtered_dev = (ONE - CTL_TRACK_ALPHA) * speed_dev + CTL_TRACK_ALPHA * s.speed_filtered_dev;
+    let e = (ref_speed - reference) + s.speed_filtered_dev;
+    s.speed_error_integral = s.speed_error_integral + e * CTL_DT;
+    let d = (e - s.error_prev) / CTL_DT;
+    s.error_prev = e;
+    let t = CTL_TRACK_KP * e + CTL_TRACK_KI * s.speed_error_integral + CTL_TRACK_KD * d;
+    s.torque = clampr(t, -CTL_MAX_TORQUE, CTL_MAX_TORQUE);
+    return s;
+}
+
 fn st(slot: u32, lane: u32) -> u32 {
     return slot * params.n_lanes + lane;
 }
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
+    // Every binding is used whatever the program, so that the pipeline's derived layout keeps
+    // them all (a program without a Cq table would otherwise drop binding 1).
+    _ = arrayLength(&cq_table);
     let lane = gid.x + gid.y * groups.x * 64u;
     if (lane >= params.n_lanes) {
         return;

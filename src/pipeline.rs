@@ -211,6 +211,8 @@ pub fn prepare_loaded(
     if let WindModel::File {
         drive,
         generator_torque_channel,
+        generator_speed_channel,
+        speed_tracking,
         ..
     } = &study.base.wind.model
     {
@@ -218,8 +220,18 @@ pub fn prepare_loaded(
             if *drive == scenario::FileDrive::Torque {
                 v.model.program.header.aero_model = crate::program::AERO_INPUT;
             }
-            v.model.program.header.generator_from_input =
-                u32::from(generator_torque_channel.is_some());
+            let h = &mut v.model.program.header;
+            h.generator_from_input = u32::from(generator_torque_channel.is_some());
+            if generator_speed_channel.is_some() {
+                h.generator_from_input = 2;
+                let c = &mut v.model.program.controller;
+                c.track_kp = speed_tracking.kp_nms_per_rad;
+                c.track_ki = speed_tracking.ki_nm_per_rad;
+                c.track_kd = speed_tracking.kd_nms2_per_rad;
+                c.track_filter_alpha =
+                    (-c.sample_period_s * std::f64::consts::TAU * speed_tracking.filter_corner_hz)
+                        .exp();
+            }
         }
     }
     Ok(Prepared {
@@ -243,10 +255,32 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
         generator_torque_channel,
         wind_channel,
         start_s,
+        generator_speed_channel,
+        ..
     } = &study.base.wind.model
     else {
         return Ok(vec![]);
     };
+    if generator_speed_channel.is_some() {
+        if generator_torque_channel.is_some() {
+            return Err(study
+                .error_at(
+                    "wind.model.generator_speed_channel",
+                    "the generator cannot follow both a torque and a speed from the file",
+                )
+                .help("give generator_torque_channel or generator_speed_channel")
+                .into());
+        }
+        if *drive != scenario::FileDrive::Torque {
+            return Err(study
+                .error_at(
+                    "wind.model.generator_speed_channel",
+                    "speed tracking replaces the baseline controller, whose pitch loop a wind-driven rotor needs",
+                )
+                .help("use it with drive = \"torque\" (the file's rotor torque drives the rotor)")
+                .into());
+        }
+    }
     let full = match &study.origin {
         scenario::Origin::File(p) => p.parent().unwrap_or(std::path::Path::new(".")).join(path),
         scenario::Origin::Embedded(_) => std::path::PathBuf::from(path),
@@ -276,7 +310,9 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
     let ch = decoupled::FileChannels {
         rotor_torque: (*drive == scenario::FileDrive::Torque)
             .then_some(rotor_torque_channel.as_str()),
-        generator_torque: generator_torque_channel.as_deref(),
+        generator_torque: generator_torque_channel
+            .as_deref()
+            .or(generator_speed_channel.as_deref()),
         wind: wind_channel.as_deref(),
         start_s: *start_s,
     };
@@ -314,6 +350,10 @@ pub fn lane_setup(
         let fault = &v.study.faults[&case.fault];
         apply_fault(prep, v, case, fault, &mut input, &mut psi);
     }
+    if p.header.generator_from_input == 2 && p.controller.track_ki > 0.0 {
+        // The PID starts at the operating point's torque with no error: its integrator holds it.
+        input.pitch_integral = input.generator_torque_nm / p.controller.track_ki;
+    }
     if p.electrical.model == crate::program::GEN_DFIG {
         input.electrical_state = model::dfig_steady_state(
             &p.electrical,
@@ -330,12 +370,16 @@ pub fn lane_setup(
             generator_torque_channel,
             wind_channel,
             start_s,
+            generator_speed_channel,
             ..
         } => {
             let ch = decoupled::FileChannels {
                 rotor_torque: (*drive == scenario::FileDrive::Torque)
                     .then_some(rotor_torque_channel.as_str()),
-                generator_torque: generator_torque_channel.as_deref(),
+                // The third channel holds the speed to follow when the generator tracks one.
+                generator_torque: generator_torque_channel
+                    .as_deref()
+                    .or(generator_speed_channel.as_deref()),
                 wind: wind_channel.as_deref(),
                 start_s: *start_s,
             };

@@ -258,3 +258,102 @@ fn an_emergency_stop_brings_the_rotor_to_rest_with_the_brake_within_its_rating()
         "normal production has none"
     );
 }
+
+#[test]
+fn the_generator_follows_the_files_speed_through_the_pid() {
+    // Paper 003's decoupled method: the OpenFAST run's rotor torque drives the rotor and a PID
+    // on the generator speed makes it follow the run's GenSpeed.
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/openfast-decoupled.toml");
+    let loaded = scenario::load(
+        path.to_str(),
+        &[
+            (
+                "wind.model.generator_speed_channel".into(),
+                "\"GenSpeed\"".into(),
+            ),
+            ("series.sample_rate_hz".into(), "100.0".into()),
+        ],
+    )
+    .unwrap();
+    let prep = prepare_loaded(loaded, Some("design=LC0,variant=DT1"), None).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases, true, Precision::F64).unwrap();
+    let file = drivelanes::excitation::files::read_series(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios/data/nrel5mw-coupled-ws12.out"),
+    )
+    .unwrap();
+    let speed = file.channel("GenSpeed").unwrap();
+    let torque = file.channel("GenTq").unwrap();
+    let at = |values: &[f64], t: f64| {
+        let pos = ((t - file.time_s[0]) / file.dt_s()).clamp(0.0, (values.len() - 1) as f64);
+        let j = (pos.floor() as usize).min(values.len() - 2);
+        values[j] + (pos - j as f64) * (values[j + 1] - values[j])
+    };
+    let ours = trace(&prep, &r[0], "generator_speed_rpm");
+    let (mut err2, mut n, mut tq_file) = (0.0, 0.0, 0.0);
+    for (t, w) in &ours {
+        err2 += (w - at(&speed.values, *t)).powi(2);
+        tq_file += at(&torque.values, *t) * 1e3;
+        n += 1.0;
+    }
+    let rms = (err2 / n).sqrt();
+    let mean_speed = mean(&ours.iter().map(|x| x.1).collect::<Vec<_>>());
+    // The speed follows to 0.2 % rms over 25 s of turbulent operation (seen: 0.62 rpm, 0.05 %;
+    // the loop's 0.5 Hz bandwidth lags the file's faster wiggles).
+    assert!(
+        rms < 2e-3 * mean_speed,
+        "rms speed error {rms} rpm at {mean_speed} rpm"
+    );
+    // And the torque it takes is the coupled run's, to 1 % in the mean (seen: 0.04 %): the
+    // file's gearbox (ratio 97, ElastoDyn's inertias) is not quite this model's (96.354).
+    let ours_torque = r[0].stats[prep.variants[0]
+        .model
+        .channel_index("generator_torque_nm")
+        .unwrap()]
+    .mean;
+    let theirs = tq_file / n;
+    assert!(
+        (ours_torque / theirs - 1.0).abs() < 0.01,
+        "{ours_torque} vs {theirs}"
+    );
+}
+
+#[test]
+fn a_dips_duration_is_drawn_per_wind_realisation_and_shared_by_designs() {
+    use drivelanes::pipeline::lane_setup;
+    let loaded = scenario::load(
+        Some("grid-dip"),
+        &[
+            (
+                "designs.LC1".into(),
+                "{ ripple = [{ order = 6, amplitude_nm = 100.0 }] }".into(),
+            ),
+            ("matrix.designs".into(), "[\"LC0\", \"LC1\"]".into()),
+        ],
+    )
+    .unwrap();
+    let prep = prepare_loaded(loaded, Some("fault=dip90,wind=11.4"), None).unwrap();
+    let v = &prep.variants[0];
+    let dt = prep.study.base.study.time_step_s;
+    let mut by_seed: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
+    for c in &prep.cases {
+        let s = lane_setup(&prep, v, c).unwrap();
+        assert_eq!(s.input.dip_start_step as f64 * dt, 5.0);
+        let d = (s.input.dip_end_step - s.input.dip_start_step) as f64 * dt;
+        // Within the study's 200 ms +- 50 ms.
+        assert!((0.15 - 1e-9..=0.25 + 1e-9).contains(&d), "{d}");
+        assert_eq!(s.input.dip_voltage, 0.9);
+        by_seed.entry(c.seed).or_default().push(d);
+    }
+    // Both designs of a seed see the same dip; the three seeds see three durations.
+    let firsts: Vec<f64> = by_seed.values().map(|d| d[0]).collect();
+    for d in by_seed.values() {
+        assert_eq!(d.len(), 2);
+        assert_eq!(d[0], d[1]);
+    }
+    assert!(
+        firsts[0] != firsts[1] && firsts[1] != firsts[2],
+        "{firsts:?}"
+    );
+}

@@ -621,3 +621,35 @@ fn faults_and_manoeuvres_run_beside_normal_cases_on_both_backends() {
     assert!(any > 0, "the stop makes counter-flank contacts");
     eprintln!("{}: faults, worst vs CPU f32 {}", g.record.name, e4(w));
 }
+
+#[test]
+fn speed_tracking_runs_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/openfast-decoupled.toml");
+    let loaded = drivelanes::scenario::load(
+        path.to_str(),
+        &sets(&[
+            ("wind.model.generator_speed_channel", "\"GenSpeed\""),
+            ("study.duration_s", "8.0"),
+            ("study.transient_s", "2.0"),
+        ]),
+    )
+    .unwrap();
+    let prep =
+        drivelanes::pipeline::prepare_loaded(loaded, Some("design=LC0,design=LC1"), None).unwrap();
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let w = compare(
+        &prep,
+        &gpu,
+        &cpu,
+        &F32_VS_F32,
+        "speed tracking, GPU f32 vs CPU f32",
+    );
+    eprintln!(
+        "{}: speed tracking, worst vs CPU f32 {}",
+        g.record.name,
+        e4(w)
+    );
+}

@@ -204,6 +204,7 @@ want = {
  "series": ["case_id","channel","t_s","value"],
  "damage": ["case_id","component","mode","exponent","equivalent_load","unit","cycles","damage","equivalent_cycles"],
  "lifetime": ["design","variant","component","mode","exponent","unit","damage","ci_low","ci_high","equivalent_load","seeds","change_vs_baseline_pct"],
+ "contacts": ["case_id","component","events","time_s","first_t_s"],
 }
 for name, cols in want.items():
     t = pq.read_table(f"{d}/{name}.parquet")

@@ -34,6 +34,10 @@ pub fn controller_program(c: &ControllerSection) -> Controller {
         pitch_min_rad: c.pitch_min_rad,
         pitch_max_rad: c.pitch_max_rad,
         pitch_max_rate_radps: c.pitch_max_rate_radps,
+        track_kp: 0.0,
+        track_ki: 0.0,
+        track_kd: 0.0,
+        track_filter_alpha: 0.0,
     }
 }
 

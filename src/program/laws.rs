@@ -109,6 +109,31 @@ pub struct ControllerState<R> {
     pub torque_nm: R,
     pub pitch_rad: R,
     pub speed_error_integral: R,
+    /// Speed tracking only: the last sample's error, for the derivative term.
+    pub error_prev: R,
+}
+
+/// One sample of the speed-tracking PID (paper 003's decoupled method): the filtered generator
+/// speed follows `reference`; the torque is clamped to the controller's maximum. The filter and
+/// the integrator use the states of the baseline controller, which does not run alongside.
+#[inline(always)]
+pub fn tracking_sample<R: Real>(
+    c: &Controller,
+    s: &mut ControllerState<R>,
+    speed_dev: R,
+    ref_speed: R,
+    reference: R,
+) {
+    let f = R::from_f64;
+    let dt = f(c.sample_period_s);
+    let alpha = f(c.track_filter_alpha);
+    s.speed_filtered_dev = (f(1.0) - alpha) * speed_dev + alpha * s.speed_filtered_dev;
+    let e = (ref_speed - reference) + s.speed_filtered_dev;
+    s.speed_error_integral = s.speed_error_integral + e * dt;
+    let d = (e - s.error_prev) / dt;
+    s.error_prev = e;
+    let t = f(c.track_kp) * e + f(c.track_ki) * s.speed_error_integral + f(c.track_kd) * d;
+    s.torque_nm = t.clamp_to(-f(c.max_torque_nm), f(c.max_torque_nm));
 }
 
 /// One controller sample: speed filter, torque law with its rate limit, gain-scheduled pitch PI

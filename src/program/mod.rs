@@ -55,7 +55,8 @@ pub struct Header {
     /// Steps between controller updates (the controller is a sampled system held between samples).
     pub controller_every: u32,
     pub ripple_orders: [u32; MAX_RIPPLE_HARMONICS],
-    /// 1: the generator torque demand comes from the lane's excitation series, not the controller.
+    /// 1: the generator torque demand comes from the lane's excitation series, not the
+    /// controller; 2: the series holds a generator speed (rad/s) the controller's PID follows.
     pub generator_from_input: u32,
     pub _pad: u32,
     pub time_step_s: f64,
@@ -216,6 +217,12 @@ pub struct Controller {
     pub pitch_min_rad: f64,
     pub pitch_max_rad: f64,
     pub pitch_max_rate_radps: f64,
+    /// Speed tracking (header.generator_from_input == 2): PID gains on the generator speed's
+    /// error and exp(-sample_period * corner) of its low-pass filter.
+    pub track_kp: f64,
+    pub track_ki: f64,
+    pub track_kd: f64,
+    pub track_filter_alpha: f64,
 }
 
 /// Per-lane values: what differs between the cases of one batch without changing the program.

@@ -430,6 +430,13 @@ pub enum WindModel {
         /// .hh, u of a .bts), otherwise only reported as the wind_speed_mps channel.
         #[serde(default)]
         wind_channel: Option<String>,
+        /// Optional: the generator follows this speed (OpenFAST's GenSpeed, rpm) through a PID
+        /// speed controller with a low-pass filter (paper 003's decoupled method), instead of
+        /// the baseline controller's torque law.
+        #[serde(default)]
+        generator_speed_channel: Option<String>,
+        #[serde(default)]
+        speed_tracking: SpeedTracking,
         /// Time in the file at which the run starts.
         #[serde(default)]
         start_s: f64,
@@ -729,6 +736,31 @@ impl Default for RunSection {
             batch_lanes: 256,
             chunk_steps: 2000,
             gpu_batch_lanes: 0,
+        }
+    }
+}
+
+/// The PID that makes the generator follow a file's speed: T = Kp e + Ki int(e) + Kd de/dt on
+/// e = (low-pass filtered generator speed) - (reference), clamped to the controller's maximum
+/// torque, sampled with the controller. Defaults (U): a PI placing the speed loop of the 5 MW DT1
+/// drivetrain (about 4200 kg m^2 on the generator side) at 0.5 Hz with damping 0.7, and a 10 Hz
+/// filter.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SpeedTracking {
+    pub kp_nms_per_rad: f64,
+    pub ki_nm_per_rad: f64,
+    pub kd_nms2_per_rad: f64,
+    pub filter_corner_hz: f64,
+}
+
+impl Default for SpeedTracking {
+    fn default() -> Self {
+        SpeedTracking {
+            kp_nms_per_rad: 1.84e4,
+            ki_nm_per_rad: 4.1e4,
+            kd_nms2_per_rad: 0.0,
+            filter_corner_hz: 10.0,
         }
     }
 }

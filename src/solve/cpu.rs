@@ -8,7 +8,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
-use crate::program::laws::{aero_torque, controller_sample, ControllerState};
+use crate::program::laws::{aero_torque, controller_sample, tracking_sample, ControllerState};
 use crate::program::real::{sin_cos, Real};
 use crate::program::*;
 use rayon::prelude::*;
@@ -674,6 +674,7 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         let gen_speed = k.h_ratio_gen * inp.rotor_speed_radps;
         let gen_ref = k.ratio[k.h.generator_dof as usize] * f(inp.rotor_speed_radps);
         ctl[l] = ControllerState {
+            error_prev: R::zero(),
             speed_filtered_dev: f(gen_speed - gen_ref.to_f64()),
             torque_nm: f(inp.generator_torque_nm),
             pitch_rad: f(inp.pitch_rad),
@@ -880,6 +881,15 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                         c.pitch_rad = (c.pitch_rad
                             + f(e.feather_rate_radps) * f(k.ctl.sample_period_s))
                         .min(f(k.ctl.pitch_max_rad));
+                    } else if k.h.generator_from_input == 2 {
+                        // Speed tracking: the reference at this step from the lane's series.
+                        let i = (step / sps) as usize;
+                        let u = f((step % sps) as f64) * inv_sps;
+                        let (e0, e1) = (block.excitation[i][2][l], block.excitation[i + 1][2][l]);
+                        let reference = e0 + u * (e1 - e0);
+                        let gen_ref = k.ratio[gen] * block.held.rotor_speed_base[l];
+                        let dev = k.ratio[gen] * block.x[2 * n][l] + block.x[n + gen][l];
+                        tracking_sample(&k.ctl, &mut block.ctl[l], dev, gen_ref, reference);
                     } else {
                         let gen_ref = k.ratio[gen] * block.held.rotor_speed_base[l];
                         let dev = k.ratio[gen] * block.x[2 * n][l] + block.x[n + gen][l];

@@ -49,7 +49,7 @@ impl Layout {
         let n_ripple = p.header.n_ripple as usize;
         let slot_base = n_state;
         let slot_ctl = slot_base + 1;
-        let slot_ripple_cos = slot_ctl + 4;
+        let slot_ripple_cos = slot_ctl + 5;
         let slot_ripple_sin = slot_ripple_cos + n_ripple;
         let slot_ripple_ref_inv = slot_ripple_sin + n_ripple;
         let slot_series_sum = slot_ripple_ref_inv + 1;
@@ -271,6 +271,10 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
         1.0 / (e.brake_full_speed_radps - e.brake_off_speed_radps).max(1e-9),
     );
     k("CTL_SAMPLE", c.sample_period_s);
+    k("CTL_TRACK_KP", c.track_kp);
+    k("CTL_TRACK_KI", c.track_ki);
+    k("CTL_TRACK_KD", c.track_kd);
+    k("CTL_TRACK_ALPHA", c.track_filter_alpha);
     let _ = writeln!(o, "const CQ_N_PITCH: u32 = {}u;", h.cq_n_pitch);
     let _ = writeln!(o, "const EXC: u32 = {}u;", EXCITATION_CHANNELS);
     let _ = writeln!(o, "const SPS: u32 = {}u;", spec.steps_per_sample);
@@ -303,11 +307,12 @@ fn load(p: &LaneProgram, lay: &Layout, l: Lit) -> String {
     let c = lay.slot_ctl;
     let _ = writeln!(
         o,
-        "    var ctl = Ctl(lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)]);",
+        "    var ctl = Ctl(lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)]);",
         c,
         c + 1,
         c + 2,
-        c + 3
+        c + 3,
+        c + 4
     );
     for j in 0..lay.n_ripple {
         let _ = writeln!(
@@ -415,6 +420,7 @@ fn store(lay: &Layout) -> String {
         "torque",
         "pitch",
         "speed_error_integral",
+        "error_prev",
     ]
     .iter()
     .enumerate()
@@ -823,16 +829,43 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
         &mut o,
         "        ctl.pitch = minr(ctl.pitch + feather_rate * CTL_SAMPLE, CTL_PITCH_MAX);".into(),
     );
-    w(&mut o, "    } else {".into());
-    w(
-        &mut o,
-        format!(
-            "        ctl = controller_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base);",
-            2 * n,
-            n + gen
-        ),
-    );
-    w(&mut o, "    }".into());
+    if p.header.generator_from_input == 2 {
+        // Speed tracking: the reference at this step from the lane's excitation window.
+        w(&mut o, "    } else {".into());
+        w(
+            &mut o,
+            "        let ti = istep / SPS - params.exc_first;".into(),
+        );
+        w(&mut o, "        let tu = R(istep % SPS) * INV_SPS;".into());
+        w(
+            &mut o,
+            "        let t0 = excitation[(ti * EXC + 2u) * params.n_lanes + lane];".into(),
+        );
+        w(
+            &mut o,
+            "        let t1 = excitation[((ti + 1u) * EXC + 2u) * params.n_lanes + lane];".into(),
+        );
+        w(
+            &mut o,
+            format!(
+                "        ctl = tracking_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base, t0 + tu * (t1 - t0));",
+                2 * n,
+                n + gen
+            ),
+        );
+        w(&mut o, "    }".into());
+    } else {
+        w(&mut o, "    } else {".into());
+        w(
+            &mut o,
+            format!(
+                "        ctl = controller_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base);",
+                2 * n,
+                n + gen
+            ),
+        );
+        w(&mut o, "    }".into());
+    }
     w(&mut o, "}".into());
     // The lane's event factors at this step (solve/cpu.rs event_factors).
     w(&mut o, "var connection = ONE;".into());

@@ -129,7 +129,7 @@ pub fn tracking_sample<R: Real>(
     let alpha = f(c.track_filter_alpha);
     s.speed_filtered_dev = (f(1.0) - alpha) * speed_dev + alpha * s.speed_filtered_dev;
     let e = (ref_speed - reference) + s.speed_filtered_dev;
-    s.speed_error_integral = s.speed_error_integral + e * dt;
+    s.speed_error_integral += e * dt;
     let d = (e - s.error_prev) / dt;
     s.error_prev = e;
     let t = f(c.track_kp) * e + f(c.track_ki) * s.speed_error_integral + f(c.track_kd) * d;

@@ -134,6 +134,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
                 wind_speed_mps: number(r, "wind_speed_mps", &cases_path, i)?.unwrap_or(0.0),
                 seed: number(r, "seed", &cases_path, i)?.unwrap_or(0.0) as u64,
                 probability: number(r, "wind_bin_probability", &cases_path, i)?,
+                fault: text(r, "fault", &cases_path, i)?,
             });
             damage.push(by_case.remove(&id));
         }

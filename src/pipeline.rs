@@ -999,6 +999,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 wind_speed_mps: case.wind_speed_mps,
                 seed: case.seed,
                 probability: case.wind_bin_probability,
+                fault: case.fault.clone(),
             });
             case_damage.push(dmg);
         }

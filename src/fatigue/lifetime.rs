@@ -23,6 +23,8 @@ pub struct CaseWeight {
     pub seed: u64,
     /// The wind bin's probability; None when the study gives wind speeds without bins.
     pub probability: Option<f64>,
+    /// `none` for normal production; fault and manoeuvre cases are rated per case only.
+    pub fault: String,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -117,7 +119,9 @@ pub fn lifetime(
 ) -> Vec<LifetimeRow> {
     let factor = settings.time_factor();
     let mut groups: Vec<(String, String)> = vec![];
-    for c in cases {
+    // The climate is normal production: how often a fault or manoeuvre happens over a life is
+    // not in the study, so their cases stay out of the weighting (damage.parquet rates them).
+    for c in cases.iter().filter(|c| c.fault == "none") {
         let key = (c.design.clone(), c.variant.clone());
         if !groups.contains(&key) {
             groups.push(key);
@@ -126,7 +130,11 @@ pub fn lifetime(
     let mut rows = vec![];
     for (design, variant) in &groups {
         let members: Vec<usize> = (0..cases.len())
-            .filter(|&i| cases[i].design == *design && cases[i].variant == *variant)
+            .filter(|&i| {
+                cases[i].design == *design
+                    && cases[i].variant == *variant
+                    && cases[i].fault == "none"
+            })
             .collect();
         let refs: Vec<&CaseWeight> = members.iter().map(|&i| &cases[i]).collect();
         let w = weights(&refs);
@@ -254,6 +262,7 @@ mod tests {
             wind_speed_mps: ws,
             seed,
             probability: p,
+            fault: "none".into(),
         }
     }
 
@@ -309,6 +318,25 @@ mod tests {
         assert!((lc0.ci_high.unwrap() - (2e-9 + half)).abs() < 1e-18);
         assert!((lc0.ci_low.unwrap() - (2e-9 - half)).abs() < 1e-18);
         assert!((out[1].change_vs_baseline_pct.unwrap() - 100.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn fault_cases_stay_out_of_the_lifetime() {
+        let mut stop = case("LC0", 8.0, 1, None);
+        stop.fault = "estop".into();
+        let cases = vec![case("LC0", 8.0, 1, None), stop];
+        let damage = vec![
+            Some(vec![row("x", "bearing", 1.0)]),
+            Some(vec![row("x", "bearing", 100.0)]),
+        ];
+        let s = LifetimeSettings {
+            design_life_years: 1.0,
+            availability: 1.0,
+            record_s: 365.25 * 86400.0,
+        };
+        let out = lifetime(&cases, &damage, &s, "LC0");
+        assert_eq!(out.len(), 1);
+        assert!((out[0].damage.unwrap() - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -299,6 +299,22 @@ impl LaneProgram {
         2 * self.dofs.len() + 1 + self.phase_groups.len() + 1 + self.electrical.n_states as usize
     }
 
+    /// Highest mesh-stiffness harmonic any mesh uses: both kernels compute this many.
+    pub fn n_stiffness_harmonics(&self) -> usize {
+        self.meshes
+            .iter()
+            .flat_map(|m| {
+                m.sin_coef
+                    .iter()
+                    .zip(&m.cos_coef)
+                    .enumerate()
+                    .filter(|(_, (s, c))| **s != 0.0 || **c != 0.0)
+                    .map(|(h, _)| h + 1)
+            })
+            .max()
+            .unwrap_or(0)
+    }
+
     /// Index of the first electrical state.
     pub fn first_electrical_state(&self) -> usize {
         2 * self.dofs.len() + 2 + self.phase_groups.len()

@@ -92,21 +92,25 @@ macro_rules! impl_real {
 impl_real!(f64, "f64");
 impl_real!(f32, "f32");
 
+/// Coefficients 1/(2k+1)! with alternating signs of the sine's Taylor series to degree 17, the
+/// polynomial both kernels evaluate (the GPU kernel's generator inlines these).
+pub const SIN_TAYLOR: [f64; 9] = [
+    1.0,
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362880.0,
+    -1.0 / 39916800.0,
+    1.0 / 6227020800.0,
+    -1.0 / 1307674368000.0,
+    1.0 / 355687428096000.0,
+];
+
 /// Odd Taylor polynomial of degree 17 for sin on [-pi/2, pi/2] (truncation error below 5e-14).
 #[inline(always)]
 fn sin_folded<R: Real>(y: R) -> R {
-    // 1/(2k+1)! with alternating signs, Horner from the highest term.
-    const C: [f64; 9] = [
-        1.0,
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362880.0,
-        -1.0 / 39916800.0,
-        1.0 / 6227020800.0,
-        -1.0 / 1307674368000.0,
-        1.0 / 355687428096000.0,
-    ];
+    // Horner from the highest term.
+    const C: [f64; 9] = SIN_TAYLOR;
     let y2 = y * y;
     let mut p = R::from_f64(C[8]);
     for k in (0..8).rev() {

@@ -92,19 +92,7 @@ impl<R: Real> Kernel<R> {
         let ground = |d: u32| (d != GROUND).then_some(d as usize);
         let orders = &p.header.ripple_orders[..p.header.n_ripple as usize];
         let base = orders.iter().fold(0, |a, &o| gcd(a, o)).max(1);
-        let n_harm = p
-            .meshes
-            .iter()
-            .flat_map(|m| {
-                m.sin_coef
-                    .iter()
-                    .zip(&m.cos_coef)
-                    .enumerate()
-                    .filter(|(_, (s, c))| **s != 0.0 || **c != 0.0)
-                    .map(|(h, _)| h + 1)
-            })
-            .max()
-            .unwrap_or(0);
+        let n_harm = p.n_stiffness_harmonics();
         let mut off = 0;
         let ldd_offsets = p
             .ldds

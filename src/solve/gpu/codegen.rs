@@ -119,22 +119,6 @@ fn gcd(a: u32, b: u32) -> u32 {
     }
 }
 
-/// Highest stiffness harmonic any mesh uses (the CPU kernel computes the same count).
-fn n_harmonics(p: &LaneProgram) -> usize {
-    p.meshes
-        .iter()
-        .flat_map(|m| {
-            m.sin_coef
-                .iter()
-                .zip(&m.cos_coef)
-                .enumerate()
-                .filter(|(_, (s, c))| **s != 0.0 || **c != 0.0)
-                .map(|(h, _)| h + 1)
-        })
-        .max()
-        .unwrap_or(0)
-}
-
 /// The WGSL source of a program's kernel.
 pub fn generate(p: &LaneProgram, precision: Precision, spec: &Specialisation) -> String {
     let l = Lit(precision);
@@ -178,18 +162,7 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     k("HALF_PI", FRAC_PI_2);
     k("TWO_PI", TAU);
     k("INV_TWO_PI", 1.0 / TAU);
-    let sin_c = [
-        1.0,
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362880.0,
-        -1.0 / 39916800.0,
-        1.0 / 6227020800.0,
-        -1.0 / 1307674368000.0,
-        1.0 / 355687428096000.0,
-    ];
-    for (i, v) in sin_c.iter().enumerate() {
+    for (i, v) in crate::program::real::SIN_TAYLOR.iter().enumerate() {
         k(&format!("SIN_C{i}"), *v);
     }
     k("DT", h.time_step_s);
@@ -816,7 +789,7 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
     let n = lay.n_dof;
     let ns = lay.n_state;
     let gen = p.header.generator_dof as usize;
-    let n_harm = n_harmonics(p);
+    let n_harm = p.n_stiffness_harmonics();
     let w = |o: &mut String, line: String| {
         let _ = writeln!(o, "        {line}");
     };

@@ -561,6 +561,19 @@ impl Gpu {
             ldd_bytes,
             series_bytes,
         };
+        let read = |p: &PendingChunk| {
+            self.read_chunk(
+                p,
+                &staging,
+                &regions,
+                lanes,
+                &lay,
+                plan,
+                precision,
+                &series_lanes,
+                sink,
+            )
+        };
         let mut pending: Option<PendingChunk> = None;
         let mut chunk_index = 0usize;
         let mut chunk_first = 0u64;
@@ -650,17 +663,7 @@ impl Gpu {
             }
             // Read the previous chunk while this one runs.
             if let Some(p) = pending.take() {
-                self.read_chunk(
-                    &p,
-                    &staging,
-                    &regions,
-                    lanes,
-                    &lay,
-                    plan,
-                    precision,
-                    &series_lanes,
-                    sink,
-                )?;
+                read(&p)?;
             }
             self.check_fault()?;
             pending = Some(PendingChunk {
@@ -673,17 +676,7 @@ impl Gpu {
             chunk_index += 1;
         }
         if let Some(p) = pending.take() {
-            self.read_chunk(
-                &p,
-                &staging,
-                &regions,
-                lanes,
-                &lay,
-                plan,
-                precision,
-                &series_lanes,
-                sink,
-            )?;
+            read(&p)?;
         }
         self.check_fault()
     }

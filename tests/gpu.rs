@@ -653,3 +653,51 @@ fn speed_tracking_runs_alike_on_both_backends() {
         e4(w)
     );
 }
+
+#[test]
+fn a_batch_larger_than_the_device_holds_runs_in_parts() {
+    let Some(g) = adapter() else { return };
+    // 4096 bins per LDD make every lane's LDD accumulators about 330 kB; with 50 seeds the 450
+    // DT1 cases need more than a 128 MiB binding (lavapipe's limit) and the backend must run
+    // the batch in parts.
+    let prep = prepare(
+        Some("nrel5mw-ripple"),
+        &sets(&[
+            ("study.duration_s", "0.02"),
+            ("study.transient_s", "0.0"),
+            ("ldd.bins", "4096"),
+            ("matrix.seeds", "50"),
+        ]),
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
+    let cap = g.max_batch_lanes(
+        &prep.variants[0].model.program,
+        &prep.plan_for(&prep.variants[0]),
+        prep.wind_samples,
+        Precision::F32,
+    );
+    let cases = prep.cases.clone();
+    eprintln!(
+        "{}: {cap} lanes per part, {} cases",
+        g.record.name,
+        cases.len()
+    );
+    if cap >= cases.len() {
+        eprintln!(
+            "skipped: this device holds all {} lanes at once",
+            cases.len()
+        );
+        return;
+    }
+    let whole =
+        solve_cases_on(&prep, "DT1", &cases, false, Precision::F32, Engine::Gpu(&g)).unwrap();
+    let mut halves = Vec::new();
+    for half in cases.chunks(cases.len().div_ceil(2).min(cap)) {
+        halves.extend(
+            solve_cases_on(&prep, "DT1", half, false, Precision::F32, Engine::Gpu(&g)).unwrap(),
+        );
+    }
+    assert_identical(&whole, &halves, "one batch in parts vs smaller batches");
+}

@@ -57,6 +57,17 @@ impl Lanes<'_> {
     pub fn len(&self) -> usize {
         self.inputs.len()
     }
+    /// Lanes `range` of this batch, for a backend that runs a batch in parts.
+    pub fn slice(&self, range: std::ops::Range<usize>, n_dof: usize) -> Lanes<'_> {
+        let per_lane = self.wind_samples * crate::program::EXCITATION_CHANNELS;
+        Lanes {
+            inputs: &self.inputs[range.clone()],
+            initial_psi: &self.initial_psi[range.start * n_dof..range.end * n_dof],
+            excitation: &self.excitation[range.start * per_lane..range.end * per_lane],
+            wind_samples: self.wind_samples,
+            series: &self.series[range],
+        }
+    }
     pub fn is_empty(&self) -> bool {
         self.inputs.is_empty()
     }

@@ -366,9 +366,36 @@ impl Gpu {
         self.device.destroy();
     }
 
-    /// Runs a batch and hands every lane's partials of every chunk to the sink. An error ends the
-    /// batch; what the sink received before it belongs to an incomplete batch.
+    /// Runs a batch and hands every lane's partials of every chunk to the sink. A batch larger
+    /// than the device holds runs in parts, one after another. An error ends the batch; what the
+    /// sink received before it belongs to an incomplete batch.
     pub fn run_batch(
+        &self,
+        program: &LaneProgram,
+        lanes: &Lanes,
+        plan: &Plan,
+        precision: Precision,
+        sink: &dyn Sink,
+    ) -> Result<(), String> {
+        let cap = self.max_batch_lanes(program, plan, lanes.wind_samples, precision);
+        let n = lanes.len();
+        if n <= cap {
+            return self.run_part(program, lanes, plan, precision, sink);
+        }
+        let n_dof = program.dofs.len();
+        for start in (0..n).step_by(cap) {
+            let end = (start + cap).min(n);
+            let part = lanes.slice(start..end, n_dof);
+            let shifted = Offset {
+                inner: sink,
+                offset: start,
+            };
+            self.run_part(program, &part, plan, precision, &shifted)?;
+        }
+        Ok(())
+    }
+
+    fn run_part(
         &self,
         program: &LaneProgram,
         lanes: &Lanes,
@@ -821,6 +848,18 @@ impl Gpu {
                 sink.absorb(l, part);
             });
         Ok(())
+    }
+}
+
+/// A sink for a part of a batch: lane i of the part is lane offset + i of the batch.
+struct Offset<'a> {
+    inner: &'a dyn Sink,
+    offset: usize,
+}
+
+impl Sink for Offset<'_> {
+    fn absorb(&self, lane: usize, partial: &ChunkPartial) {
+        self.inner.absorb(self.offset + lane, partial);
     }
 }
 

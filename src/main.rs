@@ -104,6 +104,13 @@ enum Command {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum GearModeArg {
+    Root,
+    Flank,
+    Both,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum ResidueArg {
     Half,
     Full,
@@ -136,6 +143,9 @@ enum RateWhat {
         /// and [factors] (README: rate gear).
         #[arg(long)]
         gear: PathBuf,
+        /// root (ISO 6336-3), flank (ISO 6336-2), or both; one mode prints one rating.
+        #[arg(long, value_enum, default_value = "both")]
+        mode: GearModeArg,
         #[arg(long)]
         json: bool,
     },
@@ -240,8 +250,21 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     }
                     print_rating(&rate::rate_bearing(&ldd, c_n, p)?, json);
                 }
-                RateWhat::Gear { ldd, gear, json } => {
+                RateWhat::Gear {
+                    ldd,
+                    gear,
+                    mode,
+                    json,
+                } => {
                     let r = rate::rate_gear(&ldd, &gear)?;
+                    match mode {
+                        GearModeArg::Root => print_rating(&r.gear_root, json),
+                        GearModeArg::Flank => print_rating(&r.gear_flank, json),
+                        GearModeArg::Both => {}
+                    }
+                    if !matches!(mode, GearModeArg::Both) {
+                        return Ok(());
+                    }
                     if json {
                         println!("{}", serde_json::to_string(&r).unwrap_or_default());
                     } else {

@@ -263,6 +263,8 @@ pub fn rate_gear(ldd: &Path, gear: &Path) -> Result<GearRating> {
             out[m].2 += n;
         }
     }
+    let revolutions: f64 = bins.iter().map(|(_, n)| n).sum();
+    // Life: the revolutions of this spectrum at which Miner's sum reaches 1.
     let rating = |m: usize| Rating {
         equivalent_load: if out[m].2 > 0.0 {
             (out[m].1 / out[m].2).powf(1.0 / exponent[m])
@@ -270,7 +272,7 @@ pub fn rate_gear(ldd: &Path, gear: &Path) -> Result<GearRating> {
             0.0
         },
         damage: Some(out[m].0),
-        life_revolutions: None,
+        life_revolutions: (out[m].0 > 0.0).then(|| revolutions / out[m].0),
         cycles: None,
     };
     Ok(GearRating {

@@ -22,14 +22,96 @@ fn mode_name(m: &str) -> Option<&'static str> {
         .find(|k| *k == m)
 }
 
-/// Reads every folder, checks that they come from one study, and writes lifetime.parquet to
-/// `out` (default: the first folder).
+/// A sharded run's parts, `RUN/part=I`, checked complete: every part of the manifests' count
+/// present, finished, and of one count. None when `run` has no parts.
+fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
+    let Ok(entries) = std::fs::read_dir(run) else {
+        return Ok(None);
+    };
+    let mut parts: Vec<(u32, PathBuf)> = entries
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            name.strip_prefix("part=")
+                .and_then(|i| i.parse::<u32>().ok())
+                .map(|i| (i, e.path()))
+        })
+        .collect();
+    if parts.is_empty() {
+        return Ok(None);
+    }
+    parts.sort();
+    let mut count = None;
+    for (i, p) in &parts {
+        let m = p.join("manifest.json");
+        let text = std::fs::read_to_string(&m).map_err(|_| {
+            Error::Usage(format!(
+                "aggregate: part {i} has no manifest ({}): it did not finish; rerun it",
+                m.display()
+            ))
+        })?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| Error::Usage(format!("aggregate: {}: {e}", m.display())))?;
+        let n = v["shard"]["count"].as_u64().ok_or_else(|| {
+            Error::Usage(format!(
+                "aggregate: {} is not a shard's manifest",
+                m.display()
+            ))
+        })? as u32;
+        match count {
+            None => count = Some(n),
+            Some(c) if c != n => {
+                return Err(Error::Usage(format!(
+                    "aggregate: {} holds parts of {c} and of {n} shards; one run folder takes one shard count",
+                    run.display()
+                )))
+            }
+            _ => {}
+        }
+        let status = v["status"].as_str().unwrap_or("");
+        if !status.starts_with("complete") {
+            return Err(Error::Usage(format!(
+                "aggregate: part {i} did not complete ({status}); rerun it"
+            )));
+        }
+    }
+    let n = count.expect("a part at least");
+    let missing: Vec<String> = (1..=n)
+        .filter(|i| !parts.iter().any(|(k, _)| k == i))
+        .map(|i| i.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Usage(format!(
+            "aggregate: {} lacks part(s) {} of {n}; run them with --shard I/{n} --out {}",
+            run.display(),
+            missing.join(", "),
+            run.display()
+        )));
+    }
+    Ok(Some(parts.into_iter().map(|(_, p)| p).collect()))
+}
+
+/// Reads every folder (a sharded run's folder stands for its parts), checks that they come from
+/// one study, and writes lifetime.parquet to `out` (default: the first folder, or the run folder
+/// of the parts).
 pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     if dirs.is_empty() {
         return Err(Error::Usage(
             "aggregate: give at least one result folder".into(),
         ));
     }
+    let mut expanded = vec![];
+    let mut default_out = None;
+    for d in dirs {
+        match parts_of(d)? {
+            Some(parts) => {
+                default_out.get_or_insert_with(|| d.clone());
+                expanded.extend(parts);
+            }
+            None => expanded.push(d.clone()),
+        }
+    }
+    let dirs = &expanded[..];
     let mut weights: Vec<CaseWeight> = vec![];
     let mut damage: Vec<Option<Vec<DamageRow>>> = vec![];
     let mut where_from: HashMap<String, PathBuf> = HashMap::new();
@@ -129,6 +211,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
                 )));
             }
             weights.push(CaseWeight {
+                case_id: id.clone(),
                 design: text(r, "design", &cases_path, i)?,
                 variant: text(r, "variant", &cases_path, i)?,
                 wind_speed_mps: number(r, "wind_speed_mps", &cases_path, i)?.unwrap_or(0.0),
@@ -141,7 +224,10 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     }
     let (_, _, settings, baseline, first_dir) = first.expect("one folder at least");
     let rows = lifetime::lifetime(&weights, &damage, &settings, &baseline);
-    let out = out.map(Path::to_path_buf).unwrap_or(first_dir);
+    let out = out
+        .map(Path::to_path_buf)
+        .or(default_out)
+        .unwrap_or(first_dir);
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
     let mut t = TableWriter::create(&out, "lifetime", tables::LIFETIME, &meta)?;
     t.write(&tables::lifetime_columns(&rows))?;

@@ -68,6 +68,11 @@ enum Command {
         /// No progress bar and no notices.
         #[arg(long, short)]
         quiet: bool,
+        /// Run part I of N (1 <= I <= N) of the case matrix into `part=I/` of the run folder
+        /// (--out, or results/<study>/sharded-<hash>-of-N/); `drivelanes aggregate RUN` then
+        /// weights the parts together.
+        #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+        shard: Option<(u32, u32)>,
     },
     /// Validate a study and estimate its cost on this machine.
     Check {
@@ -167,6 +172,20 @@ enum RateWhat {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// `I/N` with 1 <= I <= N.
+fn parse_shard(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("`{s}` is not a shard: write I/N with 1 <= I <= N, e.g. 2/8");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (u32, u32) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if i == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
 }
 
 fn print_rating(r: &drivelanes::fatigue::rate::Rating, json: bool) {
@@ -375,6 +394,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             series,
             set,
             quiet,
+            shard,
         } => {
             if threads == Some(0) {
                 return Err(Error::Usage("--threads must be at least 1".into()));
@@ -400,6 +420,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 quiet,
                 command: std::env::args().collect(),
                 results_root: PathBuf::from("results"),
+                shard,
             };
             let s = pipeline::run(&opts)?;
             println!("results in {}", s.out_dir.display());

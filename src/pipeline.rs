@@ -630,6 +630,8 @@ pub struct RunOptions {
     pub quiet: bool,
     pub command: Vec<String>,
     pub results_root: PathBuf,
+    /// Run the I-th (1-based) of N parts of the case matrix, into `part=I/` of the run folder.
+    pub shard: Option<(u32, u32)>,
 }
 
 impl Default for RunOptions {
@@ -648,6 +650,7 @@ impl Default for RunOptions {
             quiet: true,
             command: vec![],
             results_root: PathBuf::from("results"),
+            shard: None,
         }
     }
 }
@@ -696,7 +699,60 @@ const OUTPUT_FILES: &[&str] = &[
     "manifest.json",
 ];
 
-fn output_dir(opts: &RunOptions, study: &str) -> Result<PathBuf> {
+/// The cases of shard `index` (1-based) of `count`: a longest-processing-time partition by each
+/// case's cost (its variant's state count; every case has the same steps), cases taken in
+/// (cost, id) order and each given to the least loaded part, the lower number on ties. It depends
+/// on the study and the count only.
+pub fn shard_cases(prep: &Prepared, index: u32, count: u32) -> Vec<Case> {
+    let cost = |c: &Case| prep.variant(&c.variant).model.program.n_state() as u64;
+    let mut order: Vec<&Case> = prep.cases.iter().collect();
+    order.sort_by(|a, b| cost(b).cmp(&cost(a)).then(a.id.cmp(&b.id)));
+    let mut load = vec![0u64; count as usize];
+    let mut mine = std::collections::BTreeSet::new();
+    for c in order {
+        let k = (0..load.len())
+            .min_by_key(|&k| (load[k], k))
+            .expect("at least one part");
+        load[k] += cost(c);
+        if k + 1 == index as usize {
+            mine.insert(c.id.clone());
+        }
+    }
+    // In the study's own case order.
+    prep.cases
+        .iter()
+        .filter(|c| mine.contains(&c.id))
+        .cloned()
+        .collect()
+}
+
+fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<PathBuf> {
+    if let Some((i, n)) = opts.shard {
+        // Every part of a run writes into the same run folder: its own `part=I` beside the
+        // others', which hive-partitioned readers then see as one table.
+        let run = match &opts.out {
+            Some(dir) => dir.clone(),
+            None => opts
+                .results_root
+                .join(study)
+                .join(format!("sharded-{}-of-{n}", &hash[..hash.len().min(12)])),
+        };
+        let part = run.join(format!("part={i}"));
+        if part.exists() && !opts.overwrite {
+            let non_empty = std::fs::read_dir(&part)
+                .map_err(|e| Error::output(&part, e))?
+                .next()
+                .is_some();
+            if non_empty {
+                return Err(Error::Usage(format!(
+                    "part {i} of {} already has results in {}; pass --overwrite to replace them",
+                    n,
+                    part.display()
+                )));
+            }
+        }
+        return Ok(part);
+    }
     match &opts.out {
         Some(dir) => {
             if dir.exists() {
@@ -790,7 +846,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::Backend(format!("cannot start {threads} worker threads: {e}")))?;
-    let out = output_dir(opts, &prep.study.base.study.name)?;
+    let mut prep = prep;
+    if let Some((i, n)) = opts.shard {
+        prep.cases = shard_cases(&prep, i, n);
+    }
+    let out = output_dir(opts, &prep.study.base.study.name, &prep.study.hash)?;
     let (mut device, precision, mut notices) = backend_choice(opts)?;
     let adapter: Option<AdapterRecord> = device.as_ref().map(|g| g.record.clone());
     if !opts.quiet {
@@ -994,6 +1054,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 (engine.name(), precision),
             );
             weights.push(CaseWeight {
+                case_id: case.id.clone(),
                 design: case.design.clone(),
                 variant: case.variant.clone(),
                 wind_speed_mps: case.wind_speed_mps,
@@ -1024,8 +1085,9 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     }
     progress.bar.finish_and_clear();
     let mut files = vec![];
-    // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate.
-    let lifetime_rows = if failure.is_none() {
+    // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate,
+    // and a shard holds part of it (`aggregate` weights the parts together).
+    let lifetime_rows = if failure.is_none() && opts.shard.is_none() {
         let rows = lifetime::lifetime(&weights, &case_damage, &settings, &baseline);
         let mut t = TableWriter::create(&out, "lifetime", tables::LIFETIME, &fatigue_meta)?;
         t.write(&tables::lifetime_columns(&rows))?;
@@ -1081,6 +1143,9 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         },
         adapter,
         notices: notices.clone(),
+        shard: opts
+            .shard
+            .map(|(index, count)| manifest::Shard { index, count }),
         precision: precision.name().into(),
         threads,
         cases: counts.clone(),

@@ -17,6 +17,9 @@ use super::assess::DamageRow;
 /// What lifetime weighting needs of a case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseWeight {
+    /// Cases are weighted in id order, so that any order of the same cases (one run or its
+    /// shards) sums alike to the last bit.
+    pub case_id: String,
     pub design: String,
     pub variant: String,
     pub wind_speed_mps: f64,
@@ -118,6 +121,11 @@ pub fn lifetime(
     baseline: &str,
 ) -> Vec<LifetimeRow> {
     let factor = settings.time_factor();
+    let mut order: Vec<usize> = (0..cases.len()).collect();
+    order.sort_by(|&a, &b| cases[a].case_id.cmp(&cases[b].case_id));
+    let cases: Vec<CaseWeight> = order.iter().map(|&i| cases[i].clone()).collect();
+    let damage: Vec<Option<Vec<DamageRow>>> = order.iter().map(|&i| damage[i].clone()).collect();
+    let (cases, damage) = (&cases[..], &damage[..]);
     let mut groups: Vec<(String, String)> = vec![];
     // The climate is normal production: how often a fault or manoeuvre happens over a life is
     // not in the study, so their cases stay out of the weighting (damage.parquet rates them).
@@ -257,6 +265,7 @@ mod tests {
 
     fn case(design: &str, ws: f64, seed: u64, p: Option<f64>) -> CaseWeight {
         CaseWeight {
+            case_id: format!("{design}-ws{ws}-s{seed}-{}", p.unwrap_or(0.0)),
             design: design.into(),
             variant: "DT1".into(),
             wind_speed_mps: ws,

@@ -28,6 +28,8 @@ pub struct Manifest {
     /// What the run said about its backend: the choice made, and any fallback.
     pub notices: Vec<String>,
     pub precision: String,
+    /// This run is part `index` (1-based) of `count` of its study's cases.
+    pub shard: Option<Shard>,
     pub threads: usize,
     pub cases: CaseCounts,
     pub status: String,
@@ -42,6 +44,12 @@ pub struct Manifest {
     pub time_step_s: f64,
     pub steps_per_case: u64,
     pub files: Vec<String>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u32,
+    pub count: u32,
 }
 
 /// Writes the manifest through a temporary file and a rename, so that it is whole or absent.

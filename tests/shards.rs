@@ -1,0 +1,137 @@
+//! A study run as one part and as several shards gives the same rows, value for value, after
+//! aggregation; the parts form one hive-partitioned table; missing parts are named.
+
+mod common;
+
+use common::*;
+use parquet::record::Field;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+const SHORT: &[&str] = &[
+    "--set",
+    "study.duration_s=1.5",
+    "--set",
+    "study.transient_s=0.5",
+    "-q",
+];
+
+fn run(extra: &[&str]) {
+    let mut args = vec!["run"];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(SHORT);
+    let o = drivelanes(&args);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+/// A table's rows keyed by their identifying columns, without the timing column `wall_s`.
+fn keyed(
+    paths: &[&Path],
+    table: &str,
+    key: &[&str],
+) -> BTreeMap<Vec<String>, Vec<(String, Field)>> {
+    let mut out = BTreeMap::new();
+    for p in paths {
+        for r in rows(&p.join(format!("{table}.parquet"))) {
+            let k: Vec<String> = key.iter().map(|c| format!("{}", r[*c])).collect();
+            let v: Vec<(String, Field)> = r.into_iter().filter(|(c, _)| c != "wall_s").collect();
+            assert!(out.insert(k.clone(), v).is_none(), "{table}: {k:?} twice");
+        }
+    }
+    out
+}
+
+#[test]
+fn sharded_equals_unsharded_after_aggregation() {
+    let whole = temp_path("whole");
+    run(&["--out", whole.to_str().unwrap()]);
+    let sharded = temp_path("sharded");
+    // In any order: 3, then 1, then 2.
+    for i in ["3/3", "1/3", "2/3"] {
+        run(&["--shard", i, "--out", sharded.to_str().unwrap()]);
+    }
+    // Before the last part exists, aggregate names what is missing.
+    let partial = temp_path("partial");
+    for i in ["1/3", "3/3"] {
+        run(&["--shard", i, "--out", partial.to_str().unwrap()]);
+    }
+    let o = drivelanes(&["aggregate", partial.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("lacks part(s) 2 of 3"), "{}", text(&o));
+
+    let o = drivelanes(&["aggregate", sharded.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let parts: Vec<std::path::PathBuf> =
+        (1..=3).map(|i| sharded.join(format!("part={i}"))).collect();
+    let part_refs: Vec<&Path> = parts.iter().map(|p| p.as_path()).collect();
+    // Every part has some of the 36 cases, and each case is in exactly one part.
+    for p in &parts {
+        assert!(
+            !rows(&p.join("cases.parquet")).is_empty(),
+            "{}",
+            p.display()
+        );
+    }
+    for (table, key) in [
+        ("cases", &["case_id"][..]),
+        ("channel_stats", &["case_id", "channel"][..]),
+        ("ldd", &["case_id", "component", "bin_lo"][..]),
+        ("damage", &["case_id", "component", "mode"][..]),
+        ("contacts", &["case_id", "component"][..]),
+    ] {
+        let a = keyed(&[whole.as_path()], table, key);
+        let b = keyed(&part_refs, table, key);
+        assert_eq!(a.len(), b.len(), "{table}: row counts");
+        assert!(a == b, "{table}: the sharded rows differ");
+    }
+    assert_eq!(keyed(&[whole.as_path()], "cases", &["case_id"]).len(), 36);
+    // The lifetime table, weighted across the parts, equals the whole run's to the last bit.
+    assert_eq!(
+        rows(&sharded.join("lifetime.parquet")),
+        rows(&whole.join("lifetime.parquet"))
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(parts[1].join("manifest.json")).unwrap())
+            .unwrap();
+    assert_eq!(m["shard"], serde_json::json!({"index": 2, "count": 3}));
+
+    // DuckDB reads the parts as one hive-partitioned table.
+    let required = std::env::var("DRIVELANES_REQUIRE_DUCKDB").is_ok_and(|v| v == "1");
+    let probe = std::process::Command::new("python3")
+        .args(["-c", "import duckdb"])
+        .output();
+    if !probe.is_ok_and(|o| o.status.success()) {
+        assert!(
+            !required,
+            "DRIVELANES_REQUIRE_DUCKDB=1 but python3 cannot import duckdb"
+        );
+        eprintln!("skipped the DuckDB check: python3 with duckdb is not available");
+        return;
+    }
+    let script = r#"
+import sys, duckdb
+run = sys.argv[1]
+n, parts = duckdb.sql(f"select count(*), count(distinct part) from read_parquet('{run}/*/cases.parquet', hive_partitioning = true)").fetchall()[0]
+s = duckdb.sql(f"select count(*) from read_parquet('{run}/*/channel_stats.parquet', hive_partitioning = true)").fetchall()[0][0]
+print(n, parts, s)
+"#;
+    let o = std::process::Command::new("python3")
+        .args(["-c", script, sharded.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let stats_rows = keyed(&[whole.as_path()], "channel_stats", &["case_id", "channel"]).len();
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout).trim(),
+        format!("36 3 {stats_rows}")
+    );
+}
+
+#[test]
+fn a_bad_shard_is_refused() {
+    for bad in ["0/3", "4/3", "2", "a/b"] {
+        let o = drivelanes(&["run", "--shard", bad]);
+        assert_eq!(o.status.code(), Some(2), "{bad}: {}", text(&o));
+        assert!(text(&o).contains("is not a shard"), "{bad}: {}", text(&o));
+    }
+}

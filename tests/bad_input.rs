@@ -426,3 +426,53 @@ fn fatigue_inputs_are_checked_by_key() {
         "{t}"
     );
 }
+
+#[test]
+fn an_output_folder_that_cannot_be_made_is_a_clear_error_with_nothing_written() {
+    // A folder below a file: no permission trick, so that it holds for root too (CI).
+    let base = temp_path("not-a-folder");
+    std::fs::write(&base, "a file").unwrap();
+    let out = base.join("results");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-steady",
+        "--set",
+        "study.duration_s=5.0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(
+        msg.contains(out.to_str().unwrap()),
+        "the folder is named: {msg}"
+    );
+    assert!(!msg.contains("panicked"), "{msg}");
+    assert_eq!(
+        std::fs::read_to_string(&base).unwrap(),
+        "a file",
+        "nothing written"
+    );
+}
+
+#[test]
+fn an_absurd_matrix_or_duration_is_refused_before_anything_is_expanded() {
+    let t = refused(
+        "huge-seeds",
+        |s| s.replace("seeds = 1", "seeds = 400000000"),
+        &[],
+    );
+    assert!(
+        t.contains("key `matrix.seeds`") && t.contains("cases"),
+        "{t}"
+    );
+    let t = refused(
+        "huge-steps",
+        |s| s.replace("duration_s = 12.0", "duration_s = 1.0e9"),
+        &[],
+    );
+    assert!(
+        t.contains("key `study.duration_s`") && t.contains("steps per case"),
+        "{t}"
+    );
+}

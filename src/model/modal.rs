@@ -191,7 +191,16 @@ pub fn max_stable_step(p: &LaneProgram) -> (f64, f64) {
             a[(n + i, n + j)] = -c[(i, j)] * inv_m;
         }
     }
-    let eig = a.complex_eigenvalues();
+    // A bounded Schur iteration: a model whose matrix has no converging eigen-decomposition
+    // (non-finite or absurdly scaled entries, from a slip in the study) is reported as allowing
+    // no step, so that the study is refused instead of the analysis never ending.
+    if a.iter().any(|x| !x.is_finite()) {
+        return (0.0, f64::INFINITY);
+    }
+    let Some(schur) = a.try_schur(1e-14, 100_000) else {
+        return (0.0, f64::INFINITY);
+    };
+    let eig = schur.complex_eigenvalues();
     let mut h_max = f64::INFINITY;
     let w_max = eig.iter().fold(0.0f64, |m, l| m.max(l.norm()));
     for l in eig.iter() {

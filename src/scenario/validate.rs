@@ -81,6 +81,13 @@ fn round_step_below(dt: f64, period: f64) -> f64 {
     period / (period / dt).ceil()
 }
 
+/// Most steps per case (the GPU kernel counts steps in 32 bits).
+pub const MAX_STEPS: u64 = u32::MAX as u64 - 1;
+/// Most cases per study (the matrix is expanded in memory, about 200 bytes a case).
+pub const MAX_CASES: u64 = 100_000_000;
+/// Most wind samples per case (a lane holds its excitation, 24 bytes a sample).
+pub const MAX_WIND_SAMPLES: f64 = 2e7;
+
 pub fn validate(study: &LoadedStudy) -> Result<()> {
     let c = Checker {
         study,
@@ -113,6 +120,18 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             "a transient shorter than study.duration_s",
         ));
     }
+    // Steps are counted in 32 bits by the GPU kernel; anything longer is a typing slip.
+    let steps = st.duration_s / st.time_step_s;
+    if steps > MAX_STEPS as f64 {
+        return Err(c.fail(
+            "study.duration_s",
+            format!(
+                "{} s at {} s steps is {steps:.3e} steps per case",
+                st.duration_s, st.time_step_s
+            ),
+            format!("at most {MAX_STEPS} steps per case (run long records as consecutive cases)"),
+        ));
+    }
     for (key, span) in [
         ("study.duration_s", st.duration_s),
         ("study.transient_s", st.transient_s),
@@ -129,6 +148,14 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         }
     }
     c.positive("wind.sample_rate_hz", s.wind.sample_rate_hz)?;
+    let samples = st.duration_s * s.wind.sample_rate_hz;
+    if samples > MAX_WIND_SAMPLES {
+        return Err(c.fail(
+            "wind.sample_rate_hz",
+            format!("{samples:.3e} wind samples per case"),
+            format!("at most {MAX_WIND_SAMPLES:.0e} per case (each lane holds its series)"),
+        ));
+    }
     if whole_steps(1.0 / s.wind.sample_rate_hz, st.time_step_s).is_none_or(|n| n == 0) {
         let rate = s.wind.sample_rate_hz;
         return Err(c.fail(
@@ -253,6 +280,30 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             ))
         }
         _ => {}
+    }
+    // The matrix is expanded in memory before anything runs: bound it, so that a slip such as a
+    // seed count of 4294967296 is a message, not an exhausted machine.
+    let n_seeds = match &m.seeds {
+        super::Seeds::Count(n) => *n as f64,
+        super::Seeds::List(v) => v.len() as f64,
+    };
+    let n_cases = n_seeds
+        * match &m.wind_bins {
+            Some(b) => ((b.cut_out_mps - b.cut_in_mps) / b.width_mps)
+                .abs()
+                .round()
+                .max(1.0),
+            None => m.wind_speeds_mps.len().max(1) as f64,
+        }
+        * m.designs.len().max(1) as f64
+        * m.variants.len().max(1) as f64
+        * m.faults.len().max(1) as f64;
+    if n_cases > MAX_CASES as f64 {
+        return Err(c.fail(
+            "matrix.seeds",
+            format!("the matrix has {n_cases:.3e} cases"),
+            format!("at most {MAX_CASES} cases per study; split it, or run shards of it"),
+        ));
     }
     let design_names: Vec<&str> = s.designs.keys().map(String::as_str).collect();
     for d in m.designs.iter().chain(m.baseline_design.iter()) {
@@ -916,7 +967,8 @@ fn gear_geometry(
     pressure_angle: f64,
     helix_angle: f64,
 ) -> Result<()> {
-    c.positive(&k("normal_module_m"), module)?;
+    // From a watch gear to the largest wind-turbine planetary stages, in metres.
+    c.range(&k("normal_module_m"), module, 1e-4, 0.2)?;
     c.range(&k("pressure_angle_deg"), pressure_angle, 10.0, 35.0)?;
     c.range(&k("helix_angle_deg"), helix_angle, 0.0, 45.0)
 }

@@ -15,6 +15,7 @@ pub mod pipeline;
 pub mod program;
 pub mod reduce;
 pub mod scenario;
+pub mod slurm;
 pub mod solve;
 
 pub use error::{Error, Result};

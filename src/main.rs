@@ -86,6 +86,23 @@ enum Command {
     Scenarios,
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
+    /// Write a Slurm job array running a study's shards (one task each) and an aggregation job
+    /// after them, print the array script, and with --submit submit both with sbatch.
+    Slurm {
+        scenario: String,
+        #[arg(long)]
+        shards: u32,
+        /// The run folder (default: results/<study>/sharded-<hash>-of-N/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// CPUs per array task (each part's worker threads).
+        #[arg(long, default_value_t = 4)]
+        cpus_per_task: u32,
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
+        set: Vec<(String, String)>,
+        #[arg(long)]
+        submit: bool,
+    },
     /// Recompute lifetime.parquet from one or several result folders of one study (its shards).
     Aggregate {
         #[arg(required = true)]
@@ -326,6 +343,48 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
         Command::Scenarios => {
             for (name, text) in scenario::EMBEDDED {
                 println!("{name:<18} {}", scenario::summary(text));
+            }
+            Ok(())
+        }
+        Command::Slurm {
+            scenario,
+            shards,
+            out,
+            cpus_per_task,
+            set,
+            submit,
+        } => {
+            if shards == 0 || cpus_per_task == 0 {
+                return Err(Error::Usage(
+                    "--shards and --cpus-per-task must be at least 1".into(),
+                ));
+            }
+            // Refuse a bad study now, not in every array task.
+            let prep = pipeline::prepare(Some(&scenario), &set, None, None)?;
+            let run = out.unwrap_or_else(|| {
+                PathBuf::from("results")
+                    .join(&prep.study.base.study.name)
+                    .join(format!(
+                        "sharded-{}-of-{shards}",
+                        &prep.study.hash[..12.min(prep.study.hash.len())]
+                    ))
+            });
+            let job =
+                drivelanes::slurm::write_scripts(&scenario, &set, shards, &run, cpus_per_task)?;
+            print!("{}", job.array_text);
+            eprintln!(
+                "wrote {} and {} ({} cases in {shards} parts)",
+                job.array_script.display(),
+                job.aggregate_script.display(),
+                prep.cases.len()
+            );
+            if submit {
+                let (array, aggregate) = drivelanes::slurm::submit(&job)?;
+                eprintln!("submitted array job {array} and aggregation job {aggregate} (after it)");
+                eprintln!(
+                    "watch: squeue -j {array},{aggregate}; results: {}",
+                    job.run_dir.display()
+                );
             }
             Ok(())
         }

@@ -135,3 +135,50 @@ fn a_bad_shard_is_refused() {
         assert!(text(&o).contains("is not a shard"), "{bad}: {}", text(&o));
     }
 }
+
+#[test]
+fn the_slurm_array_script_runs_every_part_and_the_aggregation_after_them() {
+    let run = temp_path("slurm");
+    let o = drivelanes(&[
+        "slurm",
+        "nrel5mw-ripple",
+        "--shards",
+        "4",
+        "--out",
+        run.to_str().unwrap(),
+        "--cpus-per-task",
+        "1",
+        "--set",
+        "study.duration_s=1.0",
+        "--set",
+        "study.transient_s=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let script = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(script.contains("#SBATCH --array=1-4"), "{script}");
+    assert!(
+        script.contains("--shard \"${SLURM_ARRAY_TASK_ID}/4\""),
+        "{script}"
+    );
+    assert!(script.contains("--set study.duration_s=1.0"), "{script}");
+    // Run the array's tasks as Slurm would (the task id in the environment), in any order, then
+    // the aggregation job.
+    for task in ["2", "4", "1", "3"] {
+        let o = std::process::Command::new("bash")
+            .arg(run.join("drivelanes-slurm.sh"))
+            .env("SLURM_ARRAY_TASK_ID", task)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "task {task}: {}", text(&o));
+    }
+    let o = std::process::Command::new("bash")
+        .arg(run.join("drivelanes-aggregate.sh"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let cases: usize = (1..=4)
+        .map(|i| rows(&run.join(format!("part={i}/cases.parquet"))).len())
+        .sum();
+    assert_eq!(cases, 36);
+    assert!(!rows(&run.join("lifetime.parquet")).is_empty());
+}

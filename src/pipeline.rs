@@ -251,10 +251,7 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
     let WindModel::File {
         path,
         drive,
-        rotor_torque_channel,
         generator_torque_channel,
-        wind_channel,
-        start_s,
         generator_speed_channel,
         ..
     } = &study.base.wind.model
@@ -307,15 +304,7 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
             .into());
     }
     let dt = 1.0 / study.base.wind.sample_rate_hz;
-    let ch = decoupled::FileChannels {
-        rotor_torque: (*drive == scenario::FileDrive::Torque)
-            .then_some(rotor_torque_channel.as_str()),
-        generator_torque: generator_torque_channel
-            .as_deref()
-            .or(generator_speed_channel.as_deref()),
-        wind: wind_channel.as_deref(),
-        start_s: *start_s,
-    };
+    let ch = decoupled::FileChannels::of(&study.base.wind.model).expect("a file wind model");
     for s in &seeds {
         decoupled::excitation_from_file(&files[*s as usize - 1], &ch, 0.0, dt, wind_samples)?;
     }
@@ -364,25 +353,8 @@ pub fn lane_setup(
     let orders = ripple::study_orders(&v.study.designs);
     ripple::fill_lane(&v.study.designs[&case.design], &orders, &mut input);
     let excitation = match &v.study.wind.model {
-        WindModel::File {
-            drive,
-            rotor_torque_channel,
-            generator_torque_channel,
-            wind_channel,
-            start_s,
-            generator_speed_channel,
-            ..
-        } => {
-            let ch = decoupled::FileChannels {
-                rotor_torque: (*drive == scenario::FileDrive::Torque)
-                    .then_some(rotor_torque_channel.as_str()),
-                // The third channel holds the speed to follow when the generator tracks one.
-                generator_torque: generator_torque_channel
-                    .as_deref()
-                    .or(generator_speed_channel.as_deref()),
-                wind: wind_channel.as_deref(),
-                start_s: *start_s,
-            };
+        model @ WindModel::File { .. } => {
+            let ch = decoupled::FileChannels::of(model).expect("a file wind model");
             let file = &prep.series_files[case.seed as usize - 1];
             decoupled::excitation_from_file(
                 file,

@@ -107,6 +107,35 @@ pub struct FileChannels<'a> {
     pub start_s: f64,
 }
 
+impl<'a> FileChannels<'a> {
+    /// The channels a `file` wind model reads; None for every other wind model. The third
+    /// excitation channel is the generator torque demand, or the speed to follow when the
+    /// generator tracks one.
+    pub fn of(model: &'a crate::scenario::WindModel) -> Option<Self> {
+        let crate::scenario::WindModel::File {
+            drive,
+            rotor_torque_channel,
+            generator_torque_channel,
+            wind_channel,
+            start_s,
+            generator_speed_channel,
+            ..
+        } = model
+        else {
+            return None;
+        };
+        Some(FileChannels {
+            rotor_torque: (*drive == crate::scenario::FileDrive::Torque)
+                .then_some(rotor_torque_channel.as_str()),
+            generator_torque: generator_torque_channel
+                .as_deref()
+                .or(generator_speed_channel.as_deref()),
+            wind: wind_channel.as_deref(),
+            start_s: *start_s,
+        })
+    }
+}
+
 pub fn excitation_from_file(
     path: &Path,
     channels: &FileChannels,

@@ -131,7 +131,7 @@ pub fn generate(p: &LaneProgram, precision: Precision, spec: &Specialisation) ->
         .replace("//@real", real)
         .replace("//@constants", &constants(p, l, spec))
         .replace("//@cq", &cq_line(p))
-        .replace("//@load", &load(p, &lay, l))
+        .replace("//@load", &load(&lay))
         .replace("//@step", &step(p, &lay, l, spec))
         .replace("//@store", &store(&lay));
     debug_assert!(!src.contains("//@"), "every marker is filled");
@@ -267,7 +267,7 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     o
 }
 
-fn load(p: &LaneProgram, lay: &Layout, l: Lit) -> String {
+fn load(lay: &Layout) -> String {
     let mut o = String::new();
     for i in 0..lay.n_state {
         let _ = writeln!(o, "    var x{i} = lane_state[st({i}u, lane)];");
@@ -365,8 +365,6 @@ fn load(p: &LaneProgram, lay: &Layout, l: Lit) -> String {
         }
     }
     let _ = writeln!(o, "    }}");
-    let _ = l;
-    let _ = p;
     o
 }
 

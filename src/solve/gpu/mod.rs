@@ -758,7 +758,6 @@ impl Gpu {
                 .get_mapped_range()
                 .map_err(|e| format!("{}: {e}", self.record.describe()))?;
             let words: Vec<u32> = bytemuck::pod_collect_to_vec(&view[..12 * n]);
-            // (the first three word slots: diverged, count, series slot)
             let acc = from_bytes(
                 precision,
                 &view[r.off_acc as usize..(r.off_acc + r.acc_bytes) as usize],

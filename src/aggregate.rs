@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::fatigue::assess::DamageRow;
-use crate::fatigue::lifetime::{self, CaseWeight, LifetimeRow, LifetimeSettings};
+use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeRow, LifetimeSettings};
 use crate::output::read::{number, read_table, text};
 use crate::output::{tables, TableWriter};
 use std::collections::HashMap;
@@ -91,6 +91,65 @@ fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
     Ok(Some(parts.into_iter().map(|(_, p)| p).collect()))
 }
 
+/// A result folder's cases with their damage rows (none for a case that failed or diverged),
+/// and the damage table's key-value metadata.
+pub struct FolderDamage {
+    pub cases: Vec<(CaseWeight, Option<Vec<DamageRow>>)>,
+    pub metadata: std::collections::BTreeMap<String, String>,
+}
+
+/// Reads `cases.parquet` and `damage.parquet` of one folder (a run, a part or a batch).
+pub fn read_case_damage(dir: &Path) -> Result<FolderDamage> {
+    let cases_path = dir.join("cases.parquet");
+    let damage_path = dir.join("damage.parquet");
+    let cases = read_table(&cases_path)?;
+    let dmg = read_table(&damage_path)?;
+    let mut by_case: HashMap<String, Vec<DamageRow>> = HashMap::new();
+    for (i, r) in dmg.rows.iter().enumerate() {
+        let id = text(r, "case_id", &damage_path, i)?;
+        let mode = text(r, "mode", &damage_path, i)?;
+        let need = |k: &str| -> Result<f64> {
+            number(r, k, &damage_path, i)?.ok_or_else(|| {
+                Error::Usage(format!("{} row {i}: `{k}` is null", damage_path.display()))
+            })
+        };
+        by_case.entry(id).or_default().push(DamageRow {
+            component: text(r, "component", &damage_path, i)?,
+            mode: mode_name(&mode).ok_or_else(|| {
+                Error::Usage(format!(
+                    "{} row {i}: unknown mode `{mode}`",
+                    damage_path.display()
+                ))
+            })?,
+            exponent: need("exponent")?,
+            equivalent_load: need("equivalent_load")?,
+            unit: text(r, "unit", &damage_path, i)?,
+            cycles: need("cycles")?,
+            damage: number(r, "damage", &damage_path, i)?,
+            equivalent_cycles: number(r, "equivalent_cycles", &damage_path, i)?,
+        });
+    }
+    let mut out = Vec::with_capacity(cases.rows.len());
+    for (i, r) in cases.rows.iter().enumerate() {
+        let id = text(r, "case_id", &cases_path, i)?;
+        let weight = CaseWeight {
+            case_id: id.clone(),
+            design: text(r, "design", &cases_path, i)?,
+            variant: text(r, "variant", &cases_path, i)?,
+            wind_speed_mps: number(r, "wind_speed_mps", &cases_path, i)?.unwrap_or(0.0),
+            seed: number(r, "seed", &cases_path, i)?.unwrap_or(0.0) as u64,
+            probability: number(r, "wind_bin_probability", &cases_path, i)?,
+            fault: text(r, "fault", &cases_path, i)?,
+        };
+        let rows = by_case.remove(&id);
+        out.push((weight, rows));
+    }
+    Ok(FolderDamage {
+        cases: out,
+        metadata: dmg.metadata,
+    })
+}
+
 /// Reads every folder (a sharded run's folder stands for its parts), checks that they come from
 /// one study, and writes lifetime.parquet to `out` (default: the first folder, or the run folder
 /// of the parts).
@@ -112,8 +171,8 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         }
     }
     let dirs = &expanded[..];
-    let mut weights: Vec<CaseWeight> = vec![];
-    let mut damage: Vec<Option<Vec<DamageRow>>> = vec![];
+    let mut lifetime = Lifetime::new();
+    let mut cases = 0usize;
     let mut where_from: HashMap<String, PathBuf> = HashMap::new();
     let mut first: Option<(String, String, LifetimeSettings, String, PathBuf)> = None;
     let mut meta = vec![];
@@ -129,20 +188,17 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
                 )));
             }
         }
-        let cases = read_table(&cases_path)?;
-        let dmg = read_table(&damage_path)?;
-        let hash = dmg
-            .metadata
+        let folder = read_case_damage(dir)?;
+        let dmg_meta = &folder.metadata;
+        let hash = dmg_meta
             .get("drivelanes.scenario_sha256")
             .cloned()
             .unwrap_or_default();
-        let study = dmg
-            .metadata
+        let study = dmg_meta
             .get("drivelanes.study")
             .cloned()
             .unwrap_or_default();
-        let life: serde_json::Value = dmg
-            .metadata
+        let life: serde_json::Value = dmg_meta
             .get("drivelanes.lifetime")
             .and_then(|s| serde_json::from_str(s).ok())
             .ok_or_else(|| {
@@ -158,8 +214,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         let baseline = life["baseline"].as_str().unwrap_or("").to_string();
         match &first {
             None => {
-                meta = dmg
-                    .metadata
+                meta = dmg_meta
                     .iter()
                     .map(|(k, v)| (k.clone(), v.clone()))
                     .collect();
@@ -176,54 +231,21 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
             }
             _ => {}
         }
-        let mut by_case: HashMap<String, Vec<DamageRow>> = HashMap::new();
-        for (i, r) in dmg.rows.iter().enumerate() {
-            let id = text(r, "case_id", &damage_path, i)?;
-            let mode = text(r, "mode", &damage_path, i)?;
-            let need = |k: &str| -> Result<f64> {
-                number(r, k, &damage_path, i)?.ok_or_else(|| {
-                    Error::Usage(format!("{} row {i}: `{k}` is null", damage_path.display()))
-                })
-            };
-            by_case.entry(id).or_default().push(DamageRow {
-                component: text(r, "component", &damage_path, i)?,
-                mode: mode_name(&mode).ok_or_else(|| {
-                    Error::Usage(format!(
-                        "{} row {i}: unknown mode `{mode}`",
-                        damage_path.display()
-                    ))
-                })?,
-                exponent: need("exponent")?,
-                equivalent_load: need("equivalent_load")?,
-                unit: text(r, "unit", &damage_path, i)?,
-                cycles: need("cycles")?,
-                damage: number(r, "damage", &damage_path, i)?,
-                equivalent_cycles: number(r, "equivalent_cycles", &damage_path, i)?,
-            });
-        }
-        for (i, r) in cases.rows.iter().enumerate() {
-            let id = text(r, "case_id", &cases_path, i)?;
-            if let Some(other) = where_from.insert(id.clone(), dir.clone()) {
+        for (weight, rows) in folder.cases {
+            if let Some(other) = where_from.insert(weight.case_id.clone(), dir.clone()) {
                 return Err(Error::Usage(format!(
-                    "aggregate: case {id} is in both {} and {}; give each part of the study once",
+                    "aggregate: case {} is in both {} and {}; give each part of the study once",
+                    weight.case_id,
                     other.display(),
                     dir.display()
                 )));
             }
-            weights.push(CaseWeight {
-                case_id: id.clone(),
-                design: text(r, "design", &cases_path, i)?,
-                variant: text(r, "variant", &cases_path, i)?,
-                wind_speed_mps: number(r, "wind_speed_mps", &cases_path, i)?.unwrap_or(0.0),
-                seed: number(r, "seed", &cases_path, i)?.unwrap_or(0.0) as u64,
-                probability: number(r, "wind_bin_probability", &cases_path, i)?,
-                fault: text(r, "fault", &cases_path, i)?,
-            });
-            damage.push(by_case.remove(&id));
+            lifetime.add(&weight, rows.as_deref());
+            cases += 1;
         }
     }
     let (_, _, settings, baseline, first_dir) = first.expect("one folder at least");
-    let rows = lifetime::lifetime(&weights, &damage, &settings, &baseline);
+    let rows = lifetime.rows(&settings, &baseline);
     let out = out
         .map(Path::to_path_buf)
         .or(default_out)
@@ -234,7 +256,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     t.finish()?;
     Ok(Aggregated {
         out,
-        cases: weights.len(),
+        cases,
         rows,
         baseline,
     })

@@ -73,6 +73,11 @@ enum Command {
         /// weights the parts together.
         #[arg(long, value_name = "I/N", value_parser = parse_shard)]
         shard: Option<(u32, u32)>,
+        /// Resume the run in folder RUN (in place of --out): keep every batch it wrote
+        /// completely, compute the rest. Give the same scenario, --set, --cases, --series and
+        /// --shard as the first time. A folder with nothing in it yet starts from the beginning.
+        #[arg(long, value_name = "RUN", conflicts_with_all = ["out", "overwrite"])]
+        resume: Option<PathBuf>,
     },
     /// Validate a study and estimate its cost on this machine.
     Check {
@@ -454,13 +459,15 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             set,
             quiet,
             shard,
+            resume,
         } => {
             if threads == Some(0) {
                 return Err(Error::Usage("--threads must be at least 1".into()));
             }
             let opts = RunOptions {
                 scenario,
-                out,
+                resume: resume.is_some(),
+                out: resume.or(out),
                 overwrite,
                 backend: match backend {
                     BackendArg::Cpu => Backend::Cpu,
@@ -482,6 +489,14 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 shard,
             };
             let s = pipeline::run(&opts)?;
+            if s.already_complete {
+                println!(
+                    "{} is already complete; nothing to resume (pass --out {} --overwrite to run it again)",
+                    s.out_dir.display(),
+                    opts.out.as_deref().unwrap_or(&s.out_dir).display()
+                );
+                return Ok(());
+            }
             println!("results in {}", s.out_dir.display());
             println!(
                 "cases: {} ok, {} diverged, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",

@@ -6,9 +6,11 @@ use crate::excitation::aero::AeroSurface;
 use crate::excitation::controller::operating_point;
 use crate::excitation::{decoupled, ripple, wind};
 use crate::fatigue::assess::{self, DamageRow};
-use crate::fatigue::lifetime::{self, CaseWeight, LifetimeRow, LifetimeSettings};
+use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeRow, LifetimeSettings};
 use crate::model::{self, modal, Assembled};
+use crate::output::journal::{self, BatchRecord, Journal};
 use crate::output::manifest::{self, CaseCounts, Manifest};
+use crate::output::table::Kind;
 use crate::output::tables;
 use crate::output::{utc_now, Column, TableWriter};
 use crate::program::{LaneInput, EXCITATION_CHANNELS};
@@ -457,6 +459,8 @@ pub struct Progress {
     time_step_s: f64,
     started: Instant,
     bar: ProgressBar,
+    /// Test hook `DRIVELANES_FAULT_KILL=steps:N`: SIGKILL once N lane steps are solved.
+    kill_at_steps: Option<u64>,
 }
 
 impl Progress {
@@ -468,6 +472,9 @@ impl Progress {
             time_step_s,
             started: Instant::now(),
             bar,
+            kill_at_steps: std::env::var("DRIVELANES_FAULT_KILL")
+                .ok()
+                .and_then(|v| v.strip_prefix("steps:").and_then(|n| n.parse().ok())),
         }
     }
     pub fn hidden() -> Self {
@@ -482,6 +489,9 @@ impl Progress {
             .cases_done
             .fetch_add(u64::from(case_finished), Ordering::Relaxed)
             + u64::from(case_finished);
+        if self.kill_at_steps.is_some_and(|n| done >= n) {
+            sigkill_self();
+        }
         if self.bar.is_hidden() {
             return;
         }
@@ -604,6 +614,8 @@ pub struct RunOptions {
     pub results_root: PathBuf,
     /// Run the I-th (1-based) of N parts of the case matrix, into `part=I/` of the run folder.
     pub shard: Option<(u32, u32)>,
+    /// `out` is a run to resume: its committed batches are kept and the rest computed.
+    pub resume: bool,
 }
 
 impl Default for RunOptions {
@@ -623,6 +635,7 @@ impl Default for RunOptions {
             command: vec![],
             results_root: PathBuf::from("results"),
             shard: None,
+            resume: false,
         }
     }
 }
@@ -648,6 +661,8 @@ pub struct RunSummary {
     pub baseline: String,
     pub notices: Vec<String>,
     pub lifetime: Vec<LifetimeRow>,
+    /// `--resume` found the run complete and did nothing.
+    pub already_complete: bool,
 }
 
 /// The lifetime weighting of a study: its design life, availability and record length.
@@ -710,7 +725,7 @@ fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<PathBuf> {
                 .join(format!("sharded-{}-of-{n}", &hash[..hash.len().min(12)])),
         };
         let part = run.join(format!("part={i}"));
-        if part.exists() && !opts.overwrite {
+        if part.exists() && !opts.overwrite && !opts.resume {
             let non_empty = std::fs::read_dir(&part)
                 .map_err(|e| Error::output(&part, e))?
                 .next()
@@ -732,7 +747,7 @@ fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<PathBuf> {
                     .map_err(|e| Error::output(dir, e))?
                     .next()
                     .is_some();
-                if non_empty && !opts.overwrite {
+                if non_empty && !opts.overwrite && !opts.resume {
                     return Err(Error::Usage(format!("the output folder {} exists and is not empty; pass --overwrite to replace its results, or choose another --out", dir.display())));
                 }
             }
@@ -799,6 +814,111 @@ fn injected_gpu_loss(batch: usize) -> bool {
         == Some(batch)
 }
 
+/// Test hook: `DRIVELANES_FAULT_KILL=POINT` kills the process with SIGKILL at that point (no
+/// destructor, no flush: what a scheduler's kill or a power cut leaves), so that tests can
+/// resume from every kind of interruption. Points: `start` (after the first manifest),
+/// `write:N` (batch N's first table written, the rest not), `finalize` (the run's first table
+/// merged, the others not); `steps:N` in `Progress` (N lane steps solved, mid-batch).
+fn kill_point(point: &str) {
+    if std::env::var("DRIVELANES_FAULT_KILL").ok().as_deref() == Some(point) {
+        sigkill_self();
+    }
+}
+
+fn sigkill_self() -> ! {
+    let _ = std::process::Command::new("kill")
+        .args(["-KILL", &std::process::id().to_string()])
+        .status();
+    loop {
+        std::thread::sleep(std::time::Duration::from_secs(1));
+    }
+}
+
+/// SHA-256 of the run's case list and series selection: a resumed run must be the same run.
+fn selection_sha256(prep: &Prepared) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for c in &prep.cases {
+        h.update(c.id.as_bytes());
+        h.update(if prep.series.matches(c) {
+            b"\t1\n"
+        } else {
+            b"\t0\n"
+        });
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Peak resident memory of this process (Linux VmHWM), bytes.
+fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// What `--resume` found in the run folder.
+enum Previous {
+    /// Nothing there yet: the run starts from the beginning.
+    Nothing,
+    /// A run of this study that stopped: its committed batches are kept.
+    Stopped,
+    /// A run of this study that completed; nothing to do.
+    Complete,
+}
+
+/// Checks that `out` holds a run of the same study, cases and precision.
+fn resumable(
+    out: &Path,
+    prep: &Prepared,
+    selection: &str,
+    precision: Precision,
+) -> Result<Previous> {
+    let m = out.join("manifest.json");
+    let journal = out.join(crate::output::journal::JOURNAL_DIR);
+    let Ok(text) = std::fs::read_to_string(&m) else {
+        if journal.exists() {
+            return Err(Error::Usage(format!("--resume: {} has batches but no manifest.json; it was not written by this drivelanes, or was damaged; run again with --overwrite", out.display())));
+        }
+        return Ok(Previous::Nothing);
+    };
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Error::Usage(format!("--resume: {}: {e}", m.display())))?;
+    let field = |k: &str| v[k].as_str().unwrap_or("").to_string();
+    let short = |h: &str| h[..h.len().min(12)].to_string();
+    if field("scenario_sha256") != prep.study.hash {
+        return Err(Error::Usage(format!(
+            "--resume: {} is a run of study `{}` (scenario sha256 {}), but this command gives `{}` (sha256 {}); resume with the same scenario file and --set options",
+            out.display(),
+            field("study"),
+            short(&field("scenario_sha256")),
+            prep.study.base.study.name,
+            short(&prep.study.hash)
+        )));
+    }
+    if field("selection_sha256") != selection {
+        return Err(Error::Usage(format!(
+            "--resume: {} ran another selection of cases or series (selection sha256 {} against {}); resume with the same --cases, --series and --shard",
+            out.display(),
+            short(&field("selection_sha256")),
+            short(selection)
+        )));
+    }
+    if field("precision") != precision.name() {
+        return Err(Error::Usage(format!(
+            "--resume: {} ran in {}, this command in {}; pass --precision {} (and a backend that has it)",
+            out.display(),
+            field("precision"),
+            precision.name(),
+            field("precision")
+        )));
+    }
+    if field("status").starts_with("complete") && !journal.exists() {
+        return Ok(Previous::Complete);
+    }
+    Ok(Previous::Stopped)
+}
+
 /// Runs a study end to end and writes its results.
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let started = Instant::now();
@@ -822,8 +942,30 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     if let Some((i, n)) = opts.shard {
         prep.cases = shard_cases(&prep, i, n);
     }
+    let selection = selection_sha256(&prep);
     let out = output_dir(opts, &prep.study.base.study.name, &prep.study.hash)?;
     let (mut device, precision, mut notices) = backend_choice(opts)?;
+    let previous = if opts.resume {
+        resumable(&out, &prep, &selection, precision)?
+    } else {
+        Previous::Nothing
+    };
+    if let Previous::Complete = previous {
+        return Ok(RunSummary {
+            out_dir: out,
+            counts: CaseCounts {
+                total: prep.cases.len(),
+                ..Default::default()
+            },
+            wall_s: started.elapsed().as_secs_f64(),
+            lane_steps: 0,
+            rows: vec![],
+            baseline: String::new(),
+            notices: vec!["the run is already complete; nothing to resume".into()],
+            lifetime: vec![],
+            already_complete: true,
+        });
+    }
     let adapter: Option<AdapterRecord> = device.as_ref().map(|g| g.record.clone());
     if !opts.quiet {
         for n in &notices {
@@ -831,12 +973,16 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         }
     }
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
-    if opts.overwrite {
+    if opts.overwrite && !opts.resume {
         for f in OUTPUT_FILES {
             let _ = std::fs::remove_file(out.join(f));
         }
         let _ = std::fs::remove_dir_all(out.join("series"));
+        let _ = std::fs::remove_dir_all(out.join(journal::JOURNAL_DIR));
     }
+    // Tables a killed run was writing when it died.
+    journal::remove_torn(&out)?;
+    let journal = Journal::open(&out)?;
     let meta = vec![
         (
             "drivelanes.version".to_string(),
@@ -851,9 +997,6 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             prep.study.hash.clone(),
         ),
     ];
-    let mut t_cases = TableWriter::create(&out, "cases", tables::CASES, &meta)?;
-    let mut t_stats = TableWriter::create(&out, "channel_stats", tables::CHANNEL_STATS, &meta)?;
-    let mut t_ldd = TableWriter::create(&out, "ldd", tables::LDD, &meta)?;
     let settings = lifetime_settings(&prep);
     let baseline = prep
         .study
@@ -868,18 +1011,111 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         "drivelanes.lifetime".into(),
         serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
     ));
-    let mut t_damage = TableWriter::create(&out, "damage", tables::DAMAGE, &fatigue_meta)?;
-    let mut t_contacts = TableWriter::create(&out, "contacts", tables::CONTACTS, &meta)?;
-    let mut weights: Vec<CaseWeight> = Vec::with_capacity(prep.cases.len());
-    let mut case_damage: Vec<Option<Vec<DamageRow>>> = Vec::with_capacity(prep.cases.len());
     let any_series = prep.cases.iter().any(|c| prep.series.matches(c));
-    let mut t_series = if any_series {
-        Some(TableWriter::create(&out, "series", tables::SERIES, &meta)?)
-    } else {
-        None
+    let dt = prep.study.base.study.time_step_s;
+    let mut m = Manifest {
+        tool: "drivelanes".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        study: prep.study.base.study.name.clone(),
+        scenario: prep.study.label.clone(),
+        scenario_sha256: prep.study.hash.clone(),
+        selection_sha256: selection.clone(),
+        overrides: prep
+            .study
+            .overrides
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect(),
+        command: opts.command.clone(),
+        backend: engine_name_of(&adapter).into(),
+        adapter: adapter.clone(),
+        notices: notices.clone(),
+        shard: opts
+            .shard
+            .map(|(index, count)| manifest::Shard { index, count }),
+        precision: precision.name().into(),
+        threads,
+        cases: CaseCounts {
+            total: prep.cases.len(),
+            ..Default::default()
+        },
+        status: "running".into(),
+        started_utc,
+        finished_utc: String::new(),
+        wall_s: 0.0,
+        excitation_wall_s: 0.0,
+        lane_steps: 0,
+        lane_steps_per_s: 0.0,
+        peak_memory_bytes: None,
+        time_step_s: dt,
+        steps_per_case: prep.plan.steps,
+        files: vec![],
     };
+    if !matches!(previous, Previous::Stopped) {
+        // The first manifest says which study this folder runs, for a later --resume.
+        manifest::write(&out, &m)?;
+    }
+    kill_point("start");
 
-    let total_lane_steps = prep.plan.steps * prep.cases.len() as u64;
+    let mut counts = CaseCounts {
+        total: prep.cases.len(),
+        ..Default::default()
+    };
+    let mut life = Lifetime::new();
+    let mut hss: Vec<HssForce> = Vec::new();
+    let mut excitation_s = 0.0;
+    let mut backends_used: Vec<String> = Vec::new();
+    let mut done: std::collections::HashSet<String> = std::collections::HashSet::new();
+    // The batches of the run that stopped: counted as they are, their cases not run again.
+    for (dir, rec) in journal.batches()? {
+        if !rec.series_files_written {
+            // Its tables are whole but an OpenFAST series file is not: compute it again.
+            std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
+            continue;
+        }
+        for id in &rec.cases {
+            if !done.insert(id.clone()) {
+                return Err(Error::Usage(format!("--resume: case {id} is in two batches of {}; the journal is damaged; run again with --overwrite", out.display())));
+            }
+        }
+        counts.ok += rec.ok;
+        counts.diverged += rec.diverged;
+        counts.failed += rec.failed;
+        excitation_s += rec.excitation_wall_s;
+        if !backends_used.contains(&rec.backend) {
+            backends_used.push(rec.backend.clone());
+        }
+        hss.extend(rec.hss_force_n.iter().map(|(v, d, mean, std)| HssForce {
+            variant: v.clone(),
+            design: d.clone(),
+            mean: *mean,
+            std: *std,
+        }));
+        for (w, d) in crate::aggregate::read_case_damage(&dir)?.cases {
+            life.add(&w, d.as_deref());
+        }
+    }
+    if !done.is_empty() {
+        let n = format!(
+            "resuming: {} of {} cases are already written; computing the other {}",
+            done.len(),
+            prep.cases.len(),
+            prep.cases.len() - done.len()
+        );
+        if !opts.quiet {
+            eprintln!("note: {n}");
+        }
+        notices.push(n);
+    }
+    // The cases to compute, with their index in the run's case list (a batch folder's name).
+    let todo: Vec<(usize, &Case)> = prep
+        .cases
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !done.contains(&c.id))
+        .collect();
+
+    let total_lane_steps = prep.plan.steps * todo.len() as u64;
     let bar = if opts.quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
@@ -891,24 +1127,13 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let progress = Progress::new(
-        bar,
-        prep.cases.len() as u64,
-        prep.study.base.study.time_step_s,
-    );
-    let mut counts = CaseCounts {
-        total: prep.cases.len(),
-        ..Default::default()
-    };
-    let mut hss: Vec<HssForce> = Vec::new();
-    let dt = prep.study.base.study.time_step_s;
+    let progress = Progress::new(bar, todo.len() as u64, dt);
     let cpu_batch_lanes = prep.study.base.run.batch_lanes as usize;
-    let mut excitation_s = 0.0;
     let mut failure: Option<Error> = None;
-    let mut backends_used: Vec<&str> = Vec::new();
     let mut next = 0usize;
     let mut gpu_batches = 0usize;
-    while next < prep.cases.len() {
+    let mut batches_run = 0usize;
+    while next < todo.len() {
         let engine = match &device {
             Some(g) => Engine::Gpu(g),
             None => Engine::Cpu,
@@ -917,7 +1142,9 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             Engine::Cpu => cpu_batch_lanes,
             Engine::Gpu(g) => gpu_batch_lanes(g, &prep, precision),
         };
-        let batch = &prep.cases[next..(next + size).min(prep.cases.len())];
+        let chosen = &todo[next..(next + size).min(todo.len())];
+        let first = chosen[0].0;
+        let batch: Vec<Case> = chosen.iter().map(|(_, c)| (*c).clone()).collect();
         let t0 = Instant::now();
         if let Engine::Gpu(g) = engine {
             gpu_batches += 1;
@@ -925,10 +1152,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 g.lose_device();
             }
         }
+        let mut batch_excitation_s = 0.0;
         let outcomes = match solve_batch(
-            &mut excitation_s,
+            &mut batch_excitation_s,
             &prep,
-            batch,
+            &batch,
             &pool,
             precision,
             &progress,
@@ -938,9 +1166,9 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             Err(why) => {
                 // The device failed: nothing of this batch is written. Every batch before it
                 // is; `auto` carries on with this batch on the CPU, `gpu` stops here.
-                let done = next;
+                let done_now = counts.ok + counts.diverged + counts.failed;
                 if opts.backend == Backend::Auto {
-                    let n = format!("the GPU failed after {done} of {} cases ({why}); the remaining cases run on the CPU", prep.cases.len());
+                    let n = format!("the GPU failed after {done_now} of {} cases ({why}); the remaining cases run on the CPU", prep.cases.len());
                     if !opts.quiet {
                         progress.bar.suspend(|| eprintln!("note: {n}"));
                     }
@@ -950,25 +1178,37 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                     continue;
                 }
                 failure = Some(Error::Backend(format!(
-                    "the GPU failed after {done} of {} cases were written: {why}",
+                    "the GPU failed after {done_now} of {} cases were written: {why}",
                     prep.cases.len()
                 )));
                 break;
             }
         };
-        if !backends_used.contains(&engine.name()) {
-            backends_used.push(engine.name());
-        }
+        excitation_s += batch_excitation_s;
+        batches_run += 1;
         next += batch.len();
         let share = t0.elapsed().as_secs_f64() / batch.len() as f64;
         let mut rows = BatchRows::default();
+        let mut rec = BatchRecord {
+            first,
+            cases: batch.iter().map(|c| c.id.clone()).collect(),
+            ok: 0,
+            diverged: 0,
+            failed: 0,
+            backend: engine.name().into(),
+            excitation_wall_s: batch_excitation_s,
+            tables: vec![],
+            hss_force_n: vec![],
+            series_files_written: true,
+        };
+        let mut batch_damage: Vec<(CaseWeight, Option<Vec<DamageRow>>)> = vec![];
         for (case, outcome) in batch.iter().zip(&outcomes) {
             let v = prep.variant(&case.variant);
             let mut dmg: Option<Vec<DamageRow>> = None;
             let (status, diverged_at_s) = match outcome {
                 Outcome::Solved(r) => match r.diverged_at_step {
                     Some(s) => {
-                        counts.diverged += 1;
+                        rec.diverged += 1;
                         (
                             format!(
                                 "diverged at t = {:.6} s (a state became non-finite)",
@@ -978,7 +1218,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                         )
                     }
                     None => {
-                        counts.ok += 1;
+                        rec.ok += 1;
                         rows.add_results(&prep, v, case, r);
                         let d = if r.rainflow_broken {
                             None
@@ -1003,17 +1243,17 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                             .model
                             .channel_index("hss_mesh_force_n")
                             .expect("every model has the HSS mesh");
-                        hss.push(HssForce {
-                            variant: case.variant.clone(),
-                            design: case.design.clone(),
-                            mean: r.stats[ch].mean,
-                            std: r.stats[ch].std(),
-                        });
+                        rec.hss_force_n.push((
+                            case.variant.clone(),
+                            case.design.clone(),
+                            r.stats[ch].mean,
+                            r.stats[ch].std(),
+                        ));
                         ("ok".to_string(), None)
                     }
                 },
                 Outcome::Failed(why) => {
-                    counts.failed += 1;
+                    rec.failed += 1;
                     (format!("failed: {why}"), None)
                 }
             };
@@ -1025,121 +1265,112 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 share,
                 (engine.name(), precision),
             );
-            weights.push(CaseWeight {
-                case_id: case.id.clone(),
-                design: case.design.clone(),
-                variant: case.variant.clone(),
-                wind_speed_mps: case.wind_speed_mps,
-                seed: case.seed,
-                probability: case.wind_bin_probability,
-                fault: case.fault.clone(),
-            });
-            case_damage.push(dmg);
+            batch_damage.push((
+                CaseWeight {
+                    case_id: case.id.clone(),
+                    design: case.design.clone(),
+                    variant: case.variant.clone(),
+                    wind_speed_mps: case.wind_speed_mps,
+                    seed: case.seed,
+                    probability: case.wind_bin_probability,
+                    fault: case.fault.clone(),
+                },
+                dmg,
+            ));
         }
-        let written = t_cases
-            .write(&rows.cases())
-            .and_then(|_| t_stats.write(&rows.stats()))
-            .and_then(|_| t_ldd.write(&rows.ldd()))
-            .and_then(|_| t_damage.write(&tables::damage_columns(&rows.damage)))
-            .and_then(|_| t_contacts.write(&rows.contacts()))
-            .and_then(|_| match t_series.as_mut() {
-                Some(t) => t.write(&rows.series()),
-                None => Ok(()),
-            });
-        if let Err(e) = written {
-            failure.get_or_insert(e);
-        }
-        if failure.is_some() {
-            // Stop here, but keep every batch already written: the files are closed and the
-            // manifest says where the run stopped.
-            break;
+        // A failed OpenFAST series file stops the run after this batch; the batch's tables are
+        // kept, marked for a resumed run to compute again.
+        rec.series_files_written = failure.is_none();
+        let written = write_batch(
+            &journal,
+            &mut rec,
+            &mut rows,
+            &meta,
+            &fatigue_meta,
+            batches_run,
+        );
+        match written {
+            Ok(()) => {
+                // Counted only once the batch is committed: what the run reports is on disk.
+                counts.ok += rec.ok;
+                counts.diverged += rec.diverged;
+                counts.failed += rec.failed;
+                if !backends_used.iter().any(|b| b == engine.name()) {
+                    backends_used.push(engine.name().into());
+                }
+                hss.extend(rec.hss_force_n.iter().map(|(v, d, mean, std)| HssForce {
+                    variant: v.clone(),
+                    design: d.clone(),
+                    mean: *mean,
+                    std: *std,
+                }));
+                for (w, d) in &batch_damage {
+                    life.add(w, d.as_deref());
+                }
+                if failure.is_some() {
+                    break;
+                }
+            }
+            Err(e) => {
+                // Stop here, but keep every batch already committed: the run's tables are
+                // merged from them and the manifest says where the run stopped.
+                failure = Some(e);
+                break;
+            }
         }
     }
     progress.bar.finish_and_clear();
-    let mut files = vec![];
+    let complete = failure.is_none() && counts.ok + counts.diverged + counts.failed == counts.total;
     // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate,
     // and a shard holds part of it (`aggregate` weights the parts together).
-    let lifetime_rows = if failure.is_none() && opts.shard.is_none() {
-        let rows = lifetime::lifetime(&weights, &case_damage, &settings, &baseline);
-        let mut t = TableWriter::create(&out, "lifetime", tables::LIFETIME, &fatigue_meta)?;
-        t.write(&tables::lifetime_columns(&rows))?;
-        let p = t.finish()?;
-        files.push(
-            p.file_name()
-                .map(|n| n.to_string_lossy().to_string())
-                .unwrap_or_default(),
-        );
-        rows
+    let lifetime_rows = if complete && opts.shard.is_none() {
+        life.rows(&settings, &baseline)
     } else {
         vec![]
     };
-    for t in [
-        Some(t_cases),
-        Some(t_stats),
-        Some(t_ldd),
-        Some(t_damage),
-        Some(t_contacts),
-        t_series,
-    ]
-    .into_iter()
-    .flatten()
-    {
-        let p = t.finish()?;
-        files.push(
-            p.file_name()
-                .map(|n| n.to_string_lossy().to_string())
-                .unwrap_or_default(),
-        );
+    drop(life);
+    let files = merge_batches(
+        &out,
+        &journal,
+        any_series,
+        &meta,
+        &fatigue_meta,
+        complete
+            .then_some(&lifetime_rows[..])
+            .filter(|_| opts.shard.is_none()),
+    )?;
+    if complete {
+        journal.remove()?;
     }
-    files.push("manifest.json".into());
     let wall_s = started.elapsed().as_secs_f64();
     let done_steps = prep.plan.steps * (counts.ok + counts.diverged) as u64;
-    let (_, finished_utc) = utc_now();
-    let m = Manifest {
-        tool: "drivelanes".into(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        study: prep.study.base.study.name.clone(),
-        scenario: prep.study.label.clone(),
-        scenario_sha256: prep.study.hash.clone(),
-        overrides: prep
-            .study
-            .overrides
-            .iter()
-            .map(|(k, v)| format!("{k}={v}"))
-            .collect(),
-        command: opts.command.clone(),
-        backend: if backends_used.is_empty() {
-            engine_name_of(&adapter).into()
-        } else {
-            backends_used.join(", then ")
-        },
-        adapter,
-        notices: notices.clone(),
-        shard: opts
-            .shard
-            .map(|(index, count)| manifest::Shard { index, count }),
-        precision: precision.name().into(),
-        threads,
-        cases: counts.clone(),
-        status: match &failure {
-            Some(e) => format!(
-                "stopped after {} of {} cases: {e}",
-                counts.ok + counts.diverged + counts.failed,
-                counts.total
-            ),
-            None if counts.failed == 0 => "complete".into(),
-            None => format!("complete with {} failed cases", counts.failed),
-        },
-        started_utc,
-        finished_utc,
-        wall_s,
-        excitation_wall_s: excitation_s,
-        lane_steps: done_steps,
-        lane_steps_per_s: done_steps as f64 / wall_s.max(1e-9),
-        time_step_s: dt,
-        steps_per_case: prep.plan.steps,
-        files,
+    m.backend = if backends_used.is_empty() {
+        engine_name_of(&adapter).into()
+    } else {
+        backends_used.join(", then ")
     };
+    m.notices = notices.clone();
+    m.cases = counts.clone();
+    m.status = match &failure {
+        Some(e) => format!(
+            "stopped after {} of {} cases: {e}; `drivelanes run` with the same arguments and --resume {} computes the rest",
+            counts.ok + counts.diverged + counts.failed,
+            counts.total,
+            opts.out.as_deref().unwrap_or(&out).display()
+        ),
+        None if counts.failed == 0 => "complete".into(),
+        None => format!("complete with {} failed cases", counts.failed),
+    };
+    m.finished_utc = utc_now().1;
+    m.wall_s = wall_s;
+    m.excitation_wall_s = excitation_s;
+    m.lane_steps = done_steps;
+    // This process's rate: steps it solved over its own wall time.
+    let solved_now = progress.lane_steps();
+    m.lane_steps_per_s = solved_now as f64 / wall_s.max(1e-9);
+    m.files = files;
+    m.files.push("manifest.json".into());
+    m.peak_memory_bytes = peak_memory_bytes();
     manifest::write(&out, &m)?;
     if let Some(e) = failure {
         return Err(e);
@@ -1153,7 +1384,95 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         baseline,
         notices,
         lifetime: lifetime_rows,
+        already_complete: false,
     })
+}
+
+/// Writes one batch's tables into a fresh journal folder and commits it.
+fn write_batch(
+    journal: &Journal,
+    rec: &mut BatchRecord,
+    rows: &mut BatchRows,
+    meta: &[(String, String)],
+    fatigue_meta: &[(String, String)],
+    batch_number: usize,
+) -> Result<()> {
+    let dir = journal.begin(rec.first)?;
+    let has_series = !rows.ts_s[0].is_empty();
+    type Table<'a> = (
+        &'a str,
+        &'a [(&'a str, Kind)],
+        Vec<Column>,
+        &'a [(String, String)],
+    );
+    let tables: Vec<Table> = vec![
+        ("cases", tables::CASES, rows.cases(), meta),
+        ("channel_stats", tables::CHANNEL_STATS, rows.stats(), meta),
+        ("ldd", tables::LDD, rows.ldd(), meta),
+        (
+            "damage",
+            tables::DAMAGE,
+            tables::damage_columns(&rows.damage),
+            fatigue_meta,
+        ),
+        ("contacts", tables::CONTACTS, rows.contacts(), meta),
+    ];
+    let series = has_series.then(|| rows.series());
+    let kill_after = format!("write:{batch_number}");
+    for (name, schema, cols, md) in tables
+        .into_iter()
+        .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
+    {
+        let mut t = TableWriter::create(&dir, name, schema, md)?;
+        t.write(&cols)?;
+        t.finish()?;
+        rec.tables.push(name.into());
+        kill_point(&kill_after);
+    }
+    journal.commit(&dir, rec)?;
+    Ok(())
+}
+
+/// The run's tables from its committed batches, spliced in case order, and lifetime.parquet
+/// when given; returns the file names.
+fn merge_batches(
+    out: &Path,
+    journal: &Journal,
+    any_series: bool,
+    meta: &[(String, String)],
+    fatigue_meta: &[(String, String)],
+    lifetime_rows: Option<&[LifetimeRow]>,
+) -> Result<Vec<String>> {
+    let batches = journal.batches()?;
+    let mut files = vec![];
+    let mut schemas: Vec<(&str, &[(&str, Kind)], &[(String, String)])> = vec![
+        ("cases", tables::CASES, meta),
+        ("channel_stats", tables::CHANNEL_STATS, meta),
+        ("ldd", tables::LDD, meta),
+        ("damage", tables::DAMAGE, fatigue_meta),
+        ("contacts", tables::CONTACTS, meta),
+    ];
+    if any_series {
+        schemas.push(("series", tables::SERIES, meta));
+    }
+    if let Some(rows) = lifetime_rows {
+        let mut t = TableWriter::create(out, "lifetime", tables::LIFETIME, fatigue_meta)?;
+        t.write(&tables::lifetime_columns(rows))?;
+        t.finish()?;
+        files.push("lifetime.parquet".to_string());
+    }
+    for (name, schema, md) in schemas {
+        let mut t = TableWriter::create(out, name, schema, md)?;
+        for (dir, rec) in &batches {
+            if rec.tables.iter().any(|n| n == name) {
+                t.append_file(&dir.join(format!("{name}.parquet")))?;
+            }
+        }
+        t.finish()?;
+        files.push(format!("{name}.parquet"));
+        kill_point("finalize");
+    }
+    Ok(files)
 }
 
 /// Per variant and design: the mean over cases of the HSS mesh force's mean and standard

@@ -53,13 +53,14 @@ pub fn write_scripts(
     let array_text = format!(
         "#!/bin/bash
 # drivelanes study {scenario}: {shards} shards as a Slurm job array, one part each.
-# Rerun a failed part with: sbatch --array=I {array}
+# A part resumes where it stopped (a killed, timed-out or requeued task keeps its written
+# batches); rerun failed parts with: sbatch --array=I,J {array}
 #SBATCH --job-name=drivelanes
 #SBATCH --array=1-{shards}
 #SBATCH --cpus-per-task={cpus_per_task}
 #SBATCH --output={out}/slurm-%A_%a.out
 set -euo pipefail
-exec {exe} run {scenario_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --out {run_q} --overwrite --threads {cpus_per_task} --quiet{sets}
+exec {exe} run {scenario_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --resume {run_q} --threads {cpus_per_task} --quiet{sets}
 ",
         array = quote(&run_dir.join("drivelanes-slurm.sh").display().to_string()),
         out = quote(&run),

@@ -13,12 +13,12 @@
 //! common to numerator and denominator and cancels.
 
 use super::assess::DamageRow;
+use std::collections::BTreeMap;
 
 /// What lifetime weighting needs of a case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseWeight {
-    /// Cases are weighted in id order, so that any order of the same cases (one run or its
-    /// shards) sums alike to the last bit.
+    /// Orders the lifetime table's groups (by their smallest id), whatever order the cases come in.
     pub case_id: String,
     pub design: String,
     pub variant: String,
@@ -97,153 +97,201 @@ pub fn mean_and_interval(values: &[f64]) -> (f64, Option<(f64, f64)>) {
     (mean, Some((mean - half, mean + half)))
 }
 
-/// Bin weights of one design and variant's wind speeds: the bins' probabilities, or equal.
-fn weights(cases: &[&CaseWeight]) -> Vec<(f64, f64)> {
-    let mut speeds: Vec<(f64, Option<f64>)> = vec![];
-    for c in cases {
-        if !speeds.iter().any(|(w, _)| *w == c.wind_speed_mps) {
-            speeds.push((c.wind_speed_mps, c.probability));
-        }
-    }
-    let n = speeds.len() as f64;
-    speeds
-        .into_iter()
-        .map(|(w, p)| (w, p.unwrap_or(1.0 / n)))
-        .collect()
+/// What lifetime weighting keeps of a component's damage row: its equivalent load, its cycles
+/// (N_eq for shaft DELs) and its damage, so that a case costs a few numbers per component rather
+/// than its rows (a 10,000-case study keeps them all until the end).
+type Cell = [f64; 3];
+
+/// The (component, mode) rows of one design and variant, in the order every case gives them.
+#[derive(Debug, Clone, PartialEq)]
+struct Key {
+    component: String,
+    mode: &'static str,
+    exponent: f64,
+    unit: String,
 }
 
-/// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]` (absent for
-/// cases that failed or diverged, which leave their seed incomplete).
+#[derive(Default)]
+struct Group {
+    /// The smallest case id of the group: groups are reported in that order, whatever order the
+    /// cases came in.
+    first_case: String,
+    keys: Option<Vec<Key>>,
+    /// (wind speed, bin probability) of every bin seen.
+    bins: Vec<(f64, Option<f64>)>,
+    /// Per (seed, wind speed bits): the case's cells, or none when it failed or diverged.
+    cells: BTreeMap<(u64, u64), Option<Box<[Cell]>>>,
+}
+
+/// The lifetime tables, accumulated case by case in any order: the result depends on the set of
+/// cases only, so that one run, its shards and a resumed run sum alike to the last bit.
+#[derive(Default)]
+pub struct Lifetime {
+    groups: BTreeMap<(String, String), Group>,
+}
+
+impl Lifetime {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds one case; `damage` is absent for a case that failed or diverged, which leaves its
+    /// seed incomplete.
+    pub fn add(&mut self, case: &CaseWeight, damage: Option<&[DamageRow]>) {
+        // The climate is normal production: how often a fault or manoeuvre happens over a life
+        // is not in the study, so their cases stay out of the weighting (damage.parquet rates
+        // them).
+        if case.fault != "none" {
+            return;
+        }
+        let g = self
+            .groups
+            .entry((case.design.clone(), case.variant.clone()))
+            .or_default();
+        if g.first_case.is_empty() || case.case_id < g.first_case {
+            g.first_case = case.case_id.clone();
+        }
+        if !g.bins.iter().any(|(w, _)| *w == case.wind_speed_mps) {
+            g.bins.push((case.wind_speed_mps, case.probability));
+        }
+        let cells = damage.and_then(|rows| {
+            let keys = g.keys.get_or_insert_with(|| {
+                rows.iter()
+                    .map(|r| Key {
+                        component: r.component.clone(),
+                        mode: r.mode,
+                        exponent: r.exponent,
+                        unit: r.unit.clone(),
+                    })
+                    .collect()
+            });
+            // A case whose rows differ from the group's is not comparable: it counts as missing.
+            let same = keys.len() == rows.len()
+                && keys
+                    .iter()
+                    .zip(rows)
+                    .all(|(k, r)| k.component == r.component && k.mode == r.mode);
+            same.then(|| {
+                rows.iter()
+                    .map(|r| {
+                        if r.mode == "shaft_del" {
+                            [r.equivalent_load, r.equivalent_cycles.unwrap_or(0.0), 0.0]
+                        } else {
+                            [r.equivalent_load, r.cycles, r.damage.unwrap_or(0.0)]
+                        }
+                    })
+                    .collect()
+            })
+        });
+        g.cells
+            .insert((case.seed, case.wind_speed_mps.to_bits()), cells);
+    }
+
+    /// The lifetime rows of every design and variant, with the change against `baseline`.
+    pub fn rows(&self, settings: &LifetimeSettings, baseline: &str) -> Vec<LifetimeRow> {
+        let factor = settings.time_factor();
+        let mut groups: Vec<(&(String, String), &Group)> = self.groups.iter().collect();
+        groups.sort_by(|a, b| a.1.first_case.cmp(&b.1.first_case));
+        let mut rows = vec![];
+        for ((design, variant), g) in groups {
+            let Some(keys) = &g.keys else { continue };
+            // Bin weights: the bins' probabilities, or equal; summed in wind-speed order.
+            let n = g.bins.len() as f64;
+            let mut w: Vec<(f64, f64)> = g
+                .bins
+                .iter()
+                .map(|&(ws, p)| (ws, p.unwrap_or(1.0 / n)))
+                .collect();
+            w.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut seeds: Vec<u64> = g.cells.keys().map(|k| k.0).collect();
+            seeds.dedup();
+            for (k, t) in keys.iter().enumerate() {
+                let mut values = vec![];
+                let mut loads = vec![];
+                for &seed in &seeds {
+                    // This seed's cell of every wind bin, or the seed is incomplete.
+                    let per_bin: Option<Vec<(f64, Cell)>> = w
+                        .iter()
+                        .map(|&(ws, wb)| {
+                            g.cells
+                                .get(&(seed, ws.to_bits()))
+                                .and_then(|c| c.as_ref())
+                                .map(|c| (wb, c[k]))
+                        })
+                        .collect();
+                    let Some(per_bin) = per_bin else { continue };
+                    let p = t.exponent;
+                    let (num, den) = per_bin.iter().fold((0.0, 0.0), |(a, b), (wb, c)| {
+                        (a + wb * c[0].powf(p) * c[1], b + wb * c[1])
+                    });
+                    let load = if den > 0.0 {
+                        (num / den).powf(1.0 / p)
+                    } else {
+                        0.0
+                    };
+                    loads.push(load);
+                    if t.mode == "shaft_del" {
+                        values.push(load);
+                    } else {
+                        values.push(per_bin.iter().map(|(wb, c)| wb * factor * c[2]).sum());
+                    }
+                }
+                let (mean, ci) = mean_and_interval(&values);
+                let load = loads.iter().sum::<f64>() / loads.len().max(1) as f64;
+                let shaft = t.mode == "shaft_del";
+                rows.push(LifetimeRow {
+                    design: design.clone(),
+                    variant: variant.clone(),
+                    component: t.component.clone(),
+                    mode: t.mode.to_string(),
+                    exponent: t.exponent,
+                    unit: t.unit.clone(),
+                    damage: (!shaft && !values.is_empty()).then_some(mean),
+                    ci_low: ci.map(|c| c.0),
+                    ci_high: ci.map(|c| c.1),
+                    equivalent_load: load,
+                    seeds: values.len(),
+                    change_vs_baseline_pct: None,
+                });
+            }
+        }
+        // Against the baseline design of the same variant, component and mode.
+        let snapshot = rows.clone();
+        for r in rows.iter_mut() {
+            let base = snapshot.iter().find(|b| {
+                b.design == baseline
+                    && b.variant == r.variant
+                    && b.component == r.component
+                    && b.mode == r.mode
+            });
+            let value = |x: &LifetimeRow| {
+                if x.mode == "shaft_del" {
+                    Some(x.equivalent_load).filter(|_| x.seeds > 0)
+                } else {
+                    x.damage
+                }
+            };
+            r.change_vs_baseline_pct = match (base.and_then(value), value(r)) {
+                (Some(b), Some(v)) if b > 0.0 => Some(100.0 * (v / b - 1.0)),
+                _ => None,
+            };
+        }
+        rows
+    }
+}
+
+/// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]`.
 pub fn lifetime(
     cases: &[CaseWeight],
     damage: &[Option<Vec<DamageRow>>],
     settings: &LifetimeSettings,
     baseline: &str,
 ) -> Vec<LifetimeRow> {
-    let factor = settings.time_factor();
-    let mut order: Vec<usize> = (0..cases.len()).collect();
-    order.sort_by(|&a, &b| cases[a].case_id.cmp(&cases[b].case_id));
-    let cases: Vec<CaseWeight> = order.iter().map(|&i| cases[i].clone()).collect();
-    let damage: Vec<Option<Vec<DamageRow>>> = order.iter().map(|&i| damage[i].clone()).collect();
-    let (cases, damage) = (&cases[..], &damage[..]);
-    let mut groups: Vec<(String, String)> = vec![];
-    // The climate is normal production: how often a fault or manoeuvre happens over a life is
-    // not in the study, so their cases stay out of the weighting (damage.parquet rates them).
-    for c in cases.iter().filter(|c| c.fault == "none") {
-        let key = (c.design.clone(), c.variant.clone());
-        if !groups.contains(&key) {
-            groups.push(key);
-        }
+    let mut l = Lifetime::new();
+    for (c, d) in cases.iter().zip(damage) {
+        l.add(c, d.as_deref());
     }
-    let mut rows = vec![];
-    for (design, variant) in &groups {
-        let members: Vec<usize> = (0..cases.len())
-            .filter(|&i| {
-                cases[i].design == *design
-                    && cases[i].variant == *variant
-                    && cases[i].fault == "none"
-            })
-            .collect();
-        let refs: Vec<&CaseWeight> = members.iter().map(|&i| &cases[i]).collect();
-        let w = weights(&refs);
-        let mut seeds: Vec<u64> = refs.iter().map(|c| c.seed).collect();
-        seeds.sort_unstable();
-        seeds.dedup();
-        // The (component, mode) pairs, from the first case that has rows.
-        let Some(template) = members.iter().find_map(|&i| damage[i].as_ref()) else {
-            continue;
-        };
-        for (k, t) in template.iter().enumerate() {
-            let mut values = vec![];
-            let mut loads = vec![];
-            for &seed in &seeds {
-                // This seed's row of every wind bin, or the seed is incomplete.
-                let per_bin: Option<Vec<(f64, &DamageRow)>> = w
-                    .iter()
-                    .map(|&(ws, wb)| {
-                        members
-                            .iter()
-                            .find(|&&i| cases[i].seed == seed && cases[i].wind_speed_mps == ws)
-                            .and_then(|&i| damage[i].as_ref())
-                            .and_then(|rows| rows.get(k))
-                            .filter(|r| r.component == t.component && r.mode == t.mode)
-                            .map(|r| (wb, r))
-                    })
-                    .collect();
-                let Some(per_bin) = per_bin else { continue };
-                let p = t.exponent;
-                if t.mode == "shaft_del" {
-                    let (num, den) = per_bin.iter().fold((0.0, 0.0), |(a, b), (wb, r)| {
-                        let neq = r.equivalent_cycles.unwrap_or(0.0);
-                        (a + wb * r.equivalent_load.powf(p) * neq, b + wb * neq)
-                    });
-                    let del = if den > 0.0 {
-                        (num / den).powf(1.0 / p)
-                    } else {
-                        0.0
-                    };
-                    values.push(del);
-                    loads.push(del);
-                } else {
-                    let d: f64 = per_bin
-                        .iter()
-                        .map(|(wb, r)| wb * factor * r.damage.unwrap_or(0.0))
-                        .sum();
-                    let (num, den) = per_bin.iter().fold((0.0, 0.0), |(a, b), (wb, r)| {
-                        (
-                            a + wb * r.cycles * r.equivalent_load.powf(p),
-                            b + wb * r.cycles,
-                        )
-                    });
-                    values.push(d);
-                    loads.push(if den > 0.0 {
-                        (num / den).powf(1.0 / p)
-                    } else {
-                        0.0
-                    });
-                }
-            }
-            let (mean, ci) = mean_and_interval(&values);
-            let load = loads.iter().sum::<f64>() / loads.len().max(1) as f64;
-            let shaft = t.mode == "shaft_del";
-            rows.push(LifetimeRow {
-                design: design.clone(),
-                variant: variant.clone(),
-                component: t.component.clone(),
-                mode: t.mode.to_string(),
-                exponent: t.exponent,
-                unit: t.unit.clone(),
-                damage: (!shaft && !values.is_empty()).then_some(mean),
-                ci_low: ci.map(|c| c.0),
-                ci_high: ci.map(|c| c.1),
-                equivalent_load: load,
-                seeds: values.len(),
-                change_vs_baseline_pct: None,
-            });
-        }
-    }
-    // Against the baseline design of the same variant, component and mode.
-    let snapshot = rows.clone();
-    for r in rows.iter_mut() {
-        let base = snapshot.iter().find(|b| {
-            b.design == baseline
-                && b.variant == r.variant
-                && b.component == r.component
-                && b.mode == r.mode
-        });
-        let value = |x: &LifetimeRow| {
-            if x.mode == "shaft_del" {
-                Some(x.equivalent_load).filter(|_| x.seeds > 0)
-            } else {
-                x.damage
-            }
-        };
-        r.change_vs_baseline_pct = match (base.and_then(value), value(r)) {
-            (Some(b), Some(v)) if b > 0.0 => Some(100.0 * (v / b - 1.0)),
-            _ => None,
-        };
-    }
-    rows
+    l.rows(settings, baseline)
 }
 
 #[cfg(test)]

@@ -19,6 +19,8 @@ pub struct Manifest {
     pub study: String,
     pub scenario: String,
     pub scenario_sha256: String,
+    /// SHA-256 of the run's case ids and series flags: `--resume` checks it is the same run.
+    pub selection_sha256: String,
     pub overrides: Vec<String>,
     pub command: Vec<String>,
     /// `cpu`, `gpu`, or `gpu, then cpu` when a GPU failure moved the rest of a run to the CPU.
@@ -40,7 +42,10 @@ pub struct Manifest {
     /// deflections (single-threaded, before each batch's lanes run).
     pub excitation_wall_s: f64,
     pub lane_steps: u64,
+    /// Lane steps per second of this process (a resumed run's own share).
     pub lane_steps_per_s: f64,
+    /// Peak resident memory of the process (Linux VmHWM), bytes.
+    pub peak_memory_bytes: Option<u64>,
     pub time_step_s: f64,
     pub steps_per_case: u64,
     pub files: Vec<String>,

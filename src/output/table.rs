@@ -162,6 +162,46 @@ impl TableWriter {
         Ok(())
     }
 
+    /// Appends every row group of a table file written with this table's schema, as its encoded
+    /// bytes: the pages are spliced, not decoded, so merging costs a copy and no memory per row.
+    pub fn append_file(&mut self, source: &Path) -> Result<()> {
+        use parquet::column::writer::ColumnCloseResult;
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        let fail_src = |e: parquet::errors::ParquetError| Error::output(source, e);
+        let file = File::open(source).map_err(|e| Error::output(source, e))?;
+        let reader =
+            SerializedFileReader::new(file.try_clone().map_err(|e| Error::output(source, e))?)
+                .map_err(fail_src)?;
+        let path = self.partial.clone();
+        let fail = |e: parquet::errors::ParquetError| Error::output(&path, e);
+        let w = self.writer.as_mut().expect("append after finish");
+        for rg_meta in reader.metadata().row_groups() {
+            let mut rg = w.next_row_group().map_err(fail)?;
+            for col in rg_meta.columns() {
+                rg.append_column(
+                    &file,
+                    ColumnCloseResult {
+                        bytes_written: col.compressed_size() as u64,
+                        rows_written: rg_meta.num_rows() as u64,
+                        metadata: col.clone(),
+                        bloom_filter: None,
+                        column_index: None,
+                        offset_index: None,
+                    },
+                )
+                .map_err(|e| {
+                    Error::output(
+                        source,
+                        format!("cannot merge it into {}: {e}", self.final_path.display()),
+                    )
+                })?;
+            }
+            rg.close().map_err(fail)?;
+            self.rows += rg_meta.num_rows() as u64;
+        }
+        Ok(())
+    }
+
     /// Writes the footer and renames the file to its final name.
     pub fn finish(mut self) -> Result<PathBuf> {
         let w = self.writer.take().expect("finish once");

@@ -1,0 +1,125 @@
+//! The run journal, what `--resume` reads: every batch's tables go to `.batches/NNNNNNNN.partial/`
+//! (NNNNNNNN: the index of the batch's first case in the run's case list), and the folder is
+//! renamed to `.batches/NNNNNNNN/` once its tables and `batch.json` are whole. A rename is atomic,
+//! so a batch folder without `.partial` is complete, whatever killed the run and when; anything
+//! with `.partial` in its name is a torn write and is removed before a resumed run goes on.
+//! The run's tables are the batches' row groups spliced in batch order, and the journal is
+//! removed once a run is complete.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+pub const JOURNAL_DIR: &str = ".batches";
+const RECORD: &str = "batch.json";
+
+/// What a batch computed, beside its tables.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BatchRecord {
+    /// Index of the batch's first case in the run's case list.
+    pub first: usize,
+    /// Its case ids, in the order of its rows.
+    pub cases: Vec<String>,
+    pub ok: usize,
+    pub diverged: usize,
+    pub failed: usize,
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    pub excitation_wall_s: f64,
+    /// The tables the batch wrote (`series` only where it has series cases).
+    pub tables: Vec<String>,
+    /// Per solved case: variant, design, and the HSS mesh force's mean and standard deviation,
+    /// N, for the closing summary.
+    pub hss_force_n: Vec<(String, String, f64, f64)>,
+    /// False when an OpenFAST series file of the batch failed to write: its tables are in the
+    /// stopped run's results, and a resumed run computes the batch again.
+    pub series_files_written: bool,
+}
+
+pub struct Journal {
+    dir: PathBuf,
+}
+
+/// Removes every `*.partial` file or folder directly in `dir`: torn writes of a killed run.
+pub fn remove_torn(dir: &Path) -> Result<usize> {
+    let mut n = 0;
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(0);
+    };
+    for e in entries.filter_map(|e| e.ok()) {
+        if e.file_name().to_string_lossy().ends_with(".partial") {
+            let p = e.path();
+            let r = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            r.map_err(|err| Error::output(&p, err))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+impl Journal {
+    /// Opens (creating) the journal of run folder `run`, removing torn batches.
+    pub fn open(run: &Path) -> Result<Journal> {
+        let dir = run.join(JOURNAL_DIR);
+        std::fs::create_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
+        remove_torn(&dir)?;
+        Ok(Journal { dir })
+    }
+
+    /// The complete batches, in case order, with their folders.
+    pub fn batches(&self) -> Result<Vec<(PathBuf, BatchRecord)>> {
+        let mut out = vec![];
+        let entries = std::fs::read_dir(&self.dir).map_err(|e| Error::output(&self.dir, e))?;
+        for e in entries.filter_map(|e| e.ok()) {
+            let p = e.path();
+            if !p.is_dir() || e.file_name().to_string_lossy().ends_with(".partial") {
+                continue;
+            }
+            let rec_path = p.join(RECORD);
+            let text = std::fs::read_to_string(&rec_path).map_err(|err| {
+                Error::output(
+                    &rec_path,
+                    format!(
+                        "a committed batch without its record ({err}); remove {} to recompute it",
+                        p.display()
+                    ),
+                )
+            })?;
+            let rec: BatchRecord = serde_json::from_str(&text).map_err(|err| {
+                Error::output(&rec_path, format!("unreadable batch record: {err}"))
+            })?;
+            out.push((p, rec));
+        }
+        out.sort_by_key(|(_, r)| r.first);
+        Ok(out)
+    }
+
+    /// A fresh folder for the batch starting at case `first`.
+    pub fn begin(&self, first: usize) -> Result<PathBuf> {
+        let p = self.dir.join(format!("{first:08}.partial"));
+        if p.exists() {
+            std::fs::remove_dir_all(&p).map_err(|e| Error::output(&p, e))?;
+        }
+        std::fs::create_dir_all(&p).map_err(|e| Error::output(&p, e))?;
+        Ok(p)
+    }
+
+    /// Writes the batch's record into its folder and renames the folder complete.
+    pub fn commit(&self, partial: &Path, record: &BatchRecord) -> Result<PathBuf> {
+        let rec_path = partial.join(RECORD);
+        let text = serde_json::to_string(record).map_err(|e| Error::output(&rec_path, e))?;
+        std::fs::write(&rec_path, text).map_err(|e| Error::output(&rec_path, e))?;
+        let done = self.dir.join(format!("{:08}", record.first));
+        std::fs::rename(partial, &done).map_err(|e| Error::output(&done, e))?;
+        Ok(done)
+    }
+
+    /// Removes the journal of a complete run: its batches are in the run's tables.
+    pub fn remove(self) -> Result<()> {
+        std::fs::remove_dir_all(&self.dir).map_err(|e| Error::output(&self.dir, e))
+    }
+}

@@ -1445,7 +1445,8 @@ fn merge_batches(
 ) -> Result<Vec<String>> {
     let batches = journal.batches()?;
     let mut files = vec![];
-    let mut schemas: Vec<(&str, &[(&str, Kind)], &[(String, String)])> = vec![
+    type Spec<'a> = (&'a str, &'a [(&'a str, Kind)], &'a [(String, String)]);
+    let mut schemas: Vec<Spec> = vec![
         ("cases", tables::CASES, meta),
         ("channel_stats", tables::CHANNEL_STATS, meta),
         ("ldd", tables::LDD, meta),

@@ -171,8 +171,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         }
     }
     let dirs = &expanded[..];
-    let mut lifetime = Lifetime::new();
-    let mut cases = 0usize;
+    let mut all: Vec<(CaseWeight, Option<Vec<DamageRow>>)> = vec![];
     let mut where_from: HashMap<String, PathBuf> = HashMap::new();
     let mut first: Option<(String, String, LifetimeSettings, String, PathBuf)> = None;
     let mut meta = vec![];
@@ -240,12 +239,15 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
                     dir.display()
                 )));
             }
-            lifetime.add(&weight, rows.as_deref());
-            cases += 1;
+            all.push((weight, rows));
         }
     }
     let (_, _, settings, baseline, first_dir) = first.expect("one folder at least");
-    let rows = lifetime.rows(&settings, &baseline);
+    let mut lifetime = Lifetime::expecting(settings, all.iter().map(|(w, _)| w));
+    for (w, d) in &all {
+        lifetime.add(w, d.as_deref());
+    }
+    let rows = lifetime.rows(&baseline);
     let out = out
         .map(Path::to_path_buf)
         .or(default_out)
@@ -256,7 +258,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     t.finish()?;
     Ok(Aggregated {
         out,
-        cases,
+        cases: all.len(),
         rows,
         baseline,
     })

@@ -260,6 +260,25 @@ fn print_lifetime(s: &pipeline::RunSummary) {
     }
 }
 
+/// Every batch builds its tables in large, short-lived blocks. glibc raises its mmap threshold
+/// each time such a block is freed, so that later ones come from the heap, where the small
+/// blocks that outlive a batch pin them: a run's peak memory then creeps up with its number of
+/// batches. A fixed threshold (128 kB, glibc's initial value) returns every large block to the
+/// system when it is freed, and keeps the peak flat however many cases a study has.
+fn fixed_mmap_threshold() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn mallopt(param: i32, value: i32) -> i32;
+        }
+        const M_MMAP_THRESHOLD: i32 = -3;
+        // SAFETY: mallopt only sets an allocator parameter; called before any other thread.
+        unsafe {
+            mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+        }
+    }
+}
+
 fn main() -> ExitCode {
     // Mesa's Vulkan drivers print "error: XDG_RUNTIME_DIR is invalid or not set" whenever an
     // instance is created without it (containers, CI, cron), which reads like a drivelanes error
@@ -267,6 +286,7 @@ fn main() -> ExitCode {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
         std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir());
     }
+    fixed_mmap_threshold();
     let cli = Cli::parse();
     match dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,

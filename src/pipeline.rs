@@ -12,7 +12,7 @@ use crate::output::journal::{self, BatchRecord, Journal};
 use crate::output::manifest::{self, CaseCounts, Manifest};
 use crate::output::table::Kind;
 use crate::output::tables;
-use crate::output::{utc_now, Column, TableWriter};
+use crate::output::{utc_now, Column, Labels, TableWriter};
 use crate::program::{LaneInput, EXCITATION_CHANNELS};
 use crate::reduce::LaneResult;
 use crate::scenario::{self, Aero, Case, CaseFilter, LoadedStudy, Study, WindModel};
@@ -176,7 +176,9 @@ pub fn prepare_loaded(
         None => CaseFilter::all(),
     };
     filter.check_against(&all, "--cases")?;
-    let selected: Vec<Case> = all.into_iter().filter(|c| filter.matches(c)).collect();
+    let mut selected: Vec<Case> = all.into_iter().filter(|c| filter.matches(c)).collect();
+    // The filter reuses the matrix's allocation; a study holds its cases to the end.
+    selected.shrink_to_fit();
     if selected.is_empty() {
         return Err(InputError::new("--cases", "the filter selects no case")
             .help("use `drivelanes check SCENARIO` to list the case ids")
@@ -337,8 +339,8 @@ pub fn lane_setup(
     input.pitch_rad = op.pitch_rad;
     input.generator_torque_nm = op.generator_torque_nm;
     input.pitch_integral = op.pitch_integral;
-    if case.fault != "none" {
-        let fault = &v.study.faults[&case.fault];
+    if &*case.fault != "none" {
+        let fault = &v.study.faults[&*case.fault];
         apply_fault(prep, v, case, fault, &mut input, &mut psi);
     }
     if p.header.generator_from_input == 2 && p.controller.track_ki > 0.0 {
@@ -353,7 +355,7 @@ pub fn lane_setup(
         );
     }
     let orders = ripple::study_orders(&v.study.designs);
-    ripple::fill_lane(&v.study.designs[&case.design], &orders, &mut input);
+    ripple::fill_lane(&v.study.designs[&*case.design], &orders, &mut input);
     let excitation = match &v.study.wind.model {
         model @ WindModel::File { .. } => {
             let ch = decoupled::FileChannels::of(model).expect("a file wind model");
@@ -1061,8 +1063,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         total: prep.cases.len(),
         ..Default::default()
     };
-    let mut life = Lifetime::new();
-    let mut hss: Vec<HssForce> = Vec::new();
+    let mut life = Lifetime::expecting(settings, prep.cases.iter().map(weight_of));
+    let mut hss = HssForce::default();
     let mut excitation_s = 0.0;
     let mut backends_used: Vec<String> = Vec::new();
     let mut done: std::collections::HashSet<String> = std::collections::HashSet::new();
@@ -1085,12 +1087,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         if !backends_used.contains(&rec.backend) {
             backends_used.push(rec.backend.clone());
         }
-        hss.extend(rec.hss_force_n.iter().map(|(v, d, mean, std)| HssForce {
-            variant: v.clone(),
-            design: d.clone(),
-            mean: *mean,
-            std: *std,
-        }));
+        hss.add(&rec.hss_force_n);
         for (w, d) in crate::aggregate::read_case_damage(&dir)?.cases {
             life.add(&w, d.as_deref());
         }
@@ -1244,8 +1241,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                             .channel_index("hss_mesh_force_n")
                             .expect("every model has the HSS mesh");
                         rec.hss_force_n.push((
-                            case.variant.clone(),
-                            case.design.clone(),
+                            case.variant.to_string(),
+                            case.design.to_string(),
                             r.stats[ch].mean,
                             r.stats[ch].std(),
                         ));
@@ -1265,18 +1262,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 share,
                 (engine.name(), precision),
             );
-            batch_damage.push((
-                CaseWeight {
-                    case_id: case.id.clone(),
-                    design: case.design.clone(),
-                    variant: case.variant.clone(),
-                    wind_speed_mps: case.wind_speed_mps,
-                    seed: case.seed,
-                    probability: case.wind_bin_probability,
-                    fault: case.fault.clone(),
-                },
-                dmg,
-            ));
+            batch_damage.push((weight_of(case), dmg));
         }
         // A failed OpenFAST series file stops the run after this batch; the batch's tables are
         // kept, marked for a resumed run to compute again.
@@ -1298,12 +1284,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 if !backends_used.iter().any(|b| b == engine.name()) {
                     backends_used.push(engine.name().into());
                 }
-                hss.extend(rec.hss_force_n.iter().map(|(v, d, mean, std)| HssForce {
-                    variant: v.clone(),
-                    design: d.clone(),
-                    mean: *mean,
-                    std: *std,
-                }));
+                hss.add(&rec.hss_force_n);
                 for (w, d) in &batch_damage {
                     life.add(w, d.as_deref());
                 }
@@ -1324,7 +1305,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate,
     // and a shard holds part of it (`aggregate` weights the parts together).
     let lifetime_rows = if complete && opts.shard.is_none() {
-        life.rows(&settings, &baseline)
+        life.rows(&baseline)
     } else {
         vec![]
     };
@@ -1388,6 +1369,19 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     })
 }
 
+/// What lifetime weighting needs of a case.
+fn weight_of(case: &Case) -> CaseWeight {
+    CaseWeight {
+        case_id: case.id.clone(),
+        design: case.design.to_string(),
+        variant: case.variant.to_string(),
+        wind_speed_mps: case.wind_speed_mps,
+        seed: case.seed,
+        probability: case.wind_bin_probability,
+        fault: case.fault.to_string(),
+    }
+}
+
 /// Writes one batch's tables into a fresh journal folder and commits it.
 fn write_batch(
     journal: &Journal,
@@ -1443,7 +1437,7 @@ fn merge_batches(
     fatigue_meta: &[(String, String)],
     lifetime_rows: Option<&[LifetimeRow]>,
 ) -> Result<Vec<String>> {
-    let batches = journal.batches()?;
+    let batches = journal.batch_tables()?;
     let mut files = vec![];
     type Spec<'a> = (&'a str, &'a [(&'a str, Kind)], &'a [(String, String)]);
     let mut schemas: Vec<Spec> = vec![
@@ -1464,8 +1458,8 @@ fn merge_batches(
     }
     for (name, schema, md) in schemas {
         let mut t = TableWriter::create(out, name, schema, md)?;
-        for (dir, rec) in &batches {
-            if rec.tables.iter().any(|n| n == name) {
+        for (dir, tables) in &batches {
+            if tables.iter().any(|n| n == name) {
                 t.append_file(&dir.join(format!("{name}.parquet")))?;
             }
         }
@@ -1521,7 +1515,7 @@ fn solve_batch(
         let members: Vec<(usize, &Case)> = batch
             .iter()
             .enumerate()
-            .filter(|(_, c)| c.variant == v.name)
+            .filter(|(_, c)| *c.variant == *v.name)
             .collect();
         // Each case's excitation depends only on the case, so the cases are set up in parallel.
         let prepared: Vec<std::result::Result<LaneSetup, String>> = pool.install(|| {
@@ -1632,46 +1626,42 @@ fn engine_name_of(adapter: &Option<AdapterRecord>) -> &'static str {
     }
 }
 
-struct HssForce {
-    variant: String,
-    design: String,
-    mean: f64,
-    std: f64,
+/// Per (variant, design): solved cases and the sums of their HSS mesh force's mean and standard
+/// deviation, N, added in case order.
+#[derive(Default)]
+struct HssForce(std::collections::BTreeMap<(String, String), (usize, f64, f64)>);
+
+impl HssForce {
+    fn add(&mut self, records: &[(String, String, f64, f64)]) {
+        for (v, d, mean, std) in records {
+            let e = self.0.entry((v.clone(), d.clone())).or_default();
+            e.0 += 1;
+            e.1 += mean;
+            e.2 += std;
+        }
+    }
+    /// Mean over cases of the mean and of the standard deviation.
+    fn average(&self, variant: &str, design: &str) -> Option<(usize, f64, f64)> {
+        self.0
+            .get(&(variant.to_string(), design.to_string()))
+            .map(|&(n, m, s)| (n, m / n as f64, s / n as f64))
+    }
 }
 
-fn average(rows: &[&HssForce]) -> (f64, f64) {
-    let n = rows.len() as f64;
-    (
-        rows.iter().map(|r| r.mean).sum::<f64>() / n,
-        rows.iter().map(|r| r.std).sum::<f64>() / n,
-    )
-}
-
-fn summarise(hss: &[HssForce], baseline: &str, prep: &Prepared) -> Vec<SummaryRow> {
+fn summarise(hss: &HssForce, baseline: &str, prep: &Prepared) -> Vec<SummaryRow> {
     let mut rows = Vec::new();
     for v in &prep.variants {
         for d in &prep.study.base.matrix.designs {
-            let mine: Vec<&HssForce> = hss
-                .iter()
-                .filter(|r| r.variant == v.name && r.design == *d)
-                .collect();
-            if mine.is_empty() {
+            let Some((cases, mean, std)) = hss.average(&v.name, d) else {
                 continue;
-            }
-            let base: Vec<&HssForce> = hss
-                .iter()
-                .filter(|r| r.variant == v.name && r.design == baseline)
-                .collect();
-            let (mean, std) = average(&mine);
-            let (bm, bs) = if base.is_empty() {
-                (f64::NAN, f64::NAN)
-            } else {
-                average(&base)
             };
+            let (bm, bs) = hss
+                .average(&v.name, baseline)
+                .map_or((f64::NAN, f64::NAN), |(_, m, s)| (m, s));
             rows.push(SummaryRow {
                 variant: v.name.clone(),
                 design: d.clone(),
-                cases: mine.len(),
+                cases,
                 mean_n: mean,
                 std_n: std,
                 mean_change_pct: 100.0 * (mean / bm - 1.0),
@@ -1765,11 +1755,11 @@ struct BatchRows {
     c_backend: Vec<String>,
     c_precision: Vec<String>,
     c_wall: Vec<f64>,
-    s: [Vec<String>; 3],
+    s: [Labels; 3],
     s_v: [Vec<f64>; 4],
-    l_s: [Vec<String>; 5],
+    l_s: [Labels; 5],
     l_v: [Vec<f64>; 4],
-    ts_s: [Vec<String>; 2],
+    ts_s: [Labels; 2],
     ts_v: [Vec<f64>; 2],
     damage: Vec<(String, DamageRow)>,
     k_id: Vec<String>,
@@ -1790,11 +1780,11 @@ impl BatchRows {
         (backend, precision): (&str, Precision),
     ) {
         self.c_id.push(case.id.clone());
-        self.c_design.push(case.design.clone());
-        self.c_variant.push(case.variant.clone());
+        self.c_design.push(case.design.to_string());
+        self.c_variant.push(case.variant.to_string());
         self.c_ws.push(case.wind_speed_mps);
         self.c_seed.push(case.seed as i64);
-        self.c_fault.push(case.fault.clone());
+        self.c_fault.push(case.fault.to_string());
         self.c_bin_p.push(case.wind_bin_probability);
         self.c_bin_w.push(case.wind_bin_width_mps);
         self.c_duration.push(prep.study.base.study.duration_s);
@@ -1833,9 +1823,9 @@ impl BatchRows {
             );
         }
         for (ch, st) in v.model.channels.iter().zip(&r.stats) {
-            self.s[0].push(case.id.clone());
-            self.s[1].push(ch.name.clone());
-            self.s[2].push(ch.unit.clone());
+            self.s[0].push(&case.id);
+            self.s[1].push(&ch.name);
+            self.s[2].push(&ch.unit);
             self.s_v[0].push(st.mean);
             self.s_v[1].push(st.std());
             self.s_v[2].push(st.min);
@@ -1843,8 +1833,21 @@ impl BatchRows {
         }
         let dt = prep.study.base.study.time_step_s;
         let mut at = 0;
+        let id = self.l_s[0].key(&case.id);
         for (info, ldd) in v.model.ldds.iter().zip(&v.model.program.ldds) {
-            for bin in 0..ldd.n_bins as usize + 2 {
+            let n = ldd.n_bins as usize + 2;
+            let [l_id, comp, q, u, shaft] = &mut self.l_s;
+            l_id.push_key(id, n);
+            for (col, text) in [
+                (comp, &info.component),
+                (q, &info.quantity),
+                (u, &info.unit),
+                (shaft, &info.shaft),
+            ] {
+                let k = col.key(text);
+                col.push_key(k, n);
+            }
+            for bin in 0..n {
                 let lo = if bin == 0 {
                     f64::NEG_INFINITY
                 } else {
@@ -1855,11 +1858,6 @@ impl BatchRows {
                 } else {
                     ldd.lo + bin as f64 * ldd.width
                 };
-                self.l_s[0].push(case.id.clone());
-                self.l_s[1].push(info.component.clone());
-                self.l_s[2].push(info.quantity.clone());
-                self.l_s[3].push(info.unit.clone());
-                self.l_s[4].push(info.shaft.clone());
                 self.l_v[0].push(lo);
                 self.l_v[1].push(hi);
                 self.l_v[2].push(r.ldd_steps[at + bin] as f64 * dt);
@@ -1877,8 +1875,8 @@ impl BatchRows {
                     if !keep.is_empty() && !keep.contains(&ch.name) {
                         continue;
                     }
-                    self.ts_s[0].push(case.id.clone());
-                    self.ts_s[1].push(ch.name.clone());
+                    self.ts_s[0].push(&case.id);
+                    self.ts_s[1].push(&ch.name);
                     self.ts_v[0].push(t);
                     self.ts_v[1].push(*val);
                 }
@@ -1908,9 +1906,9 @@ impl BatchRows {
         let [a, b, c] = std::mem::take(&mut self.s);
         let [m, s, lo, hi] = std::mem::take(&mut self.s_v);
         vec![
-            Column::Str(a),
-            Column::Str(b),
-            Column::Str(c),
+            Column::Labels(a),
+            Column::Labels(b),
+            Column::Labels(c),
             Column::F64(m),
             Column::F64(s),
             Column::F64(lo),
@@ -1921,23 +1919,23 @@ impl BatchRows {
         let [id, comp, q, u, shaft] = std::mem::take(&mut self.l_s);
         let [lo, hi, t, r] = std::mem::take(&mut self.l_v);
         vec![
-            Column::Str(id),
-            Column::Str(comp),
-            Column::Str(q),
-            Column::Str(u),
+            Column::Labels(id),
+            Column::Labels(comp),
+            Column::Labels(q),
+            Column::Labels(u),
             Column::F64(lo),
             Column::F64(hi),
             Column::F64(t),
             Column::F64(r),
-            Column::Str(shaft),
+            Column::Labels(shaft),
         ]
     }
     fn series(&mut self) -> Vec<Column> {
         let [id, ch] = std::mem::take(&mut self.ts_s);
         let [t, v] = std::mem::take(&mut self.ts_v);
         vec![
-            Column::Str(id),
-            Column::Str(ch),
+            Column::Labels(id),
+            Column::Labels(ch),
             Column::F64(t),
             Column::F64(v),
         ]
@@ -1980,7 +1978,7 @@ pub fn check(
     let probe: Vec<&Case> = prep
         .cases
         .iter()
-        .filter(|c| c.variant == v.name)
+        .filter(|c| *c.variant == *v.name)
         .take(solve::cpu::BLOCK * threads)
         .collect();
     let setups: Vec<LaneSetup> = probe
@@ -2018,7 +2016,7 @@ pub fn check(
             .map(|v| {
                 batch
                     .iter()
-                    .filter(|c| c.variant == v.name)
+                    .filter(|c| *c.variant == *v.name)
                     .count()
                     .div_ceil(solve::cpu::BLOCK)
             })

@@ -97,7 +97,7 @@ fn dips() -> (Prepared, Vec<LaneResult>) {
 #[test]
 fn a_dfig_voltage_dip_behaves_as_the_stator_flux_dictates() {
     let (prep, r) = dips();
-    let ids: Vec<&str> = prep.cases.iter().map(|c| c.fault.as_str()).collect();
+    let ids: Vec<&str> = prep.cases.iter().map(|c| &*c.fault).collect();
     let get = |f: &str| {
         trace(
             &prep,
@@ -212,7 +212,7 @@ fn an_emergency_stop_brings_the_rotor_to_rest_with_the_brake_within_its_rating()
     let r = solve_cases(&prep, "DT1", &prep.cases, true, Precision::F64).unwrap();
     let v = &prep.variants[0];
     let (none, stop) = (&r[0], &r[1]);
-    assert_eq!(prep.cases[1].fault, "estop");
+    assert_eq!(&*prep.cases[1].fault, "estop");
     let rotor = trace(&prep, stop, "rotor_speed_rpm");
     let running = mean(&window(&trace(&prep, none, "rotor_speed_rpm"), 38.0, 40.0));
     let end = mean(&window(&rotor, 38.0, 40.0));

@@ -52,7 +52,7 @@ fn solve_all(
         let cases: Vec<_> = prep
             .cases
             .iter()
-            .filter(|c| c.variant == v.name)
+            .filter(|c| *c.variant == *v.name)
             .cloned()
             .collect();
         let r = match engine {

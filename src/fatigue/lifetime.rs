@@ -97,9 +97,8 @@ pub fn mean_and_interval(values: &[f64]) -> (f64, Option<(f64, f64)>) {
     (mean, Some((mean - half, mean + half)))
 }
 
-/// What lifetime weighting keeps of a component's damage row: its equivalent load, its cycles
-/// (N_eq for shaft DELs) and its damage, so that a case costs a few numbers per component rather
-/// than its rows (a 10,000-case study keeps them all until the end).
+/// What lifetime weighting takes of a component's damage row: its equivalent load, its cycles
+/// (N_eq for shaft DELs) and its damage.
 type Cell = [f64; 3];
 
 /// The (component, mode) rows of one design and variant, in the order every case gives them.
@@ -111,50 +110,120 @@ struct Key {
     unit: String,
 }
 
+/// One seed's climate sums, bin by bin in ascending wind speed, per component: Miner damage
+/// sum_b w_b T D, and the numerator and denominator of its equivalent load.
 #[derive(Default)]
-struct Group {
-    /// The smallest case id of the group: groups are reported in that order, whatever order the
-    /// cases came in.
-    first_case: String,
-    keys: Option<Vec<Key>>,
-    /// (wind speed, bin probability) of every bin seen.
-    bins: Vec<(f64, Option<f64>)>,
-    /// Per (seed, wind speed bits): the case's cells, or none when it failed or diverged.
-    cells: BTreeMap<(u64, u64), Option<Box<[Cell]>>>,
+struct Seed {
+    /// Bins folded in so far; the next one expected.
+    next_bin: usize,
+    /// A case of the seed failed, diverged or gave other rows: the seed is incomplete.
+    broken: bool,
+    /// Where the seed's sums start in its group's `sums`, once it has any.
+    at: Option<usize>,
+    /// Cells that came before an earlier bin of their seed, until it comes.
+    waiting: BTreeMap<usize, Option<Box<[Cell]>>>,
 }
 
-/// The lifetime tables, accumulated case by case in any order: the result depends on the set of
-/// cases only, so that one run, its shards and a resumed run sum alike to the last bit.
-#[derive(Default)]
+struct Group {
+    /// The smallest case id of the group: groups are reported in that order.
+    first_case: String,
+    /// (wind speed, weight) per bin, in ascending wind speed: the bins' probabilities, or equal.
+    bins: Vec<(f64, f64)>,
+    keys: Option<Vec<Key>>,
+    seeds: BTreeMap<u64, Seed>,
+    /// Every seed's sums, per component, one block for the group: allocated once, when the
+    /// first damage rows say how many components there are.
+    sums: Vec<[f64; 3]>,
+    expected: usize,
+    added: usize,
+    /// The group's rows once its last case is in (its sums are then dropped).
+    folded: Option<Vec<LifetimeRow>>,
+}
+
+/// The lifetime tables of a known set of cases, accumulated case by case in any order. Each
+/// seed's bins are summed in ascending wind speed whatever order they come in, so that one run,
+/// its shards and a resumed run give the same numbers to the last bit. A run in case order (the
+/// bins of a seed in order, one group after another) holds one running sum per seed and
+/// component of one group at a time, however many cases the study has.
 pub struct Lifetime {
+    settings: LifetimeSettings,
     groups: BTreeMap<(String, String), Group>,
 }
 
 impl Lifetime {
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Adds one case; `damage` is absent for a case that failed or diverged, which leaves its
-    /// seed incomplete.
-    pub fn add(&mut self, case: &CaseWeight, damage: Option<&[DamageRow]>) {
+    /// For exactly these cases, each to be added once.
+    pub fn expecting<C: std::borrow::Borrow<CaseWeight>>(
+        settings: LifetimeSettings,
+        cases: impl IntoIterator<Item = C>,
+    ) -> Self {
+        let mut groups: BTreeMap<(String, String), Group> = BTreeMap::new();
         // The climate is normal production: how often a fault or manoeuvre happens over a life
         // is not in the study, so their cases stay out of the weighting (damage.parquet rates
         // them).
+        for c in cases {
+            let c = c.borrow();
+            if c.fault != "none" {
+                continue;
+            }
+            let g = groups
+                .entry((c.design.clone(), c.variant.clone()))
+                .or_insert_with(|| Group {
+                    first_case: c.case_id.clone(),
+                    bins: vec![],
+                    keys: None,
+                    seeds: BTreeMap::new(),
+                    sums: vec![],
+                    expected: 0,
+                    added: 0,
+                    folded: None,
+                });
+            g.expected += 1;
+            if c.case_id < g.first_case {
+                g.first_case = c.case_id.clone();
+            }
+            g.seeds.entry(c.seed).or_default();
+            if !g.bins.iter().any(|(w, _)| *w == c.wind_speed_mps) {
+                // The probability for now; equal weights are set below once the bins are known.
+                g.bins
+                    .push((c.wind_speed_mps, c.probability.unwrap_or(f64::NAN)));
+            }
+        }
+        for g in groups.values_mut() {
+            let n = g.bins.len() as f64;
+            for b in g.bins.iter_mut() {
+                if b.1.is_nan() {
+                    b.1 = 1.0 / n;
+                }
+            }
+            g.bins.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        Lifetime { settings, groups }
+    }
+
+    /// Adds one of the expected cases; `damage` is absent for a case that failed or diverged,
+    /// which leaves its seed incomplete.
+    pub fn add(&mut self, case: &CaseWeight, damage: Option<&[DamageRow]>) {
         if case.fault != "none" {
             return;
         }
+        let factor = self.settings.time_factor();
+        let key = (case.design.clone(), case.variant.clone());
         let g = self
             .groups
-            .entry((case.design.clone(), case.variant.clone()))
-            .or_default();
-        if g.first_case.is_empty() || case.case_id < g.first_case {
-            g.first_case = case.case_id.clone();
-        }
-        if !g.bins.iter().any(|(w, _)| *w == case.wind_speed_mps) {
-            g.bins.push((case.wind_speed_mps, case.probability));
-        }
-        let cells = damage.and_then(|rows| {
+            .get_mut(&key)
+            .unwrap_or_else(|| panic!("case {} was not expected", case.case_id));
+        assert!(
+            g.folded.is_none(),
+            "case {} came after its group was complete",
+            case.case_id
+        );
+        g.added += 1;
+        let bin = g
+            .bins
+            .iter()
+            .position(|(w, _)| *w == case.wind_speed_mps)
+            .expect("an expected case has an expected bin");
+        let cells: Option<Box<[Cell]>> = damage.and_then(|rows| {
             let keys = g.keys.get_or_insert_with(|| {
                 rows.iter()
                     .map(|r| Key {
@@ -183,76 +252,52 @@ impl Lifetime {
                     .collect()
             })
         });
-        g.cells
-            .insert((case.seed, case.wind_speed_mps.to_bits()), cells);
+        let n_seeds = g.seeds.len();
+        let seed = g.seeds.entry(case.seed).or_default();
+        seed.waiting.insert(bin, cells);
+        // Fold in every bin that is now next in line.
+        while let Some(cells) = seed.waiting.remove(&seed.next_bin) {
+            let wb = g.bins[seed.next_bin].1;
+            seed.next_bin += 1;
+            let (Some(cells), Some(keys)) = (cells, &g.keys) else {
+                seed.broken = true;
+                continue;
+            };
+            if g.sums.is_empty() {
+                g.sums = Vec::with_capacity(n_seeds * keys.len());
+            }
+            let at = *seed.at.get_or_insert_with(|| {
+                g.sums.extend(std::iter::repeat_n([0.0; 3], keys.len()));
+                g.sums.len() - keys.len()
+            });
+            for ((sum, c), k) in g.sums[at..at + keys.len()]
+                .iter_mut()
+                .zip(cells.iter())
+                .zip(keys)
+            {
+                let p = k.exponent;
+                sum[0] += wb * factor * c[2];
+                sum[1] += wb * c[0].powf(p) * c[1];
+                sum[2] += wb * c[1];
+            }
+        }
+        if g.added == g.expected {
+            let rows = group_rows(&key.0, &key.1, g);
+            g.seeds = BTreeMap::new();
+            g.sums = vec![];
+            g.folded = Some(rows);
+        }
     }
 
     /// The lifetime rows of every design and variant, with the change against `baseline`.
-    pub fn rows(&self, settings: &LifetimeSettings, baseline: &str) -> Vec<LifetimeRow> {
-        let factor = settings.time_factor();
+    pub fn rows(&self, baseline: &str) -> Vec<LifetimeRow> {
         let mut groups: Vec<(&(String, String), &Group)> = self.groups.iter().collect();
         groups.sort_by(|a, b| a.1.first_case.cmp(&b.1.first_case));
         let mut rows = vec![];
         for ((design, variant), g) in groups {
-            let Some(keys) = &g.keys else { continue };
-            // Bin weights: the bins' probabilities, or equal; summed in wind-speed order.
-            let n = g.bins.len() as f64;
-            let mut w: Vec<(f64, f64)> = g
-                .bins
-                .iter()
-                .map(|&(ws, p)| (ws, p.unwrap_or(1.0 / n)))
-                .collect();
-            w.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut seeds: Vec<u64> = g.cells.keys().map(|k| k.0).collect();
-            seeds.dedup();
-            for (k, t) in keys.iter().enumerate() {
-                let mut values = vec![];
-                let mut loads = vec![];
-                for &seed in &seeds {
-                    // This seed's cell of every wind bin, or the seed is incomplete.
-                    let per_bin: Option<Vec<(f64, Cell)>> = w
-                        .iter()
-                        .map(|&(ws, wb)| {
-                            g.cells
-                                .get(&(seed, ws.to_bits()))
-                                .and_then(|c| c.as_ref())
-                                .map(|c| (wb, c[k]))
-                        })
-                        .collect();
-                    let Some(per_bin) = per_bin else { continue };
-                    let p = t.exponent;
-                    let (num, den) = per_bin.iter().fold((0.0, 0.0), |(a, b), (wb, c)| {
-                        (a + wb * c[0].powf(p) * c[1], b + wb * c[1])
-                    });
-                    let load = if den > 0.0 {
-                        (num / den).powf(1.0 / p)
-                    } else {
-                        0.0
-                    };
-                    loads.push(load);
-                    if t.mode == "shaft_del" {
-                        values.push(load);
-                    } else {
-                        values.push(per_bin.iter().map(|(wb, c)| wb * factor * c[2]).sum());
-                    }
-                }
-                let (mean, ci) = mean_and_interval(&values);
-                let load = loads.iter().sum::<f64>() / loads.len().max(1) as f64;
-                let shaft = t.mode == "shaft_del";
-                rows.push(LifetimeRow {
-                    design: design.clone(),
-                    variant: variant.clone(),
-                    component: t.component.clone(),
-                    mode: t.mode.to_string(),
-                    exponent: t.exponent,
-                    unit: t.unit.clone(),
-                    damage: (!shaft && !values.is_empty()).then_some(mean),
-                    ci_low: ci.map(|c| c.0),
-                    ci_high: ci.map(|c| c.1),
-                    equivalent_load: load,
-                    seeds: values.len(),
-                    change_vs_baseline_pct: None,
-                });
+            match &g.folded {
+                Some(r) => rows.extend(r.iter().cloned()),
+                None => rows.extend(group_rows(design, variant, g)),
             }
         }
         // Against the baseline design of the same variant, component and mode.
@@ -280,6 +325,52 @@ impl Lifetime {
     }
 }
 
+/// The rows of one design and variant from the seeds with every bin.
+fn group_rows(design: &str, variant: &str, g: &Group) -> Vec<LifetimeRow> {
+    let Some(keys) = &g.keys else {
+        return vec![];
+    };
+    let complete: Vec<usize> = g
+        .seeds
+        .values()
+        .filter(|s| !s.broken && s.next_bin == g.bins.len())
+        .filter_map(|s| s.at)
+        .collect();
+    let mut rows = vec![];
+    for (k, t) in keys.iter().enumerate() {
+        let shaft = t.mode == "shaft_del";
+        let mut values = vec![];
+        let mut loads = vec![];
+        for &at in &complete {
+            let [d, num, den] = g.sums[at + k];
+            let load = if den > 0.0 {
+                (num / den).powf(1.0 / t.exponent)
+            } else {
+                0.0
+            };
+            loads.push(load);
+            values.push(if shaft { load } else { d });
+        }
+        let (mean, ci) = mean_and_interval(&values);
+        let load = loads.iter().sum::<f64>() / loads.len().max(1) as f64;
+        rows.push(LifetimeRow {
+            design: design.to_string(),
+            variant: variant.to_string(),
+            component: t.component.clone(),
+            mode: t.mode.to_string(),
+            exponent: t.exponent,
+            unit: t.unit.clone(),
+            damage: (!shaft && !values.is_empty()).then_some(mean),
+            ci_low: ci.map(|c| c.0),
+            ci_high: ci.map(|c| c.1),
+            equivalent_load: load,
+            seeds: values.len(),
+            change_vs_baseline_pct: None,
+        });
+    }
+    rows
+}
+
 /// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]`.
 pub fn lifetime(
     cases: &[CaseWeight],
@@ -287,11 +378,11 @@ pub fn lifetime(
     settings: &LifetimeSettings,
     baseline: &str,
 ) -> Vec<LifetimeRow> {
-    let mut l = Lifetime::new();
+    let mut l = Lifetime::expecting(*settings, cases);
     for (c, d) in cases.iter().zip(damage) {
         l.add(c, d.as_deref());
     }
-    l.rows(settings, baseline)
+    l.rows(baseline)
 }
 
 #[cfg(test)]
@@ -418,6 +509,61 @@ mod tests {
         let out = lifetime(&cases, &damage, &s, "LC0");
         assert_eq!(out[0].seeds, 1);
         assert!((out[0].damage.unwrap() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn any_order_of_the_cases_gives_the_same_bits() {
+        // Three seeds over three bins with damages that do not sum exactly in floating point:
+        // study order, reversed, and bins of one seed before another's.
+        let mut cases = vec![];
+        let mut damage = vec![];
+        for (b, ws) in [8.0, 11.4, 16.0].into_iter().enumerate() {
+            for seed in 1..=3u64 {
+                cases.push(case("LC0", ws, seed, Some([0.1, 0.7, 0.2][b])));
+                let d = 1e-9 * (1.0 + 0.1 * seed as f64).powi(b as i32 + 3) / 3.0;
+                damage.push(Some(vec![row("hs_a", "bearing", d)]));
+            }
+        }
+        let s = LifetimeSettings {
+            design_life_years: 20.0,
+            availability: 0.97,
+            record_s: 600.0,
+        };
+        let forward = lifetime(&cases, &damage, &s, "LC0");
+        let rev_cases: Vec<CaseWeight> = cases.iter().rev().cloned().collect();
+        let rev_damage: Vec<_> = damage.iter().rev().cloned().collect();
+        let reversed = lifetime(&rev_cases, &rev_damage, &s, "LC0");
+        let order = [4, 0, 8, 1, 5, 2, 7, 3, 6];
+        let mixed = lifetime(
+            &order.map(|i| cases[i].clone()),
+            &order.map(|i| damage[i].clone()),
+            &s,
+            "LC0",
+        );
+        for other in [&reversed, &mixed] {
+            assert_eq!(
+                forward[0].damage.unwrap().to_bits(),
+                other[0].damage.unwrap().to_bits()
+            );
+            assert_eq!(
+                forward[0].ci_low.unwrap().to_bits(),
+                other[0].ci_low.unwrap().to_bits()
+            );
+        }
+        // And the value is the climate sum: mean over seeds of sum_b w_b T d(b, s).
+        let t = s.time_factor();
+        let want: f64 = (1..=3)
+            .map(|seed| {
+                (0..3)
+                    .map(|b| {
+                        [0.1, 0.7, 0.2][b] * t * 1e-9 * (1.0 + 0.1 * seed as f64).powi(b as i32 + 3)
+                            / 3.0
+                    })
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            / 3.0;
+        assert!((forward[0].damage.unwrap() / want - 1.0).abs() < 1e-14);
     }
 
     #[test]

@@ -98,6 +98,16 @@ impl Journal {
         Ok(out)
     }
 
+    /// The complete batches' folders and tables, in case order: what merging needs, without
+    /// holding every batch's case list.
+    pub fn batch_tables(&self) -> Result<Vec<(PathBuf, Vec<String>)>> {
+        Ok(self
+            .batches()?
+            .into_iter()
+            .map(|(p, r)| (p, r.tables))
+            .collect())
+    }
+
     /// A fresh folder for the batch starting at case `first`.
     pub fn begin(&self, first: usize) -> Result<PathBuf> {
         let p = self.dir.join(format!("{first:08}.partial"));

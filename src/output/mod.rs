@@ -7,7 +7,7 @@ pub mod read;
 pub mod table;
 pub mod tables;
 
-pub use table::{Column, TableWriter};
+pub use table::{Column, Labels, TableWriter};
 
 /// The UTC time as `YYYY-MM-DDTHH-MM-SSZ` (file-name safe) and ISO 8601.
 pub fn utc_now() -> (String, String) {

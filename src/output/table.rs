@@ -8,6 +8,7 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::parser::parse_message_type;
+use std::collections::HashMap;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -20,6 +21,46 @@ pub enum Column {
     /// Nullable doubles (written OPTIONAL).
     OptF64(Vec<Option<f64>>),
     I64(Vec<i64>),
+    /// Strings that repeat down the column, each held once (written like `Str`).
+    Labels(Labels),
+}
+
+/// A string column whose values repeat (case ids, component names, units down an LDD's bins):
+/// each distinct string is held once and a row costs four bytes, where a `String` per row would
+/// cost an allocation and several times the memory in the tables of a wide batch.
+#[derive(Debug, Clone, Default)]
+pub struct Labels {
+    dict: Vec<ByteArray>,
+    index: HashMap<String, u32>,
+    keys: Vec<u32>,
+}
+
+impl Labels {
+    /// The key of `s`, adding it to the dictionary if new.
+    pub fn key(&mut self, s: &str) -> u32 {
+        if let Some(&k) = self.index.get(s) {
+            return k;
+        }
+        let k = self.dict.len() as u32;
+        self.dict.push(ByteArray::from(s));
+        self.index.insert(s.to_string(), k);
+        k
+    }
+    /// Appends `n` rows of the string with key `k`.
+    pub fn push_key(&mut self, k: u32, n: usize) {
+        debug_assert!((k as usize) < self.dict.len());
+        self.keys.extend(std::iter::repeat_n(k, n));
+    }
+    pub fn push(&mut self, s: &str) {
+        let k = self.key(s);
+        self.keys.push(k);
+    }
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
 }
 
 impl Column {
@@ -29,6 +70,7 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::OptF64(v) => v.len(),
             Column::I64(v) => v.len(),
+            Column::Labels(l) => l.len(),
         }
     }
     pub fn is_empty(&self) -> bool {
@@ -135,6 +177,16 @@ impl TableWriter {
                     cw.typed::<ByteArrayType>()
                         .write_batch(&vals, None, None)
                         .map_err(fail)?;
+                }
+                (Column::Labels(l), Kind::Str) => {
+                    // The values are reference-counted: expanding a slice at a time copies no
+                    // string and keeps the expansion small.
+                    let typed = cw.typed::<ByteArrayType>();
+                    for keys in l.keys.chunks(1 << 16) {
+                        let vals: Vec<ByteArray> =
+                            keys.iter().map(|&k| l.dict[k as usize].clone()).collect();
+                        typed.write_batch(&vals, None, None).map_err(fail)?;
+                    }
                 }
                 (Column::F64(v), Kind::F64) => {
                     cw.typed::<DoubleType>()

@@ -4,16 +4,18 @@ use super::{LoadedStudy, Seeds, WindDistribution};
 use crate::error::{nearest, InputError, Result};
 use sha2::{Digest, Sha256};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
     /// Stable id built from the case's axes, the same whatever the filter or the order.
     pub id: String,
-    pub design: String,
-    pub variant: String,
+    /// Shared by every case of the axis value: a study holds up to 10^8 cases in memory.
+    pub design: Arc<str>,
+    pub variant: Arc<str>,
     pub wind_speed_mps: f64,
     pub seed: u64,
-    pub fault: String,
+    pub fault: Arc<str>,
     /// Probability of the case's mean-wind bin over the turbine's life, and the bin's width
     /// (only when the matrix has `wind_bins`).
     pub wind_bin_probability: Option<f64>,
@@ -87,13 +89,17 @@ pub fn expand_cases(study: &LoadedStudy) -> Vec<Case> {
         )
     });
     let mut cases = Vec::new();
-    for variant in &m.variants {
-        for design in &m.designs {
+    let shared = |names: &[String]| -> Vec<Arc<str>> {
+        names.iter().map(|n| Arc::from(n.as_str())).collect()
+    };
+    let (variants, designs, faults) = (shared(&m.variants), shared(&m.designs), shared(&m.faults));
+    for variant in &variants {
+        for design in &designs {
             for ws in m.wind_speeds() {
                 for seed in seed_values(&m.seeds) {
-                    for fault in &m.faults {
+                    for fault in &faults {
                         let mut id = format!("{design}-{variant}-ws{ws}-s{seed}");
-                        if fault != "none" {
+                        if &**fault != "none" {
                             id.push_str(&format!("-{fault}"));
                         }
                         let wind_stream = stream_seed(seed0, &format!("wind/ws{ws}/s{seed}"));
@@ -220,9 +226,9 @@ impl CaseFilter {
             }) {
                 let known: Vec<String> = match axis.as_str() {
                     "case_id" => cases.iter().map(|c| c.id.clone()).collect(),
-                    "design" => dedup(cases.iter().map(|c| c.design.clone())),
-                    "variant" => dedup(cases.iter().map(|c| c.variant.clone())),
-                    "fault" => dedup(cases.iter().map(|c| c.fault.clone())),
+                    "design" => dedup(cases.iter().map(|c| c.design.to_string())),
+                    "variant" => dedup(cases.iter().map(|c| c.variant.to_string())),
+                    "fault" => dedup(cases.iter().map(|c| c.fault.to_string())),
                     "seed" => dedup(cases.iter().map(|c| c.seed.to_string())),
                     _ => dedup(cases.iter().map(|c| c.wind_speed_mps.to_string())),
                 };
@@ -240,9 +246,9 @@ impl CaseFilter {
 
 fn axis_matches(case: &Case, axis: &str, value: &str) -> bool {
     match axis {
-        "design" => case.design == value,
-        "variant" => case.variant == value,
-        "fault" => case.fault == value,
+        "design" => &*case.design == value,
+        "variant" => &*case.variant == value,
+        "fault" => &*case.fault == value,
         "seed" => value.parse::<u64>().is_ok_and(|s| s == case.seed),
         "wind_speed_mps" => value
             .parse::<f64>()

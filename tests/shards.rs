@@ -4,8 +4,6 @@
 mod common;
 
 use common::*;
-use parquet::record::Field;
-use std::collections::BTreeMap;
 use std::path::Path;
 
 const SHORT: &[&str] = &[
@@ -22,23 +20,6 @@ fn run(extra: &[&str]) {
     args.extend_from_slice(SHORT);
     let o = drivelanes(&args);
     assert!(o.status.success(), "{}", text(&o));
-}
-
-/// A table's rows keyed by their identifying columns, without the timing column `wall_s`.
-fn keyed(
-    paths: &[&Path],
-    table: &str,
-    key: &[&str],
-) -> BTreeMap<Vec<String>, Vec<(String, Field)>> {
-    let mut out = BTreeMap::new();
-    for p in paths {
-        for r in rows(&p.join(format!("{table}.parquet"))) {
-            let k: Vec<String> = key.iter().map(|c| format!("{}", r[*c])).collect();
-            let v: Vec<(String, Field)> = r.into_iter().filter(|(c, _)| c != "wall_s").collect();
-            assert!(out.insert(k.clone(), v).is_none(), "{table}: {k:?} twice");
-        }
-    }
-    out
 }
 
 #[test]
@@ -72,18 +53,7 @@ fn sharded_equals_unsharded_after_aggregation() {
             p.display()
         );
     }
-    for (table, key) in [
-        ("cases", &["case_id"][..]),
-        ("channel_stats", &["case_id", "channel"][..]),
-        ("ldd", &["case_id", "component", "bin_lo"][..]),
-        ("damage", &["case_id", "component", "mode"][..]),
-        ("contacts", &["case_id", "component"][..]),
-    ] {
-        let a = keyed(&[whole.as_path()], table, key);
-        let b = keyed(&part_refs, table, key);
-        assert_eq!(a.len(), b.len(), "{table}: row counts");
-        assert!(a == b, "{table}: the sharded rows differ");
-    }
+    assert_sharded_rows_equal(&whole, &part_refs);
     assert_eq!(keyed(&[whole.as_path()], "cases", &["case_id"]).len(), 36);
     // The lifetime table, weighted across the parts, equals the whole run's to the last bit.
     assert_eq!(

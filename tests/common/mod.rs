@@ -114,3 +114,37 @@ pub fn stats(dir: &Path) -> BTreeMap<(String, String), [f64; 4]> {
         })
         .collect()
 }
+
+/// A table's rows keyed by their identifying columns, without the timing column `wall_s`.
+pub fn keyed(
+    paths: &[&Path],
+    table: &str,
+    key: &[&str],
+) -> BTreeMap<Vec<String>, Vec<(String, Field)>> {
+    let mut out = BTreeMap::new();
+    for p in paths {
+        for r in rows(&p.join(format!("{table}.parquet"))) {
+            let k: Vec<String> = key.iter().map(|c| format!("{}", r[*c])).collect();
+            let v: Vec<(String, Field)> = r.into_iter().filter(|(c, _)| c != "wall_s").collect();
+            assert!(out.insert(k.clone(), v).is_none(), "{table}: {k:?} twice");
+        }
+    }
+    out
+}
+
+/// Every per-case table of a sharded run's parts holds the whole run's rows, value for value
+/// (the per-case wall time aside).
+pub fn assert_sharded_rows_equal(whole: &Path, parts: &[&Path]) {
+    for (table, key) in [
+        ("cases", &["case_id"][..]),
+        ("channel_stats", &["case_id", "channel"][..]),
+        ("ldd", &["case_id", "component", "bin_lo"][..]),
+        ("damage", &["case_id", "component", "mode"][..]),
+        ("contacts", &["case_id", "component"][..]),
+    ] {
+        let a = keyed(&[whole], table, key);
+        let b = keyed(parts, table, key);
+        assert_eq!(a.len(), b.len(), "{table}: row counts");
+        assert!(a == b, "{table}: the sharded rows differ");
+    }
+}

@@ -476,3 +476,30 @@ fn an_absurd_matrix_or_duration_is_refused_before_anything_is_expanded() {
         "{t}"
     );
 }
+
+#[test]
+fn names_that_would_leave_the_output_folder_are_refused() {
+    // Case ids are built from the axis values and name files (series/<case_id>.out); the study
+    // name names the output folder.
+    let t = refused(
+        "escape-design",
+        |s| {
+            s.replace("[designs.LC0]", "[designs.\"../../escape\"]")
+                .replace("designs = [\"LC0\"]", "designs = [\"../../escape\"]")
+        },
+        &[],
+    );
+    assert!(
+        t.contains("`../../escape` is not a usable name") && t.contains("key `matrix.designs`"),
+        "{t}"
+    );
+    let t = refused(
+        "escape-study",
+        |s| s.replace("name = \"nrel5mw-steady\"", "name = \"..\""),
+        &[],
+    );
+    assert!(
+        t.contains("`..` is not a usable study name") && t.contains("not starting with '.'"),
+        "{t}"
+    );
+}

@@ -88,6 +88,18 @@ pub const MAX_CASES: u64 = 100_000_000;
 /// Most wind samples per case (a lane holds its excitation, 24 bytes a sample).
 pub const MAX_WIND_SAMPLES: f64 = 2e7;
 
+const LABEL_RULE: &str =
+    "letters, digits, '-', '_' and '.', not starting with '.' (so no path can leave the run folder)";
+
+/// A name that is safe as one path component: no separator, no `..`, not hidden.
+fn is_label(name: &str) -> bool {
+    !name.is_empty()
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
+}
+
 pub fn validate(study: &LoadedStudy) -> Result<()> {
     let c = Checker {
         study,
@@ -95,16 +107,11 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
     };
     let s = &study.base;
     let st = &s.study;
-    if st.name.is_empty()
-        || !st
-            .name
-            .chars()
-            .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
-    {
+    if !is_label(&st.name) {
         return Err(c.fail(
             "study.name",
             format!("`{}` is not a usable study name", st.name),
-            "letters, digits, '-', '_' and '.' (it names the output folder)",
+            LABEL_RULE.to_string() + " (it names the output folder)",
         ));
     }
     c.positive("study.time_step_s", st.time_step_s)?;
@@ -304,6 +311,21 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             format!("the matrix has {n_cases:.3e} cases"),
             format!("at most {MAX_CASES} cases per study; split it, or run shards of it"),
         ));
+    }
+    // Axis values make the case ids, which name files (series/<case_id>.out): none may leave
+    // the run folder.
+    for (key, names) in [
+        ("matrix.designs", &m.designs),
+        ("matrix.variants", &m.variants),
+        ("matrix.faults", &m.faults),
+    ] {
+        if let Some(bad) = names.iter().find(|n| !is_label(n)) {
+            return Err(c.fail(
+                key,
+                format!("`{bad}` is not a usable name: it becomes part of case ids and file names"),
+                LABEL_RULE,
+            ));
+        }
     }
     let design_names: Vec<&str> = s.designs.keys().map(String::as_str).collect();
     for d in m.designs.iter().chain(m.baseline_design.iter()) {

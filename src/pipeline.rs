@@ -1413,18 +1413,24 @@ fn write_batch(
     ];
     let series = has_series.then(|| rows.series());
     let kill_after = format!("write:{batch_number}");
-    for (name, schema, cols, md) in tables
-        .into_iter()
-        .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
-    {
-        let mut t = TableWriter::create(&dir, name, schema, md)?;
-        t.write(&cols)?;
-        t.finish()?;
-        rec.tables.push(name.into());
-        kill_point(&kill_after);
+    let written = (|| {
+        for (name, schema, cols, md) in tables
+            .into_iter()
+            .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
+        {
+            let mut t = TableWriter::create(&dir, name, schema, md)?;
+            t.write(&cols)?;
+            t.finish()?;
+            rec.tables.push(name.into());
+            kill_point(&kill_after);
+        }
+        journal.commit(&dir, rec)
+    })();
+    if written.is_err() {
+        // A batch that could not be written whole (a full disk, say) leaves nothing behind.
+        let _ = std::fs::remove_dir_all(&dir);
     }
-    journal.commit(&dir, rec)?;
-    Ok(())
+    written.map(|_| ())
 }
 
 /// The run's tables from its committed batches, spliced in case order, and lifetime.parquet

@@ -121,6 +121,27 @@ enum Command {
         #[command(subcommand)]
         what: RateWhat,
     },
+    /// Natural frequencies, damping ratios and mode shapes of each variant's linearised model
+    /// (mean mesh stiffness, no backlash), and the Campbell check of mesh, shaft and ripple
+    /// excitations against them over the operating range.
+    Modal {
+        scenario: String,
+        /// Only this variant (default: every variant of the study).
+        #[arg(long)]
+        variant: Option<String>,
+        /// Output folder for modes.parquet, mode_shapes.parquet and campbell.parquet
+        /// (default: results/<study>/modal-<UTC timestamp>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print {"modes", "excitations", "crossings"} as JSON (keyed by variant when several).
+        #[arg(long)]
+        json: bool,
+        /// A crossing within this many percent of rated speed is flagged.
+        #[arg(long, default_value_t = 5.0)]
+        margin: f64,
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
+        set: Vec<(String, String)>,
+    },
     /// Show what drivelanes reads from a series file (.out, .outb, .bts, .hh, .csv).
     Inspect {
         file: PathBuf,
@@ -279,7 +300,25 @@ fn fixed_mmap_threshold() {
     }
 }
 
+/// Output piped into `head` and closed early ends the process quietly, as for other Unix
+/// tools, rather than in a panic on the next print.
+fn default_sigpipe() {
+    #[cfg(unix)]
+    {
+        extern "C" {
+            fn signal(signum: i32, handler: usize) -> usize;
+        }
+        const SIGPIPE: i32 = 13;
+        const SIG_DFL: usize = 0;
+        // SAFETY: restores the default disposition of one signal, before any other thread.
+        unsafe {
+            signal(SIGPIPE, SIG_DFL);
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    default_sigpipe();
     // Mesa's Vulkan drivers print "error: XDG_RUNTIME_DIR is invalid or not set" whenever an
     // instance is created without it (containers, CI, cron), which reads like a drivelanes error
     // in every run that looks for a GPU. Still single-threaded here, so setting it is sound.
@@ -423,6 +462,75 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 dirs.len(),
                 a.baseline
             );
+            Ok(())
+        }
+        Command::Modal {
+            scenario,
+            variant,
+            out,
+            json,
+            margin,
+            set,
+        } => {
+            let r = drivelanes::modal::modal(
+                &scenario,
+                &set,
+                variant.as_deref(),
+                out.as_deref(),
+                margin,
+            )?;
+            if json {
+                println!("{}", drivelanes::modal::report_json(&r));
+                return Ok(());
+            }
+            println!(
+                "modes.parquet, mode_shapes.parquet and campbell.parquet in {}",
+                r.out.display()
+            );
+            for v in &r.variants {
+                println!();
+                println!(
+                    "variant {}: {} DOFs; operating range {:.2} to {:.2} rpm at the rotor (rated)",
+                    v.variant,
+                    v.dof_names.len(),
+                    v.range.min_rpm,
+                    v.range.rated_rpm
+                );
+                println!(
+                    "{:>4} {:>12} {:>8}  dominant DOFs (kinetic energy)",
+                    "mode", "f [Hz]", "zeta"
+                );
+                for (k, (m, l)) in v.modes.iter().zip(&v.labels).enumerate() {
+                    println!(
+                        "{k:>4} {:>12.3} {:>8.4}  {l}",
+                        m.frequency_hz, m.damping_ratio
+                    );
+                }
+                let near: Vec<_> = v.crossings.iter().filter(|x| x.near_rated).collect();
+                println!();
+                println!(
+                    "{} crossings inside the operating range (+- {} %), {} within {} % of rated speed:",
+                    v.crossings.len(),
+                    r.margin_pct,
+                    near.len(),
+                    r.margin_pct
+                );
+                println!(
+                    "{:<28} {:>4} {:>12} {:>12} {:>10}",
+                    "excitation", "mode", "f mode [Hz]", "speed [rpm]", "margin"
+                );
+                for x in &v.crossings {
+                    println!(
+                        "{:<28} {:>4} {:>12.3} {:>12.3} {:>9.2}%{}",
+                        x.excitation,
+                        x.mode,
+                        x.mode_frequency_hz,
+                        x.speed_rpm,
+                        x.margin_pct,
+                        if x.near_rated { "  <- near rated" } else { "" }
+                    );
+                }
+            }
             Ok(())
         }
         Command::Adapters => {

@@ -1,6 +1,7 @@
 //! Drivetrain topologies assembled into a LaneProgram: rotor, main shaft, planetary and parallel
 //! stages with their meshes, output shafts, coupling and generator.
 
+pub mod campbell;
 pub mod modal;
 
 use crate::error::{Error, Result};

@@ -238,3 +238,81 @@ pub fn max_stable_step(p: &LaneProgram) -> (f64, f64) {
     }
     (h_max, w_max / std::f64::consts::TAU)
 }
+
+/// One mode of the linearised model: mean mesh stiffness, no backlash, every mesh in contact.
+#[derive(Debug, Clone)]
+pub struct Mode {
+    pub frequency_hz: f64,
+    /// phi^T C phi / (2 omega phi^T M phi): exact for proportional damping, the usual modal
+    /// estimate otherwise; 0 for the rigid-body mode.
+    pub damping_ratio: f64,
+    /// Mass-normalised shape (phi^T M phi = 1), its largest entry positive.
+    pub shape: Vec<f64>,
+    /// Each DOF's share of the mode's kinetic energy, m_i phi_i^2 (sums to 1).
+    pub energy: Vec<f64>,
+}
+
+/// Natural frequencies, damping ratios and shapes, ascending in frequency: the generalised
+/// symmetric problem K phi = w^2 M phi solved as M^-1/2 K M^-1/2 (M is diagonal).
+pub fn modes(p: &LaneProgram) -> Vec<Mode> {
+    let (k, c) = matrices(p, MeshStiffness::Mean);
+    let n = p.dofs.len();
+    let m: Vec<f64> = p.dofs.iter().map(|d| d.inertia).collect();
+    let s: Vec<f64> = m.iter().map(|x| 1.0 / x.sqrt()).collect();
+    let a = DMatrix::from_fn(n, n, |i, j| k[(i, j)] * s[i] * s[j]);
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let w_max = eig.eigenvalues.iter().fold(0.0f64, |x, l| x.max(l.abs()));
+    let mut out: Vec<Mode> = (0..n)
+        .map(|j| {
+            let lambda = eig.eigenvalues[j].max(0.0);
+            let mut shape: Vec<f64> = (0..n).map(|i| eig.eigenvectors[(i, j)] * s[i]).collect();
+            let big = shape
+                .iter()
+                .copied()
+                .fold(0.0f64, |b, x| if x.abs() > b.abs() { x } else { b });
+            if big < 0.0 {
+                shape.iter_mut().for_each(|x| *x = -*x);
+            }
+            let energy: Vec<f64> = (0..n).map(|i| m[i] * shape[i] * shape[i]).collect();
+            let omega = lambda.sqrt();
+            // The rigid-body mode sits at 0 up to round-off.
+            let rigid = lambda <= 1e-12 * w_max;
+            let damping_ratio = if rigid {
+                0.0
+            } else {
+                let v = DVector::from_column_slice(&shape);
+                (v.transpose() * &c * &v)[(0, 0)] / (2.0 * omega)
+            };
+            Mode {
+                frequency_hz: if rigid {
+                    0.0
+                } else {
+                    omega / std::f64::consts::TAU
+                },
+                damping_ratio,
+                shape,
+                energy,
+            }
+        })
+        .collect();
+    out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    out
+}
+
+/// The DOFs holding at least 15 % of a mode's kinetic energy, largest first, e.g.
+/// `hss_pinion 61 %, generator 30 %` (the largest alone when none reaches 15 %).
+pub fn mode_label(mode: &Mode, dof_names: &[String]) -> String {
+    let mut order: Vec<usize> = (0..mode.energy.len()).collect();
+    order.sort_by(|&a, &b| mode.energy[b].total_cmp(&mode.energy[a]));
+    let mut parts: Vec<String> = order
+        .iter()
+        .take_while(|&&i| mode.energy[i] >= 0.15)
+        .map(|&i| format!("{} {:.0} %", dof_names[i], 100.0 * mode.energy[i]))
+        .collect();
+    if parts.is_empty() {
+        let i = order[0];
+        parts.push(format!("{} {:.0} %", dof_names[i], 100.0 * mode.energy[i]));
+    }
+    parts.join(", ")
+}

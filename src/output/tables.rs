@@ -118,3 +118,39 @@ pub const CONTACTS: &[(&str, Kind)] = &[
     ("time_s", Kind::F64),
     ("first_t_s", Kind::OptF64),
 ];
+
+/// modes.parquet: one row per variant and mode of the linearised model.
+pub const MODES: &[(&str, Kind)] = &[
+    ("variant", Kind::Str),
+    ("mode", Kind::I64),
+    ("frequency_hz", Kind::F64),
+    ("damping_ratio", Kind::F64),
+    ("label", Kind::Str),
+];
+
+/// mode_shapes.parquet: the long table of shape entries, one row per variant, mode and DOF.
+pub const MODE_SHAPES: &[(&str, Kind)] = &[
+    ("variant", Kind::Str),
+    ("mode", Kind::I64),
+    ("dof", Kind::Str),
+    ("amplitude", Kind::F64),
+    ("kinetic_energy_fraction", Kind::F64),
+];
+
+/// campbell.parquet: per variant, every excitation line (Hz per rotor rpm) and, where it
+/// crosses a mode inside the operating range, one row per crossing (else one row with nulls).
+pub const CAMPBELL: &[(&str, Kind)] = &[
+    ("variant", Kind::Str),
+    ("excitation", Kind::Str),
+    ("kind", Kind::Str),
+    ("harmonic", Kind::I64),
+    ("hz_per_rotor_rpm", Kind::F64),
+    ("frequency_hz_at_rated", Kind::F64),
+    ("rated_rotor_speed_rpm", Kind::F64),
+    ("min_rotor_speed_rpm", Kind::F64),
+    ("mode", Kind::OptF64),
+    ("mode_frequency_hz", Kind::OptF64),
+    ("crossing_rotor_speed_rpm", Kind::OptF64),
+    ("margin_pct", Kind::OptF64),
+    ("near_rated", Kind::I64),
+];

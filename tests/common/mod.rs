@@ -2,6 +2,8 @@
 //! Parquet it writes.
 #![allow(dead_code)]
 
+pub mod lanes;
+
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
 use std::collections::BTreeMap;

@@ -1,0 +1,250 @@
+//! `drivelanes modal`: the linearised model of each variant at its operating point (mean mesh
+//! stiffness, no backlash, every mesh in contact), its modes, and the Campbell check of the
+//! excitations against them; written as Parquet, printed as tables or JSON.
+
+use crate::error::{Error, Result};
+use crate::model::campbell::{self, Crossing, Excitation, OperatingRange};
+use crate::model::modal::{self, Mode};
+use crate::output::{tables, utc_now, Column, TableWriter};
+use crate::pipeline::prepare;
+use std::path::{Path, PathBuf};
+
+/// Mesh harmonics drawn and checked.
+pub const MESH_HARMONICS: u32 = 3;
+
+pub struct VariantModes {
+    pub variant: String,
+    pub dof_names: Vec<String>,
+    pub modes: Vec<Mode>,
+    pub labels: Vec<String>,
+    pub excitations: Vec<Excitation>,
+    pub range: OperatingRange,
+    pub crossings: Vec<Crossing>,
+}
+
+pub struct ModalReport {
+    pub study: String,
+    pub out: PathBuf,
+    pub margin_pct: f64,
+    pub variants: Vec<VariantModes>,
+}
+
+/// Analyses the study's variants (or one) and writes modes.parquet, mode_shapes.parquet and
+/// campbell.parquet to `out` (default `results/<study>/modal-<UTC>/`).
+pub fn modal(
+    scenario: &str,
+    overrides: &[(String, String)],
+    variant: Option<&str>,
+    out: Option<&Path>,
+    margin_pct: f64,
+) -> Result<ModalReport> {
+    if !(margin_pct.is_finite() && margin_pct > 0.0 && margin_pct < 100.0) {
+        return Err(Error::Usage(format!(
+            "--margin {margin_pct}: give a percentage between 0 and 100 (exclusive)"
+        )));
+    }
+    let prep = prepare(Some(scenario), overrides, None, None)?;
+    let names: Vec<&str> = prep.variants.iter().map(|v| v.name.as_str()).collect();
+    if let Some(v) = variant {
+        if !names.contains(&v) {
+            return Err(Error::Usage(format!(
+                "--variant {v}: the study's variants are {}",
+                names.join(", ")
+            )));
+        }
+    }
+    let mut variants = vec![];
+    for v in prep
+        .variants
+        .iter()
+        .filter(|v| variant.is_none_or(|n| n == v.name))
+    {
+        let a = &v.model;
+        let modes = modal::modes(&a.program);
+        let labels = modes
+            .iter()
+            .map(|m| modal::mode_label(m, &a.dof_names))
+            .collect();
+        let ripple_orders: Vec<u32> = v
+            .study
+            .designs
+            .values()
+            .flat_map(|d| d.ripple.iter().filter(|h| h.amplitude_nm != 0.0))
+            .map(|h| h.order)
+            .collect();
+        let excitations = campbell::excitations(a, &ripple_orders, MESH_HARMONICS);
+        let range = OperatingRange::of(a);
+        let crossings = campbell::crossings(&excitations, &modes, range, margin_pct);
+        variants.push(VariantModes {
+            variant: v.name.clone(),
+            dof_names: a.dof_names.clone(),
+            modes,
+            labels,
+            excitations,
+            range,
+            crossings,
+        });
+    }
+    let study = prep.study.base.study.name.clone();
+    let out = match out {
+        Some(p) => p.to_path_buf(),
+        None => PathBuf::from("results")
+            .join(&study)
+            .join(format!("modal-{}", utc_now().0)),
+    };
+    std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
+    let meta = vec![
+        (
+            "drivelanes.version".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        ),
+        ("drivelanes.study".to_string(), study.clone()),
+        (
+            "drivelanes.scenario_sha256".to_string(),
+            prep.study.hash.clone(),
+        ),
+        (
+            "drivelanes.modal".to_string(),
+            serde_json::json!({
+                "linearisation": "mean mesh stiffness, no backlash, every mesh in contact",
+                "damping": "modal projection phi^T C phi / (2 omega)",
+                "margin_pct": margin_pct,
+                "mesh_harmonics": MESH_HARMONICS,
+            })
+            .to_string(),
+        ),
+    ];
+    write_tables(&out, &meta, &variants)?;
+    Ok(ModalReport {
+        study,
+        out,
+        margin_pct,
+        variants,
+    })
+}
+
+fn write_tables(out: &Path, meta: &[(String, String)], variants: &[VariantModes]) -> Result<()> {
+    let (mut mv, mut mi, mut mf, mut md, mut ml) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut sv, mut si, mut sd, mut sa, mut se) = (vec![], vec![], vec![], vec![], vec![]);
+    let mut c: [Vec<String>; 3] = Default::default();
+    let mut ch: Vec<i64> = vec![];
+    let mut cf: [Vec<f64>; 4] = Default::default();
+    let mut co: [Vec<Option<f64>>; 4] = Default::default();
+    let mut cn: Vec<i64> = vec![];
+    for v in variants {
+        for (k, (m, label)) in v.modes.iter().zip(&v.labels).enumerate() {
+            mv.push(v.variant.clone());
+            mi.push(k as i64);
+            mf.push(m.frequency_hz);
+            md.push(m.damping_ratio);
+            ml.push(label.clone());
+            for (i, name) in v.dof_names.iter().enumerate() {
+                sv.push(v.variant.clone());
+                si.push(k as i64);
+                sd.push(name.clone());
+                sa.push(m.shape[i]);
+                se.push(m.energy[i]);
+            }
+        }
+        for e in &v.excitations {
+            let mine: Vec<&Crossing> = v
+                .crossings
+                .iter()
+                .filter(|x| x.excitation == e.name)
+                .collect();
+            let rows: Vec<Option<&Crossing>> = if mine.is_empty() {
+                vec![None]
+            } else {
+                mine.into_iter().map(Some).collect()
+            };
+            for x in rows {
+                c[0].push(v.variant.clone());
+                c[1].push(e.name.clone());
+                c[2].push(e.kind.to_string());
+                ch.push(e.harmonic as i64);
+                cf[0].push(e.hz_per_rotor_rpm);
+                cf[1].push(e.frequency_hz(v.range.rated_rpm));
+                cf[2].push(v.range.rated_rpm);
+                cf[3].push(v.range.min_rpm);
+                co[0].push(x.map(|x| x.mode as f64));
+                co[1].push(x.map(|x| x.mode_frequency_hz));
+                co[2].push(x.map(|x| x.speed_rpm));
+                co[3].push(x.map(|x| x.margin_pct));
+                cn.push(i64::from(x.is_some_and(|x| x.near_rated)));
+            }
+        }
+    }
+    let mut t = TableWriter::create(out, "modes", tables::MODES, meta)?;
+    t.write(&[
+        Column::Str(mv),
+        Column::I64(mi),
+        Column::F64(mf),
+        Column::F64(md),
+        Column::Str(ml),
+    ])?;
+    t.finish()?;
+    let mut t = TableWriter::create(out, "mode_shapes", tables::MODE_SHAPES, meta)?;
+    t.write(&[
+        Column::Str(sv),
+        Column::I64(si),
+        Column::Str(sd),
+        Column::F64(sa),
+        Column::F64(se),
+    ])?;
+    t.finish()?;
+    let [c0, c1, c2] = c;
+    let [f0, f1, f2, f3] = cf;
+    let [o0, o1, o2, o3] = co;
+    let mut t = TableWriter::create(out, "campbell", tables::CAMPBELL, meta)?;
+    t.write(&[
+        Column::Str(c0),
+        Column::Str(c1),
+        Column::Str(c2),
+        Column::I64(ch),
+        Column::F64(f0),
+        Column::F64(f1),
+        Column::F64(f2),
+        Column::F64(f3),
+        Column::OptF64(o0),
+        Column::OptF64(o1),
+        Column::OptF64(o2),
+        Column::OptF64(o3),
+        Column::I64(cn),
+    ])?;
+    t.finish()?;
+    Ok(())
+}
+
+/// The JSON of one variant: modes, excitations at rated speed, crossings.
+pub fn variant_json(v: &VariantModes) -> serde_json::Value {
+    serde_json::json!({
+        "modes": v.modes.iter().zip(&v.labels).map(|(m, l)| serde_json::json!({
+            "frequency_hz": m.frequency_hz,
+            "damping_ratio": m.damping_ratio,
+            "label": l,
+        })).collect::<Vec<_>>(),
+        "excitations": v.excitations.iter().map(|e| serde_json::json!({
+            "name": e.name,
+            "frequency_hz_at_rated": e.frequency_hz(v.range.rated_rpm),
+        })).collect::<Vec<_>>(),
+        "crossings": v.crossings.iter().map(|x| serde_json::json!({
+            "excitation": x.excitation,
+            "mode": x.mode,
+            "speed_rpm": x.speed_rpm,
+            "margin_pct": x.margin_pct,
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// `--json`: the variant's object when there is one, else an object keyed by variant.
+pub fn report_json(r: &ModalReport) -> serde_json::Value {
+    if r.variants.len() == 1 {
+        return variant_json(&r.variants[0]);
+    }
+    serde_json::Value::Object(
+        r.variants
+            .iter()
+            .map(|v| (v.variant.clone(), variant_json(v)))
+            .collect(),
+    )
+}

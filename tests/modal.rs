@@ -362,3 +362,64 @@ fn the_campbell_check_places_the_mesh_frequencies_by_teeth_and_speed() {
     );
     assert!(!common::rows(&out.join("campbell.parquet")).is_empty());
 }
+
+#[test]
+fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
+    // Tables 4, 7 and 11 of paper 004: z n / 60 at rated speed (16 rpm input) for 127/31,
+    // 98/24 and 90/22 teeth. The scenario's planetary ratio 5.25^2 differs from the paper's
+    // 112.92 / (127/31) by 3e-5, and the paper rounds to 4 or 5 digits: 1e-4 covers both.
+    let out = temp_path("helical");
+    let o = drivelanes(&[
+        "modal",
+        "helical-redesign",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (variant, want) in [
+        ("original", 933.47),
+        ("modified", 720.3),
+        ("optimal", 661.53),
+    ] {
+        let f = j[variant]["excitations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["name"] == "hss_mesh_1x")
+            .unwrap()["frequency_hz_at_rated"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (f / want - 1.0).abs() < 1e-4,
+            "{variant}: {f} Hz against {want}"
+        );
+    }
+    // campbell.parquet flags exactly the crossings within the default 5 % of rated speed.
+    for r in rows(&out.join("campbell.parquet")) {
+        let flagged = matches!(r["near_rated"], parquet::record::Field::Long(1));
+        let near = match &r["margin_pct"] {
+            parquet::record::Field::Double(m) => m.abs() < 5.0,
+            _ => false,
+        };
+        assert_eq!(flagged, near, "{r:?}");
+    }
+    // And the study runs: three variants at two winds, cut to 1 s.
+    let run = temp_path("helical-run");
+    let o = drivelanes(&[
+        "run",
+        "helical-redesign",
+        "--out",
+        run.to_str().unwrap(),
+        "-q",
+        "--set",
+        "study.duration_s=1.0",
+        "--set",
+        "study.transient_s=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let cases = rows(&run.join("cases.parquet"));
+    assert_eq!(cases.len(), 6);
+    assert!(cases.iter().all(|c| s(c, "status") == "ok"), "{cases:?}");
+}

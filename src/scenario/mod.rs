@@ -37,6 +37,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "nrel5mw-turbulent-short",
         include_str!("../../scenarios/nrel5mw-turbulent-short.toml"),
     ),
+    (
+        "helical-redesign",
+        include_str!("../../scenarios/helical-redesign.toml"),
+    ),
 ];
 
 /// Data files the embedded scenarios refer to, by their path relative to scenarios/.

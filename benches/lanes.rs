@@ -2,7 +2,9 @@
 //! floating-point operations one lane-step costs (counted exactly with an instrumented float).
 //!
 //! Run with `cargo bench --bench lanes`. The lanes are the default study's DT1 (13 DOFs) and DT2
-//! (16 DOFs) cases at rated wind with the LC1 ripple, 64 lanes per batch, 4000 steps (0.2 s).
+//! (16 DOFs) cases at rated wind with the LC1 ripple, 64 lanes per batch, 4000 steps (0.2 s), and
+//! DT1 of scenarios/nrel5mw-bending.toml (19 DOFs: the high-speed stage bending-torsional), which
+//! measures what the translational DOFs cost.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use drivelanes::pipeline::{lane_setup, prepare, LaneSetup, Prepared, VariantModel};
@@ -22,9 +24,9 @@ impl Sink for Discard {
 const LANES: usize = 64;
 const STEPS: u64 = 4000;
 
-fn setup(variant: &str) -> (Prepared, usize, Vec<LaneSetup>) {
+fn setup(scenario: Option<&str>, variant: &str) -> (Prepared, usize, Vec<LaneSetup>) {
     let prep = prepare(
-        None,
+        scenario,
         &[],
         Some(&format!("variant={variant},design=LC1,wind_speed_mps=11.4")),
         None,
@@ -67,11 +69,19 @@ fn run<R: Real>(v: &VariantModel, prep: &Prepared, setups: &[LaneSetup], p: &Pla
 }
 
 fn throughput(c: &mut Criterion) {
-    for variant in ["DT1", "DT2"] {
-        let (prep, vi, setups) = setup(variant);
+    let bending = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/nrel5mw-bending.toml"
+    );
+    for (label, scenario, variant) in [
+        ("DT1", None, "DT1"),
+        ("DT2", None, "DT2"),
+        ("DT1_bending", Some(bending), "DT1"),
+    ] {
+        let (prep, vi, setups) = setup(scenario, variant);
         let v = &prep.variants[vi];
         let p = plan(&prep);
-        let mut g = c.benchmark_group(format!("cpu_{variant}"));
+        let mut g = c.benchmark_group(format!("cpu_{label}"));
         g.throughput(Throughput::Elements(LANES as u64 * STEPS));
         g.sample_size(10)
             .measurement_time(Duration::from_secs(8))
@@ -80,7 +90,7 @@ fn throughput(c: &mut Criterion) {
         g.bench_function("f32", |b| b.iter(|| run::<f32>(v, &prep, &setups, &p)));
         g.finish();
         let flops = count_flops(v, &prep, &setups[..cpu::BLOCK]);
-        println!("cpu_{variant}: {flops:.0} floating-point operations per lane-step (RK4 step with its reductions)");
+        println!("cpu_{label}: {flops:.0} floating-point operations per lane-step (RK4 step with its reductions)");
     }
 }
 

@@ -701,3 +701,45 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
     }
     assert_identical(&whole, &halves, "one batch in parts vs smaller batches");
 }
+
+#[test]
+fn a_bending_torsional_stage_runs_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // nrel5mw-bending's DT1 (19 DOFs: the HSS pinion and wheel translate on their bearings) cut
+    // to 3 s, 18 cases; the tolerances of the torsional model, for the same reasons.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/nrel5mw-bending.toml"
+    );
+    let prep = prepare(
+        Some(path),
+        &sets(&[("study.duration_s", "3.0"), ("study.transient_s", "1.0")]),
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
+    assert_eq!(prep.variants[0].model.program.dofs.len(), 19);
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
+    let w32 = compare(
+        &prep,
+        &gpu,
+        &cpu32,
+        &F32_VS_F32,
+        "bending: GPU f32 vs CPU f32",
+    );
+    let w64 = compare(
+        &prep,
+        &gpu,
+        &cpu64,
+        &F32_VS_F64,
+        "bending: GPU f32 vs CPU f64",
+    );
+    eprintln!(
+        "{}: bending-torsional HSS, worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
+        g.record.name,
+        e4(w32),
+        e4(w64)
+    );
+}

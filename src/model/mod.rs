@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::excitation::aero::AeroSurface;
 use crate::excitation::controller::controller_program;
 use crate::program::*;
-use crate::scenario::{ShaftSpring, Stage, Study};
+use crate::scenario::{ParallelBending, ShaftSpring, Stage, Study};
 use std::f64::consts::PI;
 
 /// What a channel is called and in which unit it is written.
@@ -125,6 +125,8 @@ struct Builder {
     groups: Vec<PhaseGroup>,
     harmonics: Vec<f64>,
     mesh_damping_ratio: f64,
+    /// Per spring: a translational support (force, N) rather than a torsional shaft (N m).
+    spring_is_force: Vec<bool>,
 }
 
 impl Builder {
@@ -151,9 +153,65 @@ impl Builder {
             damping,
         });
         self.spring_names.push(name);
+        self.spring_is_force.push(false);
     }
 
-    /// A mesh on up to six DOFs; `offset` is its phase within the group, in radians of mesh phase.
+    /// Gives mesh `mesh`'s two gears translations x, y, z on linear bearing supports (springs to
+    /// ground) and projects them on its line of action (paper 002, eq. 2): the transverse line of
+    /// action n at 90 deg - alpha_t from the centre line, so that the deflection gains
+    /// (u_pinion - u_wheel) . n, and the axial displacements through the base helix angle,
+    /// (z_pinion - z_wheel) tan(beta_b). The mesh force along the transverse line of action
+    /// then pushes the centres along n and axially by F tan(beta_b) (eq. 3). The mesh damping
+    /// stays the torsional pair's, so that stiff bearings give back the torsional model.
+    fn translations(
+        &mut self,
+        mesh: usize,
+        pinion: &str,
+        wheel: &str,
+        bt: &ParallelBending,
+        alpha_deg: f64,
+        beta_deg: f64,
+    ) {
+        let beta = beta_deg.to_radians();
+        let alpha_t = (alpha_deg.to_radians().tan() / beta.cos()).atan();
+        let beta_b = (beta.tan() * alpha_t.cos()).atan();
+        let phi = bt.centre_line_angle_deg.to_radians() + 0.5 * PI - alpha_t;
+        let projection = [phi.cos(), phi.sin(), beta_b.tan()];
+        let mut terms = vec![];
+        for (gear, mass, support, sign) in [
+            (pinion, bt.pinion_mass_kg, &bt.pinion_bearing, 1.0),
+            (wheel, bt.wheel_mass_kg, &bt.wheel_bearing, -1.0),
+        ] {
+            // A spur pair has no axial coupling: its gears get no axial DOF.
+            let axes = if beta_b == 0.0 { 2 } else { 3 };
+            for (axis, label) in ["x", "y", "z"].iter().enumerate().take(axes) {
+                // Translations take no part in the rigid rotation: ratio 0.
+                let d = self.dof(format!("{gear}_{label}"), mass, 0.0);
+                self.springs.push(Spring {
+                    a: d,
+                    b: GROUND,
+                    s_a: 1.0,
+                    s_b: 0.0,
+                    stiffness: support.stiffness_npm[axis],
+                    damping: support.damping_nspm[axis],
+                });
+                self.spring_names.push(format!("{gear}_bearing_{label}"));
+                self.spring_is_force.push(true);
+                if projection[axis] != 0.0 {
+                    terms.push((d, sign * projection[axis]));
+                }
+            }
+        }
+        let m = &mut self.meshes[mesh];
+        let used = m.g.iter().take_while(|g| **g != 0.0).count();
+        for (j, (d, g)) in terms.into_iter().enumerate() {
+            m.dofs[used + j] = d;
+            m.g[used + j] = g;
+        }
+    }
+
+    /// A mesh on up to MAX_MESH_DOFS DOFs; `offset` is its phase within the group, in radians
+    /// of mesh phase.
     #[allow(clippy::too_many_arguments)]
     fn mesh(
         &mut self,
@@ -211,6 +269,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         groups: vec![],
         harmonics: d.stiffness_harmonics.clone(),
         mesh_damping_ratio: d.mesh_damping_ratio,
+        spring_is_force: vec![],
     };
     let rotor = b.dof("rotor".into(), study.turbine.rotor_inertia_kgm2, 1.0);
     let mut input: Option<u32> = None; // the next stage's input DOF when it is the previous output
@@ -362,6 +421,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 mesh_stiffness_npm,
                 output_shaft,
                 face_width_m,
+                bending,
             } => {
                 let wheel = match input.take() {
                     Some(dof) => {
@@ -406,6 +466,16 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                     ([pinion, pinion], [1.0, 0.0], pinion_name.clone()),
                 );
                 let mesh_index = b.meshes.len() - 1;
+                if let Some(bt) = bending {
+                    b.translations(
+                        mesh_index,
+                        &pinion_name,
+                        &format!("{name}_wheel"),
+                        bt,
+                        *alpha,
+                        *beta,
+                    );
+                }
                 parallel.push((name.clone(), mesh_index, pinion, wheel, *alpha, *beta, rbp));
                 if let Some(width) = face_width_m {
                     gearings.push(MeshGearing {
@@ -512,9 +582,15 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     push!("brake_torque_nm", "N m", CH_BRAKE_TORQUE, 0, 1.0);
     push!("grid_voltage_pu", "1", CH_GRID_VOLTAGE, 0, 1.0);
     for (i, name) in b.spring_names.iter().enumerate() {
+        // A bearing support's force on its gear centre is the spring's load, N.
+        let (suffix, unit) = if b.spring_is_force[i] {
+            ("force_n", "N")
+        } else {
+            ("torque_nm", "N m")
+        };
         push!(
-            &format!("{name}_torque_nm"),
-            "N m",
+            &format!("{name}_{suffix}"),
+            unit,
             CH_SPRING_LOAD,
             i as u32,
             1.0,

@@ -14,8 +14,9 @@ pub mod real;
 
 use bytemuck::{Pod, Zeroable};
 
-/// Most DOFs one gear mesh projects onto (seed 002, eq. 2: torsional, bending-torsional, helical).
-pub const MAX_MESH_DOFS: usize = 6;
+/// Most DOFs one gear mesh projects onto (paper 002, eq. 2): two rotations and, for a
+/// bending-torsional helical pair, both gear centres' x, y and axial translations.
+pub const MAX_MESH_DOFS: usize = 8;
 /// Mesh-stiffness harmonics per mesh, orders 1..=MAX_STIFFNESS_HARMONICS of the mesh phase.
 pub const MAX_STIFFNESS_HARMONICS: usize = 3;
 /// Torque-ripple harmonic slots per program (orders shared by every lane, amplitudes per lane).
@@ -352,7 +353,7 @@ mod tests {
     fn struct_sizes_are_padding_free() {
         assert_eq!(std::mem::size_of::<Dof>(), 16);
         assert_eq!(std::mem::size_of::<Spring>(), 8 + 4 * 8);
-        assert_eq!(std::mem::size_of::<Mesh>(), 8 * 4 + 6 * 8 + 8 + 6 * 8 + 16);
+        assert_eq!(std::mem::size_of::<Mesh>(), 10 * 4 + 8 * 8 + 8 + 6 * 8 + 16);
         assert_eq!(std::mem::size_of::<PhaseGroup>(), 8 + 3 * 8);
         assert_eq!(std::mem::size_of::<Channel>(), 16);
         assert_eq!(std::mem::size_of::<Ldd>(), 16 + 4 * 8);

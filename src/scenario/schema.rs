@@ -165,7 +165,35 @@ pub enum Stage {
         /// Face width, m; the stage's gears are rated (ISO 6336) only when it is given.
         #[serde(default)]
         face_width_m: Option<f64>,
+        /// Bending-torsional: the gear centres translate on their bearings.
+        #[serde(default)]
+        bending: Option<ParallelBending>,
     },
+}
+
+/// A parallel stage's gears as bodies that translate (x, y in the transverse plane, z along the
+/// shafts) on linear bearing supports, beside their rotation; the mesh deflection is the
+/// projection of the centres' displacements on the line of action (paper 002, eq. 2).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParallelBending {
+    pub pinion_mass_kg: f64,
+    pub wheel_mass_kg: f64,
+    /// Direction of the line from the pinion's centre to the wheel's in the transverse plane,
+    /// from the x axis, deg.
+    #[serde(default)]
+    pub centre_line_angle_deg: f64,
+    pub pinion_bearing: BearingSupport,
+    pub wheel_bearing: BearingSupport,
+}
+
+/// The combined linear support of a shaft's bearings at its gear: stiffness and damping in x,
+/// y and z (axial).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BearingSupport {
+    pub stiffness_npm: [f64; 3],
+    pub damping_nspm: [f64; 3],
 }
 
 impl Stage {

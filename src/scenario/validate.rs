@@ -791,8 +791,42 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 pinion_inertia_kgm2,
                 mesh_stiffness_npm,
                 output_shaft,
+                bending,
                 ..
             } => {
+                if let Some(bt) = bending {
+                    c.positive(&k("bending.pinion_mass_kg"), bt.pinion_mass_kg)?;
+                    c.positive(&k("bending.wheel_mass_kg"), bt.wheel_mass_kg)?;
+                    if !bt.centre_line_angle_deg.is_finite() {
+                        return Err(c.fail(
+                            &k("bending.centre_line_angle_deg"),
+                            "the angle is not a number",
+                            "degrees from the x axis",
+                        ));
+                    }
+                    for (gear, b) in [("pinion", &bt.pinion_bearing), ("wheel", &bt.wheel_bearing)]
+                    {
+                        for (axis, label) in ["x", "y", "z (axial)"].iter().enumerate() {
+                            let (kv, cv) = (b.stiffness_npm[axis], b.damping_nspm[axis]);
+                            if !(kv.is_finite() && kv > 0.0) {
+                                return Err(c.fail(
+                                    &k(&format!("bending.{gear}_bearing.stiffness_npm")),
+                                    format!(
+                                        "the {label} stiffness must be a positive number, got {kv}"
+                                    ),
+                                    "[x, y, z] in N/m, each > 0",
+                                ));
+                            }
+                            if !(cv.is_finite() && cv >= 0.0) {
+                                return Err(c.fail(
+                                    &k(&format!("bending.{gear}_bearing.damping_nspm")),
+                                    format!("the {label} damping must not be negative, got {cv}"),
+                                    "[x, y, z] in N s/m, each >= 0",
+                                ));
+                            }
+                        }
+                    }
+                }
                 for (f, z) in [("teeth_wheel", teeth_wheel), ("teeth_pinion", teeth_pinion)] {
                     if *z < 5 {
                         return Err(c.fail(&k(f), format!("{z} teeth"), "at least 5 teeth"));

@@ -153,16 +153,42 @@ pub fn prepare_loaded(
             rainflow,
         });
     }
-    for name in &study.base.series.channels {
+    if !(study.base.series.spectrum_segment_s.is_finite()
+        && study.base.series.spectrum_segment_s > 0.0)
+    {
+        return Err(study
+            .error_at(
+                "series.spectrum_segment_s",
+                format!(
+                    "{} s is not a usable segment length",
+                    study.base.series.spectrum_segment_s
+                ),
+            )
+            .help("a positive number of seconds; the spectrum's bin width is its inverse")
+            .into());
+    }
+    for (key, name) in study
+        .base
+        .series
+        .channels
+        .iter()
+        .map(|n| ("series.channels", n))
+        .chain(
+            study
+                .base
+                .series
+                .spectra
+                .iter()
+                .map(|n| ("series.spectra", n)),
+        )
+    {
         if let Some(v) = variants
             .iter()
             .find(|v| v.model.channel_index(name).is_none())
         {
             let names: Vec<&str> = v.model.channels.iter().map(|c| c.name.as_str()).collect();
-            let mut e = study.error_at(
-                "series.channels",
-                format!("variant `{}` has no channel `{name}`", v.name),
-            );
+            let mut e =
+                study.error_at(key, format!("variant `{}` has no channel `{name}`", v.name));
             e = match crate::error::nearest(name, names.iter().copied()) {
                 Some(n) => e.help(format!("did you mean `{n}`?")),
                 None => e.help(format!("channels: {}", names.join(", "))),
@@ -685,6 +711,7 @@ const OUTPUT_FILES: &[&str] = &[
     "damage.parquet",
     "lifetime.parquet",
     "contacts.parquet",
+    "spectra.parquet",
     "manifest.json",
 ];
 
@@ -1411,12 +1438,15 @@ fn write_batch(
         ),
         ("contacts", tables::CONTACTS, rows.contacts(), meta),
     ];
+    let has_spectra = !rows.sp_v[0].is_empty();
     let series = has_series.then(|| rows.series());
+    let spectra = has_spectra.then(|| rows.spectra());
     let kill_after = format!("write:{batch_number}");
     let written = (|| {
         for (name, schema, cols, md) in tables
             .into_iter()
             .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
+            .chain(spectra.map(|c| ("spectra", tables::SPECTRA, c, meta)))
         {
             let mut t = TableWriter::create(&dir, name, schema, md)?;
             t.write(&cols)?;
@@ -1455,6 +1485,12 @@ fn merge_batches(
     ];
     if any_series {
         schemas.push(("series", tables::SERIES, meta));
+        if batches
+            .iter()
+            .any(|(_, t)| t.iter().any(|n| n == "spectra"))
+        {
+            schemas.push(("spectra", tables::SPECTRA, meta));
+        }
     }
     if let Some(rows) = lifetime_rows {
         let mut t = TableWriter::create(out, "lifetime", tables::LIFETIME, fatigue_meta)?;
@@ -1767,6 +1803,9 @@ struct BatchRows {
     l_v: [Vec<f64>; 4],
     ts_s: [Labels; 2],
     ts_v: [Vec<f64>; 2],
+    /// Spectra: case id, channel, unit, PSD unit, excitations marked; frequency, amplitude, PSD.
+    sp_s: [Labels; 5],
+    sp_v: [Vec<f64>; 3],
     damage: Vec<(String, DamageRow)>,
     k_id: Vec<String>,
     k_mesh: Vec<String>,
@@ -1887,6 +1926,7 @@ impl BatchRows {
                     self.ts_v[1].push(*val);
                 }
             }
+            self.add_spectra(prep, v, case, r);
         }
     }
 
@@ -1936,6 +1976,83 @@ impl BatchRows {
             Column::Labels(shaft),
         ]
     }
+    fn spectra(&mut self) -> Vec<Column> {
+        let [id, ch, unit, psd_unit, marks] = std::mem::take(&mut self.sp_s);
+        let [f, a, p] = std::mem::take(&mut self.sp_v);
+        vec![
+            Column::Labels(id),
+            Column::Labels(ch),
+            Column::Labels(unit),
+            Column::F64(f),
+            Column::F64(a),
+            Column::F64(p),
+            Column::Labels(psd_unit),
+            Column::Labels(marks),
+        ]
+    }
+
+    /// Welch spectra of the study's `series.spectra` channels of a series case, each bin nearest
+    /// an excitation at the case's mean rotor speed marked with its names.
+    fn add_spectra(&mut self, prep: &Prepared, v: &VariantModel, case: &Case, r: &LaneResult) {
+        let nc = v.model.channels.len();
+        let sr = &prep.study.base.series;
+        if r.series.is_empty() || sr.spectra.is_empty() {
+            return;
+        }
+        let fs = 1.0 / (prep.plan.series_every as f64 * prep.study.base.study.time_step_s);
+        let segment = (sr.spectrum_segment_s * fs).round().max(4.0) as usize;
+        let rpm = v
+            .model
+            .channel_index("rotor_speed_rpm")
+            .map_or(0.0, |i| r.stats[i].mean);
+        let orders: Vec<u32> = v
+            .study
+            .designs
+            .get(&*case.design)
+            .map(|d| d.ripple.iter().map(|h| h.order).collect())
+            .unwrap_or_default();
+        let excitations =
+            crate::model::campbell::excitations(&v.model, &orders, crate::modal::MESH_HARMONICS);
+        for name in &sr.spectra {
+            let Some(c) = v.model.channel_index(name) else {
+                continue;
+            };
+            let x: Vec<f64> = r.series.chunks(nc).map(|b| b[c]).collect();
+            let Some(sp) = crate::reduce::spectrum::welch(&x, fs, segment) else {
+                continue;
+            };
+            let df = sp.frequency_hz.get(1).copied().unwrap_or(fs);
+            let mut marks = vec![String::new(); sp.frequency_hz.len()];
+            for e in &excitations {
+                let k = (e.frequency_hz(rpm) / df).round() as usize;
+                if k > 0 && k < marks.len() {
+                    if !marks[k].is_empty() {
+                        marks[k].push(' ');
+                    }
+                    marks[k].push_str(&e.name);
+                }
+            }
+            let unit = &v.model.channels[c].unit;
+            let psd_unit = format!("({unit})^2/Hz");
+            let [id_l, ch_l, unit_l, psd_l, mark_l] = &mut self.sp_s;
+            let n = sp.frequency_hz.len();
+            let k = id_l.key(&case.id);
+            id_l.push_key(k, n);
+            let k = ch_l.key(name);
+            ch_l.push_key(k, n);
+            let k = unit_l.key(unit);
+            unit_l.push_key(k, n);
+            let k = psd_l.key(&psd_unit);
+            psd_l.push_key(k, n);
+            for m in &marks {
+                mark_l.push(m);
+            }
+            self.sp_v[0].extend(&sp.frequency_hz);
+            self.sp_v[1].extend(&sp.amplitude);
+            self.sp_v[2].extend(&sp.psd);
+        }
+    }
+
     fn series(&mut self) -> Vec<Column> {
         let [id, ch] = std::mem::take(&mut self.ts_s);
         let [t, v] = std::mem::take(&mut self.ts_v);

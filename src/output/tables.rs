@@ -154,3 +154,17 @@ pub const CAMPBELL: &[(&str, Kind)] = &[
     ("margin_pct", Kind::OptF64),
     ("near_rated", Kind::I64),
 ];
+
+/// spectra.parquet: Welch spectra of series cases, one row per case, channel and frequency bin;
+/// `amplitude` is in `unit`, `psd` in `psd_unit`; `excitations` names the mesh, shaft and ripple
+/// orders whose frequency at the case's mean rotor speed falls nearest this bin.
+pub const SPECTRA: &[(&str, Kind)] = &[
+    ("case_id", Kind::Str),
+    ("channel", Kind::Str),
+    ("unit", Kind::Str),
+    ("frequency_hz", Kind::F64),
+    ("amplitude", Kind::F64),
+    ("psd", Kind::F64),
+    ("psd_unit", Kind::Str),
+    ("excitations", Kind::Str),
+];

@@ -1,6 +1,8 @@
 //! Partials -> per-case results, merged in f64: channel statistics (Chan's parallel merge of
 //! count, mean and M2), LDD bins (steps and revolutions summed), decimated series (appended).
 
+pub mod spectrum;
+
 use crate::fatigue::rainflow::Rainflow;
 use crate::solve::ChunkPartial;
 

@@ -732,6 +732,10 @@ pub struct SeriesSection {
     /// Window; absent means from the end of the transient to the end of the run.
     pub start_s: Option<f64>,
     pub end_s: Option<f64>,
+    /// Channels whose amplitude spectrum and PSD (Welch) go to spectra.parquet for series cases.
+    pub spectra: Vec<String>,
+    /// Welch segment length, s (the bin width is its inverse).
+    pub spectrum_segment_s: f64,
 }
 
 impl Default for SeriesSection {
@@ -742,6 +746,8 @@ impl Default for SeriesSection {
             openfast: false,
             start_s: None,
             end_s: None,
+            spectra: vec!["hss_mesh_force_n".into()],
+            spectrum_segment_s: 1.0,
         }
     }
 }

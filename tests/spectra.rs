@@ -1,0 +1,80 @@
+//! spectra.parquet: Welch spectra of series cases, with the excitations marked at the case's
+//! mean rotor speed. At constant wind the HSS mesh force peaks at the mesh frequency z n / 60,
+//! in the bin marked `hss_mesh_1x`.
+
+mod common;
+
+use common::*;
+
+#[test]
+fn the_mesh_force_spectrum_peaks_in_the_bin_marked_with_the_mesh_frequency() {
+    let out = temp_path("spectra");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-steady",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--cases",
+        "wind_speed_mps=16",
+        "--series",
+        "all",
+        "--set",
+        "series.sample_rate_hz=0",
+        "--set",
+        "study.duration_s=6.0",
+        "--set",
+        "study.transient_s=4.0",
+        "--set",
+        "series.spectrum_segment_s=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let rows = rows(&out.join("spectra.parquet"));
+    let mesh: Vec<_> = rows
+        .iter()
+        .filter(|r| s(r, "channel") == "hss_mesh_force_n")
+        .collect();
+    // 0.5 s segments of a 20 kHz series: 10,000 samples, 5,001 one-sided bins of 2 Hz.
+    assert_eq!(mesh.len(), 5001);
+    assert_eq!(s(mesh[0], "unit"), "N");
+    assert_eq!(s(mesh[0], "psd_unit"), "(N)^2/Hz");
+    let df = f(mesh[1], "frequency_hz");
+    assert!((df - 2.0).abs() < 1e-12);
+    // The largest line above 20 Hz (away from the slow drivetrain and controller modes).
+    let peak = mesh
+        .iter()
+        .filter(|r| f(r, "frequency_hz") > 20.0)
+        .max_by(|a, b| f(a, "amplitude").total_cmp(&f(b, "amplitude")))
+        .unwrap();
+    // z n / 60 from the HSS pinion's 24 teeth and the case's mean HSS speed.
+    let st = stats(&out);
+    let id = s(mesh[0], "case_id");
+    let n_hss = st[&(id.clone(), "hss_speed_rpm".to_string())][0];
+    let f_mesh = 24.0 * n_hss / 60.0;
+    let f_peak = f(peak, "frequency_hz");
+    assert!(
+        (f_peak - f_mesh).abs() <= df,
+        "peak at {f_peak} Hz, mesh frequency {f_mesh} Hz"
+    );
+    // The bin nearest z n / 60 carries the mark.
+    let marked: Vec<f64> = mesh
+        .iter()
+        .filter(|r| s(r, "excitations").split(' ').any(|m| m == "hss_mesh_1x"))
+        .map(|r| f(r, "frequency_hz"))
+        .collect();
+    assert_eq!(marked.len(), 1, "{marked:?}");
+    assert!(
+        (marked[0] - f_mesh).abs() <= 0.5 * df + 1e-9,
+        "{marked:?} against {f_mesh}"
+    );
+    // The PSD integrates to the channel's variance over the series window (Parseval; the
+    // segments' Hann windows weigh the window's middle more, and its mean is removed per
+    // segment: 5 % allowed).
+    let var: f64 = mesh.iter().map(|r| f(r, "psd")).sum::<f64>() * df;
+    let std = st[&(id, "hss_mesh_force_n".to_string())][1];
+    assert!(
+        (var / (std * std) - 1.0).abs() < 0.05,
+        "{var} against {}",
+        std * std
+    );
+}

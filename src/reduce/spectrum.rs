@@ -45,7 +45,7 @@ pub fn welch(x: &[f64], fs: f64, segment: usize) -> Option<Spectrum> {
         }
         fft.process(&mut buf);
         for k in 0..bins {
-            let one_sided = if k == 0 || (n % 2 == 0 && k == n / 2) {
+            let one_sided = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
                 1.0
             } else {
                 2.0

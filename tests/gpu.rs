@@ -743,3 +743,69 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
         e4(w64)
     );
 }
+
+#[test]
+fn tooth_friction_runs_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // hss-stage-friction's three friction coefficients (0, 0.1, 0.6) in production, cut to 3 s:
+    // the friction's sawtooth contact position, sliding speed and smoothed sign in both kernels.
+    // The tolerances of the torsional model, for the same reasons.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/hss-stage-friction.toml"
+    );
+    let prep = prepare(
+        Some(path),
+        &sets(&[
+            ("study.duration_s", "3.0"),
+            ("study.transient_s", "1.0"),
+            ("faults.dip90.start_s", "2.0"),
+        ]),
+        Some("fault=none"),
+        None,
+    )
+    .unwrap();
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
+    // With friction the right-hand side is discontinuous: the friction arm jumps by a base
+    // pitch where the contact hands over to the next tooth (the sawtooth in the mesh phase),
+    // so a round-off in the phase moves that jump by a step. The f32 solution's own error, CPU
+    // f32 against CPU f64, is then larger than for the torsional model: seen 5.5e-5 (mean),
+    // 2.7e-3 (std), 8.6e-3 (extremes), 1.2e-4 (LDD) on these lanes. The GPU's f32 is bounded by
+    // the same: 2e-4, 5e-3, 2e-2 and 1e-3.
+    const FRICTION_F32: Tol = Tol {
+        mean: 2e-4,
+        std: 5e-3,
+        extreme: 2e-2,
+        ldd_cdf: 1e-3,
+    };
+    let own = compare(
+        &prep,
+        &cpu32,
+        &cpu64,
+        &FRICTION_F32,
+        "friction: CPU f32 vs CPU f64",
+    );
+    let w32 = compare(
+        &prep,
+        &gpu,
+        &cpu32,
+        &FRICTION_F32,
+        "friction: GPU f32 vs CPU f32",
+    );
+    let w64 = compare(
+        &prep,
+        &gpu,
+        &cpu64,
+        &FRICTION_F32,
+        "friction: GPU f32 vs CPU f64",
+    );
+    eprintln!("tooth friction: CPU f32 against CPU f64 {}", e4(own));
+    eprintln!(
+        "{}: tooth friction, worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
+        g.record.name,
+        e4(w32),
+        e4(w64)
+    );
+}

@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 use crate::excitation::aero::AeroSurface;
 use crate::excitation::controller::controller_program;
 use crate::program::*;
-use crate::scenario::{ParallelBending, ShaftSpring, Stage, Study};
+use crate::scenario::{MeshFriction, ParallelBending, ShaftSpring, Stage, Study};
 use std::f64::consts::PI;
 
 /// What a channel is called and in which unit it is written.
@@ -163,6 +163,7 @@ impl Builder {
     /// (z_pinion - z_wheel) tan(beta_b). The mesh force along the transverse line of action
     /// then pushes the centres along n and axially by F tan(beta_b) (eq. 3). The mesh damping
     /// stays the torsional pair's, so that stiff bearings give back the torsional model.
+    /// Returns the pinion's and the wheel's x and y DOFs and the direction of the line of action.
     fn translations(
         &mut self,
         mesh: usize,
@@ -171,7 +172,8 @@ impl Builder {
         bt: &ParallelBending,
         alpha_deg: f64,
         beta_deg: f64,
-    ) {
+    ) -> ([u32; 4], f64) {
+        let mut xy = [0u32; 4];
         let beta = beta_deg.to_radians();
         let alpha_t = (alpha_deg.to_radians().tan() / beta.cos()).atan();
         let beta_b = (beta.tan() * alpha_t.cos()).atan();
@@ -187,6 +189,9 @@ impl Builder {
             for (axis, label) in ["x", "y", "z"].iter().enumerate().take(axes) {
                 // Translations take no part in the rigid rotation: ratio 0.
                 let d = self.dof(format!("{gear}_{label}"), mass, 0.0);
+                if axis < 2 {
+                    xy[if sign > 0.0 { axis } else { 2 + axis }] = d;
+                }
                 self.springs.push(Spring {
                     a: d,
                     b: GROUND,
@@ -207,6 +212,63 @@ impl Builder {
         for (j, (d, g)) in terms.into_iter().enumerate() {
             m.dofs[used + j] = d;
             m.g[used + j] = g;
+        }
+        (xy, phi)
+    }
+
+    /// Sliding friction on mesh `mesh` of a parallel pair (paper 000): the contact point runs
+    /// along the line of action once per base pitch p_b = 2 pi r_b1 / z_1, s from the pitch
+    /// point; the friction arms are X_1 = r_b1 tan(alpha_t) + s and X_2 = r_b2 tan(alpha_t) - s,
+    /// the sliding speed v_s = omega_1 X_1 - omega_2 X_2 (zero at the pitch point, where it
+    /// changes sign), plus the centres' velocities across the line of action where the gears
+    /// translate. One tooth pair carries the whole force (no load sharing over the contact
+    /// ratio) and the friction acts in the transverse plane only.
+    #[allow(clippy::too_many_arguments)]
+    fn friction(
+        &mut self,
+        mesh: usize,
+        [pinion, wheel]: [u32; 2],
+        [rbp, rbw]: [f64; 2],
+        zp: u32,
+        alpha_deg: f64,
+        beta_deg: f64,
+        fr: &MeshFriction,
+        across: Option<([u32; 4], f64)>,
+    ) {
+        let beta = beta_deg.to_radians();
+        let alpha_t = (alpha_deg.to_radians().tan() / beta.cos()).atan();
+        let m = &mut self.meshes[mesh];
+        m.friction_coefficient = fr.coefficient;
+        m.friction_speed_mps = fr.smoothing_speed_mps;
+        m.base_pitch_m = 2.0 * PI * rbp / zp as f64;
+        let slot = |m: &Mesh, d: u32| {
+            (0..MAX_MESH_DOFS)
+                .find(|&j| m.dofs[j] == d && m.g[j] != 0.0)
+                .expect("the mesh acts on the DOF")
+        };
+        let (jp, jw) = (slot(m, pinion), slot(m, wheel));
+        m.friction_h0[jp] = rbp * alpha_t.tan();
+        m.friction_h1[jp] = 1.0;
+        m.friction_h0[jw] = -rbw * alpha_t.tan();
+        m.friction_h1[jw] = 1.0;
+        if let Some((xy, phi)) = across {
+            // Across the line of action: n turned by +90 deg.
+            let t = [-phi.sin(), phi.cos()];
+            for (k, &d) in xy.iter().enumerate() {
+                let j = (0..MAX_MESH_DOFS)
+                    .find(|&j| m.dofs[j] == d && m.g[j] != 0.0)
+                    .or_else(|| {
+                        // A DOF the mesh does not push (n has no component along it) gets a
+                        // free slot for the friction alone.
+                        (0..MAX_MESH_DOFS).find(|&j| {
+                            m.g[j] == 0.0 && m.friction_h0[j] == 0.0 && m.friction_h1[j] == 0.0
+                        })
+                    })
+                    .expect("a slot for every translation");
+                m.dofs[j] = d;
+                let sign = if k < 2 { 1.0 } else { -1.0 };
+                m.friction_h0[j] = sign * t[k % 2];
+            }
         }
     }
 
@@ -249,6 +311,12 @@ impl Builder {
             cos_coef,
             half_backlash: 0.5 * backlash,
             damping,
+            friction_coefficient: 0.0,
+            friction_speed_mps: 0.0,
+            base_pitch_m: 0.0,
+            phase_offset_rad: offset,
+            friction_h0: [0.0; MAX_MESH_DOFS],
+            friction_h1: [0.0; MAX_MESH_DOFS],
         });
         self.mesh_names.push(name);
         self.mesh_shafts.push(shaft);
@@ -422,6 +490,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 output_shaft,
                 face_width_m,
                 bending,
+                friction,
             } => {
                 let wheel = match input.take() {
                     Some(dof) => {
@@ -466,7 +535,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                     ([pinion, pinion], [1.0, 0.0], pinion_name.clone()),
                 );
                 let mesh_index = b.meshes.len() - 1;
-                if let Some(bt) = bending {
+                let across = bending.as_ref().map(|bt| {
                     b.translations(
                         mesh_index,
                         &pinion_name,
@@ -474,6 +543,18 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         bt,
                         *alpha,
                         *beta,
+                    )
+                });
+                if let Some(fr) = friction {
+                    b.friction(
+                        mesh_index,
+                        [pinion, wheel],
+                        [rbp, rbw],
+                        *zp,
+                        *alpha,
+                        *beta,
+                        fr,
+                        across,
                     );
                 }
                 parallel.push((name.clone(), mesh_index, pinion, wheel, *alpha, *beta, rbp));

@@ -111,6 +111,18 @@ pub struct Mesh {
     /// Half the backlash along the line of action, m.
     pub half_backlash: f64,
     pub damping: f64,
+    /// Sliding friction along the tooth (0: none). The contact point sits
+    /// s = base_pitch (frac((phase + phase_offset) / 2 pi) - 1/2) from the pitch point; the
+    /// sliding speed is v_s = sum_j (friction_h0_j + s friction_h1_j) omega_j over `dofs`
+    /// (absolute speeds: the friction arms and the centres' velocities across the line of
+    /// action), and the friction force mu |F| sigma(v_s / friction_speed) acts back on the DOFs
+    /// as -F_f (h0_j + s h1_j), with sigma(x) = x / (1 + |x|) the smoothed sign.
+    pub friction_coefficient: f64,
+    pub friction_speed_mps: f64,
+    pub base_pitch_m: f64,
+    pub phase_offset_rad: f64,
+    pub friction_h0: [f64; MAX_MESH_DOFS],
+    pub friction_h1: [f64; MAX_MESH_DOFS],
 }
 
 /// A mesh phase shared by the meshes of one stage: it advances at `sum_j rate_j omega_j`.
@@ -353,7 +365,10 @@ mod tests {
     fn struct_sizes_are_padding_free() {
         assert_eq!(std::mem::size_of::<Dof>(), 16);
         assert_eq!(std::mem::size_of::<Spring>(), 8 + 4 * 8);
-        assert_eq!(std::mem::size_of::<Mesh>(), 10 * 4 + 8 * 8 + 8 + 6 * 8 + 16);
+        assert_eq!(
+            std::mem::size_of::<Mesh>(),
+            10 * 4 + 8 * 8 + 8 + 6 * 8 + 16 + 4 * 8 + 2 * 8 * 8
+        );
         assert_eq!(std::mem::size_of::<PhaseGroup>(), 8 + 3 * 8);
         assert_eq!(std::mem::size_of::<Channel>(), 16);
         assert_eq!(std::mem::size_of::<Ldd>(), 16 + 4 * 8);

@@ -168,7 +168,24 @@ pub enum Stage {
         /// Bending-torsional: the gear centres translate on their bearings.
         #[serde(default)]
         bending: Option<ParallelBending>,
+        /// Sliding friction along the teeth.
+        #[serde(default)]
+        friction: Option<MeshFriction>,
     },
+}
+
+/// Coulomb friction between the teeth: mu times the normal force, against the sliding, with the
+/// sign smoothed over `smoothing_speed_mps` (paper 000).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshFriction {
+    pub coefficient: f64,
+    #[serde(default = "default_smoothing_speed")]
+    pub smoothing_speed_mps: f64,
+}
+
+fn default_smoothing_speed() -> f64 {
+    1e-3
 }
 
 /// A parallel stage's gears as bodies that translate (x, y in the transverse plane, z along the

@@ -792,8 +792,13 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 mesh_stiffness_npm,
                 output_shaft,
                 bending,
+                friction,
                 ..
             } => {
+                if let Some(fr) = friction {
+                    c.range(&k("friction.coefficient"), fr.coefficient, 0.0, 1.0)?;
+                    c.positive(&k("friction.smoothing_speed_mps"), fr.smoothing_speed_mps)?;
+                }
                 if let Some(bt) = bending {
                     c.positive(&k("bending.pinion_mass_kg"), bt.pinion_mass_kg)?;
                     c.positive(&k("bending.wheel_mass_kg"), bt.wheel_mass_kg)?;

@@ -70,6 +70,13 @@ struct ElectricalR<R> {
 
 struct KMesh<R> {
     terms: Vec<(usize, R)>,
+    /// Friction: (DOF, h0, h1) of the sliding speed, coefficient, 1 / smoothing speed, base
+    /// pitch, phase offset in turns; `friction` is empty without it.
+    friction: Vec<(usize, R, R)>,
+    mu: R,
+    inv_slide: R,
+    base_pitch: R,
+    offset_turns: R,
     group: usize,
     k: R,
     sin_coef: [R; MAX_STIFFNESS_HARMONICS],
@@ -133,6 +140,22 @@ impl<R: Real> Kernel<R> {
                         .filter(|(_, g)| **g != 0.0)
                         .map(|(d, g)| (*d as usize, f(*g)))
                         .collect(),
+                    friction: if m.friction_coefficient != 0.0 {
+                        (0..MAX_MESH_DOFS)
+                            .filter(|&j| m.friction_h0[j] != 0.0 || m.friction_h1[j] != 0.0)
+                            .map(|j| (m.dofs[j] as usize, f(m.friction_h0[j]), f(m.friction_h1[j])))
+                            .collect()
+                    } else {
+                        vec![]
+                    },
+                    mu: f(m.friction_coefficient),
+                    inv_slide: f(if m.friction_speed_mps > 0.0 {
+                        1.0 / m.friction_speed_mps
+                    } else {
+                        0.0
+                    }),
+                    base_pitch: f(m.base_pitch_m),
+                    offset_turns: f(m.phase_offset_rad / std::f64::consts::TAU),
                     group: m.phase_group as usize,
                     k: f(m.stiffness_mean),
                     sin_coef: m.sin_coef.map(f),
@@ -377,6 +400,31 @@ impl<R: Real> Kernel<R> {
             let force = zip2(zip2(kf, over, |a, o| k * a * o), damp, |a, b| a + b);
             for &(d, gj) in &m.terms {
                 s.q[d] = zip2(s.q[d], force, |q, f| q - gj * f);
+            }
+            if !m.friction.is_empty() {
+                // The contact point's distance from the pitch point, a sawtooth over one base
+                // pitch per mesh cycle; then the sliding speed and the smoothed Coulomb force.
+                let (pb, off, half) = (m.base_pitch, m.offset_turns, R::from_f64(0.5));
+                let turns = R::from_f64(1.0 / std::f64::consts::TAU);
+                let sc = map1(rest[1 + m.group], |ph| {
+                    let u = ph * turns + off;
+                    pb * (u - u.floor() - half)
+                });
+                let mut vs = zero;
+                for &(d, h0, h1) in &m.friction {
+                    let arm = map1(sc, |x| h0 + x * h1);
+                    vs = zip2(vs, zip2(s.omega[d], arm, |w, a| w * a), |a, b| a + b);
+                }
+                let (mu, inv) = (m.mu, m.inv_slide);
+                let one = R::from_f64(1.0);
+                let ff = zip2(force, vs, |f, v| {
+                    let x = v * inv;
+                    mu * f.abs() * (x / (one + x.abs()))
+                });
+                for &(d, h0, h1) in &m.friction {
+                    let arm = map1(sc, |x| h0 + x * h1);
+                    s.q[d] = zip2(s.q[d], zip2(ff, arm, |f, a| f * a), |q, t| q - t);
+                }
             }
             if RECORD {
                 rec.mesh[mi] = force;

@@ -570,6 +570,61 @@ fn rhs(
                 format!("{pf}q{d} = {pf}q{d} - {} * {pf}f{mi};", l.of(*gj)),
             );
         }
+        if m.friction_coefficient != 0.0 {
+            // Tooth friction, in the CPU kernel's order: contact position, sliding speed,
+            // smoothed Coulomb force, generalised forces.
+            let fric: Vec<(usize, f64, f64)> = (0..MAX_MESH_DOFS)
+                .filter(|&j| m.friction_h0[j] != 0.0 || m.friction_h1[j] != 0.0)
+                .map(|j| (m.dofs[j] as usize, m.friction_h0[j], m.friction_h1[j]))
+                .collect();
+            w(
+                &mut o,
+                format!(
+                    "let {pf}fu{mi} = {} * {} + {};",
+                    input(2 * n + 1 + gi),
+                    l.of(1.0 / std::f64::consts::TAU),
+                    l.of(m.phase_offset_rad / std::f64::consts::TAU)
+                ),
+            );
+            w(
+                &mut o,
+                format!(
+                    "let {pf}fs{mi} = {} * ({pf}fu{mi} - floor({pf}fu{mi}) - {});",
+                    l.of(m.base_pitch_m),
+                    l.of(0.5)
+                ),
+            );
+            let vs = fric
+                .iter()
+                .map(|(d, h0, h1)| {
+                    format!("{pf}om{d} * ({} + {pf}fs{mi} * {})", l.of(*h0), l.of(*h1))
+                })
+                .fold("ZERO".to_string(), |a, t| format!("({a} + {t})"));
+            w(
+                &mut o,
+                format!(
+                    "let {pf}fv{mi} = {vs} * {};",
+                    l.of(1.0 / m.friction_speed_mps)
+                ),
+            );
+            w(
+                &mut o,
+                format!(
+                    "let {pf}ff{mi} = {} * abs({pf}f{mi}) * ({pf}fv{mi} / (ONE + abs({pf}fv{mi})));",
+                    l.of(m.friction_coefficient)
+                ),
+            );
+            for (d, h0, h1) in &fric {
+                w(
+                    &mut o,
+                    format!(
+                        "{pf}q{d} = {pf}q{d} - {pf}ff{mi} * ({} + {pf}fs{mi} * {});",
+                        l.of(*h0),
+                        l.of(*h1)
+                    ),
+                );
+            }
+        }
     }
     let gen = p.header.generator_dof as usize;
     if p.header.aero_model == AERO_INPUT {

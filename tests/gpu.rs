@@ -809,3 +809,43 @@ fn tooth_friction_runs_alike_on_both_backends() {
         e4(w64)
     );
 }
+
+#[test]
+fn a_transmission_error_runs_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // The default study's DT1 with 5 um of first-harmonic and 1 um of second-harmonic
+    // transmission error on every mesh of the three stages, cut to 3 s: the error enters the
+    // deflection in both kernels alike (the torsional tolerances apply).
+    let text = shipped("nrel5mw-ripple").replace(
+        "face_width_m = ",
+        "transmission_error_m = [5e-6, 1e-6]\nface_width_m = ",
+    );
+    let path = scenario_file("ste-gpu", &text);
+    let prep = prepare(
+        Some(path.to_str().unwrap()),
+        &sets(&[("study.duration_s", "3.0"), ("study.transient_s", "1.0")]),
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
+    assert!(prep.variants[0]
+        .model
+        .program
+        .meshes
+        .iter()
+        .all(|m| m.ste_sin_m[0] != 0.0 || m.ste_cos_m[0] != 0.0));
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let w32 = compare(
+        &prep,
+        &gpu,
+        &cpu32,
+        &F32_VS_F32,
+        "transmission error: GPU f32 vs CPU f32",
+    );
+    eprintln!(
+        "{}: transmission error, worst relative differences against CPU f32 {}",
+        g.record.name,
+        e4(w32)
+    );
+}

@@ -127,6 +127,8 @@ struct Builder {
     mesh_damping_ratio: f64,
     /// Per spring: a translational support (force, N) rather than a torsional shaft (N m).
     spring_is_force: Vec<bool>,
+    /// The current stage's static transmission error per mesh harmonic, m.
+    transmission_error: Vec<f64>,
 }
 
 impl Builder {
@@ -301,6 +303,14 @@ impl Builder {
             cos_coef[h] = a * (order * offset).sin();
         }
         let damping = 2.0 * self.mesh_damping_ratio * (k / inv_m).sqrt();
+        // The transmission error is folded on the mesh's phase offset as the stiffness is.
+        let mut ste_sin_m = [0.0; MAX_STIFFNESS_HARMONICS];
+        let mut ste_cos_m = [0.0; MAX_STIFFNESS_HARMONICS];
+        for (h, a) in self.transmission_error.iter().enumerate() {
+            let order = (h + 1) as f64;
+            ste_sin_m[h] = a * (order * offset).cos();
+            ste_cos_m[h] = a * (order * offset).sin();
+        }
         self.meshes.push(Mesh {
             dofs,
             phase_group: group,
@@ -317,6 +327,8 @@ impl Builder {
             phase_offset_rad: offset,
             friction_h0: [0.0; MAX_MESH_DOFS],
             friction_h1: [0.0; MAX_MESH_DOFS],
+            ste_sin_m,
+            ste_cos_m,
         });
         self.mesh_names.push(name);
         self.mesh_shafts.push(shaft);
@@ -338,6 +350,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         harmonics: d.stiffness_harmonics.clone(),
         mesh_damping_ratio: d.mesh_damping_ratio,
         spring_is_force: vec![],
+        transmission_error: vec![],
     };
     let rotor = b.dof("rotor".into(), study.turbine.rotor_inertia_kgm2, 1.0);
     let mut input: Option<u32> = None; // the next stage's input DOF when it is the previous output
@@ -353,6 +366,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     let mut parallel: Vec<(String, usize, u32, u32, f64, f64, f64)> = vec![];
     for (si, stage) in d.stages.iter().enumerate() {
         let last = si + 1 == n_stages;
+        b.transmission_error = stage.transmission_error_m().to_vec();
         match stage {
             Stage::Planetary {
                 name,
@@ -372,6 +386,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 ring_planet_stiffness_npm,
                 output_shaft,
                 face_width_m,
+                ..
             } => {
                 let carrier_j = carrier_inertia_kgm2 + *planets as f64 * planet_mass_kg * rc * rc;
                 let carrier = match input.take() {
@@ -491,6 +506,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 face_width_m,
                 bending,
                 friction,
+                ..
             } => {
                 let wheel = match input.take() {
                     Some(dof) => {

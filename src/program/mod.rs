@@ -123,6 +123,11 @@ pub struct Mesh {
     pub phase_offset_rad: f64,
     pub friction_h0: [f64; MAX_MESH_DOFS],
     pub friction_h1: [f64; MAX_MESH_DOFS],
+    /// Static transmission error e(phi) = sum_h (ste_sin_h sin(h phi) + ste_cos_h cos(h phi)),
+    /// m, on the group phase with the mesh's offset folded in like the stiffness's: the teeth's
+    /// elastic deflection is delta - e (the damping stays on the rate of delta).
+    pub ste_sin_m: [f64; MAX_STIFFNESS_HARMONICS],
+    pub ste_cos_m: [f64; MAX_STIFFNESS_HARMONICS],
 }
 
 /// A mesh phase shared by the meshes of one stage: it advances at `sum_j rate_j omega_j`.
@@ -317,12 +322,13 @@ impl LaneProgram {
         self.meshes
             .iter()
             .flat_map(|m| {
-                m.sin_coef
-                    .iter()
-                    .zip(&m.cos_coef)
-                    .enumerate()
-                    .filter(|(_, (s, c))| **s != 0.0 || **c != 0.0)
-                    .map(|(h, _)| h + 1)
+                (0..MAX_STIFFNESS_HARMONICS)
+                    .filter(|&h| {
+                        [m.sin_coef[h], m.cos_coef[h], m.ste_sin_m[h], m.ste_cos_m[h]]
+                            .iter()
+                            .any(|c| *c != 0.0)
+                    })
+                    .map(|h| h + 1)
             })
             .max()
             .unwrap_or(0)
@@ -367,7 +373,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<Spring>(), 8 + 4 * 8);
         assert_eq!(
             std::mem::size_of::<Mesh>(),
-            10 * 4 + 8 * 8 + 8 + 6 * 8 + 16 + 4 * 8 + 2 * 8 * 8
+            10 * 4 + 8 * 8 + 8 + 6 * 8 + 16 + 4 * 8 + 2 * 8 * 8 + 6 * 8
         );
         assert_eq!(std::mem::size_of::<PhaseGroup>(), 8 + 3 * 8);
         assert_eq!(std::mem::size_of::<Channel>(), 16);

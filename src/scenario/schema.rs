@@ -148,6 +148,9 @@ pub enum Stage {
         /// Face width, m; the stage's gears are rated (ISO 6336) only when it is given.
         #[serde(default)]
         face_width_m: Option<f64>,
+        /// Static transmission error per mesh-frequency harmonic (orders 1, 2, 3), m.
+        #[serde(default)]
+        transmission_error_m: Vec<f64>,
     },
     /// Wheel as input, pinion as output.
     Parallel {
@@ -171,6 +174,9 @@ pub enum Stage {
         /// Sliding friction along the teeth.
         #[serde(default)]
         friction: Option<MeshFriction>,
+        /// Static transmission error per mesh-frequency harmonic (orders 1, 2, 3), m.
+        #[serde(default)]
+        transmission_error_m: Vec<f64>,
     },
 }
 
@@ -217,6 +223,18 @@ impl Stage {
     pub fn name(&self) -> &str {
         match self {
             Stage::Planetary { name, .. } | Stage::Parallel { name, .. } => name,
+        }
+    }
+    pub fn transmission_error_m(&self) -> &[f64] {
+        match self {
+            Stage::Planetary {
+                transmission_error_m,
+                ..
+            }
+            | Stage::Parallel {
+                transmission_error_m,
+                ..
+            } => transmission_error_m,
         }
     }
 }

@@ -713,6 +713,16 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     }
     for (i, stage) in d.stages.iter().enumerate() {
         let k = |f: &str| format!("drivetrain.stages[{i}].{f}");
+        let ste = stage.transmission_error_m();
+        if ste.len() > MAX_STIFFNESS_HARMONICS
+            || ste.iter().any(|e| !e.is_finite() || e.abs() > 1e-3)
+        {
+            return Err(c.fail(
+                &k("transmission_error_m"),
+                format!("{ste:?} is not a usable transmission error"),
+                format!("up to {MAX_STIFFNESS_HARMONICS} amplitudes in m, one per mesh-frequency harmonic, each within +-1 mm"),
+            ));
+        }
         let face_width = match stage {
             Stage::Planetary { face_width_m, .. } | Stage::Parallel { face_width_m, .. } => {
                 *face_width_m

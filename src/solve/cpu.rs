@@ -77,6 +77,8 @@ struct KMesh<R> {
     inv_slide: R,
     base_pitch: R,
     offset_turns: R,
+    /// Static transmission error: (harmonic, sin coefficient, cos coefficient), non-zero ones.
+    ste: Vec<(usize, R, R)>,
     group: usize,
     k: R,
     sin_coef: [R; MAX_STIFFNESS_HARMONICS],
@@ -155,6 +157,10 @@ impl<R: Real> Kernel<R> {
                         0.0
                     }),
                     base_pitch: f(m.base_pitch_m),
+                    ste: (0..MAX_STIFFNESS_HARMONICS)
+                        .filter(|&h| m.ste_sin_m[h] != 0.0 || m.ste_cos_m[h] != 0.0)
+                        .map(|h| (h, f(m.ste_sin_m[h]), f(m.ste_cos_m[h])))
+                        .collect(),
                     offset_turns: f(m.phase_offset_rad / std::f64::consts::TAU),
                     group: m.phase_group as usize,
                     k: f(m.stiffness_mean),
@@ -381,6 +387,17 @@ impl<R: Real> Kernel<R> {
             for &(d, gj) in &m.terms {
                 delta = zip2(delta, psi[d], |a, p| a + gj * p);
                 rate = zip2(rate, psid[d], |a, v| a + gj * v);
+            }
+            if !m.ste.is_empty() {
+                // The teeth deflect by delta less the transmission error on the mesh phase.
+                let mut e = zero;
+                for &(h, a, b) in &m.ste {
+                    let t = zip2(s.harm_sin[m.group][h], s.harm_cos[m.group][h], |x, y| {
+                        a * x + b * y
+                    });
+                    e = zip2(e, t, |u, v| u + v);
+                }
+                delta = zip2(delta, e, |d, x| d - x);
             }
             let mut kf = splat(R::from_f64(1.0));
             for h in 0..self.n_harm {

@@ -530,7 +530,26 @@ fn rhs(
                 .collect::<Vec<_>>()
                 .join(" + ")
         };
-        w(&mut o, format!("let {pf}dl{mi} = {};", sum(0)));
+        let gi_ste = m.phase_group as usize;
+        let ste: Vec<String> = (0..MAX_STIFFNESS_HARMONICS)
+            .filter(|&h| m.ste_sin_m[h] != 0.0 || m.ste_cos_m[h] != 0.0)
+            .map(|h| {
+                format!(
+                    "({} * {pf}hs{gi_ste}_{h} + {} * {pf}hc{gi_ste}_{h})",
+                    l.of(m.ste_sin_m[h]),
+                    l.of(m.ste_cos_m[h])
+                )
+            })
+            .collect();
+        if ste.is_empty() {
+            w(&mut o, format!("let {pf}dl{mi} = {};", sum(0)));
+        } else {
+            // The transmission error, summed from zero in the CPU kernel's order.
+            let e = ste
+                .iter()
+                .fold("ZERO".to_string(), |a, t| format!("({a} + {t})"));
+            w(&mut o, format!("let {pf}dl{mi} = ({}) - {e};", sum(0)));
+        }
         w(&mut o, format!("let {pf}rt{mi} = {};", sum(n)));
         // k(phi) factor: 1 + sum over harmonics of (a sin + b cos), in the CPU kernel's order.
         let mut kf = "ONE".to_string();

@@ -705,12 +705,15 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
 #[test]
 fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
-    // nrel5mw-bending's DT1 (19 DOFs: the HSS pinion and wheel translate on their bearings) cut
-    // to 3 s, 18 cases; the tolerances of the torsional model, for the same reasons.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/nrel5mw-bending.toml"
+    // nrel5mw-bending's DT1 (19 DOFs: the HSS pinion and wheel translate on their bearings),
+    // with mass-centre offsets of 20 and 50 um on the pinion and the wheel, cut to 3 s, 18
+    // cases; the tolerances of the torsional model, for the same reasons.
+    let text = shipped("nrel5mw-bending").replace(
+        "pinion_mass_kg = 183.0",
+        "pinion_eccentricity_m = 2e-5\nwheel_eccentricity_m = 5e-5\npinion_mass_kg = 183.0",
     );
+    let path = scenario_file("bending-gpu", &text);
+    let path = path.to_str().unwrap();
     let prep = prepare(
         Some(path),
         &sets(&[("study.duration_s", "3.0"), ("study.transient_s", "1.0")]),
@@ -719,6 +722,7 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     )
     .unwrap();
     assert_eq!(prep.variants[0].model.program.dofs.len(), 19);
+    assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
     let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
     let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
     let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);

@@ -129,6 +129,7 @@ struct Builder {
     spring_is_force: Vec<bool>,
     /// The current stage's static transmission error per mesh harmonic, m.
     transmission_error: Vec<f64>,
+    unbalances: Vec<Unbalance>,
 }
 
 impl Builder {
@@ -165,6 +166,22 @@ impl Builder {
     /// (z_pinion - z_wheel) tan(beta_b). The mesh force along the transverse line of action
     /// then pushes the centres along n and axially by F tan(beta_b) (eq. 3). The mesh damping
     /// stays the torsional pair's, so that stiff bearings give back the torsional model.
+    /// A mass-centre offset on gear `rot` translating in `x`, `y`: a phase group of its own
+    /// angle (the gear's own once-per-revolution sine and cosine) and the rotating force.
+    fn unbalance(&mut self, rot: u32, x: u32, y: u32, mass_eccentricity_kgm: f64) {
+        let group = self.groups.len() as u32;
+        self.groups.push(PhaseGroup {
+            dofs: [rot, rot],
+            rate: [1.0, 0.0],
+            initial_phase_rad: 0.0,
+        });
+        self.unbalances.push(Unbalance {
+            dofs: [rot, x, y],
+            phase_group: group,
+            mass_eccentricity_kgm,
+        });
+    }
+
     /// Returns the pinion's and the wheel's x and y DOFs and the direction of the line of action.
     fn translations(
         &mut self,
@@ -351,6 +368,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         mesh_damping_ratio: d.mesh_damping_ratio,
         spring_is_force: vec![],
         transmission_error: vec![],
+        unbalances: vec![],
     };
     let rotor = b.dof("rotor".into(), study.turbine.rotor_inertia_kgm2, 1.0);
     let mut input: Option<u32> = None; // the next stage's input DOF when it is the previous output
@@ -561,6 +579,28 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         *beta,
                     )
                 });
+                if let (Some(bt), Some((xy, _))) = (bending, across) {
+                    for (rot, x, y, m, e) in [
+                        (
+                            pinion,
+                            xy[0],
+                            xy[1],
+                            bt.pinion_mass_kg,
+                            bt.pinion_eccentricity_m,
+                        ),
+                        (
+                            wheel,
+                            xy[2],
+                            xy[3],
+                            bt.wheel_mass_kg,
+                            bt.wheel_eccentricity_m,
+                        ),
+                    ] {
+                        if e != 0.0 {
+                            b.unbalance(rot, x, y, m * e);
+                        }
+                    }
+                }
                 if let Some(fr) = friction {
                     b.friction(
                         mesh_index,
@@ -758,6 +798,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         ldds: vec![],
         cq_table: aero.cq.clone(),
         electrical: electrical(study, &ctl),
+        unbalances: std::mem::take(&mut b.unbalances),
     };
     check_kinematics(&program, &b.dof_names, &b.spring_names, &b.mesh_names)?;
 

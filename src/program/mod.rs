@@ -308,6 +308,21 @@ pub struct LaneProgram {
     /// Cq values, row-major over TSR (rows) and pitch (columns).
     pub cq_table: Vec<f64>,
     pub electrical: Electrical,
+    /// Mass-centre offsets of translating gears.
+    pub unbalances: Vec<Unbalance>,
+}
+
+/// A gear whose mass centre sits `mass_eccentricity_kgm / m` off its axis: the centrifugal force
+/// m e omega^2 turns with the gear, (cos theta, sin theta) on its x and y DOFs, theta the phase of
+/// `phase_group` (the gear's own angle). The coupling back on the rotation (m e x the centre's
+/// acceleration) is left out: it is second order in the small displacements.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Unbalance {
+    /// Rotation, x and y DOFs of the gear.
+    pub dofs: [u32; 3],
+    pub phase_group: u32,
+    pub mass_eccentricity_kgm: f64,
 }
 
 impl LaneProgram {
@@ -319,6 +334,8 @@ impl LaneProgram {
 
     /// Highest mesh-stiffness harmonic any mesh uses: both kernels compute this many.
     pub fn n_stiffness_harmonics(&self) -> usize {
+        // An unbalance needs its group's first harmonic: the gear's own sine and cosine.
+        let unbalanced = usize::from(!self.unbalances.is_empty());
         self.meshes
             .iter()
             .flat_map(|m| {
@@ -332,6 +349,7 @@ impl LaneProgram {
             })
             .max()
             .unwrap_or(0)
+            .max(unbalanced)
     }
 
     /// Index of the first electrical state.
@@ -357,6 +375,7 @@ impl LaneProgram {
             bytemuck::cast_slice(&self.ldds),
             bytemuck::cast_slice(&self.cq_table),
             bytemuck::bytes_of(&self.electrical),
+            bytemuck::cast_slice(&self.unbalances),
         ]
     }
 }
@@ -378,6 +397,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<PhaseGroup>(), 8 + 3 * 8);
         assert_eq!(std::mem::size_of::<Channel>(), 16);
         assert_eq!(std::mem::size_of::<Ldd>(), 16 + 4 * 8);
+        assert_eq!(std::mem::size_of::<Unbalance>(), 4 * 4 + 8);
         assert_eq!(std::mem::size_of::<Header>(), 22 * 4 + 9 * 8);
     }
 }

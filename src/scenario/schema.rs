@@ -208,6 +208,11 @@ pub struct ParallelBending {
     pub centre_line_angle_deg: f64,
     pub pinion_bearing: BearingSupport,
     pub wheel_bearing: BearingSupport,
+    /// Mass-centre offsets from the axes (eccentricity), m: a once-per-revolution force.
+    #[serde(default)]
+    pub pinion_eccentricity_m: f64,
+    #[serde(default)]
+    pub wheel_eccentricity_m: f64,
 }
 
 /// The combined linear support of a shaft's bearings at its gear: stiffness and damping in x,

@@ -812,6 +812,18 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 if let Some(bt) = bending {
                     c.positive(&k("bending.pinion_mass_kg"), bt.pinion_mass_kg)?;
                     c.positive(&k("bending.wheel_mass_kg"), bt.wheel_mass_kg)?;
+                    c.range(
+                        &k("bending.pinion_eccentricity_m"),
+                        bt.pinion_eccentricity_m,
+                        0.0,
+                        0.01,
+                    )?;
+                    c.range(
+                        &k("bending.wheel_eccentricity_m"),
+                        bt.wheel_eccentricity_m,
+                        0.0,
+                        0.01,
+                    )?;
                     if !bt.centre_line_angle_deg.is_finite() {
                         return Err(c.fail(
                             &k("bending.centre_line_angle_deg"),

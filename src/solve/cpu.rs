@@ -30,6 +30,8 @@ struct Kernel<R: Real> {
     inv_inertia: Vec<R>,
     springs: Vec<(usize, Option<usize>, R, R, R, R)>,
     meshes: Vec<KMesh<R>>,
+    /// (rotation, x, y, phase group, m e) of each unbalanced gear.
+    unbalances: Vec<(usize, usize, usize, usize, R)>,
     groups: Vec<([usize; 2], [R; 2])>,
     group_phase0: Vec<R>,
     h_ratio_gen: f64,
@@ -168,6 +170,19 @@ impl<R: Real> Kernel<R> {
                     cos_coef: m.cos_coef.map(f),
                     half_backlash: f(m.half_backlash),
                     damping: f(m.damping),
+                })
+                .collect(),
+            unbalances: p
+                .unbalances
+                .iter()
+                .map(|u| {
+                    (
+                        u.dofs[0] as usize,
+                        u.dofs[1] as usize,
+                        u.dofs[2] as usize,
+                        u.phase_group as usize,
+                        f(u.mass_eccentricity_kgm),
+                    )
                 })
                 .collect(),
             groups: p
@@ -447,6 +462,16 @@ impl<R: Real> Kernel<R> {
                 rec.mesh[mi] = force;
                 rec.over[mi] = over;
             }
+        }
+        for &(rot, x, y, gi, me) in &self.unbalances {
+            // The centrifugal force of the offset mass centre, turning with the gear.
+            let f = map1(s.omega[rot], |w| me * w * w);
+            s.q[x] = zip2(s.q[x], zip2(f, s.harm_cos[gi][0], |a, c| a * c), |q, t| {
+                q + t
+            });
+            s.q[y] = zip2(s.q[y], zip2(f, s.harm_sin[gi][0], |a, b| a * b), |q, t| {
+                q + t
+            });
         }
         let gen = self.h.generator_dof as usize;
         let wind = &ex[0];

@@ -645,6 +645,25 @@ fn rhs(
             }
         }
     }
+    for (ui, u) in p.unbalances.iter().enumerate() {
+        // The offset mass centre's centrifugal force, in the CPU kernel's order.
+        let (rot, x, y, gi) = (u.dofs[0], u.dofs[1], u.dofs[2], u.phase_group);
+        w(
+            &mut o,
+            format!(
+                "let {pf}ub{ui} = {} * {pf}om{rot} * {pf}om{rot};",
+                l.of(u.mass_eccentricity_kgm)
+            ),
+        );
+        w(
+            &mut o,
+            format!("{pf}q{x} = {pf}q{x} + {pf}ub{ui} * {pf}hc{gi}_0;"),
+        );
+        w(
+            &mut o,
+            format!("{pf}q{y} = {pf}q{y} + {pf}ub{ui} * {pf}hs{gi}_0;"),
+        );
+    }
     let gen = p.header.generator_dof as usize;
     if p.header.aero_model == AERO_INPUT {
         w(&mut o, format!("let {pf}aero = ex{s}_1;"));

@@ -712,6 +712,7 @@ const OUTPUT_FILES: &[&str] = &[
     "lifetime.parquet",
     "contacts.parquet",
     "spectra.parquet",
+    "vibration.parquet",
     "manifest.json",
 ];
 
@@ -1396,6 +1397,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     })
 }
 
+/// The frequency band of VDI 3834-1's gearbox acceleration, Hz, and the zone boundary paper 004
+/// holds its high-speed shaft to, m/s^2 (paper 004: "7.5 m/s^2 in VDI 3834").
+const VDI_BAND_HZ: (f64, f64) = (10.0, 2000.0);
+const VDI_LIMIT_MPS2: f64 = 7.5;
+
 /// What lifetime weighting needs of a case.
 fn weight_of(case: &Case) -> CaseWeight {
     CaseWeight {
@@ -1439,14 +1445,17 @@ fn write_batch(
         ("contacts", tables::CONTACTS, rows.contacts(), meta),
     ];
     let has_spectra = !rows.sp_v[0].is_empty();
+    let has_vibration = !rows.vb_v[0].is_empty();
     let series = has_series.then(|| rows.series());
     let spectra = has_spectra.then(|| rows.spectra());
+    let vibration = has_vibration.then(|| rows.vibration());
     let kill_after = format!("write:{batch_number}");
     let written = (|| {
         for (name, schema, cols, md) in tables
             .into_iter()
             .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
             .chain(spectra.map(|c| ("spectra", tables::SPECTRA, c, meta)))
+            .chain(vibration.map(|c| ("vibration", tables::VIBRATION, c, meta)))
         {
             let mut t = TableWriter::create(&dir, name, schema, md)?;
             t.write(&cols)?;
@@ -1490,6 +1499,12 @@ fn merge_batches(
             .any(|(_, t)| t.iter().any(|n| n == "spectra"))
         {
             schemas.push(("spectra", tables::SPECTRA, meta));
+        }
+        if batches
+            .iter()
+            .any(|(_, t)| t.iter().any(|n| n == "vibration"))
+        {
+            schemas.push(("vibration", tables::VIBRATION, meta));
         }
     }
     if let Some(rows) = lifetime_rows {
@@ -1806,6 +1821,9 @@ struct BatchRows {
     /// Spectra: case id, channel, unit, PSD unit, excitations marked; frequency, amplitude, PSD.
     sp_s: [Labels; 5],
     sp_v: [Vec<f64>; 3],
+    /// Housing vibration: case id, stage, axis; RMS, limit.
+    vb_s: [Labels; 3],
+    vb_v: [Vec<f64>; 2],
     damage: Vec<(String, DamageRow)>,
     k_id: Vec<String>,
     k_mesh: Vec<String>,
@@ -1927,6 +1945,7 @@ impl BatchRows {
                 }
             }
             self.add_spectra(prep, v, case, r);
+            self.add_vibration(prep, v, case, r);
         }
     }
 
@@ -1976,6 +1995,54 @@ impl BatchRows {
             Column::Labels(shaft),
         ]
     }
+    fn vibration(&mut self) -> Vec<Column> {
+        let [id, stage, axis] = std::mem::take(&mut self.vb_s);
+        let [rms, limit] = std::mem::take(&mut self.vb_v);
+        vec![
+            Column::Labels(id),
+            Column::Labels(stage),
+            Column::Labels(axis),
+            Column::F64(rms),
+            Column::F64(limit),
+        ]
+    }
+
+    /// Each housing's acceleration, the sum of its bearings' support forces over its mass, as an
+    /// RMS in the VDI 3834 gearbox band from its Welch PSD (the series' sample rate permitting).
+    fn add_vibration(&mut self, prep: &Prepared, v: &VariantModel, case: &Case, r: &LaneResult) {
+        let nc = v.model.channels.len();
+        let fs = 1.0 / (prep.plan.series_every as f64 * prep.study.base.study.time_step_s);
+        let segment = (prep.study.base.series.spectrum_segment_s * fs)
+            .round()
+            .max(4.0) as usize;
+        for h in &v.model.housings {
+            for (axis, chans) in &h.axes {
+                // The bearings push the housing back as hard as they push the gears.
+                let a: Vec<f64> = r
+                    .series
+                    .chunks(nc)
+                    .map(|b| -chans.iter().map(|&c| b[c]).sum::<f64>() / h.mass_kg)
+                    .collect();
+                let Some(sp) = crate::reduce::spectrum::welch(&a, fs, segment) else {
+                    continue;
+                };
+                let df = sp.frequency_hz.get(1).copied().unwrap_or(fs);
+                let power: f64 = sp
+                    .frequency_hz
+                    .iter()
+                    .zip(&sp.psd)
+                    .filter(|(f, _)| (VDI_BAND_HZ.0..=VDI_BAND_HZ.1).contains(*f))
+                    .map(|(_, p)| p * df)
+                    .sum();
+                self.vb_s[0].push(&case.id);
+                self.vb_s[1].push(&h.stage);
+                self.vb_s[2].push(axis);
+                self.vb_v[0].push(power.sqrt());
+                self.vb_v[1].push(VDI_LIMIT_MPS2);
+            }
+        }
+    }
+
     fn spectra(&mut self) -> Vec<Column> {
         let [id, ch, unit, psd_unit, marks] = std::mem::take(&mut self.sp_s);
         let [f, a, p] = std::mem::take(&mut self.sp_v);

@@ -78,3 +78,73 @@ fn the_mesh_force_spectrum_peaks_in_the_bin_marked_with_the_mesh_frequency() {
         std * std
     );
 }
+
+#[test]
+fn the_housing_acceleration_rms_is_the_band_power_of_the_bearing_forces() {
+    // nrel5mw-bending's high-speed stage in a 2000 kg housing (an estimate for the test); the
+    // RMS in vibration.parquet (Welch, Hann, 0.5 s segments) against the same band's power from
+    // one rectangular-window FFT of the whole series (Parseval), computed here.
+    let study = shipped("nrel5mw-bending").replace(
+        "pinion_mass_kg = 183.0",
+        "housing_mass_kg = 2000.0\npinion_mass_kg = 183.0",
+    );
+    let path = scenario_file("housing", &study);
+    let out = temp_path("housing");
+    let o = drivelanes(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--cases",
+        "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
+        "--series",
+        "all",
+        "--set",
+        "series.sample_rate_hz=0",
+        "--set",
+        "study.duration_s=4.0",
+        "--set",
+        "study.transient_s=2.0",
+        "--set",
+        "series.spectrum_segment_s=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let vib = rows(&out.join("vibration.parquet"));
+    assert_eq!(vib.len(), 3, "x, y and z of the hss housing");
+    let series = rows(&out.join("series.parquet"));
+    for axis in ["x", "y", "z"] {
+        let r = vib.iter().find(|r| s(r, "axis") == axis).unwrap();
+        assert_eq!(s(r, "stage"), "hss");
+        assert_eq!(f(r, "limit_mps2"), 7.5);
+        let chans = [
+            format!("hss_bearing_{axis}_force_n"),
+            format!("hss_wheel_bearing_{axis}_force_n"),
+        ];
+        // a(t) = -(F_pinion + F_wheel) / m, sample by sample.
+        let mut by_t: std::collections::BTreeMap<u64, f64> = Default::default();
+        for row in series.iter().filter(|x| chans.contains(&s(x, "channel"))) {
+            *by_t.entry(f(row, "t_s").to_bits()).or_default() -= f(row, "value") / 2000.0;
+        }
+        let a: Vec<f64> = by_t.values().copied().collect();
+        let n = a.len();
+        let mean = a.iter().sum::<f64>() / n as f64;
+        use rustfft::{num_complex::Complex, FftPlanner};
+        let mut buf: Vec<Complex<f64>> = a.iter().map(|v| Complex::new(v - mean, 0.0)).collect();
+        FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+        let df = 20_000.0 / n as f64;
+        let band: f64 = (1..n / 2)
+            .filter(|&k| (10.0..=2000.0).contains(&(k as f64 * df)))
+            .map(|k| 2.0 * buf[k].norm_sqr() / (n as f64 * n as f64))
+            .sum();
+        let want = band.sqrt();
+        let got = f(r, "acceleration_rms_mps2");
+        // Two estimates of one band power: Welch's averaged Hann segments and one rectangular
+        // FFT differ by their leakage at the band edges and their variance (10 % allowed).
+        assert!(
+            (got / want - 1.0).abs() < 0.1,
+            "{axis}: {got} against {want} m/s^2"
+        );
+        assert!(got > 0.0);
+    }
+}

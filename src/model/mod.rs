@@ -82,6 +82,17 @@ pub struct Assembled {
     /// Meshes of stages with a face width, for the ISO 6336 ratings.
     pub gearings: Vec<MeshGearing>,
     pub bearings: Vec<BearingRating>,
+    /// Housings of bending-torsional stages with a housing mass.
+    pub housings: Vec<Housing>,
+}
+
+/// A stage's housing as a rigid mass on which its bearings' support forces act.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Housing {
+    pub stage: String,
+    pub mass_kg: f64,
+    /// Per axis (x, y, z): the support-force channels whose sum acts on the housing.
+    pub axes: Vec<(&'static str, Vec<usize>)>,
 }
 
 impl Assembled {
@@ -876,8 +887,46 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     }
     program.header.n_ldd = ldds.len() as u32;
     program.ldds = ldds;
+    // Housings: the bearing support forces of both gears of each bending stage with a mass.
+    let mut housings = vec![];
+    for st in &d.stages {
+        if let Stage::Parallel {
+            name,
+            bending: Some(bt),
+            ..
+        } = st
+        {
+            let Some(mass_kg) = bt.housing_mass_kg else {
+                continue;
+            };
+            let pinion = if d.stages.last().map(|l| l.name()) == Some(name.as_str()) {
+                "hss".to_string()
+            } else {
+                format!("{name}_pinion")
+            };
+            let mut axes = vec![];
+            for axis in ["x", "y", "z"] {
+                let chans: Vec<usize> = [&pinion, &format!("{name}_wheel")]
+                    .iter()
+                    .filter_map(|g| {
+                        let n = format!("{g}_bearing_{axis}_force_n");
+                        infos.iter().position(|c| c.name == n)
+                    })
+                    .collect();
+                if !chans.is_empty() {
+                    axes.push((axis, chans));
+                }
+            }
+            housings.push(Housing {
+                stage: name.clone(),
+                mass_kg,
+                axes,
+            });
+        }
+    }
     Ok(Assembled {
         program,
+        housings,
         dof_names: b.dof_names,
         spring_names: b.spring_names,
         mesh_names: b.mesh_names,

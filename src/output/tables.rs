@@ -168,3 +168,14 @@ pub const SPECTRA: &[(&str, Kind)] = &[
     ("psd_unit", Kind::Str),
     ("excitations", Kind::Str),
 ];
+
+/// vibration.parquet: per series case and housing axis, the housing acceleration (its bearings'
+/// support forces over its mass) as an RMS in the VDI 3834-1 gearbox band, 10 Hz to 2 kHz, and
+/// the limit it is held to.
+pub const VIBRATION: &[(&str, Kind)] = &[
+    ("case_id", Kind::Str),
+    ("stage", Kind::Str),
+    ("axis", Kind::Str),
+    ("acceleration_rms_mps2", Kind::F64),
+    ("limit_mps2", Kind::F64),
+];

@@ -213,6 +213,11 @@ pub struct ParallelBending {
     pub pinion_eccentricity_m: f64,
     #[serde(default)]
     pub wheel_eccentricity_m: f64,
+    /// Mass of the housing that carries the stage's bearings, kg: when given, series cases get
+    /// its acceleration (the bearing forces over this mass, a rigid housing on a soft mount) as
+    /// an RMS in the VDI 3834 gearbox band in vibration.parquet.
+    #[serde(default)]
+    pub housing_mass_kg: Option<f64>,
 }
 
 /// The combined linear support of a shaft's bearings at its gear: stiffness and damping in x,

@@ -824,6 +824,9 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                         0.0,
                         0.01,
                     )?;
+                    if let Some(m) = bt.housing_mass_kg {
+                        c.positive(&k("bending.housing_mass_kg"), m)?;
+                    }
                     if !bt.centre_line_angle_deg.is_finite() {
                         return Err(c.fail(
                             &k("bending.centre_line_angle_deg"),

@@ -195,6 +195,35 @@ const F32_VS_F32: Tol = Tol {
 // GPU f32 against CPU f64: the f32 solution's own error, the same bound.
 const F32_VS_F64: Tol = F32_VS_F32;
 
+/// The study's cases on the GPU in f32 against the CPU in f32 and in f64, within `tol`; prints
+/// and returns the worst differences seen.
+fn f32_parity(g: &Gpu, prep: &Prepared, tol: &Tol, what: &str) -> ([f64; 4], [f64; 4]) {
+    let gpu = solve_all(prep, Precision::F32, Engine::Gpu(g), false);
+    let cpu32 = solve_all(prep, Precision::F32, Engine::Cpu, false);
+    let cpu64 = solve_all(prep, Precision::F64, Engine::Cpu, false);
+    let w32 = compare(
+        prep,
+        &gpu,
+        &cpu32,
+        tol,
+        &format!("{what}: GPU f32 vs CPU f32"),
+    );
+    let w64 = compare(
+        prep,
+        &gpu,
+        &cpu64,
+        tol,
+        &format!("{what}: GPU f32 vs CPU f64"),
+    );
+    eprintln!(
+        "{}: {what}, worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
+        g.record.name,
+        e4(w32),
+        e4(w64)
+    );
+    (w32, w64)
+}
+
 #[test]
 fn gpu_f32_matches_the_cpu_on_the_default_study() {
     let Some(g) = adapter() else { return };
@@ -723,29 +752,7 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     .unwrap();
     assert_eq!(prep.variants[0].model.program.dofs.len(), 19);
     assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
-    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
-    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
-    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
-    let w32 = compare(
-        &prep,
-        &gpu,
-        &cpu32,
-        &F32_VS_F32,
-        "bending: GPU f32 vs CPU f32",
-    );
-    let w64 = compare(
-        &prep,
-        &gpu,
-        &cpu64,
-        &F32_VS_F64,
-        "bending: GPU f32 vs CPU f64",
-    );
-    eprintln!(
-        "{}: bending-torsional HSS, worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
-        g.record.name,
-        e4(w32),
-        e4(w64)
-    );
+    f32_parity(&g, &prep, &F32_VS_F32, "bending-torsional HSS");
 }
 
 #[test]
@@ -753,7 +760,6 @@ fn tooth_friction_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
     // hss-stage-friction's three friction coefficients (0, 0.1, 0.6) in production, cut to 3 s:
     // the friction's sawtooth contact position, sliding speed and smoothed sign in both kernels.
-    // The tolerances of the torsional model, for the same reasons.
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/hss-stage-friction.toml"
@@ -838,18 +844,5 @@ fn a_transmission_error_runs_alike_on_both_backends() {
         .meshes
         .iter()
         .all(|m| m.ste_sin_m[0] != 0.0 || m.ste_cos_m[0] != 0.0));
-    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
-    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
-    let w32 = compare(
-        &prep,
-        &gpu,
-        &cpu32,
-        &F32_VS_F32,
-        "transmission error: GPU f32 vs CPU f32",
-    );
-    eprintln!(
-        "{}: transmission error, worst relative differences against CPU f32 {}",
-        g.record.name,
-        e4(w32)
-    );
+    f32_parity(&g, &prep, &F32_VS_F32, "transmission error");
 }

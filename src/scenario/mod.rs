@@ -41,6 +41,14 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "helical-redesign",
         include_str!("../../scenarios/helical-redesign.toml"),
     ),
+    (
+        "nrel5mw-bending",
+        include_str!("../../scenarios/nrel5mw-bending.toml"),
+    ),
+    (
+        "hss-stage-friction",
+        include_str!("../../scenarios/hss-stage-friction.toml"),
+    ),
 ];
 
 /// Data files the embedded scenarios refer to, by their path relative to scenarios/.

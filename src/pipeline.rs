@@ -1108,14 +1108,8 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 return Err(Error::Usage(format!("--resume: case {id} is in two batches of {}; the journal is damaged; run again with --overwrite", out.display())));
             }
         }
-        counts.ok += rec.ok;
-        counts.diverged += rec.diverged;
-        counts.failed += rec.failed;
+        count_batch(&rec, &mut counts, &mut backends_used, &mut hss);
         excitation_s += rec.excitation_wall_s;
-        if !backends_used.contains(&rec.backend) {
-            backends_used.push(rec.backend.clone());
-        }
-        hss.add(&rec.hss_force_n);
         for (w, d) in crate::aggregate::read_case_damage(&dir)?.cases {
             life.add(&w, d.as_deref());
         }
@@ -1306,13 +1300,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         match written {
             Ok(()) => {
                 // Counted only once the batch is committed: what the run reports is on disk.
-                counts.ok += rec.ok;
-                counts.diverged += rec.diverged;
-                counts.failed += rec.failed;
-                if !backends_used.iter().any(|b| b == engine.name()) {
-                    backends_used.push(engine.name().into());
-                }
-                hss.add(&rec.hss_force_n);
+                count_batch(&rec, &mut counts, &mut backends_used, &mut hss);
                 for (w, d) in &batch_damage {
                     life.add(w, d.as_deref());
                 }
@@ -1402,6 +1390,15 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
 const VDI_BAND_HZ: (f64, f64) = (10.0, 2000.0);
 const VDI_LIMIT_MPS2: f64 = 7.5;
 
+/// The series' sample rate, Hz, and the Welch segment in samples.
+fn welch_sampling(prep: &Prepared) -> (f64, usize) {
+    let fs = 1.0 / (prep.plan.series_every as f64 * prep.study.base.study.time_step_s);
+    let segment = (prep.study.base.series.spectrum_segment_s * fs)
+        .round()
+        .max(4.0) as usize;
+    (fs, segment)
+}
+
 /// What lifetime weighting needs of a case.
 fn weight_of(case: &Case) -> CaseWeight {
     CaseWeight {
@@ -1413,6 +1410,23 @@ fn weight_of(case: &Case) -> CaseWeight {
         probability: case.wind_bin_probability,
         fault: case.fault.to_string(),
     }
+}
+
+/// Adds a committed batch, of this run or of the one it resumes, to the run's counts, backends
+/// and HSS summary.
+fn count_batch(
+    rec: &BatchRecord,
+    counts: &mut CaseCounts,
+    backends_used: &mut Vec<String>,
+    hss: &mut HssForce,
+) {
+    counts.ok += rec.ok;
+    counts.diverged += rec.diverged;
+    counts.failed += rec.failed;
+    if !backends_used.contains(&rec.backend) {
+        backends_used.push(rec.backend.clone());
+    }
+    hss.add(&rec.hss_force_n);
 }
 
 /// Writes one batch's tables into a fresh journal folder and commits it.
@@ -2011,10 +2025,7 @@ impl BatchRows {
     /// RMS in the VDI 3834 gearbox band from its Welch PSD (the series' sample rate permitting).
     fn add_vibration(&mut self, prep: &Prepared, v: &VariantModel, case: &Case, r: &LaneResult) {
         let nc = v.model.channels.len();
-        let fs = 1.0 / (prep.plan.series_every as f64 * prep.study.base.study.time_step_s);
-        let segment = (prep.study.base.series.spectrum_segment_s * fs)
-            .round()
-            .max(4.0) as usize;
+        let (fs, segment) = welch_sampling(prep);
         for h in &v.model.housings {
             for (axis, chans) in &h.axes {
                 // The bearings push the housing back as hard as they push the gears.
@@ -2066,8 +2077,7 @@ impl BatchRows {
         if r.series.is_empty() || sr.spectra.is_empty() {
             return;
         }
-        let fs = 1.0 / (prep.plan.series_every as f64 * prep.study.base.study.time_step_s);
-        let segment = (sr.spectrum_segment_s * fs).round().max(4.0) as usize;
+        let (fs, segment) = welch_sampling(prep);
         let rpm = v
             .model
             .channel_index("rotor_speed_rpm")

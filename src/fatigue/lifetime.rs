@@ -371,23 +371,23 @@ fn group_rows(design: &str, variant: &str, g: &Group) -> Vec<LifetimeRow> {
     rows
 }
 
-/// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]`.
-pub fn lifetime(
-    cases: &[CaseWeight],
-    damage: &[Option<Vec<DamageRow>>],
-    settings: &LifetimeSettings,
-    baseline: &str,
-) -> Vec<LifetimeRow> {
-    let mut l = Lifetime::expecting(*settings, cases);
-    for (c, d) in cases.iter().zip(damage) {
-        l.add(c, d.as_deref());
-    }
-    l.rows(baseline)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]`.
+    fn lifetime(
+        cases: &[CaseWeight],
+        damage: &[Option<Vec<DamageRow>>],
+        settings: &LifetimeSettings,
+        baseline: &str,
+    ) -> Vec<LifetimeRow> {
+        let mut l = Lifetime::expecting(*settings, cases);
+        for (c, d) in cases.iter().zip(damage) {
+            l.add(c, d.as_deref());
+        }
+        l.rows(baseline)
+    }
 
     fn row(component: &str, mode: &'static str, damage: f64) -> DamageRow {
         DamageRow {

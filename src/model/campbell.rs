@@ -40,12 +40,11 @@ pub struct Crossing {
     pub near_rated: bool,
 }
 
-/// The rotor speeds the check covers, rpm.
+/// The rotor speeds the check covers, rpm: cut-in to rated, the top of a variable-speed range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingRange {
     pub min_rpm: f64,
     pub rated_rpm: f64,
-    pub max_rpm: f64,
 }
 
 impl OperatingRange {
@@ -53,11 +52,9 @@ impl OperatingRange {
     pub fn of(a: &Assembled) -> Self {
         let c = &a.program.controller;
         let to_rotor_rpm = 60.0 / std::f64::consts::TAU / a.gear_ratio;
-        let rated = c.rated_speed_radps * to_rotor_rpm;
         OperatingRange {
             min_rpm: c.cut_in_speed_radps * to_rotor_rpm,
-            rated_rpm: rated,
-            max_rpm: rated,
+            rated_rpm: c.rated_speed_radps * to_rotor_rpm,
         }
     }
 }
@@ -154,7 +151,7 @@ pub fn crossings(
 ) -> Vec<Crossing> {
     let (lo, hi) = (
         range.min_rpm * (1.0 - margin_pct / 100.0),
-        range.max_rpm * (1.0 + margin_pct / 100.0),
+        range.rated_rpm * (1.0 + margin_pct / 100.0),
     );
     let mut out = vec![];
     for e in excitations {

@@ -271,12 +271,12 @@ impl Builder {
         m.friction_coefficient = fr.coefficient;
         m.friction_speed_mps = fr.smoothing_speed_mps;
         m.base_pitch_m = 2.0 * PI * rbp / zp as f64;
-        let slot = |m: &Mesh, d: u32| {
-            (0..MAX_MESH_DOFS)
-                .find(|&j| m.dofs[j] == d && m.g[j] != 0.0)
-                .expect("the mesh acts on the DOF")
-        };
-        let (jp, jw) = (slot(m, pinion), slot(m, wheel));
+        // The slot of a DOF the mesh pushes.
+        let slot = |m: &Mesh, d: u32| (0..MAX_MESH_DOFS).find(|&j| m.dofs[j] == d && m.g[j] != 0.0);
+        let (jp, jw) = (
+            slot(m, pinion).expect("the mesh acts on the pinion"),
+            slot(m, wheel).expect("the mesh acts on the wheel"),
+        );
         m.friction_h0[jp] = rbp * alpha_t.tan();
         m.friction_h1[jp] = 1.0;
         m.friction_h0[jw] = -rbw * alpha_t.tan();
@@ -285,8 +285,7 @@ impl Builder {
             // Across the line of action: n turned by +90 deg.
             let t = [-phi.sin(), phi.cos()];
             for (k, &d) in xy.iter().enumerate() {
-                let j = (0..MAX_MESH_DOFS)
-                    .find(|&j| m.dofs[j] == d && m.g[j] != 0.0)
+                let j = slot(m, d)
                     .or_else(|| {
                         // A DOF the mesh does not push (n has no component along it) gets a
                         // free slot for the friction alone.
@@ -393,6 +392,8 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     // Parallel stages by name: mesh, pinion and wheel DOFs, pressure and helix angles, pinion
     // base radius.
     let mut parallel: Vec<(String, usize, u32, u32, f64, f64, f64)> = vec![];
+    // Bending stages with a housing mass: stage, mass, the two gears' names.
+    let mut housing_gears: Vec<(String, f64, [String; 2])> = vec![];
     for (si, stage) in d.stages.iter().enumerate() {
         let last = si + 1 == n_stages;
         b.transmission_error = stage.transmission_error_m().to_vec();
@@ -590,6 +591,13 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         *beta,
                     )
                 });
+                if let Some(mass_kg) = bending.as_ref().and_then(|bt| bt.housing_mass_kg) {
+                    housing_gears.push((
+                        name.clone(),
+                        mass_kg,
+                        [pinion_name.clone(), format!("{name}_wheel")],
+                    ));
+                }
                 if let (Some(bt), Some((xy, _))) = (bending, across) {
                     for (rot, x, y, m, e) in [
                         (
@@ -888,42 +896,27 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     program.header.n_ldd = ldds.len() as u32;
     program.ldds = ldds;
     // Housings: the bearing support forces of both gears of each bending stage with a mass.
-    let mut housings = vec![];
-    for st in &d.stages {
-        if let Stage::Parallel {
-            name,
-            bending: Some(bt),
-            ..
-        } = st
-        {
-            let Some(mass_kg) = bt.housing_mass_kg else {
-                continue;
-            };
-            let pinion = if d.stages.last().map(|l| l.name()) == Some(name.as_str()) {
-                "hss".to_string()
-            } else {
-                format!("{name}_pinion")
-            };
-            let mut axes = vec![];
-            for axis in ["x", "y", "z"] {
-                let chans: Vec<usize> = [&pinion, &format!("{name}_wheel")]
-                    .iter()
-                    .filter_map(|g| {
-                        let n = format!("{g}_bearing_{axis}_force_n");
-                        infos.iter().position(|c| c.name == n)
-                    })
-                    .collect();
-                if !chans.is_empty() {
-                    axes.push((axis, chans));
-                }
-            }
-            housings.push(Housing {
-                stage: name.clone(),
-                mass_kg,
-                axes,
-            });
-        }
-    }
+    let housings = housing_gears
+        .into_iter()
+        .map(|(stage, mass_kg, gears)| Housing {
+            stage,
+            mass_kg,
+            axes: ["x", "y", "z"]
+                .into_iter()
+                .map(|axis| {
+                    let chans: Vec<usize> = gears
+                        .iter()
+                        .filter_map(|g| {
+                            let n = format!("{g}_bearing_{axis}_force_n");
+                            infos.iter().position(|c| c.name == n)
+                        })
+                        .collect();
+                    (axis, chans)
+                })
+                .filter(|(_, chans)| !chans.is_empty())
+                .collect(),
+        })
+        .collect();
     Ok(Assembled {
         program,
         housings,

@@ -49,13 +49,7 @@ pub fn matrices(p: &LaneProgram, which: MeshStiffness) -> (DMatrix<f64>, DMatrix
         add(&terms, s.stiffness, s.damping);
     }
     for m in &p.meshes {
-        let terms: Vec<(u32, f64)> = m
-            .dofs
-            .iter()
-            .zip(&m.g)
-            .filter(|(_, g)| **g != 0.0)
-            .map(|(d, g)| (*d, *g))
-            .collect();
+        let terms: Vec<(u32, f64)> = m.terms().map(|(d, g)| (d as u32, g)).collect();
         add(&terms, mesh_k(m, which), m.damping);
     }
     (k, c)

@@ -130,6 +130,42 @@ pub struct Mesh {
     pub ste_cos_m: [f64; MAX_STIFFNESS_HARMONICS],
 }
 
+impl Mesh {
+    /// The DOFs the mesh force acts on, with their projections g (unused slots left out).
+    pub fn terms(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.dofs
+            .iter()
+            .zip(&self.g)
+            .filter(|(_, g)| **g != 0.0)
+            .map(|(d, g)| (*d as usize, *g))
+    }
+
+    /// The DOFs the friction acts on, with (h0, h1) of the sliding speed; none without friction.
+    pub fn friction_terms(&self) -> Vec<(usize, f64, f64)> {
+        if self.friction_coefficient == 0.0 {
+            return vec![];
+        }
+        (0..MAX_MESH_DOFS)
+            .filter(|&j| self.friction_h0[j] != 0.0 || self.friction_h1[j] != 0.0)
+            .map(|j| {
+                (
+                    self.dofs[j] as usize,
+                    self.friction_h0[j],
+                    self.friction_h1[j],
+                )
+            })
+            .collect()
+    }
+
+    /// The transmission error's non-zero harmonics: (harmonic index, sin, cos coefficient), m.
+    pub fn ste_terms(&self) -> Vec<(usize, f64, f64)> {
+        (0..MAX_STIFFNESS_HARMONICS)
+            .filter(|&h| self.ste_sin_m[h] != 0.0 || self.ste_cos_m[h] != 0.0)
+            .map(|h| (h, self.ste_sin_m[h], self.ste_cos_m[h]))
+            .collect()
+    }
+}
+
 /// A mesh phase shared by the meshes of one stage: it advances at `sum_j rate_j omega_j`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]

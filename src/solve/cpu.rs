@@ -137,21 +137,12 @@ impl<R: Real> Kernel<R> {
                 .meshes
                 .iter()
                 .map(|m| KMesh {
-                    terms: m
-                        .dofs
-                        .iter()
-                        .zip(&m.g)
-                        .filter(|(_, g)| **g != 0.0)
-                        .map(|(d, g)| (*d as usize, f(*g)))
+                    terms: m.terms().map(|(d, g)| (d, f(g))).collect(),
+                    friction: m
+                        .friction_terms()
+                        .into_iter()
+                        .map(|(d, h0, h1)| (d, f(h0), f(h1)))
                         .collect(),
-                    friction: if m.friction_coefficient != 0.0 {
-                        (0..MAX_MESH_DOFS)
-                            .filter(|&j| m.friction_h0[j] != 0.0 || m.friction_h1[j] != 0.0)
-                            .map(|j| (m.dofs[j] as usize, f(m.friction_h0[j]), f(m.friction_h1[j])))
-                            .collect()
-                    } else {
-                        vec![]
-                    },
                     mu: f(m.friction_coefficient),
                     inv_slide: f(if m.friction_speed_mps > 0.0 {
                         1.0 / m.friction_speed_mps
@@ -159,9 +150,10 @@ impl<R: Real> Kernel<R> {
                         0.0
                     }),
                     base_pitch: f(m.base_pitch_m),
-                    ste: (0..MAX_STIFFNESS_HARMONICS)
-                        .filter(|&h| m.ste_sin_m[h] != 0.0 || m.ste_cos_m[h] != 0.0)
-                        .map(|h| (h, f(m.ste_sin_m[h]), f(m.ste_cos_m[h])))
+                    ste: m
+                        .ste_terms()
+                        .into_iter()
+                        .map(|(h, a, b)| (h, f(a), f(b)))
                         .collect(),
                     offset_turns: f(m.phase_offset_rad / std::f64::consts::TAU),
                     group: m.phase_group as usize,

@@ -513,13 +513,8 @@ fn rhs(
         }
     }
     for (mi, m) in p.meshes.iter().enumerate() {
-        let terms: Vec<(usize, f64)> = m
-            .dofs
-            .iter()
-            .zip(&m.g)
-            .filter(|(_, g)| **g != 0.0)
-            .map(|(d, g)| (*d as usize, *g))
-            .collect();
+        let terms: Vec<(usize, f64)> = m.terms().collect();
+        let gi = m.phase_group as usize;
         let sum = |off: usize| {
             if terms.is_empty() {
                 return "ZERO".to_string();
@@ -530,14 +525,14 @@ fn rhs(
                 .collect::<Vec<_>>()
                 .join(" + ")
         };
-        let gi_ste = m.phase_group as usize;
-        let ste: Vec<String> = (0..MAX_STIFFNESS_HARMONICS)
-            .filter(|&h| m.ste_sin_m[h] != 0.0 || m.ste_cos_m[h] != 0.0)
-            .map(|h| {
+        let ste: Vec<String> = m
+            .ste_terms()
+            .into_iter()
+            .map(|(h, a, b)| {
                 format!(
-                    "({} * {pf}hs{gi_ste}_{h} + {} * {pf}hc{gi_ste}_{h})",
-                    l.of(m.ste_sin_m[h]),
-                    l.of(m.ste_cos_m[h])
+                    "({} * {pf}hs{gi}_{h} + {} * {pf}hc{gi}_{h})",
+                    l.of(a),
+                    l.of(b)
                 )
             })
             .collect();
@@ -553,7 +548,6 @@ fn rhs(
         w(&mut o, format!("let {pf}rt{mi} = {};", sum(n)));
         // k(phi) factor: 1 + sum over harmonics of (a sin + b cos), in the CPU kernel's order.
         let mut kf = "ONE".to_string();
-        let gi = m.phase_group as usize;
         for h in 0..n_harm {
             let (cs, cc) = (m.sin_coef[h], m.cos_coef[h]);
             let term = match (cs != 0.0, cc != 0.0) {
@@ -589,13 +583,10 @@ fn rhs(
                 format!("{pf}q{d} = {pf}q{d} - {} * {pf}f{mi};", l.of(*gj)),
             );
         }
-        if m.friction_coefficient != 0.0 {
+        let fric = m.friction_terms();
+        if !fric.is_empty() {
             // Tooth friction, in the CPU kernel's order: contact position, sliding speed,
             // smoothed Coulomb force, generalised forces.
-            let fric: Vec<(usize, f64, f64)> = (0..MAX_MESH_DOFS)
-                .filter(|&j| m.friction_h0[j] != 0.0 || m.friction_h1[j] != 0.0)
-                .map(|j| (m.dofs[j] as usize, m.friction_h0[j], m.friction_h1[j]))
-                .collect();
             w(
                 &mut o,
                 format!(

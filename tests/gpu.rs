@@ -195,24 +195,44 @@ const F32_VS_F32: Tol = Tol {
 // GPU f32 against CPU f64: the f32 solution's own error, the same bound.
 const F32_VS_F64: Tol = F32_VS_F32;
 
-/// The study's cases on the GPU in f32 against the CPU in f32 and in f64, within `tol`; prints
-/// and returns the worst differences seen.
-fn f32_parity(g: &Gpu, prep: &Prepared, tol: &Tol, what: &str) -> ([f64; 4], [f64; 4]) {
-    let gpu = solve_all(prep, Precision::F32, Engine::Gpu(g), false);
-    let cpu32 = solve_all(prep, Precision::F32, Engine::Cpu, false);
-    let cpu64 = solve_all(prep, Precision::F64, Engine::Cpu, false);
+/// The study's cases on the GPU in f32 against the CPU in f32 and in f64, within `tol` (against
+/// each); prints and returns the worst differences seen.
+fn f32_parity(g: &Gpu, prep: &Prepared, tol: [&Tol; 2], what: &str) -> ([f64; 4], [f64; 4]) {
+    let (gpu, cpu32, cpu64) = f32_solutions(g, prep);
+    f32_parity_of(g, prep, (&gpu, &cpu32, &cpu64), tol, what)
+}
+
+type Solutions = Vec<(String, LaneResult)>;
+
+/// The study's cases on the GPU in f32 and on the CPU in f32 and f64.
+fn f32_solutions(g: &Gpu, prep: &Prepared) -> (Solutions, Solutions, Solutions) {
+    (
+        solve_all(prep, Precision::F32, Engine::Gpu(g), false),
+        solve_all(prep, Precision::F32, Engine::Cpu, false),
+        solve_all(prep, Precision::F64, Engine::Cpu, false),
+    )
+}
+
+/// `f32_parity` on solutions already computed.
+fn f32_parity_of(
+    g: &Gpu,
+    prep: &Prepared,
+    (gpu, cpu32, cpu64): (&Solutions, &Solutions, &Solutions),
+    [tol32, tol64]: [&Tol; 2],
+    what: &str,
+) -> ([f64; 4], [f64; 4]) {
     let w32 = compare(
         prep,
-        &gpu,
-        &cpu32,
-        tol,
+        gpu,
+        cpu32,
+        tol32,
         &format!("{what}: GPU f32 vs CPU f32"),
     );
     let w64 = compare(
         prep,
-        &gpu,
-        &cpu64,
-        tol,
+        gpu,
+        cpu64,
+        tol64,
         &format!("{what}: GPU f32 vs CPU f64"),
     );
     eprintln!(
@@ -235,17 +255,7 @@ fn gpu_f32_matches_the_cpu_on_the_default_study() {
         None,
     )
     .unwrap();
-    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
-    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
-    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
-    let w32 = compare(&prep, &gpu, &cpu32, &F32_VS_F32, "GPU f32 vs CPU f32");
-    let w64 = compare(&prep, &gpu, &cpu64, &F32_VS_F64, "GPU f32 vs CPU f64");
-    eprintln!(
-        "{}: worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
-        g.record.name,
-        e4(w32),
-        e4(w64)
-    );
+    f32_parity(&g, &prep, [&F32_VS_F32, &F32_VS_F64], "default study");
 }
 
 #[test]
@@ -263,30 +273,8 @@ fn gpu_f32_matches_the_cpu_under_turbulent_wind() {
         None,
     )
     .unwrap();
-    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
-    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
-    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
-    let w32 = compare(
-        &prep,
-        &gpu,
-        &cpu32,
-        &F32_VS_F32,
-        "turbulent GPU f32 vs CPU f32",
-    );
-    let w64 = compare(
-        &prep,
-        &gpu,
-        &cpu64,
-        &F32_VS_F64,
-        "turbulent GPU f32 vs CPU f64",
-    );
-    eprintln!(
-        "{} turbulent ({} cases): worst vs CPU f32 {}, vs CPU f64 {}",
-        g.record.name,
-        gpu.len(),
-        e4(w32),
-        e4(w64)
-    );
+    let what = format!("turbulent ({} cases)", prep.cases.len());
+    f32_parity(&g, &prep, [&F32_VS_F32, &F32_VS_F64], &what);
 }
 
 #[test]
@@ -752,7 +740,12 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     .unwrap();
     assert_eq!(prep.variants[0].model.program.dofs.len(), 19);
     assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
-    f32_parity(&g, &prep, &F32_VS_F32, "bending-torsional HSS");
+    f32_parity(
+        &g,
+        &prep,
+        [&F32_VS_F32, &F32_VS_F64],
+        "bending-torsional HSS",
+    );
 }
 
 #[test]
@@ -775,9 +768,7 @@ fn tooth_friction_runs_alike_on_both_backends() {
         None,
     )
     .unwrap();
-    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
-    let cpu32 = solve_all(&prep, Precision::F32, Engine::Cpu, false);
-    let cpu64 = solve_all(&prep, Precision::F64, Engine::Cpu, false);
+    let (gpu, cpu32, cpu64) = f32_solutions(&g, &prep);
     // With friction the right-hand side is discontinuous: the friction arm jumps by a base
     // pitch where the contact hands over to the next tooth (the sawtooth in the mesh phase),
     // so a round-off in the phase moves that jump by a step. The f32 solution's own error, CPU
@@ -797,26 +788,13 @@ fn tooth_friction_runs_alike_on_both_backends() {
         &FRICTION_F32,
         "friction: CPU f32 vs CPU f64",
     );
-    let w32 = compare(
-        &prep,
-        &gpu,
-        &cpu32,
-        &FRICTION_F32,
-        "friction: GPU f32 vs CPU f32",
-    );
-    let w64 = compare(
-        &prep,
-        &gpu,
-        &cpu64,
-        &FRICTION_F32,
-        "friction: GPU f32 vs CPU f64",
-    );
     eprintln!("tooth friction: CPU f32 against CPU f64 {}", e4(own));
-    eprintln!(
-        "{}: tooth friction, worst relative differences (mean, std, extremes, LDD cdf): vs CPU f32 {}, vs CPU f64 {}",
-        g.record.name,
-        e4(w32),
-        e4(w64)
+    f32_parity_of(
+        &g,
+        &prep,
+        (&gpu, &cpu32, &cpu64),
+        [&FRICTION_F32, &FRICTION_F32],
+        "tooth friction",
     );
 }
 
@@ -844,5 +822,5 @@ fn a_transmission_error_runs_alike_on_both_backends() {
         .meshes
         .iter()
         .all(|m| m.ste_sin_m[0] != 0.0 || m.ste_cos_m[0] != 0.0));
-    f32_parity(&g, &prep, &F32_VS_F32, "transmission error");
+    f32_parity(&g, &prep, [&F32_VS_F32, &F32_VS_F64], "transmission error");
 }

@@ -24,7 +24,7 @@ fn mode_name(m: &str) -> Option<&'static str> {
 
 /// A sharded run's parts, `RUN/part=I`, checked complete: every part of the manifests' count
 /// present, finished, and of one count. None when `run` has no parts.
-fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
+pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
     let Ok(entries) = std::fs::read_dir(run) else {
         return Ok(None);
     };

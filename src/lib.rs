@@ -15,6 +15,7 @@ pub mod output;
 pub mod pipeline;
 pub mod program;
 pub mod reduce;
+pub mod report;
 pub mod scenario;
 pub mod slurm;
 pub mod solve;

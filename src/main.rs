@@ -78,6 +78,24 @@ enum Command {
         /// --shard as the first time. A folder with nothing in it yet starts from the beginning.
         #[arg(long, value_name = "RUN", conflicts_with_all = ["out", "overwrite"])]
         resume: Option<PathBuf>,
+        /// At the end, analyse the study's modes into RUN/modal/ and write RUN/report.html
+        /// (see `drivelanes report`). Not with --shard: report the aggregated run instead.
+        #[arg(long, conflicts_with = "shard")]
+        report: bool,
+    },
+    /// Write one self-contained HTML page of a run folder (or a sharded run after `aggregate`):
+    /// study summary, lifetime damage chart and table, load-duration distributions, time traces
+    /// and spectra of series cases, the Campbell diagram where RUN/modal/ holds a modal
+    /// analysis, and the realised wind against its IEC target.
+    Report {
+        /// The run folder.
+        run: PathBuf,
+        /// The HTML file (default: RUN/report.html).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Open the report in the desktop's browser (xdg-open, or $BROWSER) once written.
+        #[arg(long)]
+        open: bool,
     },
     /// Validate a study and estimate its cost on this machine.
     Check {
@@ -588,6 +606,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             quiet,
             shard,
             resume,
+            report,
         } => {
             if threads == Some(0) {
                 return Err(Error::Usage("--threads must be at least 1".into()));
@@ -657,6 +676,48 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 );
             }
             print_lifetime(&s);
+            if report {
+                // The modal analysis is cheap next to the run, and the report draws its
+                // Campbell diagram.
+                let scenario = opts
+                    .scenario
+                    .as_deref()
+                    .unwrap_or(scenario::DEFAULT_SCENARIO);
+                drivelanes::modal::modal(
+                    scenario,
+                    &opts.overrides,
+                    None,
+                    Some(&s.out_dir.join("modal")),
+                    5.0,
+                )?;
+                let r = drivelanes::report::report(&s.out_dir, None)?;
+                println!();
+                println!(
+                    "report: {} ({} figures, {:.0} kB)",
+                    r.path.display(),
+                    r.figures,
+                    r.bytes as f64 / 1e3
+                );
+            }
+            Ok(())
+        }
+        Command::Report { run, out, open } => {
+            let r = drivelanes::report::report(&run, out.as_deref())?;
+            println!(
+                "report: {} ({} figures, {:.0} kB)",
+                r.path.display(),
+                r.figures,
+                r.bytes as f64 / 1e3
+            );
+            if open {
+                let opener = std::env::var("BROWSER").unwrap_or_else(|_| "xdg-open".into());
+                if let Err(e) = std::process::Command::new(&opener).arg(&r.path).spawn() {
+                    eprintln!(
+                        "could not start `{opener}` to open the report ({e}); open {} yourself",
+                        r.path.display()
+                    );
+                }
+            }
             Ok(())
         }
     }

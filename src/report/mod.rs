@@ -1,0 +1,884 @@
+//! `drivelanes report`: one self-contained HTML page (inline SVG and CSS; a few lines of script
+//! only make the damage table sortable) drawn from a finished run folder, for people rather
+//! than analytics tools. Every figure is computed from the run's own Parquet tables, so the
+//! page says nothing the tables do not.
+
+pub mod data;
+pub mod plots;
+
+use crate::error::{Error, Result};
+use data::{RunData, Trace};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The sections every report has, in order: (id, heading). A section without data says why.
+pub const SECTIONS: &[(&str, &str)] = &[
+    ("summary", "Study summary"),
+    ("damage", "Lifetime damage"),
+    ("damage-table", "Lifetime damage table"),
+    ("ldd", "Load-duration distributions"),
+    ("series", "Time series"),
+    ("spectra", "Spectra"),
+    ("campbell", "Campbell diagram"),
+    ("wind", "Wind"),
+];
+
+/// Channels drawn as time traces when a case has them, in this order.
+const TRACE_CHANNELS: &[&str] = &[
+    "wind_speed_mps",
+    "rotor_speed_rpm",
+    "generator_torque_nm",
+    "lss_torque_nm",
+    "hss_mesh_force_n",
+    "pitch_angle_rad",
+    "grid_voltage_pu",
+    "brake_torque_nm",
+];
+/// At most this many series cases are drawn (faulted cases first), to keep the page small.
+const MAX_SERIES_CASES: usize = 4;
+/// Time traces and spectra are decimated to the min and max of this many columns.
+const DRAW_COLUMNS: usize = 600;
+/// Spectra are drawn up to this frequency: the VDI 3834 band's upper edge.
+const SPECTRUM_TOP_HZ: f64 = 2000.0;
+/// Excitation marks drawn per spectrum: those at its strongest lines.
+const MAX_MARKS: usize = 12;
+
+pub struct Report {
+    pub path: PathBuf,
+    pub bytes: usize,
+    pub figures: usize,
+}
+
+/// Writes the report of run folder `run` to `out` (default `run/report.html`), through a
+/// temporary file so that a report is whole or absent.
+pub fn report(run: &Path, out: Option<&Path>) -> Result<Report> {
+    let data = data::load(run)?;
+    let mut page = Page::default();
+    summary(&data, &mut page);
+    damage(&data, &mut page)?;
+    load_duration(&data, &mut page)?;
+    series(&data, &mut page)?;
+    campbell(&data, &mut page)?;
+    wind(&data, &mut page)?;
+    let html = page.html(&data);
+    let path = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| run.join("report.html"));
+    let tmp = path.with_extension("html.partial");
+    std::fs::write(&tmp, &html).map_err(|e| Error::output(&tmp, e))?;
+    std::fs::rename(&tmp, &path).map_err(|e| Error::output(&path, e))?;
+    Ok(Report {
+        path,
+        bytes: html.len(),
+        figures: page.figures,
+    })
+}
+
+#[derive(Default)]
+struct Page {
+    sections: BTreeMap<&'static str, String>,
+    figures: usize,
+}
+
+impl Page {
+    fn push(&mut self, id: &'static str, html: &str) {
+        self.sections.entry(id).or_default().push_str(html);
+    }
+
+    fn figure(&mut self, id: &'static str, svg: &str, caption: &str) {
+        self.figures += 1;
+        self.push(
+            id,
+            &format!(
+                "<figure>{svg}<figcaption>{}</figcaption></figure>\n",
+                esc(caption)
+            ),
+        );
+    }
+
+    fn note(&mut self, id: &'static str, text: &str) {
+        self.push(id, &format!("<p class=\"note\">{}</p>\n", esc(text)));
+    }
+
+    fn html(&self, data: &RunData) -> String {
+        let study = data.manifests[0]["study"].as_str().unwrap_or("study");
+        let mut h = String::new();
+        let _ = write!(
+            h,
+            "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>drivelanes report: {}</title>\n<style>{CSS}</style>\n</head>\n<body>\n<h1>drivelanes report: {}</h1>\n<nav>",
+            esc(study),
+            esc(study)
+        );
+        for (id, title) in SECTIONS {
+            let _ = write!(h, "<a href=\"#{id}\">{}</a> ", esc(title));
+        }
+        h.push_str("</nav>\n");
+        for (id, title) in SECTIONS {
+            let _ = write!(
+                h,
+                "<section id=\"{id}\">\n<h2>{}</h2>\n{}</section>\n",
+                esc(title),
+                self.sections.get(id).map_or("", String::as_str)
+            );
+        }
+        let _ = write!(h, "<script>{SORT_SCRIPT}</script>\n</body>\n</html>\n");
+        h
+    }
+}
+
+const CSS: &str = "body{font-family:sans-serif;max-width:940px;margin:1em auto;padding:0 1em;color:#222}\
+nav a{margin-right:.8em}h2{border-bottom:1px solid #ccc;margin-top:1.6em}\
+figure{margin:1em 0}figcaption{font-size:.9em;color:#444}svg{max-width:100%;height:auto}\
+table{border-collapse:collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}\
+td.n{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}th{cursor:pointer;background:#f2f2f2}\
+.scroll{overflow-x:auto}.note{color:#555;font-style:italic}.grid{display:flex;flex-wrap:wrap;gap:8px}\
+.grid figure{width:460px;margin:0}dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px}\
+dt{font-weight:bold}dd{margin:0}";
+
+/// Click a column heading to sort by it; numeric columns sort by their exact values.
+const SORT_SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(th,i){th.addEventListener('click',function(){var b=th.closest('table').tBodies[0],r=Array.prototype.slice.call(b.rows),d=th.dataset.dir=th.dataset.dir==='a'?'d':'a',n=th.dataset.num==='1';r.sort(function(x,y){var p=x.cells[i],q=y.cells[i],u=n?parseFloat(p.dataset.value):p.textContent,v=n?parseFloat(q.dataset.value):q.textContent;if(n){u=isNaN(u)?-Infinity:u;v=isNaN(v)?-Infinity:v;return d==='a'?u-v:v-u}return d==='a'?u.localeCompare(v):v.localeCompare(u)});r.forEach(function(x){b.appendChild(x)})})});";
+
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn summary(d: &RunData, page: &mut Page) {
+    let m0 = &d.manifests[0];
+    let s = |v: &serde_json::Value, k: &str| v[k].as_str().unwrap_or("").to_string();
+    let mut statuses: BTreeMap<&str, usize> = BTreeMap::new();
+    for c in &d.cases {
+        *statuses.entry(c.status.as_str()).or_default() += 1;
+    }
+    let join = |f: &dyn Fn(&serde_json::Value) -> String| {
+        let mut v: Vec<String> = d
+            .manifests
+            .iter()
+            .map(f)
+            .filter(|x| !x.is_empty())
+            .collect();
+        v.sort();
+        v.dedup();
+        if v.is_empty() {
+            "none".to_string()
+        } else {
+            v.join(", ")
+        }
+    };
+    let wall: f64 = d
+        .manifests
+        .iter()
+        .filter_map(|m| m["wall_s"].as_f64())
+        .sum();
+    let steps: f64 = d
+        .manifests
+        .iter()
+        .filter_map(|m| m["lane_steps"].as_f64())
+        .sum();
+    let items: Vec<(&str, String)> = vec![
+        ("study", s(m0, "study")),
+        ("scenario", s(m0, "scenario")),
+        ("scenario SHA-256", s(m0, "scenario_sha256")),
+        (
+            "overrides",
+            join(&|m| {
+                m["overrides"]
+                    .as_array()
+                    .map(|a| {
+                        a.iter()
+                            .filter_map(|x| x.as_str())
+                            .collect::<Vec<_>>()
+                            .join(" ")
+                    })
+                    .unwrap_or_default()
+            }),
+        ),
+        ("cases", {
+            let parts: Vec<String> = statuses.iter().map(|(k, n)| format!("{n} {k}")).collect();
+            format!("{} in all: {}", d.cases.len(), parts.join(", "))
+        }),
+        ("parts", d.folders.len().to_string()),
+        ("backend", join(&|m| s(m, "backend"))),
+        (
+            "adapter",
+            join(&|m| m["adapter"]["name"].as_str().unwrap_or("").to_string()),
+        ),
+        ("precision", join(&|m| s(m, "precision"))),
+        ("wall time", format!("{wall:.1} s")),
+        (
+            "lane steps per second",
+            format!("{:.3e}", steps / wall.max(1e-9)),
+        ),
+        ("finished", join(&|m| s(m, "finished_utc"))),
+        ("drivelanes", join(&|m| s(m, "version"))),
+    ];
+    let mut h = String::from("<dl>\n");
+    for (k, v) in items {
+        let _ = writeln!(h, "<dt>{}</dt><dd>{}</dd>", esc(k), esc(&v));
+    }
+    h.push_str("</dl>\n");
+    page.push("summary", &h);
+}
+
+/// A number as the table shows it: four significant digits, the exact value beside it for
+/// sorting and checking.
+fn num_cell(v: Option<f64>, display: impl Fn(f64) -> String) -> String {
+    match v {
+        Some(x) if x.is_finite() => {
+            format!("<td class=\"n\" data-value=\"{x}\">{}</td>", display(x))
+        }
+        _ => "<td class=\"n\" data-value=\"\">–</td>".to_string(),
+    }
+}
+
+pub fn format_damage(x: f64) -> String {
+    format!("{x:.4e}")
+}
+
+pub fn format_change(x: f64) -> String {
+    format!("{x:+.2}")
+}
+
+fn designs_in_order(d: &RunData) -> Vec<String> {
+    let mut designs: Vec<String> = d.lifetime.iter().map(|r| r.design.clone()).collect();
+    designs.sort();
+    designs.dedup();
+    // The baseline first.
+    designs.sort_by_key(|x| *x != d.baseline);
+    designs
+}
+
+fn damage(d: &RunData, page: &mut Page) -> Result<()> {
+    let designs = designs_in_order(d);
+    let mut variants: Vec<String> = d.lifetime.iter().map(|r| r.variant.clone()).collect();
+    variants.dedup();
+    variants.sort();
+    variants.dedup();
+    for v in &variants {
+        let mut rows: Vec<String> = vec![];
+        let mut bars = vec![];
+        for r in d.lifetime.iter().filter(|r| &r.variant == v) {
+            let label = format!("{} · {}", r.component, r.mode);
+            let row = match rows.iter().position(|x| *x == label) {
+                Some(i) => i,
+                None => {
+                    rows.push(label);
+                    rows.len() - 1
+                }
+            };
+            let Some(damage) = r.damage else { continue };
+            bars.push(plots::DamageBar {
+                row,
+                series: designs.iter().position(|x| *x == r.design).unwrap_or(0),
+                damage,
+                ci: r.ci_low.zip(r.ci_high),
+                label: (r.design != d.baseline)
+                    .then_some(r.change_vs_baseline_pct)
+                    .flatten()
+                    .map(|c| format!("{c:+.1} %")),
+            });
+        }
+        if bars.iter().all(|b| b.damage <= 0.0) {
+            page.note(
+                "damage",
+                &format!("variant {v}: no positive damage to draw"),
+            );
+            continue;
+        }
+        let svg = plots::damage_bars(
+            &format!("Lifetime damage, variant {v}"),
+            &rows,
+            &designs,
+            &bars,
+        )?;
+        page.figure(
+            "damage",
+            &svg,
+            &format!(
+                "Lifetime Miner damage per component and failure mode of variant {v}, one bar per design; error bars span the seeds' confidence interval, labels give the change against the baseline {}.",
+                d.baseline
+            ),
+        );
+    }
+    let mut h = String::from(
+        "<div class=\"scroll\"><table class=\"sortable\" id=\"damage-values\">\n<thead><tr><th>design</th><th>variant</th><th>component</th><th>mode</th><th data-num=\"1\">damage</th><th data-num=\"1\">ci_low</th><th data-num=\"1\">ci_high</th><th data-num=\"1\">equivalent_load</th><th>unit</th><th data-num=\"1\">seeds</th><th data-num=\"1\">change_vs_baseline_pct</th></tr></thead>\n<tbody>\n",
+    );
+    for r in &d.lifetime {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}{}{}{}<td>{}</td>{}{}</tr>",
+            esc(&r.design),
+            esc(&r.variant),
+            esc(&r.component),
+            esc(&r.mode),
+            num_cell(r.damage, format_damage),
+            num_cell(r.ci_low, format_damage),
+            num_cell(r.ci_high, format_damage),
+            num_cell(Some(r.equivalent_load), format_damage),
+            esc(&r.unit),
+            num_cell(Some(r.seeds as f64), |x| format!("{x}")),
+            num_cell(r.change_vs_baseline_pct, format_change),
+        );
+    }
+    h.push_str("</tbody>\n</table></div>\n");
+    page.push("damage-table", "<p>Every row of lifetime.parquet; click a heading to sort. Numbers show four significant digits; each cell's <code>data-value</code> holds the exact value.</p>\n");
+    page.push("damage-table", &h);
+    Ok(())
+}
+
+/// Each case's weight in hours of operation per hour: its wind bin's probability (equal bins
+/// where the study has none) shared by the cases of the bin in its design and variant.
+fn case_weights(d: &RunData) -> BTreeMap<String, (String, f64)> {
+    let mut per_bin: BTreeMap<(String, String, u64), usize> = BTreeMap::new();
+    let mut bins: BTreeMap<(String, String), BTreeSet<u64>> = BTreeMap::new();
+    let ok = d.cases.iter().filter(|c| c.status == "ok");
+    for c in ok.clone() {
+        let key = (c.design.clone(), c.variant.clone());
+        *per_bin
+            .entry((key.0.clone(), key.1.clone(), c.wind_speed_mps.to_bits()))
+            .or_default() += 1;
+        bins.entry(key)
+            .or_default()
+            .insert(c.wind_speed_mps.to_bits());
+    }
+    let variants: BTreeSet<&str> = d.cases.iter().map(|c| c.variant.as_str()).collect();
+    ok.map(|c| {
+        let key = (c.design.clone(), c.variant.clone());
+        let p = c.probability.unwrap_or(1.0 / bins[&key].len() as f64);
+        let n = per_bin[&(key.0.clone(), key.1.clone(), c.wind_speed_mps.to_bits())];
+        let group = if variants.len() > 1 {
+            format!("{} / {}", c.design, c.variant)
+        } else {
+            c.design.clone()
+        };
+        (c.case_id.clone(), (group, p / n as f64 / c.duration_s))
+    })
+    .collect()
+}
+
+fn load_duration(d: &RunData, page: &mut Page) -> Result<()> {
+    let weights = case_weights(d);
+    // component -> group -> load bin (upper edge bits) -> revolutions per second of operation
+    let mut acc: BTreeMap<(String, String), BTreeMap<String, BTreeMap<u64, f64>>> = BTreeMap::new();
+    for r in d.ldd.iter().filter(|r| r.unit == "N") {
+        let Some((group, w)) = weights.get(&r.case_id) else {
+            continue;
+        };
+        *acc.entry((r.component.clone(), r.unit.clone()))
+            .or_default()
+            .entry(group.clone())
+            .or_default()
+            .entry(ordered(r.bin_hi))
+            .or_default() += w * r.revolutions;
+    }
+    if acc.is_empty() {
+        page.note(
+            "ldd",
+            "This run has no load-duration distributions of gear meshes or bearings.",
+        );
+        return Ok(());
+    }
+    page.push("ldd", "<div class=\"grid\">\n");
+    for ((component, unit), groups) in &acc {
+        let mut lines = vec![];
+        for (group, bins) in groups {
+            let mut cum = 0.0;
+            let mut pts = vec![];
+            // From the highest load down: the revolutions at or above each bin.
+            for (bits, revs) in bins.iter().rev() {
+                cum += revs * 3600.0;
+                let load = from_ordered(*bits);
+                if load.is_finite() && cum > 0.0 {
+                    pts.push((cum, load));
+                }
+            }
+            lines.push((group.clone(), pts));
+        }
+        let svg = plots::load_duration(component, unit, &lines)?;
+        page.figure(
+            "ldd",
+            &svg,
+            &format!("{component}: load (upper bin edge) against the shaft revolutions at or above it per hour of operation, cases weighted by their wind bin; one line per design."),
+        );
+    }
+    page.push("ldd", "</div>\n");
+    Ok(())
+}
+
+/// f64 keys that sort as the numbers do (for finite values and +inf).
+fn ordered(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
+fn from_ordered(k: u64) -> f64 {
+    f64::from_bits(if k >> 63 == 1 { k & !(1 << 63) } else { !k })
+}
+
+/// Min and max of each of `columns` equal slices, in time order: peaks survive decimation.
+pub fn decimate(t: &[f64], v: &[f64], columns: usize) -> Vec<(f64, f64)> {
+    let n = t.len().min(v.len());
+    if n <= 2 * columns {
+        return t.iter().copied().zip(v.iter().copied()).take(n).collect();
+    }
+    let mut out = Vec::with_capacity(2 * columns);
+    for c in 0..columns {
+        let (a, b) = (
+            c * n / columns,
+            ((c + 1) * n / columns).max(c * n / columns + 1),
+        );
+        let (mut lo, mut hi) = (a, a);
+        for i in a..b {
+            if v[i] < v[lo] {
+                lo = i;
+            }
+            if v[i] > v[hi] {
+                hi = i;
+            }
+        }
+        let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push((t[first], v[first]));
+        if second != first {
+            out.push((t[second], v[second]));
+        }
+    }
+    out
+}
+
+fn series(d: &RunData, page: &mut Page) -> Result<()> {
+    // Series cases are the cases with spectra; failing those, the cases named in series.parquet.
+    let mut candidates: Vec<&data::CaseInfo> = d
+        .cases
+        .iter()
+        .filter(|c| d.spectra.keys().any(|k| k.0 == c.case_id))
+        .collect();
+    if candidates.is_empty() && d.has_series {
+        let named = data::series_cases(&d.folders)?;
+        candidates = d
+            .cases
+            .iter()
+            .filter(|c| named.contains(&c.case_id))
+            .collect();
+    }
+    if candidates.is_empty() {
+        let why = "No case of this run wrote time series; run with --series (a case filter or `all`) to get traces and spectra.";
+        page.note("series", why);
+        page.note("spectra", why);
+        return Ok(());
+    }
+    // Faulted cases first: their events are what the traces are for.
+    candidates.sort_by_key(|c| c.fault == "none");
+    let shown: Vec<&data::CaseInfo> = candidates.into_iter().take(MAX_SERIES_CASES).collect();
+    let n_series = d
+        .cases
+        .iter()
+        .filter(|c| d.spectra.keys().any(|k| k.0 == c.case_id))
+        .count();
+    if n_series > shown.len() {
+        page.note(
+            "series",
+            &format!(
+                "{} of the run's {n_series} series cases are drawn, faulted cases first.",
+                shown.len()
+            ),
+        );
+    }
+    let case_set: BTreeSet<String> = shown.iter().map(|c| c.case_id.clone()).collect();
+    let mut channels: BTreeSet<String> = TRACE_CHANNELS.iter().map(|s| s.to_string()).collect();
+    channels.extend(d.spectra.keys().map(|k| k.1.clone()));
+    let traces = data::read_series(&d.folders, &case_set, &channels)?;
+    for c in &shown {
+        let trace = |ch: &str| traces.get(&(c.case_id.clone(), ch.to_string()));
+        let window = event_window(trace("grid_voltage_pu"), trace("brake_torque_nm"));
+        let _ = writeln!(
+            page.sections.entry("series").or_default(),
+            "<h3>{} (design {}, variant {}, {} m/s, fault {})</h3>",
+            esc(&c.case_id),
+            esc(&c.design),
+            esc(&c.variant),
+            c.wind_speed_mps,
+            esc(&c.fault)
+        );
+        for ch in TRACE_CHANNELS {
+            let Some(tr) = trace(ch) else { continue };
+            let (lo, hi) = match window {
+                Some((a, b)) => (
+                    tr.t_s.partition_point(|t| *t < a),
+                    tr.t_s.partition_point(|t| *t <= b),
+                ),
+                None => (0, tr.t_s.len()),
+            };
+            let (t, v) = (&tr.t_s[lo..hi], &tr.value[lo..hi]);
+            if v.iter().all(|x| *x == v[0]) && *ch != "rotor_speed_rpm" {
+                continue; // a constant (no fault, no brake) says nothing
+            }
+            let pts = decimate(t, v, DRAW_COLUMNS);
+            let note = if pts.len() < t.len() {
+                format!(
+                    "decimated: min and max of {DRAW_COLUMNS} columns of {} samples",
+                    t.len()
+                )
+            } else {
+                format!("all {} samples", t.len())
+            };
+            let svg = plots::trace(
+                &format!("{} · {ch}", c.case_id),
+                &channel_desc(ch),
+                &pts,
+                &note,
+            )?;
+            let span = match window {
+                Some((a, b)) => format!("around the event, {a:.2} s to {b:.2} s"),
+                None => "over the whole case".to_string(),
+            };
+            page.figure(
+                "series",
+                &svg,
+                &format!("{ch} of case {} {span}.", c.case_id),
+            );
+        }
+        for ((case, ch, unit), lines) in d
+            .spectra
+            .range((c.case_id.clone(), String::new(), String::new())..)
+        {
+            if *case != c.case_id {
+                break;
+            }
+            spectrum_figure(page, case, ch, unit, lines)?;
+            if let (Some(tr), Some(speed)) = (trace(ch), trace("rotor_speed_rpm")) {
+                let (lo, hi) = bounds(&speed.value);
+                if hi > 0.0 && (hi - lo) > 0.1 * hi {
+                    spectrogram_figure(page, case, ch, unit, tr, lo, hi)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn bounds(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        })
+}
+
+/// "name (unit)" from a channel name's unit suffix.
+fn channel_desc(ch: &str) -> String {
+    const UNITS: &[(&str, &str)] = &[
+        ("_mps", "m/s"),
+        ("_rpm", "rpm"),
+        ("_nm", "N m"),
+        ("_n", "N"),
+        ("_rad", "rad"),
+        ("_pu", "per unit"),
+        ("_w", "W"),
+    ];
+    UNITS
+        .iter()
+        .find(|(s, _)| ch.ends_with(s))
+        .map_or(ch.to_string(), |(_, u)| format!("{ch} ({u})"))
+}
+
+/// From 2 s before to 8 s after the first grid-voltage dip or brake application.
+fn event_window(voltage: Option<&Trace>, brake: Option<&Trace>) -> Option<(f64, f64)> {
+    let first = |tr: Option<&Trace>, hit: &dyn Fn(f64) -> bool| {
+        tr.and_then(|tr| tr.value.iter().position(|v| hit(*v)).map(|i| tr.t_s[i]))
+    };
+    let t = [first(voltage, &|v| v < 0.99), first(brake, &|v| v > 0.0)]
+        .into_iter()
+        .flatten()
+        .fold(f64::INFINITY, f64::min);
+    t.is_finite().then(|| ((t - 2.0).max(0.0), t + 8.0))
+}
+
+fn spectrum_figure(
+    page: &mut Page,
+    case: &str,
+    ch: &str,
+    unit: &str,
+    lines: &[data::SpectrumLine],
+) -> Result<()> {
+    let kept: Vec<&data::SpectrumLine> = lines
+        .iter()
+        .filter(|l| l.frequency_hz <= SPECTRUM_TOP_HZ)
+        .collect();
+    let f: Vec<f64> = kept.iter().map(|l| l.frequency_hz).collect();
+    let a: Vec<f64> = kept.iter().map(|l| l.amplitude).collect();
+    let pts = decimate(&f, &a, DRAW_COLUMNS);
+    let mut marked: Vec<&&data::SpectrumLine> =
+        kept.iter().filter(|l| !l.excitations.is_empty()).collect();
+    marked.sort_by(|x, y| y.amplitude.total_cmp(&x.amplitude));
+    let marks: Vec<(f64, String)> = marked
+        .iter()
+        .take(MAX_MARKS)
+        .map(|l| (l.frequency_hz, l.excitations.replace(' ', ", ")))
+        .collect();
+    let svg = plots::spectrum(
+        &format!("{case} · {ch}"),
+        &format!("amplitude ({unit})"),
+        &pts,
+        &marks,
+    )?;
+    page.figure(
+        "spectra",
+        &svg,
+        &format!(
+            "Welch amplitude spectrum of {ch} in case {case} up to {SPECTRUM_TOP_HZ} Hz; the strongest lines near a mesh, shaft or ripple order at the case's mean speed are marked with the orders' names{}.",
+            if pts.len() < f.len() { ", drawn as the max of each frequency column" } else { "" }
+        ),
+    );
+    Ok(())
+}
+
+/// Short-time amplitude spectra of a case whose speed changes: 48 Hann-windowed segments, each
+/// band the largest line in it.
+fn spectrogram_figure(
+    page: &mut Page,
+    case: &str,
+    ch: &str,
+    unit: &str,
+    tr: &Trace,
+    lo_rpm: f64,
+    hi_rpm: f64,
+) -> Result<()> {
+    const SEGMENTS: usize = 48;
+    const BANDS: usize = 64;
+    let n = tr.value.len();
+    if n < 2 * SEGMENTS || tr.t_s.len() < 2 {
+        return Ok(());
+    }
+    let dt = (tr.t_s[n - 1] - tr.t_s[0]) / (n - 1) as f64;
+    let seg = n / SEGMENTS;
+    let top = SPECTRUM_TOP_HZ.min(0.5 / dt);
+    let df_band = top / BANDS as f64;
+    let mut planner = rustfft::FftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(seg);
+    let window: Vec<f64> = (0..seg)
+        .map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / seg as f64).cos())
+        .collect();
+    let gain: f64 = window.iter().sum();
+    let mut cells = vec![vec![0.0; BANDS]; SEGMENTS];
+    let mut buf = vec![rustfft::num_complex::Complex::new(0.0, 0.0); seg];
+    for (s, row) in cells.iter_mut().enumerate() {
+        let x = &tr.value[s * seg..(s + 1) * seg];
+        let mean = x.iter().sum::<f64>() / seg as f64;
+        for (b, (v, w)) in buf.iter_mut().zip(x.iter().zip(&window)) {
+            *b = rustfft::num_complex::Complex::new((v - mean) * w, 0.0);
+        }
+        fft.process(&mut buf);
+        for (k, c) in buf.iter().enumerate().take(seg / 2 + 1).skip(1) {
+            let f = k as f64 / (seg as f64 * dt);
+            let band = (f / df_band) as usize;
+            if band < BANDS {
+                row[band] = f64::max(row[band], 2.0 * c.norm() / gain);
+            }
+        }
+    }
+    let times: Vec<f64> = (0..SEGMENTS).map(|s| tr.t_s[s * seg]).collect();
+    let freqs: Vec<f64> = (0..BANDS).map(|b| b as f64 * df_band).collect();
+    let svg = plots::spectrogram(
+        &format!("{case} · {ch} spectrogram"),
+        &times,
+        seg as f64 * dt,
+        &freqs,
+        df_band,
+        &cells,
+        unit,
+    )?;
+    page.figure(
+        "spectra",
+        &svg,
+        &format!(
+            "Spectrogram of {ch} in case {case}, whose rotor speed runs from {lo_rpm:.1} to {hi_rpm:.1} rpm: {SEGMENTS} Hann-windowed segments of {:.3} s, each {df_band:.1} Hz band coloured by its largest line in decades below the peak.",
+            seg as f64 * dt
+        ),
+    );
+    Ok(())
+}
+
+fn campbell(d: &RunData, page: &mut Page) -> Result<()> {
+    let Some(m) = &d.modal else {
+        page.note("campbell", "No modal analysis in this run folder: `drivelanes run --report` writes one to RUN/modal/, or run `drivelanes modal SCENARIO --out RUN/modal` and then `drivelanes report RUN`.");
+        return Ok(());
+    };
+    for (variant, modes) in &m.modes {
+        let lines: Vec<&data::CampbellLine> = m
+            .campbell
+            .iter()
+            .filter(|c| &c.variant == variant)
+            .collect();
+        let Some(first) = lines.first() else { continue };
+        let mut excitations: Vec<plots::CampbellExcitation> = vec![];
+        let mut seen = BTreeSet::new();
+        for l in &lines {
+            if seen.insert(l.excitation.clone()) {
+                excitations.push(plots::CampbellExcitation {
+                    kind: l.kind.clone(),
+                    hz_per_rotor_rpm: l.hz_per_rotor_rpm,
+                });
+            }
+        }
+        let crossings: Vec<(f64, f64, bool)> = lines.iter().filter_map(|l| l.crossing).collect();
+        let freqs: Vec<f64> = modes.iter().map(|m| m.0).collect();
+        let svg = plots::campbell(
+            &format!("Campbell diagram, variant {variant}"),
+            &excitations,
+            &freqs,
+            (first.min_rotor_speed_rpm, first.rated_rotor_speed_rpm),
+            &crossings,
+        )?;
+        let flagged: Vec<String> = lines
+            .iter()
+            .filter(|l| l.crossing.is_some_and(|c| c.2))
+            .map(|l| l.excitation.clone())
+            .collect();
+        page.figure(
+            "campbell",
+            &svg,
+            &format!(
+                "Excitation frequencies of variant {variant} against rotor speed with its natural frequencies; the operating range ({:.1} to {:.1} rpm) is shaded and crossings are circled, filled where within the margin of rated speed ({}).",
+                first.min_rotor_speed_rpm,
+                first.rated_rotor_speed_rpm,
+                if flagged.is_empty() { "none".to_string() } else { flagged.join(", ") }
+            ),
+        );
+    }
+    page.note(
+        "campbell",
+        &format!("From the modal tables in {}.", m.folder.display()),
+    );
+    Ok(())
+}
+
+/// The IEC normal turbulence intensity of the run's scenario, if it can still be loaded and is
+/// the scenario the run used.
+fn iec_reference_intensity(d: &RunData) -> std::result::Result<f64, String> {
+    let m = &d.manifests[0];
+    let label = m["scenario"].as_str().unwrap_or("");
+    let name = label
+        .strip_prefix("<embedded ")
+        .and_then(|s| s.strip_suffix('>'))
+        .unwrap_or(label);
+    let overrides: Vec<(String, String)> = m["overrides"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|x| x.as_str())
+                .filter_map(|x| crate::scenario::parse_override(x).ok())
+                .collect()
+        })
+        .unwrap_or_default();
+    let loaded = crate::scenario::load(Some(name), &overrides)
+        .map_err(|e| format!("the scenario `{name}` cannot be loaded here ({e})"))?;
+    if Some(loaded.hash.as_str()) != m["scenario_sha256"].as_str() {
+        return Err(format!("the scenario `{name}` has changed since the run"));
+    }
+    let iec = loaded
+        .base
+        .wind
+        .model
+        .iec()
+        .ok_or_else(|| "the study's wind model has no IEC turbulence".to_string())?;
+    crate::excitation::turbulence::reference_intensity(&iec.turbulence_category)
+        .ok_or_else(|| format!("unknown turbulence category {}", iec.turbulence_category))
+}
+
+fn wind(d: &RunData, page: &mut Page) -> Result<()> {
+    let mut means = vec![];
+    let mut tis = vec![];
+    for c in d.cases.iter().filter(|c| c.status == "ok") {
+        if let Some((mean, std)) = d.stats.get(&(c.case_id.clone(), "wind_speed_mps".into())) {
+            means.push((c.wind_speed_mps, *mean));
+            if *mean > 0.0 {
+                tis.push((c.wind_speed_mps, std / mean));
+            }
+        }
+    }
+    if means.is_empty() {
+        page.note("wind", "No wind statistics in this run.");
+        return Ok(());
+    }
+    let mut bins: Vec<f64> = means.iter().map(|p| p.0).collect();
+    bins.sort_by(f64::total_cmp);
+    bins.dedup();
+    let svg = plots::wind(
+        "Realised mean wind speed",
+        "mean wind speed (m/s)",
+        &means,
+        Some(("bin wind speed", bins.iter().map(|b| (*b, *b)).collect())),
+    )?;
+    page.push("wind", "<div class=\"grid\">\n");
+    page.figure(
+        "wind",
+        &svg,
+        "Each case's realised mean hub-height wind speed against its bin's speed.",
+    );
+    let target = iec_reference_intensity(d);
+    let line = target.as_ref().ok().map(|i_ref| {
+        let (lo, hi) = (bins[0], bins[bins.len() - 1]);
+        let pts: Vec<(f64, f64)> = (0..=40)
+            .map(|k| lo + (hi - lo) * k as f64 / 40.0)
+            .filter(|v| *v > 0.0)
+            .map(|v| (v, i_ref * (0.75 * v + 5.6) / v))
+            .collect();
+        ("IEC 61400-1 NTM target", pts)
+    });
+    let svg = plots::wind(
+        "Realised turbulence intensity",
+        "turbulence intensity (1)",
+        &tis,
+        line,
+    )?;
+    page.figure(
+        "wind",
+        &svg,
+        &match &target {
+            Ok(i) => format!("Each case's realised turbulence intensity (std / mean of the wind the rotor sees) against the IEC normal turbulence model, I_ref = {i}; rotor-effective wind is smoother than the point target."),
+            Err(why) => format!("Each case's realised turbulence intensity; no IEC target drawn: {why}."),
+        },
+    );
+    page.push("wind", "</div>\n");
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Decimation keeps every column's extremes, so the drawn trace has the series' own min
+    /// and max, in time order, and at most two points per column.
+    #[test]
+    fn decimation_keeps_the_extremes() {
+        let n = 100_003;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        let v: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.0137).sin() + if i == 77_777 { 5.0 } else { 0.0 })
+            .collect();
+        let d = decimate(&t, &v, 600);
+        assert!(d.len() <= 1200);
+        let (lo, hi) = bounds(&v);
+        assert_eq!(d.iter().map(|p| p.1).fold(f64::INFINITY, f64::min), lo);
+        assert_eq!(d.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max), hi);
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+        // Short series are drawn whole.
+        assert_eq!(decimate(&t[..1000], &v[..1000], 600).len(), 1000);
+    }
+
+    #[test]
+    fn ordered_keys_sort_as_numbers() {
+        let xs = [-3.5, -0.0, 0.0, 1e-300, 2.0, 1e300, f64::INFINITY];
+        let keys: Vec<u64> = xs.iter().map(|x| ordered(*x)).collect();
+        assert!(keys.windows(2).all(|w| w[0] <= w[1]));
+        for x in xs {
+            assert_eq!(from_ordered(ordered(x)).to_bits(), x.to_bits());
+        }
+    }
+}

@@ -157,6 +157,10 @@ impl Real for Counted {
         tick(1);
         Counted(self.0.abs())
     }
+    fn sqrt(self) -> Self {
+        tick(1);
+        Counted(self.0.sqrt())
+    }
     fn is_finite(self) -> bool {
         self.0.is_finite()
     }

@@ -162,3 +162,190 @@ fn in_production_the_bearing_force_channels_follow_the_mesh_force() {
     // One row per case (the two seeds), in newtons.
     assert_eq!(units, vec!["N".to_string(); 2]);
 }
+
+/// Time series of `channels` of the single series case in `dir`: channel -> values in time order.
+fn series_of(
+    dir: &std::path::Path,
+    channels: &[&str],
+) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let mut out: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
+    for r in rows(&dir.join("series.parquet")) {
+        let ch = s(&r, "channel");
+        if channels.contains(&ch.as_str()) {
+            out.entry(ch)
+                .or_default()
+                .push((f(&r, "t_s"), f(&r, "value")));
+        }
+    }
+    out.into_iter()
+        .map(|(k, mut v)| {
+            v.sort_by(|a, b| a.0.total_cmp(&b.0));
+            (k, v.into_iter().map(|p| p.1).collect())
+        })
+        .collect()
+}
+
+#[test]
+fn bearing_ratings_take_the_support_forces() {
+    let run = |tag: &str, scenario: &str| {
+        let out = temp_path(tag);
+        let o = drivelanes(&[
+            "run",
+            scenario,
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+            "--cases",
+            "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=2.2",
+            "--set",
+            "study.transient_s=2.0",
+            // Every step: block means would average the nonlinear law.
+            "--set",
+            "series.sample_rate_hz=0",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        out
+    };
+    let path = scenario_file("bending-bearings", &bending_text());
+    let bending = run("bending-bearings", path.to_str().unwrap());
+    let torsional = run("torsional-bearings", "nrel5mw-ripple");
+    let names = [
+        "hss_bearing_x_force_n",
+        "hss_bearing_y_force_n",
+        "hss_bearing_z_force_n",
+        "hs_a_load_n",
+        "hs_b_load_n",
+    ];
+    let sr = series_of(&bending, &names);
+    // The shares of a shaft on two supports: HS-A at -0.35 m alone on its side, HS-B and HS-C
+    // at 0.30 and 0.45 m sharing the other (mean 0.375 m) and the axial force (tapered, e =
+    // 0.43, X = 0.4, Y = 1.4; the defaults of the fatigue settings).
+    let (xl, xr) = (-0.35, 0.375);
+    let share_a = xr / (xr - xl);
+    let share_b = -xl / (xr - xl) / 2.0;
+    for k in 0..sr["hs_a_load_n"].len() {
+        let (fx, fy, fz) = (
+            sr["hss_bearing_x_force_n"][k],
+            sr["hss_bearing_y_force_n"][k],
+            sr["hss_bearing_z_force_n"][k],
+        );
+        let a = share_a * fx.hypot(fy);
+        let (fr, fa) = (share_b * fx.hypot(fy), 0.5 * fz.abs());
+        let b = if fa <= 0.43 * fr {
+            fr
+        } else {
+            0.4 * fr + 1.4 * fa
+        };
+        // The same law evaluated here and in the kernel, both in f64.
+        assert!(
+            (sr["hs_a_load_n"][k] / a - 1.0).abs() < 1e-9,
+            "sample {k}: {} against {a}, {fx} {fy} {fz}",
+            sr["hs_a_load_n"][k]
+        );
+        assert!((sr["hs_b_load_n"][k] / b - 1.0).abs() < 1e-9, "sample {k}");
+    }
+    // In the mean the support forces are the quasi-static reactions the torsional model rates
+    // its bearings by (1e-3 allowed for the two models' different mean mesh forces over a
+    // 0.2 s window; seen 2.4e-4). Their fluctuation is not the mesh force's: the gear's mass on
+    // its supports passes on little of the mesh-frequency content (printed, not asserted).
+    let (sb, st) = (stats(&bending), stats(&torsional));
+    let key = |dir: &std::path::Path, ch: &str| {
+        (
+            s(&rows(&dir.join("cases.parquet"))[0], "case_id"),
+            ch.to_string(),
+        )
+    };
+    for ch in ["hs_a_load_n", "hs_b_load_n", "ims_a_load_n", "ims_b_load_n"] {
+        let (b, t) = (sb[&key(&bending, ch)], st[&key(&torsional, ch)]);
+        assert!(
+            (b[0] / t[0] - 1.0).abs() < 1e-3,
+            "{ch}: mean {} against {}",
+            b[0],
+            t[0]
+        );
+        eprintln!(
+            "{ch}: mean {:.6e} / {:.6e}, std {:.4e} / {:.4e}",
+            b[0], t[0], b[1], t[1]
+        );
+    }
+}
+
+/// The HSS pinion on a 12-ball bearing (Hertzian contacts, cage turning at the fundamental
+/// train frequency): the support force carries the varying-compliance line at the ball-pass
+/// frequency Z f_cage (paper 000), which the linear bearing does not have.
+#[test]
+fn a_ball_bearing_passes_its_balls_at_z_times_the_cage_frequency() {
+    let (d, pitch, z) = (0.05f64, 0.30f64, 12.0);
+    let ball = format!(
+        "pinion_bearing = {{ stiffness_npm = [2.62e9, 1.023e9, 2.77e8], damping_nspm = [1.08e5, 1.08e5, 1.36e3], ball = {{ balls = {z}, contact_stiffness_npm15 = 1.0e12, ball_diameter_m = {d}, pitch_diameter_m = {pitch} }} }}"
+    );
+    let with_ball = bending_text().replace(
+        "pinion_bearing = { stiffness_npm = [2.62e9, 1.023e9, 2.77e8], damping_nspm = [1.08e5, 1.08e5, 1.36e3] }",
+        &ball,
+    );
+    assert_ne!(with_ball, bending_text());
+    let spectrum = |tag: &str, scenario: &str| {
+        let path = scenario_file(tag, scenario);
+        let out = temp_path(tag);
+        let o = drivelanes(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+            "--cases",
+            "variant=DT1,design=LC0,wind_speed_mps=16,seed=1",
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=4.0",
+            "--set",
+            "study.transient_s=2.0",
+            "--set",
+            "series.spectra=[\"hss_bearing_y_force_n\"]",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        let lines: Vec<(f64, f64)> = rows(&out.join("spectra.parquet"))
+            .iter()
+            .map(|r| (f(r, "frequency_hz"), f(r, "amplitude")))
+            .collect();
+        let st = stats(&out);
+        let id = s(&rows(&out.join("cases.parquet"))[0], "case_id");
+        (lines, st[&(id, "hss_speed_rpm".to_string())][0])
+    };
+    let (ball_lines, n_rpm) = spectrum("ball-bearing", &with_ball);
+    let (linear_lines, _) = spectrum("linear-bearing", &bending_text());
+    let cage = 0.5 * (1.0 - d / pitch);
+    let bpfo = z * cage * n_rpm / 60.0;
+    // 1 s Welch segments: 1 Hz lines; the line nearest the ball-pass frequency and its
+    // neighbours (the speed wanders by a few tenths of a percent over the record).
+    let near = |lines: &[(f64, f64)], f0: f64| {
+        lines
+            .iter()
+            .filter(|(fr, _)| (fr - f0).abs() <= 1.5)
+            .map(|l| l.1)
+            .fold(0.0f64, f64::max)
+    };
+    let (ball_peak, linear_peak) = (near(&ball_lines, bpfo), near(&linear_lines, bpfo));
+    // The background of the ball bearing's own spectrum between 0.6 and 1.4 times the
+    // ball-pass frequency, away from it.
+    let mut band: Vec<f64> = ball_lines
+        .iter()
+        .filter(|(fr, _)| (0.6 * bpfo..1.4 * bpfo).contains(fr) && (fr - bpfo).abs() > 3.0)
+        .map(|l| l.1)
+        .collect();
+    band.sort_by(f64::total_cmp);
+    let median = band[band.len() / 2];
+    eprintln!(
+        "BPFO {bpfo:.2} Hz: ball {ball_peak:.4e} N, linear {linear_peak:.4e} N, background {median:.4e} N"
+    );
+    assert!(ball_peak > 10.0 * median, "the ball-pass line stands out");
+    assert!(
+        ball_peak > 10.0 * linear_peak,
+        "and only with the ball bearing"
+    );
+}

@@ -723,12 +723,19 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
 fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
     // nrel5mw-bending's DT1 (19 DOFs: the HSS pinion and wheel translate on their bearings),
-    // with mass-centre offsets of 20 and 50 um on the pinion and the wheel, cut to 3 s, 18
-    // cases; the tolerances of the torsional model, for the same reasons.
-    let text = shipped("nrel5mw-bending").replace(
-        "pinion_mass_kg = 183.0",
-        "pinion_eccentricity_m = 2e-5\nwheel_eccentricity_m = 5e-5\npinion_mass_kg = 183.0",
-    );
+    // with mass-centre offsets of 20 and 50 um on the pinion and the wheel, the wheel on a
+    // 16-ball bearing (Hertzian contacts in a turning cage) and the six bearings rated from the
+    // support forces, cut to 3 s, 18 cases; the tolerances of the torsional model, for the
+    // same reasons.
+    let text = shipped("nrel5mw-bending")
+        .replace(
+            "pinion_mass_kg = 183.0",
+            "pinion_eccentricity_m = 2e-5\nwheel_eccentricity_m = 5e-5\npinion_mass_kg = 183.0",
+        )
+        .replace(
+            "damping_nspm = [1.08e5, 1.08e5, 1.36e3] }   # IMS-A+B+C",
+            "damping_nspm = [1.08e5, 1.08e5, 1.36e3], ball = { balls = 16, contact_stiffness_npm15 = 2.0e12, radial_clearance_m = 2e-6, ball_diameter_m = 0.06, pitch_diameter_m = 0.45 } }",
+        );
     let path = scenario_file("bending-gpu", &text);
     let path = path.to_str().unwrap();
     let prep = prepare(
@@ -740,6 +747,8 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     .unwrap();
     assert_eq!(prep.variants[0].model.program.dofs.len(), 19);
     assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
+    assert_eq!(prep.variants[0].model.program.ball_bearings.len(), 1);
+    assert_eq!(prep.variants[0].model.program.bearing_loads.len(), 6);
     f32_parity(
         &g,
         &prep,

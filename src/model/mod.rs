@@ -141,6 +141,9 @@ struct Builder {
     /// The current stage's static transmission error per mesh harmonic, m.
     transmission_error: Vec<f64>,
     unbalances: Vec<Unbalance>,
+    ball_bearings: Vec<BallBearing>,
+    /// Each translating gear's rotation DOF and its x, y, z support springs (GROUND: none).
+    supports: Vec<(u32, [u32; 3])>,
 }
 
 impl Builder {
@@ -194,11 +197,13 @@ impl Builder {
     }
 
     /// Returns the pinion's and the wheel's x and y DOFs and the direction of the line of action.
+    #[allow(clippy::too_many_arguments)]
     fn translations(
         &mut self,
         mesh: usize,
         pinion: &str,
         wheel: &str,
+        [pinion_rot, wheel_rot]: [u32; 2],
         bt: &ParallelBending,
         alpha_deg: f64,
         beta_deg: f64,
@@ -210,10 +215,17 @@ impl Builder {
         let phi = bt.centre_line_angle_deg.to_radians() + 0.5 * PI - alpha_t;
         let projection = [phi.cos(), phi.sin(), beta_b.tan()];
         let mut terms = vec![];
-        for (gear, mass, support, sign) in [
-            (pinion, bt.pinion_mass_kg, &bt.pinion_bearing, 1.0),
-            (wheel, bt.wheel_mass_kg, &bt.wheel_bearing, -1.0),
+        for (gear, rot, mass, support, sign) in [
+            (
+                pinion,
+                pinion_rot,
+                bt.pinion_mass_kg,
+                &bt.pinion_bearing,
+                1.0,
+            ),
+            (wheel, wheel_rot, bt.wheel_mass_kg, &bt.wheel_bearing, -1.0),
         ] {
+            let mut springs = [GROUND; 3];
             // A spur pair has no axial coupling: its gears get no axial DOF.
             let axes = if beta_b == 0.0 { 2 } else { 3 };
             for (axis, label) in ["x", "y", "z"].iter().enumerate().take(axes) {
@@ -230,11 +242,29 @@ impl Builder {
                     stiffness: support.stiffness_npm[axis],
                     damping: support.damping_nspm[axis],
                 });
+                springs[axis] = (self.springs.len() - 1) as u32;
                 self.spring_names.push(format!("{gear}_bearing_{label}"));
                 self.spring_is_force.push(true);
                 if projection[axis] != 0.0 {
                     terms.push((d, sign * projection[axis]));
                 }
+            }
+            self.supports.push((rot, springs));
+            if let Some(ball) = &support.ball {
+                // The cage turns with its own phase: the gear's angle times the train ratio.
+                let group = self.groups.len() as u32;
+                self.groups.push(PhaseGroup {
+                    dofs: [rot, rot],
+                    rate: [ball.cage_ratio(), 0.0],
+                    initial_phase_rad: 0.0,
+                });
+                self.ball_bearings.push(BallBearing {
+                    springs: [springs[0], springs[1]],
+                    phase_group: group,
+                    n_balls: ball.balls,
+                    contact_stiffness: ball.contact_stiffness_npm15,
+                    radial_clearance_m: ball.radial_clearance_m,
+                });
             }
         }
         let m = &mut self.meshes[mesh];
@@ -379,6 +409,8 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         spring_is_force: vec![],
         transmission_error: vec![],
         unbalances: vec![],
+        ball_bearings: vec![],
+        supports: vec![],
     };
     let rotor = b.dof("rotor".into(), study.turbine.rotor_inertia_kgm2, 1.0);
     let mut input: Option<u32> = None; // the next stage's input DOF when it is the previous output
@@ -586,6 +618,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         mesh_index,
                         &pinion_name,
                         &format!("{name}_wheel"),
+                        [pinion, wheel],
                         bt,
                         *alpha,
                         *beta,
@@ -768,16 +801,31 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         // The high-speed shaft's torque as the mesh puts it on the pinion.
         push!("hss_torque_nm", "N m", CH_MESH_FORCE, mesh as u32, rbp);
     }
-    let bearing_loads = bearing_loads(&study.fatigue.bearings, &parallel)?;
+    let bearing_loads = bearing_loads(&study.fatigue.bearings, &parallel, &b.supports)?;
     let first_bearing_channel = channels.len();
+    let mut dynamic_bearings = vec![];
     for bl in &bearing_loads {
-        push!(
-            &format!("{}_load_n", bl.name),
-            "N",
-            CH_MESH_FORCE,
-            bl.mesh as u32,
-            bl.load_per_mesh_force,
-        );
+        let name = format!("{}_load_n", bl.name);
+        match bl.dynamic {
+            // The gear translates: its support forces load the bearing as they come.
+            Some(load) => {
+                push!(
+                    &name,
+                    "N",
+                    CH_BEARING_LOAD,
+                    dynamic_bearings.len() as u32,
+                    1.0
+                );
+                dynamic_bearings.push(load);
+            }
+            None => push!(
+                &name,
+                "N",
+                CH_MESH_FORCE,
+                bl.mesh as u32,
+                bl.load_per_mesh_force,
+            ),
+        }
     }
 
     let header = Header {
@@ -818,6 +866,8 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         cq_table: aero.cq.clone(),
         electrical: electrical(study, &ctl),
         unbalances: std::mem::take(&mut b.unbalances),
+        bearing_loads: dynamic_bearings,
+        ball_bearings: std::mem::take(&mut b.ball_bearings),
     };
     check_kinematics(&program, &b.dof_names, &b.spring_names, &b.mesh_names)?;
 
@@ -1015,13 +1065,15 @@ pub fn dfig_rotor_current_reference(e: &Electrical, pole_pairs: f64, torque_nm: 
     )
 }
 
-struct BearingLoad {
+struct RatedBearing {
     name: String,
     mesh: usize,
     shaft_dof: u32,
     load_per_mesh_force: f64,
     dynamic_rating_n: f64,
     life_exponent: f64,
+    /// Where the gear translates on its supports: the load from their forces.
+    dynamic: Option<BearingLoad>,
 }
 
 /// Each bearing's equivalent dynamic load per unit mesh force. The mesh force along the
@@ -1031,10 +1083,15 @@ struct BearingLoad {
 /// shaft are statically indeterminate; this is the simplest split that keeps the total). The
 /// helix's axial force F_t tan(beta), F_t = F_bt cos(alpha_t), goes to the bearings marked axial,
 /// shared equally. P = X F_r + Y F_a (ISO 281) is then a fixed multiple of |F_bt|.
+/// Where the gear translates on bearing supports (a bending-torsional stage), the same shares
+/// apply to its support forces instead: F_r = share |(F_x, F_y)|, F_a = |F_z| / n_axial, which
+/// in equilibrium are the quasi-static values (|F_xy| = F_bt, F_z = F_bt tan(beta_b)) and
+/// otherwise carry the bearing's own dynamics.
 fn bearing_loads(
     specs: &[crate::scenario::BearingSpec],
     parallel: &[(String, usize, u32, u32, f64, f64, f64)],
-) -> Result<Vec<BearingLoad>> {
+    supports: &[(u32, [u32; 3])],
+) -> Result<Vec<RatedBearing>> {
     use crate::scenario::{BearingType, MeshGear};
     let mut out = vec![];
     for spec in specs {
@@ -1083,13 +1140,27 @@ fn bearing_loads(
             (1.0, 0.0),
             (spec.x, spec.y),
         );
-        out.push(BearingLoad {
+        let shaft_dof = match spec.gear {
+            MeshGear::Pinion => pinion,
+            MeshGear::Wheel => wheel,
+        };
+        let dynamic = supports
+            .iter()
+            .find(|(rot, _)| *rot == shaft_dof)
+            .map(|&(_, springs)| BearingLoad {
+                springs,
+                _pad: 0,
+                radial_share: fr.abs(),
+                axial_share: if spec.axial { 1.0 / n_axial } else { 0.0 },
+                e: spec.e,
+                x: spec.x,
+                y: spec.y,
+            });
+        out.push(RatedBearing {
             name: spec.name.clone(),
             mesh,
-            shaft_dof: match spec.gear {
-                MeshGear::Pinion => pinion,
-                MeshGear::Wheel => wheel,
-            },
+            shaft_dof,
+            dynamic,
             load_per_mesh_force: p,
             dynamic_rating_n: spec.dynamic_rating_n,
             life_exponent: match spec.kind {

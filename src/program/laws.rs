@@ -2,7 +2,7 @@
 //! and generic over precision, so that the kernels and the host's operating-point search agree.
 
 use super::real::Real;
-use super::{Controller, Header, AERO_HEIER};
+use super::{BearingLoad, Controller, Header, AERO_HEIER};
 
 /// Bilinear Cq(TSR, pitch) on the uniform grid of the header. Above the table's TSR range the
 /// last cell is extended linearly, so that a rotor spinning faster than the table still meets
@@ -167,4 +167,110 @@ pub fn controller_sample<R: Real>(
     let max_pitch_step = f(c.pitch_max_rate_radps) * dt;
     s.pitch_rad = (s.pitch_rad + (command - s.pitch_rad).clamp_to(-max_pitch_step, max_pitch_step))
         .clamp_to(f(c.pitch_min_rad), f(c.pitch_max_rad));
+}
+
+/// ISO 281's equivalent dynamic load P of one bearing from its gear's support forces; the
+/// switch at e is `fatigue::iso281::equivalent_dynamic_load`'s.
+#[inline(always)]
+pub fn bearing_equivalent_load<R: Real>(b: &BearingLoad, fx: R, fy: R, fz: R) -> R {
+    let radial = R::from_f64(b.radial_share) * (fx * fx + fy * fy).sqrt();
+    let axial = R::from_f64(b.axial_share) * fz.abs();
+    if axial == R::zero() || (radial > R::zero() && axial <= R::from_f64(b.e) * radial) {
+        radial
+    } else {
+        R::from_f64(b.x) * radial + R::from_f64(b.y) * axial
+    }
+}
+
+/// The balls' Hertzian contact forces on a gear centre at (x, y), as the support's load (the
+/// force on the gear is its negative): sum over balls of k delta^1.5 (cos, sin) theta_j where
+/// delta = x cos theta_j + y sin theta_j - clearance > 0. `balls` holds each ball's (cos, sin)
+/// of its place in the cage, 2 pi j / n; the cage angle comes as its cosine and sine.
+#[inline(always)]
+pub fn ball_contacts<R: Real>(
+    x: R,
+    y: R,
+    cage: (R, R),
+    balls: &[(R, R)],
+    k: R,
+    clearance: R,
+) -> (R, R) {
+    let (cc, sc) = cage;
+    let (mut lx, mut ly) = (R::zero(), R::zero());
+    for &(cj, sj) in balls {
+        let (c, s) = (cc * cj - sc * sj, sc * cj + cc * sj);
+        let d = (x * c + y * s - clearance).max(R::zero());
+        let f = k * d * d.sqrt();
+        lx = lx + f * c;
+        ly = ly + f * s;
+    }
+    (lx, ly)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Stribeck: a radially loaded ball bearing without clearance carries F_r = Z Q_max / 4.37,
+    /// Q_max = k delta^1.5 the load on the ball under the load line (Harris, Rolling Bearing
+    /// Analysis; 4.37 is 2 pi / int_{-pi/2}^{pi/2} cos^2.5 = 2 pi Gamma(2.25) / (sqrt(pi)
+    /// Gamma(1.75)) = 4.3700). With 360 balls the sum is that integral to 1e-6; Stribeck's
+    /// constant is given to 3 significant digits, so the tolerance is half its last digit,
+    /// 0.005 / 4.37 = 1.2e-3.
+    #[test]
+    fn ball_contacts_give_stribecks_load() {
+        let n = 360;
+        let balls: Vec<(f64, f64)> = (0..n)
+            .map(|j| {
+                let a = std::f64::consts::TAU * j as f64 / n as f64;
+                (a.cos(), a.sin())
+            })
+            .collect();
+        let (k, delta) = (1.0e10, 2.0e-5);
+        // Displaced along y: the load line is y, and no net x force by symmetry.
+        let (lx, ly) = ball_contacts(0.0, delta, (1.0, 0.0), &balls, k, 0.0);
+        let q_max = k * delta.powf(1.5);
+        assert!(lx.abs() < 1e-9 * ly, "{lx}");
+        let ratio = n as f64 * q_max / ly;
+        assert!((ratio - 4.37).abs() < 0.005, "Z Q_max / F_r = {ratio}");
+        // The same load whichever way the cage has turned, to the discreteness of 360 balls.
+        let turned = std::f64::consts::TAU / n as f64 * 0.37;
+        let (_, ly2) = ball_contacts(0.0, delta, (turned.cos(), turned.sin()), &balls, k, 0.0);
+        assert!((ly2 / ly - 1.0).abs() < 1e-5);
+        // With clearance c the balls meet the race only beyond it: no load within it.
+        let (lx0, ly0) = ball_contacts(3.0e-6, -4.0e-6, (1.0, 0.0), &balls, k, 5.1e-6);
+        assert_eq!((lx0, ly0), (0.0, 0.0));
+    }
+
+    #[test]
+    fn bearing_load_switches_like_iso281() {
+        let b = BearingLoad {
+            springs: [0, 1, 2],
+            _pad: 0,
+            radial_share: 0.6,
+            axial_share: 0.5,
+            e: 0.28,
+            x: 0.67,
+            y: 3.6,
+        };
+        for (fx, fy, fz) in [
+            (300.0, 400.0, 40.0),
+            (300.0, 400.0, 400.0),
+            (0.0, 0.0, 10.0),
+        ] {
+            let (fr, fa) = (0.6 * f64::hypot(fx, fy), 0.5 * fz);
+            let expect = crate::fatigue::iso281::equivalent_dynamic_load(
+                fr,
+                fa,
+                0.28,
+                (1.0, 0.0),
+                (0.67, 3.6),
+            );
+            let got = bearing_equivalent_load(&b, fx, fy, fz);
+            assert!(
+                (got - expect).abs() <= 1e-12 * expect.abs(),
+                "{got} {expect}"
+            );
+        }
+    }
 }

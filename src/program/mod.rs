@@ -188,6 +188,10 @@ pub const CH_BRAKE_TORQUE: u32 = 8;
 /// The grid voltage as a fraction of nominal (1 outside dips).
 pub const CH_GRID_VOLTAGE: u32 = 9;
 
+/// ISO 281's equivalent dynamic load of one bearing from its gear's support forces (`index`
+/// into `LaneProgram::bearing_loads`).
+pub const CH_BEARING_LOAD: u32 = 10;
+
 /// Generator models.
 pub const GEN_PMSG: u32 = 0;
 pub const GEN_INDUCTION: u32 = 1;
@@ -346,6 +350,46 @@ pub struct LaneProgram {
     pub electrical: Electrical,
     /// Mass-centre offsets of translating gears.
     pub unbalances: Vec<Unbalance>,
+    /// Bearings rated from the dynamic support forces (CH_BEARING_LOAD channels).
+    pub bearing_loads: Vec<BearingLoad>,
+    /// Gear supports whose x and y stiffness is a rolling-element ball bearing's contacts.
+    pub ball_bearings: Vec<BallBearing>,
+}
+
+/// One bearing's share of its gear's support forces and its ISO 281 factors: F_r =
+/// radial_share |(F_x, F_y)|, F_a = axial_share |F_z|, and P = F_r where F_a / F_r <= e, else
+/// x F_r + y F_a. The shares are the static reactions of the shaft on its bearings (a beam on
+/// two supports), so that in equilibrium P is the quasi-static rating's load.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct BearingLoad {
+    /// The gear's x, y and axial support springs; GROUND where the gear has no axial DOF.
+    pub springs: [u32; 3],
+    pub _pad: u32,
+    pub radial_share: f64,
+    pub axial_share: f64,
+    pub e: f64,
+    pub x: f64,
+    pub y: f64,
+}
+
+/// A deep-groove ball bearing under a gear (paper 000): `n_balls` balls spaced evenly in a cage
+/// that turns at the phase of `phase_group` (the fundamental train frequency of the inner ring's
+/// shaft, outer ring fixed). Ball j at theta_j = cage + 2 pi j / n_balls is compressed by
+/// delta_j = x cos theta_j + y sin theta_j - radial_clearance and pushes back with the Hertzian
+/// point contact k delta_j^1.5 where delta_j > 0. In the time domain this replaces the x and y
+/// stiffness of the two support springs (their damping stays); the modal analysis and the static
+/// deflection keep the springs' linear stiffness as the bearing's linearisation.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct BallBearing {
+    /// The x and y support springs of the gear (to ground, on its x and y DOFs).
+    pub springs: [u32; 2],
+    pub phase_group: u32,
+    pub n_balls: u32,
+    /// Hertzian contact stiffness of one ball between both races, N/m^1.5.
+    pub contact_stiffness: f64,
+    pub radial_clearance_m: f64,
 }
 
 /// A gear whose mass centre sits `mass_eccentricity_kgm / m` off its axis: the centrifugal force
@@ -371,7 +415,8 @@ impl LaneProgram {
     /// Highest mesh-stiffness harmonic any mesh uses: both kernels compute this many.
     pub fn n_stiffness_harmonics(&self) -> usize {
         // An unbalance needs its group's first harmonic: the gear's own sine and cosine.
-        let unbalanced = usize::from(!self.unbalances.is_empty());
+        // So does a ball bearing: the cage's.
+        let unbalanced = usize::from(!self.unbalances.is_empty() || !self.ball_bearings.is_empty());
         self.meshes
             .iter()
             .flat_map(|m| {
@@ -412,6 +457,8 @@ impl LaneProgram {
             bytemuck::cast_slice(&self.cq_table),
             bytemuck::bytes_of(&self.electrical),
             bytemuck::cast_slice(&self.unbalances),
+            bytemuck::cast_slice(&self.bearing_loads),
+            bytemuck::cast_slice(&self.ball_bearings),
         ]
     }
 }
@@ -434,6 +481,8 @@ mod tests {
         assert_eq!(std::mem::size_of::<Channel>(), 16);
         assert_eq!(std::mem::size_of::<Ldd>(), 16 + 4 * 8);
         assert_eq!(std::mem::size_of::<Unbalance>(), 4 * 4 + 8);
+        assert_eq!(std::mem::size_of::<BearingLoad>(), 4 * 4 + 5 * 8);
+        assert_eq!(std::mem::size_of::<BallBearing>(), 4 * 4 + 2 * 8);
         assert_eq!(std::mem::size_of::<Header>(), 22 * 4 + 9 * 8);
     }
 }

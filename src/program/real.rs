@@ -27,6 +27,7 @@ pub trait Real:
     fn floor(self) -> Self;
     fn exp(self) -> Self;
     fn abs(self) -> Self;
+    fn sqrt(self) -> Self;
     fn is_finite(self) -> bool;
     fn max(self, o: Self) -> Self;
     fn min(self, o: Self) -> Self;
@@ -63,6 +64,10 @@ macro_rules! impl_real {
             #[inline(always)]
             fn abs(self) -> Self {
                 <$t>::abs(self)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
             }
             #[inline(always)]
             fn is_finite(self) -> bool {

@@ -227,6 +227,35 @@ pub struct ParallelBending {
 pub struct BearingSupport {
     pub stiffness_npm: [f64; 3],
     pub damping_nspm: [f64; 3],
+    /// A rolling-element ball bearing in place of the x and y stiffness in the time domain
+    /// (paper 000); `stiffness_npm` stays its linearisation for the modal analysis.
+    #[serde(default)]
+    pub ball: Option<BallBearingSpec>,
+}
+
+/// A deep-groove ball bearing: Hertzian ball contacts in a turning cage, outer ring fixed.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallBearingSpec {
+    pub balls: u32,
+    /// One ball's Hertzian contact stiffness between both races, N/m^1.5.
+    pub contact_stiffness_npm15: f64,
+    #[serde(default)]
+    pub radial_clearance_m: f64,
+    pub ball_diameter_m: f64,
+    pub pitch_diameter_m: f64,
+    #[serde(default)]
+    pub contact_angle_deg: f64,
+}
+
+impl BallBearingSpec {
+    /// The cage's speed over the inner ring's (the fundamental train frequency over the shaft's),
+    /// outer ring fixed: (1 - d cos(alpha) / D) / 2.
+    pub fn cage_ratio(&self) -> f64 {
+        0.5 * (1.0
+            - self.ball_diameter_m * self.contact_angle_deg.to_radians().cos()
+                / self.pitch_diameter_m)
+    }
 }
 
 impl Stage {

@@ -855,6 +855,39 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                                 ));
                             }
                         }
+                        if let Some(ball) = &b.ball {
+                            let kb = |f: &str| k(&format!("bending.{gear}_bearing.ball.{f}"));
+                            if !(3..=64).contains(&ball.balls) {
+                                return Err(c.fail(
+                                    &kb("balls"),
+                                    format!("{} balls", ball.balls),
+                                    "3 to 64 balls",
+                                ));
+                            }
+                            c.positive(
+                                &kb("contact_stiffness_npm15"),
+                                ball.contact_stiffness_npm15,
+                            )?;
+                            c.range(
+                                &kb("radial_clearance_m"),
+                                ball.radial_clearance_m,
+                                0.0,
+                                1e-3,
+                            )?;
+                            c.positive(&kb("ball_diameter_m"), ball.ball_diameter_m)?;
+                            c.positive(&kb("pitch_diameter_m"), ball.pitch_diameter_m)?;
+                            if ball.ball_diameter_m >= ball.pitch_diameter_m {
+                                return Err(c.fail(
+                                    &kb("ball_diameter_m"),
+                                    format!(
+                                        "balls of {} m on a pitch circle of {} m",
+                                        ball.ball_diameter_m, ball.pitch_diameter_m
+                                    ),
+                                    "a ball diameter smaller than the pitch diameter",
+                                ));
+                            }
+                            c.range(&kb("contact_angle_deg"), ball.contact_angle_deg, 0.0, 45.0)?;
+                        }
                     }
                 }
                 for (f, z) in [("teeth_wheel", teeth_wheel), ("teeth_pinion", teeth_pinion)] {

@@ -8,7 +8,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
-use crate::program::laws::{aero_torque, controller_sample, tracking_sample, ControllerState};
+use crate::program::laws::{
+    aero_torque, ball_contacts, bearing_equivalent_load, controller_sample, tracking_sample,
+    ControllerState,
+};
 use crate::program::real::{sin_cos, Real};
 use crate::program::*;
 use rayon::prelude::*;
@@ -32,6 +35,8 @@ struct Kernel<R: Real> {
     meshes: Vec<KMesh<R>>,
     /// (rotation, x, y, phase group, m e) of each unbalanced gear.
     unbalances: Vec<(usize, usize, usize, usize, R)>,
+    balls: Vec<KBall<R>>,
+    bearing_loads: Vec<BearingLoad>,
     groups: Vec<([usize; 2], [R; 2])>,
     group_phase0: Vec<R>,
     h_ratio_gen: f64,
@@ -68,6 +73,18 @@ struct ElectricalR<R> {
     brake: R,
     brake_full: R,
     inv_brake_span: R,
+}
+
+/// A ball bearing: its gear's x and y DOFs and support springs, the cage's phase group, each
+/// ball's (cos, sin) of its place in the cage, contact stiffness and clearance.
+struct KBall<R> {
+    x: usize,
+    y: usize,
+    springs: [usize; 2],
+    group: usize,
+    places: Vec<(R, R)>,
+    k: R,
+    clearance: R,
 }
 
 struct KMesh<R> {
@@ -122,17 +139,42 @@ impl<R: Real> Kernel<R> {
             springs: p
                 .springs
                 .iter()
-                .map(|s| {
+                .enumerate()
+                .map(|(i, s)| {
+                    // A ball bearing's contacts stand in for its springs' stiffness.
+                    let balls = p
+                        .ball_bearings
+                        .iter()
+                        .any(|b| b.springs.contains(&(i as u32)));
                     (
                         s.a as usize,
                         ground(s.b),
                         f(s.s_a),
                         f(s.s_b),
-                        f(s.stiffness),
+                        f(if balls { 0.0 } else { s.stiffness }),
                         f(s.damping),
                     )
                 })
                 .collect(),
+            balls: p
+                .ball_bearings
+                .iter()
+                .map(|b| KBall {
+                    x: p.springs[b.springs[0] as usize].a as usize,
+                    y: p.springs[b.springs[1] as usize].a as usize,
+                    springs: b.springs.map(|s| s as usize),
+                    group: b.phase_group as usize,
+                    places: (0..b.n_balls)
+                        .map(|j| {
+                            let a = std::f64::consts::TAU * j as f64 / b.n_balls as f64;
+                            (f(a.cos()), f(a.sin()))
+                        })
+                        .collect(),
+                    k: f(b.contact_stiffness),
+                    clearance: f(b.radial_clearance_m),
+                })
+                .collect(),
+            bearing_loads: p.bearing_loads.clone(),
             meshes: p
                 .meshes
                 .iter()
@@ -389,6 +431,21 @@ impl<R: Real> Kernel<R> {
                 (ps, pc) = next_harmonic((ps, pc), (s1, c1));
             }
         }
+        for b in &self.balls {
+            let (mut lx, mut ly) = (zero, zero);
+            for l in 0..BLOCK {
+                let cage = (s.harm_cos[b.group][0][l], s.harm_sin[b.group][0][l]);
+                (lx[l], ly[l]) =
+                    ball_contacts(psi[b.x][l], psi[b.y][l], cage, &b.places, b.k, b.clearance);
+            }
+            s.q[b.x] = zip2(s.q[b.x], lx, |q, f| q - f);
+            s.q[b.y] = zip2(s.q[b.y], ly, |q, f| q - f);
+            if RECORD {
+                // The support's load is the contacts' and the springs' damping together.
+                rec.spring[b.springs[0]] = zip2(rec.spring[b.springs[0]], lx, |a, b| a + b);
+                rec.spring[b.springs[1]] = zip2(rec.spring[b.springs[1]], ly, |a, b| a + b);
+            }
+        }
         for (mi, m) in self.meshes.iter().enumerate() {
             let (mut delta, mut rate) = (zero, zero);
             for &(d, gj) in &m.terms {
@@ -613,6 +670,22 @@ impl<R: Real> Kernel<R> {
                 let w = &rec.omega[self.h.generator_dof as usize];
                 for l in 0..BLOCK {
                     out[l] = scale * rec.gen[l] * w[l];
+                }
+                return;
+            }
+            CH_BEARING_LOAD => {
+                let b = &self.bearing_loads[c.index as usize];
+                let force = |k: usize, l: usize| {
+                    let sp = b.springs[k];
+                    if sp == GROUND {
+                        R::zero()
+                    } else {
+                        rec.spring[sp as usize][l]
+                    }
+                };
+                for l in 0..BLOCK {
+                    out[l] =
+                        scale * bearing_equivalent_load(b, force(0, l), force(1, l), force(2, l));
                 }
                 return;
             }

@@ -64,6 +64,8 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         cq_table: vec![0.0; 4],
         electrical: Zeroable::zeroed(),
         unbalances: vec![],
+        bearing_loads: vec![],
+        ball_bearings: vec![],
     }
 }
 

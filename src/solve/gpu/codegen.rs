@@ -455,10 +455,12 @@ fn rhs(
         w(&mut o, format!("var {pf}q{i} = ZERO;"));
     }
     for (si, sp) in p.springs.iter().enumerate() {
+        // A ball bearing's contacts stand in for its springs' stiffness.
+        let balls = ball_of_spring(p, si).is_some();
         let (a, sa, k, c) = (
             sp.a as usize,
             l.of(sp.s_a),
-            l.of(sp.stiffness),
+            l.of(if balls { 0.0 } else { sp.stiffness }),
             l.of(sp.damping),
         );
         if sp.b == GROUND {
@@ -511,6 +513,54 @@ fn rhs(
                 );
             }
         }
+    }
+    for (bi, b) in p.ball_bearings.iter().enumerate() {
+        // The balls' Hertzian contacts, in the CPU kernel's order (program::laws::ball_contacts).
+        let (x, y, gi) = (
+            p.springs[b.springs[0] as usize].a,
+            p.springs[b.springs[1] as usize].a,
+            b.phase_group,
+        );
+        w(&mut o, format!("var {pf}bx{bi} = ZERO;"));
+        w(&mut o, format!("var {pf}by{bi} = ZERO;"));
+        for j in 0..b.n_balls {
+            let a = std::f64::consts::TAU * j as f64 / b.n_balls as f64;
+            let (cj, sj) = (l.of(a.cos()), l.of(a.sin()));
+            w(
+                &mut o,
+                format!("let {pf}bc{bi}_{j} = {pf}hc{gi}_0 * {cj} - {pf}hs{gi}_0 * {sj};"),
+            );
+            w(
+                &mut o,
+                format!("let {pf}bs{bi}_{j} = {pf}hs{gi}_0 * {cj} + {pf}hc{gi}_0 * {sj};"),
+            );
+            w(
+                &mut o,
+                format!(
+                    "let {pf}bd{bi}_{j} = max({} * {pf}bc{bi}_{j} + {} * {pf}bs{bi}_{j} - {}, ZERO);",
+                    input(x as usize),
+                    input(y as usize),
+                    l.of(b.radial_clearance_m)
+                ),
+            );
+            w(
+                &mut o,
+                format!(
+                    "let {pf}bf{bi}_{j} = {} * {pf}bd{bi}_{j} * sqrt({pf}bd{bi}_{j});",
+                    l.of(b.contact_stiffness)
+                ),
+            );
+            w(
+                &mut o,
+                format!("{pf}bx{bi} = {pf}bx{bi} + {pf}bf{bi}_{j} * {pf}bc{bi}_{j};"),
+            );
+            w(
+                &mut o,
+                format!("{pf}by{bi} = {pf}by{bi} + {pf}bf{bi}_{j} * {pf}bs{bi}_{j};"),
+            );
+        }
+        w(&mut o, format!("{pf}q{x} = {pf}q{x} - {pf}bx{bi};"));
+        w(&mut o, format!("{pf}q{y} = {pf}q{y} - {pf}by{bi};"));
     }
     for (mi, m) in p.meshes.iter().enumerate() {
         let terms: Vec<(usize, f64)> = m.terms().collect();
@@ -845,12 +895,54 @@ fn rhs(
 }
 
 /// The channel values recorded at stage 0, as the CPU kernel's `channel_values` computes them.
+/// The ball bearing whose contacts replace spring `si`'s stiffness, and the axis (0 x, 1 y).
+fn ball_of_spring(p: &LaneProgram, si: usize) -> Option<(usize, usize)> {
+    p.ball_bearings.iter().enumerate().find_map(|(bi, b)| {
+        b.springs
+            .iter()
+            .position(|&s| s as usize == si)
+            .map(|axis| (bi, axis))
+    })
+}
+
+/// A support spring's load at stage 0: with a ball bearing's contacts where it has them.
+fn support_load(p: &LaneProgram, si: usize) -> String {
+    match ball_of_spring(p, si) {
+        Some((bi, axis)) => format!("(s0_ld{si} + s0_b{}{bi})", ["x", "y"][axis]),
+        None => format!("s0_ld{si}"),
+    }
+}
+
 fn channel_expr(p: &LaneProgram, l: Lit, c: &Channel) -> String {
     let sc = l.of(c.scale);
     let i = c.index;
     let q = match c.kind {
         CH_DOF_SPEED => format!("s0_om{i}"),
-        CH_SPRING_LOAD => format!("s0_ld{i}"),
+        CH_SPRING_LOAD => support_load(p, i as usize),
+        CH_BEARING_LOAD => {
+            // program::laws::bearing_equivalent_load, as one expression.
+            let b = &p.bearing_loads[i as usize];
+            let f = |k: usize| {
+                if b.springs[k] == GROUND {
+                    "ZERO".to_string()
+                } else {
+                    support_load(p, b.springs[k] as usize)
+                }
+            };
+            let fr = format!(
+                "({} * sqrt({x} * {x} + {y} * {y}))",
+                l.of(b.radial_share),
+                x = f(0),
+                y = f(1)
+            );
+            let fa = format!("({} * abs({}))", l.of(b.axial_share), f(2));
+            format!(
+                "select({} * {fr} + {} * {fa}, {fr}, {fa} == ZERO || ({fr} > ZERO && {fa} <= {} * {fr}))",
+                l.of(b.x),
+                l.of(b.y),
+                l.of(b.e)
+            )
+        }
         CH_MESH_FORCE => format!("s0_f{i}"),
         CH_AERO_TORQUE => "s0_aero".into(),
         CH_GENERATOR_TORQUE => "s0_gt".into(),

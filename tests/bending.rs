@@ -227,7 +227,7 @@ fn bearing_ratings_take_the_support_forces() {
     let (xl, xr) = (-0.35, 0.375);
     let share_a = xr / (xr - xl);
     let share_b = -xl / (xr - xl) / 2.0;
-    for k in 0..sr["hs_a_load_n"].len() {
+    for (k, &load_a) in sr["hs_a_load_n"].iter().enumerate() {
         let (fx, fy, fz) = (
             sr["hss_bearing_x_force_n"][k],
             sr["hss_bearing_y_force_n"][k],

@@ -196,6 +196,42 @@ impl Builder {
         });
     }
 
+    /// A linear bearing support on axis `axis` of `support`: a spring from translation `d` to
+    /// ground, or to `to` scaled by `s_b` (a planet's pin on the turning carrier). Returns the
+    /// spring's index.
+    fn support(
+        &mut self,
+        name: String,
+        d: u32,
+        to: u32,
+        s_b: f64,
+        support: &crate::scenario::BearingSupport,
+        axis: usize,
+    ) -> u32 {
+        self.springs.push(Spring {
+            a: d,
+            b: to,
+            s_a: 1.0,
+            s_b,
+            stiffness: support.stiffness_npm[axis],
+            damping: support.damping_nspm[axis],
+        });
+        self.spring_names.push(name);
+        self.spring_is_force.push(true);
+        (self.springs.len() - 1) as u32
+    }
+
+    /// Replaces mesh `mesh`'s projection; its damping stays the one set from its first terms.
+    fn set_terms(&mut self, mesh: usize, terms: &[(u32, f64)]) {
+        let m = &mut self.meshes[mesh];
+        m.dofs = [0; MAX_MESH_DOFS];
+        m.g = [0.0; MAX_MESH_DOFS];
+        for (j, &(d, g)) in terms.iter().enumerate() {
+            m.dofs[j] = d;
+            m.g[j] = g;
+        }
+    }
+
     /// Returns the pinion's and the wheel's x and y DOFs and the direction of the line of action.
     #[allow(clippy::too_many_arguments)]
     fn translations(
@@ -448,9 +484,18 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 ring_planet_stiffness_npm,
                 output_shaft,
                 face_width_m,
+                bending,
                 ..
             } => {
-                let carrier_j = carrier_inertia_kgm2 + *planets as f64 * planet_mass_kg * rc * rc;
+                let bt = bending.as_deref();
+                // Bending-torsional, the planets' tangential translations carry their mass
+                // round with the carrier; torsional, the carrier does.
+                let carrier_j = carrier_inertia_kgm2
+                    + if bt.is_some() {
+                        0.0
+                    } else {
+                        *planets as f64 * planet_mass_kg * rc * rc
+                    };
                 let carrier = match input.take() {
                     Some(dof) => {
                         b.dofs[dof as usize].inertia += carrier_j;
@@ -472,6 +517,34 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 let sun_ratio = ratio * (1.0 + zr / zs);
                 let planet_ratio = ratio * (1.0 - zr / zp);
                 let sun = b.dof(format!("{name}_sun"), *sun_inertia_kgm2, sun_ratio);
+                let beta_b = {
+                    let bt = beta.to_radians();
+                    let alpha_t = (alpha.to_radians().tan() / bt.cos()).atan();
+                    (bt.tan() * alpha_t.cos()).atan()
+                };
+                // The sun's translations, x, y (and z where the teeth are helical).
+                let sun_xyz: Option<Vec<u32>> = bt.map(|bt| {
+                    let axes = if beta_b == 0.0 { 2 } else { 3 };
+                    let mut dofs = vec![];
+                    let mut springs = [GROUND; 3];
+                    for (axis, label) in ["x", "y", "z"].iter().enumerate().take(axes) {
+                        let d = b.dof(format!("{name}_sun_{label}"), bt.sun_mass_kg, 0.0);
+                        springs[axis] = b.support(
+                            format!("{name}_sun_bearing_{label}"),
+                            d,
+                            GROUND,
+                            1.0,
+                            &bt.sun_bearing,
+                            axis,
+                        );
+                        dofs.push(d);
+                    }
+                    b.supports.push((sun, springs));
+                    dofs
+                });
+                // Operating pressure angles of the two meshes, from the centre distance.
+                let alpha_ws = ((rbs + rbp) / rc).acos();
+                let alpha_wr = ((rbr - rbp) / rc).acos();
                 let group = b.groups.len() as u32;
                 b.groups.push(PhaseGroup {
                     dofs: [carrier, carrier],
@@ -485,6 +558,35 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         planet_ratio,
                     );
                     let psi = 2.0 * PI * p as f64 / *planets as f64;
+                    // The planet's centre radially and tangentially in the carrier's frame (and
+                    // axially): its tangential bearing runs to the carrier's pin, which the
+                    // carrier's rotation carries round at the radius rc.
+                    let planet_rtz: Option<Vec<u32>> = bt.map(|bt| {
+                        let axes = if beta_b == 0.0 { 2 } else { 3 };
+                        let mut dofs = vec![];
+                        for (axis, label) in ["r", "t", "z"].iter().enumerate().take(axes) {
+                            let (ratio_d, to, s_b) = if axis == 1 {
+                                (rc * ratio, carrier, *rc)
+                            } else {
+                                (0.0, GROUND, 0.0)
+                            };
+                            let d = b.dof(
+                                format!("{name}_planet{}_{label}", p + 1),
+                                *planet_mass_kg,
+                                ratio_d,
+                            );
+                            b.support(
+                                format!("{name}_planet{}_bearing_{label}", p + 1),
+                                d,
+                                to,
+                                s_b,
+                                &bt.planet_bearing,
+                                axis,
+                            );
+                            dofs.push(d);
+                        }
+                        dofs
+                    });
                     let shaft = (
                         [planet, carrier],
                         [1.0, -1.0],
@@ -509,6 +611,42 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         backlash,
                         shaft,
                     );
+                    if let (Some(sun_xyz), Some(rtz)) = (&sun_xyz, &planet_rtz) {
+                        // Lines of action in the carrier's frame at the planet's angle psi:
+                        // n_s = cos(a_ws) e_t - sin(a_ws) e_r toward the planet from the sun's
+                        // contact, n_r = cos(a_wr) e_t + sin(a_wr) e_r; each gear's
+                        // translation enters its mesh with the sign of its rotation term, and
+                        // the carrier's rotation now reaches the mesh through the planet's
+                        // tangential translation (its pin).
+                        let (er, et) = ([psi.cos(), psi.sin()], [-psi.sin(), psi.cos()]);
+                        let ns = [
+                            alpha_ws.cos() * et[0] - alpha_ws.sin() * er[0],
+                            alpha_ws.cos() * et[1] - alpha_ws.sin() * er[1],
+                        ];
+                        let mut sun_terms = vec![
+                            (sun, -rbs),
+                            (planet, -rbp),
+                            (rtz[0], -alpha_ws.sin()),
+                            (rtz[1], alpha_ws.cos()),
+                            (sun_xyz[0], -ns[0]),
+                            (sun_xyz[1], -ns[1]),
+                        ];
+                        let mut ring_terms = vec![
+                            (planet, rbp),
+                            (rtz[0], alpha_wr.sin()),
+                            (rtz[1], alpha_wr.cos()),
+                        ];
+                        if let (Some(&sz), Some(&pz)) = (sun_xyz.get(2), rtz.get(2)) {
+                            // Axially through the base helix angle; the ring's mesh pushes the
+                            // planet the other way, so that a planet carries no net axial force.
+                            sun_terms.push((sz, -beta_b.tan()));
+                            sun_terms.push((pz, beta_b.tan()));
+                            ring_terms.push((pz, -beta_b.tan()));
+                        }
+                        let n = b.meshes.len();
+                        b.set_terms(n - 2, &sun_terms);
+                        b.set_terms(n - 1, &ring_terms);
+                    }
                     if let Some(width) = face_width_m {
                         // The LDDs count the planet's revolutions relative to the carrier; the
                         // sun and the ring turn zp/zs and zp/zr times as much relative to it.

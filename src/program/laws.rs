@@ -201,8 +201,8 @@ pub fn ball_contacts<R: Real>(
         let (c, s) = (cc * cj - sc * sj, sc * cj + cc * sj);
         let d = (x * c + y * s - clearance).max(R::zero());
         let f = k * d * d.sqrt();
-        lx = lx + f * c;
-        ly = ly + f * s;
+        lx += f * c;
+        ly += f * s;
     }
     (lx, ly)
 }

@@ -151,6 +151,9 @@ pub enum Stage {
         /// Static transmission error per mesh-frequency harmonic (orders 1, 2, 3), m.
         #[serde(default)]
         transmission_error_m: Vec<f64>,
+        /// Bending-torsional: the sun and the planets translate on their bearings.
+        #[serde(default)]
+        bending: Option<Box<PlanetaryBending>>,
     },
     /// Wheel as input, pinion as output.
     Parallel {
@@ -170,7 +173,7 @@ pub enum Stage {
         face_width_m: Option<f64>,
         /// Bending-torsional: the gear centres translate on their bearings.
         #[serde(default)]
-        bending: Option<ParallelBending>,
+        bending: Option<Box<ParallelBending>>,
         /// Sliding friction along the teeth.
         #[serde(default)]
         friction: Option<MeshFriction>,
@@ -218,6 +221,22 @@ pub struct ParallelBending {
     /// an RMS in the VDI 3834 gearbox band in vibration.parquet.
     #[serde(default)]
     pub housing_mass_kg: Option<f64>,
+}
+
+/// A planetary stage's sun and planets as bodies that translate beside their rotation, in the
+/// frame of the carrier (Lin and Parker 1999, without the gyroscopic and centripetal terms):
+/// the sun in x and y on its bearing to the housing, each planet radially and tangentially on
+/// its bearing to the carrier pin, and both axially where the teeth are helical. The ring and
+/// the carrier's own translation stay rigid.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanetaryBending {
+    pub sun_mass_kg: f64,
+    /// The sun's support [x, y, z]: x and y equal (the sun's translations are taken in the
+    /// carrier's turning frame, where only an isotropic support stays constant).
+    pub sun_bearing: BearingSupport,
+    /// Each planet's support on its pin [radial, tangential, axial].
+    pub planet_bearing: BearingSupport,
 }
 
 /// The combined linear support of a shaft's bearings at its gear: stiffness and damping in x,

@@ -748,6 +748,7 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 sun_planet_stiffness_npm,
                 ring_planet_stiffness_npm,
                 output_shaft,
+                bending,
                 ..
             } => {
                 if *planets == 0 || *planets > 12 {
@@ -789,6 +790,44 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 c.positive(&k("ring_planet_stiffness_npm"), *ring_planet_stiffness_npm)?;
                 if let Some(sh) = output_shaft {
                     shaft_spring(c, &k("output_shaft"), sh)?;
+                }
+                if let Some(bt) = bending {
+                    c.positive(&k("bending.sun_mass_kg"), bt.sun_mass_kg)?;
+                    c.positive(&k("planet_mass_kg"), *planet_mass_kg)?;
+                    bearing_support(c, &k("bending.sun_bearing"), &bt.sun_bearing)?;
+                    bearing_support(c, &k("bending.planet_bearing"), &bt.planet_bearing)?;
+                    let [sx, sy, _] = bt.sun_bearing.stiffness_npm;
+                    let [dx, dy, _] = bt.sun_bearing.damping_nspm;
+                    if sx != sy || dx != dy {
+                        return Err(c.fail(
+                            &k("bending.sun_bearing"),
+                            format!("x and y differ ({sx} and {sy} N/m, {dx} and {dy} N s/m)"),
+                            "equal x and y stiffness and damping: the sun translates in the carrier's turning frame, where only an isotropic support stays constant",
+                        ));
+                    }
+                    for (key, b) in [("sun_bearing", &bt.sun_bearing), ("planet_bearing", &bt.planet_bearing)] {
+                        if b.ball.is_some() {
+                            return Err(c.fail(
+                                &k(&format!("bending.{key}.ball")),
+                                "a ball bearing in a planetary stage",
+                                "linear supports in planetary stages (ball bearings are for parallel stages)",
+                            ));
+                        }
+                    }
+                    // The operating pressure angles come from the centre distance.
+                    let rb = |z: u32| {
+                        crate::model::base_radius(*normal_module_m, z, *pressure_angle_deg, *helix_angle_deg)
+                    };
+                    let (rbs, rbp, rbr) = (rb(*teeth_sun), rb(*teeth_planet), rb(*teeth_ring));
+                    for (what, sum) in [("sun and planet", rbs + rbp), ("ring less planet", rbr - rbp)] {
+                        if !(sum < *centre_distance_m) {
+                            return Err(c.fail(
+                                &k("centre_distance_m"),
+                                format!("{centre_distance_m} m is not more than the base radii of {what} ({sum:.4} m)"),
+                                "a centre distance beyond the base radii, so that the mesh has an operating pressure angle",
+                            ));
+                        }
+                    }
                 }
             }
             Stage::Parallel {
@@ -836,58 +875,7 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                     }
                     for (gear, b) in [("pinion", &bt.pinion_bearing), ("wheel", &bt.wheel_bearing)]
                     {
-                        for (axis, label) in ["x", "y", "z (axial)"].iter().enumerate() {
-                            let (kv, cv) = (b.stiffness_npm[axis], b.damping_nspm[axis]);
-                            if !(kv.is_finite() && kv > 0.0) {
-                                return Err(c.fail(
-                                    &k(&format!("bending.{gear}_bearing.stiffness_npm")),
-                                    format!(
-                                        "the {label} stiffness must be a positive number, got {kv}"
-                                    ),
-                                    "[x, y, z] in N/m, each > 0",
-                                ));
-                            }
-                            if !(cv.is_finite() && cv >= 0.0) {
-                                return Err(c.fail(
-                                    &k(&format!("bending.{gear}_bearing.damping_nspm")),
-                                    format!("the {label} damping must not be negative, got {cv}"),
-                                    "[x, y, z] in N s/m, each >= 0",
-                                ));
-                            }
-                        }
-                        if let Some(ball) = &b.ball {
-                            let kb = |f: &str| k(&format!("bending.{gear}_bearing.ball.{f}"));
-                            if !(3..=64).contains(&ball.balls) {
-                                return Err(c.fail(
-                                    &kb("balls"),
-                                    format!("{} balls", ball.balls),
-                                    "3 to 64 balls",
-                                ));
-                            }
-                            c.positive(
-                                &kb("contact_stiffness_npm15"),
-                                ball.contact_stiffness_npm15,
-                            )?;
-                            c.range(
-                                &kb("radial_clearance_m"),
-                                ball.radial_clearance_m,
-                                0.0,
-                                1e-3,
-                            )?;
-                            c.positive(&kb("ball_diameter_m"), ball.ball_diameter_m)?;
-                            c.positive(&kb("pitch_diameter_m"), ball.pitch_diameter_m)?;
-                            if ball.ball_diameter_m >= ball.pitch_diameter_m {
-                                return Err(c.fail(
-                                    &kb("ball_diameter_m"),
-                                    format!(
-                                        "balls of {} m on a pitch circle of {} m",
-                                        ball.ball_diameter_m, ball.pitch_diameter_m
-                                    ),
-                                    "a ball diameter smaller than the pitch diameter",
-                                ));
-                            }
-                            c.range(&kb("contact_angle_deg"), ball.contact_angle_deg, 0.0, 45.0)?;
-                        }
+                        bearing_support(c, &k(&format!("bending.{gear}_bearing")), b)?;
                     }
                 }
                 for (f, z) in [("teeth_wheel", teeth_wheel), ("teeth_pinion", teeth_pinion)] {
@@ -1079,6 +1067,54 @@ fn iec_class(c: &Checker, key: &str, class: &str) -> Result<()> {
 }
 
 /// Module and angles of a gear stage.
+/// A bearing support [x, y, z]: positive stiffness, non-negative damping, and the ball
+/// bearing's geometry where it has one.
+fn bearing_support(c: &Checker, key: &str, b: &super::BearingSupport) -> Result<()> {
+    for (axis, label) in ["x", "y", "z (axial)"].iter().enumerate() {
+        let (kv, cv) = (b.stiffness_npm[axis], b.damping_nspm[axis]);
+        if !(kv.is_finite() && kv > 0.0) {
+            return Err(c.fail(
+                &format!("{key}.stiffness_npm"),
+                format!("the {label} stiffness must be a positive number, got {kv}"),
+                "[x, y, z] in N/m, each > 0",
+            ));
+        }
+        if !(cv.is_finite() && cv >= 0.0) {
+            return Err(c.fail(
+                &format!("{key}.damping_nspm"),
+                format!("the {label} damping must not be negative, got {cv}"),
+                "[x, y, z] in N s/m, each >= 0",
+            ));
+        }
+    }
+    if let Some(ball) = &b.ball {
+        let kb = |f: &str| format!("{key}.ball.{f}");
+        if !(3..=64).contains(&ball.balls) {
+            return Err(c.fail(
+                &kb("balls"),
+                format!("{} balls", ball.balls),
+                "3 to 64 balls",
+            ));
+        }
+        c.positive(&kb("contact_stiffness_npm15"), ball.contact_stiffness_npm15)?;
+        c.range(&kb("radial_clearance_m"), ball.radial_clearance_m, 0.0, 1e-3)?;
+        c.positive(&kb("ball_diameter_m"), ball.ball_diameter_m)?;
+        c.positive(&kb("pitch_diameter_m"), ball.pitch_diameter_m)?;
+        if ball.ball_diameter_m >= ball.pitch_diameter_m {
+            return Err(c.fail(
+                &kb("ball_diameter_m"),
+                format!(
+                    "balls of {} m on a pitch circle of {} m",
+                    ball.ball_diameter_m, ball.pitch_diameter_m
+                ),
+                "a ball diameter smaller than the pitch diameter",
+            ));
+        }
+        c.range(&kb("contact_angle_deg"), ball.contact_angle_deg, 0.0, 45.0)?;
+    }
+    Ok(())
+}
+
 fn gear_geometry(
     c: &Checker,
     k: &dyn Fn(&str) -> String,

@@ -3,8 +3,9 @@
 //!
 //! Run with `cargo bench --bench lanes`. The lanes are the default study's DT1 (13 DOFs) and DT2
 //! (16 DOFs) cases at rated wind with the LC1 ripple, 64 lanes per batch, 4000 steps (0.2 s), and
-//! DT1 of scenarios/nrel5mw-bending.toml (19 DOFs: the high-speed stage bending-torsional), which
-//! measures what the translational DOFs cost.
+//! DT1 of scenarios/nrel5mw-bending.toml with only its high-speed stage bending-torsional (19
+//! DOFs) and as shipped (35 DOFs: every stage bending-torsional), which measure what the
+//! translational DOFs cost.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use drivelanes::pipeline::{lane_setup, prepare, LaneSetup, Prepared, VariantModel};
@@ -73,9 +74,11 @@ fn throughput(c: &mut Criterion) {
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/nrel5mw-bending.toml"
     );
+    let hss_only = hss_only_bending(bending);
     for (label, scenario, variant) in [
         ("DT1", None, "DT1"),
         ("DT2", None, "DT2"),
+        ("DT1_bending_hss", Some(hss_only.to_str().unwrap()), "DT1"),
         ("DT1_bending", Some(bending), "DT1"),
     ] {
         let (prep, vi, setups) = setup(scenario, variant);
@@ -92,6 +95,43 @@ fn throughput(c: &mut Criterion) {
         let flops = count_flops(v, &prep, &setups[..cpu::BLOCK]);
         println!("cpu_{label}: {flops:.0} floating-point operations per lane-step (RK4 step with its reductions)");
     }
+}
+
+/// nrel5mw-bending with its planetary stages torsional again (19 DOFs: only the high-speed
+/// stage translates), written beside a copy of its data in the temporary folder.
+fn hss_only_bending(bending: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(bending).unwrap();
+    let mut kept = vec![];
+    let mut skipping = false;
+    let lines: Vec<&str> = text.lines().collect();
+    for (i, line) in lines.iter().enumerate() {
+        let planetary = *line == "[drivetrain.stages.bending]"
+            && lines
+                .get(i + 1)
+                .is_some_and(|l| l.starts_with("sun_mass_kg"));
+        if planetary {
+            skipping = true;
+        }
+        if skipping && line.trim().is_empty() {
+            skipping = false;
+        }
+        if !skipping {
+            kept.push(*line);
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("drivelanes-bench-hss-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("data")).unwrap();
+    std::fs::copy(
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/data/Cp_Ct_Cq.NREL5MW.txt"
+        ),
+        dir.join("data/Cp_Ct_Cq.NREL5MW.txt"),
+    )
+    .unwrap();
+    let path = dir.join("nrel5mw-bending-hss.toml");
+    std::fs::write(&path, kept.join("\n") + "\n").unwrap();
+    path
 }
 
 thread_local! { static OPS: Cell<u64> = const { Cell::new(0) }; }

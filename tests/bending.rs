@@ -20,11 +20,15 @@ fn stiff_bearings_give_back_the_torsional_frequencies() {
     // the mesh's, moves them by less than 1e-5.
     let stiff = bending_text()
         .replace("[2.62e9, 1.023e9, 2.77e8]", "[2.62e15, 1.023e15, 2.77e14]")
-        .replace("[1.30e9, 2.03e9, 1.52e8]", "[1.30e15, 2.03e15, 1.52e14]");
+        .replace("[1.30e9, 2.03e9, 1.52e8]", "[1.30e15, 2.03e15, 1.52e14]")
+        .replace("[3.53e10, 3.53e10, 3.53e10]", "[3.53e16, 3.53e16, 3.53e16]")
+        .replace("[1.26e10, 1.26e10, 1.82e5]", "[1.26e16, 1.26e16, 1.82e11]")
+        .replace("[1.26e9, 1.26e9, 1.82e5]", "[1.26e15, 1.26e15, 1.82e11]");
     let path = scenario_file("stiff-bearings", &stiff);
-    // The RK4 limit of 100 kHz modes needs a 0.5 us step; the analysis runs nothing.
+    // The RK4 limit of the second stage's sun on its stiffened bearing (1.6 MHz) needs a
+    // 0.1 us step; the analysis runs nothing.
     let sets = vec![
-        ("study.time_step_s".to_string(), "5e-7".to_string()),
+        ("study.time_step_s".to_string(), "1e-7".to_string()),
         ("study.duration_s".to_string(), "1.0".to_string()),
         ("study.transient_s".to_string(), "0.5".to_string()),
     ];
@@ -44,7 +48,11 @@ fn stiff_bearings_give_back_the_torsional_frequencies() {
         .iter()
         .map(|m| m.frequency_hz)
         .collect();
-    assert_eq!(fb.len(), ft.len() + 6, "two gears, three translations each");
+    assert_eq!(
+        fb.len(),
+        ft.len() + 6 + 2 * (2 + 3 * 2),
+        "the HSS gears' three translations each, each planetary sun's two and each planet's two"
+    );
     for (b, t) in fb.iter().zip(&ft).skip(1) {
         assert!(
             (b / t - 1.0).abs() < 1e-5,
@@ -242,9 +250,8 @@ fn bearing_ratings_take_the_support_forces() {
         };
         // The same law evaluated here and in the kernel, both in f64.
         assert!(
-            (sr["hs_a_load_n"][k] / a - 1.0).abs() < 1e-9,
-            "sample {k}: {} against {a}, {fx} {fy} {fz}",
-            sr["hs_a_load_n"][k]
+            (load_a / a - 1.0).abs() < 1e-9,
+            "sample {k}: {load_a} against {a}"
         );
         assert!((sr["hs_b_load_n"][k] / b - 1.0).abs() < 1e-9, "sample {k}");
     }

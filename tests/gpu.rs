@@ -102,7 +102,15 @@ fn compare(
         for (c, ch) in v.model.channels.iter().enumerate() {
             let (s, t) = (&x.stats[c], &y.stats[c]);
             assert_eq!(s.count, t.count, "{what}: {id} {}: sample counts", ch.name);
-            let scale = s.mean.abs().max(s.std()).max(1e-9);
+            // A planetary sun's bearing force is what is left of its planets' pushes, which
+            // cancel (16 N of 2.6e5 N in stage 2): its round-off is that of the mesh forces it
+            // balances, so it is measured on their scale.
+            let balanced = ch.name.split_once("_sun_bearing_").and_then(|(stage, _)| {
+                let mesh = format!("{stage}_sun_planet1_mesh_force_n");
+                v.model.channels.iter().position(|o| o.name == mesh)
+            });
+            let floor = balanced.map_or(1e-9, |m| x.stats[m].mean.abs());
+            let scale = s.mean.abs().max(s.std()).max(floor);
             let d = [
                 (s.mean - t.mean).abs() / scale,
                 (s.std() - t.std()).abs() / scale,
@@ -722,7 +730,8 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
 #[test]
 fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
-    // nrel5mw-bending's DT1 (19 DOFs: the HSS pinion and wheel translate on their bearings),
+    // nrel5mw-bending's DT1 (35 DOFs: the HSS pinion and wheel, both suns and all six planets
+    // translate on their bearings),
     // with mass-centre offsets of 20 and 50 um on the pinion and the wheel, the wheel on a
     // 16-ball bearing (Hertzian contacts in a turning cage) and the six bearings rated from the
     // support forces, cut to 3 s, 18 cases; the tolerances of the torsional model, for the
@@ -745,7 +754,7 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
         None,
     )
     .unwrap();
-    assert_eq!(prep.variants[0].model.program.dofs.len(), 19);
+    assert_eq!(prep.variants[0].model.program.dofs.len(), 35);
     assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
     assert_eq!(prep.variants[0].model.program.ball_bearings.len(), 1);
     assert_eq!(prep.variants[0].model.program.bearing_loads.len(), 6);
@@ -753,7 +762,7 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
         &g,
         &prep,
         [&F32_VS_F32, &F32_VS_F64],
-        "bending-torsional HSS",
+        "bending-torsional stages",
     );
 }
 

@@ -36,7 +36,13 @@ fn assembled_with(tag: &str, text: &str, sets: &[(&str, &str)]) -> Assembled {
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    let prep = prepare(Some(path.to_str().unwrap()), &sets, Some("variant=DT1"), None).unwrap();
+    let prep = prepare(
+        Some(path.to_str().unwrap()),
+        &sets,
+        Some("variant=DT1"),
+        None,
+    )
+    .unwrap();
     prep.variants[0].model.clone()
 }
 
@@ -80,7 +86,10 @@ fn at_rest_each_planet_pin_carries_both_mesh_forces() {
             mesh(&format!("stage1_sun_planet{k}_mesh")),
             mesh(&format!("stage1_ring_planet{k}_mesh")),
         );
-        assert!((fs / f1 - 1.0).abs() < 1e-9 && (fr / f1 - 1.0).abs() < 1e-9, "planet {k}");
+        assert!(
+            (fs / f1 - 1.0).abs() < 1e-9 && (fr / f1 - 1.0).abs() < 1e-9,
+            "planet {k}"
+        );
         // The pin carries both along its tangent, F (cos a_ws + cos a_wr), and radially the
         // difference of the two separating components, F (sin a_ws - sin a_wr): the profile
         // shifts give the sun and the ring meshes different operating pressure angles.
@@ -129,11 +138,24 @@ fn stiff_bearings_give_back_the_torsional_frequencies() {
         ],
     );
     let t = assembled("planetary-torsional", &shipped("nrel5mw-ripple"));
-    let fb: Vec<f64> = modal::modes(&b.program).iter().map(|m| m.frequency_hz).collect();
-    let ft: Vec<f64> = modal::modes(&t.program).iter().map(|m| m.frequency_hz).collect();
-    assert_eq!(fb.len(), ft.len() + 2 + 2 * 3, "the sun's x, y and each planet's r, t");
+    let fb: Vec<f64> = modal::modes(&b.program)
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect();
+    let ft: Vec<f64> = modal::modes(&t.program)
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect();
+    assert_eq!(
+        fb.len(),
+        ft.len() + 2 + 2 * 3,
+        "the sun's x, y and each planet's r, t"
+    );
     for (b, t) in fb.iter().zip(&ft).skip(1) {
-        assert!((b / t - 1.0).abs() < 1e-5, "{b} Hz against the torsional {t} Hz");
+        assert!(
+            (b / t - 1.0).abs() < 1e-5,
+            "{b} Hz against the torsional {t} Hz"
+        );
     }
 }
 
@@ -183,7 +205,10 @@ fn five_planets_have_lin_and_parkers_mode_structure() {
         for m in &modes[k..k + 2] {
             // The energy shares below are exact zeros of the structure, met to round-off.
             assert!(share(m, &central_rot) < 1e-12, "mode {k}: central rotation");
-            assert!(share(m, &outside) < 1e-12, "mode {k}: the rest of the drivetrain");
+            assert!(
+                share(m, &outside) < 1e-12,
+                "mode {k}: the rest of the drivetrain"
+            );
         }
         if share(&modes[k], &sun_xy) + share(&modes[k + 1], &sun_xy) > 1e-6 {
             translational += 1;
@@ -194,8 +219,14 @@ fn five_planets_have_lin_and_parkers_mode_structure() {
     assert_eq!((translational, planet), (4, 3), "pairs at {pairs:?}");
     // Three planets have no planet modes: only the 4 translational pairs.
     let a3 = assembled("planetary-three", &study(3, 1.0));
-    let f3: Vec<f64> = modal::modes(&a3.program).iter().map(|m| m.frequency_hz).collect();
-    let pairs3 = f3.windows(2).filter(|w| (w[1] / w[0] - 1.0).abs() < 1e-9).count();
+    let f3: Vec<f64> = modal::modes(&a3.program)
+        .iter()
+        .map(|m| m.frequency_hz)
+        .collect();
+    let pairs3 = f3
+        .windows(2)
+        .filter(|w| (w[1] / w[0] - 1.0).abs() < 1e-9)
+        .count();
     assert_eq!(pairs3, 4 + 1, "and the second stage's own");
 }
 
@@ -233,7 +264,10 @@ fn in_production_the_sun_floats_and_the_pins_carry_the_planets() {
             mean(&format!("stage1_ring_planet{k}_mesh_force_n")),
         );
         let expect = fs * a_s.cos() + fr * a_r.cos();
-        assert!((t.abs() / expect - 1.0).abs() < 1e-4, "planet {k}: {t} against {expect}");
+        assert!(
+            (t.abs() / expect - 1.0).abs() < 1e-4,
+            "planet {k}: {t} against {expect}"
+        );
     }
     // The sun floats: its bearing carries only what the planets' unequal mean forces leave
     // over, the sum of the sun meshes' pushes F_k n_k along their lines of action
@@ -249,7 +283,10 @@ fn in_production_the_sun_floats_and_the_pins_carry_the_planets() {
         mean("stage1_sun_bearing_x_force_n"),
         mean("stage1_sun_bearing_y_force_n"),
     );
-    assert!(sx.hypot(sy) < 1e-3 * f, "sun {sx}, {sy} N against a mesh force of {f} N");
+    assert!(
+        sx.hypot(sy) < 1e-3 * f,
+        "sun {sx}, {sy} N against a mesh force of {f} N"
+    );
     assert!(
         (sx - nx).hypot(sy - ny) < 1e-4 * f,
         "sun ({sx}, {sy}) against the planets' ({nx}, {ny})"

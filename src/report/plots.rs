@@ -4,7 +4,7 @@
 //! viridis-like ramp for the same reason.
 
 use crate::error::{Error, Result};
-use plotters::coord::Shift;
+use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -42,6 +42,36 @@ fn svg(
         root.present().map_err(err)?;
     }
     Ok(s)
+}
+
+/// A chart with its caption of `font` px and [margin, x label area, y label area] in px.
+fn chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    title: &str,
+    font: u32,
+    [margin, x_area, y_area]: [u32; 3],
+) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
+    let mut b = ChartBuilder::on(area);
+    b.caption(title, (FONT, font))
+        .margin(margin)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area);
+    b
+}
+
+/// The series' legend on a translucent white box at `position`, in `font` px.
+fn legend<'a, 'b: 'a, CT: CoordTranslate>(
+    c: &mut ChartContext<'a, SVGBackend<'b>, CT>,
+    position: SeriesLabelPosition,
+    font: u32,
+) -> Result<()> {
+    c.configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(position)
+        .label_font((FONT, font))
+        .draw()
+        .map_err(err)
 }
 
 /// A positive range around `lo..hi` for a log axis, widened to whole decades.
@@ -104,11 +134,7 @@ pub fn load_duration(
     let (x0, x1) = log_range(x0, x1);
     let (y0, y1) = lin_range(y0, y1);
     svg((560, 340), |root| {
-        let mut c = ChartBuilder::on(root)
-            .caption(title, (FONT, 16))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
+        let mut c = chart(root, title, 16, [10, 40, 70])
             .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
             .map_err(err)?;
         c.configure_mesh()
@@ -128,12 +154,7 @@ pub fn load_duration(
             .label(name.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2)));
         }
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
-            .map_err(err)?;
+        legend(&mut c, SeriesLabelPosition::UpperRight, 12)?;
         Ok(())
     })
 }
@@ -228,12 +249,7 @@ pub fn damage_bars(
             root.draw(&Text::new(name.clone(), (px - 6, py), row_style.clone()))
                 .map_err(err)?;
         }
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(err)?;
+        legend(&mut c, SeriesLabelPosition::LowerRight, 12)?;
         Ok(())
     })
 }
@@ -245,11 +261,7 @@ pub fn trace(title: &str, y_desc: &str, pts: &[(f64, f64)], note: &str) -> Resul
     let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
     let (y0, y1) = lin_range(y0, y1);
     svg((900, 220), |root| {
-        let mut c = ChartBuilder::on(root)
-            .caption(title, (FONT, 14))
-            .margin(8)
-            .x_label_area_size(36)
-            .y_label_area_size(80)
+        let mut c = chart(root, title, 14, [8, 36, 80])
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
         c.configure_mesh()
@@ -265,13 +277,7 @@ pub fn trace(title: &str, y_desc: &str, pts: &[(f64, f64)], note: &str) -> Resul
         .map_err(err)?
         .label(note)
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour(0)));
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 10))
-            .draw()
-            .map_err(err)?;
+        legend(&mut c, SeriesLabelPosition::UpperRight, 10)?;
         Ok(())
     })
 }
@@ -289,11 +295,7 @@ pub fn spectrum(
     // Amplitudes below a millionth of the peak are numerical floor, not signal.
     let (y0, y1) = log_range(y0.max(y1 * 1e-6), y1);
     svg((900, 320), |root| {
-        let mut c = ChartBuilder::on(root)
-            .caption(title, (FONT, 14))
-            .margin(8)
-            .x_label_area_size(36)
-            .y_label_area_size(80)
+        let mut c = chart(root, title, 14, [8, 36, 80])
             .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
             .map_err(err)?;
         c.configure_mesh()
@@ -328,12 +330,7 @@ pub fn spectrum(
                 .map(|(f, name)| Text::new(name.clone(), (*f, y1), style.clone())),
         )
         .map_err(err)?;
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
-            .map_err(err)?;
+        legend(&mut c, SeriesLabelPosition::LowerRight, 12)?;
         Ok(())
     })
 }
@@ -376,11 +373,7 @@ pub fn spectrogram(
     let (f0, f1) = (freqs[0], freqs[freqs.len() - 1] + df);
     svg((900, 360), |root| {
         let (plot, key) = root.split_horizontally(800);
-        let mut c = ChartBuilder::on(&plot)
-            .caption(title, (FONT, 14))
-            .margin(8)
-            .x_label_area_size(36)
-            .y_label_area_size(70)
+        let mut c = chart(&plot, title, 14, [8, 36, 70])
             .build_cartesian_2d(t0..t1, f0..f1)
             .map_err(err)?;
         c.configure_mesh()
@@ -464,11 +457,7 @@ pub fn campbell(
         k
     };
     svg((900, 480), |root| {
-        let mut c = ChartBuilder::on(root)
-            .caption(title, (FONT, 16))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
+        let mut c = chart(root, title, 16, [10, 40, 70])
             .build_cartesian_2d(0f64..x1, 0f64..y1)
             .map_err(err)?;
         c.configure_mesh()
@@ -525,12 +514,7 @@ pub fn campbell(
         .map_err(err)?
         .label("flagged: within the margin of rated speed")
         .legend(move |(x, y)| Circle::new((x + 8, y), 5, flagged.filled()));
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        legend(&mut c, SeriesLabelPosition::UpperLeft, 12)?;
         Ok(())
     })
 }
@@ -552,11 +536,7 @@ pub fn wind(
     let (x0, x1) = lin_range(x0, x1);
     let (y0, y1) = lin_range(y0.min(0.0), y1);
     svg((440, 320), |root| {
-        let mut c = ChartBuilder::on(root)
-            .caption(title, (FONT, 14))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
+        let mut c = chart(root, title, 14, [10, 40, 60])
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(err)?;
         c.configure_mesh()
@@ -579,12 +559,7 @@ pub fn wind(
                     PathElement::new(vec![(x, y), (x + 16, y)], t.stroke_width(2))
                 });
         }
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        legend(&mut c, SeriesLabelPosition::UpperLeft, 12)?;
         Ok(())
     })
 }

@@ -805,7 +805,10 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                             "equal x and y stiffness and damping: the sun translates in the carrier's turning frame, where only an isotropic support stays constant",
                         ));
                     }
-                    for (key, b) in [("sun_bearing", &bt.sun_bearing), ("planet_bearing", &bt.planet_bearing)] {
+                    for (key, b) in [
+                        ("sun_bearing", &bt.sun_bearing),
+                        ("planet_bearing", &bt.planet_bearing),
+                    ] {
                         if b.ball.is_some() {
                             return Err(c.fail(
                                 &k(&format!("bending.{key}.ball")),
@@ -816,10 +819,18 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                     }
                     // The operating pressure angles come from the centre distance.
                     let rb = |z: u32| {
-                        crate::model::base_radius(*normal_module_m, z, *pressure_angle_deg, *helix_angle_deg)
+                        crate::model::base_radius(
+                            *normal_module_m,
+                            z,
+                            *pressure_angle_deg,
+                            *helix_angle_deg,
+                        )
                     };
                     let (rbs, rbp, rbr) = (rb(*teeth_sun), rb(*teeth_planet), rb(*teeth_ring));
-                    for (what, sum) in [("sun and planet", rbs + rbp), ("ring less planet", rbr - rbp)] {
+                    for (what, sum) in [
+                        ("sun and planet", rbs + rbp),
+                        ("ring less planet", rbr - rbp),
+                    ] {
                         if !(sum < *centre_distance_m) {
                             return Err(c.fail(
                                 &k("centre_distance_m"),
@@ -1097,7 +1108,12 @@ fn bearing_support(c: &Checker, key: &str, b: &super::BearingSupport) -> Result<
             ));
         }
         c.positive(&kb("contact_stiffness_npm15"), ball.contact_stiffness_npm15)?;
-        c.range(&kb("radial_clearance_m"), ball.radial_clearance_m, 0.0, 1e-3)?;
+        c.range(
+            &kb("radial_clearance_m"),
+            ball.radial_clearance_m,
+            0.0,
+            1e-3,
+        )?;
         c.positive(&kb("ball_diameter_m"), ball.ball_diameter_m)?;
         c.positive(&kb("pitch_diameter_m"), ball.pitch_diameter_m)?;
         if ball.ball_diameter_m >= ball.pitch_diameter_m {

@@ -16,14 +16,18 @@ fn bending_text() -> String {
 #[test]
 fn stiff_bearings_give_back_the_torsional_frequencies() {
     // Bearings a million times stiffer: the translations' own modes move a thousand times up,
-    // above 30 kHz, and the rest converge on the torsional model's modes; the bearings' compliance, about 1e-6 of
-    // the mesh's, moves them by less than 1e-5.
+    // above 30 kHz, and the rest converge on the torsional model's modes. The bearings'
+    // compliance is then at most 3e-5 of the meshes' (stage 2's planet pins and carrier, 1.26e15
+    // N/m, against its 3.9e10 N/m ring meshes), which moves a mode by about as much: 5e-5
+    // allowed (seen 2.2e-5, stage 2's planet mode at 1054 Hz).
     let stiff = bending_text()
         .replace("[2.62e9, 1.023e9, 2.77e8]", "[2.62e15, 1.023e15, 2.77e14]")
         .replace("[1.30e9, 2.03e9, 1.52e8]", "[1.30e15, 2.03e15, 1.52e14]")
         .replace("[3.53e10, 3.53e10, 3.53e10]", "[3.53e16, 3.53e16, 3.53e16]")
         .replace("[1.26e10, 1.26e10, 1.82e5]", "[1.26e16, 1.26e16, 1.82e11]")
-        .replace("[1.26e9, 1.26e9, 1.82e5]", "[1.26e15, 1.26e15, 1.82e11]");
+        .replace("[1.26e9, 1.26e9, 1.82e5]", "[1.26e15, 1.26e15, 1.82e11]")
+        .replace("[2.8e9, 2.8e9, 6.6e7]", "[2.8e15, 2.8e15, 6.6e13]")
+        .replace("[1.26e9, 1.26e9, 9.1e7]", "[1.26e15, 1.26e15, 9.1e13]");
     let path = scenario_file("stiff-bearings", &stiff);
     // The RK4 limit of the second stage's sun on its stiffened bearing (1.6 MHz) needs a
     // 0.1 us step; the analysis runs nothing.
@@ -50,12 +54,12 @@ fn stiff_bearings_give_back_the_torsional_frequencies() {
         .collect();
     assert_eq!(
         fb.len(),
-        ft.len() + 6 + 2 * (2 + 3 * 2),
-        "the HSS gears' three translations each, each planetary sun's two and each planet's two"
+        ft.len() + 6 + 2 * (2 + 2 + 3 * 2),
+        "the HSS gears' three translations each, each planetary sun's and carrier's two and each planet's two"
     );
     for (b, t) in fb.iter().zip(&ft).skip(1) {
         assert!(
-            (b / t - 1.0).abs() < 1e-5,
+            (b / t - 1.0).abs() < 5e-5,
             "{b} Hz against the torsional {t} Hz"
         );
     }

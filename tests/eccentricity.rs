@@ -34,14 +34,7 @@ fn an_eccentric_gear_on_its_bearings_has_the_closed_form_response() {
     p.header.n_dof = 3;
     p.header.generator_dof = 0;
     p.springs = (1..3)
-        .map(|d| Spring {
-            a: d,
-            b: GROUND,
-            s_a: 1.0,
-            s_b: 0.0,
-            stiffness: k,
-            damping: c,
-        })
+        .map(|d| Spring::between(d, GROUND, 1.0, 0.0, k, c))
         .collect();
     p.header.n_spring = 2;
     p.phase_groups = vec![PhaseGroup {

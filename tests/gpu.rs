@@ -102,13 +102,16 @@ fn compare(
         for (c, ch) in v.model.channels.iter().enumerate() {
             let (s, t) = (&x.stats[c], &y.stats[c]);
             assert_eq!(s.count, t.count, "{what}: {id} {}: sample counts", ch.name);
-            // A planetary sun's bearing force is what is left of its planets' pushes, which
-            // cancel (16 N of 2.6e5 N in stage 2): its round-off is that of the mesh forces it
-            // balances, so it is measured on their scale.
-            let balanced = ch.name.split_once("_sun_bearing_").and_then(|(stage, _)| {
-                let mesh = format!("{stage}_sun_planet1_mesh_force_n");
-                v.model.channels.iter().position(|o| o.name == mesh)
-            });
+            // A planetary sun's or carrier's bearing force is what is left of its planets'
+            // pushes, which cancel (16 N of 2.6e5 N on stage 2's sun): its round-off is that
+            // of the mesh forces it balances, so it is measured on their scale.
+            let balanced = ["_sun_bearing_", "_carrier_bearing_"]
+                .iter()
+                .find_map(|body| ch.name.split_once(body))
+                .and_then(|(stage, _)| {
+                    let mesh = format!("{stage}_sun_planet1_mesh_force_n");
+                    v.model.channels.iter().position(|o| o.name == mesh)
+                });
             let floor = balanced.map_or(1e-9, |m| x.stats[m].mean.abs());
             let scale = s.mean.abs().max(s.std()).max(floor);
             let d = [
@@ -730,8 +733,8 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
 #[test]
 fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
-    // nrel5mw-bending's DT1 (35 DOFs: the HSS pinion and wheel, both suns and all six planets
-    // translate on their bearings),
+    // nrel5mw-bending's DT1 (39 DOFs: the HSS pinion and wheel, both suns and carriers and all
+    // six planets translate on their bearings),
     // with mass-centre offsets of 20 and 50 um on the pinion and the wheel, the wheel on a
     // 16-ball bearing (Hertzian contacts in a turning cage) and the six bearings rated from the
     // support forces, cut to 3 s, 18 cases; the tolerances of the torsional model, for the
@@ -754,7 +757,7 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
         None,
     )
     .unwrap();
-    assert_eq!(prep.variants[0].model.program.dofs.len(), 35);
+    assert_eq!(prep.variants[0].model.program.dofs.len(), 39);
     assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
     assert_eq!(prep.variants[0].model.program.ball_bearings.len(), 1);
     assert_eq!(prep.variants[0].model.program.bearing_loads.len(), 6);

@@ -28,14 +28,7 @@ fn chain(j: &[f64], k: &[f64]) -> LaneProgram {
     p.springs = k
         .iter()
         .enumerate()
-        .map(|(i, &stiffness)| Spring {
-            a: i as u32,
-            b: i as u32 + 1,
-            s_a: 1.0,
-            s_b: 1.0,
-            stiffness,
-            damping: 0.0,
-        })
+        .map(|(i, &stiffness)| Spring::between(i as u32, i as u32 + 1, 1.0, 1.0, stiffness, 0.0))
         .collect();
     p.header.n_dof = j.len() as u32;
     p.header.n_spring = k.len() as u32;

@@ -12,15 +12,17 @@ use drivelanes::pipeline::prepare;
 const STAGE1: &str = "output_shaft = { stiffness_nm_per_rad = 1.268e9, damping_ratio = 0.02 }  # ISS 533 x 500 mm, G = 80 GPa (D)\n";
 
 /// The default study's drivetrain with its first planetary stage bending-torsional (`planets`
-/// planets, bearings scaled by `stiffen`), the HSS stage torsional.
+/// planets; sun, planets and carrier translating on bearings scaled by `stiffen`), the other
+/// stages torsional.
 fn study(planets: u32, stiffen: f64) -> String {
     let text = shipped("nrel5mw-ripple");
     assert!(text.contains(STAGE1));
     let bending = format!(
-        "{STAGE1}[drivetrain.stages.bending]\nsun_mass_kg = 1900.0\nsun_bearing = {{ stiffness_npm = [{k}, {k}, {k}], damping_nspm = [4.2e4, 4.2e4, 453.0] }}\nplanet_bearing = {{ stiffness_npm = [{kr}, {kt}, 1.82e5], damping_nspm = [8.4e4, 6.12e4, 906.0] }}\n",
+        "{STAGE1}[drivetrain.stages.bending]\nsun_mass_kg = 1900.0\nsun_bearing = {{ stiffness_npm = [{k}, {k}, {k}], damping_nspm = [4.2e4, 4.2e4, 453.0] }}\nplanet_bearing = {{ stiffness_npm = [{kr}, {kt}, 1.82e5], damping_nspm = [8.4e4, 6.12e4, 906.0] }}\ncarrier_mass_kg = 15112.0\ncarrier_bearing = {{ stiffness_npm = [{kc}, {kc}, 1.0e8], damping_nspm = [7.26e4, 7.26e4, 906.0] }}\n",
         k = 3.53e10 * stiffen,
         kr = 1.88e10 * stiffen,
-        kt = 6.4e9 * stiffen
+        kt = 6.4e9 * stiffen,
+        kc = 2.8e9 * stiffen
     );
     let text = text.replacen(STAGE1, &bending, 1);
     text.replacen("planets = 3", &format!("planets = {planets}"), 1)
@@ -105,10 +107,13 @@ fn at_rest_each_planet_pin_carries_both_mesh_forces() {
             "planet {k}: radial {r}"
         );
     }
-    // The three planets' pushes on the sun cancel: its bearing carries nothing.
-    for axis in ["x", "y"] {
-        let f = spring(&format!("stage1_sun_bearing_{axis}"));
-        assert!(f.abs() < 1e-9 * f1, "sun {axis}: {f}");
+    // The three planets' pushes on the sun cancel, and so do the pins' on the carrier: their
+    // bearings carry nothing.
+    for body in ["sun", "carrier"] {
+        for axis in ["x", "y"] {
+            let f = spring(&format!("stage1_{body}_bearing_{axis}"));
+            assert!(f.abs() < 1e-9 * f1, "{body} {axis}: {f}");
+        }
     }
     // The torsional model's mesh force is the same: the translations do not change the load.
     let t = assembled("planetary-static-torsional", &shipped("nrel5mw-ripple"));
@@ -148,8 +153,8 @@ fn stiff_bearings_give_back_the_torsional_frequencies() {
         .collect();
     assert_eq!(
         fb.len(),
-        ft.len() + 2 + 2 * 3,
-        "the sun's x, y and each planet's r, t"
+        ft.len() + 2 + 2 + 2 * 3,
+        "the sun's and the carrier's x, y and each planet's r, t"
     );
     for (b, t) in fb.iter().zip(&ft).skip(1) {
         assert!(
@@ -163,17 +168,22 @@ fn stiff_bearings_give_back_the_torsional_frequencies() {
 /// gear free vibration", J. Vib. Acoust. 121: with equally spaced planets every mode is
 /// rotational (central members only rotate; distinct frequencies), translational (central
 /// members only translate; frequencies of multiplicity two) or a planet mode (central members
-/// still; multiplicity N - 3). Here the central members are the sun (rotation, x, y) and the
-/// carrier (rotation; its translation is rigid), and with 5 planets the stage has
-/// 3 + 5 x 3 + 1 = 19 DOFs: 5 rotational modes coupled to the drivetrain, 4 translational pairs
-/// (each planet's 3 DOFs in the first harmonic with the sun's x or y) and 3 planet-mode pairs
-/// (the 3 DOFs in the second harmonic).
+/// still; multiplicity N - 3). Here the central members are the sun and the carrier (rotation,
+/// x, y; the ring is rigid), and with 5 planets the stage has 3 + 5 x 3 + 3 = 21 DOFs:
+/// 5 rotational modes coupled to the drivetrain, 5 translational pairs (each planet's 3 DOFs in
+/// the first harmonic with the sun's and the carrier's x or y) and 3 planet-mode pairs (the 3
+/// DOFs in the second harmonic).
 #[test]
 fn five_planets_have_lin_and_parkers_mode_structure() {
     let a = assembled("planetary-five", &study(5, 1.0));
     let modes = modal::modes(&a.program);
     let central_rot = [dof(&a, "stage1_sun"), dof(&a, "stage1_carrier")];
-    let sun_xy = [dof(&a, "stage1_sun_x"), dof(&a, "stage1_sun_y")];
+    let sun_xy = [
+        dof(&a, "stage1_sun_x"),
+        dof(&a, "stage1_sun_y"),
+        dof(&a, "stage1_carrier_x"),
+        dof(&a, "stage1_carrier_y"),
+    ];
     let stage1: Vec<usize> = (0..a.dof_names.len())
         .filter(|&i| a.dof_names[i].starts_with("stage1_planet"))
         .collect();
@@ -216,8 +226,8 @@ fn five_planets_have_lin_and_parkers_mode_structure() {
             planet += 1;
         }
     }
-    assert_eq!((translational, planet), (4, 3), "pairs at {pairs:?}");
-    // Three planets have no planet modes: only the 4 translational pairs.
+    assert_eq!((translational, planet), (5, 3), "pairs at {pairs:?}");
+    // Three planets have no planet modes: only the 5 translational pairs.
     let a3 = assembled("planetary-three", &study(3, 1.0));
     let f3: Vec<f64> = modal::modes(&a3.program)
         .iter()
@@ -227,7 +237,7 @@ fn five_planets_have_lin_and_parkers_mode_structure() {
         .windows(2)
         .filter(|w| (w[1] / w[0] - 1.0).abs() < 1e-9)
         .count();
-    assert_eq!(pairs3, 4 + 1, "and the second stage's own");
+    assert_eq!(pairs3, 5 + 1, "and the second stage's own");
 }
 
 #[test]
@@ -287,6 +297,11 @@ fn in_production_the_sun_floats_and_the_pins_carry_the_planets() {
         sx.hypot(sy) < 1e-3 * f,
         "sun {sx}, {sy} N against a mesh force of {f} N"
     );
+    let (cx, cy) = (
+        mean("stage1_carrier_bearing_x_force_n"),
+        mean("stage1_carrier_bearing_y_force_n"),
+    );
+    assert!(cx.hypot(cy) < 1e-3 * f, "carrier {cx}, {cy} N");
     assert!(
         (sx - nx).hypot(sy - ny) < 1e-4 * f,
         "sun ({sx}, {sy}) against the planets' ({nx}, {ny})"

@@ -161,14 +161,14 @@ impl Builder {
             (None, Some(z)) => 2.0 * z * (s.stiffness_nm_per_rad * j_eq).sqrt(),
             (None, None) => 0.0,
         };
-        self.springs.push(Spring {
+        self.springs.push(Spring::between(
             a,
             b,
-            s_a: 1.0,
-            s_b: 1.0,
-            stiffness: s.stiffness_nm_per_rad,
+            1.0,
+            1.0,
+            s.stiffness_nm_per_rad,
             damping,
-        });
+        ));
         self.spring_names.push(name);
         self.spring_is_force.push(false);
     }
@@ -208,14 +208,14 @@ impl Builder {
         support: &crate::scenario::BearingSupport,
         axis: usize,
     ) -> u32 {
-        self.springs.push(Spring {
-            a: d,
-            b: to,
-            s_a: 1.0,
+        self.springs.push(Spring::between(
+            d,
+            to,
+            1.0,
             s_b,
-            stiffness: support.stiffness_npm[axis],
-            damping: support.damping_nspm[axis],
-        });
+            support.stiffness_npm[axis],
+            support.damping_nspm[axis],
+        ));
         self.spring_names.push(name);
         self.spring_is_force.push(true);
         (self.springs.len() - 1) as u32
@@ -270,14 +270,14 @@ impl Builder {
                 if axis < 2 {
                     xy[if sign > 0.0 { axis } else { 2 + axis }] = d;
                 }
-                self.springs.push(Spring {
-                    a: d,
-                    b: GROUND,
-                    s_a: 1.0,
-                    s_b: 0.0,
-                    stiffness: support.stiffness_npm[axis],
-                    damping: support.damping_nspm[axis],
-                });
+                self.springs.push(Spring::between(
+                    d,
+                    GROUND,
+                    1.0,
+                    0.0,
+                    support.stiffness_npm[axis],
+                    support.damping_nspm[axis],
+                ));
                 springs[axis] = (self.springs.len() - 1) as u32;
                 self.spring_names.push(format!("{gear}_bearing_{label}"));
                 self.spring_is_force.push(true);
@@ -542,6 +542,23 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                     b.supports.push((sun, springs));
                     dofs
                 });
+                // The carrier's translations, x and y, where it has bearings of its own.
+                let carrier_xy: Option<[u32; 2]> = bt.and_then(|bt| {
+                    let (mass, support) = (bt.carrier_mass_kg?, bt.carrier_bearing.as_ref()?);
+                    let mut dofs = [GROUND; 2];
+                    for (axis, label) in ["x", "y"].iter().enumerate() {
+                        dofs[axis] = b.dof(format!("{name}_carrier_{label}"), mass, 0.0);
+                        b.support(
+                            format!("{name}_carrier_bearing_{label}"),
+                            dofs[axis],
+                            GROUND,
+                            0.0,
+                            support,
+                            axis,
+                        );
+                    }
+                    Some(dofs)
+                });
                 // Operating pressure angles of the two meshes, from the centre distance.
                 let alpha_ws = ((rbs + rbp) / rc).acos();
                 let alpha_wr = ((rbr - rbp) / rc).acos();
@@ -575,14 +592,26 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                                 *planet_mass_kg,
                                 ratio_d,
                             );
-                            b.support(
+                            let spring = b.support(
                                 format!("{name}_planet{}_bearing_{label}", p + 1),
                                 d,
                                 to,
                                 s_b,
                                 &bt.planet_bearing,
                                 axis,
-                            );
+                            ) as usize;
+                            if let (Some(cxy), true) = (carrier_xy, axis < 2) {
+                                // The pin moves with the carrier's centre too: the bearing
+                                // stretches by the planet's translation less the carrier's
+                                // along e_r (radial) or e_t (tangential).
+                                let along = if axis == 0 {
+                                    [psi.cos(), psi.sin()]
+                                } else {
+                                    [-psi.sin(), psi.cos()]
+                                };
+                                b.springs[spring].c = cxy;
+                                b.springs[spring].s_c = along;
+                            }
                             dofs.push(d);
                         }
                         dofs
@@ -1327,9 +1356,15 @@ pub fn check_kinematics(
         }
     };
     for (i, s) in p.springs.iter().enumerate() {
-        let (ta, tb) = (s.s_a * ratio(s.a), s.s_b * ratio(s.b));
-        if (ta - tb).abs() > 1e-9 * ta.abs().max(tb.abs()) {
-            return Err(Error::Model(format!("spring `{}` between `{}` and `{}` stretches by {:.3e} per radian of rigid rotation", springs[i], dofs[s.a as usize], name_or_ground(dofs, s.b), ta - tb)));
+        let terms: Vec<f64> = s
+            .terms()
+            .iter()
+            .map(|(d, g)| g * ratio(*d as u32))
+            .collect();
+        let stretch: f64 = terms.iter().sum();
+        let scale = terms.iter().fold(0.0f64, |a, t| a.max(t.abs()));
+        if stretch.abs() > 1e-9 * scale {
+            return Err(Error::Model(format!("spring `{}` between `{}` and `{}` stretches by {:.3e} per radian of rigid rotation", springs[i], dofs[s.a as usize], name_or_ground(dofs, s.b), stretch)));
         }
     }
     for (i, m) in p.meshes.iter().enumerate() {

@@ -2,7 +2,7 @@
 //! static deflection, natural frequencies, the two-inertia reduction and the largest stable
 //! RK4 step.
 
-use crate::program::{Dof, LaneProgram, Mesh, Spring, GROUND};
+use crate::program::{Dof, LaneProgram, Mesh, Spring};
 use nalgebra::{DMatrix, DVector};
 
 /// Which stiffness a mesh contributes to the linearised model.
@@ -42,10 +42,7 @@ pub fn matrices(p: &LaneProgram, which: MeshStiffness) -> (DMatrix<f64>, DMatrix
         }
     };
     for s in &p.springs {
-        let mut terms = vec![(s.a, s.s_a)];
-        if s.b != GROUND {
-            terms.push((s.b, -s.s_b));
-        }
+        let terms: Vec<(u32, f64)> = s.terms().into_iter().map(|(d, g)| (d as u32, g)).collect();
         add(&terms, s.stiffness, s.damping);
     }
     for m in &p.meshes {
@@ -56,12 +53,7 @@ pub fn matrices(p: &LaneProgram, which: MeshStiffness) -> (DMatrix<f64>, DMatrix
 }
 
 pub fn spring_load(s: &Spring, psi: &[f64]) -> f64 {
-    let b = if s.b == GROUND {
-        0.0
-    } else {
-        s.s_b * psi[s.b as usize]
-    };
-    s.stiffness * (s.s_a * psi[s.a as usize] - b)
+    s.stiffness * s.terms().iter().map(|(d, g)| g * psi[*d]).sum::<f64>()
 }
 
 /// The mesh's elastic force at rest, backlash included.
@@ -141,14 +133,7 @@ pub fn two_inertia_program(full: &LaneProgram) -> LaneProgram {
             ratio: 1.0,
         },
     ];
-    p.springs = vec![Spring {
-        a: 0,
-        b: 1,
-        s_a: 1.0,
-        s_b: 1.0,
-        stiffness: k,
-        damping: full.springs[0].damping,
-    }];
+    p.springs = vec![Spring::between(0, 1, 1.0, 1.0, k, full.springs[0].damping)];
     p.meshes.clear();
     p.phase_groups.clear();
     p.header.n_dof = 2;

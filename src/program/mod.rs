@@ -82,16 +82,51 @@ pub struct Dof {
     pub ratio: f64,
 }
 
-/// Linear spring-damper on the stretch `s_a psi_a - s_b psi_b` (b may be GROUND).
+/// Linear spring-damper on the stretch `s_a psi_a - s_b psi_b - s_c[0] psi_c[0] - s_c[1]
+/// psi_c[1]` (b may be GROUND; a zero s_c leaves its DOF out). The further DOFs carry a planet's
+/// pin on a carrier that translates as well as turns.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct Spring {
     pub a: u32,
     pub b: u32,
+    pub c: [u32; 2],
     pub s_a: f64,
     pub s_b: f64,
+    pub s_c: [f64; 2],
     pub stiffness: f64,
     pub damping: f64,
+}
+
+impl Spring {
+    /// A spring on `s_a psi_a - s_b psi_b` alone.
+    pub fn between(a: u32, b: u32, s_a: f64, s_b: f64, stiffness: f64, damping: f64) -> Self {
+        Spring {
+            a,
+            b,
+            c: [GROUND; 2],
+            s_a,
+            s_b,
+            s_c: [0.0; 2],
+            stiffness,
+            damping,
+        }
+    }
+
+    /// The stretch as (DOF, coefficient) terms; the spring's load pushes each DOF by
+    /// -coefficient x load. Every backend and the linear analysis read the spring through this.
+    pub fn terms(&self) -> Vec<(usize, f64)> {
+        let mut t = vec![(self.a as usize, self.s_a)];
+        if self.b != GROUND {
+            t.push((self.b as usize, -self.s_b));
+        }
+        for (d, s) in self.c.iter().zip(&self.s_c) {
+            if *s != 0.0 {
+                t.push((*d as usize, -s));
+            }
+        }
+        t
+    }
 }
 
 /// Gear mesh: deflection `sum_j g_j psi_j` along the line of action, time-varying stiffness on the
@@ -472,7 +507,7 @@ mod tests {
     #[test]
     fn struct_sizes_are_padding_free() {
         assert_eq!(std::mem::size_of::<Dof>(), 16);
-        assert_eq!(std::mem::size_of::<Spring>(), 8 + 4 * 8);
+        assert_eq!(std::mem::size_of::<Spring>(), 16 + 6 * 8);
         assert_eq!(
             std::mem::size_of::<Mesh>(),
             10 * 4 + 8 * 8 + 8 + 6 * 8 + 16 + 4 * 8 + 2 * 8 * 8 + 6 * 8

@@ -223,11 +223,12 @@ pub struct ParallelBending {
     pub housing_mass_kg: Option<f64>,
 }
 
-/// A planetary stage's sun and planets as bodies that translate beside their rotation, in the
-/// frame of the carrier (Lin and Parker 1999, without the gyroscopic and centripetal terms):
-/// the sun in x and y on its bearing to the housing, each planet radially and tangentially on
-/// its bearing to the carrier pin, and both axially where the teeth are helical. The ring and
-/// the carrier's own translation stay rigid.
+/// A planetary stage's sun, planets and carrier as bodies that translate beside their rotation,
+/// in the frame of the carrier (Lin and Parker 1999, without the gyroscopic and centripetal
+/// terms): the sun in x and y on its bearing to the housing, each planet radially and
+/// tangentially on its bearing to the carrier pin, sun and planets axially where the teeth are
+/// helical, and the carrier in x and y on its bearings where `carrier_mass_kg` and
+/// `carrier_bearing` are given (else its translation is rigid). The ring stays rigid.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanetaryBending {
@@ -237,6 +238,11 @@ pub struct PlanetaryBending {
     pub sun_bearing: BearingSupport,
     /// Each planet's support on its pin [radial, tangential, axial].
     pub planet_bearing: BearingSupport,
+    #[serde(default)]
+    pub carrier_mass_kg: Option<f64>,
+    /// The carrier's support [x, y, z]: x and y equal, as the sun's; z is not used.
+    #[serde(default)]
+    pub carrier_bearing: Option<BearingSupport>,
 }
 
 /// The combined linear support of a shaft's bearings at its gear: stiffness and damping in x,

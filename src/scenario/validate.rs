@@ -805,10 +805,36 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                             "equal x and y stiffness and damping: the sun translates in the carrier's turning frame, where only an isotropic support stays constant",
                         ));
                     }
+                    match (bt.carrier_mass_kg, &bt.carrier_bearing) {
+                        (Some(m), Some(b)) => {
+                            c.positive(&k("bending.carrier_mass_kg"), m)?;
+                            bearing_support(c, &k("bending.carrier_bearing"), b)?;
+                            let ([sx, sy, _], [dx, dy, _]) = (b.stiffness_npm, b.damping_nspm);
+                            if sx != sy || dx != dy {
+                                return Err(c.fail(
+                                    &k("bending.carrier_bearing"),
+                                    format!("x and y differ ({sx} and {sy} N/m, {dx} and {dy} N s/m)"),
+                                    "equal x and y stiffness and damping: the carrier translates in its own turning frame",
+                                ));
+                            }
+                        }
+                        (None, None) => {}
+                        _ => {
+                            return Err(c.fail(
+                                &k("bending.carrier_mass_kg"),
+                                "only one of carrier_mass_kg and carrier_bearing is given",
+                                "both (the carrier translates on its bearings) or neither (its translation is rigid)",
+                            ))
+                        }
+                    }
+                    let carrier = bt.carrier_bearing.iter().map(|b| ("carrier_bearing", b));
                     for (key, b) in [
                         ("sun_bearing", &bt.sun_bearing),
                         ("planet_bearing", &bt.planet_bearing),
-                    ] {
+                    ]
+                    .into_iter()
+                    .chain(carrier)
+                    {
                         if b.ball.is_some() {
                             return Err(c.fail(
                                 &k(&format!("bending.{key}.ball")),

@@ -31,7 +31,8 @@ struct Kernel<R: Real> {
     ctl: Controller,
     ratio: Vec<R>,
     inv_inertia: Vec<R>,
-    springs: Vec<(usize, Option<usize>, R, R, R, R)>,
+    /// Per spring: its stretch's (DOF, coefficient) terms, stiffness, damping.
+    springs: Vec<(Vec<(usize, R)>, R, R)>,
     meshes: Vec<KMesh<R>>,
     /// (rotation, x, y, phase group, m e) of each unbalanced gear.
     unbalances: Vec<(usize, usize, usize, usize, R)>,
@@ -117,7 +118,6 @@ fn gcd(a: u32, b: u32) -> u32 {
 impl<R: Real> Kernel<R> {
     fn new(p: &LaneProgram) -> Self {
         let f = R::from_f64;
-        let ground = |d: u32| (d != GROUND).then_some(d as usize);
         let orders = &p.header.ripple_orders[..p.header.n_ripple as usize];
         let base = orders.iter().fold(0, |a, &o| gcd(a, o)).max(1);
         let n_harm = p.n_stiffness_harmonics();
@@ -147,10 +147,7 @@ impl<R: Real> Kernel<R> {
                         .iter()
                         .any(|b| b.springs.contains(&(i as u32)));
                     (
-                        s.a as usize,
-                        ground(s.b),
-                        f(s.s_a),
-                        f(s.s_b),
+                        s.terms().into_iter().map(|(d, g)| (d, f(g))).collect(),
                         f(if balls { 0.0 } else { s.stiffness }),
                         f(s.damping),
                     )
@@ -402,20 +399,17 @@ impl<R: Real> Kernel<R> {
             s.omega[i] = zip2(wref, psid[i], |w, v| r * w + v);
             s.q[i] = zero;
         }
-        for (si, &(a, b, sa, sb, k, c)) in self.springs.iter().enumerate() {
-            let (pa, va) = (psi[a], psid[a]);
-            let load = match b {
-                Some(b) => {
-                    let (pb, vb) = (psi[b], psid[b]);
-                    let stretch = zip2(pa, pb, |x, y| sa * x - sb * y);
-                    let rate = zip2(va, vb, |x, y| sa * x - sb * y);
-                    let load = zip2(stretch, rate, |x, v| k * x + c * v);
-                    s.q[b] = zip2(s.q[b], load, |q, f| q + sb * f);
-                    load
-                }
-                None => zip2(pa, va, |x, v| k * sa * x + c * sa * v),
-            };
-            s.q[a] = zip2(s.q[a], load, |q, f| q - sa * f);
+        for (si, (terms, k, c)) in self.springs.iter().enumerate() {
+            let (k, c) = (*k, *c);
+            let (mut stretch, mut rate) = (zero, zero);
+            for &(d, g) in terms {
+                stretch = zip2(stretch, psi[d], |a, p| a + g * p);
+                rate = zip2(rate, psid[d], |a, v| a + g * v);
+            }
+            let load = zip2(stretch, rate, |x, v| k * x + c * v);
+            for &(d, g) in terms {
+                s.q[d] = zip2(s.q[d], load, |q, f| q - g * f);
+            }
             if RECORD {
                 rec.spring[si] = load;
             }

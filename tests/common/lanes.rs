@@ -45,14 +45,7 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
                 ratio: 1.0,
             },
         ],
-        springs: vec![Spring {
-            a: 0,
-            b: 1,
-            s_a: 1.0,
-            s_b: 1.0,
-            stiffness: k,
-            damping: 0.0,
-        }],
+        springs: vec![Spring::between(0, 1, 1.0, 1.0, k, 0.0)],
         meshes: vec![],
         phase_groups: vec![],
         channels: vec![Channel {

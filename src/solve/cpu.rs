@@ -31,8 +31,7 @@ struct Kernel<R: Real> {
     ctl: Controller,
     ratio: Vec<R>,
     inv_inertia: Vec<R>,
-    /// Per spring: its stretch's (DOF, coefficient) terms, stiffness, damping.
-    springs: Vec<(Vec<(usize, R)>, R, R)>,
+    springs: Vec<KSpring<R>>,
     meshes: Vec<KMesh<R>>,
     /// (rotation, x, y, phase group, m e) of each unbalanced gear.
     unbalances: Vec<(usize, usize, usize, usize, R)>,
@@ -74,6 +73,14 @@ struct ElectricalR<R> {
     brake: R,
     brake_full: R,
     inv_brake_span: R,
+}
+
+/// A spring on two DOFs (a, b or ground, s_a, s_b, stiffness, damping), the common case kept
+/// in its own loop body, or on more (a planet's pin on a translating carrier): its stretch's
+/// (DOF, coefficient) terms, stiffness, damping.
+enum KSpring<R> {
+    Two(usize, Option<usize>, R, R, R, R),
+    Many(Vec<(usize, R)>, R, R),
 }
 
 /// A ball bearing: its gear's x and y DOFs and support springs, the cage's phase group, each
@@ -146,11 +153,17 @@ impl<R: Real> Kernel<R> {
                         .ball_bearings
                         .iter()
                         .any(|b| b.springs.contains(&(i as u32)));
-                    (
-                        s.terms().into_iter().map(|(d, g)| (d, f(g))).collect(),
-                        f(if balls { 0.0 } else { s.stiffness }),
-                        f(s.damping),
-                    )
+                    let (k, c) = (f(if balls { 0.0 } else { s.stiffness }), f(s.damping));
+                    if s.s_c == [0.0; 2] {
+                        let b = (s.b != GROUND).then_some(s.b as usize);
+                        KSpring::Two(s.a as usize, b, f(s.s_a), f(s.s_b), k, c)
+                    } else {
+                        KSpring::Many(
+                            s.terms().into_iter().map(|(d, g)| (d, f(g))).collect(),
+                            k,
+                            c,
+                        )
+                    }
                 })
                 .collect(),
             balls: p
@@ -399,17 +412,37 @@ impl<R: Real> Kernel<R> {
             s.omega[i] = zip2(wref, psid[i], |w, v| r * w + v);
             s.q[i] = zero;
         }
-        for (si, (terms, k, c)) in self.springs.iter().enumerate() {
-            let (k, c) = (*k, *c);
-            let (mut stretch, mut rate) = (zero, zero);
-            for &(d, g) in terms {
-                stretch = zip2(stretch, psi[d], |a, p| a + g * p);
-                rate = zip2(rate, psid[d], |a, v| a + g * v);
-            }
-            let load = zip2(stretch, rate, |x, v| k * x + c * v);
-            for &(d, g) in terms {
-                s.q[d] = zip2(s.q[d], load, |q, f| q - g * f);
-            }
+        for (si, spring) in self.springs.iter().enumerate() {
+            let load = match *spring {
+                KSpring::Two(a, b, sa, sb, k, c) => {
+                    let (pa, va) = (psi[a], psid[a]);
+                    let load = match b {
+                        Some(b) => {
+                            let (pb, vb) = (psi[b], psid[b]);
+                            let stretch = zip2(pa, pb, |x, y| sa * x - sb * y);
+                            let rate = zip2(va, vb, |x, y| sa * x - sb * y);
+                            let load = zip2(stretch, rate, |x, v| k * x + c * v);
+                            s.q[b] = zip2(s.q[b], load, |q, f| q + sb * f);
+                            load
+                        }
+                        None => zip2(pa, va, |x, v| k * sa * x + c * sa * v),
+                    };
+                    s.q[a] = zip2(s.q[a], load, |q, f| q - sa * f);
+                    load
+                }
+                KSpring::Many(ref terms, k, c) => {
+                    let (mut stretch, mut rate) = (zero, zero);
+                    for &(d, g) in terms {
+                        stretch = zip2(stretch, psi[d], |a, p| a + g * p);
+                        rate = zip2(rate, psid[d], |a, v| a + g * v);
+                    }
+                    let load = zip2(stretch, rate, |x, v| k * x + c * v);
+                    for &(d, g) in terms {
+                        s.q[d] = zip2(s.q[d], load, |q, f| q - g * f);
+                    }
+                    load
+                }
+            };
             if RECORD {
                 rec.spring[si] = load;
             }

@@ -455,30 +455,58 @@ fn rhs(
         w(&mut o, format!("var {pf}q{i} = ZERO;"));
     }
     for (si, sp) in p.springs.iter().enumerate() {
-        // A ball bearing's contacts stand in for its springs' stiffness; the sums in the CPU
-        // kernel's order.
+        // A ball bearing's contacts stand in for its springs' stiffness; each spring in the
+        // CPU kernel's order of operations (KSpring::Two, KSpring::Many).
         let balls = ball_of_spring(p, si).is_some();
-        let (k, c) = (
+        let (a, sa, k, c) = (
+            sp.a as usize,
+            l.of(sp.s_a),
             l.of(if balls { 0.0 } else { sp.stiffness }),
             l.of(sp.damping),
         );
-        let terms = sp.terms();
-        let sum = |off: usize| {
-            terms
-                .iter()
-                .map(|(d, g)| format!("{} * {}", l.of(*g), input(off + d)))
-                .collect::<Vec<_>>()
-                .join(" + ")
-        };
-        w(
-            &mut o,
-            format!("let {pf}ld{si} = {k} * ({}) + {c} * ({});", sum(0), sum(n)),
-        );
-        for (d, g) in &terms {
+        if sp.s_c != [0.0; 2] {
+            let terms = sp.terms();
+            let sum = |off: usize| {
+                terms
+                    .iter()
+                    .map(|(d, g)| format!("{} * {}", l.of(*g), input(off + d)))
+                    .collect::<Vec<_>>()
+                    .join(" + ")
+            };
             w(
                 &mut o,
-                format!("{pf}q{d} = {pf}q{d} - {} * {pf}ld{si};", l.of(*g)),
+                format!("let {pf}ld{si} = {k} * ({}) + {c} * ({});", sum(0), sum(n)),
             );
+            for (d, g) in &terms {
+                w(
+                    &mut o,
+                    format!("{pf}q{d} = {pf}q{d} - {} * {pf}ld{si};", l.of(*g)),
+                );
+            }
+        } else if sp.b == GROUND {
+            w(
+                &mut o,
+                format!(
+                    "let {pf}ld{si} = {k} * {sa} * {} + {c} * {sa} * {};",
+                    input(a),
+                    input(n + a)
+                ),
+            );
+            w(&mut o, format!("{pf}q{a} = {pf}q{a} - {sa} * {pf}ld{si};"));
+        } else {
+            let (b, sb) = (sp.b as usize, l.of(sp.s_b));
+            w(
+                &mut o,
+                format!(
+                    "let {pf}ld{si} = {k} * ({sa} * {} - {sb} * {}) + {c} * ({sa} * {} - {sb} * {});",
+                    input(a),
+                    input(b),
+                    input(n + a),
+                    input(n + b)
+                ),
+            );
+            w(&mut o, format!("{pf}q{b} = {pf}q{b} + {sb} * {pf}ld{si};"));
+            w(&mut o, format!("{pf}q{a} = {pf}q{a} - {sa} * {pf}ld{si};"));
         }
     }
     if n_harm > 0 {

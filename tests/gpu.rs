@@ -734,7 +734,8 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
 fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
     // nrel5mw-bending's DT1 (39 DOFs: the HSS pinion and wheel, both suns and carriers and all
-    // six planets translate on their bearings),
+    // six planets translate on their bearings), stage 1's sun and planets eccentric by 100 and
+    // 50 um,
     // with mass-centre offsets of 20 and 50 um on the pinion and the wheel, the wheel on a
     // 16-ball bearing (Hertzian contacts in a turning cage) and the six bearings rated from the
     // support forces, cut to 3 s, 18 cases; the tolerances of the torsional model, for the
@@ -743,6 +744,11 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
         .replace(
             "pinion_mass_kg = 183.0",
             "pinion_eccentricity_m = 2e-5\nwheel_eccentricity_m = 5e-5\npinion_mass_kg = 183.0",
+        )
+        .replacen(
+            "sun_mass_kg = 1900.0",
+            "sun_mass_kg = 1900.0\nsun_eccentricity_m = 1e-4\nplanet_eccentricity_m = 5e-5",
+            1,
         )
         .replace(
             "damping_nspm = [1.08e5, 1.08e5, 1.36e3] }   # IMS-A+B+C",
@@ -758,7 +764,8 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
     )
     .unwrap();
     assert_eq!(prep.variants[0].model.program.dofs.len(), 39);
-    assert_eq!(prep.variants[0].model.program.unbalances.len(), 2);
+    // The HSS pinion and wheel, stage 1's sun and its three planets.
+    assert_eq!(prep.variants[0].model.program.unbalances.len(), 6);
     assert_eq!(prep.variants[0].model.program.ball_bearings.len(), 1);
     assert_eq!(prep.variants[0].model.program.bearing_loads.len(), 6);
     f32_parity(

@@ -307,3 +307,57 @@ fn in_production_the_sun_floats_and_the_pins_carry_the_planets() {
         "sun ({sx}, {sy}) against the planets' ({nx}, {ny})"
     );
 }
+
+#[test]
+fn an_eccentric_sun_and_planets_unbalance_in_the_carriers_frame() {
+    // The kernels' relative-frame unbalance is checked against its closed form in
+    // tests/eccentricity.rs; here, that the assembly puts each offset where it belongs.
+    let text = study(3, 1.0).replacen(
+        "sun_mass_kg = 1900.0",
+        "sun_mass_kg = 1900.0\nsun_eccentricity_m = 1e-4\nplanet_eccentricity_m = 5e-5",
+        1,
+    );
+    let a = assembled("planetary-eccentric", &text);
+    let p = &a.program;
+    assert_eq!(p.unbalances.len(), 4);
+    let carrier = dof(&a, "stage1_carrier") as u32;
+    let bodies = [
+        (
+            "stage1_sun",
+            "stage1_sun_x",
+            "stage1_sun_y",
+            1900.0 * 1e-4,
+            0.0,
+        ),
+        (
+            "stage1_planet1",
+            "stage1_planet1_r",
+            "stage1_planet1_t",
+            1523.0 * 5e-5,
+            0.0,
+        ),
+        (
+            "stage1_planet2",
+            "stage1_planet2_r",
+            "stage1_planet2_t",
+            1523.0 * 5e-5,
+            -std::f64::consts::TAU / 3.0,
+        ),
+        (
+            "stage1_planet3",
+            "stage1_planet3_r",
+            "stage1_planet3_t",
+            1523.0 * 5e-5,
+            -2.0 * std::f64::consts::TAU / 3.0,
+        ),
+    ];
+    for (u, (rot, x, y, me, phase0)) in p.unbalances.iter().zip(bodies) {
+        let ids = [dof(&a, rot), dof(&a, x), dof(&a, y)].map(|d| d as u32);
+        assert_eq!(u.dofs, ids, "{rot}");
+        assert!((u.mass_eccentricity_kgm / me - 1.0).abs() < 1e-12, "{rot}");
+        // The offset's angle: the body's less the carrier's, from the planet's place.
+        let g = &p.phase_groups[u.phase_group as usize];
+        assert_eq!((g.dofs, g.rate), ([ids[0], carrier], [1.0, -1.0]), "{rot}");
+        assert!((g.initial_phase_rad - phase0).abs() < 1e-12, "{rot}");
+    }
+}

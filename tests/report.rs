@@ -312,3 +312,45 @@ fn report_command_rewrites_and_refuses_bad_input() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(!Path::new("/nonexistent/x").exists());
 }
+
+#[test]
+fn a_sharded_run_reports_its_parts_together() {
+    // The default study cut to 11 s, in two shards with series for one case, aggregated: the
+    // page counts both parts' cases and its damage table is the aggregated lifetime.parquet.
+    let dir = temp_path("report-sharded");
+    for shard in ["1/2", "2/2"] {
+        let o = drivelanes(&[
+            "run",
+            "--shard",
+            shard,
+            "--out",
+            dir.to_str().unwrap(),
+            "-q",
+            "--backend",
+            "cpu",
+            "--set",
+            "study.duration_s=11",
+            "--series",
+            "LC2-DT2-ws16-s2",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    // Before aggregation there is no lifetime table to report.
+    let o = drivelanes(&["report", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("drivelanes aggregate"), "{}", text(&o));
+    let o = drivelanes(&["aggregate", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = drivelanes(&["report", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let h = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(h.contains("36 in all: 36 ok"), "both parts' cases");
+    assert!(h.contains("<dt>parts</dt><dd>2</dd>"));
+    let body = between(&h, "<tbody>", "</tbody>")[0];
+    assert_eq!(
+        between(body, "<tr>", "</tr>").len(),
+        rows(&dir.join("lifetime.parquet")).len()
+    );
+    // The one series case, found in whichever part ran it.
+    assert!(h.contains("<h3>LC2-DT2-ws16-s2 "));
+}

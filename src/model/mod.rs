@@ -181,13 +181,26 @@ impl Builder {
     /// then pushes the centres along n and axially by F tan(beta_b) (eq. 3). The mesh damping
     /// stays the torsional pair's, so that stiff bearings give back the torsional model.
     /// A mass-centre offset on gear `rot` translating in `x`, `y`: a phase group of its own
-    /// angle (the gear's own once-per-revolution sine and cosine) and the rotating force.
-    fn unbalance(&mut self, rot: u32, x: u32, y: u32, mass_eccentricity_kgm: f64) {
+    /// angle (the gear's own once-per-revolution sine and cosine) and the rotating force. In a
+    /// carrier's frame the angle is the gear's less the carrier's (`frame`), from `phase0`.
+    fn unbalance(
+        &mut self,
+        [rot, x, y]: [u32; 3],
+        frame: Option<(u32, f64)>,
+        mass_eccentricity_kgm: f64,
+    ) {
         let group = self.groups.len() as u32;
-        self.groups.push(PhaseGroup {
-            dofs: [rot, rot],
-            rate: [1.0, 0.0],
-            initial_phase_rad: 0.0,
+        self.groups.push(match frame {
+            None => PhaseGroup {
+                dofs: [rot, rot],
+                rate: [1.0, 0.0],
+                initial_phase_rad: 0.0,
+            },
+            Some((carrier, phase0)) => PhaseGroup {
+                dofs: [rot, carrier],
+                rate: [1.0, -1.0],
+                initial_phase_rad: phase0,
+            },
         });
         self.unbalances.push(Unbalance {
             dofs: [rot, x, y],
@@ -540,6 +553,15 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         dofs.push(d);
                     }
                     b.supports.push((sun, springs));
+                    if bt.sun_eccentricity_m != 0.0 {
+                        // Its offset mass centre turns at the sun's angle in the carrier's
+                        // frame.
+                        b.unbalance(
+                            [sun, dofs[0], dofs[1]],
+                            Some((carrier, 0.0)),
+                            bt.sun_mass_kg * bt.sun_eccentricity_m,
+                        );
+                    }
                     dofs
                 });
                 // The carrier's translations, x and y, where it has bearings of its own.
@@ -613,6 +635,15 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                                 b.springs[spring].s_c = along;
                             }
                             dofs.push(d);
+                        }
+                        if bt.planet_eccentricity_m != 0.0 {
+                            // In the planet's radial and tangential frame, turned by psi from
+                            // the carrier's x and y.
+                            b.unbalance(
+                                [planet, dofs[0], dofs[1]],
+                                Some((carrier, -psi)),
+                                planet_mass_kg * bt.planet_eccentricity_m,
+                            );
                         }
                         dofs
                     });
@@ -816,7 +847,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         ),
                     ] {
                         if e != 0.0 {
-                            b.unbalance(rot, x, y, m * e);
+                            b.unbalance([rot, x, y], None, m * e);
                         }
                     }
                 }

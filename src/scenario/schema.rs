@@ -243,6 +243,11 @@ pub struct PlanetaryBending {
     /// The carrier's support [x, y, z]: x and y equal, as the sun's; z is not used.
     #[serde(default)]
     pub carrier_bearing: Option<BearingSupport>,
+    /// Mass-centre offsets from the axes, m: the sun's, and every planet's.
+    #[serde(default)]
+    pub sun_eccentricity_m: f64,
+    #[serde(default)]
+    pub planet_eccentricity_m: f64,
 }
 
 /// The combined linear support of a shaft's bearings at its gear: stiffness and damping in x,

@@ -793,6 +793,18 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 }
                 if let Some(bt) = bending {
                     c.positive(&k("bending.sun_mass_kg"), bt.sun_mass_kg)?;
+                    c.range(
+                        &k("bending.sun_eccentricity_m"),
+                        bt.sun_eccentricity_m,
+                        0.0,
+                        0.01,
+                    )?;
+                    c.range(
+                        &k("bending.planet_eccentricity_m"),
+                        bt.planet_eccentricity_m,
+                        0.0,
+                        0.01,
+                    )?;
                     c.positive(&k("planet_mass_kg"), *planet_mass_kg)?;
                     bearing_support(c, &k("bending.sun_bearing"), &bt.sun_bearing)?;
                     bearing_support(c, &k("bending.planet_bearing"), &bt.planet_bearing)?;

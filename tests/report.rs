@@ -354,3 +354,45 @@ fn a_sharded_run_reports_its_parts_together() {
     // The one series case, found in whichever part ran it.
     assert!(h.contains("<h3>LC2-DT2-ws16-s2 "));
 }
+
+#[test]
+fn an_emergency_stop_is_drawn_around_its_event_with_a_spectrogram() {
+    // emergency-stop's braked case at rated wind, cut to 24 s: the brake comes on at
+    // brake_start_s = 20.1 s and the rotor runs down from 12.3 rpm, so the traces start 2 s
+    // before it and the mesh force gets a spectrogram.
+    let out = temp_path("report-estop");
+    let o = drivelanes(&[
+        "run",
+        "emergency-stop",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--backend",
+        "cpu",
+        "--set",
+        "study.duration_s=24",
+        "--cases",
+        "variant=DT1,wind_speed_mps=11.4",
+        "--series",
+        "fault=estop",
+        "--report",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let h = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let series = between(&h, "<section id=\"series\">", "</section>")[0];
+    let captions = between(series, "<figcaption>", "</figcaption>");
+    assert!(!captions.is_empty());
+    for c in &captions {
+        // Series samples are 1 ms block means, stamped at their start.
+        assert!(c.contains("around the event, 18.10 s to 24.00 s"), "{c}");
+    }
+    let spectra = between(&h, "<section id=\"spectra\">", "</section>")[0];
+    let figures = between(spectra, "<figure>", "</figure>");
+    let spectrogram: Vec<&&str> = figures
+        .iter()
+        .filter(|f| f.contains("<figcaption>Spectrogram of hss_mesh_force_n"))
+        .collect();
+    assert_eq!(spectrogram.len(), 1);
+    // 48 segments x 64 bands, and the colour key's 40 steps.
+    assert!(spectrogram[0].matches("<rect").count() >= 48 * 64 + 40);
+}

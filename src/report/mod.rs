@@ -261,7 +261,7 @@ fn damage(d: &RunData, page: &mut Page) -> Result<()> {
         let mut rows: Vec<String> = vec![];
         let mut bars = vec![];
         for r in d.lifetime.iter().filter(|r| &r.variant == v) {
-            let label = format!("{} · {}", r.component, r.mode);
+            let label = format!("{} {}", r.component, r.mode);
             let row = match rows.iter().position(|x| *x == label) {
                 Some(i) => i,
                 None => {
@@ -516,7 +516,7 @@ fn series(d: &RunData, page: &mut Page) -> Result<()> {
                 None => (0, tr.t_s.len()),
             };
             let (t, v) = (&tr.t_s[lo..hi], &tr.value[lo..hi]);
-            if v.iter().all(|x| *x == v[0]) && *ch != "rotor_speed_rpm" {
+            if v.is_empty() || (v.iter().all(|x| *x == v[0]) && *ch != "rotor_speed_rpm") {
                 continue; // a constant (no fault, no brake) says nothing
             }
             let pts = decimate(t, v, DRAW_COLUMNS);
@@ -529,13 +529,13 @@ fn series(d: &RunData, page: &mut Page) -> Result<()> {
                 format!("all {} samples", t.len())
             };
             let svg = plots::trace(
-                &format!("{} · {ch}", c.case_id),
+                &format!("{}: {ch}", c.case_id),
                 &channel_desc(ch),
                 &pts,
                 &note,
             )?;
             let span = match window {
-                Some((a, b)) => format!("around the event, {a:.2} s to {b:.2} s"),
+                Some(_) => format!("around the event, {:.2} s to {:.2} s", t[0], t[t.len() - 1]),
                 None => "over the whole case".to_string(),
             };
             page.figure(
@@ -622,7 +622,7 @@ fn spectrum_figure(
         .map(|l| (l.frequency_hz, l.excitations.replace(' ', ", ")))
         .collect();
     let svg = plots::spectrum(
-        &format!("{case} · {ch}"),
+        &format!("{case}: {ch}"),
         &format!("amplitude ({unit})"),
         &pts,
         &marks,
@@ -685,7 +685,7 @@ fn spectrogram_figure(
     let times: Vec<f64> = (0..SEGMENTS).map(|s| tr.t_s[s * seg]).collect();
     let freqs: Vec<f64> = (0..BANDS).map(|b| b as f64 * df_band).collect();
     let svg = plots::spectrogram(
-        &format!("{case} · {ch} spectrogram"),
+        &format!("{case}: {ch} spectrogram"),
         &times,
         seg as f64 * dt,
         &freqs,

@@ -396,15 +396,15 @@ pub fn spectrogram(
         let mut k = ChartBuilder::on(&key)
             .margin_top(40)
             .margin_bottom(44)
-            .margin_right(40)
-            .y_label_area_size(0)
-            .right_y_label_area_size(36)
+            .margin_right(30)
+            .y_label_area_size(30)
             .build_cartesian_2d(0f64..1.0, -decades..0.0)
             .map_err(err)?;
         k.configure_mesh()
             .disable_mesh()
             .x_labels(0)
             .y_labels(5)
+            .y_label_style((FONT, 11))
             .y_label_formatter(&|y| format!("{y:.0}"))
             .draw()
             .map_err(err)?;

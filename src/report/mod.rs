@@ -133,7 +133,7 @@ figure{margin:1em 0}figcaption{font-size:.9em;color:#444}svg{max-width:100%;heig
 table{border-collapse:collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}\
 td.n{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}th{cursor:pointer;background:#f2f2f2}\
 .scroll{overflow-x:auto}.note{color:#555;font-style:italic}.grid{display:flex;flex-wrap:wrap;gap:8px}\
-.grid figure{width:460px;margin:0}dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px}\
+.grid figure{width:440px;margin:0}dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px}\
 dt{font-weight:bold}dd{margin:0}";
 
 /// Click a column heading to sort by it; numeric columns sort by their exact values.

@@ -126,25 +126,20 @@ fn at_rest_the_bearings_carry_the_mesh_force_along_the_line_of_action() {
 
 #[test]
 fn in_production_the_bearing_force_channels_follow_the_mesh_force() {
-    let out = temp_path("bending-run");
     let path = scenario_file("bending-run", &bending_text());
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "bending-run",
         path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--cases",
-        "variant=DT1,design=LC0,wind_speed_mps=11.4",
-        "--set",
-        "study.duration_s=4.0",
-        "--set",
-        "study.transient_s=2.0",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let st = stats(&out);
-    let id = s(&rows(&out.join("cases.parquet"))[0], "case_id");
-    let mean = |ch: &str| st[&(id.clone(), ch.to_string())][0];
+        &[
+            "--cases",
+            "variant=DT1,design=LC0,wind_speed_mps=11.4",
+            "--set",
+            "study.duration_s=4.0",
+            "--set",
+            "study.transient_s=2.0",
+        ],
+    );
+    let mean = first_case_means(&out);
     let f = mean("hss_mesh_force_n");
     let (fx, fy, fz) = (
         mean("hss_bearing_x_force_n"),
@@ -200,27 +195,23 @@ fn series_of(
 #[test]
 fn bearing_ratings_take_the_support_forces() {
     let run = |tag: &str, scenario: &str| {
-        let out = temp_path(tag);
-        let o = drivelanes(&[
-            "run",
+        run_study(
+            tag,
             scenario,
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-            "--cases",
-            "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
-            "--series",
-            "all",
-            "--set",
-            "study.duration_s=2.2",
-            "--set",
-            "study.transient_s=2.0",
-            // Every step: block means would average the nonlinear law.
-            "--set",
-            "series.sample_rate_hz=0",
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
-        out
+            &[
+                "--cases",
+                "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
+                "--series",
+                "all",
+                "--set",
+                "study.duration_s=2.2",
+                "--set",
+                "study.transient_s=2.0",
+                // Every step: block means would average the nonlinear law.
+                "--set",
+                "series.sample_rate_hz=0",
+            ],
+        )
     };
     let path = scenario_file("bending-bearings", &bending_text());
     let bending = run("bending-bearings", path.to_str().unwrap());
@@ -301,32 +292,27 @@ fn a_ball_bearing_passes_its_balls_at_z_times_the_cage_frequency() {
     assert_ne!(with_ball, bending_text());
     let spectrum = |tag: &str, scenario: &str| {
         let path = scenario_file(tag, scenario);
-        let out = temp_path(tag);
-        let o = drivelanes(&[
-            "run",
+        let out = run_study(
+            tag,
             path.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-            "--cases",
-            "variant=DT1,design=LC0,wind_speed_mps=16,seed=1",
-            "--series",
-            "all",
-            "--set",
-            "study.duration_s=4.0",
-            "--set",
-            "study.transient_s=2.0",
-            "--set",
-            "series.spectra=[\"hss_bearing_y_force_n\"]",
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
+            &[
+                "--cases",
+                "variant=DT1,design=LC0,wind_speed_mps=16,seed=1",
+                "--series",
+                "all",
+                "--set",
+                "study.duration_s=4.0",
+                "--set",
+                "study.transient_s=2.0",
+                "--set",
+                "series.spectra=[\"hss_bearing_y_force_n\"]",
+            ],
+        );
         let lines: Vec<(f64, f64)> = rows(&out.join("spectra.parquet"))
             .iter()
             .map(|r| (f(r, "frequency_hz"), f(r, "amplitude")))
             .collect();
-        let st = stats(&out);
-        let id = s(&rows(&out.join("cases.parquet"))[0], "case_id");
-        (lines, st[&(id, "hss_speed_rpm".to_string())][0])
+        (lines, first_case_means(&out)("hss_speed_rpm"))
     };
     let (ball_lines, n_rpm) = spectrum("ball-bearing", &with_ball);
     let (linear_lines, _) = spectrum("linear-bearing", &bending_text());

@@ -243,24 +243,19 @@ fn five_planets_have_lin_and_parkers_mode_structure() {
 #[test]
 fn in_production_the_sun_floats_and_the_pins_carry_the_planets() {
     let path = scenario_file("planetary-run", &study(3, 1.0));
-    let out = temp_path("planetary-run");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "planetary-run",
         path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--cases",
-        "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
-        "--set",
-        "study.duration_s=4.0",
-        "--set",
-        "study.transient_s=2.0",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
-    let st = stats(&out);
-    let id = s(&rows(&out.join("cases.parquet"))[0], "case_id");
-    let mean = |ch: &str| st[&(id.clone(), ch.to_string())][0];
+        &[
+            "--cases",
+            "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
+            "--set",
+            "study.duration_s=4.0",
+            "--set",
+            "study.transient_s=2.0",
+        ],
+    );
+    let mean = first_case_means(&out);
     let (a_s, a_r) = operating_angles();
     let f = mean("stage1_sun_planet1_mesh_force_n");
     // Means over 2 s of production: inertial and damping forces average out to 1e-4 of the

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{drivelanes, rows, temp_path, text};
+use common::{drivelanes, rows, run_study, temp_path, text};
 use parquet::record::Field;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -14,22 +14,19 @@ use std::sync::OnceLock;
 fn run() -> &'static PathBuf {
     static RUN: OnceLock<PathBuf> = OnceLock::new();
     RUN.get_or_init(|| {
-        let out = temp_path("report");
-        let o = drivelanes(&[
-            "run",
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-            "--backend",
-            "cpu",
-            "--set",
-            "study.duration_s=14",
-            "--series",
-            "design=LC1,variant=DT1,seed=1",
-            "--report",
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
-        out
+        run_study(
+            "report",
+            "nrel5mw-ripple",
+            &[
+                "--backend",
+                "cpu",
+                "--set",
+                "study.duration_s=14",
+                "--series",
+                "design=LC1,variant=DT1,seed=1",
+                "--report",
+            ],
+        )
     })
 }
 
@@ -360,24 +357,21 @@ fn an_emergency_stop_is_drawn_around_its_event_with_a_spectrogram() {
     // emergency-stop's braked case at rated wind, cut to 24 s: the brake comes on at
     // brake_start_s = 20.1 s and the rotor runs down from 12.3 rpm, so the traces start 2 s
     // before it and the mesh force gets a spectrogram.
-    let out = temp_path("report-estop");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "report-estop",
         "emergency-stop",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--backend",
-        "cpu",
-        "--set",
-        "study.duration_s=24",
-        "--cases",
-        "variant=DT1,wind_speed_mps=11.4",
-        "--series",
-        "fault=estop",
-        "--report",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--backend",
+            "cpu",
+            "--set",
+            "study.duration_s=24",
+            "--cases",
+            "variant=DT1,wind_speed_mps=11.4",
+            "--series",
+            "fault=estop",
+            "--report",
+        ],
+    );
     let h = std::fs::read_to_string(out.join("report.html")).unwrap();
     let series = between(&h, "<section id=\"series\">", "</section>")[0];
     let captions = between(series, "<figcaption>", "</figcaption>");

@@ -283,17 +283,14 @@ impl Builder {
                 if axis < 2 {
                     xy[if sign > 0.0 { axis } else { 2 + axis }] = d;
                 }
-                self.springs.push(Spring::between(
+                springs[axis] = self.support(
+                    format!("{gear}_bearing_{label}"),
                     d,
                     GROUND,
-                    1.0,
                     0.0,
-                    support.stiffness_npm[axis],
-                    support.damping_nspm[axis],
-                ));
-                springs[axis] = (self.springs.len() - 1) as u32;
-                self.spring_names.push(format!("{gear}_bearing_{label}"));
-                self.spring_is_force.push(true);
+                    support,
+                    axis,
+                );
                 if projection[axis] != 0.0 {
                     terms.push((d, sign * projection[axis]));
                 }

@@ -36,6 +36,24 @@ pub fn text(o: &Output) -> String {
     )
 }
 
+/// Runs `drivelanes run SCENARIO --out FOLDER -q ARGS...` into a fresh folder, asserts that it
+/// succeeded, and returns the folder.
+pub fn run_study(tag: &str, scenario: &str, args: &[&str]) -> PathBuf {
+    let out = temp_path(tag);
+    let mut all = vec!["run", scenario, "--out", out.to_str().unwrap(), "-q"];
+    all.extend_from_slice(args);
+    let o = drivelanes(&all);
+    assert!(o.status.success(), "{}", text(&o));
+    out
+}
+
+/// The mean of each channel of the first case a run wrote, from channel_stats.parquet.
+pub fn first_case_means(dir: &Path) -> impl Fn(&str) -> f64 {
+    let st = stats(dir);
+    let id = s(&rows(&dir.join("cases.parquet"))[0], "case_id");
+    move |ch: &str| st[&(id.clone(), ch.to_string())][0]
+}
+
 /// A scenario file in its own folder, with the data files the shipped scenarios use beside it.
 pub fn scenario_file(tag: &str, text: &str) -> PathBuf {
     let dir = temp_path(tag);

@@ -56,9 +56,17 @@ fn unbalance_response(
     }
 }
 
-/// The program: DOF 0 the reference turning at the lane's rotor speed, then the gear bodies'
-/// `extra` rotations, then x and y of the body on its bearings, recorded as channels 0 and 1.
-fn bearing_program(rotations: &[(f64, f64)], (m, k, c): (f64, f64, f64), dt: f64) -> LaneProgram {
+/// The program: DOF 0 the reference turning at the lane's rotor speed, then the other
+/// `rotations` (inertia, ratio), then x and y of a body of mass `m` on its bearings, recorded as
+/// channels 0 and 1; the body's mass centre (`me`) turns with rotation `rot`, in the frame of
+/// rotation `frame` where one is given.
+fn unbalanced_body(
+    rotations: &[(f64, f64)],
+    (m, k, c): (f64, f64, f64),
+    me: f64,
+    (rot, frame): (u32, Option<u32>),
+    dt: f64,
+) -> LaneProgram {
     let mut p = oscillator(10.0, m, 0.0, dt);
     p.dofs = rotations
         .iter()
@@ -83,6 +91,24 @@ fn bearing_program(rotations: &[(f64, f64)], (m, k, c): (f64, f64, f64), dt: f64
         })
         .collect();
     p.header.n_channel = 2;
+    p.phase_groups = vec![match frame {
+        None => PhaseGroup {
+            dofs: [rot, rot],
+            rate: [1.0, 0.0],
+            initial_phase_rad: 0.0,
+        },
+        Some(f) => PhaseGroup {
+            dofs: [rot, f],
+            rate: [1.0, -1.0],
+            initial_phase_rad: 0.0,
+        },
+    }];
+    p.header.n_phase_group = 1;
+    p.unbalances = vec![Unbalance {
+        dofs: [rot, x, x + 1],
+        phase_group: 0,
+        mass_eccentricity_kgm: me,
+    }];
     p
 }
 
@@ -94,18 +120,7 @@ fn an_eccentric_gear_on_its_bearings_has_the_closed_form_response() {
     let c = 2.0 * 0.1 * (k * m).sqrt();
     let me = m * 1e-4;
     let dt = 1e-5;
-    let mut p = bearing_program(&[(10.0, 1.0)], (m, k, c), dt);
-    p.phase_groups = vec![PhaseGroup {
-        dofs: [0, 0],
-        rate: [1.0, 0.0],
-        initial_phase_rad: 0.0,
-    }];
-    p.header.n_phase_group = 1;
-    p.unbalances = vec![Unbalance {
-        dofs: [0, 1, 2],
-        phase_group: 0,
-        mass_eccentricity_kgm: me,
-    }];
+    let p = unbalanced_body(&[(10.0, 1.0)], (m, k, c), me, (0, None), dt);
     let mut input = LaneInput::no_events();
     input.rotor_speed_radps = omega;
     unbalance_response(p, input, (m, k, c), me, omega, omega, dt);
@@ -121,18 +136,7 @@ fn an_eccentric_sun_turns_its_force_in_the_carriers_frame() {
     let me = m * 1e-4;
     let dt = 1e-5;
     let omega_c = 50.0;
-    let mut p = bearing_program(&[(10.0, 1.0), (1.0, 4.0)], (m, k, c), dt);
-    p.phase_groups = vec![PhaseGroup {
-        dofs: [1, 0],
-        rate: [1.0, -1.0],
-        initial_phase_rad: 0.0,
-    }];
-    p.header.n_phase_group = 1;
-    p.unbalances = vec![Unbalance {
-        dofs: [1, 2, 3],
-        phase_group: 0,
-        mass_eccentricity_kgm: me,
-    }];
+    let p = unbalanced_body(&[(10.0, 1.0), (1.0, 4.0)], (m, k, c), me, (1, Some(0)), dt);
     let mut input = LaneInput::no_events();
     input.rotor_speed_radps = omega_c;
     unbalance_response(p, input, (m, k, c), me, 4.0 * omega_c, 3.0 * omega_c, dt);

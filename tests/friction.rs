@@ -169,3 +169,72 @@ fn the_mesh_frequency_and_its_harmonic_stand_out_in_the_spectra() {
         );
     }
 }
+
+/// Tooth friction in a planetary stage (nrel5mw-steady's stage 1, 8 m/s, no mesh-stiffness
+/// harmonics so that the mesh force does not beat with the contact's place): the stage's power
+/// loss against the friction's own closed form. On a mesh with normal force F the contact runs
+/// once per base pitch p_b through the pitch point, where the sliding speed v = Omega s changes
+/// sign (s the place from the pitch point, Omega = w_s - w_p on the sun mesh and w_p on the ring
+/// mesh, both in the carrier's frame); the friction mu F sigma(v / v0) then dissipates on
+/// average mu F <|v| sigma(v / v0)> = mu F v0 (X^2/2 - X + ln(1 + X)) / X, X = Omega p_b /
+/// (2 v0), for sigma(x) = x / (1 + |x|).
+#[test]
+fn a_planetary_stage_loses_to_friction_what_the_sliding_takes() {
+    let stage1 = "output_shaft = { stiffness_nm_per_rad = 1.268e9, damping_ratio = 0.02 }  # ISS 533 x 500 mm, G = 80 GPa (D)\n";
+    let steady = shipped("nrel5mw-steady");
+    assert!(steady.contains(stage1));
+    let mu = 0.05;
+    let run = |tag: &str, text: &str| {
+        let path = scenario_file(tag, text);
+        run_study(
+            tag,
+            path.to_str().unwrap(),
+            &[
+                "--cases",
+                "wind_speed_mps=8",
+                "--set",
+                "drivetrain.stiffness_harmonics=[]",
+            ],
+        )
+    };
+    let with = run(
+        "planetary-friction",
+        &steady.replacen(
+            stage1,
+            &format!("{stage1}friction = {{ coefficient = {mu} }}\n"),
+            1,
+        ),
+    );
+    let without = run("planetary-no-friction", &steady);
+    let (zs, zp, zr) = (19.0f64, 17.0f64, 56.0f64);
+    // The power into the carrier through the main shaft, less the power out of the sun through
+    // the stage's output shaft; what the meshes' damping takes is the same in both runs.
+    let loss = |dir: &std::path::Path| {
+        let mean = first_case_means(dir);
+        let w_c = mean("rotor_speed_rpm") * std::f64::consts::PI / 30.0;
+        mean("lss_torque_nm") * w_c - mean("stage1_shaft_torque_nm") * w_c * (1.0 + zr / zs)
+    };
+    let measured = loss(&with) - loss(&without);
+    let mean = first_case_means(&with);
+    let w_c = mean("rotor_speed_rpm") * std::f64::consts::PI / 30.0;
+    let rb = |z: f64| drivelanes::model::base_radius(0.045, z as u32, 20.0, 0.0);
+    let pitch = 2.0 * std::f64::consts::PI * rb(zp) / zp;
+    let v0 = 1e-3;
+    let sliding = |omega: f64| {
+        let x = omega.abs() * pitch / (2.0 * v0);
+        v0 * (x * x / 2.0 - x + (1.0 + x).ln()) / x
+    };
+    let (sun_rel, planet) = (zr * (1.0 / zs + 1.0 / zp) * w_c, (1.0 - zr / zp) * w_c);
+    let mut expected = 0.0;
+    for k in 1..=3 {
+        expected += mu * mean(&format!("stage1_sun_planet{k}_mesh_force_n")) * sliding(sun_rel);
+        expected += mu * mean(&format!("stage1_ring_planet{k}_mesh_force_n")) * sliding(planet);
+    }
+    eprintln!("friction loss: measured {measured:.1} W, closed form {expected:.1} W");
+    // The powers are products of mean torques and mean speeds, which steady wind holds
+    // constant to 1e-4, and the forces vary by 1e-4 between planets: 0.5 % allowed (seen 7e-4).
+    assert!(
+        (measured / expected - 1.0).abs() < 5e-3,
+        "{measured} W against {expected} W"
+    );
+}

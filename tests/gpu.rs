@@ -779,14 +779,19 @@ fn a_bending_torsional_stage_runs_alike_on_both_backends() {
 #[test]
 fn tooth_friction_runs_alike_on_both_backends() {
     let Some(g) = adapter() else { return };
-    // hss-stage-friction's three friction coefficients (0, 0.1, 0.6) in production, cut to 3 s:
-    // the friction's sawtooth contact position, sliding speed and smoothed sign in both kernels.
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/hss-stage-friction.toml"
+    // hss-stage-friction's three friction coefficients (0, 0.1, 0.6) in production, cut to 3 s,
+    // with friction of 0.05 on stage 1's sun and ring meshes too: the friction's sawtooth
+    // contact position, sliding speed and smoothed sign in both kernels.
+    let stage1 = "output_shaft = { stiffness_nm_per_rad = 1.268e9, damping_ratio = 0.02 }  # ISS 533 x 500 mm, G = 80 GPa (D)\n";
+    let text = shipped("hss-stage-friction");
+    assert!(text.contains(stage1));
+    let text = text.replace(
+        stage1,
+        &format!("{stage1}friction = {{ coefficient = 0.05 }}\n"),
     );
+    let path = scenario_file("friction-gpu", &text);
     let prep = prepare(
-        Some(path),
+        Some(path.to_str().unwrap()),
         &sets(&[
             ("study.duration_s", "3.0"),
             ("study.transient_s", "1.0"),

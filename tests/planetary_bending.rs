@@ -356,3 +356,52 @@ fn an_eccentric_sun_and_planets_unbalance_in_the_carriers_frame() {
         assert!((g.initial_phase_rad - phase0).abs() < 1e-12, "{rot}");
     }
 }
+
+#[test]
+fn bad_planetary_bending_input_is_refused_with_its_key() {
+    let good = study(3, 1.0);
+    for (tag, scenario, key, says) in [
+        (
+            "sun-anisotropic",
+            good.replacen(
+                "sun_bearing = { stiffness_npm = [35300000000, 35300000000,",
+                "sun_bearing = { stiffness_npm = [35300000000, 1e9,",
+                1,
+            ),
+            "bending.sun_bearing",
+            "x and y differ",
+        ),
+        (
+            "carrier-half",
+            good.replacen("carrier_mass_kg = 15112.0\n", "", 1),
+            "bending.carrier_mass_kg",
+            "only one of carrier_mass_kg and carrier_bearing",
+        ),
+        (
+            "helical-friction",
+            good.replacen("helix_angle_deg = 0.0", "helix_angle_deg = 8.0", 1)
+                .replacen(
+                    STAGE1,
+                    &format!("friction = {{ coefficient = 0.1 }}\n{STAGE1}"),
+                    1,
+                ),
+            "friction",
+            "helical bending-torsional planetary stage",
+        ),
+    ] {
+        assert_ne!(scenario, good, "{tag}");
+        let path = scenario_file(tag, &scenario);
+        let out = temp_path(tag);
+        let o = drivelanes(&[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{tag}: {}", text(&o));
+        let msg = text(&o);
+        assert!(msg.contains(key) && msg.contains(says), "{tag}: {msg}");
+        assert!(!out.exists(), "{tag}: nothing written");
+    }
+}

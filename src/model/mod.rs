@@ -377,6 +377,35 @@ impl Builder {
         }
     }
 
+    /// Sliding friction on mesh `mesh` with the sliding speed sum_d omega_d (h0_d + s h1_d) over
+    /// `terms` (DOF, h0, h1), s the contact's place on a base pitch `base_pitch`; a DOF the mesh
+    /// does not push takes a free slot for the friction alone.
+    fn mesh_friction(
+        &mut self,
+        mesh: usize,
+        terms: &[(u32, f64, f64)],
+        base_pitch: f64,
+        fr: &MeshFriction,
+    ) {
+        let m = &mut self.meshes[mesh];
+        m.friction_coefficient = fr.coefficient;
+        m.friction_speed_mps = fr.smoothing_speed_mps;
+        m.base_pitch_m = base_pitch;
+        for &(d, h0, h1) in terms {
+            let j = (0..MAX_MESH_DOFS)
+                .find(|&j| m.dofs[j] == d && m.g[j] != 0.0)
+                .or_else(|| {
+                    (0..MAX_MESH_DOFS).find(|&j| {
+                        m.g[j] == 0.0 && m.friction_h0[j] == 0.0 && m.friction_h1[j] == 0.0
+                    })
+                })
+                .expect("validation leaves a slot for every friction term");
+            m.dofs[j] = d;
+            m.friction_h0[j] = h0;
+            m.friction_h1[j] = h1;
+        }
+    }
+
     /// A mesh on up to MAX_MESH_DOFS DOFs; `offset` is its phase within the group, in radians
     /// of mesh phase.
     #[allow(clippy::too_many_arguments)]
@@ -495,6 +524,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 output_shaft,
                 face_width_m,
                 bending,
+                friction,
                 ..
             } => {
                 let bt = bending.as_deref();
@@ -703,6 +733,34 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                         let n = b.meshes.len();
                         b.set_terms(n - 2, &sun_terms);
                         b.set_terms(n - 1, &ring_terms);
+                    }
+                    if let Some(fr) = friction {
+                        // In the carrier's frame the sun and the planet turn against each other
+                        // on the sun mesh, the planet and the ring (at -omega_c) the same way on
+                        // the ring mesh; with s the contact's place from the pitch point, the
+                        // arms to it are r_b tan(a_w) +- s, and the sliding speed is
+                        //   sun mesh:  w_s' (r_bs tan a_ws + s) + w_p' (r_bp tan a_ws - s),
+                        //   ring mesh: w_p' (r_bp tan a_wr + s) + w_c (r_br tan a_wr + s),
+                        // w' = w - w_c, zero at the pitch point for rigid rolling.
+                        let (ts, tr) = (alpha_ws.tan(), alpha_wr.tan());
+                        let pitch = 2.0 * PI * rbp / zp;
+                        let n = b.meshes.len();
+                        b.mesh_friction(
+                            n - 2,
+                            &[
+                                (sun, rbs * ts, 1.0),
+                                (planet, rbp * ts, -1.0),
+                                (carrier, -(rbs + rbp) * ts, 0.0),
+                            ],
+                            pitch,
+                            fr,
+                        );
+                        b.mesh_friction(
+                            n - 1,
+                            &[(planet, rbp * tr, 1.0), (carrier, (rbr - rbp) * tr, 0.0)],
+                            pitch,
+                            fr,
+                        );
                     }
                     if let Some(width) = face_width_m {
                         // The LDDs count the planet's revolutions relative to the carrier; the

@@ -154,6 +154,9 @@ pub enum Stage {
         /// Bending-torsional: the sun and the planets translate on their bearings.
         #[serde(default)]
         bending: Option<Box<PlanetaryBending>>,
+        /// Sliding friction along the teeth of every sun and ring mesh.
+        #[serde(default)]
+        friction: Option<MeshFriction>,
     },
     /// Wheel as input, pinion as output.
     Parallel {

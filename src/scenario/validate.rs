@@ -749,8 +749,19 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 ring_planet_stiffness_npm,
                 output_shaft,
                 bending,
+                friction,
                 ..
             } => {
+                if let Some(fr) = friction {
+                    mesh_friction(c, &k, fr)?;
+                    if bending.is_some() && *helix_angle_deg != 0.0 {
+                        return Err(c.fail(
+                            &k("friction"),
+                            "tooth friction on a helical bending-torsional planetary stage",
+                            "friction on a spur or torsional planetary stage: a helical sun mesh that translates already takes all 8 mesh DOFs, and its friction would need the carrier's too",
+                        ));
+                    }
+                }
                 if *planets == 0 || *planets > 12 {
                     return Err(c.fail(
                         &k("planets"),
@@ -855,6 +866,8 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                             ));
                         }
                     }
+                }
+                if bending.is_some() || friction.is_some() {
                     // The operating pressure angles come from the centre distance.
                     let rb = |z: u32| {
                         crate::model::base_radius(
@@ -871,10 +884,10 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                     ] {
                         if !(sum < *centre_distance_m) {
                             return Err(c.fail(
-                                &k("centre_distance_m"),
-                                format!("{centre_distance_m} m is not more than the base radii of {what} ({sum:.4} m)"),
-                                "a centre distance beyond the base radii, so that the mesh has an operating pressure angle",
-                            ));
+                                    &k("centre_distance_m"),
+                                    format!("{centre_distance_m} m is not more than the base radii of {what} ({sum:.4} m)"),
+                                    "a centre distance beyond the base radii, so that the mesh has an operating pressure angle",
+                                ));
                         }
                     }
                 }
@@ -894,8 +907,7 @@ fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 ..
             } => {
                 if let Some(fr) = friction {
-                    c.range(&k("friction.coefficient"), fr.coefficient, 0.0, 1.0)?;
-                    c.positive(&k("friction.smoothing_speed_mps"), fr.smoothing_speed_mps)?;
+                    mesh_friction(c, &k, fr)?;
                 }
                 if let Some(bt) = bending {
                     c.positive(&k("bending.pinion_mass_kg"), bt.pinion_mass_kg)?;
@@ -1116,6 +1128,11 @@ fn iec_class(c: &Checker, key: &str, class: &str) -> Result<()> {
 }
 
 /// Module and angles of a gear stage.
+fn mesh_friction(c: &Checker, k: &dyn Fn(&str) -> String, fr: &super::MeshFriction) -> Result<()> {
+    c.range(&k("friction.coefficient"), fr.coefficient, 0.0, 1.0)?;
+    c.positive(&k("friction.smoothing_speed_mps"), fr.smoothing_speed_mps)
+}
+
 /// A bearing support [x, y, z]: positive stiffness, non-negative damping, and the ball
 /// bearing's geometry where it has one.
 fn bearing_support(c: &Checker, key: &str, b: &super::BearingSupport) -> Result<()> {

@@ -15,17 +15,11 @@ fn coupled_text() -> String {
 #[test]
 fn a_decoupled_run_reproduces_the_coupled_loads() {
     let coupled = scenario_file("coupled", &coupled_text());
-    let out_c = temp_path("coupled-out");
-    let o = drivelanes(&[
-        "run",
+    let out_c = run_study(
+        "coupled-out",
         coupled.to_str().unwrap(),
-        "--out",
-        out_c.to_str().unwrap(),
-        "-q",
-        "--series",
-        "all",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &["--series", "all"],
+    );
     let file = out_c.join("series/LC0-DT1-ws10-s1.out");
     assert!(file.exists());
     // The file is OpenFAST text that the readers take back, with OpenFAST's names and units.
@@ -63,15 +57,7 @@ fn a_decoupled_run_reproduces_the_coupled_loads() {
         .replace("[wind]\nsample_rate_hz = 20.0", "[wind]\nsample_rate_hz = 200.0")
         .replace("openfast = true", "openfast = false");
     let dec = scenario_file("decoupled", &dec_text);
-    let out_d = temp_path("decoupled-out");
-    let o = drivelanes(&[
-        "run",
-        dec.to_str().unwrap(),
-        "--out",
-        out_d.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    let out_d = run_study("decoupled-out", dec.to_str().unwrap(), &[]);
     let (a, b) = (stats(&out_c), stats(&out_d));
     for ch in ["hss_mesh_force_n", "lss_torque_nm"] {
         let key = ("LC0-DT1-ws10-s1".to_string(), ch.to_string());
@@ -164,15 +150,7 @@ fn inspect_reads_the_real_openfast_and_turbsim_files() {
 #[test]
 fn shipped_turbulent_and_decoupled_studies_run_end_to_end() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let out = temp_path("turbulent-short");
-    let o = drivelanes(&[
-        "run",
-        "nrel5mw-turbulent-short",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    let out = run_study("turbulent-short", "nrel5mw-turbulent-short", &[]);
     let cases = rows(&out.join("cases.parquet"));
     assert_eq!(cases.len(), 66);
     assert!(cases.iter().all(|r| s(r, "status") == "ok"));
@@ -196,15 +174,11 @@ fn shipped_turbulent_and_decoupled_studies_run_end_to_end() {
         "mean {m} std {sd}"
     );
 
-    let out = temp_path("decoupled-shipped");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "decoupled-shipped",
         &format!("{root}/scenarios/openfast-decoupled.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[],
+    );
     assert_eq!(rows(&out.join("cases.parquet")).len(), 6);
 }
 
@@ -222,15 +196,7 @@ fn a_turbsim_file_can_drive_the_aerodynamics() {
         .replace("duration_s = 12.0", "duration_s = 4.0")
         .replace("transient_s = 4.0", "transient_s = 1.0");
     let path = scenario_file("bts-drive", &study);
-    let out = temp_path("bts-drive-out");
-    let o = drivelanes(&[
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+    let out = run_study("bts-drive-out", path.to_str().unwrap(), &[]);
     let st = stats(&out);
     let w = st[&("LC0-DT1-ws8-s1".to_string(), "wind_speed_mps".to_string())];
     // The mean of the file's hub-point u over [1 s, 4 s), interpolated linearly as the lanes do:

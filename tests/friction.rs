@@ -20,13 +20,7 @@ fn run(
     extra: &[&str],
 ) -> BTreeMap<String, Vec<[f64; 2]>> {
     let path = scenario_file(tag, study);
-    let out = temp_path(tag);
     let mut args = vec![
-        "run",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
         "--cases",
         "fault=none",
         "--set",
@@ -35,8 +29,7 @@ fn run(
         "study.transient_s=2.0",
     ];
     args.extend_from_slice(extra);
-    let o = drivelanes(&args);
-    assert!(o.status.success(), "{}", text(&o));
+    let out = run_study(tag, path.to_str().unwrap(), &args);
     let st = stats(&out);
     let mut by_variant = BTreeMap::new();
     for c in rows(&out.join("cases.parquet")) {
@@ -117,23 +110,20 @@ fn the_smoothed_sign_width_does_not_change_the_result() {
 #[test]
 fn the_mesh_frequency_and_its_harmonic_stand_out_in_the_spectra() {
     let path = scenario_file("friction-spectra", &scenario());
-    let out = temp_path("friction-spectra");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "friction-spectra",
         path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--cases",
-        "fault=none,variant=mu01",
-        "--series",
-        "all",
-        "--set",
-        "study.duration_s=5.0",
-        "--set",
-        "study.transient_s=2.0",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--cases",
+            "fault=none,variant=mu01",
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=5.0",
+            "--set",
+            "study.transient_s=2.0",
+        ],
+    );
     let spec: Vec<_> = rows(&out.join("spectra.parquet"))
         .into_iter()
         .filter(|r| s(r, "channel") == "hss_mesh_force_n")

@@ -399,19 +399,16 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
         assert_eq!(flagged, near, "{r:?}");
     }
     // And the study runs: three variants at two winds, cut to 1 s.
-    let run = temp_path("helical-run");
-    let o = drivelanes(&[
-        "run",
+    let run = run_study(
+        "helical-run",
         "helical-redesign",
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-        "--set",
-        "study.duration_s=1.0",
-        "--set",
-        "study.transient_s=0.5",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--set",
+            "study.duration_s=1.0",
+            "--set",
+            "study.transient_s=0.5",
+        ],
+    );
     let cases = rows(&run.join("cases.parquet"));
     assert_eq!(cases.len(), 6);
     assert!(cases.iter().all(|c| s(c, "status") == "ok"), "{cases:?}");

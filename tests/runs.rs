@@ -69,21 +69,18 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
 
 #[test]
 fn tables_have_the_documented_columns() {
-    let out = temp_path("columns");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "columns",
         "nrel5mw-steady",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--series",
-        "all",
-        "--set",
-        "study.duration_s=5",
-        "--set",
-        "study.transient_s=4",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+        ],
+    );
     let want: &[(&str, &[&str])] = &[
         (
             "cases",
@@ -179,21 +176,18 @@ fn pyarrow_reads_every_file() {
         eprintln!("skipped: python3 with pyarrow is not available");
         return;
     }
-    let out = temp_path("pyarrow");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "pyarrow",
         "nrel5mw-steady",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--series",
-        "all",
-        "--set",
-        "study.duration_s=5",
-        "--set",
-        "study.transient_s=4",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+        ],
+    );
     let script = r#"
 import sys, pyarrow.parquet as pq
 d = sys.argv[1]
@@ -323,19 +317,16 @@ fn a_diverging_lane_is_marked_and_leaves_the_others_untouched() {
         .replace("designs = [\"LC0\"]", "designs = [\"LC0\", \"HUGE\"]")
         + "\n[designs.HUGE]\nripple = [{ order = 6, amplitude_nm = 1e30 }]\n";
     let path = scenario_file("diverge", &text_ok);
-    let out = temp_path("diverge-out");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "diverge-out",
         path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--set",
-        "study.duration_s=5",
-        "--set",
-        "study.transient_s=4",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+        ],
+    );
     let cases = rows(&out.join("cases.parquet"));
     let huge: Vec<_> = cases.iter().filter(|r| s(r, "design") == "HUGE").collect();
     assert_eq!(huge.len(), 2);
@@ -350,19 +341,16 @@ fn a_diverging_lane_is_marked_and_leaves_the_others_untouched() {
     }
     // The LC0 lanes ran in the same block as the diverging ones: their numbers are those of a
     // run without them, bit for bit.
-    let alone = temp_path("diverge-alone");
-    let o = drivelanes(&[
-        "run",
+    let alone = run_study(
+        "diverge-alone",
         "nrel5mw-steady",
-        "--out",
-        alone.to_str().unwrap(),
-        "-q",
-        "--set",
-        "study.duration_s=5",
-        "--set",
-        "study.transient_s=4",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+        ],
+    );
     let (a, b) = (stats(&out), stats(&alone));
     assert!(!b.is_empty());
     for (k, v) in &b {

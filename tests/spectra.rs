@@ -8,27 +8,24 @@ use common::*;
 
 #[test]
 fn the_mesh_force_spectrum_peaks_in_the_bin_marked_with_the_mesh_frequency() {
-    let out = temp_path("spectra");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "spectra",
         "nrel5mw-steady",
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--cases",
-        "wind_speed_mps=16",
-        "--series",
-        "all",
-        "--set",
-        "series.sample_rate_hz=0",
-        "--set",
-        "study.duration_s=6.0",
-        "--set",
-        "study.transient_s=4.0",
-        "--set",
-        "series.spectrum_segment_s=0.5",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--cases",
+            "wind_speed_mps=16",
+            "--series",
+            "all",
+            "--set",
+            "series.sample_rate_hz=0",
+            "--set",
+            "study.duration_s=6.0",
+            "--set",
+            "study.transient_s=4.0",
+            "--set",
+            "series.spectrum_segment_s=0.5",
+        ],
+    );
     let rows = rows(&out.join("spectra.parquet"));
     let mesh: Vec<_> = rows
         .iter()
@@ -89,27 +86,24 @@ fn the_housing_acceleration_rms_is_the_band_power_of_the_bearing_forces() {
         "housing_mass_kg = 2000.0\npinion_mass_kg = 183.0",
     );
     let path = scenario_file("housing", &study);
-    let out = temp_path("housing");
-    let o = drivelanes(&[
-        "run",
+    let out = run_study(
+        "housing",
         path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "-q",
-        "--cases",
-        "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
-        "--series",
-        "all",
-        "--set",
-        "series.sample_rate_hz=0",
-        "--set",
-        "study.duration_s=4.0",
-        "--set",
-        "study.transient_s=2.0",
-        "--set",
-        "series.spectrum_segment_s=0.5",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--cases",
+            "variant=DT1,design=LC1,wind_speed_mps=11.4,seed=1",
+            "--series",
+            "all",
+            "--set",
+            "series.sample_rate_hz=0",
+            "--set",
+            "study.duration_s=4.0",
+            "--set",
+            "study.transient_s=2.0",
+            "--set",
+            "series.spectrum_segment_s=0.5",
+        ],
+    );
     let vib = rows(&out.join("vibration.parquet"));
     assert_eq!(vib.len(), 3, "x, y and z of the hss housing");
     let series = rows(&out.join("series.parquet"));

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Size and speed of `drivelanes report` for a 216-case study: the default study with 12 seeds,
+# Size and speed of `drivelanes report` (report.png beside this script is the README's picture of
+# one; the README says how it is made) for a 216-case study: the default study with 12 seeds,
 # its cases cut to 12 s (2 s after the transient), series for the 18 seed-1 cases, and the modal
 # tables beside it. The run itself is not timed; the report is written three times and each wall
 # time printed with the file's size.

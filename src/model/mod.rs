@@ -109,16 +109,21 @@ pub fn base_radius(
     pressure_angle_deg: f64,
     helix_angle_deg: f64,
 ) -> f64 {
+    let (alpha_t, _) = transverse_angles(pressure_angle_deg, helix_angle_deg);
+    normal_module_m * teeth as f64 / (2.0 * helix_angle_deg.to_radians().cos()) * alpha_t.cos()
+}
+
+/// The transverse pressure angle, tan(alpha_t) = tan(alpha_n) / cos(beta), and the base helix
+/// angle, tan(beta_b) = tan(beta) cos(alpha_t), in radians.
+fn transverse_angles(pressure_angle_deg: f64, helix_angle_deg: f64) -> (f64, f64) {
     let beta = helix_angle_deg.to_radians();
     let alpha_t = (pressure_angle_deg.to_radians().tan() / beta.cos()).atan();
-    normal_module_m * teeth as f64 / (2.0 * beta.cos()) * alpha_t.cos()
+    (alpha_t, (beta.tan() * alpha_t.cos()).atan())
 }
 
 /// Backlash along the transverse line of action from the normal backlash.
 fn transverse_backlash(normal_backlash: f64, pressure_angle_deg: f64, helix_angle_deg: f64) -> f64 {
-    let beta = helix_angle_deg.to_radians();
-    let alpha_t = (pressure_angle_deg.to_radians().tan() / beta.cos()).atan();
-    let beta_b = (beta.tan() * alpha_t.cos()).atan();
+    let (_, beta_b) = transverse_angles(pressure_angle_deg, helix_angle_deg);
     normal_backlash / beta_b.cos()
 }
 
@@ -173,13 +178,6 @@ impl Builder {
         self.spring_is_force.push(false);
     }
 
-    /// Gives mesh `mesh`'s two gears translations x, y, z on linear bearing supports (springs to
-    /// ground) and projects them on its line of action (paper 002, eq. 2): the transverse line of
-    /// action n at 90 deg - alpha_t from the centre line, so that the deflection gains
-    /// (u_pinion - u_wheel) . n, and the axial displacements through the base helix angle,
-    /// (z_pinion - z_wheel) tan(beta_b). The mesh force along the transverse line of action
-    /// then pushes the centres along n and axially by F tan(beta_b) (eq. 3). The mesh damping
-    /// stays the torsional pair's, so that stiff bearings give back the torsional model.
     /// A mass-centre offset on gear `rot` translating in `x`, `y`: a phase group of its own
     /// angle (the gear's own once-per-revolution sine and cosine) and the rotating force. In a
     /// carrier's frame the angle is the gear's less the carrier's (`frame`), from `phase0`.
@@ -245,6 +243,13 @@ impl Builder {
         }
     }
 
+    /// Gives mesh `mesh`'s two gears translations x, y, z on linear bearing supports (springs to
+    /// ground) and projects them on its line of action (paper 002, eq. 2): the transverse line of
+    /// action n at 90 deg - alpha_t from the centre line, so that the deflection gains
+    /// (u_pinion - u_wheel) . n, and the axial displacements through the base helix angle,
+    /// (z_pinion - z_wheel) tan(beta_b). The mesh force along the transverse line of action
+    /// then pushes the centres along n and axially by F tan(beta_b) (eq. 3). The mesh damping
+    /// stays the torsional pair's, so that stiff bearings give back the torsional model.
     /// Returns the pinion's and the wheel's x and y DOFs and the direction of the line of action.
     #[allow(clippy::too_many_arguments)]
     fn translations(
@@ -258,9 +263,7 @@ impl Builder {
         beta_deg: f64,
     ) -> ([u32; 4], f64) {
         let mut xy = [0u32; 4];
-        let beta = beta_deg.to_radians();
-        let alpha_t = (alpha_deg.to_radians().tan() / beta.cos()).atan();
-        let beta_b = (beta.tan() * alpha_t.cos()).atan();
+        let (alpha_t, beta_b) = transverse_angles(alpha_deg, beta_deg);
         let phi = bt.centre_line_angle_deg.to_radians() + 0.5 * PI - alpha_t;
         let projection = [phi.cos(), phi.sin(), beta_b.tan()];
         let mut terms = vec![];
@@ -341,40 +344,20 @@ impl Builder {
         fr: &MeshFriction,
         across: Option<([u32; 4], f64)>,
     ) {
-        let beta = beta_deg.to_radians();
-        let alpha_t = (alpha_deg.to_radians().tan() / beta.cos()).atan();
-        let m = &mut self.meshes[mesh];
-        m.friction_coefficient = fr.coefficient;
-        m.friction_speed_mps = fr.smoothing_speed_mps;
-        m.base_pitch_m = 2.0 * PI * rbp / zp as f64;
-        // The slot of a DOF the mesh pushes.
-        let slot = |m: &Mesh, d: u32| (0..MAX_MESH_DOFS).find(|&j| m.dofs[j] == d && m.g[j] != 0.0);
-        let (jp, jw) = (
-            slot(m, pinion).expect("the mesh acts on the pinion"),
-            slot(m, wheel).expect("the mesh acts on the wheel"),
-        );
-        m.friction_h0[jp] = rbp * alpha_t.tan();
-        m.friction_h1[jp] = 1.0;
-        m.friction_h0[jw] = -rbw * alpha_t.tan();
-        m.friction_h1[jw] = 1.0;
+        let (alpha_t, _) = transverse_angles(alpha_deg, beta_deg);
+        let mut terms = vec![
+            (pinion, rbp * alpha_t.tan(), 1.0),
+            (wheel, -rbw * alpha_t.tan(), 1.0),
+        ];
         if let Some((xy, phi)) = across {
             // Across the line of action: n turned by +90 deg.
             let t = [-phi.sin(), phi.cos()];
             for (k, &d) in xy.iter().enumerate() {
-                let j = slot(m, d)
-                    .or_else(|| {
-                        // A DOF the mesh does not push (n has no component along it) gets a
-                        // free slot for the friction alone.
-                        (0..MAX_MESH_DOFS).find(|&j| {
-                            m.g[j] == 0.0 && m.friction_h0[j] == 0.0 && m.friction_h1[j] == 0.0
-                        })
-                    })
-                    .expect("a slot for every translation");
-                m.dofs[j] = d;
                 let sign = if k < 2 { 1.0 } else { -1.0 };
-                m.friction_h0[j] = sign * t[k % 2];
+                terms.push((d, sign * t[k % 2], 0.0));
             }
         }
+        self.mesh_friction(mesh, &terms, 2.0 * PI * rbp / zp as f64, fr);
     }
 
     /// Sliding friction on mesh `mesh` with the sliding speed sum_d omega_d (h0_d + s h1_d) over
@@ -557,11 +540,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
                 let sun_ratio = ratio * (1.0 + zr / zs);
                 let planet_ratio = ratio * (1.0 - zr / zp);
                 let sun = b.dof(format!("{name}_sun"), *sun_inertia_kgm2, sun_ratio);
-                let beta_b = {
-                    let bt = beta.to_radians();
-                    let alpha_t = (alpha.to_radians().tan() / bt.cos()).atan();
-                    (bt.tan() * alpha_t.cos()).atan()
-                };
+                let (_, beta_b) = transverse_angles(*alpha, *beta);
                 // The sun's translations, x, y (and z where the teeth are helical).
                 let sun_xyz: Option<Vec<u32>> = bt.map(|bt| {
                     let axes = if beta_b == 0.0 { 2 } else { 3 };
@@ -1378,8 +1357,8 @@ fn bearing_loads(
         } else {
             -xl / (xr - xl) / right.len() as f64
         };
-        let (a, bt) = (alpha.to_radians(), beta.to_radians());
-        let alpha_t = (a.tan() / bt.cos()).atan();
+        let (alpha_t, _) = transverse_angles(alpha, beta);
+        let bt = beta.to_radians();
         let n_axial = shaft.iter().filter(|o| o.axial).count().max(1) as f64;
         let fa = if spec.axial {
             alpha_t.cos() * bt.tan() / n_axial

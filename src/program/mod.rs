@@ -468,6 +468,17 @@ impl LaneProgram {
             .max(unbalanced)
     }
 
+    /// The ball bearing whose contacts stand in for spring `si`'s stiffness in the time domain,
+    /// and its axis there (0 x, 1 y).
+    pub fn ball_bearing_of_spring(&self, si: usize) -> Option<(usize, usize)> {
+        self.ball_bearings.iter().enumerate().find_map(|(bi, b)| {
+            b.springs
+                .iter()
+                .position(|&s| s as usize == si)
+                .map(|axis| (bi, axis))
+        })
+    }
+
     /// Index of the first electrical state.
     pub fn first_electrical_state(&self) -> usize {
         2 * self.dofs.len() + 2 + self.phase_groups.len()

@@ -454,10 +454,11 @@ pub fn decimate(t: &[f64], v: &[f64], columns: usize) -> Vec<(f64, f64)> {
 
 fn series(d: &RunData, page: &mut Page) -> Result<()> {
     // Series cases are the cases with spectra; failing those, the cases named in series.parquet.
+    let with_spectra: BTreeSet<&str> = d.spectra.keys().map(|k| k.0.as_str()).collect();
     let mut candidates: Vec<&data::CaseInfo> = d
         .cases
         .iter()
-        .filter(|c| d.spectra.keys().any(|k| k.0 == c.case_id))
+        .filter(|c| with_spectra.contains(c.case_id.as_str()))
         .collect();
     if candidates.is_empty() && d.has_series {
         let named = data::series_cases(&d.folders)?;
@@ -475,12 +476,8 @@ fn series(d: &RunData, page: &mut Page) -> Result<()> {
     }
     // Faulted cases first: their events are what the traces are for.
     candidates.sort_by_key(|c| c.fault == "none");
+    let n_series = candidates.len();
     let shown: Vec<&data::CaseInfo> = candidates.into_iter().take(MAX_SERIES_CASES).collect();
-    let n_series = d
-        .cases
-        .iter()
-        .filter(|c| d.spectra.keys().any(|k| k.0 == c.case_id))
-        .count();
     if n_series > shown.len() {
         page.note(
             "series",

@@ -149,10 +149,7 @@ impl<R: Real> Kernel<R> {
                 .enumerate()
                 .map(|(i, s)| {
                     // A ball bearing's contacts stand in for its springs' stiffness.
-                    let balls = p
-                        .ball_bearings
-                        .iter()
-                        .any(|b| b.springs.contains(&(i as u32)));
+                    let balls = p.ball_bearing_of_spring(i).is_some();
                     let (k, c) = (f(if balls { 0.0 } else { s.stiffness }), f(s.damping));
                     if s.s_c == [0.0; 2] {
                         let b = (s.b != GROUND).then_some(s.b as usize);

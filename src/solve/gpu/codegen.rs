@@ -457,7 +457,7 @@ fn rhs(
     for (si, sp) in p.springs.iter().enumerate() {
         // A ball bearing's contacts stand in for its springs' stiffness; each spring in the
         // CPU kernel's order of operations (KSpring::Two, KSpring::Many).
-        let balls = ball_of_spring(p, si).is_some();
+        let balls = p.ball_bearing_of_spring(si).is_some();
         let (a, sa, k, c) = (
             sp.a as usize,
             l.of(sp.s_a),
@@ -916,19 +916,9 @@ fn rhs(
 }
 
 /// The channel values recorded at stage 0, as the CPU kernel's `channel_values` computes them.
-/// The ball bearing whose contacts replace spring `si`'s stiffness, and the axis (0 x, 1 y).
-fn ball_of_spring(p: &LaneProgram, si: usize) -> Option<(usize, usize)> {
-    p.ball_bearings.iter().enumerate().find_map(|(bi, b)| {
-        b.springs
-            .iter()
-            .position(|&s| s as usize == si)
-            .map(|axis| (bi, axis))
-    })
-}
-
 /// A support spring's load at stage 0: with a ball bearing's contacts where it has them.
 fn support_load(p: &LaneProgram, si: usize) -> String {
-    match ball_of_spring(p, si) {
+    match p.ball_bearing_of_spring(si) {
         Some((bi, axis)) => format!("(s0_ld{si} + s0_b{}{bi})", ["x", "y"][axis]),
         None => format!("s0_ld{si}"),
     }

@@ -692,23 +692,13 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 )?;
                 let r = drivelanes::report::report(&s.out_dir, None)?;
                 println!();
-                println!(
-                    "report: {} ({} figures, {:.0} kB)",
-                    r.path.display(),
-                    r.figures,
-                    r.bytes as f64 / 1e3
-                );
+                println!("{r}");
             }
             Ok(())
         }
         Command::Report { run, out, open } => {
             let r = drivelanes::report::report(&run, out.as_deref())?;
-            println!(
-                "report: {} ({} figures, {:.0} kB)",
-                r.path.display(),
-                r.figures,
-                r.bytes as f64 / 1e3
-            );
+            println!("{r}");
             if open {
                 let opener = std::env::var("BROWSER").unwrap_or_else(|_| "xdg-open".into());
                 if let Err(e) = std::process::Command::new(&opener).arg(&r.path).spawn() {

@@ -50,6 +50,18 @@ pub struct Report {
     pub figures: usize,
 }
 
+impl std::fmt::Display for Report {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(
+            f,
+            "report: {} ({} figures, {:.0} kB)",
+            self.path.display(),
+            self.figures,
+            self.bytes as f64 / 1e3
+        )
+    }
+}
+
 /// Writes the report of run folder `run` to `out` (default `run/report.html`), through a
 /// temporary file so that a report is whole or absent.
 pub fn report(run: &Path, out: Option<&Path>) -> Result<Report> {

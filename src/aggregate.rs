@@ -3,16 +3,16 @@
 
 use crate::error::{Error, Result};
 use crate::fatigue::assess::DamageRow;
-use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeRow, LifetimeSettings};
+use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeSettings, LifetimeTables};
 use crate::output::read::{number, read_table, text};
-use crate::output::{tables, TableWriter};
+use crate::output::tables;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 pub struct Aggregated {
     pub out: PathBuf,
     pub cases: usize,
-    pub rows: Vec<LifetimeRow>,
+    pub lifetime: LifetimeTables,
     pub baseline: String,
 }
 
@@ -127,6 +127,7 @@ pub fn read_case_damage(dir: &Path) -> Result<FolderDamage> {
             cycles: need("cycles")?,
             damage: number(r, "damage", &damage_path, i)?,
             equivalent_cycles: number(r, "equivalent_cycles", &damage_path, i)?,
+            damage_beyond_curve: number(r, "damage_beyond_curve", &damage_path, i)?,
         });
     }
     let mut out = Vec::with_capacity(cases.rows.len());
@@ -247,19 +248,17 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     for (w, d) in &all {
         lifetime.add(w, d.as_deref());
     }
-    let rows = lifetime.rows(&baseline);
+    let tables = lifetime.tables(&baseline);
     let out = out
         .map(Path::to_path_buf)
         .or(default_out)
         .unwrap_or(first_dir);
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
-    let mut t = TableWriter::create(&out, "lifetime", tables::LIFETIME, &meta)?;
-    t.write(&tables::lifetime_columns(&rows))?;
-    t.finish()?;
+    tables::write_lifetime(&out, &tables, &meta)?;
     Ok(Aggregated {
         out,
         cases: all.len(),
-        rows,
+        lifetime: tables,
         baseline,
     })
 }

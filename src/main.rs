@@ -82,6 +82,16 @@ enum Command {
         /// (see `drivelanes report`). Not with --shard: report the aggregated run instead.
         #[arg(long, conflicts_with = "shard")]
         report: bool,
+        /// Add seeds, one at a time after the study's `matrix.seeds` (at least 3), until the
+        /// paired 95 % interval of every headline change of the verdict spans less than PCT
+        /// percentage points, or --max-seeds are run (the same as --set
+        /// matrix.target_ci_pct=PCT). The manifest records how it stopped.
+        #[arg(long, value_name = "PCT", conflicts_with = "shard")]
+        target_ci: Option<f64>,
+        /// The most seeds --target-ci may run (default four times `matrix.seeds`; the same as
+        /// --set matrix.max_seeds=N).
+        #[arg(long, value_name = "N", requires = "target_ci")]
+        max_seeds: Option<u32>,
     },
     /// Write one self-contained HTML page of a run folder (or a sharded run after `aggregate`):
     /// study summary, lifetime damage chart and table, load-duration distributions, time traces
@@ -187,9 +197,16 @@ enum ResidueArg {
 enum RateWhat {
     /// ISO 281: equivalent load, L10 and Miner damage of a load-revolution distribution.
     Bearing {
-        /// CSV or Parquet with columns `load` and `revolutions`, or `load`, `time_s`, `speed_rpm`.
+        /// CSV or Parquet with columns `load` and `revolutions`, or `load`, `time_s`, `speed_rpm`;
+        /// or a run's ldd.parquet (with --component and --case).
         #[arg(long)]
         ldd: PathBuf,
+        /// In a run's ldd.parquet: the component (e.g. hs_a), where it holds several.
+        #[arg(long)]
+        component: Option<String>,
+        /// In a run's ldd.parquet: the case id, where it holds several.
+        #[arg(long)]
+        case: Option<String>,
         /// Basic dynamic load rating C, in the unit of the loads (N).
         #[arg(long = "c-n")]
         c_n: f64,
@@ -202,9 +219,16 @@ enum RateWhat {
     /// ISO 6336 root and flank rating of a gear's torque LDD (stresses per bin, Miner, T_eq).
     Gear {
         /// CSV or Parquet: `load` (torque on the gear, N m) and `revolutions`, or `load`,
-        /// `time_s` and `speed_rpm`.
+        /// `time_s` and `speed_rpm`; or a run's ldd.parquet, whose torque LDDs (`hss`, the
+        /// stage shafts) are torque against revolutions (with --component and --case).
         #[arg(long)]
         ldd: PathBuf,
+        /// In a run's ldd.parquet: the component (e.g. hss), where it holds several.
+        #[arg(long)]
+        component: Option<String>,
+        /// In a run's ldd.parquet: the case id, where it holds several.
+        #[arg(long)]
+        case: Option<String>,
         /// The gear: teeth, mating_teeth, module, angles, face width, contacts per revolution,
         /// and [factors] (README: rate gear).
         #[arg(long)]
@@ -266,37 +290,94 @@ fn print_rating(r: &drivelanes::fatigue::rate::Rating, json: bool) {
     }
 }
 
-/// Lifetime damage per design against the baseline: the HSS pinion, the bearings and the shaft
-/// DELs (every gear is in lifetime.parquet).
-fn print_lifetime(s: &pipeline::RunSummary) {
-    let rows: Vec<_> = s
-        .lifetime
+/// A change in percent to two decimals, or to two significant digits below 0.01 %, where the
+/// changes a precision cannot resolve live.
+fn percent(x: f64) -> String {
+    if x == 0.0 || x.abs() >= 0.01 {
+        format!("{x:+.2}")
+    } else {
+        format!("{x:+.1e}")
+    }
+}
+
+/// The verdict: per variant and design against the baseline, the paired change of the
+/// lifetime equivalent load of each component group (the HSS pinion, the gear roots and flanks
+/// and the bearings by their largest change, every shaft), with its 95 % interval and whether
+/// the run's precision resolves it. lifetime.parquet holds every component.
+fn print_verdict(s: &pipeline::RunSummary) {
+    use drivelanes::fatigue::lifetime::LifetimeRow;
+    let rows = &s.lifetime.rows;
+    let compared: Vec<&LifetimeRow> = rows
         .iter()
-        .filter(|r| r.component == "hss_pinion" || r.mode == "bearing" || r.mode == "shaft_del")
+        .filter(|r| r.design != s.baseline && r.load_change.is_some())
         .collect();
-    if rows.is_empty() {
+    if compared.is_empty() {
         return;
     }
+    let seeds = compared.iter().map(|r| r.seeds).min().unwrap_or(0);
     println!();
     println!(
-        "Lifetime damage (shafts: lifetime DEL), mean over seeds, change against {} (all components in lifetime.parquet):",
-        s.baseline
+        "Verdict: lifetime equivalent load against {}, paired over {seeds} seed(s), 95 % interval{}:",
+        s.baseline,
+        if seeds < drivelanes::fatigue::verdict::MIN_SEEDS_FOR_INTERVAL {
+            " (none: 3 seeds needed)"
+        } else {
+            ""
+        }
     );
     println!(
-        "{:<8} {:<8} {:<12} {:<11} {:>12} {:>10} {:>6}",
-        "variant", "design", "component", "mode", "value", "change", "seeds"
+        "{:<7} {:<7} {:<17} {:<12} {:>10} {:>8} {:>18} {:>8} {:>10}",
+        "variant",
+        "design",
+        "group",
+        "component",
+        "eq. load",
+        "change",
+        "95 % interval",
+        "distinct",
+        "resolved"
     );
-    for r in rows {
-        let value = r.damage.unwrap_or(r.equivalent_load);
-        let change = r
-            .change_vs_baseline_pct
-            .map(|c| format!("{c:+.2}%"))
+    for h in drivelanes::fatigue::verdict::headline(rows, &s.baseline) {
+        let r = h.row;
+        let c = r.load_change.expect("headline rows have a change");
+        let interval = c
+            .interval_pct
+            .map(|(lo, hi)| format!("[{}, {}]", percent(lo), percent(hi)))
             .unwrap_or_else(|| "-".into());
+        let distinct = match c.distinguishable() {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        };
+        let resolved = match (r.precision_noise_pct, r.load_change_resolved()) {
+            (None, _) => "f64",
+            (Some(_), Some(true)) => "yes",
+            _ => "not in f32",
+        };
         println!(
-            "{:<8} {:<8} {:<12} {:<11} {:>12.4e} {:>10} {:>6}",
-            r.variant, r.design, r.component, r.mode, value, change, r.seeds
+            "{:<7} {:<7} {:<17} {:<12} {:>10.4e} {:>8} {:>18} {:>8} {:>10}",
+            r.variant,
+            r.design,
+            h.group,
+            r.component,
+            r.equivalent_load,
+            format!("{}%", percent(c.change_pct)),
+            interval,
+            distinct,
+            resolved
         );
     }
+    let withheld = rows
+        .iter()
+        .filter(|r| r.damage.is_some() && r.design != s.baseline && r.damage_change.is_none())
+        .count();
+    println!(
+        "eq. load: T_eq over tooth cycles (gears, N m), P_eq over revolutions (bearings, N; ISO 281 basic L10, load shares estimated), DEL over N_eq = record x f_eq (shafts, N m)."
+    );
+    println!(
+        "Damage changes: in lifetime.parquet where 99 % of the damage is within the S-N curve's validated range; {withheld} withheld there with the reason in `note`."
+    );
+    println!("Per-seed values: lifetime_seeds.parquet; every component: lifetime.parquet.");
 }
 
 /// Every batch builds its tables in large, short-lived blocks. glibc raises its mmap threshold
@@ -362,19 +443,30 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
         Command::Rate { what } => {
             use drivelanes::fatigue::{rainflow::Residue, rate};
             match what {
-                RateWhat::Bearing { ldd, c_n, p, json } => {
+                RateWhat::Bearing {
+                    ldd,
+                    component,
+                    case,
+                    c_n,
+                    p,
+                    json,
+                } => {
                     if !(c_n > 0.0 && p > 0.0) {
                         return Err(Error::Usage("--c-n and --p must be positive".into()));
                     }
-                    print_rating(&rate::rate_bearing(&ldd, c_n, p)?, json);
+                    let pick = rate::LddPick { component, case };
+                    print_rating(&rate::rate_bearing(&ldd, &pick, c_n, p)?, json);
                 }
                 RateWhat::Gear {
                     ldd,
+                    component,
+                    case,
                     gear,
                     mode,
                     json,
                 } => {
-                    let r = rate::rate_gear(&ldd, &gear)?;
+                    let pick = rate::LddPick { component, case };
+                    let r = rate::rate_gear(&ldd, &pick, &gear)?;
                     match mode {
                         GearModeArg::Root => print_rating(&r.gear_root, json),
                         GearModeArg::Flank => print_rating(&r.gear_flank, json),
@@ -475,7 +567,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             println!(
                 "lifetime.parquet in {}: {} rows from {} cases of {} folder(s), baseline {}",
                 a.out.display(),
-                a.rows.len(),
+                a.lifetime.rows.len(),
                 a.cases,
                 dirs.len(),
                 a.baseline
@@ -607,9 +699,19 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             shard,
             resume,
             report,
+            target_ci,
+            max_seeds,
         } => {
             if threads == Some(0) {
                 return Err(Error::Usage("--threads must be at least 1".into()));
+            }
+            // Study keys, so that the scenario hash, the manifest and --resume know them.
+            let mut set = set;
+            if let Some(t) = target_ci {
+                set.push(("matrix.target_ci_pct".into(), t.to_string()));
+            }
+            if let Some(n) = max_seeds {
+                set.push(("matrix.max_seeds".into(), n.to_string()));
             }
             let opts = RunOptions {
                 scenario,
@@ -675,7 +777,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     r.std_change_pct
                 );
             }
-            print_lifetime(&s);
+            print_verdict(&s);
             if report {
                 // The modal analysis is cheap next to the run, and the report draws its
                 // Campbell diagram.

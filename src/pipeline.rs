@@ -6,7 +6,9 @@ use crate::excitation::aero::AeroSurface;
 use crate::excitation::controller::operating_point;
 use crate::excitation::{decoupled, ripple, wind};
 use crate::fatigue::assess::{self, DamageRow};
-use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeRow, LifetimeSettings};
+use crate::fatigue::lifetime::{
+    CaseWeight, Lifetime, LifetimeSettings, LifetimeTables, PRECISION_MARGIN,
+};
 use crate::model::{self, modal, Assembled};
 use crate::output::journal::{self, BatchRecord, Journal};
 use crate::output::manifest::{self, CaseCounts, Manifest};
@@ -234,7 +236,10 @@ pub fn prepare_loaded(
         series_to_step: steps_of(b.series.end_s.unwrap_or(b.study.duration_s), dt),
         steps_per_wind_sample: sps,
         rainflow_channels: vec![],
-        rainflow_every: steps_of(1.0 / b.fatigue.rainflow_sample_rate_hz, dt).max(1) as u32,
+        rainflow_every: b
+            .fatigue
+            .rainflow_sample_rate_hz
+            .map_or(1, |rate| steps_of(1.0 / rate, dt).max(1)) as u32,
     };
     let wind_samples = (steps / sps as u64) as usize + 2;
     let series_files = decoupled_files(&study, wind_samples)?;
@@ -319,7 +324,7 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
         }
         other => other,
     })?;
-    let seeds = scenario::matrix::seed_values(&study.base.matrix.seeds);
+    let seeds = study.base.matrix.seed_axis();
     if let Some(bad) = seeds.iter().find(|&&s| s == 0 || s as usize > files.len()) {
         return Err(study
             .error_at(
@@ -688,7 +693,7 @@ pub struct RunSummary {
     pub rows: Vec<SummaryRow>,
     pub baseline: String,
     pub notices: Vec<String>,
-    pub lifetime: Vec<LifetimeRow>,
+    pub lifetime: LifetimeTables,
     /// `--resume` found the run complete and did nothing.
     pub already_complete: bool,
 }
@@ -710,6 +715,7 @@ const OUTPUT_FILES: &[&str] = &[
     "series.parquet",
     "damage.parquet",
     "lifetime.parquet",
+    "lifetime_seeds.parquet",
     "contacts.parquet",
     "spectra.parquet",
     "vibration.parquet",
@@ -969,6 +975,11 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         .build()
         .map_err(|e| Error::Backend(format!("cannot start {threads} worker threads: {e}")))?;
     let mut prep = prep;
+    if opts.shard.is_some() && prep.study.base.matrix.target_ci_pct.is_some() {
+        return Err(Error::Usage(
+            "matrix.target_ci_pct decides after every seed from the whole study's verdict, which a shard does not hold; run it without --shard".into(),
+        ));
+    }
     if let Some((i, n)) = opts.shard {
         prep.cases = shard_cases(&prep, i, n);
     }
@@ -992,7 +1003,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             rows: vec![],
             baseline: String::new(),
             notices: vec!["the run is already complete; nothing to resume".into()],
-            lifetime: vec![],
+            lifetime: LifetimeTables::default(),
             already_complete: true,
         });
     }
@@ -1079,6 +1090,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         peak_memory_bytes: None,
         time_step_s: dt,
         steps_per_case: prep.plan.steps,
+        target_ci: None,
         files: vec![],
     };
     if !matches!(previous, Previous::Stopped) {
@@ -1092,6 +1104,18 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         ..Default::default()
     };
     let mut life = Lifetime::expecting(settings, prep.cases.iter().map(weight_of));
+    // An f32 run keeps the damage rows of its shadow cases, to solve them again in f64.
+    let shadow = match precision {
+        Precision::F32 if opts.shard.is_none() => shadow_cases(&prep),
+        _ => vec![],
+    };
+    let mut shadow_rows: std::collections::HashMap<String, Vec<DamageRow>> =
+        std::collections::HashMap::new();
+    let mut keep_shadow = |w: &CaseWeight, d: Option<&Vec<DamageRow>>| {
+        if let Some(d) = d.filter(|_| shadow.iter().any(|c| c.id == w.case_id)) {
+            shadow_rows.insert(w.case_id.clone(), d.clone());
+        }
+    };
     let mut hss = HssForce::default();
     let mut excitation_s = 0.0;
     let mut backends_used: Vec<String> = Vec::new();
@@ -1111,6 +1135,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         count_batch(&rec, &mut counts, &mut backends_used, &mut hss);
         excitation_s += rec.excitation_wall_s;
         for (w, d) in crate::aggregate::read_case_damage(&dir)?.cases {
+            keep_shadow(&w, d.as_ref());
             life.add(&w, d.as_deref());
         }
     }
@@ -1127,12 +1152,26 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         notices.push(n);
     }
     // The cases to compute, with their index in the run's case list (a batch folder's name).
-    let todo: Vec<(usize, &Case)> = prep
+    let mut todo: Vec<(usize, &Case)> = prep
         .cases
         .iter()
         .enumerate()
         .filter(|(_, c)| !done.contains(&c.id))
         .collect();
+    // With a confidence target the seeds come in rounds, the first `seeds` of them, then one
+    // more a round: the cases run seed by seed (in case order within a seed), and every round
+    // ends with the verdict's check.
+    let matrix = &prep.study.base.matrix;
+    let mut rounds = matrix.target_ci_pct.map(|target| Rounds {
+        target,
+        max_seeds: matrix.max_seeds_or_default() as u64,
+        seeds: matrix.starting_seeds(),
+        stopped: None,
+        widest: None,
+    });
+    if rounds.is_some() {
+        todo.sort_by_key(|(i, c)| (c.seed, *i));
+    }
 
     let total_lane_steps = prep.plan.steps * todo.len() as u64;
     let bar = if opts.quiet || !std::io::stderr().is_terminal() {
@@ -1152,7 +1191,20 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let mut next = 0usize;
     let mut gpu_batches = 0usize;
     let mut batches_run = 0usize;
-    while next < todo.len() {
+    'batches: while next < todo.len() {
+        if let Some(r) = rounds.as_mut() {
+            // Seeds are numbered from 1, so a round of n seeds is the cases of seed <= n.
+            while todo[next].1.seed > r.seeds {
+                let tables = life.tables(&baseline);
+                r.widest =
+                    crate::fatigue::verdict::widest_headline_interval(&tables.rows, &baseline);
+                if r.widest.as_ref().is_some_and(|w| w.0 < r.target) {
+                    r.stopped = Some("target reached");
+                    break 'batches;
+                }
+                r.seeds += 1;
+            }
+        }
         let engine = match &device {
             Some(g) => Engine::Gpu(g),
             None => Engine::Cpu,
@@ -1161,7 +1213,12 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             Engine::Cpu => cpu_batch_lanes,
             Engine::Gpu(g) => gpu_batch_lanes(g, &prep, precision),
         };
-        let chosen = &todo[next..(next + size).min(todo.len())];
+        // A batch stays within its round.
+        let round_end = match &rounds {
+            Some(r) => todo.partition_point(|(_, c)| c.seed <= r.seeds),
+            None => todo.len(),
+        };
+        let chosen = &todo[next..(next + size).min(round_end)];
         let first = chosen[0].0;
         let batch: Vec<Case> = chosen.iter().map(|(_, c)| (*c).clone()).collect();
         let t0 = Instant::now();
@@ -1302,6 +1359,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
                 // Counted only once the batch is committed: what the run reports is on disk.
                 count_batch(&rec, &mut counts, &mut backends_used, &mut hss);
                 for (w, d) in &batch_damage {
+                    keep_shadow(w, d.as_ref());
                     life.add(w, d.as_deref());
                 }
                 if failure.is_some() {
@@ -1317,14 +1375,59 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         }
     }
     progress.bar.finish_and_clear();
+    if let Some(r) = rounds.as_mut().filter(|_| failure.is_none()) {
+        // Cases of the seeds the run did not need are not part of it.
+        let needed = prep.cases.iter().filter(|c| c.seed <= r.seeds).count();
+        counts.total = needed;
+        if r.stopped.is_none() {
+            let tables = life.tables(&baseline);
+            r.widest = crate::fatigue::verdict::widest_headline_interval(&tables.rows, &baseline);
+            r.stopped = Some(if r.widest.as_ref().is_some_and(|w| w.0 < r.target) {
+                "target reached"
+            } else {
+                "maximum seeds reached"
+            });
+        }
+        let n = format!(
+            "target_ci_pct {}: {} after {} of at most {} seeds (widest headline interval {})",
+            r.target,
+            r.stopped.unwrap_or(""),
+            r.seeds,
+            r.max_seeds,
+            r.widest
+                .as_ref()
+                .map(|w| format!("{:.3} points, {}", w.0, w.1))
+                .unwrap_or_else(|| "none yet".into())
+        );
+        if !opts.quiet {
+            eprintln!("note: {n}");
+        }
+        notices.push(n);
+        m.target_ci = Some(manifest::TargetCi {
+            target_pct: r.target,
+            max_seeds: r.max_seeds,
+            seeds: r.seeds,
+            stopped: r.stopped.unwrap_or("").into(),
+            widest_pct: r.widest.as_ref().map(|w| w.0),
+            widest: r.widest.as_ref().map(|w| w.1.clone()),
+        });
+    }
     let complete = failure.is_none() && counts.ok + counts.diverged + counts.failed == counts.total;
     // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate,
     // and a shard holds part of it (`aggregate` weights the parts together).
-    let lifetime_rows = if complete && opts.shard.is_none() {
-        life.rows(&baseline)
+    let mut lifetime = if complete && opts.shard.is_none() {
+        life.tables(&baseline)
     } else {
-        vec![]
+        LifetimeTables::default()
     };
+    if complete && !shadow.is_empty() {
+        let n = mark_precision(&prep, &shadow, &shadow_rows, &baseline, &mut lifetime)?;
+        let c = &shadow[0];
+        notices.push(format!(
+            "precision f32: {n} shadow cases (seed {}, {} m/s, every design and variant) solved again in f64 on the CPU; changes within {PRECISION_MARGIN} times what f32 made of them there are marked not resolved",
+            c.seed, c.wind_speed_mps
+        ));
+    }
     drop(life);
     let files = merge_batches(
         &out,
@@ -1333,7 +1436,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         &meta,
         &fatigue_meta,
         complete
-            .then_some(&lifetime_rows[..])
+            .then_some(&lifetime)
             .filter(|_| opts.shard.is_none()),
     )?;
     if complete {
@@ -1380,7 +1483,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         rows: summarise(&hss, &baseline, &prep),
         baseline,
         notices,
-        lifetime: lifetime_rows,
+        lifetime,
         already_complete: false,
     })
 }
@@ -1397,6 +1500,106 @@ fn welch_sampling(prep: &Prepared) -> (f64, usize) {
         .round()
         .max(4.0) as usize;
     (fs, segment)
+}
+
+/// The seed rounds of a run with `matrix.target_ci_pct`.
+struct Rounds {
+    target: f64,
+    max_seeds: u64,
+    /// Seeds of the round in progress (or, once stopped, of the last one).
+    seeds: u64,
+    stopped: Option<&'static str>,
+    /// The widest headline interval at the last check, percentage points, and its line.
+    widest: Option<(f64, String)>,
+}
+
+/// The shadow cases of an f32 run: the first seed at the median wind bin, every design and
+/// variant, in normal production. One bin of one seed is enough because what is measured is
+/// the precision's error on a change between designs of one wind, not the wind's spread.
+fn shadow_cases(prep: &Prepared) -> Vec<Case> {
+    let production: Vec<&Case> = prep.cases.iter().filter(|c| &*c.fault == "none").collect();
+    let Some(seed) = production.iter().map(|c| c.seed).min() else {
+        return vec![];
+    };
+    let mut winds: Vec<f64> = production.iter().map(|c| c.wind_speed_mps).collect();
+    winds.sort_by(f64::total_cmp);
+    winds.dedup();
+    let wind = winds[winds.len() / 2];
+    production
+        .into_iter()
+        .filter(|c| c.seed == seed && c.wind_speed_mps == wind)
+        .cloned()
+        .collect()
+}
+
+/// Solves the shadow cases again in f64 on the CPU and sets every lifetime row's precision
+/// noise: what the run's precision made of its change against the baseline on those cases.
+/// Returns the number of shadow cases solved.
+fn mark_precision(
+    prep: &Prepared,
+    shadow: &[Case],
+    run_rows: &std::collections::HashMap<String, Vec<DamageRow>>,
+    baseline: &str,
+    lifetime: &mut LifetimeTables,
+) -> Result<usize> {
+    use crate::fatigue::verdict::{precision_noise, ShadowLoads};
+    let record_s = lifetime_settings(prep).record_s;
+    let mut loads = ShadowLoads::new();
+    let mut variants: Vec<&str> = shadow.iter().map(|c| &*c.variant).collect();
+    variants.dedup();
+    let mut solved = 0;
+    for name in variants {
+        let v = prep.variant(name);
+        let cases: Vec<Case> = shadow
+            .iter()
+            .filter(|c| &*c.variant == name && run_rows.contains_key(&c.id))
+            .cloned()
+            .collect();
+        let results = solve_cases(prep, name, &cases, false, Precision::F64)?;
+        solved += cases.len();
+        for (c, r) in cases.iter().zip(&results) {
+            if r.diverged_at_step.is_some() || r.rainflow_broken {
+                continue;
+            }
+            let f64_rows =
+                assess::case_damage(&v.model, &v.study.fatigue, &v.rainflow, r, record_s);
+            for (a, b) in run_rows[&c.id].iter().zip(&f64_rows) {
+                if a.component == b.component && a.mode == b.mode {
+                    loads.insert(
+                        (
+                            c.design.to_string(),
+                            c.variant.to_string(),
+                            a.component.clone(),
+                            a.mode.to_string(),
+                        ),
+                        (a.equivalent_load, b.equivalent_load),
+                    );
+                }
+            }
+        }
+    }
+    let noise = precision_noise(&loads, baseline);
+    for r in lifetime.rows.iter_mut().filter(|r| r.design != baseline) {
+        let key = (
+            r.design.clone(),
+            r.variant.clone(),
+            r.component.clone(),
+            r.mode.clone(),
+        );
+        match noise.get(&key) {
+            Some(n) => r.precision_noise_pct = Some(*n),
+            None => {
+                // Without its shadow the change cannot be said to be resolved.
+                r.precision_noise_pct = Some(f64::INFINITY);
+                let why = "precision: no shadow case in f64 to measure the f32 error against";
+                r.note = Some(match r.note.take() {
+                    Some(n) => format!("{n}; {why}"),
+                    None => why.into(),
+                });
+            }
+        }
+    }
+    Ok(solved)
 }
 
 /// What lifetime weighting needs of a case.
@@ -1494,7 +1697,7 @@ fn merge_batches(
     any_series: bool,
     meta: &[(String, String)],
     fatigue_meta: &[(String, String)],
-    lifetime_rows: Option<&[LifetimeRow]>,
+    lifetime: Option<&LifetimeTables>,
 ) -> Result<Vec<String>> {
     let batches = journal.batch_tables()?;
     let mut files = vec![];
@@ -1521,11 +1724,8 @@ fn merge_batches(
             schemas.push(("vibration", tables::VIBRATION, meta));
         }
     }
-    if let Some(rows) = lifetime_rows {
-        let mut t = TableWriter::create(out, "lifetime", tables::LIFETIME, fatigue_meta)?;
-        t.write(&tables::lifetime_columns(rows))?;
-        t.finish()?;
-        files.push("lifetime.parquet".to_string());
+    if let Some(l) = lifetime {
+        files.extend(tables::write_lifetime(out, l, fatigue_meta)?);
     }
     for (name, schema, md) in schemas {
         let mut t = TableWriter::create(out, name, schema, md)?;

@@ -150,7 +150,11 @@ fn inspect_reads_the_real_openfast_and_turbsim_files() {
 #[test]
 fn shipped_turbulent_and_decoupled_studies_run_end_to_end() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let out = run_study("turbulent-short", "nrel5mw-turbulent-short", &[]);
+    let out = run_study(
+        "turbulent-short",
+        "nrel5mw-turbulent-short",
+        &["--set", "matrix.seeds=2"],
+    );
     let cases = rows(&out.join("cases.parquet"));
     assert_eq!(cases.len(), 66);
     assert!(cases.iter().all(|r| s(r, "status") == "ok"));

@@ -160,7 +160,11 @@ fn the_default_study_rates_every_gear_bearing_and_shaft_against_the_baseline() {
         "-q",
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("Lifetime damage"), "{}", text(&o));
+    assert!(
+        text(&o).contains("Verdict: lifetime equivalent load"),
+        "{}",
+        text(&o)
+    );
     let life = lifetime_rows(&out);
     let mut gears = vec![];
     for stage in ["stage1", "stage2"] {
@@ -195,16 +199,42 @@ fn the_default_study_rates_every_gear_bearing_and_shaft_against_the_baseline() {
                 assert!(has(sh, "shaft_del"), "{variant} {design} {sh}");
             }
             for r in &mine {
-                let change = opt(r, "change_vs_baseline_pct");
+                let change = opt(r, "load_change_pct");
                 assert!(change.is_some(), "{r:?}");
                 if design == "LC0" {
                     assert_eq!(change, Some(0.0));
                 }
-                // Two seeds: an interval around the mean.
-                assert_eq!(f(r, "seeds"), 2.0);
-                let value = opt(r, "damage").unwrap_or(f(r, "equivalent_load"));
-                let (lo, hi) = (opt(r, "ci_low").unwrap(), opt(r, "ci_high").unwrap());
-                assert!(lo <= value && value <= hi, "{r:?}");
+                // Three seeds: an interval around the mean, positive for positive quantities,
+                // and one around the paired change, never below -100 %.
+                assert_eq!(f(r, "seeds"), 3.0);
+                let load = f(r, "equivalent_load");
+                let (lo, hi) = (
+                    opt(r, "equivalent_load_ci_low").unwrap(),
+                    opt(r, "equivalent_load_ci_high").unwrap(),
+                );
+                assert!(0.0 < lo && lo <= load && load <= hi, "{r:?}");
+                if let Some(d) = opt(r, "damage").filter(|d| *d > 0.0) {
+                    let (lo, hi) = (
+                        opt(r, "damage_ci_low").unwrap(),
+                        opt(r, "damage_ci_high").unwrap(),
+                    );
+                    assert!(0.0 < lo && lo <= d && d <= hi, "{r:?}");
+                }
+                let (lo, hi) = (
+                    opt(r, "load_change_ci_low_pct").unwrap(),
+                    opt(r, "load_change_ci_high_pct").unwrap(),
+                );
+                assert!(
+                    -100.0 < lo && lo <= change.unwrap() && change.unwrap() <= hi,
+                    "{r:?}"
+                );
+                // A damage change only where the damage is within the S-N curve's range.
+                if let Some(share) = opt(r, "damage_validated_share") {
+                    if share < 0.99 {
+                        assert_eq!(opt(r, "damage_change_pct"), None, "{r:?}");
+                        assert!(s(r, "note").contains("beyond the S-N curve's end"), "{r:?}");
+                    }
+                }
             }
         }
     }
@@ -264,7 +294,11 @@ fn the_default_study_rates_every_gear_bearing_and_shaft_against_the_baseline() {
     // One seed: the interval is reported as not available, not as zero width.
     for r in lifetime_rows(&other) {
         assert_eq!(f(&r, "seeds"), 1.0);
-        assert_eq!((opt(&r, "ci_low"), opt(&r, "ci_high")), (None, None));
+        assert_eq!(
+            (opt(&r, "equivalent_load_ci_low"), opt(&r, "damage_ci_high")),
+            (None, None)
+        );
+        assert!(s(&r, "note").contains("no interval: 1 seed"), "{r:?}");
     }
 }
 
@@ -338,4 +372,75 @@ fn rate_gear_gives_a_constant_load_as_its_equivalent_and_damage_in_proportion() 
         (got / want - 1.0).abs() < 1e-9,
         "{got} vs {want} (sigma_H {sigma_h})"
     );
+}
+
+#[test]
+fn rate_gear_reads_the_hss_torque_ldd_of_a_run_and_rates_it_as_the_run_did() {
+    let out = run_study(
+        "torque-ldd",
+        "nrel5mw-ripple",
+        &[
+            "--cases",
+            "LC1-DT1-ws16-s1",
+            "--set",
+            "study.duration_s=4",
+            "--set",
+            "study.transient_s=2",
+        ],
+    );
+    let ldd = rows(&out.join("ldd.parquet"));
+    let revolutions = |component: &str| -> f64 {
+        ldd.iter()
+            .filter(|r| s(r, "component") == component && s(r, "quantity") == "torque")
+            .map(|r| f(r, "revolutions"))
+            .sum()
+    };
+    // Torque against revolutions for the HSS and each stage's output shaft: the HSS turns
+    // at its mean speed over the 2 s record (the channel's mean, to the speed's ripple).
+    let st = stats(&out);
+    let hss_rpm = st[&("LC1-DT1-ws16-s1".to_string(), "hss_speed_rpm".to_string())][0];
+    assert!((revolutions("hss") / (hss_rpm * 2.0 / 60.0) - 1.0).abs() < 1e-3);
+    for shaft in ["stage1_shaft", "stage2_shaft"] {
+        assert!(revolutions(shaft) > 0.0, "{shaft}");
+    }
+    let dir = temp_path("torque-ldd-gear");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("gear.toml"), PINION).unwrap();
+    let (ldd_path, gear_path) = (out.join("ldd.parquet"), dir.join("gear.toml"));
+    let rate = |extra: &[&str]| {
+        let mut args = vec![
+            "rate",
+            "gear",
+            "--ldd",
+            ldd_path.to_str().unwrap(),
+            "--gear",
+            gear_path.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        drivelanes(&args)
+    };
+    // The file holds many components: which one is asked for, with the list.
+    let o = rate(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("say which with --component") && text(&o).contains("hss"));
+    let o = rate(&["--component", "hss"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The run rated the pinion from its mesh-force LDD, whose bins are the torque LDD's over the
+    // base radius: the same T_eq and damage up to round-off (1e-9).
+    let damage = rows(&out.join("damage.parquet"));
+    for mode in ["gear_root", "gear_flank"] {
+        let run = damage
+            .iter()
+            .find(|r| s(r, "component") == "hss_pinion" && s(r, "mode") == mode)
+            .unwrap();
+        let t = j[mode]["equivalent_load"].as_f64().unwrap();
+        assert!(
+            (t / f(run, "equivalent_load") - 1.0).abs() < 1e-9,
+            "{mode}: {t}"
+        );
+        let d = j[mode]["damage"].as_f64().unwrap();
+        assert!((d / f(run, "damage") - 1.0).abs() < 1e-9, "{mode}: {d}");
+    }
 }

@@ -258,10 +258,14 @@ fn f32_parity_of(
 #[test]
 fn gpu_f32_matches_the_cpu_on_the_default_study() {
     let Some(g) = adapter() else { return };
-    // The default study cut to 3 s (1 s transient): all 36 cases, both variants.
+    // The default study cut to 2 seeds and 3 s (1 s transient): 36 cases, both variants.
     let prep = prepare(
         Some("nrel5mw-ripple"),
-        &sets(&[("study.duration_s", "3.0"), ("study.transient_s", "1.0")]),
+        &sets(&[
+            ("matrix.seeds", "2"),
+            ("study.duration_s", "3.0"),
+            ("study.transient_s", "1.0"),
+        ]),
         None,
         None,
     )
@@ -370,6 +374,7 @@ fn one_batch_and_several_smaller_batches_give_identical_results() {
     let prep = prepare(
         Some("nrel5mw-ripple"),
         &sets(&[
+            ("matrix.seeds", "2"),
             ("study.duration_s", "0.6"),
             ("study.transient_s", "0.1"),
             ("run.chunk_steps", "700"),
@@ -461,6 +466,8 @@ fn the_manifest_names_the_adapter_and_the_cases_their_backend() {
         "--adapter",
         &name,
         "--set",
+        "matrix.seeds=2",
+        "--set",
         "study.duration_s=0.5",
         "--set",
         "study.transient_s=0.1",
@@ -495,6 +502,8 @@ fn a_lost_device_keeps_the_written_batches_and_auto_finishes_on_the_cpu() {
                 backend,
                 "--adapter",
                 &name,
+                "--set",
+                "matrix.seeds=2",
                 "--set",
                 "study.duration_s=0.3",
                 "--set",

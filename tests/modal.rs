@@ -305,9 +305,10 @@ fn the_campbell_check_places_the_mesh_frequencies_by_teeth_and_speed() {
             .as_f64()
             .unwrap()
     };
-    // Rated generator speed 121.6805 rad/s (ROSCO/DISCON, V1); gear ratio from the teeth
-    // (1 + 56/19)(1 + 93/18)(95/24); f = z n / 60.
-    let n_gen = 121.6805 * 60.0 / TAU;
+    // Rated is the speed the run regulates to above rated wind, the pitch reference 122.9096
+    // rad/s (1173.7 rpm, ROSCO PC_RefSpd, V1), not VS_RtGnSp's 121.6805; gear ratio from the
+    // teeth (1 + 56/19)(1 + 93/18)(95/24); f = z n / 60.
+    let n_gen = 122.9096 * 60.0 / TAU;
     let ratio = (1.0 + 56.0 / 19.0) * (1.0 + 93.0 / 18.0) * (95.0 / 24.0);
     let n_rotor = n_gen / ratio;
     let n_carrier2 = n_rotor * (1.0 + 56.0 / 19.0);

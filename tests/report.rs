@@ -21,6 +21,8 @@ fn run() -> &'static PathBuf {
                 "--backend",
                 "cpu",
                 "--set",
+                "matrix.seeds=2",
+                "--set",
                 "study.duration_s=14",
                 "--series",
                 "design=LC1,variant=DT1,seed=1",
@@ -157,7 +159,7 @@ fn damage_table_equals_lifetime_parquet() {
                     // The shown text is the value to the digits it shows: half a unit in the
                     // fourth decimal of the mantissa (or of a percentage) at most.
                     let shown_value: f64 = shown.parse().unwrap();
-                    let tol = if *head == "change_vs_baseline_pct" {
+                    let tol = if head.ends_with("_pct") {
                         0.005
                     } else {
                         5e-5 * value.abs()
@@ -171,7 +173,9 @@ fn damage_table_equals_lifetime_parquet() {
             }
         }
     }
-    assert!(numbers > 1000, "{numbers}");
+    // Every row shows at least its equivalent load, load change and seed count, and every gear
+    // and bearing row its damage: four numbers a row on average or more, all compared above.
+    assert!(numbers >= 4 * parquet.len(), "{numbers}");
 }
 
 /// Decodes an 8-bit RGB or RGBA PNG with Python's zlib and prints the share of pixels that
@@ -325,6 +329,8 @@ fn a_sharded_run_reports_its_parts_together() {
             "-q",
             "--backend",
             "cpu",
+            "--set",
+            "matrix.seeds=2",
             "--set",
             "study.duration_s=11",
             "--series",

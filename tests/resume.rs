@@ -11,9 +11,12 @@ use std::os::unix::process::ExitStatusExt;
 use std::path::Path;
 use std::process::{Command, Output};
 
-/// The default study cut to 1.5 s (30,000 steps a case), in batches of 4 of its 36 cases.
+/// The default study cut to 2 seeds and 1.5 s (30,000 steps a case), in batches of 4 of its 36
+/// cases.
 const STUDY: &[&str] = &[
     "run",
+    "--set",
+    "matrix.seeds=2",
     "--backend",
     "cpu",
     "--threads",

@@ -23,7 +23,7 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let cases = rows(&out.join("cases.parquet"));
-    assert_eq!(cases.len(), 36);
+    assert_eq!(cases.len(), 54);
     assert!(cases.iter().all(|r| s(r, "status") == "ok"));
     let st = stats(&out);
     let std = |d: &str, v: &str, ws: &str, seed: u32| {
@@ -33,7 +33,7 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
         )][1]
     };
     for ws in ["8", "11.4", "16"] {
-        for seed in [1, 2] {
+        for seed in [1, 2, 3] {
             let (d1, d2) = (
                 (
                     std("LC0", "DT1", ws, seed),
@@ -62,7 +62,13 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
     }
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(manifest["cases"]["ok"], 36);
+    assert_eq!(manifest["cases"]["ok"], 54);
+    // The verdict has a paired interval for the HSS pinion root of DT1 LC1.
+    assert!(
+        t.lines()
+            .any(|l| l.starts_with("DT1     LC1     HSS pinion root") && l.contains("]")),
+        "{t}"
+    );
     assert_eq!(manifest["scenario_sha256"].as_str().unwrap().len(), 64);
     assert_eq!(manifest["backend"], "cpu");
 }
@@ -196,8 +202,9 @@ want = {
  "channel_stats": ["case_id","channel","unit","mean","std","min","max"],
  "ldd": ["case_id","component","quantity","unit","bin_lo","bin_hi","time_s","revolutions","shaft"],
  "series": ["case_id","channel","t_s","value"],
- "damage": ["case_id","component","mode","exponent","equivalent_load","unit","cycles","damage","equivalent_cycles"],
- "lifetime": ["design","variant","component","mode","exponent","unit","damage","ci_low","ci_high","equivalent_load","seeds","change_vs_baseline_pct"],
+ "damage": ["case_id","component","mode","exponent","equivalent_load","unit","cycles","damage","equivalent_cycles","damage_beyond_curve"],
+ "lifetime": ["design","variant","component","mode","exponent","unit","damage","damage_ci_low","damage_ci_high","damage_validated_share","equivalent_load","equivalent_load_ci_low","equivalent_load_ci_high","seeds","load_change_pct","load_change_ci_low_pct","load_change_ci_high_pct","load_change_distinguishable","precision_noise_pct","load_change_resolved","damage_change_pct","damage_change_ci_low_pct","damage_change_ci_high_pct","note"],
+ "lifetime_seeds": ["design","variant","component","mode","unit","seed","damage","damage_beyond_curve","equivalent_load"],
  "contacts": ["case_id","component","events","time_s","first_t_s"],
 }
 for name, cols in want.items():
@@ -210,7 +217,8 @@ c = pq.read_table(f"{d}/cases.parquet").to_pylist()
 assert [r["status"] for r in c] == ["ok", "ok"], c
 life = pq.read_table(f"{d}/lifetime.parquet").to_pylist()
 assert {r["mode"] for r in life} == {"gear_root", "gear_flank", "bearing", "shaft_del"}, life
-assert all(r["ci_low"] is None for r in life), "one seed: no interval"
+assert all(r["damage_ci_low"] is None and r["equivalent_load_ci_low"] is None for r in life), "one seed: no interval"
+assert all("no interval: 1 seed" in r["note"] for r in life), life
 print("pyarrow ok")
 "#;
     let o = std::process::Command::new("python3")

@@ -6,7 +6,10 @@ mod common;
 use common::*;
 use std::path::Path;
 
+/// The default study cut to 2 seeds (36 cases) and 1.5 s.
 const SHORT: &[&str] = &[
+    "--set",
+    "matrix.seeds=2",
     "--set",
     "study.duration_s=1.5",
     "--set",
@@ -118,6 +121,8 @@ fn the_slurm_array_script_runs_every_part_and_the_aggregation_after_them() {
         run.to_str().unwrap(),
         "--cpus-per-task",
         "1",
+        "--set",
+        "matrix.seeds=2",
         "--set",
         "study.duration_s=1.0",
         "--set",

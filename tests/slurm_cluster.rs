@@ -11,7 +11,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+/// The default study cut to 2 seeds (36 cases) and 1.5 s.
 const SHORT: &[&str] = &[
+    "--set",
+    "matrix.seeds=2",
     "--set",
     "study.duration_s=1.5",
     "--set",

@@ -4,6 +4,7 @@
 
 use super::iso281;
 use super::iso6336::{self, PairGeometry};
+use super::ldd::LifeFactorCurve;
 use super::rainflow::{damage_equivalent_load, Residue};
 use crate::model::Assembled;
 use crate::reduce::LaneResult;
@@ -29,6 +30,10 @@ pub struct DamageRow {
     pub damage: Option<f64>,
     /// N_eq of the DEL (record length x f_eq), shafts only.
     pub equivalent_cycles: Option<f64>,
+    /// The part of `damage` from load bins whose cycles to failure lie beyond the S-N curve's
+    /// validated end ([`LifeFactorCurve::VALIDATED_TO_CYCLES`]); gears only (ISO 281's life line
+    /// has no end), none for shafts.
+    pub damage_beyond_curve: Option<f64>,
 }
 
 pub fn residue(r: ResidueName) -> Residue {
@@ -66,6 +71,8 @@ pub fn ldd_bins(model: &Assembled, r: &LaneResult, index: usize) -> Vec<(f64, f6
 struct GearSum {
     cycles: f64,
     damage: [f64; 2],
+    /// The part of `damage` beyond the curve's validated end, per mode.
+    beyond: [f64; 2],
     /// sum n T^p for the equivalent torque, per mode.
     weighted: [f64; 2],
     exponent: [f64; 2],
@@ -123,8 +130,16 @@ pub fn case_damage(
                 let ratio_flank = iso6336::contact_stress_mpa(force, &geometry, &factors)
                     / (factors.sigma_hlim_mpa * factors.flank_life_factors);
                 s.cycles += n;
-                s.damage[0] += n / root.cycles_to_failure(ratio_root);
-                s.damage[1] += n / pitting.cycles_to_failure(ratio_flank);
+                let to_failure = [
+                    root.cycles_to_failure(ratio_root),
+                    pitting.cycles_to_failure(ratio_flank),
+                ];
+                for (m, nf) in to_failure.into_iter().enumerate() {
+                    s.damage[m] += n / nf;
+                    if nf > LifeFactorCurve::VALIDATED_TO_CYCLES {
+                        s.beyond[m] += n / nf;
+                    }
+                }
                 for m in 0..2 {
                     s.weighted[m] += n * torque.powf(s.exponent[m]);
                 }
@@ -146,6 +161,7 @@ pub fn case_damage(
                 cycles: s.cycles,
                 damage: Some(s.damage[m]),
                 equivalent_cycles: None,
+                damage_beyond_curve: Some(s.beyond[m]),
             });
         }
     }
@@ -164,6 +180,7 @@ pub fn case_damage(
                 b.life_exponent,
             )),
             equivalent_cycles: None,
+            damage_beyond_curve: None,
         });
     }
     let n_eq = record_s * fatigue.equivalent_frequency_hz;
@@ -183,6 +200,7 @@ pub fn case_damage(
             cycles: cycles.iter().map(|c| c.count).sum(),
             damage: None,
             equivalent_cycles: Some(n_eq),
+            damage_beyond_curve: None,
         });
     }
     rows

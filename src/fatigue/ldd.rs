@@ -29,6 +29,11 @@ pub struct LifeFactorCurve {
 }
 
 impl LifeFactorCurve {
+    /// Where the ISO 6336 life-factor curves end: their lines beyond the knee are given to 1e10
+    /// cycles (reference/fatigue_methods.md 2.3, "beyond knee (to 10^10)"). Damage from cycles to
+    /// failure past this is the curve extrapolated, not the standard.
+    pub const VALIDATED_TO_CYCLES: f64 = 1e10;
+
     /// Z_NT of case-hardened steel (Eh, IF), no pitting permitted.
     pub const PITTING_CASE_HARDENED: LifeFactorCurve = LifeFactorCurve {
         static_factor: 1.6,

@@ -13,6 +13,7 @@
 //! common to numerator and denominator and cancels.
 
 use super::assess::DamageRow;
+use super::verdict::{paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL};
 use std::collections::BTreeMap;
 
 /// What lifetime weighting needs of a case.
@@ -45,7 +46,9 @@ impl LifetimeSettings {
     }
 }
 
-/// One row of lifetime.parquet.
+/// One row of lifetime.parquet: a design and variant's lifetime quantity of one component and
+/// failure mode, over its seeds, and its paired change against the baseline design (see
+/// [`super::verdict`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LifetimeRow {
     pub design: String,
@@ -56,16 +59,69 @@ pub struct LifetimeRow {
     pub unit: String,
     /// Mean over seeds of the lifetime damage; none for shaft DELs.
     pub damage: Option<f64>,
-    /// 95 % interval of `damage`, or of `equivalent_load` for shaft DELs; none with one seed.
-    pub ci_low: Option<f64>,
-    pub ci_high: Option<f64>,
+    /// Log-scale 95 % interval of `damage`; none below three seeds.
+    pub damage_ci: Option<(f64, f64)>,
+    /// The share of `damage` from load bins within the S-N curve's validated range; gears only.
+    pub damage_validated_share: Option<f64>,
     /// Lifetime equivalent load (mean over seeds): damage-consistent T_eq / P_eq over the
     /// lifetime cycles, or the lifetime DEL.
     pub equivalent_load: f64,
+    /// Log-scale 95 % interval of `equivalent_load`; none below three seeds.
+    pub equivalent_load_ci: Option<(f64, f64)>,
     /// Seeds with every wind bin of the design and variant present.
     pub seeds: usize,
-    /// Change of `damage` (of the DEL for shafts) against the baseline design, same variant.
-    pub change_vs_baseline_pct: Option<f64>,
+    /// Paired change of the equivalent load against the baseline design of the same variant.
+    pub load_change: Option<PairedChange>,
+    /// Paired change of the damage; none where the damage of either side comes from beyond the
+    /// S-N curve's end (`note` says so).
+    pub damage_change: Option<PairedChange>,
+    /// The largest change of the equivalent load between the run's precision and f64 on its
+    /// shadow cases, percent; none when the run is in f64.
+    pub precision_noise_pct: Option<f64>,
+    /// Why a number is not given, or what limits it; none when nothing does.
+    pub note: Option<String>,
+}
+
+impl LifetimeRow {
+    /// The load change is larger than what the run's precision resolves (always, in f64).
+    pub fn load_change_resolved(&self) -> Option<bool> {
+        let c = self.load_change?;
+        Some(match self.precision_noise_pct {
+            Some(noise) => c.change_pct.abs() > PRECISION_MARGIN * noise,
+            None => true,
+        })
+    }
+}
+
+/// A change counts as resolved by a precision when it is this many times the largest difference
+/// that precision made to the change on the shadow cases: the shadow cases are a sample, so
+/// their largest difference is not a bound.
+pub const PRECISION_MARGIN: f64 = 3.0;
+
+/// Damage is compared only where at least this share of it comes from the validated range of
+/// the S-N curve, on both sides of the comparison.
+pub const VALIDATED_SHARE_FOR_DAMAGE: f64 = 0.99;
+
+/// One row of lifetime_seeds.parquet: one seed's lifetime quantity, from which every interval
+/// of lifetime.parquet can be recomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedRow {
+    pub design: String,
+    pub variant: String,
+    pub component: String,
+    pub mode: String,
+    pub unit: String,
+    pub seed: u64,
+    pub damage: Option<f64>,
+    pub damage_beyond_curve: Option<f64>,
+    pub equivalent_load: f64,
+}
+
+/// The two lifetime tables of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LifetimeTables {
+    pub rows: Vec<LifetimeRow>,
+    pub seeds: Vec<SeedRow>,
 }
 
 /// Student's t quantile t(0.975, dof), from tables to 4 digits; 1.96 beyond 120.
@@ -85,21 +141,9 @@ pub fn t975(dof: usize) -> f64 {
     }
 }
 
-/// Mean and 95 % interval of per-seed values.
-pub fn mean_and_interval(values: &[f64]) -> (f64, Option<(f64, f64)>) {
-    let n = values.len();
-    let mean = values.iter().sum::<f64>() / n.max(1) as f64;
-    if n < 2 {
-        return (mean, None);
-    }
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    let half = t975(n - 1) * (var / n as f64).sqrt();
-    (mean, Some((mean - half, mean + half)))
-}
-
 /// What lifetime weighting takes of a component's damage row: its equivalent load, its cycles
-/// (N_eq for shaft DELs) and its damage.
-type Cell = [f64; 3];
+/// (N_eq for shaft DELs), its damage and the part of it beyond the S-N curve's end.
+type Cell = [f64; 4];
 
 /// The (component, mode) rows of one design and variant, in the order every case gives them.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,7 +155,8 @@ struct Key {
 }
 
 /// One seed's climate sums, bin by bin in ascending wind speed, per component: Miner damage
-/// sum_b w_b T D, and the numerator and denominator of its equivalent load.
+/// sum_b w_b T D, the numerator and denominator of its equivalent load, and the damage beyond
+/// the S-N curve's end.
 #[derive(Default)]
 struct Seed {
     /// Bins folded in so far; the next one expected.
@@ -133,11 +178,11 @@ struct Group {
     seeds: BTreeMap<u64, Seed>,
     /// Every seed's sums, per component, one block for the group: allocated once, when the
     /// first damage rows say how many components there are.
-    sums: Vec<[f64; 3]>,
+    sums: Vec<[f64; 4]>,
     expected: usize,
     added: usize,
-    /// The group's rows once its last case is in (its sums are then dropped).
-    folded: Option<Vec<LifetimeRow>>,
+    /// The group's rows and seed rows once its last case is in (its sums are then dropped).
+    folded: Option<(Vec<LifetimeRow>, Vec<SeedRow>)>,
 }
 
 /// The lifetime tables of a known set of cases, accumulated case by case in any order. Each
@@ -244,9 +289,19 @@ impl Lifetime {
                 rows.iter()
                     .map(|r| {
                         if r.mode == "shaft_del" {
-                            [r.equivalent_load, r.equivalent_cycles.unwrap_or(0.0), 0.0]
+                            [
+                                r.equivalent_load,
+                                r.equivalent_cycles.unwrap_or(0.0),
+                                0.0,
+                                0.0,
+                            ]
                         } else {
-                            [r.equivalent_load, r.cycles, r.damage.unwrap_or(0.0)]
+                            [
+                                r.equivalent_load,
+                                r.cycles,
+                                r.damage.unwrap_or(0.0),
+                                r.damage_beyond_curve.unwrap_or(0.0),
+                            ]
                         }
                     })
                     .collect()
@@ -267,7 +322,7 @@ impl Lifetime {
                 g.sums = Vec::with_capacity(n_seeds * keys.len());
             }
             let at = *seed.at.get_or_insert_with(|| {
-                g.sums.extend(std::iter::repeat_n([0.0; 3], keys.len()));
+                g.sums.extend(std::iter::repeat_n([0.0; 4], keys.len()));
                 g.sums.len() - keys.len()
             });
             for ((sum, c), k) in g.sums[at..at + keys.len()]
@@ -279,80 +334,164 @@ impl Lifetime {
                 sum[0] += wb * factor * c[2];
                 sum[1] += wb * c[0].powf(p) * c[1];
                 sum[2] += wb * c[1];
+                sum[3] += wb * factor * c[3];
             }
         }
         if g.added == g.expected {
-            let rows = group_rows(&key.0, &key.1, g);
+            let tables = group_rows(&key.0, &key.1, g);
             g.seeds = BTreeMap::new();
             g.sums = vec![];
-            g.folded = Some(rows);
+            g.folded = Some(tables);
         }
     }
 
-    /// The lifetime rows of every design and variant, with the change against `baseline`.
-    pub fn rows(&self, baseline: &str) -> Vec<LifetimeRow> {
+    /// The lifetime rows of every design and variant, with the paired changes against
+    /// `baseline`, and the per-seed rows they come from.
+    pub fn tables(&self, baseline: &str) -> LifetimeTables {
         let mut groups: Vec<(&(String, String), &Group)> = self.groups.iter().collect();
         groups.sort_by(|a, b| a.1.first_case.cmp(&b.1.first_case));
-        let mut rows = vec![];
+        let mut out = LifetimeTables::default();
         for ((design, variant), g) in groups {
             match &g.folded {
-                Some(r) => rows.extend(r.iter().cloned()),
-                None => rows.extend(group_rows(design, variant, g)),
+                Some((rows, seeds)) => {
+                    out.rows.extend(rows.iter().cloned());
+                    out.seeds.extend(seeds.iter().cloned());
+                }
+                None => {
+                    let (rows, seeds) = group_rows(design, variant, g);
+                    out.rows.extend(rows);
+                    out.seeds.extend(seeds);
+                }
             }
         }
-        // Against the baseline design of the same variant, component and mode.
-        let snapshot = rows.clone();
-        for r in rows.iter_mut() {
-            let base = snapshot.iter().find(|b| {
-                b.design == baseline
-                    && b.variant == r.variant
-                    && b.component == r.component
-                    && b.mode == r.mode
-            });
-            let value = |x: &LifetimeRow| {
-                if x.mode == "shaft_del" {
-                    Some(x.equivalent_load).filter(|_| x.seeds > 0)
-                } else {
-                    x.damage
-                }
-            };
-            r.change_vs_baseline_pct = match (base.and_then(value), value(r)) {
-                (Some(b), Some(v)) if b > 0.0 => Some(100.0 * (v / b - 1.0)),
-                _ => None,
-            };
-        }
-        rows
+        compare_with_baseline(&mut out, baseline);
+        out
+    }
+
+    /// The lifetime rows alone (see [`Lifetime::tables`]).
+    pub fn rows(&self, baseline: &str) -> Vec<LifetimeRow> {
+        self.tables(baseline).rows
     }
 }
 
-/// The rows of one design and variant from the seeds with every bin.
-fn group_rows(design: &str, variant: &str, g: &Group) -> Vec<LifetimeRow> {
-    let Some(keys) = &g.keys else {
-        return vec![];
+/// Per seed, the (damage, beyond-curve damage, equivalent load) of every row's key.
+type BySeed<'a> = BTreeMap<(&'a str, &'a str, &'a str, &'a str), Vec<(u64, f64, f64, f64)>>;
+
+/// Sets every row's paired changes against the baseline design of its variant, and its notes.
+fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
+    let mut by_seed: BySeed = BTreeMap::new();
+    for s in &t.seeds {
+        by_seed
+            .entry((&s.design, &s.variant, &s.component, &s.mode))
+            .or_default()
+            .push((
+                s.seed,
+                s.damage.unwrap_or(0.0),
+                s.damage_beyond_curve.unwrap_or(0.0),
+                s.equivalent_load,
+            ));
+    }
+    let validated = |seeds: &[(u64, f64, f64, f64)]| {
+        let (d, beyond) = seeds
+            .iter()
+            .fold((0.0, 0.0), |(d, b), s| (d + s.1, b + s.2));
+        (d > 0.0).then(|| 1.0 - beyond / d)
     };
-    let complete: Vec<usize> = g
+    for r in t.rows.iter_mut() {
+        let mut notes: Vec<String> = vec![];
+        let mine = by_seed.get(&(&r.design[..], &r.variant[..], &r.component[..], &r.mode[..]));
+        let base = by_seed.get(&(baseline, &r.variant[..], &r.component[..], &r.mode[..]));
+        if r.seeds > 0 && r.seeds < MIN_SEEDS_FOR_INTERVAL {
+            notes.push(format!(
+                "no interval: {} seed{} ({MIN_SEEDS_FOR_INTERVAL} needed)",
+                r.seeds,
+                if r.seeds == 1 { "" } else { "s" }
+            ));
+        }
+        let gear = r.mode == "gear_root" || r.mode == "gear_flank";
+        if gear {
+            if let Some(share) = r.damage_validated_share {
+                if share < VALIDATED_SHARE_FOR_DAMAGE {
+                    notes.push(format!(
+                        "damage not compared: {:.0} % of it comes from cycles to failure beyond the S-N curve's end ({:.0e}), below the fatigue limit over the design life; compare the equivalent load",
+                        100.0 * (1.0 - share),
+                        super::ldd::LifeFactorCurve::VALIDATED_TO_CYCLES
+                    ));
+                }
+            }
+        }
+        let (Some(mine), Some(base)) = (mine, base) else {
+            r.note = (!notes.is_empty()).then(|| notes.join("; "));
+            continue;
+        };
+        let loads = |v: &[(u64, f64, f64, f64)]| v.iter().map(|s| (s.0, s.3)).collect::<Vec<_>>();
+        r.load_change = paired_change(&loads(mine), &loads(base));
+        let damage_valid = r.damage.is_some()
+            && (!gear
+                || [validated(mine), validated(base)]
+                    .iter()
+                    .all(|s| s.is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE)));
+        if damage_valid {
+            let damages =
+                |v: &[(u64, f64, f64, f64)]| v.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>();
+            r.damage_change = paired_change(&damages(mine), &damages(base));
+        } else if gear
+            && r.design != baseline
+            && r.damage_validated_share
+                .is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE)
+        {
+            notes.push(
+                "damage not compared: the baseline's comes from beyond the S-N curve's end".into(),
+            );
+        }
+        r.note = (!notes.is_empty()).then(|| notes.join("; "));
+    }
+}
+
+/// The rows of one design and variant from the seeds with every bin, and their seed rows.
+fn group_rows(design: &str, variant: &str, g: &Group) -> (Vec<LifetimeRow>, Vec<SeedRow>) {
+    let Some(keys) = &g.keys else {
+        return (vec![], vec![]);
+    };
+    let complete: Vec<(u64, usize)> = g
         .seeds
-        .values()
-        .filter(|s| !s.broken && s.next_bin == g.bins.len())
-        .filter_map(|s| s.at)
+        .iter()
+        .filter(|(_, s)| !s.broken && s.next_bin == g.bins.len())
+        .filter_map(|(seed, s)| s.at.map(|at| (*seed, at)))
         .collect();
     let mut rows = vec![];
+    let mut seed_rows = vec![];
     for (k, t) in keys.iter().enumerate() {
         let shaft = t.mode == "shaft_del";
-        let mut values = vec![];
+        let gear = t.mode == "gear_root" || t.mode == "gear_flank";
+        let mut damages = vec![];
         let mut loads = vec![];
-        for &at in &complete {
-            let [d, num, den] = g.sums[at + k];
+        let mut beyond = 0.0;
+        for &(seed, at) in &complete {
+            let [d, num, den, b] = g.sums[at + k];
             let load = if den > 0.0 {
                 (num / den).powf(1.0 / t.exponent)
             } else {
                 0.0
             };
             loads.push(load);
-            values.push(if shaft { load } else { d });
+            damages.push(d);
+            beyond += b;
+            seed_rows.push(SeedRow {
+                design: design.to_string(),
+                variant: variant.to_string(),
+                component: t.component.clone(),
+                mode: t.mode.to_string(),
+                unit: t.unit.clone(),
+                seed,
+                damage: (!shaft).then_some(d),
+                damage_beyond_curve: gear.then_some(b),
+                equivalent_load: load,
+            });
         }
-        let (mean, ci) = mean_and_interval(&values);
-        let load = loads.iter().sum::<f64>() / loads.len().max(1) as f64;
+        let (damage, damage_ci) = positive_mean_interval(&damages);
+        let (load, load_ci) = positive_mean_interval(&loads);
+        let total: f64 = damages.iter().sum();
         rows.push(LifetimeRow {
             design: design.to_string(),
             variant: variant.to_string(),
@@ -360,15 +499,19 @@ fn group_rows(design: &str, variant: &str, g: &Group) -> Vec<LifetimeRow> {
             mode: t.mode.to_string(),
             exponent: t.exponent,
             unit: t.unit.clone(),
-            damage: (!shaft && !values.is_empty()).then_some(mean),
-            ci_low: ci.map(|c| c.0),
-            ci_high: ci.map(|c| c.1),
+            damage: (!shaft && !damages.is_empty()).then_some(damage),
+            damage_ci: damage_ci.filter(|_| !shaft),
+            damage_validated_share: (gear && total > 0.0).then(|| 1.0 - beyond / total),
             equivalent_load: load,
-            seeds: values.len(),
-            change_vs_baseline_pct: None,
+            equivalent_load_ci: load_ci,
+            seeds: loads.len(),
+            load_change: None,
+            damage_change: None,
+            precision_noise_pct: None,
+            note: None,
         });
     }
-    rows
+    (rows, seed_rows)
 }
 
 #[cfg(test)]
@@ -399,6 +542,7 @@ mod tests {
             cycles: 1.0,
             damage: Some(damage),
             equivalent_cycles: None,
+            damage_beyond_curve: None,
         }
     }
 
@@ -434,12 +578,14 @@ mod tests {
         let t = 20.0 * 365.25 * 86400.0 * 0.95 / 600.0;
         let want = t * (0.3 * 2e-9 + 0.7 * 5e-9);
         assert!((out[0].damage.unwrap() / want - 1.0).abs() < 1e-12);
-        // One seed: no interval, rather than one of zero width.
-        assert_eq!(
-            (out[0].ci_low, out[0].ci_high, out[0].seeds),
-            (None, None, 1)
-        );
-        assert_eq!(out[0].change_vs_baseline_pct, Some(0.0));
+        // One seed: no interval, rather than one of zero width, and a note that says so.
+        assert_eq!((out[0].damage_ci, out[0].seeds), (None, 1));
+        assert!(out[0]
+            .note
+            .as_deref()
+            .unwrap()
+            .contains("no interval: 1 seed"));
+        assert_eq!(out[0].load_change.unwrap().change_pct, 0.0);
     }
 
     #[test]
@@ -460,12 +606,19 @@ mod tests {
         };
         let out = lifetime(&cases, &damage, &s, "LC0");
         let lc0 = &out[0];
-        // mean 2e-9, sample sd 1e-9, t(0.975, 2) = 4.303: 2e-9 +- 4.303e-9 / sqrt(3).
+        // mean 2e-9, sample sd 1e-9, t(0.975, 2) = 4.303: on the log scale the half width is
+        // 4.303 cv / sqrt(3) with cv = 1/2, and the interval 2e-9 exp(+-h) stays positive.
         assert!((lc0.damage.unwrap() - 2e-9).abs() < 1e-21);
-        let half = 4.303e-9 / 3f64.sqrt();
-        assert!((lc0.ci_high.unwrap() - (2e-9 + half)).abs() < 1e-18);
-        assert!((lc0.ci_low.unwrap() - (2e-9 - half)).abs() < 1e-18);
-        assert!((out[1].change_vs_baseline_pct.unwrap() - 100.0).abs() < 1e-9);
+        let h = 4.303 * 0.5 / 3f64.sqrt();
+        let (lo, hi) = lc0.damage_ci.unwrap();
+        assert!((hi / (2e-9 * h.exp()) - 1.0).abs() < 1e-12);
+        assert!((lo / (2e-9 * (-h).exp()) - 1.0).abs() < 1e-12);
+        // Every seed of LC1 is twice LC0's: the paired change is +100 % with no width, though
+        // the seeds spread by a factor of three.
+        let c = out[1].damage_change.unwrap();
+        assert!((c.change_pct - 100.0).abs() < 1e-9);
+        let (lo, hi) = c.interval_pct.unwrap();
+        assert!((lo - 100.0).abs() < 1e-9 && (hi - 100.0).abs() < 1e-9);
     }
 
     #[test]
@@ -546,8 +699,8 @@ mod tests {
                 other[0].damage.unwrap().to_bits()
             );
             assert_eq!(
-                forward[0].ci_low.unwrap().to_bits(),
-                other[0].ci_low.unwrap().to_bits()
+                forward[0].damage_ci.unwrap().0.to_bits(),
+                other[0].damage_ci.unwrap().0.to_bits()
             );
         }
         // And the value is the climate sum: mean over seeds of sum_b w_b T d(b, s).
@@ -583,6 +736,7 @@ mod tests {
             cycles: 10.0,
             damage: None,
             equivalent_cycles: Some(600.0),
+            damage_beyond_curve: None,
         };
         let damage = vec![Some(vec![del(1.0)]), Some(vec![del(2.0)])];
         let s = LifetimeSettings {
@@ -593,5 +747,70 @@ mod tests {
         let out = lifetime(&cases, &damage, &s, "LC0");
         assert!((out[0].equivalent_load - 8.5f64.powf(0.25)).abs() < 1e-12);
         assert_eq!(out[0].damage, None);
+    }
+
+    #[test]
+    fn paired_equivalent_load_changes_are_the_closed_form_of_the_per_seed_factors() {
+        // Three seeds over two bins. The baseline's loads differ per seed and bin; LC1's are
+        // the baseline's times exp(e_s) at every bin, so every seed's lifetime T_eq is the
+        // baseline's times exp(e_s) (the damage-consistent sum is homogeneous of degree one), and
+        // the paired change is exp(mean e) - 1 with the t interval of e, however the seeds spread.
+        let e = [0.030, 0.036, 0.024];
+        let mut cases = vec![];
+        let mut damage = vec![];
+        for (d, factor) in [("LC0", [1.0; 3]), ("LC1", e.map(f64::exp))] {
+            for (b, ws) in [8.0, 16.0].into_iter().enumerate() {
+                for seed in 1..=3u64 {
+                    cases.push(case(d, ws, seed, Some([0.4, 0.6][b])));
+                    let load = 1e4 * (1.0 + 0.3 * seed as f64) * (1.0 + b as f64);
+                    damage.push(Some(vec![DamageRow {
+                        component: "hss_pinion".into(),
+                        mode: "gear_root",
+                        exponent: 8.738,
+                        equivalent_load: load * factor[seed as usize - 1],
+                        unit: "N m".into(),
+                        cycles: 1e6 * (1.0 + b as f64),
+                        // All of it beyond the curve's end: the damage is not compared.
+                        damage: Some(1e-20),
+                        equivalent_cycles: None,
+                        damage_beyond_curve: Some(1e-20),
+                    }]));
+                }
+            }
+        }
+        let s = LifetimeSettings {
+            design_life_years: 20.0,
+            availability: 1.0,
+            record_s: 600.0,
+        };
+        let mut l = Lifetime::expecting(s, &cases);
+        for (c, d) in cases.iter().zip(&damage) {
+            l.add(c, d.as_deref());
+        }
+        let t = l.tables("LC0");
+        let lc1 = &t.rows[1];
+        let mean = e.iter().sum::<f64>() / 3.0;
+        let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+        let half = 4.303 * sd / 3f64.sqrt();
+        let c = lc1.load_change.unwrap();
+        // 1e-9 percent: the powers and roots of the lifetime sum in f64, far below a digit shown.
+        assert!((c.change_pct - 100.0 * mean.exp_m1()).abs() < 1e-9, "{c:?}");
+        let (lo, hi) = c.interval_pct.unwrap();
+        assert!((lo - 100.0 * (mean - half).exp_m1()).abs() < 1e-9);
+        assert!((hi - 100.0 * (mean + half).exp_m1()).abs() < 1e-9);
+        assert_eq!(c.distinguishable(), Some(true));
+        // Damage from beyond the curve's end is stored but not compared, and the note says why.
+        assert_eq!(lc1.damage_change, None);
+        assert_eq!(lc1.damage_validated_share, Some(0.0));
+        assert!(lc1
+            .note
+            .as_deref()
+            .unwrap()
+            .contains("beyond the S-N curve's end"));
+        // The seed rows hold what the intervals come from: 2 designs x 3 seeds.
+        assert_eq!(t.seeds.len(), 6);
+        let seed_ratio = t.seeds[4].equivalent_load / t.seeds[1].equivalent_load;
+        assert_eq!((t.seeds[1].seed, t.seeds[4].seed), (2, 2));
+        assert!((seed_ratio - e[1].exp()).abs() < 1e-12);
     }
 }

@@ -10,3 +10,4 @@ pub mod ldd;
 pub mod lifetime;
 pub mod rainflow;
 pub mod rate;
+pub mod verdict;

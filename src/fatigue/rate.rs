@@ -76,9 +76,98 @@ fn column<'a>(cols: &'a [(String, Vec<f64>)], name: &str, src: &str) -> Result<&
         })
 }
 
-/// (load, revolutions) bins of an LDD file: columns `load` and `revolutions`, or `load`,
-/// `time_s` and `speed_rpm` (revolutions = time speed / 60).
-pub fn read_ldd(path: &Path) -> Result<Vec<(f64, f64)>> {
+/// Which LDD of a drivelanes `ldd.parquet` to rate: a component and a case, each needed only
+/// where the file holds more than one.
+#[derive(Debug, Clone, Default)]
+pub struct LddPick {
+    pub component: Option<String>,
+    pub case: Option<String>,
+}
+
+/// (load, revolutions) bins of one component and case of a drivelanes `ldd.parquet` (columns
+/// `case_id`, `component`, `bin_lo`, `bin_hi`, `revolutions`). An inner bin stands for its
+/// centre; the under- and overflow bins, open on one side, for their finite edge.
+fn read_run_ldd(path: &Path, pick: &LddPick) -> Result<Vec<(f64, f64)>> {
+    use crate::output::read::{number, read_table, text};
+    let src = path.display().to_string();
+    let t = read_table(path)?;
+    let mut chosen = vec![];
+    let (mut components, mut cases) = (
+        std::collections::BTreeSet::new(),
+        std::collections::BTreeSet::new(),
+    );
+    for (i, r) in t.rows.iter().enumerate() {
+        let (component, case) = (text(r, "component", path, i)?, text(r, "case_id", path, i)?);
+        let take = pick.component.as_ref().is_none_or(|c| *c == component)
+            && pick.case.as_ref().is_none_or(|c| *c == case);
+        components.insert(component);
+        cases.insert(case);
+        if take {
+            let need = |k: &str| number(r, k, path, i).map(|v| v.unwrap_or(f64::NAN));
+            let (lo, hi, revs) = (need("bin_lo")?, need("bin_hi")?, need("revolutions")?);
+            let load = match (lo.is_finite(), hi.is_finite()) {
+                (true, true) => 0.5 * (lo + hi),
+                (false, _) => hi,
+                (_, false) => lo,
+            };
+            chosen.push((load, revs));
+        }
+    }
+    let list = |s: &std::collections::BTreeSet<String>| {
+        let mut v: Vec<&str> = s.iter().map(String::as_str).take(12).collect();
+        if s.len() > 12 {
+            v.push("...");
+        }
+        v.join(", ")
+    };
+    for (what, flag, given, all) in [
+        ("component", "--component", &pick.component, &components),
+        ("case", "--case", &pick.case, &cases),
+    ] {
+        match given {
+            Some(g) if !all.contains(g) => {
+                return Err(InputError::new(&src, format!("has no {what} `{g}`"))
+                    .help(format!("its {what}s: {}", list(all)))
+                    .into())
+            }
+            None if all.len() > 1 => {
+                return Err(InputError::new(
+                    &src,
+                    format!("holds {} {what}s; say which with {flag}", all.len()),
+                )
+                .help(format!("its {what}s: {}", list(all)))
+                .into())
+            }
+            _ => {}
+        }
+    }
+    Ok(chosen)
+}
+
+/// The file is a drivelanes `ldd.parquet`: it has the run's bin edges.
+fn is_run_ldd(path: &Path) -> bool {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let is_parquet = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    is_parquet
+        && std::fs::File::open(path)
+            .ok()
+            .and_then(|f| SerializedFileReader::new(f).ok())
+            .is_some_and(|r| {
+                let schema = r.metadata().file_metadata().schema_descr_ptr();
+                let has = |n: &str| schema.columns().iter().any(|c| c.name() == n);
+                has("bin_lo") && has("bin_hi") && has("component") && has("case_id")
+            })
+}
+
+/// (load, revolutions) bins of an LDD file: a drivelanes `ldd.parquet` (one component and case
+/// of it, see [`LddPick`]), or columns `load` and `revolutions`, or `load`, `time_s` and
+/// `speed_rpm` (revolutions = time speed / 60).
+pub fn read_ldd(path: &Path, pick: &LddPick) -> Result<Vec<(f64, f64)>> {
+    if is_run_ldd(path) {
+        return read_run_ldd(path, pick);
+    }
     let src = path.display().to_string();
     let cols = read_columns(path)?;
     let load = column(&cols, "load", &src)?;
@@ -118,8 +207,8 @@ pub struct Rating {
 }
 
 /// ISO 281 rating of an LDD: P_eq over revolutions, L10 at P_eq, Miner damage bin by bin.
-pub fn rate_bearing(path: &Path, c: f64, exponent: f64) -> Result<Rating> {
-    let bins = read_ldd(path)?;
+pub fn rate_bearing(path: &Path, pick: &LddPick, c: f64, exponent: f64) -> Result<Rating> {
+    let bins = read_ldd(path, pick)?;
     let p_eq = iso281::equivalent_load(&bins, exponent);
     Ok(Rating {
         equivalent_load: p_eq,
@@ -204,7 +293,7 @@ pub struct GearRating {
 /// ISO 6336 rating of a torque LDD of one gear (`load` in N m on that gear, `revolutions` of it,
 /// relative to its carrier): stresses per bin, Miner over the tooth cycles, T_eq per mode with
 /// the torque exponent of the curve's finite-life line.
-pub fn rate_gear(ldd: &Path, gear: &Path) -> Result<GearRating> {
+pub fn rate_gear(ldd: &Path, pick: &LddPick, gear: &Path) -> Result<GearRating> {
     use super::iso6336::{self, PairGeometry};
     let src = gear.display().to_string();
     let text = std::fs::read_to_string(gear)
@@ -243,7 +332,7 @@ pub fn rate_gear(ldd: &Path, gear: &Path) -> Result<GearRating> {
     let beta = spec.helix_angle_deg.to_radians();
     let base_radius =
         spec.normal_module_m * spec.teeth as f64 / (2.0 * beta.cos()) * g.alpha_t().cos();
-    let bins = read_ldd(ldd)?;
+    let bins = read_ldd(ldd, pick)?;
     let k = &spec.factors;
     let (pitting, root) = iso6336::life_curves(k.material, spec.sn_beyond_knee);
     let mut out = [(0.0, 0.0, 0.0); 2]; // damage, sum n T^p, cycles

@@ -41,6 +41,10 @@ pub struct Crossing {
 }
 
 /// The rotor speeds the check covers, rpm: cut-in to rated, the top of a variable-speed range.
+/// Rated is the speed the run regulates to above rated wind, the pitch loop's reference
+/// (NREL 5 MW: 1173.7 rpm at the generator), not the torque law's region-3 threshold
+/// (VS_RtGnSp, 1161.96 rpm): the mesh and ripple lines sit 1 % higher there, enough to move a
+/// crossing across a 5 % margin.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatingRange {
     pub min_rpm: f64,
@@ -48,13 +52,13 @@ pub struct OperatingRange {
 }
 
 impl OperatingRange {
-    /// From the controller: cut-in to rated generator speed, referred to the rotor.
+    /// From the controller: cut-in to the regulated generator speed, referred to the rotor.
     pub fn of(a: &Assembled) -> Self {
         let c = &a.program.controller;
         let to_rotor_rpm = 60.0 / std::f64::consts::TAU / a.gear_ratio;
         OperatingRange {
             min_rpm: c.cut_in_speed_radps * to_rotor_rpm,
-            rated_rpm: c.rated_speed_radps * to_rotor_rpm,
+            rated_rpm: c.pitch_ref_speed_radps.max(c.rated_speed_radps) * to_rotor_rpm,
         }
     }
 }

@@ -1175,6 +1175,56 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
             shaft: b.dof_names[bl.shaft_dof as usize].clone(),
         });
     }
+    // After the mesh LDDs, whose places the gear ratings know (1 + mesh index): torque LDDs over
+    // revolutions of every torsional shaft element after the main shaft (the
+    // stage output shafts, the coupling's elements), the load gear-rating tools and
+    // `drivelanes rate gear` take; the shaft turns with its input end.
+    for (i, spring) in program.springs.iter().enumerate().skip(1) {
+        if b.spring_is_force[i] {
+            continue;
+        }
+        let rated = modal::spring_load(spring, &psi);
+        let channel = infos
+            .iter()
+            .position(|c| c.name == format!("{}_torque_nm", b.spring_names[i]))
+            .expect("every torsional spring has its torque channel");
+        ldds.push(Ldd {
+            channel: channel as u32,
+            n_bins: bins,
+            speed_dofs: [spring.a, spring.a],
+            speed_coef: [1.0, 0.0],
+            lo: r0 * span(rated),
+            width: (r1 - r0) * span(rated) / bins as f64,
+        });
+        ldd_infos.push(LddInfo {
+            component: b.spring_names[i].clone(),
+            quantity: "torque".into(),
+            unit: "N m".into(),
+            shaft: b.dof_names[spring.a as usize].clone(),
+        });
+    }
+    // The high-speed shaft's torque as the mesh puts it on the pinion, over the pinion's
+    // revolutions: the HSS pinion's own duty cycle in N m.
+    if let Some(channel) = infos.iter().position(|c| c.name == "hss_torque_nm") {
+        let ch = &program.channels[channel];
+        let mesh = ch.index as usize;
+        let rated = ch.scale * modal::mesh_force_static(&program.meshes[mesh], &psi);
+        let (sd, sc, shaft) = &b.mesh_shafts[mesh];
+        ldds.push(Ldd {
+            channel: channel as u32,
+            n_bins: bins,
+            speed_dofs: *sd,
+            speed_coef: *sc,
+            lo: r0 * span(rated),
+            width: (r1 - r0) * span(rated) / bins as f64,
+        });
+        ldd_infos.push(LddInfo {
+            component: "hss".into(),
+            quantity: "torque".into(),
+            unit: "N m".into(),
+            shaft: shaft.clone(),
+        });
+    }
     program.header.n_ldd = ldds.len() as u32;
     program.ldds = ldds;
     // Housings: the bearing support forces of both gears of each bending stage with a mass.

@@ -48,7 +48,25 @@ pub struct Manifest {
     pub peak_memory_bytes: Option<u64>,
     pub time_step_s: f64,
     pub steps_per_case: u64,
+    /// With `matrix.target_ci_pct`: how the seeds grew and why they stopped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_ci: Option<TargetCi>,
     pub files: Vec<String>,
+}
+
+/// How a run with a confidence target ended.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TargetCi {
+    /// The target width of every headline change's paired 95 % interval, percentage points.
+    pub target_pct: f64,
+    pub max_seeds: u64,
+    /// Seeds the run computed.
+    pub seeds: u64,
+    /// `target reached` or `maximum seeds reached`.
+    pub stopped: String,
+    /// The widest headline interval at the end, percentage points, and its line.
+    pub widest_pct: Option<f64>,
+    pub widest: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq, Eq)]

@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use parquet::basic::Compression;
-use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
@@ -21,6 +21,10 @@ pub enum Column {
     /// Nullable doubles (written OPTIONAL).
     OptF64(Vec<Option<f64>>),
     I64(Vec<i64>),
+    /// Nullable strings (written OPTIONAL).
+    OptStr(Vec<Option<String>>),
+    /// Nullable booleans (written OPTIONAL).
+    OptBool(Vec<Option<bool>>),
     /// Strings that repeat down the column, each held once (written like `Str`).
     Labels(Labels),
 }
@@ -70,6 +74,8 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::OptF64(v) => v.len(),
             Column::I64(v) => v.len(),
+            Column::OptStr(v) => v.len(),
+            Column::OptBool(v) => v.len(),
             Column::Labels(l) => l.len(),
         }
     }
@@ -85,6 +91,8 @@ pub enum Kind {
     F64,
     OptF64,
     I64,
+    OptStr,
+    OptBool,
 }
 
 pub struct TableWriter {
@@ -110,6 +118,8 @@ impl TableWriter {
                 Kind::F64 => format!("REQUIRED DOUBLE {c};"),
                 Kind::OptF64 => format!("OPTIONAL DOUBLE {c};"),
                 Kind::I64 => format!("REQUIRED INT64 {c};"),
+                Kind::OptStr => format!("OPTIONAL BYTE_ARRAY {c} (UTF8);"),
+                Kind::OptBool => format!("OPTIONAL BOOLEAN {c};"),
             })
             .collect();
         let schema = parse_message_type(&format!("message {name} {{ {} }}", fields.join(" ")))
@@ -197,6 +207,24 @@ impl TableWriter {
                     let vals: Vec<f64> = v.iter().flatten().copied().collect();
                     let defs: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
                     cw.typed::<DoubleType>()
+                        .write_batch(&vals, Some(&defs), None)
+                        .map_err(fail)?;
+                }
+                (Column::OptStr(v), Kind::OptStr) => {
+                    let vals: Vec<ByteArray> = v
+                        .iter()
+                        .flatten()
+                        .map(|s| ByteArray::from(s.as_str()))
+                        .collect();
+                    let defs: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
+                    cw.typed::<ByteArrayType>()
+                        .write_batch(&vals, Some(&defs), None)
+                        .map_err(fail)?;
+                }
+                (Column::OptBool(v), Kind::OptBool) => {
+                    let vals: Vec<bool> = v.iter().flatten().copied().collect();
+                    let defs: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
+                    cw.typed::<BoolType>()
                         .write_batch(&vals, Some(&defs), None)
                         .map_err(fail)?;
                 }

@@ -59,21 +59,7 @@ pub const DAMAGE: &[(&str, Kind)] = &[
     ("cycles", Kind::F64),
     ("damage", Kind::OptF64),
     ("equivalent_cycles", Kind::OptF64),
-];
-
-pub const LIFETIME: &[(&str, Kind)] = &[
-    ("design", Kind::Str),
-    ("variant", Kind::Str),
-    ("component", Kind::Str),
-    ("mode", Kind::Str),
-    ("exponent", Kind::F64),
-    ("unit", Kind::Str),
-    ("damage", Kind::OptF64),
-    ("ci_low", Kind::OptF64),
-    ("ci_high", Kind::OptF64),
-    ("equivalent_load", Kind::F64),
-    ("seeds", Kind::I64),
-    ("change_vs_baseline_pct", Kind::OptF64),
+    ("damage_beyond_curve", Kind::OptF64),
 ];
 
 /// damage.parquet columns of (case id, row) pairs.
@@ -89,12 +75,46 @@ pub fn damage_columns(rows: &[(String, crate::fatigue::assess::DamageRow)]) -> V
         Column::F64(rows.iter().map(|(_, r)| r.cycles).collect()),
         Column::OptF64(rows.iter().map(|(_, r)| r.damage).collect()),
         Column::OptF64(rows.iter().map(|(_, r)| r.equivalent_cycles).collect()),
+        Column::OptF64(rows.iter().map(|(_, r)| r.damage_beyond_curve).collect()),
     ]
 }
+
+/// lifetime.parquet: per design, variant, component and failure mode, the lifetime damage and
+/// equivalent load over the seeds with their log-scale 95 % intervals, and their paired changes
+/// against the baseline design in percent (fatigue::verdict).
+pub const LIFETIME: &[(&str, Kind)] = &[
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("exponent", Kind::F64),
+    ("unit", Kind::Str),
+    ("damage", Kind::OptF64),
+    ("damage_ci_low", Kind::OptF64),
+    ("damage_ci_high", Kind::OptF64),
+    ("damage_validated_share", Kind::OptF64),
+    ("equivalent_load", Kind::F64),
+    ("equivalent_load_ci_low", Kind::OptF64),
+    ("equivalent_load_ci_high", Kind::OptF64),
+    ("seeds", Kind::I64),
+    ("load_change_pct", Kind::OptF64),
+    ("load_change_ci_low_pct", Kind::OptF64),
+    ("load_change_ci_high_pct", Kind::OptF64),
+    ("load_change_distinguishable", Kind::OptBool),
+    ("precision_noise_pct", Kind::OptF64),
+    ("load_change_resolved", Kind::OptBool),
+    ("damage_change_pct", Kind::OptF64),
+    ("damage_change_ci_low_pct", Kind::OptF64),
+    ("damage_change_ci_high_pct", Kind::OptF64),
+    ("note", Kind::OptStr),
+];
 
 /// lifetime.parquet columns.
 pub fn lifetime_columns(rows: &[crate::fatigue::lifetime::LifetimeRow]) -> Vec<super::Column> {
     use super::Column;
+    let f = |g: &dyn Fn(&crate::fatigue::lifetime::LifetimeRow) -> Option<f64>| {
+        Column::OptF64(rows.iter().map(g).collect())
+    };
     vec![
         Column::Str(rows.iter().map(|r| r.design.clone()).collect()),
         Column::Str(rows.iter().map(|r| r.variant.clone()).collect()),
@@ -102,13 +122,77 @@ pub fn lifetime_columns(rows: &[crate::fatigue::lifetime::LifetimeRow]) -> Vec<s
         Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
         Column::F64(rows.iter().map(|r| r.exponent).collect()),
         Column::Str(rows.iter().map(|r| r.unit.clone()).collect()),
-        Column::OptF64(rows.iter().map(|r| r.damage).collect()),
-        Column::OptF64(rows.iter().map(|r| r.ci_low).collect()),
-        Column::OptF64(rows.iter().map(|r| r.ci_high).collect()),
+        f(&|r| r.damage),
+        f(&|r| r.damage_ci.map(|c| c.0)),
+        f(&|r| r.damage_ci.map(|c| c.1)),
+        f(&|r| r.damage_validated_share),
         Column::F64(rows.iter().map(|r| r.equivalent_load).collect()),
+        f(&|r| r.equivalent_load_ci.map(|c| c.0)),
+        f(&|r| r.equivalent_load_ci.map(|c| c.1)),
         Column::I64(rows.iter().map(|r| r.seeds as i64).collect()),
-        Column::OptF64(rows.iter().map(|r| r.change_vs_baseline_pct).collect()),
+        f(&|r| r.load_change.map(|c| c.change_pct)),
+        f(&|r| r.load_change.and_then(|c| c.interval_pct).map(|c| c.0)),
+        f(&|r| r.load_change.and_then(|c| c.interval_pct).map(|c| c.1)),
+        Column::OptBool(
+            rows.iter()
+                .map(|r| r.load_change.and_then(|c| c.distinguishable()))
+                .collect(),
+        ),
+        f(&|r| r.precision_noise_pct),
+        Column::OptBool(rows.iter().map(|r| r.load_change_resolved()).collect()),
+        f(&|r| r.damage_change.map(|c| c.change_pct)),
+        f(&|r| r.damage_change.and_then(|c| c.interval_pct).map(|c| c.0)),
+        f(&|r| r.damage_change.and_then(|c| c.interval_pct).map(|c| c.1)),
+        Column::OptStr(rows.iter().map(|r| r.note.clone()).collect()),
     ]
+}
+
+/// lifetime_seeds.parquet: every seed's lifetime damage and equivalent load, the values the
+/// intervals and paired changes of lifetime.parquet come from.
+pub const LIFETIME_SEEDS: &[(&str, Kind)] = &[
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("unit", Kind::Str),
+    ("seed", Kind::I64),
+    ("damage", Kind::OptF64),
+    ("damage_beyond_curve", Kind::OptF64),
+    ("equivalent_load", Kind::F64),
+];
+
+/// lifetime_seeds.parquet columns.
+pub fn lifetime_seed_columns(rows: &[crate::fatigue::lifetime::SeedRow]) -> Vec<super::Column> {
+    use super::Column;
+    vec![
+        Column::Str(rows.iter().map(|r| r.design.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.variant.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.component.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.unit.clone()).collect()),
+        Column::I64(rows.iter().map(|r| r.seed as i64).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage_beyond_curve).collect()),
+        Column::F64(rows.iter().map(|r| r.equivalent_load).collect()),
+    ]
+}
+
+/// Writes lifetime.parquet and lifetime_seeds.parquet into `dir`; returns their file names.
+pub fn write_lifetime(
+    dir: &std::path::Path,
+    l: &crate::fatigue::lifetime::LifetimeTables,
+    metadata: &[(String, String)],
+) -> crate::error::Result<Vec<String>> {
+    let mut t = super::TableWriter::create(dir, "lifetime", LIFETIME, metadata)?;
+    t.write(&lifetime_columns(&l.rows))?;
+    t.finish()?;
+    let mut t = super::TableWriter::create(dir, "lifetime_seeds", LIFETIME_SEEDS, metadata)?;
+    t.write(&lifetime_seed_columns(&l.seeds))?;
+    t.finish()?;
+    Ok(vec![
+        "lifetime.parquet".into(),
+        "lifetime_seeds.parquet".into(),
+    ])
 }
 
 pub const CONTACTS: &[(&str, Kind)] = &[

@@ -30,11 +30,15 @@ pub struct LifetimeEntry {
     pub mode: String,
     pub unit: String,
     pub damage: Option<f64>,
-    pub ci_low: Option<f64>,
-    pub ci_high: Option<f64>,
+    pub damage_ci_low: Option<f64>,
+    pub damage_ci_high: Option<f64>,
     pub equivalent_load: f64,
     pub seeds: i64,
-    pub change_vs_baseline_pct: Option<f64>,
+    pub load_change_pct: Option<f64>,
+    pub load_change_ci_low_pct: Option<f64>,
+    pub load_change_ci_high_pct: Option<f64>,
+    pub damage_change_pct: Option<f64>,
+    pub note: Option<String>,
 }
 
 pub struct LddRow {
@@ -173,8 +177,8 @@ fn read_lifetime(path: &Path) -> Result<(Vec<LifetimeEntry>, String)> {
             mode: text(r, "mode", path, i)?,
             unit: text(r, "unit", path, i)?,
             damage: number(r, "damage", path, i)?,
-            ci_low: number(r, "ci_low", path, i)?,
-            ci_high: number(r, "ci_high", path, i)?,
+            damage_ci_low: number(r, "damage_ci_low", path, i)?,
+            damage_ci_high: number(r, "damage_ci_high", path, i)?,
             equivalent_load: need(
                 number(r, "equivalent_load", path, i)?,
                 "equivalent_load",
@@ -182,7 +186,14 @@ fn read_lifetime(path: &Path) -> Result<(Vec<LifetimeEntry>, String)> {
                 i,
             )?,
             seeds: need(number(r, "seeds", path, i)?, "seeds", path, i)? as i64,
-            change_vs_baseline_pct: number(r, "change_vs_baseline_pct", path, i)?,
+            load_change_pct: number(r, "load_change_pct", path, i)?,
+            load_change_ci_low_pct: number(r, "load_change_ci_low_pct", path, i)?,
+            load_change_ci_high_pct: number(r, "load_change_ci_high_pct", path, i)?,
+            damage_change_pct: number(r, "damage_change_pct", path, i)?,
+            note: match r.get("note") {
+                Some(parquet::record::Field::Str(s)) => Some(s.clone()),
+                _ => None,
+            },
         });
     }
     Ok((out, baseline))

@@ -286,9 +286,9 @@ fn damage(d: &RunData, page: &mut Page) -> Result<()> {
                 row,
                 series: designs.iter().position(|x| *x == r.design).unwrap_or(0),
                 damage,
-                ci: r.ci_low.zip(r.ci_high),
+                ci: r.damage_ci_low.zip(r.damage_ci_high),
                 label: (r.design != d.baseline)
-                    .then_some(r.change_vs_baseline_pct)
+                    .then_some(r.damage_change_pct)
                     .flatten()
                     .map(|c| format!("{c:+.1} %")),
             });
@@ -310,29 +310,33 @@ fn damage(d: &RunData, page: &mut Page) -> Result<()> {
             "damage",
             &svg,
             &format!(
-                "Lifetime Miner damage per component and failure mode of variant {v}, one bar per design; error bars span the seeds' confidence interval, labels give the change against the baseline {}.",
+                "Lifetime Miner damage per component and failure mode of variant {v}, one bar per design; error bars span the seeds' 95 % interval (three seeds or more), labels give the paired damage change against the baseline {} where the damage comes from the S-N curve's validated range.",
                 d.baseline
             ),
         );
     }
     let mut h = String::from(
-        "<div class=\"scroll\"><table class=\"sortable\" id=\"damage-values\">\n<thead><tr><th>design</th><th>variant</th><th>component</th><th>mode</th><th data-num=\"1\">damage</th><th data-num=\"1\">ci_low</th><th data-num=\"1\">ci_high</th><th data-num=\"1\">equivalent_load</th><th>unit</th><th data-num=\"1\">seeds</th><th data-num=\"1\">change_vs_baseline_pct</th></tr></thead>\n<tbody>\n",
+        "<div class=\"scroll\"><table class=\"sortable\" id=\"damage-values\">\n<thead><tr><th>design</th><th>variant</th><th>component</th><th>mode</th><th data-num=\"1\">equivalent_load</th><th>unit</th><th data-num=\"1\">load_change_pct</th><th data-num=\"1\">load_change_ci_low_pct</th><th data-num=\"1\">load_change_ci_high_pct</th><th data-num=\"1\">damage</th><th data-num=\"1\">damage_ci_low</th><th data-num=\"1\">damage_ci_high</th><th data-num=\"1\">damage_change_pct</th><th data-num=\"1\">seeds</th><th>note</th></tr></thead>\n<tbody>\n",
     );
     for r in &d.lifetime {
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}{}{}{}<td>{}</td>{}{}</tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td>{}{}{}{}{}{}{}{}<td>{}</td></tr>",
             esc(&r.design),
             esc(&r.variant),
             esc(&r.component),
             esc(&r.mode),
-            num_cell(r.damage, format_damage),
-            num_cell(r.ci_low, format_damage),
-            num_cell(r.ci_high, format_damage),
             num_cell(Some(r.equivalent_load), format_damage),
             esc(&r.unit),
+            num_cell(r.load_change_pct, format_change),
+            num_cell(r.load_change_ci_low_pct, format_change),
+            num_cell(r.load_change_ci_high_pct, format_change),
+            num_cell(r.damage, format_damage),
+            num_cell(r.damage_ci_low, format_damage),
+            num_cell(r.damage_ci_high, format_damage),
+            num_cell(r.damage_change_pct, format_change),
             num_cell(Some(r.seeds as f64), |x| format!("{x}")),
-            num_cell(r.change_vs_baseline_pct, format_change),
+            r.note.as_deref().map(esc).unwrap_or_else(|| "–".into()),
         );
     }
     h.push_str("</tbody>\n</table></div>\n");

@@ -77,6 +77,42 @@ pub fn seed_values(seeds: &Seeds) -> Vec<u64> {
     }
 }
 
+impl super::Matrix {
+    /// The seeds a run may need: `seeds`, or with `target_ci_pct` every seed up to `max_seeds`.
+    pub fn seed_axis(&self) -> Vec<u64> {
+        match (&self.seeds, self.target_ci_pct) {
+            (Seeds::Count(_), Some(_)) => (1..=self.max_seeds_or_default() as u64).collect(),
+            (s, _) => seed_values(s),
+        }
+    }
+
+    /// The length of `seed_axis`, without making it.
+    pub fn seed_count(&self) -> u64 {
+        match (&self.seeds, self.target_ci_pct) {
+            (Seeds::Count(_), Some(_)) => self.max_seeds_or_default() as u64,
+            (Seeds::Count(n), None) => *n as u64,
+            (Seeds::List(v), _) => v.len() as u64,
+        }
+    }
+
+    /// The seeds a run starts with: all of `seed_axis` unless `target_ci_pct` is set.
+    pub fn starting_seeds(&self) -> u64 {
+        match &self.seeds {
+            Seeds::Count(n) => *n as u64,
+            Seeds::List(v) => v.len() as u64,
+        }
+    }
+
+    /// `max_seeds`, by default four times the starting count.
+    pub fn max_seeds_or_default(&self) -> u32 {
+        let start = match &self.seeds {
+            Seeds::Count(n) => *n,
+            Seeds::List(v) => v.len() as u32,
+        };
+        self.max_seeds.unwrap_or(start.saturating_mul(4)).max(start)
+    }
+}
+
 /// Every case of the study, variants outermost (a variant is a program, and so a batch group).
 pub fn expand_cases(study: &LoadedStudy) -> Vec<Case> {
     let m = &study.base.matrix;
@@ -96,7 +132,7 @@ pub fn expand_cases(study: &LoadedStudy) -> Vec<Case> {
     for variant in &variants {
         for design in &designs {
             for ws in m.wind_speeds() {
-                for seed in seed_values(&m.seeds) {
+                for seed in m.seed_axis() {
                     for fault in &faults {
                         let mut id = format!("{design}-{variant}-ws{ws}-s{seed}");
                         if &**fault != "none" {

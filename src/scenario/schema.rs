@@ -760,6 +760,14 @@ pub struct Matrix {
     /// The design that changes are reported against; the first design when absent.
     #[serde(default)]
     pub baseline_design: Option<String>,
+    /// Seeds until the answer is known: with a target, `seeds` (a count, at least 3) is where the
+    /// run starts, and it adds one seed at a time until the paired 95 % interval of every
+    /// headline change spans less than this many percentage points, or `max_seeds` are run.
+    #[serde(default)]
+    pub target_ci_pct: Option<f64>,
+    /// The most seeds a run with `target_ci_pct` takes (default four times `seeds`).
+    #[serde(default)]
+    pub max_seeds: Option<u32>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -916,8 +924,10 @@ pub struct FatigueSection {
     pub availability: f64,
     /// f_eq of the short-term DEL: N_eq = record length x f_eq.
     pub equivalent_frequency_hz: f64,
-    /// Rate of the block means the shaft rainflow counts (every lane, streamed chunk by chunk).
-    pub rainflow_sample_rate_hz: f64,
+    /// Rate of the block means the shaft rainflow counts (every lane, streamed chunk by chunk);
+    /// none (the default) counts every step of the kernel. A lower rate averages over blocks and
+    /// so removes the mesh and ripple content above it from the DEL.
+    pub rainflow_sample_rate_hz: Option<f64>,
     pub residue: ResidueName,
     /// The S-N curve beyond the knee: the ISO reference line (sloped, no endurance limit) or an
     /// endurance limit (no damage below the knee's stress).
@@ -935,7 +945,7 @@ impl Default for FatigueSection {
             design_life_years: 20.0,
             availability: 1.0,
             equivalent_frequency_hz: 1.0,
-            rainflow_sample_rate_hz: 1000.0,
+            rainflow_sample_rate_hz: None,
             residue: ResidueName::Half,
             sn_beyond_knee: BeyondKnee::IsoReference,
             shafts: vec![

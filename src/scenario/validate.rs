@@ -288,12 +288,38 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         }
         _ => {}
     }
+    if let Some(target) = m.target_ci_pct {
+        c.positive("matrix.target_ci_pct", target)?;
+        match &m.seeds {
+            super::Seeds::Count(n) if *n >= 3 => {}
+            super::Seeds::Count(n) => return Err(c.fail(
+                "matrix.seeds",
+                format!(
+                    "{n} seeds to start from: with target_ci_pct the first paired interval needs 3"
+                ),
+                "a count >= 3",
+            )),
+            super::Seeds::List(_) => {
+                return Err(c.fail(
+                    "matrix.seeds",
+                    "a list of seeds cannot grow until the target is met",
+                    "a count >= 3 with target_ci_pct",
+                ))
+            }
+        }
+    }
+    if let (Some(max), super::Seeds::Count(n)) = (m.max_seeds, &m.seeds) {
+        if max < *n {
+            return Err(c.fail(
+                "matrix.max_seeds",
+                format!("{max} is below the {n} seeds the run starts with"),
+                format!("at least {n}"),
+            ));
+        }
+    }
     // The matrix is expanded in memory before anything runs: bound it, so that a slip such as a
     // seed count of 4294967296 is a message, not an exhausted machine.
-    let n_seeds = match &m.seeds {
-        super::Seeds::Count(n) => *n as f64,
-        super::Seeds::List(v) => v.len() as f64,
-    };
+    let n_seeds = m.seed_count() as f64;
     let n_cases = n_seeds
         * match &m.wind_bins {
             Some(b) => ((b.cut_out_mps - b.cut_in_mps) / b.width_mps)
@@ -570,18 +596,19 @@ fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
         ));
     }
     c.positive("fatigue.equivalent_frequency_hz", f.equivalent_frequency_hz)?;
-    c.positive("fatigue.rainflow_sample_rate_hz", f.rainflow_sample_rate_hz)?;
-    let dt = s.study.time_step_s;
-    if f.rainflow_sample_rate_hz * dt > 1.0 + 1e-9 {
-        return Err(c.fail(
-            "fatigue.rainflow_sample_rate_hz",
-            format!(
-                "{} Hz is faster than the time step ({} Hz)",
-                f.rainflow_sample_rate_hz,
-                1.0 / dt
-            ),
-            format!("at most {} Hz", 1.0 / dt),
-        ));
+    if let Some(rate) = f.rainflow_sample_rate_hz {
+        c.positive("fatigue.rainflow_sample_rate_hz", rate)?;
+        let dt = s.study.time_step_s;
+        if rate * dt > 1.0 + 1e-9 {
+            return Err(c.fail(
+                "fatigue.rainflow_sample_rate_hz",
+                format!("{rate} Hz is faster than the time step ({} Hz)", 1.0 / dt),
+                format!(
+                    "at most {} Hz, or leave it out to count every step",
+                    1.0 / dt
+                ),
+            ));
+        }
     }
     for (i, sh) in f.shafts.iter().enumerate() {
         c.positive(

@@ -1,0 +1,308 @@
+//! Design verdicts from per-seed lifetime values: intervals of positive quantities that stay
+//! positive, and paired changes against the baseline design.
+//!
+//! Every design and variant of one seed sees the same wind (common random numbers), so the
+//! seed-to-seed spread of the wind is common to a design and its baseline and cancels in their
+//! ratio. The change of a design against the baseline is therefore estimated pairwise: per seed
+//! s the log-ratio r_s = ln(X_design,s / X_baseline,s) of the lifetime quantity X (an equivalent
+//! load or a damage), over the n seeds the mean r and Student's t interval
+//! r +- t(0.975, n - 1) sd(r) / sqrt(n), and the change exp(r) - 1 with its interval
+//! back-transformed, so that it never crosses -100 %.
+//!
+//! A positive lifetime quantity's own interval is taken on the log scale likewise (the delta
+//! method for the log of the mean): mean * exp(+- t(0.975, n - 1) cv / sqrt(n)) with cv the
+//! seeds' coefficient of variation, positive whatever the spread.
+//!
+//! With fewer than [`MIN_SEEDS_FOR_INTERVAL`] seeds no interval is given: two seeds leave one
+//! degree of freedom and t = 12.7, an interval too wide to decide on and too easily mistaken for
+//! a measurement.
+
+use super::lifetime::{t975, LifetimeRow};
+
+/// Seeds a 95 % interval needs here (two degrees of freedom, t = 4.30).
+pub const MIN_SEEDS_FOR_INTERVAL: usize = 3;
+
+/// The mean of positive per-seed values and its log-scale 95 % interval (none below
+/// [`MIN_SEEDS_FOR_INTERVAL`] seeds or when the mean is not positive).
+pub fn positive_mean_interval(values: &[f64]) -> (f64, Option<(f64, f64)>) {
+    let n = values.len();
+    let mean = values.iter().sum::<f64>() / n.max(1) as f64;
+    if n < MIN_SEEDS_FOR_INTERVAL || mean <= 0.0 || !mean.is_finite() {
+        return (mean, None);
+    }
+    let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+    let half = t975(n - 1) * sd / mean / (n as f64).sqrt();
+    (mean, Some((mean * (-half).exp(), mean * half.exp())))
+}
+
+/// A design's paired change against the baseline, percent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairedChange {
+    /// 100 (exp(mean log-ratio) - 1).
+    pub change_pct: f64,
+    /// The back-transformed 95 % interval; none below [`MIN_SEEDS_FOR_INTERVAL`] pairs.
+    pub interval_pct: Option<(f64, f64)>,
+    /// Seeds present, with a positive value, for both.
+    pub pairs: usize,
+}
+
+impl PairedChange {
+    /// The interval excludes zero: the change is distinguishable from none at 95 %.
+    pub fn distinguishable(&self) -> Option<bool> {
+        self.interval_pct.map(|(lo, hi)| lo > 0.0 || hi < 0.0)
+    }
+}
+
+/// The paired change of `design` against `baseline`, each a list of (seed, value): only seeds in
+/// both with positive values pair. None when no seed pairs.
+pub fn paired_change(design: &[(u64, f64)], baseline: &[(u64, f64)]) -> Option<PairedChange> {
+    let ratios: Vec<f64> = design
+        .iter()
+        .filter_map(|&(seed, v)| {
+            let (_, b) = baseline.iter().find(|(s, _)| *s == seed)?;
+            (v > 0.0 && *b > 0.0 && v.is_finite() && b.is_finite()).then(|| (v / b).ln())
+        })
+        .collect();
+    let n = ratios.len();
+    if n == 0 {
+        return None;
+    }
+    let mean = ratios.iter().sum::<f64>() / n as f64;
+    let interval_pct = (n >= MIN_SEEDS_FOR_INTERVAL).then(|| {
+        let sd = (ratios.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+        let half = t975(n - 1) * sd / (n as f64).sqrt();
+        (
+            100.0 * (mean - half).exp_m1(),
+            100.0 * (mean + half).exp_m1(),
+        )
+    });
+    Some(PairedChange {
+        change_pct: 100.0 * mean.exp_m1(),
+        interval_pct,
+        pairs: n,
+    })
+}
+
+/// One line of the verdict: a component group's row for one variant and design.
+pub struct Headline<'a> {
+    pub group: String,
+    pub row: &'a LifetimeRow,
+}
+
+/// The verdict's lines, per variant and design other than the baseline in (variant, design)
+/// order: the HSS pinion's root and flank, the gear roots, gear flanks and bearings by their
+/// largest equivalent-load change, and every shaft's DEL.
+pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>> {
+    let compared: Vec<&LifetimeRow> = rows
+        .iter()
+        .filter(|r| r.design != baseline && r.load_change.is_some())
+        .collect();
+    let mut pairs: Vec<(&str, &str)> = compared
+        .iter()
+        .map(|r| (r.variant.as_str(), r.design.as_str()))
+        .collect();
+    pairs.sort();
+    pairs.dedup();
+    let size = |r: &LifetimeRow| r.load_change.map_or(0.0, |c| c.change_pct.abs());
+    let mut out = vec![];
+    for (variant, design) in pairs {
+        let of: Vec<&LifetimeRow> = compared
+            .iter()
+            .copied()
+            .filter(|r| r.variant == variant && r.design == design)
+            .collect();
+        for (group, mode) in [
+            ("HSS pinion root", "gear_root"),
+            ("HSS pinion flank", "gear_flank"),
+        ] {
+            if let Some(row) = of
+                .iter()
+                .find(|r| r.component == "hss_pinion" && r.mode == mode)
+            {
+                out.push(Headline {
+                    group: group.into(),
+                    row,
+                });
+            }
+        }
+        for (group, mode) in [
+            ("gear roots (max)", "gear_root"),
+            ("gear flanks (max)", "gear_flank"),
+            ("bearings (max)", "bearing"),
+        ] {
+            if let Some(row) = of
+                .iter()
+                .filter(|r| r.mode == mode)
+                .max_by(|a, b| size(a).total_cmp(&size(b)))
+            {
+                out.push(Headline {
+                    group: group.into(),
+                    row,
+                });
+            }
+        }
+        for row in of.iter().filter(|r| r.mode == "shaft_del") {
+            out.push(Headline {
+                group: "shaft DEL".into(),
+                row,
+            });
+        }
+    }
+    out
+}
+
+/// The widest paired interval among the headline changes, percentage points, with its line;
+/// None while a headline change has no interval yet (infinitely wide).
+pub fn widest_headline_interval(rows: &[LifetimeRow], baseline: &str) -> Option<(f64, String)> {
+    let lines = headline(rows, baseline);
+    let mut widest: Option<(f64, String)> = None;
+    for h in &lines {
+        let (lo, hi) = h.row.load_change?.interval_pct?;
+        if widest.as_ref().is_none_or(|w| hi - lo > w.0) {
+            widest = Some((
+                hi - lo,
+                format!(
+                    "{} {} {} {}",
+                    h.row.variant, h.row.design, h.row.component, h.row.mode
+                ),
+            ));
+        }
+    }
+    widest
+}
+
+/// One shadow case's equivalent loads: (design, variant, component, mode) -> (run precision, f64).
+pub type ShadowLoads = std::collections::BTreeMap<(String, String, String, String), (f64, f64)>;
+
+/// What the run's precision does to each change: per (design, variant, component, mode) of a
+/// design other than `baseline`, 100 |exp((ln X_d - ln X_b)_run - (ln X_d - ln X_b)_f64) - 1|,
+/// percent, on the shadow cases (one wind bin of one seed, where the run's precision and f64
+/// solve the same case).
+pub fn precision_noise(
+    shadow: &ShadowLoads,
+    baseline: &str,
+) -> std::collections::BTreeMap<(String, String, String, String), f64> {
+    let mut out = std::collections::BTreeMap::new();
+    for ((design, variant, component, mode), &(run, f64_)) in shadow {
+        if design == baseline {
+            continue;
+        }
+        let key_b = (
+            baseline.to_string(),
+            variant.clone(),
+            component.clone(),
+            mode.clone(),
+        );
+        let Some(&(run_b, f64_b)) = shadow.get(&key_b) else {
+            continue;
+        };
+        if [run, f64_, run_b, f64_b]
+            .iter()
+            .all(|x| *x > 0.0 && x.is_finite())
+        {
+            let diff = (run / run_b).ln() - (f64_ / f64_b).ln();
+            out.insert(
+                (
+                    design.clone(),
+                    variant.clone(),
+                    component.clone(),
+                    mode.clone(),
+                ),
+                100.0 * diff.exp_m1().abs(),
+            );
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn precision_noise_is_the_error_of_the_change_not_of_the_loads() {
+        // f32 inflates both designs' loads by the same 1e-4: the change is untouched (no noise);
+        // a second component where only the design moves by 2e-5 has a noise of 2e-3 %.
+        let key = |d: &str, c: &str| {
+            (
+                d.to_string(),
+                "DT2".to_string(),
+                c.to_string(),
+                "gear_root".to_string(),
+            )
+        };
+        let mut s = ShadowLoads::new();
+        s.insert(key("LC0", "a"), (1.0001 * 5e4, 5e4));
+        s.insert(key("LC1", "a"), (1.0001 * 5.1e4, 5.1e4));
+        s.insert(key("LC0", "b"), (3e4, 3e4));
+        s.insert(key("LC1", "b"), (1.00002 * 3e4, 3e4));
+        let n = precision_noise(&s, "LC0");
+        assert_eq!(n.len(), 2);
+        assert!(n[&key("LC1", "a")] < 1e-10);
+        assert!((n[&key("LC1", "b")] - 2e-3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_constant_factor_is_its_change_with_no_width() {
+        // Every seed of the design is 1.07 times its baseline, whatever the seed's own level.
+        let base = [(1, 3.0e4), (2, 5.5e4), (3, 4.1e4), (4, 9.0e4)];
+        let design: Vec<(u64, f64)> = base.iter().map(|&(s, v)| (s, 1.07 * v)).collect();
+        let c = paired_change(&design, &base).unwrap();
+        // 1e-9: the log and exp round trip of a ratio, far inside any printed digit.
+        assert!((c.change_pct - 7.0).abs() < 1e-9, "{c:?}");
+        let (lo, hi) = c.interval_pct.unwrap();
+        assert!((lo - 7.0).abs() < 1e-9 && (hi - 7.0).abs() < 1e-9);
+        assert_eq!((c.pairs, c.distinguishable()), (4, Some(true)));
+    }
+
+    #[test]
+    fn per_seed_factors_give_the_t_interval_of_their_logs() {
+        // Factors exp(e_s) with e = (0.01, 0.03, -0.01): mean 0.01, sd 0.02, t(0.975, 2) = 4.303,
+        // so the change is exp(0.01) - 1 and the interval exp(0.01 +- 4.303 0.02 / sqrt 3) - 1.
+        let e = [0.01, 0.03, -0.01];
+        let base = [(7, 2.0), (8, 200.0), (9, 0.5)];
+        let design: Vec<(u64, f64)> = base
+            .iter()
+            .zip(e)
+            .map(|(&(s, v), e)| (s, v * f64::exp(e)))
+            .collect();
+        let c = paired_change(&design, &base).unwrap();
+        let half = 4.303 * 0.02 / 3f64.sqrt();
+        assert!((c.change_pct - 100.0 * 0.01f64.exp_m1()).abs() < 1e-9);
+        let (lo, hi) = c.interval_pct.unwrap();
+        assert!((lo - 100.0 * (0.01 - half).exp_m1()).abs() < 1e-9);
+        assert!((hi - 100.0 * (0.01 + half).exp_m1()).abs() < 1e-9);
+        // The interval straddles zero: not distinguishable from no change.
+        assert_eq!(c.distinguishable(), Some(false));
+    }
+
+    #[test]
+    fn a_large_spread_never_gives_a_change_below_minus_100_percent() {
+        let base = [(1, 1.0), (2, 1.0), (3, 1.0)];
+        let design = [(1, 1e-3), (2, 10.0), (3, 1.0)];
+        let (lo, hi) = paired_change(&design, &base).unwrap().interval_pct.unwrap();
+        assert!(lo > -100.0 && hi > lo, "{lo} {hi}");
+    }
+
+    #[test]
+    fn two_seeds_give_no_interval_and_unpaired_seeds_are_left_out() {
+        let base = [(1, 1.0), (2, 2.0)];
+        let design = [(1, 1.5), (2, 3.0), (3, 9.0)];
+        let c = paired_change(&design, &base).unwrap();
+        assert_eq!((c.pairs, c.interval_pct), (2, None));
+        assert!((c.change_pct - 50.0).abs() < 1e-9);
+        assert_eq!(positive_mean_interval(&[1.0, 2.0]).1, None);
+    }
+
+    #[test]
+    fn the_interval_of_a_positive_mean_is_positive_and_the_delta_method() {
+        // mean 2, sd 1, n 3: half width on the log scale t cv / sqrt n = 4.303 0.5 / sqrt 3,
+        // wider than the mean, so a linear interval would go negative; this one does not.
+        let (mean, ci) = positive_mean_interval(&[1.0, 2.0, 3.0]);
+        let h = 4.303 * 0.5 / 3f64.sqrt();
+        let (lo, hi) = ci.unwrap();
+        assert_eq!(mean, 2.0);
+        assert!((lo - 2.0 * (-h).exp()).abs() < 1e-12 && (hi - 2.0 * h.exp()).abs() < 1e-12);
+        assert!(lo > 0.0);
+    }
+}

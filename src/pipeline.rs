@@ -812,7 +812,7 @@ fn backend_choice(opts: &RunOptions) -> Result<(Option<Gpu>, Precision, Vec<Stri
             let g = gpu::open(opts.adapter.as_deref()).map_err(|e| {
                 Error::Backend(format!("--backend gpu: {e}; or run with --backend cpu"))
             })?;
-            let precision = opts.precision.unwrap_or(Precision::F32);
+            let precision = opts.precision.unwrap_or(g.record.default_precision());
             if precision == Precision::F64 && !g.has_f64() {
                 return Err(Error::Backend(format!("--backend gpu --precision f64: {} has no SHADER_F64; use --precision f32, or --backend cpu for f64", g.record.describe())));
             }
@@ -826,7 +826,7 @@ fn backend_choice(opts: &RunOptions) -> Result<(Option<Gpu>, Precision, Vec<Stri
         Backend::Auto => match gpu::open(opts.adapter.as_deref()) {
             Err(e) => cpu(vec![format!("backend auto: {e}; running on the CPU")]),
             Ok(g) => {
-                let precision = opts.precision.unwrap_or(Precision::F32);
+                let precision = opts.precision.unwrap_or(g.record.default_precision());
                 if precision == Precision::F64 && !g.has_f64() {
                     return cpu(vec![format!("backend auto: {} has no SHADER_F64 for --precision f64; running on the CPU", g.record.describe())]);
                 }

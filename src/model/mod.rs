@@ -1108,122 +1108,115 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     let psi = modal::static_deflection(&program, ratio * rated_gen, rated_gen);
     let [r0, r1] = study.ldd.range_of_rated;
     let bins = study.ldd.bins;
-    let mut ldds = vec![];
-    let mut ldd_infos = vec![];
-    let lss_load = modal::spring_load(&program.springs[0], &psi);
+    let mut ldds: Vec<Ldd> = vec![];
+    let mut ldd_infos: Vec<LddInfo> = vec![];
+    let span = |rated: f64| if rated.abs() > 1e-9 { rated.abs() } else { 1.0 };
+    // One LDD: `bins` bins over [r0, r1] times the load at rated, counted over the revolutions
+    // of `speed` (DOFs and their coefficients).
+    let mut push_ldd = |channel: usize,
+                        speed: ([u32; 2], [f64; 2]),
+                        rated: f64,
+                        component: &str,
+                        quantity: &str,
+                        unit: &str,
+                        shaft: &str| {
+        ldds.push(Ldd {
+            channel: channel as u32,
+            n_bins: bins,
+            speed_dofs: speed.0,
+            speed_coef: speed.1,
+            lo: r0 * span(rated),
+            width: (r1 - r0) * span(rated) / bins as f64,
+        });
+        ldd_infos.push(LddInfo {
+            component: component.into(),
+            quantity: quantity.into(),
+            unit: unit.into(),
+            shaft: shaft.into(),
+        });
+    };
     let lss_channel = infos
         .iter()
         .position(|c| c.name == "lss_torque_nm")
         .expect("the main shaft is spring 0");
-    let span = |rated: f64| if rated.abs() > 1e-9 { rated.abs() } else { 1.0 };
-    ldds.push(Ldd {
-        channel: lss_channel as u32,
-        n_bins: bins,
-        speed_dofs: [rotor, rotor],
-        speed_coef: [1.0, 0.0],
-        lo: r0 * span(lss_load),
-        width: (r1 - r0) * span(lss_load) / bins as f64,
-    });
-    ldd_infos.push(LddInfo {
-        component: "lss".into(),
-        quantity: "torque".into(),
-        unit: "N m".into(),
-        shaft: "rotor".into(),
-    });
+    push_ldd(
+        lss_channel,
+        ([rotor, rotor], [1.0, 0.0]),
+        modal::spring_load(&program.springs[0], &psi),
+        "lss",
+        "torque",
+        "N m",
+        "rotor",
+    );
     for (i, mesh) in program.meshes.iter().enumerate() {
-        let rated = modal::mesh_force_static(mesh, &psi);
         let (sd, sc, shaft) = &b.mesh_shafts[i];
-        ldds.push(Ldd {
-            channel: (first_mesh_channel + i) as u32,
-            n_bins: bins,
-            speed_dofs: *sd,
-            speed_coef: *sc,
-            lo: r0 * span(rated),
-            width: (r1 - r0) * span(rated) / bins as f64,
-        });
-        ldd_infos.push(LddInfo {
-            component: b.mesh_names[i].clone(),
-            quantity: "force".into(),
-            unit: "N".into(),
-            shaft: shaft.clone(),
-        });
+        push_ldd(
+            first_mesh_channel + i,
+            (*sd, *sc),
+            modal::mesh_force_static(mesh, &psi),
+            &b.mesh_names[i],
+            "force",
+            "N",
+            shaft,
+        );
     }
     let mut bearings = vec![];
     for (i, bl) in bearing_loads.iter().enumerate() {
-        let rated =
-            bl.load_per_mesh_force * modal::mesh_force_static(&program.meshes[bl.mesh], &psi);
         bearings.push(BearingRating {
             name: bl.name.clone(),
             channel: first_bearing_channel + i,
-            ldd: ldds.len(),
+            ldd: 1 + program.meshes.len() + i,
             dynamic_rating_n: bl.dynamic_rating_n,
             life_exponent: bl.life_exponent,
             load_per_mesh_force: bl.load_per_mesh_force,
         });
-        ldds.push(Ldd {
-            channel: (first_bearing_channel + i) as u32,
-            n_bins: bins,
-            speed_dofs: [bl.shaft_dof, bl.shaft_dof],
-            speed_coef: [1.0, 0.0],
-            lo: r0 * span(rated),
-            width: (r1 - r0) * span(rated) / bins as f64,
-        });
-        ldd_infos.push(LddInfo {
-            component: bl.name.clone(),
-            quantity: "force".into(),
-            unit: "N".into(),
-            shaft: b.dof_names[bl.shaft_dof as usize].clone(),
-        });
+        push_ldd(
+            first_bearing_channel + i,
+            ([bl.shaft_dof, bl.shaft_dof], [1.0, 0.0]),
+            bl.load_per_mesh_force * modal::mesh_force_static(&program.meshes[bl.mesh], &psi),
+            &bl.name,
+            "force",
+            "N",
+            &b.dof_names[bl.shaft_dof as usize],
+        );
     }
-    // After the mesh LDDs, whose places the gear ratings know (1 + mesh index): torque LDDs over
-    // revolutions of every torsional shaft element after the main shaft (the
-    // stage output shafts, the coupling's elements), the load gear-rating tools and
-    // `drivelanes rate gear` take; the shaft turns with its input end.
+    // After the mesh and bearing LDDs, whose places the ratings know (the gears: 1 + mesh
+    // index): torque LDDs over revolutions of every torsional shaft element after the main
+    // shaft (the stage output shafts, the coupling's elements), the load gear-rating tools and
+    // `drivelanes rate gear` take; a shaft turns with its input end.
     for (i, spring) in program.springs.iter().enumerate().skip(1) {
         if b.spring_is_force[i] {
             continue;
         }
-        let rated = modal::spring_load(spring, &psi);
         let channel = infos
             .iter()
             .position(|c| c.name == format!("{}_torque_nm", b.spring_names[i]))
             .expect("every torsional spring has its torque channel");
-        ldds.push(Ldd {
-            channel: channel as u32,
-            n_bins: bins,
-            speed_dofs: [spring.a, spring.a],
-            speed_coef: [1.0, 0.0],
-            lo: r0 * span(rated),
-            width: (r1 - r0) * span(rated) / bins as f64,
-        });
-        ldd_infos.push(LddInfo {
-            component: b.spring_names[i].clone(),
-            quantity: "torque".into(),
-            unit: "N m".into(),
-            shaft: b.dof_names[spring.a as usize].clone(),
-        });
+        push_ldd(
+            channel,
+            ([spring.a, spring.a], [1.0, 0.0]),
+            modal::spring_load(spring, &psi),
+            &b.spring_names[i],
+            "torque",
+            "N m",
+            &b.dof_names[spring.a as usize],
+        );
     }
     // The high-speed shaft's torque as the mesh puts it on the pinion, over the pinion's
     // revolutions: the HSS pinion's own duty cycle in N m.
     if let Some(channel) = infos.iter().position(|c| c.name == "hss_torque_nm") {
         let ch = &program.channels[channel];
         let mesh = ch.index as usize;
-        let rated = ch.scale * modal::mesh_force_static(&program.meshes[mesh], &psi);
         let (sd, sc, shaft) = &b.mesh_shafts[mesh];
-        ldds.push(Ldd {
-            channel: channel as u32,
-            n_bins: bins,
-            speed_dofs: *sd,
-            speed_coef: *sc,
-            lo: r0 * span(rated),
-            width: (r1 - r0) * span(rated) / bins as f64,
-        });
-        ldd_infos.push(LddInfo {
-            component: "hss".into(),
-            quantity: "torque".into(),
-            unit: "N m".into(),
-            shaft: shaft.clone(),
-        });
+        push_ldd(
+            channel,
+            (*sd, *sc),
+            ch.scale * modal::mesh_force_static(&program.meshes[mesh], &psi),
+            "hss",
+            "torque",
+            "N m",
+            shaft,
+        );
     }
     program.header.n_ldd = ldds.len() as u32;
     program.ldds = ldds;

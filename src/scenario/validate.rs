@@ -292,13 +292,15 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         c.positive("matrix.target_ci_pct", target)?;
         match &m.seeds {
             super::Seeds::Count(n) if *n >= 3 => {}
-            super::Seeds::Count(n) => return Err(c.fail(
-                "matrix.seeds",
-                format!(
+            super::Seeds::Count(n) => {
+                return Err(c.fail(
+                    "matrix.seeds",
+                    format!(
                     "{n} seeds to start from: with target_ci_pct the first paired interval needs 3"
                 ),
-                "a count >= 3",
-            )),
+                    "a count >= 3",
+                ))
+            }
             super::Seeds::List(_) => {
                 return Err(c.fail(
                     "matrix.seeds",

@@ -42,7 +42,29 @@ pub struct AdapterRecord {
     pub shader_f64: bool,
 }
 
+/// Data-centre GPUs, whose f64 units run at half (or a third of) their f32 rate: an NVIDIA
+/// Tesla/Hopper/Blackwell or AMD Instinct part by its name. Consumer and workstation parts run
+/// f64 at 1/32 to 1/64 of f32, where f32 and the shadow check are the better choice.
+const FULL_RATE_F64_PARTS: &[&str] = &[
+    "H100", "H200", "H800", "GH200", "A100", "A800", "A30", "V100", "P100", "B100", "B200",
+    "GB200", "MI100", "MI210", "MI250", "MI300",
+];
+
 impl AdapterRecord {
+    /// The precision a run takes here unless told: f64 where the adapter has SHADER_F64 and is
+    /// a data-centre part with full-rate f64 (its f64 costs at most twice f32 and needs no
+    /// shadow check), f32 otherwise, software adapters included (they test the f32 kernel).
+    pub fn default_precision(&self) -> crate::solve::Precision {
+        let full_rate = FULL_RATE_F64_PARTS
+            .iter()
+            .any(|p| self.name.to_ascii_uppercase().contains(p));
+        if self.shader_f64 && full_rate && !self.is_software() {
+            crate::solve::Precision::F64
+        } else {
+            crate::solve::Precision::F32
+        }
+    }
+
     fn of(a: &wgpu::Adapter) -> Self {
         let i = a.get_info();
         AdapterRecord {
@@ -928,4 +950,55 @@ fn initial_state(p: &LaneProgram, lay: &Layout, lanes: &Lanes, precision: Precis
         );
     }
     s
+}
+
+#[cfg(test)]
+mod precision_tests {
+    use super::AdapterRecord;
+    use crate::solve::Precision;
+
+    fn adapter(name: &str, device_type: &str, shader_f64: bool) -> AdapterRecord {
+        AdapterRecord {
+            name: name.into(),
+            driver: String::new(),
+            driver_info: String::new(),
+            backend_api: "Vulkan".into(),
+            device_type: device_type.into(),
+            shader_f64,
+        }
+    }
+
+    #[test]
+    fn f64_by_default_only_on_data_centre_parts_that_have_it() {
+        let cases = [
+            ("NVIDIA H100 80GB HBM3", "DiscreteGpu", true, Precision::F64),
+            ("NVIDIA H200", "DiscreteGpu", true, Precision::F64),
+            ("AMD Instinct MI300X", "DiscreteGpu", true, Precision::F64),
+            (
+                "NVIDIA H100 80GB HBM3",
+                "DiscreteGpu",
+                false,
+                Precision::F32,
+            ),
+            (
+                "NVIDIA GeForce RTX 4090",
+                "DiscreteGpu",
+                true,
+                Precision::F32,
+            ),
+            (
+                "llvmpipe (LLVM 15.0.6, 256 bits)",
+                "Cpu",
+                true,
+                Precision::F32,
+            ),
+        ];
+        for (name, kind, f64_, want) in cases {
+            assert_eq!(
+                adapter(name, kind, f64_).default_precision(),
+                want,
+                "{name}"
+            );
+        }
+    }
 }

@@ -291,3 +291,41 @@ fn target_ci_adds_seeds_until_the_target_or_the_maximum() {
     let life = rows(&reached.join("lifetime.parquet"));
     assert!(life.iter().all(|r| f(r, "seeds") == seeds as f64));
 }
+
+#[test]
+fn target_ci_refuses_a_start_without_an_interval_and_a_shard() {
+    // Two seeds give no interval to test: refused before anything runs, with the key and what
+    // is allowed.
+    let out = temp_path("target-two-seeds");
+    let o = drivelanes(&[
+        "run",
+        "--target-ci",
+        "1",
+        "--set",
+        "matrix.seeds=2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("matrix.seeds") && text(&o).contains("a count >= 3"),
+        "{}",
+        text(&o)
+    );
+    assert!(!out.join("cases.parquet").exists());
+    // A maximum below the start is refused likewise.
+    let o = drivelanes(&[
+        "check",
+        "nrel5mw-ripple",
+        "--set",
+        "matrix.target_ci_pct=1",
+        "--set",
+        "matrix.max_seeds=2",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("matrix.max_seeds"), "{}", text(&o));
+    // A shard cannot judge the whole study's verdict.
+    let o = drivelanes(&["run", "--shard", "1/2", "--set", "matrix.target_ci_pct=1"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("without --shard"), "{}", text(&o));
+}

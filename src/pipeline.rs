@@ -1052,6 +1052,25 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         "drivelanes.lifetime".into(),
         serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
     ));
+    // What the bearing rows rest on, with the table, for whoever reads it without the README.
+    let shipped_bearings = crate::scenario::default_bearings();
+    let bearings = &prep.study.base.fatigue.bearings;
+    let reference_bearings = bearings.len() == shipped_bearings.len()
+        && bearings
+            .iter()
+            .zip(&shipped_bearings)
+            .all(|(a, b)| a.name == b.name && a.position_m == b.position_m);
+    fatigue_meta.push((
+        "drivelanes.bearing_rating".into(),
+        format!(
+            "ISO 281 basic rating life L10 = (C/P)^p per LDD bin, Miner over the bins; no a_ISO life modification; each bearing's load is its share of the static reactions of its shaft; {}",
+            if reference_bearings {
+                "the bearings are the NREL 5 MW reference gearbox's (C from Nejad et al. 2016), their positions along the shafts and the tapered bearings' e, X, Y are estimates"
+            } else {
+                "bearing positions, ratings and e, X, Y as the study's fatigue.bearings gives them"
+            }
+        ),
+    ));
     let any_series = prep.cases.iter().any(|c| prep.series.matches(c));
     let dt = prep.study.base.study.time_step_s;
     let mut m = Manifest {

@@ -104,6 +104,9 @@ const PAIRED_FROM_SEEDS: &str = r#"
 import sys, numpy as np, pandas as pd, scipy.stats as st
 run = sys.argv[1]
 s = pd.read_parquet(f"{run}/lifetime_seeds.parquet").query("variant == 'DT1' and component == 'hss_pinion' and mode == 'gear_root'").pivot(index="seed", columns="design", values="equivalent_load"); r = np.log(s.LC1 / s.LC0); print(*100 * np.expm1(r.mean() + np.array([0, -1, 1]) * st.t.ppf(0.975, len(r) - 1) * r.std() / np.sqrt(len(r))))
+import pyarrow.parquet as pq
+rating = pq.read_metadata(f"{run}/lifetime.parquet").metadata[b"drivelanes.bearing_rating"].decode()
+assert "basic rating life" in rating and "are estimates" in rating, rating
 life = pd.read_parquet(f"{run}/lifetime.parquet").query("variant == 'DT1' and component == 'hss_pinion' and mode == 'gear_root' and design == 'LC1'").iloc[0]
 print(life.load_change_pct, life.load_change_ci_low_pct, life.load_change_ci_high_pct, life.seeds)
 "#;

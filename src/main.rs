@@ -305,16 +305,12 @@ fn percent(x: f64) -> String {
 /// and the bearings by their largest change, every shaft), with its 95 % interval and whether
 /// the run's precision resolves it. lifetime.parquet holds every component.
 fn print_verdict(s: &pipeline::RunSummary) {
-    use drivelanes::fatigue::lifetime::LifetimeRow;
     let rows = &s.lifetime.rows;
-    let compared: Vec<&LifetimeRow> = rows
-        .iter()
-        .filter(|r| r.design != s.baseline && r.load_change.is_some())
-        .collect();
-    if compared.is_empty() {
+    let lines = drivelanes::fatigue::verdict::headline(rows, &s.baseline);
+    if lines.is_empty() {
         return;
     }
-    let seeds = compared.iter().map(|r| r.seeds).min().unwrap_or(0);
+    let seeds = lines.iter().map(|h| h.row.seeds).min().unwrap_or(0);
     println!();
     println!(
         "Verdict: lifetime equivalent load against {}, paired over {seeds} seed(s), 95 % interval{}:",
@@ -337,7 +333,7 @@ fn print_verdict(s: &pipeline::RunSummary) {
         "distinct",
         "resolved"
     );
-    for h in drivelanes::fatigue::verdict::headline(rows, &s.baseline) {
+    for h in lines {
         let r = h.row;
         let c = r.load_change.expect("headline rows have a change");
         let interval = c

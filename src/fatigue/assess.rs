@@ -8,7 +8,7 @@ use super::ldd::LifeFactorCurve;
 use super::rainflow::{damage_equivalent_load, Residue};
 use crate::model::Assembled;
 use crate::reduce::LaneResult;
-use crate::scenario::{FatigueSection, ResidueName};
+use crate::scenario::{BearingSpec, FatigueSection, ResidueName};
 
 /// One row of damage.parquet.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +34,25 @@ pub struct DamageRow {
     /// validated end ([`LifeFactorCurve::VALIDATED_TO_CYCLES`]); gears only (ISO 281's life line
     /// has no end), none for shafts.
     pub damage_beyond_curve: Option<f64>,
+}
+
+/// What a study's bearing rows rest on, in words: the method, and whether the bearings are the
+/// shipped reference gearbox's, whose positions and tapered-bearing factors are estimates.
+pub fn bearing_rating_basis(bearings: &[BearingSpec]) -> String {
+    let shipped = crate::scenario::default_bearings();
+    let reference = bearings.len() == shipped.len()
+        && bearings
+            .iter()
+            .zip(&shipped)
+            .all(|(a, b)| a.name == b.name && a.position_m == b.position_m);
+    format!(
+        "ISO 281 basic rating life L10 = (C/P)^p per LDD bin, Miner over the bins; no a_ISO life modification; each bearing's load is its share of the static reactions of its shaft; {}",
+        if reference {
+            "the bearings are the NREL 5 MW reference gearbox's (C from Nejad et al. 2016), their positions along the shafts and the tapered bearings' e, X, Y are estimates"
+        } else {
+            "bearing positions, ratings and e, X, Y as the study's fatigue.bearings gives them"
+        }
+    )
 }
 
 pub fn residue(r: ResidueName) -> Residue {

@@ -367,11 +367,6 @@ impl Lifetime {
         compare_with_baseline(&mut out, baseline);
         out
     }
-
-    /// The lifetime rows alone (see [`Lifetime::tables`]).
-    pub fn rows(&self, baseline: &str) -> Vec<LifetimeRow> {
-        self.tables(baseline).rows
-    }
 }
 
 /// Per seed, the (damage, beyond-curve damage, equivalent load) of every row's key.
@@ -529,7 +524,7 @@ mod tests {
         for (c, d) in cases.iter().zip(damage) {
             l.add(c, d.as_deref());
         }
-        l.rows(baseline)
+        l.tables(baseline).rows
     }
 
     fn row(component: &str, mode: &'static str, damage: f64) -> DamageRow {

@@ -69,6 +69,23 @@ pub struct TargetCi {
     pub widest: Option<String>,
 }
 
+impl TargetCi {
+    /// The one line a run says about it.
+    pub fn notice(&self) -> String {
+        format!(
+            "target_ci_pct {}: {} after {} of at most {} seeds (widest headline interval {})",
+            self.target_pct,
+            self.stopped,
+            self.seeds,
+            self.max_seeds,
+            match (self.widest_pct, &self.widest) {
+                (Some(w), Some(line)) => format!("{w:.3} points, {line}"),
+                _ => "none yet".into(),
+            }
+        )
+    }
+}
+
 #[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq, Eq)]
 pub struct Shard {
     pub index: u32,

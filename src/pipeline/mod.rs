@@ -22,12 +22,17 @@ use crate::solve::gpu::{self, AdapterRecord, Gpu};
 use crate::solve::{self, ChunkPartial, Lanes, Plan, Precision, Sink};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
+use rounds::Rounds;
+use shadow::{mark_precision, shadow_cases};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
+
+mod rounds;
+mod shadow;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
@@ -1053,23 +1058,9 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
     ));
     // What the bearing rows rest on, with the table, for whoever reads it without the README.
-    let shipped_bearings = crate::scenario::default_bearings();
-    let bearings = &prep.study.base.fatigue.bearings;
-    let reference_bearings = bearings.len() == shipped_bearings.len()
-        && bearings
-            .iter()
-            .zip(&shipped_bearings)
-            .all(|(a, b)| a.name == b.name && a.position_m == b.position_m);
     fatigue_meta.push((
         "drivelanes.bearing_rating".into(),
-        format!(
-            "ISO 281 basic rating life L10 = (C/P)^p per LDD bin, Miner over the bins; no a_ISO life modification; each bearing's load is its share of the static reactions of its shaft; {}",
-            if reference_bearings {
-                "the bearings are the NREL 5 MW reference gearbox's (C from Nejad et al. 2016), their positions along the shafts and the tapered bearings' e, X, Y are estimates"
-            } else {
-                "bearing positions, ratings and e, X, Y as the study's fatigue.bearings gives them"
-            }
-        ),
+        assess::bearing_rating_basis(&prep.study.base.fatigue.bearings),
     ));
     let any_series = prep.cases.iter().any(|c| prep.series.matches(c));
     let dt = prep.study.base.study.time_step_s;
@@ -1180,14 +1171,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     // With a confidence target the seeds come in rounds, the first `seeds` of them, then one
     // more a round: the cases run seed by seed (in case order within a seed), and every round
     // ends with the verdict's check.
-    let matrix = &prep.study.base.matrix;
-    let mut rounds = matrix.target_ci_pct.map(|target| Rounds {
-        target,
-        max_seeds: matrix.max_seeds_or_default() as u64,
-        seeds: matrix.starting_seeds(),
-        stopped: None,
-        widest: None,
-    });
+    let mut rounds = Rounds::of(&prep.study.base.matrix);
     if rounds.is_some() {
         todo.sort_by_key(|(i, c)| (c.seed, *i));
     }
@@ -1214,11 +1198,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         if let Some(r) = rounds.as_mut() {
             // Seeds are numbered from 1, so a round of n seeds is the cases of seed <= n.
             while todo[next].1.seed > r.seeds {
-                let tables = life.tables(&baseline);
-                r.widest =
-                    crate::fatigue::verdict::widest_headline_interval(&tables.rows, &baseline);
-                if r.widest.as_ref().is_some_and(|w| w.0 < r.target) {
-                    r.stopped = Some("target reached");
+                if r.target_reached(&life, &baseline) {
                     break 'batches;
                 }
                 r.seeds += 1;
@@ -1396,40 +1376,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     progress.bar.finish_and_clear();
     if let Some(r) = rounds.as_mut().filter(|_| failure.is_none()) {
         // Cases of the seeds the run did not need are not part of it.
-        let needed = prep.cases.iter().filter(|c| c.seed <= r.seeds).count();
-        counts.total = needed;
-        if r.stopped.is_none() {
-            let tables = life.tables(&baseline);
-            r.widest = crate::fatigue::verdict::widest_headline_interval(&tables.rows, &baseline);
-            r.stopped = Some(if r.widest.as_ref().is_some_and(|w| w.0 < r.target) {
-                "target reached"
-            } else {
-                "maximum seeds reached"
-            });
-        }
-        let n = format!(
-            "target_ci_pct {}: {} after {} of at most {} seeds (widest headline interval {})",
-            r.target,
-            r.stopped.unwrap_or(""),
-            r.seeds,
-            r.max_seeds,
-            r.widest
-                .as_ref()
-                .map(|w| format!("{:.3} points, {}", w.0, w.1))
-                .unwrap_or_else(|| "none yet".into())
-        );
+        counts.total = prep.cases.iter().filter(|c| c.seed <= r.seeds).count();
+        let record = r.finish(&life, &baseline);
+        let n = record.notice();
         if !opts.quiet {
             eprintln!("note: {n}");
         }
         notices.push(n);
-        m.target_ci = Some(manifest::TargetCi {
-            target_pct: r.target,
-            max_seeds: r.max_seeds,
-            seeds: r.seeds,
-            stopped: r.stopped.unwrap_or("").into(),
-            widest_pct: r.widest.as_ref().map(|w| w.0),
-            widest: r.widest.as_ref().map(|w| w.1.clone()),
-        });
+        m.target_ci = Some(record);
     }
     let complete = failure.is_none() && counts.ok + counts.diverged + counts.failed == counts.total;
     // Lifetime tables only from a whole run: a stopped one would weight an incomplete climate,
@@ -1519,106 +1473,6 @@ fn welch_sampling(prep: &Prepared) -> (f64, usize) {
         .round()
         .max(4.0) as usize;
     (fs, segment)
-}
-
-/// The seed rounds of a run with `matrix.target_ci_pct`.
-struct Rounds {
-    target: f64,
-    max_seeds: u64,
-    /// Seeds of the round in progress (or, once stopped, of the last one).
-    seeds: u64,
-    stopped: Option<&'static str>,
-    /// The widest headline interval at the last check, percentage points, and its line.
-    widest: Option<(f64, String)>,
-}
-
-/// The shadow cases of an f32 run: the first seed at the median wind bin, every design and
-/// variant, in normal production. One bin of one seed is enough because what is measured is
-/// the precision's error on a change between designs of one wind, not the wind's spread.
-fn shadow_cases(prep: &Prepared) -> Vec<Case> {
-    let production: Vec<&Case> = prep.cases.iter().filter(|c| &*c.fault == "none").collect();
-    let Some(seed) = production.iter().map(|c| c.seed).min() else {
-        return vec![];
-    };
-    let mut winds: Vec<f64> = production.iter().map(|c| c.wind_speed_mps).collect();
-    winds.sort_by(f64::total_cmp);
-    winds.dedup();
-    let wind = winds[winds.len() / 2];
-    production
-        .into_iter()
-        .filter(|c| c.seed == seed && c.wind_speed_mps == wind)
-        .cloned()
-        .collect()
-}
-
-/// Solves the shadow cases again in f64 on the CPU and sets every lifetime row's precision
-/// noise: what the run's precision made of its change against the baseline on those cases.
-/// Returns the number of shadow cases solved.
-fn mark_precision(
-    prep: &Prepared,
-    shadow: &[Case],
-    run_rows: &std::collections::HashMap<String, Vec<DamageRow>>,
-    baseline: &str,
-    lifetime: &mut LifetimeTables,
-) -> Result<usize> {
-    use crate::fatigue::verdict::{precision_noise, ShadowLoads};
-    let record_s = lifetime_settings(prep).record_s;
-    let mut loads = ShadowLoads::new();
-    let mut variants: Vec<&str> = shadow.iter().map(|c| &*c.variant).collect();
-    variants.dedup();
-    let mut solved = 0;
-    for name in variants {
-        let v = prep.variant(name);
-        let cases: Vec<Case> = shadow
-            .iter()
-            .filter(|c| &*c.variant == name && run_rows.contains_key(&c.id))
-            .cloned()
-            .collect();
-        let results = solve_cases(prep, name, &cases, false, Precision::F64)?;
-        solved += cases.len();
-        for (c, r) in cases.iter().zip(&results) {
-            if r.diverged_at_step.is_some() || r.rainflow_broken {
-                continue;
-            }
-            let f64_rows =
-                assess::case_damage(&v.model, &v.study.fatigue, &v.rainflow, r, record_s);
-            for (a, b) in run_rows[&c.id].iter().zip(&f64_rows) {
-                if a.component == b.component && a.mode == b.mode {
-                    loads.insert(
-                        (
-                            c.design.to_string(),
-                            c.variant.to_string(),
-                            a.component.clone(),
-                            a.mode.to_string(),
-                        ),
-                        (a.equivalent_load, b.equivalent_load),
-                    );
-                }
-            }
-        }
-    }
-    let noise = precision_noise(&loads, baseline);
-    for r in lifetime.rows.iter_mut().filter(|r| r.design != baseline) {
-        let key = (
-            r.design.clone(),
-            r.variant.clone(),
-            r.component.clone(),
-            r.mode.clone(),
-        );
-        match noise.get(&key) {
-            Some(n) => r.precision_noise_pct = Some(*n),
-            None => {
-                // Without its shadow the change cannot be said to be resolved.
-                r.precision_noise_pct = Some(f64::INFINITY);
-                let why = "precision: no shadow case in f64 to measure the f32 error against";
-                r.note = Some(match r.note.take() {
-                    Some(n) => format!("{n}; {why}"),
-                    None => why.into(),
-                });
-            }
-        }
-    }
-    Ok(solved)
 }
 
 /// What lifetime weighting needs of a case.

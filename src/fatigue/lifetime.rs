@@ -369,8 +369,8 @@ impl Lifetime {
     }
 }
 
-/// Per seed, the (damage, beyond-curve damage, equivalent load) of every row's key.
-type BySeed<'a> = BTreeMap<(&'a str, &'a str, &'a str, &'a str), Vec<(u64, f64, f64, f64)>>;
+/// Per row key (design, variant, component, mode), every seed's (seed, damage, equivalent load).
+type BySeed<'a> = BTreeMap<(&'a str, &'a str, &'a str, &'a str), Vec<(u64, f64, f64)>>;
 
 /// Sets every row's paired changes against the baseline design of its variant, and its notes.
 fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
@@ -379,19 +379,19 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
         by_seed
             .entry((&s.design, &s.variant, &s.component, &s.mode))
             .or_default()
-            .push((
-                s.seed,
-                s.damage.unwrap_or(0.0),
-                s.damage_beyond_curve.unwrap_or(0.0),
-                s.equivalent_load,
-            ));
+            .push((s.seed, s.damage.unwrap_or(0.0), s.equivalent_load));
     }
-    let validated = |seeds: &[(u64, f64, f64, f64)]| {
-        let (d, beyond) = seeds
-            .iter()
-            .fold((0.0, 0.0), |(d, b), s| (d + s.1, b + s.2));
-        (d > 0.0).then(|| 1.0 - beyond / d)
-    };
+    let validated = |share: Option<f64>| share.is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE);
+    // The baseline's validated share per (variant, component, mode), read before the rows change.
+    let baseline_validated: BTreeMap<(String, String, String), bool> = t
+        .rows
+        .iter()
+        .filter(|r| r.design == baseline)
+        .map(|r| {
+            let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
+            (key, validated(r.damage_validated_share))
+        })
+        .collect();
     for r in t.rows.iter_mut() {
         let mut notes: Vec<String> = vec![];
         let mine = by_seed.get(&(&r.design[..], &r.variant[..], &r.component[..], &r.mode[..]));
@@ -404,37 +404,29 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
             ));
         }
         let gear = r.mode == "gear_root" || r.mode == "gear_flank";
-        if gear {
-            if let Some(share) = r.damage_validated_share {
-                if share < VALIDATED_SHARE_FOR_DAMAGE {
-                    notes.push(format!(
-                        "damage not compared: {:.0} % of it comes from cycles to failure beyond the S-N curve's end ({:.0e}), below the fatigue limit over the design life; compare the equivalent load",
-                        100.0 * (1.0 - share),
-                        super::ldd::LifeFactorCurve::VALIDATED_TO_CYCLES
-                    ));
-                }
-            }
+        let mine_validated = validated(r.damage_validated_share);
+        if gear && r.damage_validated_share.is_some() && !mine_validated {
+            notes.push(format!(
+                "damage not compared: {:.0} % of it comes from cycles to failure beyond the S-N curve's end ({:.0e}), below the fatigue limit over the design life; compare the equivalent load",
+                100.0 * (1.0 - r.damage_validated_share.unwrap_or(0.0)),
+                super::ldd::LifeFactorCurve::VALIDATED_TO_CYCLES
+            ));
         }
         let (Some(mine), Some(base)) = (mine, base) else {
             r.note = (!notes.is_empty()).then(|| notes.join("; "));
             continue;
         };
-        let loads = |v: &[(u64, f64, f64, f64)]| v.iter().map(|s| (s.0, s.3)).collect::<Vec<_>>();
-        r.load_change = paired_change(&loads(mine), &loads(base));
-        let damage_valid = r.damage.is_some()
-            && (!gear
-                || [validated(mine), validated(base)]
-                    .iter()
-                    .all(|s| s.is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE)));
-        if damage_valid {
-            let damages =
-                |v: &[(u64, f64, f64, f64)]| v.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>();
-            r.damage_change = paired_change(&damages(mine), &damages(base));
-        } else if gear
-            && r.design != baseline
-            && r.damage_validated_share
-                .is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE)
-        {
+        let pick = |v: &[(u64, f64, f64)], load: bool| -> Vec<(u64, f64)> {
+            v.iter()
+                .map(|s| (s.0, if load { s.2 } else { s.1 }))
+                .collect()
+        };
+        r.load_change = paired_change(&pick(mine, true), &pick(base, true));
+        let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
+        let base_validated = baseline_validated.get(&key).copied().unwrap_or(false);
+        if r.damage.is_some() && (!gear || (mine_validated && base_validated)) {
+            r.damage_change = paired_change(&pick(mine, false), &pick(base, false));
+        } else if gear && r.design != baseline && mine_validated {
             notes.push(
                 "damage not compared: the baseline's comes from beyond the S-N curve's end".into(),
             );

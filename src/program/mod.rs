@@ -9,8 +9,10 @@
 //! `psi_i = theta_i - ratio_i * theta_ref`, so that deflections never subtract two large angles.
 //! The reference advances as a speed; its angle is never needed.
 
+pub mod lane;
 pub mod laws;
 pub mod real;
+pub mod state;
 
 use bytemuck::{Pod, Zeroable};
 
@@ -444,7 +446,7 @@ impl LaneProgram {
     /// Number of continuous states per lane: psi and psi' per DOF, the reference speed, one phase
     /// per phase group, the generator's electrical angle, then the electrical model's states.
     pub fn n_state(&self) -> usize {
-        2 * self.dofs.len() + 1 + self.phase_groups.len() + 1 + self.electrical.n_states as usize
+        state::StateLayout::of(self).len()
     }
 
     /// Highest mesh-stiffness harmonic any mesh uses: both kernels compute this many.
@@ -479,33 +481,9 @@ impl LaneProgram {
         })
     }
 
-    /// Index of the first electrical state.
-    pub fn first_electrical_state(&self) -> usize {
-        2 * self.dofs.len() + 2 + self.phase_groups.len()
-    }
-
     /// Total LDD bins, underflow and overflow included.
     pub fn n_ldd_bins(&self) -> usize {
         self.ldds.iter().map(|l| l.n_bins as usize + 2).sum()
-    }
-
-    /// The program as bytes, in the order a GPU backend uploads it.
-    pub fn as_byte_sections(&self) -> Vec<&[u8]> {
-        vec![
-            bytemuck::bytes_of(&self.header),
-            bytemuck::bytes_of(&self.controller),
-            bytemuck::cast_slice(&self.dofs),
-            bytemuck::cast_slice(&self.springs),
-            bytemuck::cast_slice(&self.meshes),
-            bytemuck::cast_slice(&self.phase_groups),
-            bytemuck::cast_slice(&self.channels),
-            bytemuck::cast_slice(&self.ldds),
-            bytemuck::cast_slice(&self.cq_table),
-            bytemuck::bytes_of(&self.electrical),
-            bytemuck::cast_slice(&self.unbalances),
-            bytemuck::cast_slice(&self.bearing_loads),
-            bytemuck::cast_slice(&self.ball_bearings),
-        ]
     }
 }
 

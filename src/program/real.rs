@@ -1,6 +1,7 @@
 //! The floating-point type a backend integrates in. The laws of the program are written once,
 //! generic over it, so that f64 and f32 lanes follow the same arithmetic.
 
+use super::lane::Lane;
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
@@ -113,62 +114,61 @@ pub const SIN_TAYLOR: [f64; 9] = [
 
 /// Odd Taylor polynomial of degree 17 for sin on [-pi/2, pi/2] (truncation error below 5e-14).
 #[inline(always)]
-fn sin_folded<R: Real>(y: R) -> R {
+fn sin_folded<L: Lane>(y: L) -> L {
     // Horner from the highest term.
     const C: [f64; 9] = SIN_TAYLOR;
     let y2 = y * y;
-    let mut p = R::from_f64(C[8]);
+    let mut p = L::lit(C[8]);
     for k in (0..8).rev() {
-        p = p * y2 + R::from_f64(C[k]);
+        p = p * y2 + L::lit(C[k]);
     }
     p * y
 }
 
 /// Folds y in [-pi, pi] onto [-pi/2, pi/2] with the same sine.
 #[inline(always)]
-fn fold<R: Real>(y: R) -> R {
-    let pi = R::from_f64(std::f64::consts::PI);
-    let half_pi = R::from_f64(std::f64::consts::FRAC_PI_2);
-    let y = if y > half_pi { pi - y } else { y };
-    if y < -half_pi {
-        -pi - y
-    } else {
-        y
-    }
+fn fold<L: Lane>(y: L) -> L {
+    let pi = L::lit(std::f64::consts::PI);
+    let half_pi = L::lit(std::f64::consts::FRAC_PI_2);
+    let y = L::select(y.gt(half_pi), pi - y, y);
+    L::select(y.lt(-half_pi), -pi - y, y)
 }
 
 /// x reduced to [-pi, pi].
 #[inline(always)]
-fn reduce<R: Real>(x: R) -> R {
-    let two_pi = R::from_f64(std::f64::consts::TAU);
-    x - two_pi * (x * R::from_f64(1.0 / std::f64::consts::TAU) + R::from_f64(0.5)).floor()
+fn reduce<L: Lane>(x: L) -> L {
+    let two_pi = L::lit(std::f64::consts::TAU);
+    x - two_pi * (x * L::lit(1.0 / std::f64::consts::TAU) + L::lit(0.5)).floor()
 }
 
 /// sin(x) for any x by reduction to [-pi/2, pi/2] and a polynomial, branch-free so that it
 /// vectorises across lanes. Phases in the kernel are kept wrapped, so the reduction never loses
 /// digits.
 #[inline(always)]
-pub fn sin<R: Real>(x: R) -> R {
+pub fn sin<L: Lane>(x: L) -> L {
     sin_folded(fold(reduce(x)))
 }
 
 #[inline(always)]
-pub fn cos<R: Real>(x: R) -> R {
-    sin(x + R::from_f64(std::f64::consts::FRAC_PI_2))
+pub fn cos<L: Lane>(x: L) -> L {
+    sin(x + L::lit(std::f64::consts::FRAC_PI_2))
 }
 
 /// (sin x, cos x) from one reduction.
 #[inline(always)]
-pub fn sin_cos<R: Real>(x: R) -> (R, R) {
-    let pi = R::from_f64(std::f64::consts::PI);
+pub fn sin_cos<L: Lane>(x: L) -> (L, L) {
+    let pi = L::lit(std::f64::consts::PI);
     let y = reduce(x);
-    let yc = y + R::from_f64(std::f64::consts::FRAC_PI_2);
-    let yc = if yc > pi {
-        yc - R::from_f64(std::f64::consts::TAU)
-    } else {
-        yc
-    };
+    let yc = y + L::lit(std::f64::consts::FRAC_PI_2);
+    let yc = L::select(yc.gt(pi), yc - L::lit(std::f64::consts::TAU), yc);
     (sin_folded(fold(y)), sin_folded(fold(yc)))
+}
+
+/// sin and cos of (k + 1) x from those of k x and of x: one step of the angle-addition recurrence
+/// that gives every harmonic from a single sine and cosine.
+#[inline(always)]
+pub fn next_harmonic<L: Lane>((sk, ck): (L, L), (s1, c1): (L, L)) -> (L, L) {
+    (sk * c1 + ck * s1, ck * c1 - sk * s1)
 }
 
 #[cfg(test)]

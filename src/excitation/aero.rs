@@ -151,7 +151,7 @@ mod tests {
         // excitation_models.md 2.3, beta = 0 column: Cq(8) = 0.0582, Cq(6) = 0.0725, Cq(12) = 0.0307,
         // quoted to 4 decimals, so 5e-5 is the rounding of the quotation.
         for (tsr, want) in [(8.0, 0.0582), (6.0, 0.0725), (12.0, 0.0307), (4.0, 0.0532)] {
-            let got = cq_table(&h, &s.cq, tsr, 0.0);
+            let got = cq_table::<f64>(&h, &s.cq[..], tsr, 0.0);
             assert!((got - want).abs() < 5e-5, "Cq({tsr}) = {got}, want {want}");
         }
         // Worked example: 11.4 m/s, lambda = 8, beta = 0 gives T_aero = 3.64 MN m.
@@ -159,7 +159,7 @@ mod tests {
             * 1.225
             * std::f64::consts::PI
             * 63f64.powi(3)
-            * cq_table(&h, &s.cq, 8.0, 0.0)
+            * cq_table::<f64>(&h, &s.cq[..], 8.0, 0.0)
             * 11.4
             * 11.4;
         assert!((t - 3.64e6).abs() < 0.01e6, "T = {t}");

@@ -961,6 +961,10 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     } else {
         hss
     };
+    let torque_limiters = match &d.torque_limiter {
+        None => vec![],
+        Some(t) => vec![torque_limiter(t, d.coupling.enabled, &b.spring_names)?],
+    };
 
     let ctl = controller_program(&study.controller);
     let dt = study.study.time_step_s;
@@ -1003,6 +1007,16 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     push!("pitch_angle_rad", "rad", CH_PITCH, 0, 1.0);
     push!("brake_torque_nm", "N m", CH_BRAKE_TORQUE, 0, 1.0);
     push!("grid_voltage_pu", "1", CH_GRID_VOLTAGE, 0, 1.0);
+    for i in 0..torque_limiters.len() as u32 {
+        push!(
+            "torque_limiter_slip_angle_rad",
+            "rad",
+            CH_SLIP_ANGLE,
+            i,
+            1.0
+        );
+        push!("torque_limiter_slip_energy_j", "J", CH_SLIP_ENERGY, i, 1.0);
+    }
     for (i, name) in b.spring_names.iter().enumerate() {
         // A bearing support's force on its gear centre is the spring's load, N.
         let (suffix, unit) = if b.spring_is_force[i] {
@@ -1101,6 +1115,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         unbalances: std::mem::take(&mut b.unbalances),
         bearing_loads: dynamic_bearings,
         ball_bearings: std::mem::take(&mut b.ball_bearings),
+        torque_limiters,
     };
     check_kinematics(&program, &b.dof_names, &b.spring_names, &b.mesh_names)?;
 
@@ -1158,6 +1173,55 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         gear_ratio: ratio,
         gearings,
         bearings,
+    })
+}
+
+/// The torque limiter on the coupling spring its position names.
+fn torque_limiter(
+    t: &crate::scenario::TorqueLimiterSection,
+    coupling: bool,
+    springs: &[String],
+) -> Result<TorqueLimiter> {
+    let key = "drivetrain.torque_limiter";
+    if !(t.slip_torque_nm.is_finite() && t.slip_torque_nm > 0.0) {
+        return Err(Error::Model(format!(
+            "{key}.slip_torque_nm is {}: a torque in N m above zero",
+            t.slip_torque_nm
+        )));
+    }
+    if !(t.smoothing_speed_radps.is_finite() && t.smoothing_speed_radps > 0.0) {
+        return Err(Error::Model(format!(
+            "{key}.smoothing_speed_radps is {}: a speed in rad/s above zero",
+            t.smoothing_speed_radps
+        )));
+    }
+    if !coupling {
+        return Err(Error::Model(format!(
+            "{key} needs drivetrain.coupling.enabled = true: the limiter slips in series with a coupling spring"
+        )));
+    }
+    let name = if t.position == "hss" {
+        "coupling1"
+    } else {
+        t.position.as_str()
+    };
+    let spring = springs.iter().position(|s| s == name).ok_or_else(|| {
+        let couplings: Vec<&str> = springs
+            .iter()
+            .filter(|s| s.starts_with("coupling"))
+            .map(|s| s.as_str())
+            .collect();
+        Error::Model(format!(
+            "{key}.position `{}` is not a coupling spring: \"hss\" or one of {}",
+            t.position,
+            couplings.join(", ")
+        ))
+    })?;
+    Ok(TorqueLimiter {
+        spring: spring as u32,
+        _pad: 0,
+        slip_torque_nm: t.slip_torque_nm,
+        smoothing_speed_radps: t.smoothing_speed_radps,
     })
 }
 

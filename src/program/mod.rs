@@ -228,6 +228,9 @@ pub const CH_GRID_VOLTAGE: u32 = 9;
 /// ISO 281's equivalent dynamic load of one bearing from its gear's support forces (`index`
 /// into `LaneProgram::bearing_loads`).
 pub const CH_BEARING_LOAD: u32 = 10;
+/// A torque limiter's slip angle (rad) and the energy its slipping has dissipated (J).
+pub const CH_SLIP_ANGLE: u32 = 11;
+pub const CH_SLIP_ENERGY: u32 = 12;
 
 /// Generator models.
 pub const GEN_PMSG: u32 = 0;
@@ -391,6 +394,22 @@ pub struct LaneProgram {
     pub bearing_loads: Vec<BearingLoad>,
     /// Gear supports whose x and y stiffness is a rolling-element ball bearing's contacts.
     pub ball_bearings: Vec<BallBearing>,
+    /// Slip couplings in series with a shaft spring.
+    pub torque_limiters: Vec<TorqueLimiter>,
+}
+
+/// A torque limiter (slip coupling) in series with shaft spring `spring`: a friction clutch
+/// that holds below `slip_torque_nm` and slips above it (program/laws/torque_limiter.rs). Each
+/// adds two states: its slip angle and the energy slipping has dissipated.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct TorqueLimiter {
+    pub spring: u32,
+    pub _pad: u32,
+    pub slip_torque_nm: f64,
+    /// The slip speed at which the clutch carries twice its slip torque: the regularisation of
+    /// Coulomb friction that keeps the law continuous (large: sharp saturation).
+    pub smoothing_speed_radps: f64,
 }
 
 /// One bearing's share of its gear's support forces and its ISO 281 factors: F_r =
@@ -481,6 +500,13 @@ impl LaneProgram {
         })
     }
 
+    /// The torque limiter in series with spring `si`.
+    pub fn torque_limiter_of_spring(&self, si: usize) -> Option<usize> {
+        self.torque_limiters
+            .iter()
+            .position(|t| t.spring as usize == si)
+    }
+
     /// Total LDD bins, underflow and overflow included.
     pub fn n_ldd_bins(&self) -> usize {
         self.ldds.iter().map(|l| l.n_bins as usize + 2).sum()
@@ -507,6 +533,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<Unbalance>(), 4 * 4 + 8);
         assert_eq!(std::mem::size_of::<BearingLoad>(), 4 * 4 + 5 * 8);
         assert_eq!(std::mem::size_of::<BallBearing>(), 4 * 4 + 2 * 8);
+        assert_eq!(std::mem::size_of::<TorqueLimiter>(), 2 * 4 + 2 * 8);
         assert_eq!(std::mem::size_of::<Header>(), 22 * 4 + 9 * 8);
     }
 }

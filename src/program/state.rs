@@ -4,12 +4,14 @@ use super::LaneProgram;
 use std::ops::Range;
 
 /// psi[n], psi'[n], the reference speed's change within a chunk, one phase per phase group, the
-/// generator's electrical angle, then the electrical model's states.
+/// generator's electrical angle, the electrical model's states, then each torque limiter's slip
+/// angle and slip energy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct StateLayout {
     pub n_dof: usize,
     pub n_phase_groups: usize,
     pub n_electrical: usize,
+    pub n_torque_limiters: usize,
 }
 
 impl StateLayout {
@@ -18,6 +20,7 @@ impl StateLayout {
             n_dof: p.dofs.len(),
             n_phase_groups: p.phase_groups.len(),
             n_electrical: p.electrical.n_states as usize,
+            n_torque_limiters: p.torque_limiters.len(),
         }
     }
     /// Deviation angle of DOF i from its rigid rotation.
@@ -51,8 +54,18 @@ impl StateLayout {
     pub fn electrical(&self, j: usize) -> usize {
         self.electrical_angle() + 1 + j
     }
+    /// Torque limiter i's slip angle, rad.
+    #[inline(always)]
+    pub fn slip_angle(&self, i: usize) -> usize {
+        self.electrical(self.n_electrical) + 2 * i
+    }
+    /// Torque limiter i's dissipated energy, J.
+    #[inline(always)]
+    pub fn slip_energy(&self, i: usize) -> usize {
+        self.slip_angle(i) + 1
+    }
     pub fn len(&self) -> usize {
-        self.electrical(self.n_electrical)
+        self.slip_angle(self.n_torque_limiters)
     }
     pub fn is_empty(&self) -> bool {
         false

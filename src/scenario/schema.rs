@@ -99,6 +99,32 @@ pub struct Drivetrain {
     /// Mechanical brake on the generator shaft, used by emergency stops.
     #[serde(default)]
     pub brake: BrakeSection,
+    /// A slip coupling in series with one of the coupling's springs.
+    #[serde(default)]
+    pub torque_limiter: Option<TorqueLimiterSection>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorqueLimiterSection {
+    /// Torque at which the clutch starts to slip, N m on its shaft.
+    pub slip_torque_nm: f64,
+    /// Where it sits: "hss" (the coupling's first spring, next to the gearbox) or a coupling
+    /// spring by name ("coupling1", "coupling2", ...). Needs drivetrain.coupling.enabled.
+    #[serde(default = "default_limiter_position")]
+    pub position: String,
+    /// Slip speed at which the clutch carries twice its slip torque, rad/s: how sharply the
+    /// friction saturates. Large values need a smaller time step (check says which).
+    #[serde(default = "default_limiter_smoothing")]
+    pub smoothing_speed_radps: f64,
+}
+
+fn default_limiter_position() -> String {
+    "hss".into()
+}
+
+fn default_limiter_smoothing() -> f64 {
+    10.0
 }
 
 #[derive(Debug, Clone, Deserialize)]

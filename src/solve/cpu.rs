@@ -775,8 +775,8 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             step += 1;
         }
         for l in 0..BLOCK {
-            block.rotor_speed[l] =
-                block.held.rotor_speed_base[l].to_f64() + block.x[lay.reference_speed()][l].to_f64();
+            block.rotor_speed[l] = block.held.rotor_speed_base[l].to_f64()
+                + block.x[lay.reference_speed()][l].to_f64();
             block.x[lay.reference_speed()][l] = R::zero();
             // The controller's filter is a deviation from the base's generator speed: it moves
             // with the base.

@@ -59,6 +59,7 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         unbalances: vec![],
         bearing_loads: vec![],
         ball_bearings: vec![],
+        torque_limiters: vec![],
     }
 }
 

@@ -47,7 +47,13 @@ pub fn cq_heier<L: Lane>(tsr_scale: L, tsr: L, pitch_rad: L) -> L {
 
 /// Aerodynamic torque on the rotor, T = 1/2 rho pi R^3 Cq(lambda, beta) V^2 (AeroDyn's RtAeroCq).
 #[inline(always)]
-pub fn aero_torque<L: Lane>(h: &Header, table: &L::Table, rotor_speed: L, wind: L, pitch_rad: L) -> L {
+pub fn aero_torque<L: Lane>(
+    h: &Header,
+    table: &L::Table,
+    rotor_speed: L,
+    wind: L,
+    pitch_rad: L,
+) -> L {
     let f = L::lit;
     let v = wind.max(f(1e-3));
     let tsr = rotor_speed * f(h.rotor_radius_m) / v;

@@ -38,7 +38,14 @@ impl<L: Lane> Ball<L> {
     /// The support's load (x, y) from the gear centre at (x, y) and the cage angle's (cos, sin).
     #[inline(always)]
     pub fn load(&self, x: L, y: L, cage: (L, L)) -> (L, L) {
-        ball_contacts(x, y, cage, &self.places, L::splat(self.k), L::splat(self.clearance))
+        ball_contacts(
+            x,
+            y,
+            cage,
+            &self.places,
+            L::splat(self.k),
+            L::splat(self.clearance),
+        )
     }
 }
 
@@ -89,17 +96,18 @@ mod tests {
             .collect();
         let (k, delta) = (1.0e10, 2.0e-5);
         // Displaced along y: the load line is y, and no net x force by symmetry.
-        let (lx, ly) = ball_contacts(0.0, delta, (1.0, 0.0), &balls, k, 0.0);
+        let (lx, ly) = ball_contacts::<f64>(0.0, delta, (1.0, 0.0), &balls, k, 0.0);
         let q_max = k * delta.powf(1.5);
         assert!(lx.abs() < 1e-9 * ly, "{lx}");
         let ratio = n as f64 * q_max / ly;
         assert!((ratio - 4.37).abs() < 0.005, "Z Q_max / F_r = {ratio}");
         // The same load whichever way the cage has turned, to the discreteness of 360 balls.
         let turned = std::f64::consts::TAU / n as f64 * 0.37;
-        let (_, ly2) = ball_contacts(0.0, delta, (turned.cos(), turned.sin()), &balls, k, 0.0);
+        let (_, ly2) =
+            ball_contacts::<f64>(0.0, delta, (turned.cos(), turned.sin()), &balls, k, 0.0);
         assert!((ly2 / ly - 1.0).abs() < 1e-5);
         // With clearance c the balls meet the race only beyond it: no load within it.
-        let (lx0, ly0) = ball_contacts(3.0e-6, -4.0e-6, (1.0, 0.0), &balls, k, 5.1e-6);
+        let (lx0, ly0) = ball_contacts::<f64>(3.0e-6, -4.0e-6, (1.0, 0.0), &balls, k, 5.1e-6);
         assert_eq!((lx0, ly0), (0.0, 0.0));
     }
 }

@@ -10,8 +10,7 @@ pub fn bearing_equivalent_load<L: Lane>(b: &BearingLoad, fx: L, fy: L, fz: L) ->
     let f = L::lit;
     let radial = f(b.radial_share) * (fx * fx + fy * fy).sqrt();
     let axial = f(b.axial_share) * fz.abs();
-    let pure_radial =
-        axial.eq(L::zero()) | (radial.gt(L::zero()) & axial.le(f(b.e) * radial));
+    let pure_radial = axial.eq(L::zero()) | (radial.gt(L::zero()) & axial.le(f(b.e) * radial));
     L::select(pure_radial, radial, f(b.x) * radial + f(b.y) * axial)
 }
 

@@ -12,6 +12,7 @@ pub mod events;
 pub mod generator;
 pub mod mesh;
 pub mod spring;
+pub mod torque_limiter;
 pub mod unbalance;
 
 pub use aero::{aero_torque, cq_heier, cq_table};
@@ -40,6 +41,7 @@ pub struct Laws<L: Lane> {
     meshes: Vec<mesh::Mesh<L>>,
     unbalances: Vec<unbalance::Unbalance<L>>,
     balls: Vec<ball::Ball<L>>,
+    limiters: Vec<torque_limiter::TorqueLimiter<L>>,
     bearing_loads: Vec<BearingLoad>,
     groups: Vec<([usize; 2], [L::Scalar; 2])>,
     cq: Box<L::Table>,
@@ -78,6 +80,9 @@ pub struct Record<L> {
     pub brake: L,
     /// Each mesh's deflection beyond the backlash (negative: counter-flank contact).
     pub over: Vec<L>,
+    /// Each torque limiter's slip angle and dissipated energy.
+    pub slip_angle: Vec<L>,
+    pub slip_energy: Vec<L>,
 }
 
 /// Scratch space of one right-hand-side evaluation.
@@ -106,6 +111,9 @@ impl<L: Lane> Laws<L> {
                 .collect(),
             balls: (0..p.ball_bearings.len())
                 .map(|i| ball::Ball::new(p, i))
+                .collect(),
+            limiters: (0..p.torque_limiters.len())
+                .map(|i| torque_limiter::TorqueLimiter::new(p, i))
                 .collect(),
             bearing_loads: p.bearing_loads.clone(),
             groups: p
@@ -148,6 +156,8 @@ impl<L: Lane> Laws<L> {
             wind: z,
             brake: z,
             over: vec![z; self.meshes.len()],
+            slip_angle: vec![z; self.limiters.len()],
+            slip_energy: vec![z; self.limiters.len()],
         }
     }
 
@@ -188,6 +198,18 @@ impl<L: Lane> Laws<L> {
             let load = spring.load(psi, psid, &mut s.q);
             if RECORD {
                 rec.spring[si] = load;
+            }
+        }
+        for (i, t) in self.limiters.iter().enumerate() {
+            // In series with its spring, whose own law the assembly leaves without stiffness.
+            let (phi, energy) = (x[lay.slip_angle(i)], x[lay.slip_energy(i)]);
+            let slip = t.load(psi, psid, phi, &mut s.q);
+            dx[lay.slip_angle(i)] = slip.slip_rate;
+            dx[lay.slip_energy(i)] = slip.power;
+            if RECORD {
+                rec.spring[t.spring] = slip.torque;
+                rec.slip_angle[i] = phi;
+                rec.slip_energy[i] = energy;
             }
         }
         // One sine and cosine per phase group; higher orders by the angle-addition recurrence.
@@ -250,10 +272,8 @@ impl<L: Lane> Laws<L> {
         let w_gen = s.omega[gen];
         let el0 = lay.electrical(0);
         let (el, d_el) = (&x[el0..], &mut dx[el0..]);
-        let gen_torque = self
-            .generator
-            .torque(w_gen, demand, held.voltage, el, d_el)
-            * held.connection;
+        let gen_torque =
+            self.generator.torque(w_gen, demand, held.voltage, el, d_el) * held.connection;
         let brake = self.generator.brake(w_gen, held.brake);
         s.q[0] = s.q[0] + aero;
         s.q[gen] = s.q[gen] - gen_torque;
@@ -308,6 +328,8 @@ impl<L: Lane> Laws<L> {
             CH_PITCH => held.pitch,
             CH_BRAKE_TORQUE => rec.brake,
             CH_GRID_VOLTAGE => held.voltage,
+            CH_SLIP_ANGLE => rec.slip_angle[i],
+            CH_SLIP_ENERGY => rec.slip_energy[i],
             CH_GENERATOR_POWER => {
                 return scale * rec.gen * rec.omega[self.h.generator_dof as usize];
             }

@@ -25,9 +25,12 @@ impl<L: Lane> Spring<L> {
     pub fn new(p: &LaneProgram, i: usize) -> Self {
         let f = L::constant;
         let s = &p.springs[i];
-        // A ball bearing's contacts stand in for its springs' stiffness.
+        // A ball bearing's contacts stand in for its springs' stiffness; a torque limiter
+        // carries its spring's whole load.
         let balls = p.ball_bearing_of_spring(i).is_some();
-        let (k, c) = (f(if balls { 0.0 } else { s.stiffness }), f(s.damping));
+        let limited = p.torque_limiter_of_spring(i).is_some();
+        let k = f(if balls || limited { 0.0 } else { s.stiffness });
+        let c = f(if limited { 0.0 } else { s.damping });
         if s.s_c == [0.0; 2] {
             let b = (s.b != GROUND).then_some(s.b as usize);
             Spring::Two {

@@ -1,17 +1,27 @@
-//! LaneProgram -> WGSL. The template in shaders/lanes.wgsl holds the fixed algorithm (controller,
-//! aerodynamics, trigonometry); this module writes the model-specific parts as straight-line code
-//! with the program's constants inlined, in the same operation order as the CPU kernel, so that
-//! both read the same program and round alike.
+//! LaneProgram -> WGSL: the kernel's frame (the state in registers, the step loop, the
+//! reductions) around straight-line code traced from the laws (program::laws) on `trace::Tr`, so
+//! that the physics is the CPU kernel's by construction. The template in shaders/lanes.wgsl holds
+//! the bindings and the fixed parts of the frame; this module fills its markers.
 
 use super::super::Precision;
+use super::trace::{self, Tr, TrStep};
+use crate::program::lane::Lane;
+use crate::program::laws::{
+    controller_step, event_factors, stopped, Command, ControllerState, EventWindows, Held, Laws,
+};
+use crate::program::state::StateLayout;
 use crate::program::*;
 use std::fmt::Write;
+
+/// Invocations per workgroup, in the kernel and in the host's dispatch.
+pub const WORKGROUP: u32 = 64;
 
 const TEMPLATE: &str = include_str!("../../../shaders/lanes.wgsl");
 
 /// Where each per-lane quantity lives in the kernel's buffers (slot-major, one value per lane).
 #[derive(Clone, Debug)]
 pub struct Layout {
+    pub state: StateLayout,
     pub n_dof: usize,
     pub n_state: usize,
     pub n_channel: usize,
@@ -54,6 +64,7 @@ impl Layout {
         let slot_ripple_ref_inv = slot_ripple_sin + n_ripple;
         let slot_series_sum = slot_ripple_ref_inv + 1;
         Layout {
+            state: StateLayout::of(p),
             n_dof,
             n_state,
             n_channel: nc,
@@ -82,23 +93,13 @@ impl Layout {
 /// connect, connect ramp, brake ramp.
 pub const WORD_EVENTS: usize = 3;
 
-/// Literals of the lanes' precision: the f64 value rounded once to the lane type, printed so
-/// that it reads back exactly (Rust's shortest round-trip form).
+/// Literals of the lanes' precision (trace::literal).
 #[derive(Clone, Copy)]
 struct Lit(Precision);
 
 impl Lit {
     fn of(self, x: f64) -> String {
-        assert!(x.is_finite(), "the assembly writes finite constants");
-        let s = match self.0 {
-            Precision::F32 => format!("{:?}f", x as f32),
-            Precision::F64 => format!("{x:?}lf"),
-        };
-        if s.starts_with('-') {
-            format!("({s})")
-        } else {
-            s
-        }
+        trace::literal(self.0, x)
     }
 }
 
@@ -111,14 +112,6 @@ pub struct Specialisation {
     pub rainflow_every: u32,
 }
 
-fn gcd(a: u32, b: u32) -> u32 {
-    if b == 0 {
-        a
-    } else {
-        gcd(b, a % b)
-    }
-}
-
 /// The WGSL source of a program's kernel.
 pub fn generate(p: &LaneProgram, precision: Precision, spec: &Specialisation) -> String {
     let l = Lit(precision);
@@ -129,126 +122,30 @@ pub fn generate(p: &LaneProgram, precision: Precision, spec: &Specialisation) ->
     };
     let src = TEMPLATE
         .replace("//@real", real)
+        .replace("//@workgroup", &WORKGROUP.to_string())
         .replace("//@constants", &constants(p, l, spec))
-        .replace("//@cq", &cq_line(p))
         .replace("//@load", &load(&lay))
-        .replace("//@step", &step(p, &lay, l, spec))
+        .replace("//@step", &step(p, &lay, precision, spec))
         .replace("//@store", &store(&lay));
     debug_assert!(!src.contains("//@"), "every marker is filled");
     src
 }
 
-fn cq_line(p: &LaneProgram) -> String {
-    if p.header.aero_model == AERO_HEIER {
-        "    let cq = cq_heier_at(tsr, pitch);".into()
-    } else {
-        "    let cq = cq_lookup(tsr, pitch);".into()
-    }
-}
-
+/// The frame's constants; the laws' constants are inlined where the trace uses them.
 fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     let h = &p.header;
-    let c = &p.controller;
     let mut o = String::new();
     let mut k = |name: &str, v: f64| {
         let _ = writeln!(o, "const {name}: R = {};", l.of(v));
     };
-    use std::f64::consts::{FRAC_PI_2, PI, TAU};
     k("ZERO", 0.0);
     k("ONE", 1.0);
-    k("TWO", 2.0);
-    k("ONE_HALF", 0.5);
-    k("PI", PI);
-    k("HALF_PI", FRAC_PI_2);
-    k("TWO_PI", TAU);
-    k("INV_TWO_PI", 1.0 / TAU);
-    for (i, v) in crate::program::real::SIN_TAYLOR.iter().enumerate() {
-        k(&format!("SIN_C{i}"), *v);
-    }
-    k("DT", h.time_step_s);
-    k("HALF_DT", 0.5 * h.time_step_s);
-    k("SIXTH_DT", h.time_step_s / 6.0);
-    k("REV_PER_RAD_STEP", h.time_step_s / TAU);
+    k("REV_PER_RAD_STEP", h.time_step_s / std::f64::consts::TAU);
     k("INV_SPS", 1.0 / spec.steps_per_sample as f64);
+    k("ONE_HALF", 0.5);
     k("INV_SERIES_EVERY", 1.0 / spec.series_every.max(1) as f64);
     k("INV_RF_EVERY", 1.0 / spec.rainflow_every.max(1) as f64);
-    k("ROTOR_RADIUS", h.rotor_radius_m);
-    k(
-        "AERO_K",
-        0.5 * h.air_density_kgpm3 * PI * h.rotor_radius_m.powi(3),
-    );
-    k("HEIER_TSR_SCALE", h.heier_tsr_scale);
-    let table = h.aero_model == AERO_CQ_TABLE;
-    k("CQ_TSR0", if table { h.cq_tsr0 } else { 0.0 });
-    k("CQ_DTSR", if table { h.cq_dtsr } else { 1.0 });
-    k("CQ_PITCH0", if table { h.cq_pitch0_rad } else { 0.0 });
-    k("CQ_DPITCH", if table { h.cq_dpitch_rad } else { 1.0 });
-    k("CQ_TSR_TOP", h.cq_n_tsr.saturating_sub(2) as f64);
-    k("CQ_PITCH_TOP", h.cq_n_pitch.saturating_sub(2) as f64);
-    let last = h.cq_pitch0_rad + h.cq_n_pitch.saturating_sub(1) as f64 * h.cq_dpitch_rad;
-    k("CQ_PITCH_LAST", if table { last } else { 0.0 });
-    k("FEATHER", FRAC_PI_2);
-    k(
-        "CQ_INV_FEATHER_SPAN",
-        if table { 1.0 / (FRAC_PI_2 - last) } else { 0.0 },
-    );
-    k("CTL_FILTER_ALPHA", c.filter_alpha);
-    k("CTL_DT", c.sample_period_s);
-    k("CTL_CUT_IN_SPEED", c.cut_in_speed_radps);
-    k("CTL_REGION2_START", c.region2_start_radps);
-    k("CTL_REGION2_END", c.region2_end_radps);
-    k("CTL_RATED_SPEED", c.rated_speed_radps);
-    k("CTL_REGION2_GAIN", c.region2_gain);
-    k("CTL_SLOPE15", c.slope15);
-    k("CTL_SLOPE25", c.slope25);
-    k("CTL_SYNC_SPEED", c.sync_speed_radps);
-    k("CTL_RATED_POWER", c.rated_power_w);
-    k("CTL_MAX_TORQUE", c.max_torque_nm);
-    k("CTL_MAX_TORQUE_RATE", c.max_torque_rate_nmps);
-    k("CTL_REGION3_MIN_PITCH", c.region3_min_pitch_rad);
-    k("CTL_PITCH_REF_SPEED", c.pitch_ref_speed_radps);
-    k("CTL_PITCH_KP", c.pitch_kp);
-    k("CTL_PITCH_KI", c.pitch_ki);
-    k("CTL_PITCH_KK", c.pitch_kk_rad);
-    k("CTL_PITCH_MIN", c.pitch_min_rad);
-    k("CTL_PITCH_MAX", c.pitch_max_rad);
-    k("CTL_PITCH_MAX_RATE", c.pitch_max_rate_radps);
     k("RATIO_GEN", p.dofs[h.generator_dof as usize].ratio);
-    let e = &p.electrical;
-    let dfig = e.model == GEN_DFIG;
-    let (ird, irq) = crate::model::dfig_rotor_current_reference(e, h.pole_pairs, 1.0);
-    k("EL_SLOPE", e.induction_slope_nms);
-    k("EL_SYNC", e.induction_sync_radps);
-    k("EL_PULL_OUT", e.induction_pull_out_nm);
-    k("EL_CONNECT", e.induction_connect_radps);
-    k("EL_RS", e.dfig_stator_resistance_ohm);
-    k(
-        "EL_INV_LS",
-        if dfig {
-            1.0 / e.dfig_stator_inductance_h
-        } else {
-            0.0
-        },
-    );
-    k("EL_LM", e.dfig_magnetizing_h);
-    k("EL_W_GRID", e.dfig_grid_radps);
-    k("EL_V_PEAK", e.dfig_voltage_peak_v);
-    k("EL_BANDWIDTH", e.dfig_current_bandwidth_radps);
-    k("EL_IRD_PER_NM", if dfig { ird } else { 0.0 });
-    k("EL_IRQ_REF", if dfig { irq } else { 0.0 });
-    k("EL_TORQUE_FACTOR", 1.5 * h.pole_pairs);
-    k("BRAKE_TORQUE", e.brake_torque_nm);
-    k("BRAKE_FULL", e.brake_full_speed_radps);
-    k(
-        "INV_BRAKE_SPAN",
-        1.0 / (e.brake_full_speed_radps - e.brake_off_speed_radps).max(1e-9),
-    );
-    k("CTL_SAMPLE", c.sample_period_s);
-    k("CTL_TRACK_KP", c.track_kp);
-    k("CTL_TRACK_KI", c.track_ki);
-    k("CTL_TRACK_KD", c.track_kd);
-    k("CTL_TRACK_ALPHA", c.track_filter_alpha);
-    let _ = writeln!(o, "const CQ_N_PITCH: u32 = {}u;", h.cq_n_pitch);
     let _ = writeln!(o, "const EXC: u32 = {}u;", EXCITATION_CHANNELS);
     let _ = writeln!(o, "const SPS: u32 = {}u;", spec.steps_per_sample);
     let _ = writeln!(
@@ -370,7 +267,7 @@ fn load(lay: &Layout) -> String {
 
 fn store(lay: &Layout) -> String {
     let mut o = String::new();
-    let re = 2 * lay.n_dof;
+    let re = lay.state.reference_speed();
     let _ = writeln!(
         o,
         "    if (params.chunk_end == 1u) {{\n        // Re-base the reference speed: the state keeps only the change within a chunk, and the\n        // controller's filter, a deviation from the base's generator speed, moves with it.\n        let new_base = base + x{re};\n        ctl.speed_filtered_dev = ctl.speed_filtered_dev - (RATIO_GEN * new_base - RATIO_GEN * base);\n        base = new_base;\n        x{re} = ZERO;\n    }}"
@@ -426,636 +323,90 @@ fn store(lay: &Layout) -> String {
     o
 }
 
-/// Straight-line right-hand side at stage `s`, reading state `input(i)` and writing `k{s}_{i}`;
-/// stage 0 also names the recorded quantities the channels read.
-fn rhs(
-    p: &LaneProgram,
-    l: Lit,
-    s: usize,
-    input: &dyn Fn(usize) -> String,
-    n_harm: usize,
-) -> String {
+/// One step of the loop: the controller's sample, the event factors, the excitation, four traced
+/// right-hand sides and the RK4 update, the channels, then the reductions.
+fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisation) -> String {
     let mut o = String::new();
-    let n = p.dofs.len();
-    let g = p.phase_groups.len();
-    let pf = format!("s{s}_");
-    let w = |o: &mut String, line: String| {
-        let _ = writeln!(o, "        {line}");
-    };
-    w(&mut o, format!("let {pf}wref = base + {};", input(2 * n)));
-    for (i, d) in p.dofs.iter().enumerate() {
-        w(
-            &mut o,
-            format!(
-                "let {pf}om{i} = {} * {pf}wref + {};",
-                l.of(d.ratio),
-                input(n + i)
-            ),
-        );
-        w(&mut o, format!("var {pf}q{i} = ZERO;"));
-    }
-    for (si, sp) in p.springs.iter().enumerate() {
-        // A ball bearing's contacts stand in for its springs' stiffness; each spring in the
-        // CPU kernel's order of operations (KSpring::Two, KSpring::Many).
-        let balls = p.ball_bearing_of_spring(si).is_some();
-        let (a, sa, k, c) = (
-            sp.a as usize,
-            l.of(sp.s_a),
-            l.of(if balls { 0.0 } else { sp.stiffness }),
-            l.of(sp.damping),
-        );
-        if sp.s_c != [0.0; 2] {
-            let terms = sp.terms();
-            let sum = |off: usize| {
-                terms
-                    .iter()
-                    .map(|(d, g)| format!("{} * {}", l.of(*g), input(off + d)))
-                    .collect::<Vec<_>>()
-                    .join(" + ")
-            };
-            w(
-                &mut o,
-                format!("let {pf}ld{si} = {k} * ({}) + {c} * ({});", sum(0), sum(n)),
-            );
-            for (d, g) in &terms {
-                w(
-                    &mut o,
-                    format!("{pf}q{d} = {pf}q{d} - {} * {pf}ld{si};", l.of(*g)),
-                );
-            }
-        } else if sp.b == GROUND {
-            w(
-                &mut o,
-                format!(
-                    "let {pf}ld{si} = {k} * {sa} * {} + {c} * {sa} * {};",
-                    input(a),
-                    input(n + a)
-                ),
-            );
-            w(&mut o, format!("{pf}q{a} = {pf}q{a} - {sa} * {pf}ld{si};"));
-        } else {
-            let (b, sb) = (sp.b as usize, l.of(sp.s_b));
-            w(
-                &mut o,
-                format!(
-                    "let {pf}ld{si} = {k} * ({sa} * {} - {sb} * {}) + {c} * ({sa} * {} - {sb} * {});",
-                    input(a),
-                    input(b),
-                    input(n + a),
-                    input(n + b)
-                ),
-            );
-            w(&mut o, format!("{pf}q{b} = {pf}q{b} + {sb} * {pf}ld{si};"));
-            w(&mut o, format!("{pf}q{a} = {pf}q{a} - {sa} * {pf}ld{si};"));
-        }
-    }
-    if n_harm > 0 {
-        for gi in 0..g {
-            w(
-                &mut o,
-                format!("let {pf}h{gi} = sin_cos({});", input(2 * n + 1 + gi)),
-            );
-            w(&mut o, format!("let {pf}hs{gi}_0 = {pf}h{gi}.x;"));
-            w(&mut o, format!("let {pf}hc{gi}_0 = {pf}h{gi}.y;"));
-            for h in 1..n_harm {
-                w(
-                    &mut o,
-                    format!(
-                        "let {pf}hs{gi}_{h} = {pf}hs{gi}_{m} * {pf}hc{gi}_0 + {pf}hc{gi}_{m} * {pf}hs{gi}_0;",
-                        m = h - 1
-                    ),
-                );
-                w(
-                    &mut o,
-                    format!(
-                        "let {pf}hc{gi}_{h} = {pf}hc{gi}_{m} * {pf}hc{gi}_0 - {pf}hs{gi}_{m} * {pf}hs{gi}_0;",
-                        m = h - 1
-                    ),
-                );
-            }
-        }
-    }
-    for (bi, b) in p.ball_bearings.iter().enumerate() {
-        // The balls' Hertzian contacts, in the CPU kernel's order (program::laws::ball_contacts).
-        let (x, y, gi) = (
-            p.springs[b.springs[0] as usize].a,
-            p.springs[b.springs[1] as usize].a,
-            b.phase_group,
-        );
-        w(&mut o, format!("var {pf}bx{bi} = ZERO;"));
-        w(&mut o, format!("var {pf}by{bi} = ZERO;"));
-        for j in 0..b.n_balls {
-            let a = std::f64::consts::TAU * j as f64 / b.n_balls as f64;
-            let (cj, sj) = (l.of(a.cos()), l.of(a.sin()));
-            w(
-                &mut o,
-                format!("let {pf}bc{bi}_{j} = {pf}hc{gi}_0 * {cj} - {pf}hs{gi}_0 * {sj};"),
-            );
-            w(
-                &mut o,
-                format!("let {pf}bs{bi}_{j} = {pf}hs{gi}_0 * {cj} + {pf}hc{gi}_0 * {sj};"),
-            );
-            w(
-                &mut o,
-                format!(
-                    "let {pf}bd{bi}_{j} = max({} * {pf}bc{bi}_{j} + {} * {pf}bs{bi}_{j} - {}, ZERO);",
-                    input(x as usize),
-                    input(y as usize),
-                    l.of(b.radial_clearance_m)
-                ),
-            );
-            w(
-                &mut o,
-                format!(
-                    "let {pf}bf{bi}_{j} = {} * {pf}bd{bi}_{j} * sqrt({pf}bd{bi}_{j});",
-                    l.of(b.contact_stiffness)
-                ),
-            );
-            w(
-                &mut o,
-                format!("{pf}bx{bi} = {pf}bx{bi} + {pf}bf{bi}_{j} * {pf}bc{bi}_{j};"),
-            );
-            w(
-                &mut o,
-                format!("{pf}by{bi} = {pf}by{bi} + {pf}bf{bi}_{j} * {pf}bs{bi}_{j};"),
-            );
-        }
-        w(&mut o, format!("{pf}q{x} = {pf}q{x} - {pf}bx{bi};"));
-        w(&mut o, format!("{pf}q{y} = {pf}q{y} - {pf}by{bi};"));
-    }
-    for (mi, m) in p.meshes.iter().enumerate() {
-        let terms: Vec<(usize, f64)> = m.terms().collect();
-        let gi = m.phase_group as usize;
-        let sum = |off: usize| {
-            if terms.is_empty() {
-                return "ZERO".to_string();
-            }
-            terms
-                .iter()
-                .map(|(d, gj)| format!("{} * {}", l.of(*gj), input(off + d)))
-                .collect::<Vec<_>>()
-                .join(" + ")
-        };
-        let ste: Vec<String> = m
-            .ste_terms()
-            .into_iter()
-            .map(|(h, a, b)| {
-                format!(
-                    "({} * {pf}hs{gi}_{h} + {} * {pf}hc{gi}_{h})",
-                    l.of(a),
-                    l.of(b)
-                )
-            })
-            .collect();
-        if ste.is_empty() {
-            w(&mut o, format!("let {pf}dl{mi} = {};", sum(0)));
-        } else {
-            // The transmission error, summed from zero in the CPU kernel's order.
-            let e = ste
-                .iter()
-                .fold("ZERO".to_string(), |a, t| format!("({a} + {t})"));
-            w(&mut o, format!("let {pf}dl{mi} = ({}) - {e};", sum(0)));
-        }
-        w(&mut o, format!("let {pf}rt{mi} = {};", sum(n)));
-        // k(phi) factor: 1 + sum over harmonics of (a sin + b cos), in the CPU kernel's order.
-        let mut kf = "ONE".to_string();
-        for h in 0..n_harm {
-            let (cs, cc) = (m.sin_coef[h], m.cos_coef[h]);
-            let term = match (cs != 0.0, cc != 0.0) {
-                (false, false) => continue,
-                (true, false) => format!("{} * {pf}hs{gi}_{h}", l.of(cs)),
-                (false, true) => format!("{} * {pf}hc{gi}_{h}", l.of(cc)),
-                (true, true) => format!(
-                    "({} * {pf}hs{gi}_{h} + {} * {pf}hc{gi}_{h})",
-                    l.of(cs),
-                    l.of(cc)
-                ),
-            };
-            kf = format!("{kf} + {term}");
-        }
-        let hb = l.of(m.half_backlash);
-        w(
-            &mut o,
-            format!(
-                "let {pf}ov{mi} = maxr({pf}dl{mi} - {hb}, ZERO) + minr({pf}dl{mi} + {hb}, ZERO);"
-            ),
-        );
-        w(
-            &mut o,
-            format!(
-                "let {pf}f{mi} = {} * ({kf}) * {pf}ov{mi} + select(ZERO, {} * {pf}rt{mi}, {pf}ov{mi} != ZERO);",
-                l.of(m.stiffness_mean),
-                l.of(m.damping)
-            ),
-        );
-        for (d, gj) in &terms {
-            w(
-                &mut o,
-                format!("{pf}q{d} = {pf}q{d} - {} * {pf}f{mi};", l.of(*gj)),
-            );
-        }
-        let fric = m.friction_terms();
-        if !fric.is_empty() {
-            // Tooth friction, in the CPU kernel's order: contact position, sliding speed,
-            // smoothed Coulomb force, generalised forces.
-            w(
-                &mut o,
-                format!(
-                    "let {pf}fu{mi} = {} * {} + {};",
-                    input(2 * n + 1 + gi),
-                    l.of(1.0 / std::f64::consts::TAU),
-                    l.of(m.phase_offset_rad / std::f64::consts::TAU)
-                ),
-            );
-            w(
-                &mut o,
-                format!(
-                    "let {pf}fs{mi} = {} * ({pf}fu{mi} - floor({pf}fu{mi}) - {});",
-                    l.of(m.base_pitch_m),
-                    l.of(0.5)
-                ),
-            );
-            let vs = fric
-                .iter()
-                .map(|(d, h0, h1)| {
-                    format!("{pf}om{d} * ({} + {pf}fs{mi} * {})", l.of(*h0), l.of(*h1))
-                })
-                .fold("ZERO".to_string(), |a, t| format!("({a} + {t})"));
-            w(
-                &mut o,
-                format!(
-                    "let {pf}fv{mi} = {vs} * {};",
-                    l.of(1.0 / m.friction_speed_mps)
-                ),
-            );
-            w(
-                &mut o,
-                format!(
-                    "let {pf}ff{mi} = {} * abs({pf}f{mi}) * ({pf}fv{mi} / (ONE + abs({pf}fv{mi})));",
-                    l.of(m.friction_coefficient)
-                ),
-            );
-            for (d, h0, h1) in &fric {
-                w(
-                    &mut o,
-                    format!(
-                        "{pf}q{d} = {pf}q{d} - {pf}ff{mi} * ({} + {pf}fs{mi} * {});",
-                        l.of(*h0),
-                        l.of(*h1)
-                    ),
-                );
-            }
-        }
-    }
-    for (ui, u) in p.unbalances.iter().enumerate() {
-        // The offset mass centre's centrifugal force, in the CPU kernel's order.
-        let (rot, x, y, gi) = (u.dofs[0], u.dofs[1], u.dofs[2], u.phase_group);
-        w(
-            &mut o,
-            format!(
-                "let {pf}ub{ui} = {} * {pf}om{rot} * {pf}om{rot};",
-                l.of(u.mass_eccentricity_kgm)
-            ),
-        );
-        w(
-            &mut o,
-            format!("{pf}q{x} = {pf}q{x} + {pf}ub{ui} * {pf}hc{gi}_0;"),
-        );
-        w(
-            &mut o,
-            format!("{pf}q{y} = {pf}q{y} + {pf}ub{ui} * {pf}hs{gi}_0;"),
-        );
-    }
-    let gen = p.header.generator_dof as usize;
-    if p.header.aero_model == AERO_INPUT {
-        w(&mut o, format!("let {pf}aero = ex{s}_1;"));
-    } else {
-        w(
-            &mut o,
-            format!("let {pf}aero = aero_torque({pf}wref, ex{s}_0, ctl.pitch);"),
-        );
-    }
-    let demand = if p.header.generator_from_input == 1 {
-        format!("ex{s}_2")
-    } else {
-        "ctl.torque".to_string()
-    };
-    let n_r = p.header.n_ripple as usize;
-    if n_r > 0 {
-        let orders = &p.header.ripple_orders[..n_r];
-        let base = orders.iter().fold(0, |a, &o| gcd(a, o)).max(1);
-        w(
-            &mut o,
-            format!(
-                "let {pf}r1 = sin_cos({} * {});",
-                l.of(base as f64),
-                input(2 * n + 1 + g)
-            ),
-        );
-        w(&mut o, format!("var {pf}rs = {pf}r1.x;"));
-        w(&mut o, format!("var {pf}rc = {pf}r1.y;"));
-        let mut kk = 1;
-        let mut ripple = String::new();
-        for (j, &ord) in orders.iter().enumerate() {
-            let step = ord / base;
-            while kk < step {
-                w(
-                    &mut o,
-                    format!(
-                        "let {pf}rn{kk} = vec2<R>({pf}rs * {pf}r1.y + {pf}rc * {pf}r1.x, {pf}rc * {pf}r1.y - {pf}rs * {pf}r1.x);"
-                    ),
-                );
-                w(&mut o, format!("{pf}rs = {pf}rn{kk}.x;"));
-                w(&mut o, format!("{pf}rc = {pf}rn{kk}.y;"));
-                kk += 1;
-            }
-            w(
-                &mut o,
-                format!("let {pf}rt_{j} = rc{j} * {pf}rc + rs{j} * {pf}rs;"),
-            );
-            ripple = if j == 0 {
-                format!("{pf}rt_{j}")
-            } else {
-                format!("({ripple} + {pf}rt_{j})")
-            };
-        }
-        w(&mut o, format!("let {pf}demand0 = {demand};"));
-        w(
-            &mut o,
-            format!(
-                "let {pf}demand = {pf}demand0 + select(ONE, {pf}demand0 * ref_inv, ref_inv > ZERO) * {ripple};"
-            ),
-        );
-    } else {
-        w(&mut o, format!("let {pf}demand = {demand};"));
-    }
-    let el0 = 2 * n + 2 + g;
-    match p.electrical.model {
-        GEN_INDUCTION => {
-            w(&mut o, format!("let {pf}wg = {pf}om{gen};"));
-            w(&mut o, format!("let {pf}law = clampr(EL_SLOPE * ({pf}wg - EL_SYNC), -EL_PULL_OUT, EL_PULL_OUT);"));
-            w(
-                &mut o,
-                format!("let {pf}gt0 = select(ZERO, {pf}law, {pf}wg >= EL_CONNECT);"),
-            );
-        }
-        GEN_DFIG => {
-            let (psd, psq) = (input(el0), input(el0 + 1));
-            let ideal = p.electrical.dfig_current_bandwidth_radps <= 0.0;
-            let (ird, irq) = if ideal {
-                (
-                    format!("({pf}demand * EL_IRD_PER_NM)"),
-                    "EL_IRQ_REF".to_string(),
-                )
-            } else {
-                (input(el0 + 2), input(el0 + 3))
-            };
-            w(
-                &mut o,
-                format!("let {pf}isd = ({psd} - EL_LM * {ird}) * EL_INV_LS;"),
-            );
-            w(
-                &mut o,
-                format!("let {pf}isq = ({psq} - EL_LM * {irq}) * EL_INV_LS;"),
-            );
-            w(&mut o, format!("let {pf}vd = vfac * EL_V_PEAK;"));
-            w(
-                &mut o,
-                format!("let k{s}_{el0} = {pf}vd - EL_RS * {pf}isd + EL_W_GRID * {psq};"),
-            );
-            w(
-                &mut o,
-                format!(
-                    "let k{s}_{} = -(EL_RS * {pf}isq) - EL_W_GRID * {psd};",
-                    el0 + 1
-                ),
-            );
-            if ideal {
-                w(&mut o, format!("let k{s}_{} = ZERO;", el0 + 2));
-                w(&mut o, format!("let k{s}_{} = ZERO;", el0 + 3));
-            } else {
-                w(
-                    &mut o,
-                    format!(
-                        "let k{s}_{} = EL_BANDWIDTH * ({pf}demand * EL_IRD_PER_NM - {ird});",
-                        el0 + 2
-                    ),
-                );
-                w(
-                    &mut o,
-                    format!(
-                        "let k{s}_{} = EL_BANDWIDTH * (EL_IRQ_REF - {irq});",
-                        el0 + 3
-                    ),
-                );
-            }
-            w(
-                &mut o,
-                format!("let {pf}te = {psd} * {pf}isq - {psq} * {pf}isd;"),
-            );
-            w(
-                &mut o,
-                format!("let {pf}gt0 = -(EL_TORQUE_FACTOR * {pf}te);"),
-            );
-        }
-        _ => w(&mut o, format!("let {pf}gt0 = {pf}demand;")),
-    }
-    w(&mut o, format!("let {pf}gt = {pf}gt0 * connection;"));
-    w(
-        &mut o,
-        format!("let {pf}brake = BRAKE_TORQUE * brake_factor * clampr(({pf}om{gen} - BRAKE_FULL) * INV_BRAKE_SPAN + ONE, ZERO, ONE);"),
-    );
-    w(&mut o, format!("{pf}q0 = {pf}q0 + {pf}aero;"));
-    w(&mut o, format!("{pf}q{gen} = {pf}q{gen} - {pf}gt;"));
-    w(&mut o, format!("{pf}q{gen} = {pf}q{gen} - {pf}brake;"));
-    w(
-        &mut o,
-        format!(
-            "let {pf}alpha = {pf}q0 * {};",
-            l.of(1.0 / p.dofs[0].inertia)
-        ),
-    );
-    // Derivatives, in the state layout: psi[n], psi'[n], reference speed, phases, electrical angle.
-    w(&mut o, format!("let k{s}_0 = ZERO;"));
-    w(&mut o, format!("let k{s}_{n} = ZERO;"));
-    for i in 1..n {
-        w(&mut o, format!("let k{s}_{i} = {};", input(n + i)));
-        w(
-            &mut o,
-            format!(
-                "let k{s}_{} = {pf}q{i} * {} - {} * {pf}alpha;",
-                n + i,
-                l.of(1.0 / p.dofs[i].inertia),
-                l.of(p.dofs[i].ratio)
-            ),
-        );
-    }
-    w(&mut o, format!("let k{s}_{} = {pf}alpha;", 2 * n));
-    for (gi, grp) in p.phase_groups.iter().enumerate() {
-        w(
-            &mut o,
-            format!(
-                "let k{s}_{} = {} * {pf}om{} + {} * {pf}om{};",
-                2 * n + 1 + gi,
-                l.of(grp.rate[0]),
-                grp.dofs[0],
-                l.of(grp.rate[1]),
-                grp.dofs[1]
-            ),
-        );
-    }
-    w(
-        &mut o,
-        format!(
-            "let k{s}_{} = {} * {pf}om{gen};",
-            2 * n + 1 + g,
-            l.of(p.header.pole_pairs)
-        ),
-    );
-    o
-}
-
-/// The channel values recorded at stage 0, as the CPU kernel's `channel_values` computes them.
-/// A support spring's load at stage 0: with a ball bearing's contacts where it has them.
-fn support_load(p: &LaneProgram, si: usize) -> String {
-    match p.ball_bearing_of_spring(si) {
-        Some((bi, axis)) => format!("(s0_ld{si} + s0_b{}{bi})", ["x", "y"][axis]),
-        None => format!("s0_ld{si}"),
-    }
-}
-
-fn channel_expr(p: &LaneProgram, l: Lit, c: &Channel) -> String {
-    let sc = l.of(c.scale);
-    let i = c.index;
-    let q = match c.kind {
-        CH_DOF_SPEED => format!("s0_om{i}"),
-        CH_SPRING_LOAD => support_load(p, i as usize),
-        CH_BEARING_LOAD => {
-            // program::laws::bearing_equivalent_load, as one expression.
-            let b = &p.bearing_loads[i as usize];
-            let f = |k: usize| {
-                if b.springs[k] == GROUND {
-                    "ZERO".to_string()
-                } else {
-                    support_load(p, b.springs[k] as usize)
-                }
-            };
-            let fr = format!(
-                "({} * sqrt({x} * {x} + {y} * {y}))",
-                l.of(b.radial_share),
-                x = f(0),
-                y = f(1)
-            );
-            let fa = format!("({} * abs({}))", l.of(b.axial_share), f(2));
-            format!(
-                "select({} * {fr} + {} * {fa}, {fr}, {fa} == ZERO || ({fr} > ZERO && {fa} <= {} * {fr}))",
-                l.of(b.x),
-                l.of(b.y),
-                l.of(b.e)
-            )
-        }
-        CH_MESH_FORCE => format!("s0_f{i}"),
-        CH_AERO_TORQUE => "s0_aero".into(),
-        CH_GENERATOR_TORQUE => "s0_gt".into(),
-        CH_WIND_SPEED => "ex0_0".into(),
-        CH_PITCH => "ctl.pitch".into(),
-        CH_BRAKE_TORQUE => "s0_brake".into(),
-        CH_GRID_VOLTAGE => "vfac".into(),
-        CH_GENERATOR_POWER => {
-            return format!("{sc} * s0_gt * s0_om{}", p.header.generator_dof);
-        }
-        other => unreachable!("channel kind {other} is written by the assembly"),
-    };
-    format!("{sc} * {q}")
-}
-
-fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String {
-    let mut o = String::new();
-    let n = lay.n_dof;
     let ns = lay.n_state;
+    let st = StateLayout::of(p);
     let gen = p.header.generator_dof as usize;
-    let n_harm = p.n_stiffness_harmonics();
     let w = |o: &mut String, line: String| {
         let _ = writeln!(o, "        {line}");
     };
+    let laws = Laws::<Tr>::new(p);
+    trace::begin(precision);
+    let x: Vec<Tr> = (0..ns).map(|i| Tr::var(&format!("x{i}"))).collect();
+    let ratio_gen = Tr::lit(laws.ratio(gen));
+    let base = Tr::var("base");
+    let windows = EventWindows::<Tr> {
+        dip_start: TrStep::var("ev_dip_start"),
+        dip_end: TrStep::var("ev_dip_end"),
+        disconnect: TrStep::var("ev_disconnect"),
+        estop: TrStep::var("ev_estop"),
+        connect: TrStep::var("ev_connect"),
+        connect_ramp: TrStep::var("ev_connect_ramp"),
+        brake_ramp: TrStep::var("ev_brake_ramp"),
+        dip_voltage: Tr::var("dip_voltage"),
+    };
+    let istep = TrStep::var("istep");
+
+    // The controller's sample, measured against the rigid generator speed of the chunk's base.
     w(&mut o, "if (istep % CONTROLLER_EVERY == 0u) {".into());
-    w(
-        &mut o,
-        "    if (ev_estop != NEVER && istep >= ev_estop) {".into(),
-    );
-    w(
-        &mut o,
-        "        ctl.pitch = minr(ctl.pitch + feather_rate * CTL_SAMPLE, CTL_PITCH_MAX);".into(),
-    );
-    if p.header.generator_from_input == 2 {
+    let command = if p.header.generator_from_input == 2 {
         // Speed tracking: the reference at this step from the lane's excitation window.
-        w(&mut o, "    } else {".into());
-        w(
-            &mut o,
-            "        let ti = istep / SPS - params.exc_first;".into(),
-        );
-        w(&mut o, "        let tu = R(istep % SPS) * INV_SPS;".into());
-        w(
-            &mut o,
-            "        let t0 = excitation[(ti * EXC + 2u) * params.n_lanes + lane];".into(),
-        );
-        w(
-            &mut o,
-            "        let t1 = excitation[((ti + 1u) * EXC + 2u) * params.n_lanes + lane];".into(),
-        );
-        w(
-            &mut o,
-            format!(
-                "        ctl = tracking_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base, t0 + tu * (t1 - t0));",
-                2 * n,
-                n + gen
-            ),
-        );
-        w(&mut o, "    }".into());
+        for line in [
+            "let ti = istep / SPS - params.exc_first;",
+            "let tu = R(istep % SPS) * INV_SPS;",
+            "let t0 = excitation[(ti * EXC + 2u) * params.n_lanes + lane];",
+            "let t1 = excitation[((ti + 1u) * EXC + 2u) * params.n_lanes + lane];",
+            "let track_ref = t0 + tu * (t1 - t0);",
+        ] {
+            w(&mut o, format!("    {line}"));
+        }
+        Command::Track(Tr::var("track_ref"))
     } else {
-        w(&mut o, "    } else {".into());
-        w(
-            &mut o,
-            format!(
-                "        ctl = controller_sample(ctl, RATIO_GEN * x{} + x{}, RATIO_GEN * base);",
-                2 * n,
-                n + gen
-            ),
-        );
-        w(&mut o, "    }".into());
+        Command::Baseline
+    };
+    let fields = [
+        "speed_filtered_dev",
+        "torque",
+        "pitch",
+        "speed_error_integral",
+        "error_prev",
+    ];
+    let v = |f: &str| Tr::var(&format!("ctl.{f}"));
+    let state = ControllerState {
+        speed_filtered_dev: v(fields[0]),
+        torque_nm: v(fields[1]),
+        pitch_rad: v(fields[2]),
+        speed_error_integral: v(fields[3]),
+        error_prev: v(fields[4]),
+    };
+    let dev = ratio_gen * x[st.reference_speed()] + x[st.psi_rate(gen)];
+    let gen_ref = ratio_gen * base;
+    let next = controller_step(
+        &p.controller,
+        state,
+        command,
+        stopped(&windows, istep),
+        Tr::var("feather_rate"),
+        dev,
+        gen_ref,
+    );
+    let outs = [
+        next.speed_filtered_dev,
+        next.torque_nm,
+        next.pitch_rad,
+        next.speed_error_integral,
+        next.error_prev,
+    ];
+    o.push_str(&trace::take_lines("            "));
+    for (f, v) in fields.iter().zip(outs) {
+        w(&mut o, format!("    ctl.{f} = {};", v.text()));
     }
     w(&mut o, "}".into());
-    // The lane's event factors at this step (solve/cpu.rs event_factors).
-    w(&mut o, "var connection = ONE;".into());
-    w(
-        &mut o,
-        "if ((ev_disconnect != NEVER && istep >= ev_disconnect) || istep < ev_connect) {".into(),
-    );
-    w(&mut o, "    connection = ZERO;".into());
-    w(
-        &mut o,
-        "} else if (istep < ev_connect + ev_connect_ramp) {".into(),
-    );
-    w(
-        &mut o,
-        "    connection = R(istep - ev_connect) / R(ev_connect_ramp);".into(),
-    );
-    w(&mut o, "}".into());
-    w(&mut o, "let in_dip = (ev_dip_start != NEVER && istep >= ev_dip_start) && !(ev_dip_end != NEVER && istep >= ev_dip_end);".into());
-    w(
-        &mut o,
-        "let vfac = select(ONE, dip_voltage, in_dip);".into(),
-    );
-    w(&mut o, "var brake_factor = ZERO;".into());
-    w(
-        &mut o,
-        "if (ev_estop != NEVER && istep >= ev_estop) {".into(),
-    );
-    w(
-        &mut o,
-        "    brake_factor = minr(R(istep - ev_estop) / R(max(ev_brake_ramp, 1u)), ONE);".into(),
-    );
-    w(&mut o, "}".into());
+
+    let factors = event_factors(&windows, istep);
     // Excitation at t_n, t_n + dt/2 and t_n + dt from the integer step count.
     w(&mut o, "let si = istep / SPS - params.exc_first;".into());
     w(&mut o, "let rr = R(istep % SPS);".into());
@@ -1078,39 +429,65 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
             );
         }
     }
-    for c in 0..EXCITATION_CHANNELS {
-        w(&mut o, format!("let ex2_{c} = ex1_{c};"));
+    let ex = |s: usize| -> [Tr; EXCITATION_CHANNELS] {
+        std::array::from_fn(|c| Tr::var(&format!("ex{s}_{c}")))
+    };
+    let n_ripple = laws.n_ripple();
+    let held = Held {
+        torque: Tr::var("ctl.torque"),
+        pitch: Tr::var("ctl.pitch"),
+        ripple_cos: (0..n_ripple).map(|j| Tr::var(&format!("rc{j}"))).collect(),
+        ripple_sin: (0..n_ripple).map(|j| Tr::var(&format!("rs{j}"))).collect(),
+        ripple_ref_inv: Tr::var("ref_inv"),
+        rotor_speed_base: base,
+        connection: factors.connection,
+        voltage: factors.voltage,
+        brake: factors.brake,
+    };
+    // Four stages in the CPU kernel's order (solve/cpu.rs run_block), RK4's weights as there.
+    let dt = p.header.time_step_s;
+    let (half_dt, sixth_dt) = (Tr::lit(0.5 * dt), Tr::lit(dt / 6.0));
+    let mut scratch = laws.scratch();
+    let (mut rec, mut dummy) = (laws.record(), laws.record());
+    let zero = Tr::zero();
+    let mut k: [Vec<Tr>; 4] = std::array::from_fn(|_| vec![zero; ns]);
+    laws.rhs::<true>(&x, &mut k[0], &ex(0), &held, &mut scratch, &mut rec);
+    let axpy = |h: Tr, k: &[Tr]| -> Vec<Tr> { (0..ns).map(|i| x[i] + h * k[i]).collect() };
+    let t1 = axpy(half_dt, &k[0]);
+    laws.rhs::<false>(&t1, &mut k[1], &ex(1), &held, &mut scratch, &mut dummy);
+    let t2 = axpy(half_dt, &k[1]);
+    laws.rhs::<false>(&t2, &mut k[2], &ex(1), &held, &mut scratch, &mut dummy);
+    let t3 = axpy(Tr::lit(dt), &k[2]);
+    laws.rhs::<false>(&t3, &mut k[3], &ex(3), &held, &mut scratch, &mut dummy);
+    let two = Tr::lit(2.0);
+    let mut next: Vec<Tr> = (0..ns)
+        .map(|i| x[i] + sixth_dt * (k[0][i] + two * (k[1][i] + k[2][i]) + k[3][i]))
+        .collect();
+    // Phases and the electrical angle stay wrapped in [0, 2 pi) so that f32 keeps their digits.
+    let (two_pi, inv_two_pi) = (
+        Tr::lit(std::f64::consts::TAU),
+        Tr::lit(1.0 / std::f64::consts::TAU),
+    );
+    for i in st.wrapped_angles() {
+        next[i] = next[i] - two_pi * (next[i] * inv_two_pi).floor();
     }
-    o.push_str(&rhs(p, l, 0, &|i| format!("x{i}"), n_harm));
-    for i in 0..ns {
-        w(&mut o, format!("let t1_{i} = x{i} + HALF_DT * k0_{i};"));
+    let values: Vec<Tr> = p
+        .channels
+        .iter()
+        .map(|c| laws.channel(c, &rec, &held))
+        .collect();
+    o.push_str(&trace::take_lines("        "));
+    for (i, v) in next.iter().enumerate() {
+        w(&mut o, format!("x{i} = {};", v.text()));
     }
-    o.push_str(&rhs(p, l, 1, &|i| format!("t1_{i}"), n_harm));
-    for i in 0..ns {
-        w(&mut o, format!("let t2_{i} = x{i} + HALF_DT * k1_{i};"));
+    for (c, v) in values.iter().enumerate() {
+        w(&mut o, format!("let v{c} = {};", v.text()));
     }
-    o.push_str(&rhs(p, l, 2, &|i| format!("t2_{i}"), n_harm));
-    for i in 0..ns {
-        w(&mut o, format!("let t3_{i} = x{i} + DT * k2_{i};"));
-    }
-    o.push_str(&rhs(p, l, 3, &|i| format!("t3_{i}"), n_harm));
-    for i in 0..ns {
-        w(
-            &mut o,
-            format!("x{i} = x{i} + SIXTH_DT * (k0_{i} + TWO * (k1_{i} + k2_{i}) + k3_{i});"),
-        );
-    }
-    // Phases stay wrapped in [0, 2 pi) so that f32 keeps their digits.
-    for i in 2 * n + 1..2 * n + 2 + p.phase_groups.len() {
-        w(
-            &mut o,
-            format!("x{i} = x{i} - TWO_PI * floor(x{i} * INV_TWO_PI);"),
-        );
-    }
+    let l = Lit(precision);
     // Counter-flank contacts, every step (solve/cpu.rs).
     let nb = p.n_ldd_bins();
     for m in 0..p.meshes.len() {
-        w(&mut o, format!("if (s0_ov{m} < ZERO) {{"));
+        w(&mut o, format!("if ({} < ZERO) {{", rec.over[m].text()));
         w(
             &mut o,
             format!("    let cs{m} = st({}u, lane);", nb + 3 * m),
@@ -1143,9 +520,6 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
         w(&mut o, "}".into());
     }
     let nc = lay.n_channel;
-    for (c, ch) in p.channels.iter().enumerate() {
-        w(&mut o, format!("let v{c} = {};", channel_expr(p, l, ch)));
-    }
     let sum = (0..nc)
         .map(|c| format!("v{c}"))
         .collect::<Vec<_>>()
@@ -1190,11 +564,11 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
         w(
             &mut o,
             format!(
-                "    let rv{li} = abs({} * s0_om{} + {} * s0_om{}) * REV_PER_RAD_STEP;",
+                "    let rv{li} = abs({} * {} + {} * {}) * REV_PER_RAD_STEP;",
                 l.of(d.speed_coef[0]),
-                d.speed_dofs[0],
+                rec.omega[d.speed_dofs[0] as usize].text(),
                 l.of(d.speed_coef[1]),
-                d.speed_dofs[1]
+                rec.omega[d.speed_dofs[1] as usize].text()
             ),
         );
         w(
@@ -1267,5 +641,6 @@ fn step(p: &LaneProgram, lay: &Layout, l: Lit, spec: &Specialisation) -> String 
         w(&mut o, "    }".into());
         w(&mut o, "}".into());
     }
+    trace::end();
     o
 }

@@ -10,6 +10,7 @@
 //! next chunk runs.
 
 pub mod codegen;
+pub mod trace;
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
 use crate::program::{LaneProgram, EXCITATION_CHANNELS};
@@ -26,7 +27,7 @@ pub const SOFTWARE_MAX_DISPATCH_STEPS: u32 = 60_000;
 /// Lane-steps per dispatch on a hardware adapter: about 0.1 s on a GPU that runs 2e9 lane-steps
 /// per second, far inside the 2 s Windows watchdog even on a GPU twenty times slower.
 const DISPATCH_LANE_STEPS: u64 = 1 << 28;
-const WORKGROUP: u32 = 64;
+use codegen::WORKGROUP;
 /// Host memory a batch may hold for its lanes' excitation series (f64, before upload).
 const HOST_EXCITATION_BUDGET_BYTES: usize = 2 << 30;
 
@@ -261,7 +262,45 @@ struct Params {
     inf_bits: u32,
     rf_first_block: u32,
     rf_offset: u32,
-    _pad: [u32; 2],
+    _pad2: u32,
+    _pad3: u32,
+}
+
+/// Names and byte offsets of `Params`' fields, and its size: what the kernel's `Params` struct
+/// must match (tests/kernel.rs checks it against the generated WGSL).
+pub struct ParamsLayout {
+    pub fields: Vec<(&'static str, usize)>,
+    pub size: usize,
+}
+
+macro_rules! params_fields {
+    ($($f:ident),*) => {
+        vec![$((stringify!($f), std::mem::offset_of!(Params, $f))),*]
+    };
+}
+
+pub fn params_layout() -> ParamsLayout {
+    ParamsLayout {
+        fields: params_fields!(
+            first_step,
+            n_steps,
+            n_lanes,
+            chunk_start,
+            chunk_end,
+            exc_first,
+            stats_from_step,
+            series_from_step,
+            series_to_step,
+            series_first_block,
+            n_series,
+            inf_bits,
+            rf_first_block,
+            rf_offset,
+            _pad2,
+            _pad3
+        ),
+        size: std::mem::size_of::<Params>(),
+    }
 }
 
 fn align(x: u64) -> u64 {
@@ -675,7 +714,8 @@ impl Gpu {
                         .div_euclid(plan.rainflow_every.max(1) as u64)
                         as u32,
                     rf_offset: rf_offset as u32,
-                    _pad: [0; 2],
+                    _pad2: 0,
+                    _pad3: 0,
                 };
                 self.queue
                     .write_buffer(&params_buf, 0, bytemuck::bytes_of(&params));
@@ -907,22 +947,22 @@ struct PendingChunk {
 fn initial_state(p: &LaneProgram, lay: &Layout, lanes: &Lanes, precision: Precision) -> Vec<f64> {
     let n = lanes.len();
     let nd = lay.n_dof;
-    let g = p.phase_groups.len();
+    let state = crate::program::state::StateLayout::of(p);
     let mut s = vec![0.0; lay.n_lane_state * n];
     let ratio_gen = p.dofs[p.header.generator_dof as usize].ratio;
     for l in 0..n {
         let inp = &lanes.inputs[l];
         let mut set = |slot: usize, v: f64| s[slot * n + l] = v;
         for i in 0..nd {
-            set(i, lanes.initial_psi[l * nd + i]);
+            set(state.psi(i), lanes.initial_psi[l * nd + i]);
         }
         for (gi, grp) in p.phase_groups.iter().enumerate() {
-            set(2 * nd + 1 + gi, grp.initial_phase_rad);
+            set(state.phase(gi), grp.initial_phase_rad);
         }
-        set(2 * nd + 1 + g, inp.electrical_angle_rad);
+        set(state.electrical_angle(), inp.electrical_angle_rad);
         set(lay.slot_base, inp.rotor_speed_radps);
         for j in 0..p.electrical.n_states as usize {
-            set(2 * nd + 2 + g + j, inp.electrical_state[j]);
+            set(state.electrical(j), inp.electrical_state[j]);
         }
         set(lay.slot_feather_rate, inp.feather_rate_radps);
         set(lay.slot_dip_voltage, inp.dip_voltage);

@@ -3,6 +3,7 @@
 
 pub mod journal;
 pub mod manifest;
+pub mod openfast;
 pub mod read;
 pub mod table;
 pub mod tables;

@@ -1,6 +1,7 @@
 //! Partials -> per-case results, merged in f64: channel statistics (Chan's parallel merge of
 //! count, mean and M2), LDD bins (steps and revolutions summed), decimated series (appended).
 
+pub mod post;
 pub mod spectrum;
 
 use crate::fatigue::rainflow::Rainflow;

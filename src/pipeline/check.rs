@@ -1,0 +1,122 @@
+//! `drivelanes check`: a study validated, then a short run of a few lanes timed to estimate the
+//! whole study's wall time and memory.
+
+use super::lanes::{lane_setup, solve_lanes, LaneSetup, Progress};
+use super::{prepare, Prepared};
+use crate::error::{Error, Result};
+use crate::scenario::{Case, CaseFilter};
+use crate::solve::{self, Precision};
+use std::time::Instant;
+
+/// What `drivelanes check` reports.
+pub struct CheckReport {
+    pub cases: usize,
+    pub steps_per_case: u64,
+    pub variants: Vec<(String, usize, f64, f64)>, // name, DOFs, max step, highest frequency
+    pub time_step_s: f64,
+    pub lane_steps: u64,
+    pub batch_memory_bytes: u64,
+    pub calibration_lane_steps_per_s: f64,
+    pub expected_wall_s: f64,
+}
+
+/// Validates, then times a short run of a few lanes to estimate the whole study's wall time.
+pub fn check(
+    scenario: Option<&str>,
+    overrides: &[(String, String)],
+    threads: Option<usize>,
+) -> Result<CheckReport> {
+    let prep = prepare(scenario, overrides, None, None)?;
+    let threads = threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Backend(e.to_string()))?;
+    let v = prep
+        .variants
+        .iter()
+        .max_by_key(|v| v.model.program.dofs.len())
+        .expect("a study has a variant");
+    let probe: Vec<&Case> = prep
+        .cases
+        .iter()
+        .filter(|c| *c.variant == *v.name)
+        .take(solve::cpu::BLOCK * threads)
+        .collect();
+    let setups: Vec<LaneSetup> = probe
+        .iter()
+        .filter_map(|c| lane_setup(&prep, v, c).ok())
+        .collect();
+    let steps = 4000.min(prep.plan.steps);
+    let mut short = Prepared {
+        series_files: vec![],
+        study: prep.study.clone(),
+        variants: vec![],
+        cases: vec![],
+        series: CaseFilter::none(),
+        plan: prep.plan.clone(),
+        wind_samples: prep.wind_samples,
+    };
+    short.plan.steps = steps;
+    short.plan.chunk_steps = steps as u32;
+    let flags = vec![false; setups.len()];
+    let t0 = Instant::now();
+    let progress = Progress::hidden();
+    if !setups.is_empty() {
+        pool.install(|| solve_lanes(&short, v, &setups, &flags, Precision::F64, &progress));
+    }
+    let rate = (steps * setups.len() as u64) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+    let lane_steps = prep.plan.steps * prep.cases.len() as u64;
+    // Lanes run in blocks of BLOCK and a batch's blocks share the threads, so a batch costs
+    // ceil(blocks / threads) rounds of one block per thread; partial blocks cost a whole one.
+    let block_rate = rate / (solve::cpu::BLOCK * threads) as f64; // block-steps per second per thread
+    let mut rounds = 0u64;
+    for batch in prep.cases.chunks(prep.study.base.run.batch_lanes as usize) {
+        let blocks: usize = prep
+            .variants
+            .iter()
+            .map(|v| {
+                batch
+                    .iter()
+                    .filter(|c| *c.variant == *v.name)
+                    .count()
+                    .div_ceil(solve::cpu::BLOCK)
+            })
+            .sum();
+        rounds += blocks.div_ceil(threads) as u64;
+    }
+    let expected_wall_s = rounds as f64 * prep.plan.steps as f64 / block_rate.max(1e-9);
+    let batch = (prep.study.base.run.batch_lanes as usize).min(prep.cases.len()) as u64;
+    let p = &v.model.program;
+    let per_lane = 8
+        * (6 * p.n_state()
+            + 4 * p.channels.len()
+            + 2 * p.n_ldd_bins()
+            + prep.wind_samples
+            + p.dofs.len()) as u64;
+    Ok(CheckReport {
+        cases: prep.cases.len(),
+        steps_per_case: prep.plan.steps,
+        variants: prep
+            .variants
+            .iter()
+            .map(|v| {
+                (
+                    v.name.clone(),
+                    v.model.program.dofs.len(),
+                    v.max_step_s,
+                    v.max_frequency_hz,
+                )
+            })
+            .collect(),
+        time_step_s: prep.study.base.study.time_step_s,
+        lane_steps,
+        batch_memory_bytes: batch * per_lane,
+        calibration_lane_steps_per_s: rate,
+        expected_wall_s,
+    })
+}

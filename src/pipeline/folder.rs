@@ -1,0 +1,303 @@
+//! The run folder: where a run writes, whether `--resume` may continue what is there, and the
+//! journal of batches, each written whole and committed, then merged into the run's tables.
+
+use super::inject::kill_point;
+use super::rows::BatchRows;
+use super::summary::HssForce;
+use super::{Prepared, RunOptions};
+use crate::error::{Error, Result};
+use crate::fatigue::lifetime::LifetimeTables;
+use crate::output::journal::{BatchRecord, Journal};
+use crate::output::manifest::CaseCounts;
+use crate::output::table::Kind;
+use crate::output::{tables, utc_now, Column, TableWriter};
+use crate::solve::Precision;
+use std::path::{Path, PathBuf};
+
+pub(super) const OUTPUT_FILES: &[&str] = &[
+    "cases.parquet",
+    "channel_stats.parquet",
+    "ldd.parquet",
+    "series.parquet",
+    "damage.parquet",
+    "lifetime.parquet",
+    "lifetime_seeds.parquet",
+    "contacts.parquet",
+    "spectra.parquet",
+    "vibration.parquet",
+    "manifest.json",
+];
+
+/// The output files a run writes, for callers that want to list them.
+pub fn output_files(dir: &Path) -> Vec<PathBuf> {
+    OUTPUT_FILES
+        .iter()
+        .map(|f| dir.join(f))
+        .filter(|p| p.exists())
+        .collect()
+}
+
+pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<PathBuf> {
+    if let Some((i, n)) = opts.shard {
+        // Every part of a run writes into the same run folder: its own `part=I` beside the
+        // others', which hive-partitioned readers then see as one table.
+        let run = match &opts.out {
+            Some(dir) => dir.clone(),
+            None => opts
+                .results_root
+                .join(study)
+                .join(format!("sharded-{}-of-{n}", &hash[..hash.len().min(12)])),
+        };
+        let part = run.join(format!("part={i}"));
+        if part.exists() && !opts.overwrite && !opts.resume {
+            let non_empty = std::fs::read_dir(&part)
+                .map_err(|e| Error::output(&part, e))?
+                .next()
+                .is_some();
+            if non_empty {
+                return Err(Error::Usage(format!(
+                    "part {i} of {} already has results in {}; pass --overwrite to replace them",
+                    n,
+                    part.display()
+                )));
+            }
+        }
+        return Ok(part);
+    }
+    match &opts.out {
+        Some(dir) => {
+            if dir.exists() {
+                let non_empty = std::fs::read_dir(dir)
+                    .map_err(|e| Error::output(dir, e))?
+                    .next()
+                    .is_some();
+                if non_empty && !opts.overwrite && !opts.resume {
+                    return Err(Error::Usage(format!("the output folder {} exists and is not empty; pass --overwrite to replace its results, or choose another --out", dir.display())));
+                }
+            }
+            Ok(dir.clone())
+        }
+        None => {
+            let (stamp, _) = utc_now();
+            let base = opts.results_root.join(study).join(&stamp);
+            let mut dir = base.clone();
+            let mut k = 2;
+            while dir.exists() {
+                dir = PathBuf::from(format!("{}-{k}", base.display()));
+                k += 1;
+            }
+            Ok(dir)
+        }
+    }
+}
+
+/// SHA-256 of the run's case list and series selection: a resumed run must be the same run.
+pub(super) fn selection_sha256(prep: &Prepared) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for c in &prep.cases {
+        h.update(c.id.as_bytes());
+        h.update(if prep.series.matches(c) {
+            b"\t1\n"
+        } else {
+            b"\t0\n"
+        });
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Peak resident memory of this process (Linux VmHWM), bytes.
+pub(super) fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// What `--resume` found in the run folder.
+pub(super) enum Previous {
+    /// Nothing there yet: the run starts from the beginning.
+    Nothing,
+    /// A run of this study that stopped: its committed batches are kept.
+    Stopped,
+    /// A run of this study that completed; nothing to do.
+    Complete,
+}
+
+/// Checks that `out` holds a run of the same study, cases and precision.
+pub(super) fn resumable(
+    out: &Path,
+    prep: &Prepared,
+    selection: &str,
+    precision: Precision,
+) -> Result<Previous> {
+    let m = out.join("manifest.json");
+    let journal = out.join(crate::output::journal::JOURNAL_DIR);
+    let Ok(text) = std::fs::read_to_string(&m) else {
+        if journal.exists() {
+            return Err(Error::Usage(format!("--resume: {} has batches but no manifest.json; it was not written by this drivelanes, or was damaged; run again with --overwrite", out.display())));
+        }
+        return Ok(Previous::Nothing);
+    };
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Error::Usage(format!("--resume: {}: {e}", m.display())))?;
+    let field = |k: &str| v[k].as_str().unwrap_or("").to_string();
+    let short = |h: &str| h[..h.len().min(12)].to_string();
+    if field("scenario_sha256") != prep.study.hash {
+        return Err(Error::Usage(format!(
+            "--resume: {} is a run of study `{}` (scenario sha256 {}), but this command gives `{}` (sha256 {}); resume with the same scenario file and --set options",
+            out.display(),
+            field("study"),
+            short(&field("scenario_sha256")),
+            prep.study.base.study.name,
+            short(&prep.study.hash)
+        )));
+    }
+    if field("selection_sha256") != selection {
+        return Err(Error::Usage(format!(
+            "--resume: {} ran another selection of cases or series (selection sha256 {} against {}); resume with the same --cases, --series and --shard",
+            out.display(),
+            short(&field("selection_sha256")),
+            short(selection)
+        )));
+    }
+    if field("precision") != precision.name() {
+        return Err(Error::Usage(format!(
+            "--resume: {} ran in {}, this command in {}; pass --precision {} (and a backend that has it)",
+            out.display(),
+            field("precision"),
+            precision.name(),
+            field("precision")
+        )));
+    }
+    if field("status").starts_with("complete") && !journal.exists() {
+        return Ok(Previous::Complete);
+    }
+    Ok(Previous::Stopped)
+}
+
+/// Adds a committed batch, of this run or of the one it resumes, to the run's counts, backends
+/// and HSS summary.
+pub(super) fn count_batch(
+    rec: &BatchRecord,
+    counts: &mut CaseCounts,
+    backends_used: &mut Vec<String>,
+    hss: &mut HssForce,
+) {
+    counts.ok += rec.ok;
+    counts.diverged += rec.diverged;
+    counts.failed += rec.failed;
+    if !backends_used.contains(&rec.backend) {
+        backends_used.push(rec.backend.clone());
+    }
+    hss.add(&rec.hss_force_n);
+}
+
+/// Writes one batch's tables into a fresh journal folder and commits it.
+pub(super) fn write_batch(
+    journal: &Journal,
+    rec: &mut BatchRecord,
+    rows: &mut BatchRows,
+    meta: &[(String, String)],
+    fatigue_meta: &[(String, String)],
+    batch_number: usize,
+) -> Result<()> {
+    let dir = journal.begin(rec.first)?;
+    let has_series = !rows.ts_s[0].is_empty();
+    type Table<'a> = (
+        &'a str,
+        &'a [(&'a str, Kind)],
+        Vec<Column>,
+        &'a [(String, String)],
+    );
+    let tables: Vec<Table> = vec![
+        ("cases", tables::CASES, rows.cases(), meta),
+        ("channel_stats", tables::CHANNEL_STATS, rows.stats(), meta),
+        ("ldd", tables::LDD, rows.ldd(), meta),
+        (
+            "damage",
+            tables::DAMAGE,
+            tables::damage_columns(&rows.damage),
+            fatigue_meta,
+        ),
+        ("contacts", tables::CONTACTS, rows.contacts(), meta),
+    ];
+    let has_spectra = !rows.sp_v[0].is_empty();
+    let has_vibration = !rows.vb_v[0].is_empty();
+    let series = has_series.then(|| rows.series());
+    let spectra = has_spectra.then(|| rows.spectra());
+    let vibration = has_vibration.then(|| rows.vibration());
+    let kill_after = format!("write:{batch_number}");
+    let written = (|| {
+        for (name, schema, cols, md) in tables
+            .into_iter()
+            .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
+            .chain(spectra.map(|c| ("spectra", tables::SPECTRA, c, meta)))
+            .chain(vibration.map(|c| ("vibration", tables::VIBRATION, c, meta)))
+        {
+            let mut t = TableWriter::create(&dir, name, schema, md)?;
+            t.write(&cols)?;
+            t.finish()?;
+            rec.tables.push(name.into());
+            kill_point(&kill_after);
+        }
+        journal.commit(&dir, rec)
+    })();
+    if written.is_err() {
+        // A batch that could not be written whole (a full disk, say) leaves nothing behind.
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    written.map(|_| ())
+}
+
+/// The run's tables from its committed batches, spliced in case order, and lifetime.parquet
+/// when given; returns the file names.
+pub(super) fn merge_batches(
+    out: &Path,
+    journal: &Journal,
+    any_series: bool,
+    meta: &[(String, String)],
+    fatigue_meta: &[(String, String)],
+    lifetime: Option<&LifetimeTables>,
+) -> Result<Vec<String>> {
+    let batches = journal.batch_tables()?;
+    let mut files = vec![];
+    type Spec<'a> = (&'a str, &'a [(&'a str, Kind)], &'a [(String, String)]);
+    let mut schemas: Vec<Spec> = vec![
+        ("cases", tables::CASES, meta),
+        ("channel_stats", tables::CHANNEL_STATS, meta),
+        ("ldd", tables::LDD, meta),
+        ("damage", tables::DAMAGE, fatigue_meta),
+        ("contacts", tables::CONTACTS, meta),
+    ];
+    if any_series {
+        schemas.push(("series", tables::SERIES, meta));
+        if batches
+            .iter()
+            .any(|(_, t)| t.iter().any(|n| n == "spectra"))
+        {
+            schemas.push(("spectra", tables::SPECTRA, meta));
+        }
+        if batches
+            .iter()
+            .any(|(_, t)| t.iter().any(|n| n == "vibration"))
+        {
+            schemas.push(("vibration", tables::VIBRATION, meta));
+        }
+    }
+    if let Some(l) = lifetime {
+        files.extend(tables::write_lifetime(out, l, fatigue_meta)?);
+    }
+    for (name, schema, md) in schemas {
+        let mut t = TableWriter::create(out, name, schema, md)?;
+        for (dir, tables) in &batches {
+            if tables.iter().any(|n| n == name) {
+                t.append_file(&dir.join(format!("{name}.parquet")))?;
+            }
+        }
+        t.finish()?;
+        files.push(format!("{name}.parquet"));
+        kill_point("finalize");
+    }
+    Ok(files)
+}

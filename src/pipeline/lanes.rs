@@ -1,0 +1,514 @@
+//! Lanes and where they run: each case's excitation, fault windows and initial state as a lane,
+//! the backend a run starts on, and the solving of a batch's lanes on the CPU or a GPU.
+
+use super::inject::sigkill_self;
+use super::{Backend, Prepared, RunOptions, VariantModel};
+use crate::error::{Error, Result};
+use crate::excitation::controller::operating_point;
+use crate::excitation::{decoupled, ripple, wind};
+use crate::model::{self, modal};
+use crate::program::{LaneInput, EXCITATION_CHANNELS};
+use crate::reduce::LaneResult;
+use crate::scenario::{self, Case, WindModel};
+use crate::solve::gpu::{self, AdapterRecord, Gpu};
+use crate::solve::{self, ChunkPartial, Lanes, Precision, Sink};
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// A lane of a batch, or why a case could not become one.
+pub struct LaneSetup {
+    pub input: LaneInput,
+    pub psi: Vec<f64>,
+    /// `wind_samples` x EXCITATION_CHANNELS values: wind, rotor torque, generator torque.
+    pub excitation: Vec<f64>,
+}
+
+/// Excitation and initial state of one case: the operating point of its mean wind speed, the
+/// static deflection under that load, its wind series and its design's ripple.
+pub fn lane_setup(
+    prep: &Prepared,
+    v: &VariantModel,
+    case: &Case,
+) -> std::result::Result<LaneSetup, String> {
+    let p = &v.model.program;
+    let op = operating_point(&p.header, &p.cq_table, &p.controller, v.model.gear_ratio, case.wind_speed_mps)
+        .ok_or_else(|| format!("no steady operating point at {} m/s (below what the rotor can turn at, or beyond what pitch can shed)", case.wind_speed_mps))?;
+    let mut psi = modal::static_deflection(p, op.aero_torque_nm, op.generator_torque_nm);
+    let mut input = LaneInput::no_events();
+    input.rotor_speed_radps = op.rotor_speed_radps;
+    input.pitch_rad = op.pitch_rad;
+    input.generator_torque_nm = op.generator_torque_nm;
+    input.pitch_integral = op.pitch_integral;
+    if &*case.fault != "none" {
+        let fault = &v.study.faults[&*case.fault];
+        apply_fault(prep, v, case, fault, &mut input, &mut psi);
+    }
+    if p.header.generator_from_input == 2 && p.controller.track_ki > 0.0 {
+        // The PID starts at the operating point's torque with no error: its integrator holds it.
+        input.pitch_integral = input.generator_torque_nm / p.controller.track_ki;
+    }
+    if p.electrical.model == crate::program::GEN_DFIG {
+        input.electrical_state = model::dfig_steady_state(
+            &p.electrical,
+            p.header.pole_pairs,
+            input.generator_torque_nm,
+        );
+    }
+    let orders = ripple::study_orders(&v.study.designs);
+    ripple::fill_lane(&v.study.designs[&*case.design], &orders, &mut input);
+    let excitation = match &v.study.wind.model {
+        model @ WindModel::File { .. } => {
+            let ch = decoupled::FileChannels::of(model).expect("a file wind model");
+            let file = &prep.series_files[case.seed as usize - 1];
+            decoupled::excitation_from_file(
+                file,
+                &ch,
+                case.wind_speed_mps,
+                1.0 / v.study.wind.sample_rate_hz,
+                prep.wind_samples,
+            )
+            .map_err(|e| e.to_string())?
+        }
+        _ => {
+            let wind = wind::wind_series(
+                &v.study,
+                case.wind_speed_mps,
+                case.wind_stream,
+                prep.wind_samples,
+            );
+            let mut excitation = vec![0.0; prep.wind_samples * EXCITATION_CHANNELS];
+            for (e, w) in excitation.chunks_mut(EXCITATION_CHANNELS).zip(&wind) {
+                e[0] = *w;
+            }
+            excitation
+        }
+    };
+    Ok(LaneSetup {
+        input,
+        psi,
+        excitation,
+    })
+}
+
+/// A fault's event windows in steps, and for a start-up its initial conditions: the rotor idling
+/// slowly with the generator disengaged and nothing loaded.
+fn apply_fault(
+    prep: &Prepared,
+    v: &VariantModel,
+    case: &Case,
+    fault: &scenario::Fault,
+    input: &mut LaneInput,
+    psi: &mut [f64],
+) {
+    use rand::{Rng, SeedableRng};
+    let dt = v.study.study.time_step_s;
+    let step = |t: f64| (t / dt).round().clamp(0.0, u32::MAX as f64 - 1.0) as u32;
+    match fault {
+        scenario::Fault::VoltageDip {
+            start_s,
+            duration_s,
+            duration_jitter_s,
+            remaining_voltage,
+        } => {
+            // Drawn per wind realisation, not per case, so that designs and variants compare
+            // under the same dip (common random numbers, as for the wind).
+            let label = format!(
+                "fault/{}/ws{}/s{}",
+                case.fault, case.wind_speed_mps, case.seed
+            );
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(scenario::stream_seed(
+                prep.study.base.study.seed,
+                &label,
+            ));
+            let jitter = duration_jitter_s * (2.0 * rng.random::<f64>() - 1.0);
+            input.dip_start_step = step(*start_s);
+            input.dip_end_step = step(start_s + duration_s + jitter);
+            input.dip_voltage = *remaining_voltage;
+        }
+        scenario::Fault::Disconnection { at_s } => input.disconnect_step = step(*at_s),
+        scenario::Fault::EmergencyStop {
+            disconnect_s,
+            brake_start_s,
+            brake_full_s,
+            pitch_rate_degps,
+        } => {
+            input.disconnect_step = step(*disconnect_s);
+            input.estop_step = step(*brake_start_s);
+            input.brake_ramp_steps = step(brake_full_s - brake_start_s).max(1);
+            input.feather_rate_radps = pitch_rate_degps.to_radians();
+        }
+        scenario::Fault::StartUp {
+            connect_s,
+            connect_ramp_s,
+            initial_rotor_speed_rpm,
+        } => {
+            input.connect_step = step(*connect_s);
+            input.connect_ramp_steps = step(*connect_ramp_s);
+            input.rotor_speed_radps = initial_rotor_speed_rpm * std::f64::consts::PI / 30.0;
+            input.generator_torque_nm = 0.0;
+            input.pitch_rad = v.model.program.controller.pitch_min_rad;
+            input.pitch_integral = 0.0;
+            psi.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+}
+
+/// Progress of a run, shared by the worker threads: lane-steps and cases done, shown on a bar.
+pub struct Progress {
+    lane_steps: AtomicU64,
+    cases_done: AtomicU64,
+    total_cases: u64,
+    time_step_s: f64,
+    started: Instant,
+    pub(super) bar: ProgressBar,
+    /// Test hook `DRIVELANES_FAULT_KILL=steps:N`: SIGKILL once N lane steps are solved.
+    kill_at_steps: Option<u64>,
+}
+
+impl Progress {
+    pub fn new(bar: ProgressBar, total_cases: u64, time_step_s: f64) -> Self {
+        Progress {
+            lane_steps: AtomicU64::new(0),
+            cases_done: AtomicU64::new(0),
+            total_cases,
+            time_step_s,
+            started: Instant::now(),
+            bar,
+            kill_at_steps: std::env::var("DRIVELANES_FAULT_KILL")
+                .ok()
+                .and_then(|v| v.strip_prefix("steps:").and_then(|n| n.parse().ok())),
+        }
+    }
+    pub fn hidden() -> Self {
+        Self::new(ProgressBar::hidden(), 0, 0.0)
+    }
+    pub fn lane_steps(&self) -> u64 {
+        self.lane_steps.load(Ordering::Relaxed)
+    }
+    pub(super) fn advance(&self, steps: u64, case_finished: bool) {
+        let done = self.lane_steps.fetch_add(steps, Ordering::Relaxed) + steps;
+        let cases = self
+            .cases_done
+            .fetch_add(u64::from(case_finished), Ordering::Relaxed)
+            + u64::from(case_finished);
+        if self.kill_at_steps.is_some_and(|n| done >= n) {
+            sigkill_self();
+        }
+        if self.bar.is_hidden() {
+            return;
+        }
+        self.bar.set_position(done);
+        let el = self.started.elapsed().as_secs_f64().max(1e-9);
+        self.bar.set_message(format!(
+            "{cases}/{} cases, {:.2} simulated s per wall s",
+            self.total_cases,
+            done as f64 * self.time_step_s / el
+        ));
+    }
+}
+
+struct Collect<'a> {
+    results: Vec<Mutex<LaneResult>>,
+    progress: &'a Progress,
+    steps: u64,
+}
+
+impl Sink for Collect<'_> {
+    fn absorb(&self, lane: usize, p: &ChunkPartial) {
+        self.results[lane]
+            .lock()
+            .expect("no panics while merging")
+            .absorb(p);
+        self.progress
+            .advance(p.steps as u64, p.first_step + p.steps as u64 == self.steps);
+    }
+}
+
+/// Where a batch's lanes run.
+#[derive(Clone, Copy)]
+pub enum Engine<'a> {
+    Cpu,
+    Gpu(&'a Gpu),
+}
+
+impl Engine<'_> {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Engine::Cpu => "cpu",
+            Engine::Gpu(_) => "gpu",
+        }
+    }
+}
+
+/// Solves lanes of one variant on the CPU and returns their merged results.
+pub fn solve_lanes(
+    prep: &Prepared,
+    v: &VariantModel,
+    setups: &[LaneSetup],
+    series: &[bool],
+    precision: Precision,
+    progress: &Progress,
+) -> Vec<LaneResult> {
+    solve_lanes_on(prep, v, setups, series, precision, progress, Engine::Cpu)
+        .expect("the CPU backend reports no device errors")
+}
+
+/// Solves lanes of one variant on either backend; an error is the device's, and the lanes'
+/// results are then incomplete.
+pub fn solve_lanes_on(
+    prep: &Prepared,
+    v: &VariantModel,
+    setups: &[LaneSetup],
+    series: &[bool],
+    precision: Precision,
+    progress: &Progress,
+    engine: Engine,
+) -> std::result::Result<Vec<LaneResult>, String> {
+    let n_dof = v.model.program.dofs.len();
+    let inputs: Vec<LaneInput> = setups.iter().map(|s| s.input).collect();
+    let psi: Vec<f64> = setups.iter().flat_map(|s| s.psi.iter().copied()).collect();
+    debug_assert_eq!(psi.len(), n_dof * setups.len());
+    let excitation: Vec<f64> = setups
+        .iter()
+        .flat_map(|s| s.excitation.iter().copied())
+        .collect();
+    let lanes = Lanes {
+        inputs: &inputs,
+        initial_psi: &psi,
+        excitation: &excitation,
+        wind_samples: prep.wind_samples,
+        series,
+    };
+    let sink = Collect {
+        results: (0..setups.len())
+            .map(|_| Mutex::new(LaneResult::with_rainflow(v.rainflow.len())))
+            .collect(),
+        progress,
+        steps: prep.plan.steps,
+    };
+    let plan = prep.plan_for(v);
+    match engine {
+        Engine::Cpu => solve::cpu::run_batch(&v.model.program, &lanes, &plan, precision, &sink),
+        Engine::Gpu(gpu) => gpu.run_batch(&v.model.program, &lanes, &plan, precision, &sink)?,
+    }
+    Ok(sink
+        .results
+        .into_iter()
+        .map(|m| m.into_inner().expect("no panics while merging"))
+        .collect())
+}
+
+/// The backend a run starts on, its precision, and what to tell the user about the choice.
+pub(super) fn backend_choice(opts: &RunOptions) -> Result<(Option<Gpu>, Precision, Vec<String>)> {
+    let cpu = |notices| Ok((None, opts.precision.unwrap_or(Precision::F64), notices));
+    match opts.backend {
+        Backend::Cpu => cpu(vec![]),
+        Backend::Gpu => {
+            let g = gpu::open(opts.adapter.as_deref()).map_err(|e| {
+                Error::Backend(format!("--backend gpu: {e}; or run with --backend cpu"))
+            })?;
+            let precision = opts.precision.unwrap_or(g.record.default_precision());
+            if precision == Precision::F64 && !g.has_f64() {
+                return Err(Error::Backend(format!("--backend gpu --precision f64: {} has no SHADER_F64; use --precision f32, or --backend cpu for f64", g.record.describe())));
+            }
+            let n = format!(
+                "running on the GPU {} in {}",
+                g.record.describe(),
+                precision.name()
+            );
+            Ok((Some(g), precision, vec![n]))
+        }
+        Backend::Auto => match gpu::open(opts.adapter.as_deref()) {
+            Err(e) => cpu(vec![format!("backend auto: {e}; running on the CPU")]),
+            Ok(g) => {
+                let precision = opts.precision.unwrap_or(g.record.default_precision());
+                if precision == Precision::F64 && !g.has_f64() {
+                    return cpu(vec![format!("backend auto: {} has no SHADER_F64 for --precision f64; running on the CPU", g.record.describe())]);
+                }
+                let n = format!(
+                    "backend auto: running on the GPU {} in {}",
+                    g.record.describe(),
+                    precision.name()
+                );
+                Ok((Some(g), precision, vec![n]))
+            }
+        },
+    }
+}
+
+/// What became of one case of a batch.
+pub(super) enum Outcome {
+    Solved(Box<LaneResult>),
+    Failed(String),
+}
+
+/// Solves one batch: its cases grouped by variant (one program each), the groups solved side by
+/// side so that small groups still fill every thread, a panic in one group failing only its cases.
+pub(super) fn solve_batch(
+    excitation_s: &mut f64,
+    prep: &Prepared,
+    batch: &[Case],
+    pool: &rayon::ThreadPool,
+    precision: Precision,
+    progress: &Progress,
+    engine: Engine,
+) -> std::result::Result<Vec<Outcome>, String> {
+    let mut outcomes: Vec<Option<Outcome>> = (0..batch.len()).map(|_| None).collect();
+    let mut groups: Vec<(&VariantModel, Vec<usize>, Vec<LaneSetup>)> = Vec::new();
+    let t0 = Instant::now();
+    for v in &prep.variants {
+        let mut idx = Vec::new();
+        let mut setups = Vec::new();
+        let members: Vec<(usize, &Case)> = batch
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| *c.variant == *v.name)
+            .collect();
+        // Each case's excitation depends only on the case, so the cases are set up in parallel.
+        let prepared: Vec<std::result::Result<LaneSetup, String>> = pool.install(|| {
+            members
+                .par_iter()
+                .map(|(_, case)| lane_setup(prep, v, case))
+                .collect()
+        });
+        for ((i, _), setup) in members.into_iter().zip(prepared) {
+            match setup {
+                Ok(s) => {
+                    idx.push(i);
+                    setups.push(s);
+                }
+                Err(why) => {
+                    progress.advance(prep.plan.steps, true);
+                    outcomes[i] = Some(Outcome::Failed(why));
+                }
+            }
+        }
+        if !setups.is_empty() {
+            groups.push((v, idx, setups));
+        }
+    }
+    *excitation_s += t0.elapsed().as_secs_f64();
+    let solve_group = |(v, idx, setups): &(&VariantModel, Vec<usize>, Vec<LaneSetup>)| {
+        let flags: Vec<bool> = idx
+            .iter()
+            .map(|&i| prep.series.matches(&batch[i]))
+            .collect();
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            solve_lanes_on(prep, v, setups, &flags, precision, progress, engine)
+        }))
+        .map_err(|e| {
+            let why = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown".into());
+            format!("backend error: {why}")
+        })
+    };
+    let solved: Vec<std::result::Result<Vec<LaneResult>, String>> = match engine {
+        // Variant groups side by side so that small groups still fill every thread.
+        Engine::Cpu => pool.install(|| {
+            groups
+                .par_iter()
+                .map(|g| {
+                    solve_group(g).map(|r| r.expect("the CPU backend reports no device errors"))
+                })
+                .collect()
+        }),
+        // One device: groups one after another, each as wide as it is.
+        Engine::Gpu(_) => {
+            let mut solved = Vec::new();
+            for g in &groups {
+                // A panic inside the device's host code counts as the device failing: the
+                // batch is not written, and `auto` reruns it on the CPU.
+                match pool.install(|| solve_group(g)) {
+                    Ok(Ok(r)) => solved.push(Ok(r)),
+                    Ok(Err(why)) | Err(why) => return Err(why),
+                }
+            }
+            solved
+        }
+    };
+    for ((_, idx, _), result) in groups.iter().zip(solved) {
+        match result {
+            Ok(results) => {
+                for (&i, r) in idx.iter().zip(results) {
+                    outcomes[i] = Some(Outcome::Solved(Box::new(r)));
+                }
+            }
+            Err(why) => {
+                for &i in idx {
+                    outcomes[i] = Some(Outcome::Failed(why.clone()));
+                }
+            }
+        }
+    }
+    Ok(outcomes
+        .into_iter()
+        .map(|o| o.expect("every case has an outcome"))
+        .collect())
+}
+
+/// Lanes per GPU batch: as many as the device holds for every variant, but no more than the study
+/// has cases.
+pub(super) fn gpu_batch_lanes(g: &Gpu, prep: &Prepared, precision: Precision) -> usize {
+    let fits = prep
+        .variants
+        .iter()
+        .map(|v| g.max_batch_lanes(&v.model.program, &prep.plan, prep.wind_samples, precision))
+        .min()
+        .unwrap_or(1);
+    let asked = match prep.study.base.run.gpu_batch_lanes {
+        0 => usize::MAX,
+        n => n as usize,
+    };
+    fits.min(asked).min(prep.cases.len()).max(1)
+}
+
+pub(super) fn engine_name_of(adapter: &Option<AdapterRecord>) -> &'static str {
+    if adapter.is_some() {
+        "gpu"
+    } else {
+        "cpu"
+    }
+}
+
+/// Solves the given cases of one variant without writing anything: the library entry point for
+/// tools and tests that want results in memory.
+pub fn solve_cases(
+    prep: &Prepared,
+    variant: &str,
+    cases: &[Case],
+    series: bool,
+    precision: Precision,
+) -> Result<Vec<LaneResult>> {
+    solve_cases_on(prep, variant, cases, series, precision, Engine::Cpu)
+}
+
+/// `solve_cases` on a chosen backend.
+pub fn solve_cases_on(
+    prep: &Prepared,
+    variant: &str,
+    cases: &[Case],
+    series: bool,
+    precision: Precision,
+    engine: Engine,
+) -> Result<Vec<LaneResult>> {
+    let v = prep
+        .variants
+        .iter()
+        .find(|v| v.name == variant)
+        .ok_or_else(|| Error::Usage(format!("no variant `{variant}` in the study")))?;
+    let setups = cases
+        .iter()
+        .map(|c| {
+            lane_setup(prep, v, c).map_err(|why| Error::Usage(format!("case {}: {why}", c.id)))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let flags = vec![series; setups.len()];
+    let progress = Progress::hidden();
+    solve_lanes_on(prep, v, &setups, &flags, precision, &progress, engine).map_err(Error::Backend)
+}

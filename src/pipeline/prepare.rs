@@ -1,0 +1,409 @@
+//! Preparing a study: load and validate it, assemble each variant, refuse what the assembled
+//! models reveal (a step above their stability limit, channels or gears they do not have),
+//! select the cases and derive the run's plan in steps.
+
+use crate::error::{Error, InputError, Result};
+use crate::excitation::aero::AeroSurface;
+use crate::excitation::decoupled;
+use crate::fatigue::lifetime::LifetimeSettings;
+use crate::model::{self, modal, Assembled};
+use crate::scenario::{self, Aero, Case, CaseFilter, LoadedStudy, Study, WindModel};
+use crate::solve::Plan;
+
+/// One variant's complete study and its assembled model.
+pub struct VariantModel {
+    pub name: String,
+    pub study: Study,
+    pub model: Assembled,
+    /// Largest stable RK4 step and highest natural frequency of the linearised model.
+    pub max_step_s: f64,
+    pub max_frequency_hz: f64,
+    /// The shaft channels rainflow-counted per case, with their Wöhler exponents.
+    pub rainflow: Vec<(usize, f64)>,
+}
+
+/// A study ready to run: validated, assembled, its cases selected.
+pub struct Prepared {
+    pub study: LoadedStudy,
+    /// The series files of a decoupled (`file`) wind model; seed s drives case s from the s-th.
+    pub series_files: Vec<std::path::PathBuf>,
+    pub variants: Vec<VariantModel>,
+    pub cases: Vec<Case>,
+    pub series: CaseFilter,
+    pub plan: Plan,
+    pub wind_samples: usize,
+}
+
+fn aero_surface(loaded: &LoadedStudy, s: &Study) -> Result<AeroSurface> {
+    match &s.turbine.aero {
+        Aero::CqTable { file } => {
+            let text = loaded.read_data(file, "turbine.aero.file")?;
+            AeroSurface::parse_rosco(&text, file)
+        }
+        Aero::Heier { tsr_scale } => Ok(AeroSurface::heier(*tsr_scale)),
+    }
+}
+
+fn steps_of(span: f64, dt: f64) -> u64 {
+    (span / dt).round() as u64
+}
+
+/// Everything that can be refused is refused here, before any output exists.
+pub fn prepare(
+    scenario: Option<&str>,
+    overrides: &[(String, String)],
+    cases: Option<&str>,
+    series: Option<&str>,
+) -> Result<Prepared> {
+    let study = scenario::load(scenario, overrides)?;
+    prepare_loaded(study, cases, series)
+}
+
+pub fn prepare_loaded(
+    study: LoadedStudy,
+    cases: Option<&str>,
+    series: Option<&str>,
+) -> Result<Prepared> {
+    let mut variants = Vec::new();
+    for (name, s) in &study.variants {
+        variants.push(assemble_variant(&study, name, s)?);
+    }
+    check_series_channels(&study, &variants)?;
+    let (selected, series) = select_cases(&study, cases, series)?;
+    let plan = plan_of(&study.base);
+    let wind_samples = (plan.steps / plan.steps_per_wind_sample as u64) as usize + 2;
+    let series_files = decoupled_files(&study, wind_samples)?;
+    apply_file_drive(&study.base.wind.model, &mut variants);
+    Ok(Prepared {
+        series_files,
+        study,
+        variants,
+        cases: selected,
+        series,
+        plan,
+        wind_samples,
+    })
+}
+
+/// One variant assembled, and refused where its model says the study cannot run it: a time
+/// step above its stability limit, a rainflow channel or a rated gear it does not have.
+fn assemble_variant(study: &LoadedStudy, name: &str, s: &Study) -> Result<VariantModel> {
+    let aero = aero_surface(study, s)?;
+    let model = model::assemble(s, &aero).map_err(|e| match e {
+        Error::Model(m) => Error::Model(format!("{m} (variant `{name}`)")),
+        other => other,
+    })?;
+    let (max_step_s, max_frequency_hz) = modal::max_stable_step(&model.program);
+    let dt = s.study.time_step_s;
+    if dt > max_step_s {
+        return Err(study
+            .error_at("study.time_step_s", format!("{dt} s is above the RK4 stability limit of variant `{name}`, whose highest natural frequency is {max_frequency_hz:.1} Hz"))
+            .help(format!("the largest stable step is {max_step_s:.4e} s; choose one that also divides the wind sample period"))
+            .into());
+    }
+    let mut rainflow = vec![];
+    for (i, sh) in s.fatigue.shafts.iter().enumerate() {
+        match model.channel_index(&sh.channel) {
+            Some(c) => rainflow.push((c, sh.wohler_exponent)),
+            None => {
+                let names: Vec<&str> = model.channels.iter().map(|c| c.name.as_str()).collect();
+                let mut e = study.error_at(
+                    &format!("fatigue.shafts[{i}].channel"),
+                    format!("variant `{name}` has no channel `{}`", sh.channel),
+                );
+                e = match crate::error::nearest(&sh.channel, names.iter().copied()) {
+                    Some(n) => e.help(format!("did you mean `{n}`?")),
+                    None => e.help(format!("channels: {}", names.join(", "))),
+                };
+                return Err(e.into());
+            }
+        }
+    }
+    let gear_names: Vec<&str> = model
+        .gearings
+        .iter()
+        .flat_map(|g| g.gears.iter().map(|x| x.name.as_str()))
+        .collect();
+    if let Some(unknown) = s
+        .fatigue
+        .gears
+        .keys()
+        .find(|k| !gear_names.contains(&k.as_str()))
+    {
+        let mut e = study.error_at(
+            &format!("fatigue.gears.{unknown}"),
+            format!("variant `{name}` has no rated gear `{unknown}`"),
+        );
+        e = match crate::error::nearest(unknown, gear_names.iter().copied()) {
+            Some(n) => e.help(format!(
+                "did you mean `{n}`? (gears of stages with a face_width_m are rated)"
+            )),
+            None => e.help(format!("rated gears: {}", gear_names.join(", "))),
+        };
+        return Err(e.into());
+    }
+    Ok(VariantModel {
+        name: name.to_string(),
+        study: s.clone(),
+        model,
+        max_step_s,
+        max_frequency_hz,
+        rainflow,
+    })
+}
+
+/// The series and spectra channels the study names must exist in every variant; and the
+/// spectrum segment must be a usable length.
+fn check_series_channels(study: &LoadedStudy, variants: &[VariantModel]) -> Result<()> {
+    if !(study.base.series.spectrum_segment_s.is_finite()
+        && study.base.series.spectrum_segment_s > 0.0)
+    {
+        return Err(study
+            .error_at(
+                "series.spectrum_segment_s",
+                format!(
+                    "{} s is not a usable segment length",
+                    study.base.series.spectrum_segment_s
+                ),
+            )
+            .help("a positive number of seconds; the spectrum's bin width is its inverse")
+            .into());
+    }
+    for (key, name) in study
+        .base
+        .series
+        .channels
+        .iter()
+        .map(|n| ("series.channels", n))
+        .chain(
+            study
+                .base
+                .series
+                .spectra
+                .iter()
+                .map(|n| ("series.spectra", n)),
+        )
+    {
+        if let Some(v) = variants
+            .iter()
+            .find(|v| v.model.channel_index(name).is_none())
+        {
+            let names: Vec<&str> = v.model.channels.iter().map(|c| c.name.as_str()).collect();
+            let mut e =
+                study.error_at(key, format!("variant `{}` has no channel `{name}`", v.name));
+            e = match crate::error::nearest(name, names.iter().copied()) {
+                Some(n) => e.help(format!("did you mean `{n}`?")),
+                None => e.help(format!("channels: {}", names.join(", "))),
+            };
+            return Err(e.into());
+        }
+    }
+    Ok(())
+}
+
+/// The cases `--cases` selects (all by default) and the filter of those `--series` writes.
+fn select_cases(
+    study: &LoadedStudy,
+    cases: Option<&str>,
+    series: Option<&str>,
+) -> Result<(Vec<Case>, CaseFilter)> {
+    let all = scenario::expand_cases(study);
+    let filter = match cases {
+        Some(f) => CaseFilter::parse(f, "--cases")?,
+        None => CaseFilter::all(),
+    };
+    filter.check_against(&all, "--cases")?;
+    let mut selected: Vec<Case> = all.into_iter().filter(|c| filter.matches(c)).collect();
+    // The filter reuses the matrix's allocation; a study holds its cases to the end.
+    selected.shrink_to_fit();
+    if selected.is_empty() {
+        return Err(InputError::new("--cases", "the filter selects no case")
+            .help("use `drivelanes check SCENARIO` to list the case ids")
+            .into());
+    }
+    let series = match series {
+        Some(f) => CaseFilter::parse(f, "--series")?,
+        None => CaseFilter::none(),
+    };
+    series.check_against(&selected, "--series")?;
+    Ok((selected, series))
+}
+
+/// The run's plan in steps: duration, transient, series window and decimation, chunking (a
+/// whole number of series blocks), wind samples and rainflow decimation.
+fn plan_of(b: &Study) -> Plan {
+    let dt = b.study.time_step_s;
+    let steps = steps_of(b.study.duration_s, dt);
+    let series_every = if b.series.sample_rate_hz > 0.0 {
+        steps_of(1.0 / b.series.sample_rate_hz, dt).max(1) as u32
+    } else {
+        1
+    };
+    let chunk_steps = b.run.chunk_steps.div_ceil(series_every) * series_every;
+    let sps = steps_of(1.0 / b.wind.sample_rate_hz, dt) as u32;
+    Plan {
+        steps,
+        chunk_steps,
+        stats_from_step: steps_of(b.study.transient_s, dt),
+        series_every,
+        series_from_step: steps_of(b.series.start_s.unwrap_or(b.study.transient_s), dt),
+        series_to_step: steps_of(b.series.end_s.unwrap_or(b.study.duration_s), dt),
+        steps_per_wind_sample: sps,
+        rainflow_channels: vec![],
+        rainflow_every: b
+            .fatigue
+            .rainflow_sample_rate_hz
+            .map_or(1, |rate| steps_of(1.0 / rate, dt).max(1)) as u32,
+    }
+}
+
+/// A decoupled (`file`) wind model drives the rotor, the generator or both from the file's
+/// channels instead of the aerodynamics and the controller.
+fn apply_file_drive(model: &WindModel, variants: &mut [VariantModel]) {
+    if let WindModel::File {
+        drive,
+        generator_torque_channel,
+        generator_speed_channel,
+        speed_tracking,
+        ..
+    } = model
+    {
+        for v in variants.iter_mut() {
+            if *drive == scenario::FileDrive::Torque {
+                v.model.program.header.aero_model = crate::program::AERO_INPUT;
+            }
+            let h = &mut v.model.program.header;
+            h.generator_from_input = u32::from(generator_torque_channel.is_some());
+            if generator_speed_channel.is_some() {
+                h.generator_from_input = 2;
+                let c = &mut v.model.program.controller;
+                c.track_kp = speed_tracking.kp_nms_per_rad;
+                c.track_ki = speed_tracking.ki_nm_per_rad;
+                c.track_kd = speed_tracking.kd_nms2_per_rad;
+                c.track_filter_alpha =
+                    (-c.sample_period_s * std::f64::consts::TAU * speed_tracking.filter_corner_hz)
+                        .exp();
+            }
+        }
+    }
+}
+
+/// The decoupled model's files, each read once here so that a missing channel, a unit drivelanes
+/// cannot convert or a file too short is refused before anything runs.
+fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::path::PathBuf>> {
+    let WindModel::File {
+        path,
+        drive,
+        generator_torque_channel,
+        generator_speed_channel,
+        ..
+    } = &study.base.wind.model
+    else {
+        return Ok(vec![]);
+    };
+    if generator_speed_channel.is_some() {
+        if generator_torque_channel.is_some() {
+            return Err(study
+                .error_at(
+                    "wind.model.generator_speed_channel",
+                    "the generator cannot follow both a torque and a speed from the file",
+                )
+                .help("give generator_torque_channel or generator_speed_channel")
+                .into());
+        }
+        if *drive != scenario::FileDrive::Torque {
+            return Err(study
+                .error_at(
+                    "wind.model.generator_speed_channel",
+                    "speed tracking replaces the baseline controller, whose pitch loop a wind-driven rotor needs",
+                )
+                .help("use it with drive = \"torque\" (the file's rotor torque drives the rotor)")
+                .into());
+        }
+    }
+    let full = match &study.origin {
+        scenario::Origin::File(p) => p.parent().unwrap_or(std::path::Path::new(".")).join(path),
+        scenario::Origin::Embedded(_) => std::path::PathBuf::from(path),
+    };
+    let files = decoupled::series_files(&full).map_err(|e| match e {
+        Error::Input(mut ie) => {
+            ie.key = Some("wind.model.path".into());
+            Error::Input(ie)
+        }
+        other => other,
+    })?;
+    let seeds = study.base.matrix.seed_axis();
+    if let Some(bad) = seeds.iter().find(|&&s| s == 0 || s as usize > files.len()) {
+        return Err(study
+            .error_at(
+                "matrix.seeds",
+                format!(
+                    "seed {bad} has no file: the decoupled model numbers its {} file(s) 1 to {}",
+                    files.len(),
+                    files.len()
+                ),
+            )
+            .help("seeds select files in name order")
+            .into());
+    }
+    let dt = 1.0 / study.base.wind.sample_rate_hz;
+    let ch = decoupled::FileChannels::of(&study.base.wind.model).expect("a file wind model");
+    for s in &seeds {
+        decoupled::excitation_from_file(&files[*s as usize - 1], &ch, 0.0, dt, wind_samples)?;
+    }
+    Ok(files)
+}
+
+impl Prepared {
+    /// The plan of one variant's lanes: the study's, with that variant's rainflow channels.
+    pub fn plan_for(&self, v: &VariantModel) -> Plan {
+        Plan {
+            rainflow_channels: v.rainflow.iter().map(|(c, _)| *c as u32).collect(),
+            ..self.plan.clone()
+        }
+    }
+
+    pub fn variant(&self, name: &str) -> &VariantModel {
+        self.variants
+            .iter()
+            .find(|v| v.name == name)
+            .expect("cases name the study's variants")
+    }
+}
+
+/// The lifetime weighting of a study: its design life, availability and record length.
+pub fn lifetime_settings(prep: &Prepared) -> LifetimeSettings {
+    let b = &prep.study.base;
+    LifetimeSettings {
+        design_life_years: b.fatigue.design_life_years,
+        availability: b.fatigue.availability,
+        record_s: b.study.duration_s - b.study.transient_s,
+    }
+}
+
+/// The cases of shard `index` (1-based) of `count`: a longest-processing-time partition by each
+/// case's cost (its variant's state count; every case has the same steps), cases taken in
+/// (cost, id) order and each given to the least loaded part, the lower number on ties. It depends
+/// on the study and the count only.
+pub fn shard_cases(prep: &Prepared, index: u32, count: u32) -> Vec<Case> {
+    let cost = |c: &Case| prep.variant(&c.variant).model.program.n_state() as u64;
+    let mut order: Vec<&Case> = prep.cases.iter().collect();
+    order.sort_by(|a, b| cost(b).cmp(&cost(a)).then(a.id.cmp(&b.id)));
+    let mut load = vec![0u64; count as usize];
+    let mut mine = std::collections::BTreeSet::new();
+    for c in order {
+        let k = (0..load.len())
+            .min_by_key(|&k| (load[k], k))
+            .expect("at least one part");
+        load[k] += cost(c);
+        if k + 1 == index as usize {
+            mine.insert(c.id.clone());
+        }
+    }
+    // In the study's own case order.
+    prep.cases
+        .iter()
+        .filter(|c| mine.contains(&c.id))
+        .cloned()
+        .collect()
+}

@@ -1,0 +1,100 @@
+//! What a run reports when it ends: its counts and lifetime tables, and the closing table of the
+//! HSS mesh force per variant and design against the baseline design.
+
+use super::Prepared;
+use crate::fatigue::lifetime::LifetimeTables;
+use crate::output::manifest::CaseCounts;
+use std::path::PathBuf;
+
+/// One line of the closing table.
+#[derive(Debug, Clone)]
+pub struct SummaryRow {
+    pub variant: String,
+    pub design: String,
+    pub cases: usize,
+    pub mean_n: f64,
+    pub std_n: f64,
+    pub mean_change_pct: f64,
+    pub std_change_pct: f64,
+}
+
+pub struct RunSummary {
+    pub out_dir: PathBuf,
+    pub counts: CaseCounts,
+    pub wall_s: f64,
+    pub lane_steps: u64,
+    pub rows: Vec<SummaryRow>,
+    pub baseline: String,
+    pub notices: Vec<String>,
+    pub lifetime: LifetimeTables,
+    /// `--resume` found the run complete and did nothing.
+    pub already_complete: bool,
+}
+
+impl RunSummary {
+    /// What `--resume` of a complete run says: nothing done.
+    pub(super) fn already_complete(out_dir: PathBuf, total: usize, wall_s: f64) -> Self {
+        RunSummary {
+            out_dir,
+            counts: CaseCounts {
+                total,
+                ..Default::default()
+            },
+            wall_s,
+            lane_steps: 0,
+            rows: vec![],
+            baseline: String::new(),
+            notices: vec!["the run is already complete; nothing to resume".into()],
+            lifetime: LifetimeTables::default(),
+            already_complete: true,
+        }
+    }
+}
+
+/// Per (variant, design): solved cases and the sums of their HSS mesh force's mean and standard
+/// deviation, N, added in case order.
+#[derive(Default)]
+pub(super) struct HssForce(std::collections::BTreeMap<(String, String), (usize, f64, f64)>);
+
+impl HssForce {
+    pub(super) fn add(&mut self, records: &[(String, String, f64, f64)]) {
+        for (v, d, mean, std) in records {
+            let e = self.0.entry((v.clone(), d.clone())).or_default();
+            e.0 += 1;
+            e.1 += mean;
+            e.2 += std;
+        }
+    }
+    /// Mean over cases of the mean and of the standard deviation.
+    fn average(&self, variant: &str, design: &str) -> Option<(usize, f64, f64)> {
+        self.0
+            .get(&(variant.to_string(), design.to_string()))
+            .map(|&(n, m, s)| (n, m / n as f64, s / n as f64))
+    }
+}
+
+/// Per variant and design: the mean over cases of the HSS mesh force's mean and standard
+/// deviation, and their change against the baseline design over the same cases.
+pub(super) fn summarise(hss: &HssForce, baseline: &str, prep: &Prepared) -> Vec<SummaryRow> {
+    let mut rows = Vec::new();
+    for v in &prep.variants {
+        for d in &prep.study.base.matrix.designs {
+            let Some((cases, mean, std)) = hss.average(&v.name, d) else {
+                continue;
+            };
+            let (bm, bs) = hss
+                .average(&v.name, baseline)
+                .map_or((f64::NAN, f64::NAN), |(_, m, s)| (m, s));
+            rows.push(SummaryRow {
+                variant: v.name.clone(),
+                design: d.clone(),
+                cases,
+                mean_n: mean,
+                std_n: std,
+                mean_change_pct: 100.0 * (mean / bm - 1.0),
+                std_change_pct: 100.0 * (std / bs - 1.0),
+            });
+        }
+    }
+    rows
+}

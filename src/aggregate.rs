@@ -4,6 +4,7 @@
 use crate::error::{Error, Result};
 use crate::fatigue::assess::DamageRow;
 use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeSettings, LifetimeTables};
+use crate::output::manifest;
 use crate::output::read::{number, read_table, text};
 use crate::output::tables;
 use std::collections::HashMap;
@@ -43,21 +44,20 @@ pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
     parts.sort();
     let mut count = None;
     for (i, p) in &parts {
-        let m = p.join("manifest.json");
-        let text = std::fs::read_to_string(&m).map_err(|_| {
-            Error::Usage(format!(
-                "aggregate: part {i} has no manifest ({}): it did not finish; rerun it",
-                m.display()
-            ))
-        })?;
-        let v: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| Error::Usage(format!("aggregate: {}: {e}", m.display())))?;
-        let n = v["shard"]["count"].as_u64().ok_or_else(|| {
+        let m = manifest::read(p)
+            .map_err(|e| Error::Usage(format!("aggregate: {e}")))?
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "aggregate: part {i} has no manifest ({}): it did not finish; rerun it",
+                    p.join("manifest.json").display()
+                ))
+            })?;
+        let n = m.shard.map(|s| s.count).ok_or_else(|| {
             Error::Usage(format!(
                 "aggregate: {} is not a shard's manifest",
-                m.display()
+                p.join("manifest.json").display()
             ))
-        })? as u32;
+        })?;
         match count {
             None => count = Some(n),
             Some(c) if c != n => {
@@ -68,7 +68,7 @@ pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
             }
             _ => {}
         }
-        let status = v["status"].as_str().unwrap_or("");
+        let status = &m.status;
         if !status.starts_with("complete") {
             return Err(Error::Usage(format!(
                 "aggregate: part {i} did not complete ({status}); rerun it"

@@ -1,10 +1,11 @@
-//! manifest.json: what ran, with what, how long, and what came out.
+//! manifest.json: what ran, with what, how long, and what came out; written and read here
+//! alone, through one struct, so that the run, `--resume`, `aggregate` and the report agree on it.
 
 use crate::error::{Error, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-#[derive(Debug, Clone, Serialize, Default)]
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
 pub struct CaseCounts {
     pub total: usize,
     pub ok: usize,
@@ -12,7 +13,10 @@ pub struct CaseCounts {
     pub failed: usize,
 }
 
-#[derive(Debug, Clone, Serialize)]
+/// The file's keys in the order they are written. Read back, a key the file lacks takes its
+/// default (an older drivelanes, or a field added since).
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
+#[serde(default)]
 pub struct Manifest {
     pub tool: String,
     pub version: String,
@@ -25,7 +29,9 @@ pub struct Manifest {
     pub command: Vec<String>,
     /// `cpu`, `gpu`, or `gpu, then cpu` when a GPU failure moved the rest of a run to the CPU.
     pub backend: String,
-    /// The GPU adapter the run opened, if any.
+    /// The GPU adapter the run opened, if any. Written only: the record belongs to the GPU
+    /// backend, and what reads a manifest back does not need it.
+    #[serde(skip_deserializing)]
     pub adapter: Option<crate::solve::gpu::AdapterRecord>,
     /// What the run said about its backend: the choice made, and any fallback.
     pub notices: Vec<String>,
@@ -55,7 +61,7 @@ pub struct Manifest {
 }
 
 /// How a run with a confidence target ended.
-#[derive(Debug, Clone, Serialize, PartialEq)]
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct TargetCi {
     /// The target width of every headline change's paired 95 % interval, percentage points.
     pub target_pct: f64,
@@ -86,7 +92,7 @@ impl TargetCi {
     }
 }
 
-#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
 pub struct Shard {
     pub index: u32,
     pub count: u32,
@@ -99,4 +105,42 @@ pub fn write(dir: &Path, m: &Manifest) -> Result<()> {
     std::fs::write(&tmp, text + "\n").map_err(|e| Error::output(&tmp, e))?;
     std::fs::rename(&tmp, dir.join("manifest.json"))
         .map_err(|e| Error::output(dir.join("manifest.json"), e))
+}
+
+/// The manifest of run folder `dir`: None when it has none, an error naming the file when it
+/// is not a manifest.
+pub fn read(dir: &Path) -> std::result::Result<Option<Manifest>, String> {
+    let path = dir.join("manifest.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(None);
+    };
+    serde_json::from_str(&text)
+        .map(Some)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_written_manifest_reads_back_as_written() {
+        let dir = std::env::temp_dir().join(format!("drivelanes-manifest-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let m = Manifest {
+            study: "s".into(),
+            status: "complete".into(),
+            shard: Some(Shard { index: 2, count: 3 }),
+            files: vec!["cases.parquet".into(), "manifest.json".into()],
+            ..Default::default()
+        };
+        write(&dir, &m).unwrap();
+        let back = read(&dir).unwrap().expect("a manifest");
+        assert_eq!(
+            serde_json::to_string_pretty(&back).unwrap(),
+            serde_json::to_string_pretty(&m).unwrap()
+        );
+        assert!(read(&dir.join("nothing")).unwrap().is_none());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

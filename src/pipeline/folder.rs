@@ -8,7 +8,7 @@ use super::{Prepared, RunOptions};
 use crate::error::{Error, Result};
 use crate::fatigue::lifetime::LifetimeTables;
 use crate::output::journal::{BatchRecord, Journal};
-use crate::output::manifest::CaseCounts;
+use crate::output::manifest::{self, CaseCounts};
 use crate::output::table::Kind;
 use crate::output::{tables, utc_now, Column, TableWriter};
 use crate::solve::Precision;
@@ -131,46 +131,42 @@ pub(super) fn resumable(
     selection: &str,
     precision: Precision,
 ) -> Result<Previous> {
-    let m = out.join("manifest.json");
     let journal = out.join(crate::output::journal::JOURNAL_DIR);
-    let Ok(text) = std::fs::read_to_string(&m) else {
+    let Some(m) = manifest::read(out).map_err(|e| Error::Usage(format!("--resume: {e}")))? else {
         if journal.exists() {
             return Err(Error::Usage(format!("--resume: {} has batches but no manifest.json; it was not written by this drivelanes, or was damaged; run again with --overwrite", out.display())));
         }
         return Ok(Previous::Nothing);
     };
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| Error::Usage(format!("--resume: {}: {e}", m.display())))?;
-    let field = |k: &str| v[k].as_str().unwrap_or("").to_string();
     let short = |h: &str| h[..h.len().min(12)].to_string();
-    if field("scenario_sha256") != prep.study.hash {
+    if m.scenario_sha256 != prep.study.hash {
         return Err(Error::Usage(format!(
             "--resume: {} is a run of study `{}` (scenario sha256 {}), but this command gives `{}` (sha256 {}); resume with the same scenario file and --set options",
             out.display(),
-            field("study"),
-            short(&field("scenario_sha256")),
+            m.study,
+            short(&m.scenario_sha256),
             prep.study.base.study.name,
             short(&prep.study.hash)
         )));
     }
-    if field("selection_sha256") != selection {
+    if m.selection_sha256 != selection {
         return Err(Error::Usage(format!(
             "--resume: {} ran another selection of cases or series (selection sha256 {} against {}); resume with the same --cases, --series and --shard",
             out.display(),
-            short(&field("selection_sha256")),
+            short(&m.selection_sha256),
             short(selection)
         )));
     }
-    if field("precision") != precision.name() {
+    if m.precision != precision.name() {
         return Err(Error::Usage(format!(
             "--resume: {} ran in {}, this command in {}; pass --precision {} (and a backend that has it)",
             out.display(),
-            field("precision"),
+            m.precision,
             precision.name(),
-            field("precision")
+            m.precision
         )));
     }
-    if field("status").starts_with("complete") && !journal.exists() {
+    if m.status.starts_with("complete") && !journal.exists() {
         return Ok(Previous::Complete);
     }
     Ok(Previous::Stopped)

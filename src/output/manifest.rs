@@ -98,19 +98,21 @@ pub struct Shard {
     pub count: u32,
 }
 
+/// The manifest's file name in a run folder.
+pub const FILE: &str = "manifest.json";
+
 /// Writes the manifest through a temporary file and a rename, so that it is whole or absent.
 pub fn write(dir: &Path, m: &Manifest) -> Result<()> {
-    let tmp = dir.join("manifest.json.partial");
+    let tmp = dir.join(format!("{FILE}.partial"));
     let text = serde_json::to_string_pretty(m).map_err(|e| Error::output(&tmp, e))?;
     std::fs::write(&tmp, text + "\n").map_err(|e| Error::output(&tmp, e))?;
-    std::fs::rename(&tmp, dir.join("manifest.json"))
-        .map_err(|e| Error::output(dir.join("manifest.json"), e))
+    std::fs::rename(&tmp, dir.join(FILE)).map_err(|e| Error::output(dir.join(FILE), e))
 }
 
 /// The manifest of run folder `dir`: None when it has none, an error naming the file when it
 /// is not a manifest.
 pub fn read(dir: &Path) -> std::result::Result<Option<Manifest>, String> {
-    let path = dir.join("manifest.json");
+    let path = dir.join(FILE);
     let Ok(text) = std::fs::read_to_string(&path) else {
         return Ok(None);
     };

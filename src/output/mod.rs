@@ -1,6 +1,7 @@
 //! Output: Parquet tables written to a temporary name and renamed when complete, and the
 //! run's manifest.
 
+pub mod batch;
 pub mod journal;
 pub mod manifest;
 pub mod openfast;

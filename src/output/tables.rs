@@ -177,22 +177,29 @@ pub fn lifetime_seed_columns(rows: &[crate::fatigue::lifetime::SeedRow]) -> Vec<
     ]
 }
 
+/// The tables written from the lifetime accumulator at the end of a whole run (or by
+/// `aggregate`), in the order `write_lifetime` writes them.
+pub const LIFETIME_TABLES: &[&str] = &["lifetime", "lifetime_seeds"];
+
 /// Writes lifetime.parquet and lifetime_seeds.parquet into `dir`; returns their file names.
 pub fn write_lifetime(
     dir: &std::path::Path,
     l: &crate::fatigue::lifetime::LifetimeTables,
     metadata: &[(String, String)],
 ) -> crate::error::Result<Vec<String>> {
-    let mut t = super::TableWriter::create(dir, "lifetime", LIFETIME, metadata)?;
+    let [rows, seeds] = LIFETIME_TABLES else {
+        unreachable!("two lifetime tables")
+    };
+    let mut t = super::TableWriter::create(dir, rows, LIFETIME, metadata)?;
     t.write(&lifetime_columns(&l.rows))?;
     t.finish()?;
-    let mut t = super::TableWriter::create(dir, "lifetime_seeds", LIFETIME_SEEDS, metadata)?;
+    let mut t = super::TableWriter::create(dir, seeds, LIFETIME_SEEDS, metadata)?;
     t.write(&lifetime_seed_columns(&l.seeds))?;
     t.finish()?;
-    Ok(vec![
-        "lifetime.parquet".into(),
-        "lifetime_seeds.parquet".into(),
-    ])
+    Ok(LIFETIME_TABLES
+        .iter()
+        .map(|n| format!("{n}.parquet"))
+        .collect())
 }
 
 pub const CONTACTS: &[(&str, Kind)] = &[

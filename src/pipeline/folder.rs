@@ -2,35 +2,20 @@
 //! journal of batches, each written whole and committed, then merged into the run's tables.
 
 use super::inject::kill_point;
-use super::rows::BatchRows;
 use super::summary::HssForce;
 use super::{Prepared, RunOptions};
 use crate::error::{Error, Result};
 use crate::fatigue::lifetime::LifetimeTables;
+use crate::output::batch::{run_files, BatchRows, Metadata, Presence, BATCH_TABLES};
 use crate::output::journal::{BatchRecord, Journal};
 use crate::output::manifest::{self, CaseCounts};
-use crate::output::table::Kind;
-use crate::output::{tables, utc_now, Column, TableWriter};
+use crate::output::{tables, utc_now, TableWriter};
 use crate::solve::Precision;
 use std::path::{Path, PathBuf};
 
-pub(super) const OUTPUT_FILES: &[&str] = &[
-    "cases.parquet",
-    "channel_stats.parquet",
-    "ldd.parquet",
-    "series.parquet",
-    "damage.parquet",
-    "lifetime.parquet",
-    "lifetime_seeds.parquet",
-    "contacts.parquet",
-    "spectra.parquet",
-    "vibration.parquet",
-    "manifest.json",
-];
-
 /// The output files a run writes, for callers that want to list them.
 pub fn output_files(dir: &Path) -> Vec<PathBuf> {
-    OUTPUT_FILES
+    run_files()
         .iter()
         .map(|f| dir.join(f))
         .filter(|p| p.exists())
@@ -189,7 +174,8 @@ pub(super) fn count_batch(
     hss.add(&rec.hss_force_n);
 }
 
-/// Writes one batch's tables into a fresh journal folder and commits it.
+/// Writes one batch's tables into a fresh journal folder and commits it: every table of
+/// `BATCH_TABLES` that is always written or has rows.
 pub(super) fn write_batch(
     journal: &Journal,
     rec: &mut BatchRecord,
@@ -199,42 +185,21 @@ pub(super) fn write_batch(
     batch_number: usize,
 ) -> Result<()> {
     let dir = journal.begin(rec.first)?;
-    let has_series = !rows.ts_s[0].is_empty();
-    type Table<'a> = (
-        &'a str,
-        &'a [(&'a str, Kind)],
-        Vec<Column>,
-        &'a [(String, String)],
-    );
-    let tables: Vec<Table> = vec![
-        ("cases", tables::CASES, rows.cases(), meta),
-        ("channel_stats", tables::CHANNEL_STATS, rows.stats(), meta),
-        ("ldd", tables::LDD, rows.ldd(), meta),
-        (
-            "damage",
-            tables::DAMAGE,
-            tables::damage_columns(&rows.damage),
-            fatigue_meta,
-        ),
-        ("contacts", tables::CONTACTS, rows.contacts(), meta),
-    ];
-    let has_spectra = !rows.sp_v[0].is_empty();
-    let has_vibration = !rows.vb_v[0].is_empty();
-    let series = has_series.then(|| rows.series());
-    let spectra = has_spectra.then(|| rows.spectra());
-    let vibration = has_vibration.then(|| rows.vibration());
     let kill_after = format!("write:{batch_number}");
     let written = (|| {
-        for (name, schema, cols, md) in tables
-            .into_iter()
-            .chain(series.map(|c| ("series", tables::SERIES, c, meta)))
-            .chain(spectra.map(|c| ("spectra", tables::SPECTRA, c, meta)))
-            .chain(vibration.map(|c| ("vibration", tables::VIBRATION, c, meta)))
-        {
-            let mut t = TableWriter::create(&dir, name, schema, md)?;
-            t.write(&cols)?;
-            t.finish()?;
-            rec.tables.push(name.into());
+        for t in BATCH_TABLES {
+            if t.presence != Presence::Always && (t.is_empty)(rows) {
+                continue;
+            }
+            let cols = (t.columns)(rows);
+            let md = match t.metadata {
+                Metadata::Run => meta,
+                Metadata::Fatigue => fatigue_meta,
+            };
+            let mut w = TableWriter::create(&dir, t.name, t.schema, md)?;
+            w.write(&cols)?;
+            w.finish()?;
+            rec.tables.push(t.name.into());
             kill_point(&kill_after);
         }
         journal.commit(&dir, rec)
@@ -258,41 +223,35 @@ pub(super) fn merge_batches(
 ) -> Result<Vec<String>> {
     let batches = journal.batch_tables()?;
     let mut files = vec![];
-    type Spec<'a> = (&'a str, &'a [(&'a str, Kind)], &'a [(String, String)]);
-    let mut schemas: Vec<Spec> = vec![
-        ("cases", tables::CASES, meta),
-        ("channel_stats", tables::CHANNEL_STATS, meta),
-        ("ldd", tables::LDD, meta),
-        ("damage", tables::DAMAGE, fatigue_meta),
-        ("contacts", tables::CONTACTS, meta),
-    ];
-    if any_series {
-        schemas.push(("series", tables::SERIES, meta));
-        if batches
-            .iter()
-            .any(|(_, t)| t.iter().any(|n| n == "spectra"))
-        {
-            schemas.push(("spectra", tables::SPECTRA, meta));
-        }
-        if batches
-            .iter()
-            .any(|(_, t)| t.iter().any(|n| n == "vibration"))
-        {
-            schemas.push(("vibration", tables::VIBRATION, meta));
-        }
-    }
     if let Some(l) = lifetime {
         files.extend(tables::write_lifetime(out, l, fatigue_meta)?);
     }
-    for (name, schema, md) in schemas {
-        let mut t = TableWriter::create(out, name, schema, md)?;
-        for (dir, tables) in &batches {
-            if tables.iter().any(|n| n == name) {
-                t.append_file(&dir.join(format!("{name}.parquet")))?;
+    for t in BATCH_TABLES {
+        let written = || {
+            batches
+                .iter()
+                .any(|(_, names)| names.iter().any(|n| n == t.name))
+        };
+        let present = match t.presence {
+            Presence::Always => true,
+            Presence::SeriesCases => any_series,
+            Presence::SeriesRows => any_series && written(),
+        };
+        if !present {
+            continue;
+        }
+        let md = match t.metadata {
+            Metadata::Run => meta,
+            Metadata::Fatigue => fatigue_meta,
+        };
+        let mut w = TableWriter::create(out, t.name, t.schema, md)?;
+        for (dir, names) in &batches {
+            if names.iter().any(|n| n == t.name) {
+                w.append_file(&dir.join(t.file_name()))?;
             }
         }
-        t.finish()?;
-        files.push(format!("{name}.parquet"));
+        w.finish()?;
+        files.push(t.file_name());
         kill_point("finalize");
     }
     Ok(files)

@@ -20,10 +20,7 @@ use crate::scenario::Case;
 use crate::solve::gpu::AdapterRecord;
 use crate::solve::Precision;
 use batches::{run_batches, RunContext, Tally};
-use folder::{
-    merge_batches, output_dir, peak_memory_bytes, resumable, selection_sha256, Previous,
-    OUTPUT_FILES,
-};
+use folder::{merge_batches, output_dir, peak_memory_bytes, resumable, selection_sha256, Previous};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use inject::kill_point;
 use lanes::{backend_choice, engine_name_of};
@@ -268,7 +265,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let solved_now = progress.lane_steps();
     m.lane_steps_per_s = solved_now as f64 / wall_s.max(1e-9);
     m.files = files;
-    m.files.push("manifest.json".into());
+    m.files.push(manifest::FILE.into());
     m.peak_memory_bytes = peak_memory_bytes();
     manifest::write(&out, &m)?;
     if let Some(e) = failure {
@@ -306,7 +303,7 @@ fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize)> {
 fn open_folder(out: &std::path::Path, opts: &RunOptions) -> Result<Journal> {
     std::fs::create_dir_all(out).map_err(|e| Error::output(out, e))?;
     if opts.overwrite && !opts.resume {
-        for f in OUTPUT_FILES {
+        for f in crate::output::batch::run_files() {
             let _ = std::fs::remove_file(out.join(f));
         }
         let _ = std::fs::remove_dir_all(out.join("series"));

@@ -1,50 +1,13 @@
-//! The rows one batch adds to each table: what a case contributes to `cases`, `channel_stats`,
-//! `ldd`, `contacts`, `series`, `spectra` and `vibration`, gathered column by column.
+//! What a case contributes to its batch's tables (`cases`, `channel_stats`, `ldd`, `contacts`,
+//! `series`, `spectra`, `vibration`): its results pushed into the rows that output/batch.rs
+//! declares with their tables.
 
 use super::{Prepared, VariantModel};
-use crate::fatigue::assess::DamageRow;
-use crate::output::{Column, Labels};
+use crate::output::batch::BatchRows;
 use crate::reduce::post::{self, WelchSampling};
 use crate::reduce::LaneResult;
 use crate::scenario::Case;
 use crate::solve::Precision;
-
-/// The rows one batch adds to each table.
-#[derive(Default)]
-pub(super) struct BatchRows {
-    c_id: Vec<String>,
-    c_design: Vec<String>,
-    c_variant: Vec<String>,
-    c_ws: Vec<f64>,
-    c_seed: Vec<i64>,
-    c_fault: Vec<String>,
-    c_bin_p: Vec<Option<f64>>,
-    c_bin_w: Vec<Option<f64>>,
-    c_duration: Vec<f64>,
-    c_status: Vec<String>,
-    c_div: Vec<Option<f64>>,
-    c_backend: Vec<String>,
-    c_precision: Vec<String>,
-    c_wall: Vec<f64>,
-    s: [Labels; 3],
-    s_v: [Vec<f64>; 4],
-    l_s: [Labels; 5],
-    l_v: [Vec<f64>; 4],
-    pub(super) ts_s: [Labels; 2],
-    ts_v: [Vec<f64>; 2],
-    /// Spectra: case id, channel, unit, PSD unit, excitations marked; frequency, amplitude, PSD.
-    sp_s: [Labels; 5],
-    pub(super) sp_v: [Vec<f64>; 3],
-    /// Housing vibration: case id, stage, axis; RMS, limit.
-    vb_s: [Labels; 3],
-    pub(super) vb_v: [Vec<f64>; 2],
-    pub(super) damage: Vec<(String, DamageRow)>,
-    k_id: Vec<String>,
-    k_mesh: Vec<String>,
-    k_events: Vec<i64>,
-    k_time: Vec<f64>,
-    k_first: Vec<Option<f64>>,
-}
 
 impl BatchRows {
     pub(super) fn add_case(
@@ -70,16 +33,6 @@ impl BatchRows {
         self.c_backend.push(backend.into());
         self.c_precision.push(precision.name().into());
         self.c_wall.push(wall);
-    }
-
-    pub(super) fn contacts(&mut self) -> Vec<Column> {
-        vec![
-            Column::Str(std::mem::take(&mut self.k_id)),
-            Column::Str(std::mem::take(&mut self.k_mesh)),
-            Column::I64(std::mem::take(&mut self.k_events)),
-            Column::F64(std::mem::take(&mut self.k_time)),
-            Column::OptF64(std::mem::take(&mut self.k_first)),
-        ]
     }
 
     pub(super) fn add_results(
@@ -169,65 +122,6 @@ impl BatchRows {
         }
     }
 
-    pub(super) fn cases(&mut self) -> Vec<Column> {
-        vec![
-            Column::Str(std::mem::take(&mut self.c_id)),
-            Column::Str(std::mem::take(&mut self.c_design)),
-            Column::Str(std::mem::take(&mut self.c_variant)),
-            Column::F64(std::mem::take(&mut self.c_ws)),
-            Column::I64(std::mem::take(&mut self.c_seed)),
-            Column::Str(std::mem::take(&mut self.c_fault)),
-            Column::OptF64(std::mem::take(&mut self.c_bin_p)),
-            Column::OptF64(std::mem::take(&mut self.c_bin_w)),
-            Column::F64(std::mem::take(&mut self.c_duration)),
-            Column::Str(std::mem::take(&mut self.c_status)),
-            Column::OptF64(std::mem::take(&mut self.c_div)),
-            Column::Str(std::mem::take(&mut self.c_backend)),
-            Column::Str(std::mem::take(&mut self.c_precision)),
-            Column::F64(std::mem::take(&mut self.c_wall)),
-        ]
-    }
-    pub(super) fn stats(&mut self) -> Vec<Column> {
-        let [a, b, c] = std::mem::take(&mut self.s);
-        let [m, s, lo, hi] = std::mem::take(&mut self.s_v);
-        vec![
-            Column::Labels(a),
-            Column::Labels(b),
-            Column::Labels(c),
-            Column::F64(m),
-            Column::F64(s),
-            Column::F64(lo),
-            Column::F64(hi),
-        ]
-    }
-    pub(super) fn ldd(&mut self) -> Vec<Column> {
-        let [id, comp, q, u, shaft] = std::mem::take(&mut self.l_s);
-        let [lo, hi, t, r] = std::mem::take(&mut self.l_v);
-        vec![
-            Column::Labels(id),
-            Column::Labels(comp),
-            Column::Labels(q),
-            Column::Labels(u),
-            Column::F64(lo),
-            Column::F64(hi),
-            Column::F64(t),
-            Column::F64(r),
-            Column::Labels(shaft),
-        ]
-    }
-    pub(super) fn vibration(&mut self) -> Vec<Column> {
-        let [id, stage, axis] = std::mem::take(&mut self.vb_s);
-        let [rms, limit] = std::mem::take(&mut self.vb_v);
-        vec![
-            Column::Labels(id),
-            Column::Labels(stage),
-            Column::Labels(axis),
-            Column::F64(rms),
-            Column::F64(limit),
-        ]
-    }
-
-    /// Each housing axis's VDI 3834 acceleration RMS and its limit.
     pub(super) fn add_vibration(
         &mut self,
         prep: &Prepared,
@@ -244,23 +138,6 @@ impl BatchRows {
         }
     }
 
-    pub(super) fn spectra(&mut self) -> Vec<Column> {
-        let [id, ch, unit, psd_unit, marks] = std::mem::take(&mut self.sp_s);
-        let [f, a, p] = std::mem::take(&mut self.sp_v);
-        vec![
-            Column::Labels(id),
-            Column::Labels(ch),
-            Column::Labels(unit),
-            Column::F64(f),
-            Column::F64(a),
-            Column::F64(p),
-            Column::Labels(psd_unit),
-            Column::Labels(marks),
-        ]
-    }
-
-    /// Welch spectra of the study's `series.spectra` channels of a series case, each bin nearest
-    /// an excitation at the case's mean rotor speed marked with its names.
     pub(super) fn add_spectra(
         &mut self,
         prep: &Prepared,
@@ -302,17 +179,6 @@ impl BatchRows {
             self.sp_v[1].extend(&sp.amplitude);
             self.sp_v[2].extend(&sp.psd);
         }
-    }
-
-    pub(super) fn series(&mut self) -> Vec<Column> {
-        let [id, ch] = std::mem::take(&mut self.ts_s);
-        let [t, v] = std::mem::take(&mut self.ts_v);
-        vec![
-            Column::Labels(id),
-            Column::Labels(ch),
-            Column::F64(t),
-            Column::F64(v),
-        ]
     }
 }
 

@@ -1,7 +1,7 @@
 //! Lanes and where they run: each case's excitation, fault windows and initial state as a lane,
 //! the backend a run starts on, and the solving of a batch's lanes on the CPU or a GPU.
 
-use super::inject::sigkill_self;
+use super::inject::{kill_after_steps, kill_at_steps};
 use super::{Backend, Prepared, RunOptions, VariantModel};
 use crate::error::{Error, Result};
 use crate::excitation::controller::operating_point;
@@ -164,7 +164,7 @@ pub struct Progress {
     time_step_s: f64,
     started: Instant,
     pub(super) bar: ProgressBar,
-    /// Test hook `DRIVELANES_FAULT_KILL=steps:N`: SIGKILL once N lane steps are solved.
+    /// Test hook (`fault-injection` only): SIGKILL once this many lane steps are solved.
     kill_at_steps: Option<u64>,
 }
 
@@ -177,9 +177,7 @@ impl Progress {
             time_step_s,
             started: Instant::now(),
             bar,
-            kill_at_steps: std::env::var("DRIVELANES_FAULT_KILL")
-                .ok()
-                .and_then(|v| v.strip_prefix("steps:").and_then(|n| n.parse().ok())),
+            kill_at_steps: kill_at_steps(),
         }
     }
     pub fn hidden() -> Self {
@@ -194,9 +192,7 @@ impl Progress {
             .cases_done
             .fetch_add(u64::from(case_finished), Ordering::Relaxed)
             + u64::from(case_finished);
-        if self.kill_at_steps.is_some_and(|n| done >= n) {
-            sigkill_self();
-        }
+        kill_after_steps(self.kill_at_steps, done);
         if self.bar.is_hidden() {
             return;
         }

@@ -1,8 +1,10 @@
 //! Output: Parquet tables written to a temporary name and renamed when complete, and the
 //! run's manifest.
 
+pub mod batch;
 pub mod journal;
 pub mod manifest;
+pub mod openfast;
 pub mod read;
 pub mod table;
 pub mod tables;

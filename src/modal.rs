@@ -9,8 +9,7 @@ use crate::output::{tables, utc_now, Column, TableWriter};
 use crate::pipeline::prepare;
 use std::path::{Path, PathBuf};
 
-/// Mesh harmonics drawn and checked.
-pub const MESH_HARMONICS: u32 = 3;
+pub use crate::model::campbell::MESH_HARMONICS;
 
 pub struct VariantModes {
     pub variant: String,

@@ -866,3 +866,39 @@ fn a_transmission_error_runs_alike_on_both_backends() {
         .all(|m| m.ste_sin_m[0] != 0.0 || m.ste_cos_m[0] != 0.0));
     f32_parity(&g, &prep, [&F32_VS_F32, &F32_VS_F64], "transmission error");
 }
+
+#[test]
+fn a_torque_limiter_slips_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // grid-dip's DT2-TL with the slip torque lowered to 50 kN m, so that the dip makes the
+    // clutch slip, beside normal production, at 11.4 m/s, cut to 6 s: the clutch's law,
+    // its slip angle and slip energy in both kernels, with the torsional tolerances. The slip
+    // angle and energy start at exactly zero and stay there until the torque first passes the
+    // slip torque; a step's difference in where that happens is within the extremes' bound.
+    let prep = prepare(
+        Some("grid-dip"),
+        &sets(&[
+            ("study.duration_s", "6.0"),
+            ("matrix.wind_speeds_mps", "[11.4]"),
+            ("matrix.seeds", "1"),
+            ("matrix.variants", "[\"DT2-TL\"]"),
+            ("variants.DT2-TL.drivetrain.torque_limiter.slip_torque_nm", "50.0e3"),
+        ]),
+        None,
+        None,
+    )
+    .unwrap();
+    assert_eq!(prep.variants[0].model.program.torque_limiters.len(), 1);
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let energy = prep.variants[0]
+        .model
+        .channel_index("torque_limiter_slip_energy_j")
+        .unwrap();
+    assert!(
+        cpu.iter().any(|(_, r)| r.stats[energy].max > 0.0),
+        "the dip makes the clutch slip"
+    );
+    let w = compare(&prep, &gpu, &cpu, &F32_VS_F32, "torque limiter, GPU f32 vs CPU f32");
+    eprintln!("{}: torque limiter, worst vs CPU f32 {}", g.record.name, e4(w));
+}

@@ -6,6 +6,9 @@
 use super::modal::Mode;
 use super::Assembled;
 
+/// Mesh harmonics drawn and checked: the Campbell diagram's and the spectra's mesh lines.
+pub const MESH_HARMONICS: u32 = 3;
+
 /// One excitation: a frequency proportional to the rotor speed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Excitation {

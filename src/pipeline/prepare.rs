@@ -101,6 +101,22 @@ fn assemble_variant(study: &LoadedStudy, name: &str, s: &Study) -> Result<Varian
             .help(format!("the largest stable step is {max_step_s:.4e} s; choose one that also divides the wind sample period"))
             .into());
     }
+    for t in &model.program.torque_limiters {
+        // A slipping clutch relaxes its spring as a first-order system with the time constant
+        // T_s / (k w_s); RK4 is stable on it for steps up to 2.78 of them (2.5 kept).
+        let k = model.program.springs[t.spring as usize].stiffness;
+        let tau = t.slip_torque_nm / (k * t.smoothing_speed_radps);
+        if dt > 2.5 * tau {
+            let most = 2.5 * t.slip_torque_nm / (k * dt);
+            return Err(study
+                .error_at(
+                    "drivetrain.torque_limiter.smoothing_speed_radps",
+                    format!("{} rad/s makes the slipping torque limiter of variant `{name}` relax in {tau:.3e} s, too fast for the time step of {dt} s", t.smoothing_speed_radps),
+                )
+                .help(format!("a smoothing speed of at most {most:.3} rad/s, or a time step of at most {:.3e} s", 2.5 * tau))
+                .into());
+        }
+    }
     let mut rainflow = vec![];
     for (i, sh) in s.fatigue.shafts.iter().enumerate() {
         match model.channel_index(&sh.channel) {

@@ -155,7 +155,7 @@ impl BatchRows {
             &v.model,
             &prep.study.base.series.spectra,
             &orders,
-            crate::modal::MESH_HARMONICS,
+            crate::model::campbell::MESH_HARMONICS,
             r,
             welch_sampling(prep),
         );

@@ -2,9 +2,10 @@
 //! count, mean and M2), LDD bins (steps and revolutions summed), decimated series (appended).
 
 pub mod post;
+pub mod rainflow;
 pub mod spectrum;
 
-use crate::fatigue::rainflow::Rainflow;
+use rainflow::Rainflow;
 use crate::solve::ChunkPartial;
 
 /// Running statistics of one channel.

@@ -253,7 +253,7 @@ impl Lane for Tr {
     }
     fn select(m: TrMask, if_true: Tr, if_false: Tr) -> Tr {
         Tr(emit(
-            "t",
+            "lv",
             format!(
                 "select({}, {}, {})",
                 name(if_false.0),
@@ -265,7 +265,7 @@ impl Lane for Tr {
     }
     fn gather(_: &(), row: Tr, col: Tr, cols: usize, at: (usize, usize)) -> Tr {
         Tr(emit(
-            "t",
+            "lv",
             format!(
                 "cq_table[(u32({}) + {}u) * {cols}u + u32({}) + {}u]",
                 name(row.0),
@@ -304,7 +304,7 @@ impl Stepped for Tr {
     }
     fn step_since(m: TrMask, a: TrStep, b: TrStep) -> TrStep {
         TrStep(emit(
-            "u",
+            "ls",
             format!("select(0u, {} - {}, {})", name(a.0), name(b.0), name(m.0)),
             false,
         ))

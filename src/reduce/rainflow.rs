@@ -1,0 +1,258 @@
+//! Rainflow cycle counting (ASTM E1049-85 §5.4.4, the three-point method), streamed as a lane's
+//! reduction; the damage-equivalent load of the cycles is fatigue::rainflow's.
+//!
+//! The counter streams because a case's load channel reaches the reducer chunk by chunk: only
+//! the open stack of reversals is held, so a one-hour record costs no more memory than a
+//! ten-minute one, and the cycles do not depend on where the chunks were cut.
+//!
+//! Conventions, as in the ASTM text and the `rainflow` 3.2 Python package: the first and the
+//! last sample are reversals; a plateau (equal consecutive samples) is one point; a range is
+//! counted as soon as the following range is at least as large (ties count, `X >= Y`).
+//!
+//! The residue, the reversals that no full cycle took, is where the published tools disagree
+//! most (up to +17 % DEL on a start-up transient), so the caller names its treatment with
+//! [`Residue`] instead of inheriting one.
+
+use std::cmp::Ordering;
+
+/// One counted cycle: range (peak to valley), mean, count (1.0 full, 0.5 half).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cycle {
+    pub range: f64,
+    pub mean: f64,
+    pub count: f64,
+}
+
+impl Cycle {
+    /// Always the same arithmetic from the same two reversals, so that counts reached by
+    /// different routes compare with `==`.
+    fn between(a: f64, b: f64, count: f64) -> Self {
+        Cycle {
+            range: (a - b).abs(),
+            mean: (a + b) * 0.5,
+            count,
+        }
+    }
+}
+
+/// How the ranges left open at the end of the record are counted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Residue {
+    /// Each residue range is half a cycle: ASTM E1049-85, what IEC 61400-1 recommends, and
+    /// MLife's default `UCMult = 0.5`.
+    Half,
+    /// Each residue range is a full cycle: a conservative bound. On an exactly periodic record
+    /// it doubles the count, because the three-point method meets every equal peak as a tie at
+    /// the start point and so leaves every half-period in the residue.
+    Full,
+    /// The residue is appended to itself and counted again, which closes every cycle, as for a
+    /// periodic signal (the fatpack / pCrunch convention); the range that joins the record's
+    /// end to its start becomes part of a cycle.
+    Repeat,
+}
+
+/// A sample that is not a finite number, refused by [`Rainflow::try_push`].
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("sample {index} of the chunk is {value}: rainflow counts finite loads only")]
+pub struct NonFiniteSample {
+    /// Position in the refused chunk.
+    pub index: usize,
+    pub value: f64,
+}
+
+/// Streaming rainflow counter: push samples chunk by chunk (only turning points and the open
+/// stack are kept, memory bounded by the stack, never the whole series); `finish(residue)`
+/// returns all cycles. Counting is the ASTM E1049-85 three-point method with the residue
+/// treated per [`Residue`] (Half: residue ranges counted as half cycles, ASTM's rule; Full: as
+/// full cycles; Repeat: the residue is appended to itself and counted again, which closes
+/// every cycle, as for a periodic signal).
+///
+/// Non-finite samples are refused, never skipped: skipping a NaN would join the samples on
+/// either side of a gap into a range that was never measured, and a NaN in a load channel
+/// usually means a diverged simulation, which a DEL should not hide. [`Rainflow::try_push`]
+/// returns the error and leaves the counter as it was; [`Rainflow::push`] panics.
+#[derive(Debug, Clone, Default)]
+pub struct Rainflow {
+    /// Start points the three-point method has passed (ASTM: "discard the first point"),
+    /// oldest first. Their half cycles are counted at `finish`, from the residue, because
+    /// `Repeat` needs these points again. With `open` this is the residue: its ranges widen
+    /// then narrow, so it stays a few dozen points on a bounded signal.
+    passed_start: Vec<f64>,
+    /// The three-point stack. Its first point is the current start point and its last point is
+    /// the extreme of the run still in progress, not yet known to be a reversal.
+    open: Vec<f64>,
+    closed: Vec<Cycle>,
+}
+
+impl Rainflow {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Reads the next chunk of the series.
+    ///
+    /// # Panics
+    /// On a NaN or infinite sample (see the type's documentation for why); nothing of that
+    /// chunk is counted. Use [`Rainflow::try_push`] to recover instead.
+    pub fn push(&mut self, samples: &[f64]) {
+        if let Err(refused) = self.try_push(samples) {
+            panic!("{refused}");
+        }
+    }
+
+    /// Reads the next chunk of the series, or refuses the whole chunk, leaving the counter
+    /// untouched, if any sample is NaN or infinite: the caller can then drop or repair the
+    /// chunk and go on with a count that is not half-way through it.
+    pub fn try_push(&mut self, samples: &[f64]) -> Result<(), NonFiniteSample> {
+        if let Some((index, &value)) = samples.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(NonFiniteSample { index, value });
+        }
+        for &sample in samples {
+            self.read(sample);
+        }
+        Ok(())
+    }
+
+    /// All cycles of the series: the closed ones first, in the order they closed, then those
+    /// from the residue. The order is not part of the contract.
+    pub fn finish(self, residue: Residue) -> Vec<Cycle> {
+        match residue {
+            Residue::Half => self.with_residue_counted(0.5),
+            Residue::Full => self.with_residue_counted(1.0),
+            Residue::Repeat => self.with_residue_repeated(),
+        }
+    }
+
+    fn read(&mut self, sample: f64) {
+        let Some(&latest) = self.open.last() else {
+            self.open.push(sample);
+            return;
+        };
+        if sample == latest {
+            return;
+        }
+        if self.run_continues(sample) {
+            // The latest point was only the run's extreme so far. Counting with it early is
+            // safe: moving it further out only makes the latest range larger, so it closes
+            // the same ranges the final reversal would, and then more.
+            *self.open.last_mut().expect("open stack is not empty") = sample;
+        } else {
+            self.open.push(sample);
+        }
+        self.count_closed_ranges();
+    }
+
+    fn run_continues(&self, sample: f64) -> bool {
+        match self.open[..] {
+            [.., before, latest] => (sample > latest) == (latest > before),
+            _ => false,
+        }
+    }
+
+    /// ASTM's loop: X is the latest range, Y the one before it; Y is counted once X >= Y.
+    fn count_closed_ranges(&mut self) {
+        while let [.., a, b, c] = self.open[..] {
+            let latest = (c - b).abs();
+            let previous = (a - b).abs();
+            if latest < previous {
+                return;
+            }
+            if self.open.len() == 3 {
+                // Y holds the start point: a half cycle, and the start moves on.
+                let start = self.open.remove(0);
+                self.passed_start.push(start);
+            } else {
+                self.closed.push(Cycle::between(a, b, 1.0));
+                let n = self.open.len();
+                self.open.drain(n - 3..n - 1);
+            }
+        }
+    }
+
+    /// The reversals no full cycle took, in series order.
+    fn residue(&self) -> Vec<f64> {
+        self.passed_start
+            .iter()
+            .chain(&self.open)
+            .copied()
+            .collect()
+    }
+
+    fn with_residue_counted(self, count: f64) -> Vec<Cycle> {
+        let residue = self.residue();
+        let mut cycles = self.closed;
+        cycles.extend(ranges_of(&residue, count));
+        cycles
+    }
+
+    fn with_residue_repeated(mut self) -> Vec<Cycle> {
+        let residue = self.residue();
+        let passed_before = self.passed_start.len();
+        // Reading on from the record's state: the record's full cycles are already out, so
+        // what closes now is what the residue appended to itself closes (the tests check this
+        // against an explicit count of the residue as a loop).
+        for &point in &residue {
+            self.read(point);
+        }
+        // What stays open after the second reading is the residue once more (the stack ends as
+        // it began), already accounted for by the loops, so it is not counted.
+        let Some(&start) = self.open.first() else {
+            return self.closed;
+        };
+        // Start points passed during the second reading are loops that open there and close at
+        // their return one period later: they arrive as two equal halves.
+        let mut passed_again = self.passed_start.split_off(passed_before);
+        passed_again.push(start);
+        let mut cycles = self.closed;
+        cycles.extend(joined_halves(ranges_of(&passed_again, 0.5)));
+        cycles
+    }
+}
+
+/// Cycles between consecutive reversals.
+fn ranges_of(reversals: &[f64], count: f64) -> impl Iterator<Item = Cycle> + '_ {
+    reversals
+        .windows(2)
+        .map(move |pair| Cycle::between(pair[0], pair[1], count))
+}
+
+/// Two halves of the same range and mean make one full cycle. A half without a partner is kept
+/// as a half, so the total count stays what was counted.
+fn joined_halves(halves: impl Iterator<Item = Cycle>) -> Vec<Cycle> {
+    let mut halves: Vec<Cycle> = halves.collect();
+    halves.sort_by(by_range_then_mean);
+    let mut joined = Vec::with_capacity(halves.len() / 2 + 1);
+    let mut rest = halves.as_slice();
+    while let [first, tail @ ..] = rest {
+        match tail {
+            [second, after @ ..] if by_range_then_mean(first, second) == Ordering::Equal => {
+                joined.push(Cycle {
+                    count: 1.0,
+                    ..*first
+                });
+                rest = after;
+            }
+            _ => {
+                joined.push(*first);
+                rest = tail;
+            }
+        }
+    }
+    joined
+}
+
+/// Cycles ordered by range, then mean: the order half cycles are paired in, and tests sort by.
+pub fn by_range_then_mean(a: &Cycle, b: &Cycle) -> Ordering {
+    a.range.total_cmp(&b.range).then(a.mean.total_cmp(&b.mean))
+}
+
+/// Convenience: whole series at once.
+///
+/// # Panics
+/// On a NaN or infinite sample, as [`Rainflow::push`].
+pub fn rainflow(series: &[f64], residue: Residue) -> Vec<Cycle> {
+    let mut counter = Rainflow::new();
+    counter.push(series);
+    counter.finish(residue)
+}
+

@@ -502,7 +502,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             Ok(())
         }
         Command::Inspect { file, json } => {
-            let report = drivelanes::excitation::files::inspect(&file)?;
+            let report = drivelanes::excitation::inspect::inspect(&file)?;
             if json {
                 println!("{}", report.to_json());
             } else {

@@ -5,6 +5,7 @@ pub mod aero;
 pub mod controller;
 pub mod decoupled;
 pub mod files;
+pub mod inspect;
 pub mod ripple;
 pub mod turbulence;
 pub mod wind;

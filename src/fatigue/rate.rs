@@ -15,7 +15,7 @@ pub fn read_columns(path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
         .unwrap_or("")
         .to_ascii_lowercase();
     if ext == "parquet" {
-        return crate::excitation::files::parquet_columns(&src, path);
+        return crate::output::read::parquet_columns(&src, path);
     }
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;

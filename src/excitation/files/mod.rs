@@ -1,0 +1,456 @@
+//! Time-series files for the decoupled method: loads, speeds and wind computed by OpenFAST or
+//! TurbSim drive the drivetrain model, and results go back out as OpenFAST text so that the
+//! usual post-processing tools read them. The layouts are those of reference/excitation_models.md
+//! section 4.
+//!
+//! A reader either returns the whole file exactly or refuses it. Sizes and counts are checked
+//! against what the file holds before anything is allocated, so a truncated or corrupt file gives
+//! an error naming the file and the problem, never a shorter series, garbage or a panic.
+//!
+//! This module holds what every format shares: [`SeriesFile`] and [`FileChannel`], the
+//! dispatch by extension in [`read_series`], and the checks and parsing the readers have in
+//! common (uniform time, units in brackets, numbers with Fortran exponents). Each format has its
+//! own file: `out` (OpenFAST text), `outb` (OpenFAST binary), `bts` (TurbSim full field), `hh`
+//! (hub-height text), `csv` and `parquet`; `binary` is the little-endian cursor the two binary
+//! formats read with.
+
+mod binary;
+mod bts;
+mod csv;
+mod hh;
+mod out;
+mod outb;
+mod parquet;
+
+use crate::error::{nearest, Error, InputError, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// How far one time step may stray from the mean step, as a fraction of it: tighter than any
+/// dropped, repeated or shifted sample, looser than rounding in times printed with enough digits.
+const STEP_TOLERANCE: f64 = 1e-6;
+
+const UNIFORM_HELP: &str = "drivelanes needs a uniform time step: resample the series, and print \
+     times with enough digits that every step is exact to 1e-6 of itself";
+
+/// One channel of a file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FileChannel {
+    pub name: String,
+    /// As the file spells it, without parentheses or brackets: "rpm", "kN-m", "m/s".
+    pub unit: String,
+    pub values: Vec<f64>,
+}
+
+/// A time series file as drivelanes reads it: uniform time steps, at least two samples, finite
+/// values. The time channel is `time_s`, not one of `channels`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeriesFile {
+    pub source: String,
+    pub time_s: Vec<f64>,
+    pub channels: Vec<FileChannel>,
+}
+
+impl SeriesFile {
+    /// The mean step. The readers refuse files of fewer than two samples, so NaN comes only from
+    /// a series built by hand.
+    pub fn dt_s(&self) -> f64 {
+        match self.time_s.as_slice() {
+            [first, .., last] => (last - first) / (self.time_s.len() - 1) as f64,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The channel named `name`, ignoring case: OpenFAST's own channel lists ignore it.
+    pub fn channel(&self, name: &str) -> Result<&FileChannel> {
+        if let Some(c) = self
+            .channels
+            .iter()
+            .find(|c| c.name.eq_ignore_ascii_case(name))
+        {
+            return Ok(c);
+        }
+        let names: Vec<&str> = self.channels.iter().map(|c| c.name.as_str()).collect();
+        let lower: Vec<String> = names.iter().map(|n| n.to_ascii_lowercase()).collect();
+        let mut message = format!("has no channel `{name}`");
+        let guess = nearest(&name.to_ascii_lowercase(), lower.iter().map(String::as_str))
+            .and_then(|g| lower.iter().position(|l| l == g));
+        if let Some(i) = guess {
+            let _ = write!(message, " (did you mean `{}`?)", names[i]);
+        }
+        let help = if names.is_empty() {
+            "the file has no channels besides time".to_string()
+        } else {
+            format!("the file's channels are: {}", names.join(", "))
+        };
+        Err(InputError::new(&self.source, message).help(help).into())
+    }
+}
+
+/// Reads any supported file, chosen by extension:
+///
+/// - `.out`: OpenFAST text output.
+/// - `.outb`: OpenFAST binary output, FileID 1, 2, 3 or 4.
+/// - `.bts`: TurbSim full field; the hub point (the grid row nearest hub height, the column
+///   nearest y = 0, the first of two equally near) as channels `u`, `v`, `w` in m/s, from t = 0.
+/// - `.hh`: TurbSim/InflowWind hub-height text; names and units from the file's header comment
+///   when it has one, else InflowWind's column order (HorSpd, WndDir, VerSpd, HorShr, VerShr,
+///   LnVShr, GstSpd, optionally Upflow).
+/// - `.csv`: a header row of names, each optionally `name (unit)` or `name [unit]`; the column
+///   named time, t or time_s (any case) gives the time in seconds; `#` lines are comments.
+pub fn read_series(path: &Path) -> Result<SeriesFile> {
+    let src = path.display().to_string();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if ext == "parquet" {
+        return parquet::parse_parquet(&src, path);
+    }
+    if !["out", "outb", "bts", "hh", "csv"].contains(&ext.as_str()) {
+        return Err(InputError::new(
+            &src,
+            format!("cannot tell the file's format from its extension `{ext}`"),
+        )
+        .help(
+            "supported: .out (OpenFAST text), .outb (OpenFAST binary), .bts (TurbSim full \
+             field), .hh (hub-height wind text), .csv, .parquet",
+        )
+        .into());
+    }
+    let bytes = std::fs::read(path)
+        .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;
+    match ext.as_str() {
+        "out" => out::parse_out(&src, text(&src, &bytes)?),
+        "outb" => outb::parse_outb(&src, &bytes).map(|(_, s)| s),
+        "bts" => bts::parse_bts(&src, &bytes).map(|(_, s)| s),
+        "hh" => hh::parse_hh(&src, text(&src, &bytes)?),
+        _ => csv::parse_csv(&src, text(&src, &bytes)?),
+    }
+}
+
+fn text<'a>(src: &str, bytes: &'a [u8]) -> Result<&'a str> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        InputError::new(
+            src,
+            format!(
+                "is not text (no UTF-8 at byte {}): is it a binary file with a text file's \
+                 extension?",
+                e.valid_up_to()
+            ),
+        )
+        .into()
+    })
+}
+
+/// The first bad step and why, or None when the time has a usable uniform step.
+pub(crate) fn time_problem(time: &[f64]) -> Option<(usize, String)> {
+    let n = time.len();
+    if n < 2 {
+        let s = if n == 1 { "" } else { "s" };
+        return Some((
+            0,
+            format!("the series holds {n} sample{s}; at least 2 are needed for a time step"),
+        ));
+    }
+    if let Some(k) = time.iter().position(|t| !t.is_finite()) {
+        return Some((k, format!("time {} is not a finite number", time[k])));
+    }
+    let dt = (time[n - 1] - time[0]) / (n - 1) as f64;
+    if dt.is_nan() || dt <= 0.0 {
+        return Some((
+            n - 1,
+            format!(
+                "time does not increase: it runs from {} s to {} s",
+                time[0],
+                time[n - 1]
+            ),
+        ));
+    }
+    // The worst step, not the first beyond tolerance: against the mean step, one gap makes every
+    // step deviate, and only the worst points at the gap.
+    let (k, dev) = time
+        .windows(2)
+        .map(|w| ((w[1] - w[0]) - dt).abs() / dt)
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    if dev <= STEP_TOLERANCE {
+        return None;
+    }
+    let (a, b) = (time[k], time[k + 1]);
+    Some((
+        k + 1,
+        format!(
+            "time steps are not uniform: from t = {a} s to {b} s the step is {} s, but the mean \
+             step is {dt} s (relative deviation {dev:.1e}, at most {STEP_TOLERANCE:.0e} allowed)",
+            b - a
+        ),
+    ))
+}
+
+/// `lines` maps sample k to its 1-based line, for text files.
+fn check_time(src: &str, time: &[f64], lines: &[usize]) -> Result<()> {
+    match time_problem(time) {
+        None => Ok(()),
+        Some((k, message)) => Err(InputError::new(src, message)
+            .line(lines.get(k).copied())
+            .help(UNIFORM_HELP)
+            .into()),
+    }
+}
+
+/// Strips one layer of parentheses or brackets: "(kN-m)" -> "kN-m".
+fn bare_unit(s: &str) -> String {
+    let t = s.trim();
+    let inner = t
+        .strip_prefix('(')
+        .and_then(|r| r.strip_suffix(')'))
+        .or_else(|| t.strip_prefix('[').and_then(|r| r.strip_suffix(']')))
+        .unwrap_or(t);
+    inner.trim().to_string()
+}
+
+fn is_bracketed(s: &str) -> bool {
+    (s.starts_with('(') && s.ends_with(')')) || (s.starts_with('[') && s.ends_with(']'))
+}
+
+fn number(tok: &str) -> Option<f64> {
+    tok.parse::<f64>().ok().or_else(|| {
+        // Fortran double-precision exponents: 1.5D+03.
+        if tok.contains(['D', 'd']) {
+            tok.replace(['D', 'd'], "E").parse().ok()
+        } else {
+            None
+        }
+    })
+}
+
+/// A number for a row, refused with its line when it is no number or not finite: a NaN from a
+/// diverged simulation would otherwise travel silently into the drivetrain.
+fn value(src: &str, tok: &str, channel: &str, line: usize) -> Result<f64> {
+    let fail = |m: String| -> Error { InputError::new(src, m).line(Some(line)).into() };
+    let v = number(tok).ok_or_else(|| fail(format!("`{tok}` ({channel}) is not a number")))?;
+    if !v.is_finite() {
+        return Err(fail(format!(
+            "{channel} is `{tok}`: drivelanes needs finite values"
+        )));
+    }
+    Ok(v)
+}
+
+/// `name (unit)` or `name [unit]`; quotes around the whole field are dropped.
+fn csv_name_unit(field: &str) -> (String, String) {
+    let f = field.trim();
+    let f = f
+        .strip_prefix('"')
+        .and_then(|r| r.strip_suffix('"'))
+        .unwrap_or(f)
+        .trim();
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if f.ends_with(close) {
+            if let Some(i) = f.rfind(open) {
+                let unit = &f[i + 1..f.len() - 1];
+                return (f[..i].trim().to_string(), unit.trim().to_string());
+            }
+        }
+    }
+    (f.to_string(), String::new())
+}
+
+#[cfg(test)]
+pub(crate) mod test_support {
+    //! Fixtures and helpers the readers' tests (and the writer's) share.
+    use super::read_series;
+    use std::path::{Path, PathBuf};
+
+    pub(crate) fn fixture(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/openfast")
+            .join(name)
+    }
+
+    /// A fresh directory per test, so tests running in parallel do not meet.
+    pub(crate) fn scratch(test: &str) -> PathBuf {
+        let d =
+            std::env::temp_dir().join(format!("drivelanes-files-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    pub(crate) fn error_of(path: &Path) -> String {
+        match read_series(path) {
+            Ok(s) => panic!(
+                "{} was read ({} samples), but should be refused",
+                path.display(),
+                s.time_s.len()
+            ),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    pub(crate) fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+    }
+
+    pub(crate) fn i32_at(b: &[u8], at: usize) -> i32 {
+        i32::from_le_bytes(b[at..at + 4].try_into().unwrap())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_support::*;
+    use super::*;
+
+    #[test]
+    fn truncated_files_are_refused() {
+        let dir = scratch("truncated");
+        for name in ["FASTOut.out", "FASTOutBin.outb", "TurbSim_FAST.bts"] {
+            let bytes = std::fs::read(fixture(name)).unwrap();
+            for (cut, len) in [
+                ("half", bytes.len() / 2),
+                ("head", 20),
+                ("last", bytes.len() - 1),
+            ] {
+                let path = dir.join(format!("{cut}-{name}"));
+                std::fs::write(&path, &bytes[..len]).unwrap();
+                let e = error_of(&path);
+                assert!(e.contains(&path.display().to_string()), "{e}");
+                assert!(e.contains("truncated"), "{name} cut to {len} bytes: {e}");
+            }
+        }
+        // Half of FASTOut.out ends exactly after `9.459E+02`, a row that still parses: only
+        // its missing line end gives it away.
+        let e = error_of(&dir.join("half-FASTOut.out"));
+        assert!(e.contains(":10:") && e.contains("no line end"), "{e}");
+    }
+
+    #[test]
+    fn corrupted_headers_are_refused() {
+        let dir = scratch("corrupted");
+        let write = |name: &str, bytes: &[u8]| {
+            let p = dir.join(name);
+            std::fs::write(&p, bytes).unwrap();
+            p
+        };
+        let outb = std::fs::read(fixture("FASTOutBin.outb")).unwrap();
+        let with_i32 = |b: &[u8], at: usize, v: i32| {
+            let mut b = b.to_vec();
+            b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+            b
+        };
+        // One channel more: every later header field moves, and the description length read
+        // from the wrong place runs past the end.
+        let e = error_of(&write("chans.outb", &with_i32(&outb, 2, 11)));
+        assert!(e.contains("chans.outb") && e.contains("corrupt"), "{e}");
+        // NT far beyond the file: refused by size, before any allocation.
+        let e = error_of(&write("nt.outb", &with_i32(&outb, 6, i32::MAX)));
+        assert!(
+            e.contains("2147483647 time steps") && e.contains("truncated"),
+            "{e}"
+        );
+        let e = error_of(&write("neg.outb", &with_i32(&outb, 6, -5)));
+        assert!(e.contains("NT = -5") && e.contains("negative"), "{e}");
+        let e = error_of(&write("fewer.outb", &with_i32(&outb, 6, 200)));
+        assert!(e.contains("20 bytes are left over"), "{e}");
+        let mut id = outb.clone();
+        id[0] = 9;
+        let e = error_of(&write("id.outb", &id));
+        assert!(e.contains("FileID is 9"), "{e}");
+        let mut trailing = outb.clone();
+        trailing.extend_from_slice(&[0, 0]);
+        let e = error_of(&write("trailing.outb", &trailing));
+        assert!(e.contains("2 bytes are left over"), "{e}");
+
+        let bts = std::fs::read(fixture("TurbSim_FAST.bts")).unwrap();
+        let e = error_of(&write("nz.bts", &with_i32(&bts, 2, 4)));
+        assert!(e.contains("nz.bts") && e.contains("(4 × 3 grid"), "{e}");
+        let e = error_of(&write("nt.bts", &with_i32(&bts, 14, i32::MAX)));
+        assert!(e.contains("2147483647 time steps"), "{e}");
+        let mut bad_dt = bts.clone();
+        bad_dt[26..30].copy_from_slice(&f32::NAN.to_le_bytes());
+        let e = error_of(&write("dt.bts", &bad_dt));
+        assert!(e.contains("time step is NaN"), "{e}");
+
+        let out = std::fs::read_to_string(fixture("FASTOut.out")).unwrap();
+        let e = error_of(&write(
+            "letter.out",
+            out.replace("9.570E+02", "9.5x0E+02").as_bytes(),
+        ));
+        assert!(
+            e.contains("letter.out:12:") && e.contains("`9.5x0E+02`"),
+            "{e}"
+        );
+        let e = error_of(&write(
+            "column.out",
+            out.replace("\t 9.627E+02", "").as_bytes(),
+        ));
+        assert!(
+            e.contains("column.out:13:") && e.contains("1 values for 2 columns"),
+            "{e}"
+        );
+        let e = error_of(&write(
+            "nan.out",
+            out.replace("9.648E+02", "NaN").as_bytes(),
+        ));
+        assert!(e.contains("nan.out:14:") && e.contains("finite"), "{e}");
+        let e = error_of(&write("units.out", out.replace("(rpm)", "").as_bytes()));
+        assert!(
+            e.contains("units.out:8:") && e.contains("1 entries for 2"),
+            "{e}"
+        );
+        // A binary file under a text extension.
+        let e = error_of(&write("binary.out", &outb));
+        assert!(e.contains("not text"), "{e}");
+    }
+
+    #[test]
+    fn non_uniform_time_is_refused() {
+        let dir = scratch("uniform");
+        let p = dir.join("gap.csv");
+        std::fs::write(&p, "time,x\n0,1\n0.1,2\n0.2,3\n0.35,4\n").unwrap();
+        let e = error_of(&p);
+        assert!(e.contains("gap.csv:5:") && e.contains("not uniform"), "{e}");
+        let p = dir.join("back.csv");
+        std::fs::write(&p, "t,x\n1,1\n0,2\n").unwrap();
+        assert!(error_of(&p).contains("does not increase"));
+        let p = dir.join("one.csv");
+        std::fs::write(&p, "t,x\n0,1\n").unwrap();
+        assert!(error_of(&p).contains("1 sample;"));
+    }
+
+    #[test]
+    fn missing_channel_lists_the_channels() {
+        let s = read_series(&fixture("FASTOutBin.outb")).unwrap();
+        assert_eq!(s.channel("genpwr").unwrap().name, "GenPwr");
+        let e = s.channel("GenPwer").unwrap_err().to_string();
+        assert!(
+            e.contains("FASTOutBin.outb") && e.contains("no channel `GenPwer`"),
+            "{e}"
+        );
+        assert!(e.contains("did you mean `GenPwr`"), "{e}");
+        assert!(
+            e.contains(
+                "Wind1VelX, Wind1VelY, Wind1VelZ, RotSpeed, BldPitch1, RtTSR, RtAeroCp, \
+                 RtAeroCt, RtSkew, GenPwr"
+            ),
+            "{e}"
+        );
+        assert!(s.channel("Time").is_err());
+    }
+
+    #[test]
+    fn unsupported_or_missing_files_are_refused() {
+        let dir = scratch("missing");
+        let e = error_of(&dir.join("nothing.out"));
+        assert!(
+            e.contains("nothing.out") && e.contains("cannot read"),
+            "{e}"
+        );
+        let p = dir.join("wind.wnd");
+        std::fs::write(&p, "0 1\n").unwrap();
+        assert!(error_of(&p).contains("extension `wnd`"));
+    }
+}

@@ -1,0 +1,131 @@
+//! The wind's checks: the wind model, the wind-speed bins of the matrix and the site's
+//! distribution, and IEC turbine classes.
+
+// `!(x < y)` is deliberate throughout: it also refuses NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::{whole_steps, Checker};
+use crate::error::Result;
+use crate::scenario::{Study, WindModel};
+
+pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
+    let m = &s.matrix;
+    match (&m.wind_bins, m.wind_speeds_mps.is_empty()) {
+        (Some(_), false) => {
+            return Err(c.fail(
+                "matrix.wind_bins",
+                "both wind_bins and wind_speeds_mps are given",
+                "one of the two: bins from cut-in to cut-out, or a list of speeds",
+            ))
+        }
+        (None, true) => {
+            return Err(c.fail(
+                "matrix.wind_speeds_mps",
+                "no wind speed: the study has no case",
+                "a list of mean wind speeds, or matrix.wind_bins",
+            ))
+        }
+        _ => {}
+    }
+    for ws in &m.wind_speeds_mps {
+        c.positive("matrix.wind_speeds_mps", *ws)?;
+    }
+    if let Some(b) = &m.wind_bins {
+        c.positive("matrix.wind_bins.cut_in_mps", b.cut_in_mps)?;
+        c.positive("matrix.wind_bins.width_mps", b.width_mps)?;
+        if !(b.cut_out_mps > b.cut_in_mps) {
+            return Err(c.fail(
+                "matrix.wind_bins.cut_out_mps",
+                "cut-out must exceed cut-in",
+                "cut_in_mps < cut_out_mps",
+            ));
+        }
+        if whole_steps(b.cut_out_mps - b.cut_in_mps, b.width_mps).is_none() {
+            return Err(c.fail(
+                "matrix.wind_bins.width_mps",
+                format!(
+                    "{} m/s bins do not tile {} to {} m/s",
+                    b.width_mps, b.cut_in_mps, b.cut_out_mps
+                ),
+                "a width that divides cut_out_mps - cut_in_mps",
+            ));
+        }
+        if crate::scenario::matrix::site_distribution(s).is_none() {
+            return Err(c.fail("matrix.wind_bins", "bin probabilities need a mean-wind distribution", "add [site] distribution = { kind = \"rayleigh\", mean_mps = ... } (or weibull, or iec_class), or use an IEC wind model, whose turbine_class gives V_ave"));
+        }
+    }
+    if let Some(site) = &s.site {
+        match &site.distribution {
+            crate::scenario::WindDistribution::Rayleigh { mean_mps } => {
+                c.positive("site.distribution.mean_mps", *mean_mps)?
+            }
+            crate::scenario::WindDistribution::Weibull { scale_mps, shape } => {
+                c.positive("site.distribution.scale_mps", *scale_mps)?;
+                c.positive("site.distribution.shape", *shape)?;
+            }
+            crate::scenario::WindDistribution::IecClass { turbine_class } => {
+                iec_class(c, "site.distribution.turbine_class", turbine_class)?
+            }
+        }
+    }
+    if let Some(iec) = s.wind.model.iec() {
+        iec_class(c, "wind.model.turbine_class", &iec.turbine_class)?;
+        if crate::excitation::turbulence::reference_intensity(&iec.turbulence_category).is_none() {
+            return Err(c.fail(
+                "wind.model.turbulence_category",
+                format!(
+                    "`{}` is not an IEC turbulence category",
+                    iec.turbulence_category
+                ),
+                "A+, A, B or C",
+            ));
+        }
+        c.positive("wind.model.hub_height_m", iec.hub_height_m)?;
+    }
+    match &s.wind.model {
+        WindModel::Ar {
+            order,
+            sample_period_s,
+            ..
+        } => {
+            if !(1..=2000).contains(order) {
+                return Err(c.fail("wind.model.order", format!("order {order}"), "1 to 2000 (p dt of 5-10 integral time scales fits Kaimal; 50 at 1 s is the default)"));
+            }
+            c.positive("wind.model.sample_period_s", *sample_period_s)?;
+        }
+        WindModel::File {
+            drive: crate::scenario::FileDrive::Wind,
+            wind_channel: None,
+            ..
+        } => {
+            return Err(c.fail("wind.model.wind_channel", "drive = \"wind\" needs the file's wind channel", "e.g. wind_channel = \"HorSpd\" for a TurbSim .hh, \"u\" for a .bts, \"Wind1VelX\" for OpenFAST"));
+        }
+        WindModel::Ar1 {
+            sample_period_s,
+            rotor_effective,
+            ..
+        } => {
+            c.positive("wind.model.sample_period_s", *sample_period_s)?;
+            if *rotor_effective == crate::scenario::RotorEffective::Spectral {
+                return Err(c.fail(
+                    "wind.model.rotor_effective",
+                    "AR(1) cannot be shaped by the disk-averaged spectrum",
+                    "first_order or none",
+                ));
+            }
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+fn iec_class(c: &Checker, key: &str, class: &str) -> Result<()> {
+    if crate::excitation::turbulence::reference_speed(class).is_none() {
+        return Err(c.fail(
+            key,
+            format!("`{class}` is not an IEC turbine class"),
+            "I, II or III",
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,148 @@
+//! The channels a study's lanes write: the fixed ones the README lists, the torque limiter's,
+//! every spring and mesh by its element name, the high-speed shaft torque, and the rated
+//! bearings' loads.
+
+use super::builder::Builder;
+use super::loads::{self, RatedBearing};
+use super::ChannelInfo;
+use crate::error::Result;
+use crate::program::*;
+use crate::scenario::{Stage, Study};
+use std::f64::consts::PI;
+
+const RPM_PER_RADPS: f64 = 30.0 / PI;
+
+/// The channels in kernel and output order, with where the LDDs find their inputs.
+pub(super) struct Channels {
+    pub(super) channels: Vec<Channel>,
+    pub(super) infos: Vec<ChannelInfo>,
+    pub(super) first_mesh_channel: usize,
+    pub(super) first_bearing_channel: usize,
+    /// The loads of bearings on translating gears, for the kernels.
+    pub(super) dynamic_bearings: Vec<BearingLoad>,
+    pub(super) bearing_loads: Vec<RatedBearing>,
+}
+
+/// The channels, in this order: the names the README lists, then every spring and mesh by its
+/// element name, then the high-speed shaft torque and the rated bearings' loads.
+pub(super) fn channels(
+    b: &Builder,
+    study: &Study,
+    speeds: [u32; 2],
+    extra_channels: &[(String, u32, u32)],
+    n_torque_limiters: usize,
+    parallel: &[(String, usize, u32, u32, f64, f64, f64)],
+) -> Result<Channels> {
+    let d = &study.drivetrain;
+    let [rotor, generator] = speeds;
+    // Channels: the names the README lists, then every spring and mesh by its element name.
+    let mut channels = vec![];
+    let mut infos = vec![];
+    // A macro rather than a closure, so that the channel count can be read between pushes.
+    macro_rules! push {
+        ($name:expr, $unit:expr, $kind:expr, $index:expr, $scale:expr $(,)?) => {{
+            channels.push(Channel {
+                kind: $kind,
+                index: $index,
+                scale: $scale,
+            });
+            infos.push(ChannelInfo {
+                name: String::from($name),
+                unit: String::from($unit),
+            });
+        }};
+    }
+    push!("wind_speed_mps", "m/s", CH_WIND_SPEED, 0, 1.0);
+    push!("rotor_speed_rpm", "rpm", CH_DOF_SPEED, rotor, RPM_PER_RADPS);
+    push!(
+        "generator_speed_rpm",
+        "rpm",
+        CH_DOF_SPEED,
+        generator,
+        RPM_PER_RADPS,
+    );
+    for (name, kind, idx) in extra_channels {
+        push!(name.as_str(), "rpm", *kind, *idx, RPM_PER_RADPS);
+    }
+    push!("aero_torque_nm", "N m", CH_AERO_TORQUE, 0, 1.0);
+    push!("generator_torque_nm", "N m", CH_GENERATOR_TORQUE, 0, 1.0);
+    push!("generator_power_w", "W", CH_GENERATOR_POWER, 0, 1.0);
+    push!("pitch_angle_rad", "rad", CH_PITCH, 0, 1.0);
+    push!("brake_torque_nm", "N m", CH_BRAKE_TORQUE, 0, 1.0);
+    push!("grid_voltage_pu", "1", CH_GRID_VOLTAGE, 0, 1.0);
+    for i in 0..n_torque_limiters as u32 {
+        push!(
+            "torque_limiter_slip_angle_rad",
+            "rad",
+            CH_SLIP_ANGLE,
+            i,
+            1.0
+        );
+        push!("torque_limiter_slip_energy_j", "J", CH_SLIP_ENERGY, i, 1.0);
+    }
+    for (i, name) in b.spring_names.iter().enumerate() {
+        // A bearing support's force on its gear centre is the spring's load, N.
+        let (suffix, unit) = if b.spring_is_force[i] {
+            ("force_n", "N")
+        } else {
+            ("torque_nm", "N m")
+        };
+        push!(
+            &format!("{name}_{suffix}"),
+            unit,
+            CH_SPRING_LOAD,
+            i as u32,
+            1.0,
+        );
+    }
+    for (i, name) in b.mesh_names.iter().enumerate() {
+        push!(
+            &format!("{name}_force_n"),
+            "N",
+            CH_MESH_FORCE,
+            i as u32,
+            1.0,
+        );
+    }
+    let first_mesh_channel = channels.len() - b.mesh_names.len();
+    if let (Some(Stage::Parallel { .. }), Some(&(_, mesh, _, _, _, _, rbp))) =
+        (d.stages.last(), parallel.last())
+    {
+        // The high-speed shaft's torque as the mesh puts it on the pinion.
+        push!("hss_torque_nm", "N m", CH_MESH_FORCE, mesh as u32, rbp);
+    }
+    let bearing_loads = loads::bearing_loads(&study.fatigue.bearings, parallel, &b.supports)?;
+    let first_bearing_channel = channels.len();
+    let mut dynamic_bearings = vec![];
+    for bl in &bearing_loads {
+        let name = format!("{}_load_n", bl.name);
+        match bl.dynamic {
+            // The gear translates: its support forces load the bearing as they come.
+            Some(load) => {
+                push!(
+                    &name,
+                    "N",
+                    CH_BEARING_LOAD,
+                    dynamic_bearings.len() as u32,
+                    1.0
+                );
+                dynamic_bearings.push(load);
+            }
+            None => push!(
+                &name,
+                "N",
+                CH_MESH_FORCE,
+                bl.mesh as u32,
+                bl.load_per_mesh_force,
+            ),
+        }
+    }
+    Ok(Channels {
+        channels,
+        infos,
+        first_mesh_channel,
+        first_bearing_channel,
+        dynamic_bearings,
+        bearing_loads,
+    })
+}

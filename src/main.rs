@@ -427,7 +427,8 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("error: {e}");
             match e {
-                Error::Input(_) | Error::Usage(_) => ExitCode::from(2),
+                // Model errors are the drivetrain data the study gave: bad input too.
+                Error::Input(_) | Error::Usage(_) | Error::Model(_) => ExitCode::from(2),
                 _ => ExitCode::from(1),
             }
         }

@@ -503,3 +503,37 @@ fn names_that_would_leave_the_output_folder_are_refused() {
         "{t}"
     );
 }
+
+#[test]
+fn a_torque_limiter_on_no_coupling_spring_exits_2_and_names_its_key() {
+    // The model raises this one (it needs the coupling's springs): still bad input, exit 2.
+    let path = scenario_file(
+        "limiter-position",
+        &(shipped("nrel5mw-steady").replace(
+            "[drivetrain.coupling]\nenabled = false",
+            "[drivetrain.coupling]\nenabled = true",
+        ) + "\n[drivetrain.torque_limiter]\nslip_torque_nm = 1.0e5\nposition = \"coupling9\"\n"),
+    );
+    assert!(std::fs::read_to_string(&path)
+        .unwrap()
+        .contains("[drivetrain.coupling]\nenabled = true"));
+    let out = temp_path("limiter-position-out");
+    let o = drivelanes(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{t}");
+    assert!(
+        t.contains("drivetrain.torque_limiter.position") && t.contains("`coupling9`"),
+        "{t}"
+    );
+    assert!(
+        t.contains("coupling1"),
+        "the coupling springs are listed: {t}"
+    );
+    assert!(!t.contains("panicked"), "{t}");
+    assert!(!out.exists(), "wrote {}", out.display());
+}

@@ -174,12 +174,12 @@ pub(super) fn bearing_loads(
 ) -> Result<Vec<RatedBearing>> {
     use crate::scenario::{BearingType, MeshGear};
     let mut out = vec![];
-    for spec in specs {
+    for (i, spec) in specs.iter().enumerate() {
         let Some(&(_, mesh, pinion, wheel, alpha, beta, _)) =
             parallel.iter().find(|p| p.0 == spec.stage)
         else {
             return Err(Error::Model(format!(
-                "bearing `{}`: stage `{}` is not a parallel stage of this drivetrain",
+                "fatigue.bearings[{i}].stage: bearing `{}`: stage `{}` is not a parallel stage of this drivetrain",
                 spec.name, spec.stage
             )));
         };
@@ -196,7 +196,7 @@ pub(super) fn bearing_loads(
         };
         let (left, right) = (side(-1.0), side(1.0));
         if left.is_empty() || right.is_empty() {
-            return Err(Error::Model(format!("bearing `{}`: the {:?} shaft of stage `{}` needs bearings on both sides of its gear (positions of either sign)", spec.name, spec.gear, spec.stage)));
+            return Err(Error::Model(format!("fatigue.bearings[{i}].position_m: bearing `{}`: the {:?} shaft of stage `{}` needs bearings on both sides of its gear (positions of either sign)", spec.name, spec.gear, spec.stage)));
         }
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let (xl, xr) = (mean(&left), mean(&right));

@@ -46,8 +46,8 @@ pub(super) fn stages(b: &mut Builder, d: &Drivetrain, rotor: u32) -> Result<Chai
         let last = si + 1 == n_stages;
         b.transmission_error = stage.transmission_error_m().to_vec();
         match stage {
-            Stage::Planetary { .. } => planetary_stage(b, &mut chain, d, stage, last)?,
-            Stage::Parallel { .. } => parallel_stage(b, &mut chain, d, stage, last)?,
+            Stage::Planetary { .. } => planetary_stage(b, &mut chain, d, stage, si, last)?,
+            Stage::Parallel { .. } => parallel_stage(b, &mut chain, d, stage, si, last)?,
         }
     }
     Ok(chain)
@@ -60,6 +60,7 @@ fn planetary_stage(
     chain: &mut Chain,
     d: &Drivetrain,
     stage: &Stage,
+    si: usize,
     last: bool,
 ) -> Result<()> {
     let Stage::Planetary {
@@ -358,7 +359,7 @@ fn planetary_stage(
     chain.upstream = sun;
     match output_shaft {
                     Some(s) if !last => chain.pending_shaft = Some((format!("{name}_shaft"), s.clone())),
-                    Some(_) => return Err(Error::Model(format!("stage `{name}` is the last stage: its output is the high-speed shaft, so it takes no output_shaft (model the flexibility with drivetrain.coupling)"))),
+                    Some(_) => return Err(Error::Model(format!("drivetrain.stages[{si}].output_shaft: stage `{name}` is the last stage: its output is the high-speed shaft, so it takes no output_shaft (model the flexibility with drivetrain.coupling)"))),
                     None => chain.input = Some(sun),
                 }
     Ok(())
@@ -371,6 +372,7 @@ fn parallel_stage(
     chain: &mut Chain,
     d: &Drivetrain,
     stage: &Stage,
+    si: usize,
     last: bool,
 ) -> Result<()> {
     let Stage::Parallel {
@@ -519,7 +521,7 @@ fn parallel_stage(
     chain.upstream = pinion;
     match output_shaft {
                     Some(s) if !last => chain.pending_shaft = Some((format!("{name}_shaft"), s.clone())),
-                    Some(_) => return Err(Error::Model(format!("stage `{name}` is the last stage: its output is the high-speed shaft, so it takes no output_shaft (model the flexibility with drivetrain.coupling)"))),
+                    Some(_) => return Err(Error::Model(format!("drivetrain.stages[{si}].output_shaft: stage `{name}` is the last stage: its output is the high-speed shaft, so it takes no output_shaft (model the flexibility with drivetrain.coupling)"))),
                     None => chain.input = Some(pinion),
                 }
     Ok(())

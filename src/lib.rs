@@ -14,6 +14,7 @@ pub mod model;
 pub mod output;
 pub mod pipeline;
 pub mod program;
+pub mod rate;
 pub mod reduce;
 pub mod report;
 pub mod scenario;

@@ -273,7 +273,7 @@ fn parse_shard(s: &str) -> Result<(u32, u32), String> {
     Ok((i, n))
 }
 
-fn print_rating(r: &drivelanes::fatigue::rate::Rating, json: bool) {
+fn print_rating(r: &drivelanes::rate::Rating, json: bool) {
     if json {
         println!("{}", serde_json::to_string(r).unwrap_or_default());
         return;
@@ -438,7 +438,7 @@ fn main() -> ExitCode {
 fn dispatch(cli: Cli) -> drivelanes::Result<()> {
     match cli.command {
         Command::Rate { what } => {
-            use drivelanes::fatigue::{rainflow::Residue, rate};
+            use drivelanes::{fatigue::rainflow::Residue, rate};
             match what {
                 RateWhat::Bearing {
                     ldd,

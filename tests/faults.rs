@@ -333,7 +333,7 @@ fn a_dips_duration_is_drawn_per_wind_realisation_and_shared_by_designs() {
         ],
     )
     .unwrap();
-    let prep = prepare_loaded(loaded, Some("fault=dip90,wind=11.4"), None).unwrap();
+    let prep = prepare_loaded(loaded, Some("fault=dip90,wind=11.4,variant=DT1"), None).unwrap();
     let v = &prep.variants[0];
     let dt = prep.study.base.study.time_step_s;
     let mut by_seed: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();

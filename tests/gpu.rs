@@ -882,7 +882,10 @@ fn a_torque_limiter_slips_alike_on_both_backends() {
             ("matrix.wind_speeds_mps", "[11.4]"),
             ("matrix.seeds", "1"),
             ("matrix.variants", "[\"DT2-TL\"]"),
-            ("variants.DT2-TL.drivetrain.torque_limiter.slip_torque_nm", "50.0e3"),
+            (
+                "variants.DT2-TL.drivetrain.torque_limiter.slip_torque_nm",
+                "50.0e3",
+            ),
         ]),
         None,
         None,
@@ -899,6 +902,16 @@ fn a_torque_limiter_slips_alike_on_both_backends() {
         cpu.iter().any(|(_, r)| r.stats[energy].max > 0.0),
         "the dip makes the clutch slip"
     );
-    let w = compare(&prep, &gpu, &cpu, &F32_VS_F32, "torque limiter, GPU f32 vs CPU f32");
-    eprintln!("{}: torque limiter, worst vs CPU f32 {}", g.record.name, e4(w));
+    let w = compare(
+        &prep,
+        &gpu,
+        &cpu,
+        &F32_VS_F32,
+        "torque limiter, GPU f32 vs CPU f32",
+    );
+    eprintln!(
+        "{}: torque limiter, worst vs CPU f32 {}",
+        g.record.name,
+        e4(w)
+    );
 }

@@ -24,7 +24,12 @@ fn src() -> PathBuf {
 /// Top-level module of a file under src/: its folder, or its stem for src/NAME.rs.
 fn top_module(root: &Path, file: &Path) -> String {
     let rel = file.strip_prefix(root).unwrap();
-    let first = rel.components().next().unwrap().as_os_str().to_string_lossy();
+    let first = rel
+        .components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_string_lossy();
     first.trim_end_matches(".rs").to_string()
 }
 
@@ -148,7 +153,10 @@ fn top_level_modules_import_each_other_without_a_cycle() {
     let g = module_graph();
     assert!(g.len() >= 10, "{g:?}");
     let c = cycles(&g);
-    assert!(c.is_empty(), "import cycles between top-level modules: {c:?}\ngraph: {g:#?}");
+    assert!(
+        c.is_empty(),
+        "import cycles between top-level modules: {c:?}\ngraph: {g:#?}"
+    );
 }
 
 #[test]
@@ -157,7 +165,12 @@ fn no_source_file_is_longer_than_1000_lines() {
     sources(&src(), &mut files);
     let long: Vec<(String, usize)> = files
         .iter()
-        .map(|f| (f.display().to_string(), std::fs::read_to_string(f).unwrap().lines().count()))
+        .map(|f| {
+            (
+                f.display().to_string(),
+                std::fs::read_to_string(f).unwrap().lines().count(),
+            )
+        })
         .filter(|(_, n)| *n > 1000)
         .collect();
     assert!(long.is_empty(), "{long:?}");

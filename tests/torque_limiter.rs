@@ -59,7 +59,10 @@ fn the_limiter_slips_at_its_slip_torque_and_reports_the_work_of_slipping() {
     let prep = dip_study(
         &[
             ("series.sample_rate_hz", "20000.0"),
-            ("variants.DT2-TL.drivetrain.torque_limiter.slip_torque_nm", "50.0e3"),
+            (
+                "variants.DT2-TL.drivetrain.torque_limiter.slip_torque_nm",
+                "50.0e3",
+            ),
         ],
         "fault=dip90,variant=DT2-TL",
         Some("all"),
@@ -112,7 +115,10 @@ fn grid_dips_limiter_variant_cuts_the_hss_torque_peak_and_holds_in_normal_operat
         let hss = m.channel_index("hss_torque_nm").unwrap();
         let slip = m.channel_index("torque_limiter_slip_energy_j");
         let s = &r[0].stats[hss];
-        (s.max.abs().max(s.min.abs()), slip.map(|c| r[0].stats[c].max))
+        (
+            s.max.abs().max(s.min.abs()),
+            slip.map(|c| r[0].stats[c].max),
+        )
     };
     let (dip_plain, _) = peak("DT2", "dip90");
     let (dip_limited, dip_energy) = peak("DT2-TL", "dip90");

@@ -9,26 +9,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rustfft::{num_complex::Complex, FftPlanner};
 use std::f64::consts::{PI, TAU};
 
-/// IEC turbine class: V_ref 50, 42.5, 37.5 m/s; V_ave = 0.2 V_ref.
-pub fn reference_speed(class: &str) -> Option<f64> {
-    match class {
-        "I" => Some(50.0),
-        "II" => Some(42.5),
-        "III" => Some(37.5),
-        _ => None,
-    }
-}
-
-/// IEC turbulence category: I_ref A+ 0.18 (ed. 4), A 0.16, B 0.14, C 0.12.
-pub fn reference_intensity(category: &str) -> Option<f64> {
-    match category {
-        "A+" => Some(0.18),
-        "A" => Some(0.16),
-        "B" => Some(0.14),
-        "C" => Some(0.12),
-        _ => None,
-    }
-}
+pub use crate::scenario::iec::{reference_intensity, reference_speed};
 
 /// Normal turbulence model: sigma_1 = I_ref (0.75 V_hub + 5.6 m/s).
 pub fn ntm_sigma(i_ref: f64, v_hub: f64) -> f64 {

@@ -28,22 +28,7 @@ pub fn rating_life_hours(life_revolutions: f64, rpm: f64) -> f64 {
     life_revolutions / (60.0 * rpm)
 }
 
-/// P = X F_r + Y F_a, with the (X, Y) pair for F_a / F_r <= e or the one for F_a / F_r > e.
-pub fn equivalent_dynamic_load(
-    radial: f64,
-    axial: f64,
-    e: f64,
-    low: (f64, f64),
-    high: (f64, f64),
-) -> f64 {
-    // No axial load, or little of it against the radial: the first pair.
-    let (x, y) = if axial == 0.0 || (radial > 0.0 && axial.abs() / radial <= e) {
-        low
-    } else {
-        high
-    };
-    x * radial + y * axial.abs()
-}
+pub use crate::program::laws::bearing::equivalent_dynamic_load;
 
 /// P_eq = (sum n_i P_i^p / sum n_i)^(1/p) over (load, revolutions) bins; |P| is used.
 pub fn equivalent_load(bins: &[(f64, f64)], exponent: f64) -> f64 {

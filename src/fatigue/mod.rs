@@ -9,5 +9,4 @@ pub mod iso6336;
 pub mod ldd;
 pub mod lifetime;
 pub mod rainflow;
-pub mod rate;
 pub mod verdict;

@@ -213,7 +213,7 @@ pub(super) fn bearing_loads(
         } else {
             0.0
         };
-        let p = crate::fatigue::iso281::equivalent_dynamic_load(
+        let p = crate::program::laws::bearing::equivalent_dynamic_load(
             fr,
             fa,
             spec.e,

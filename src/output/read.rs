@@ -1,9 +1,8 @@
 //! Reading Parquet: the tables a run wrote, as rows of named fields with the file's key-value
-//! metadata, for `aggregate`; and any file's numeric columns, for `drivelanes rate` and the wide
-//! Parquet series reader. Row-wise reading is slow next to columnar readers but these tables are
+//! metadata, for `aggregate`. Any file's numeric columns are excitation::files::parquet's. Row-wise reading is slow next to columnar readers but these tables are
 //! small (one row per case and component).
 
-use crate::error::{Error, InputError, Result};
+use crate::error::{Error, Result};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
 use std::collections::BTreeMap;
@@ -73,47 +72,4 @@ pub fn number(
             path.display()
         ))),
     }
-}
-
-/// Every column of a Parquet file as finite f64 values, by name: the reader behind the wide
-/// Parquet series (`excitation::files`) and behind `drivelanes rate`.
-pub fn parquet_columns(src: &str, path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
-    let fail = |m: String| -> crate::error::Error { InputError::new(src, m).into() };
-    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
-    let reader = SerializedFileReader::new(file)
-        .map_err(|e| fail(format!("is not a readable Parquet file: {e}")))?;
-    let names: Vec<String> = reader
-        .metadata()
-        .file_metadata()
-        .schema_descr()
-        .columns()
-        .iter()
-        .map(|c| c.name().to_string())
-        .collect();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    let rows = reader
-        .get_row_iter(None)
-        .map_err(|e| fail(format!("cannot read its rows: {e}")))?;
-    for (i, row) in rows.enumerate() {
-        let row = row.map_err(|e| fail(format!("row {i}: {e}")))?;
-        for (j, (_, field)) in row.get_column_iter().enumerate() {
-            let v = match field {
-                Field::Double(x) => *x,
-                Field::Float(x) => *x as f64,
-                Field::Long(x) => *x as f64,
-                Field::Int(x) => *x as f64,
-                other => {
-                    return Err(fail(format!(
-                        "column `{}` row {i} is not a number ({other})",
-                        names[j]
-                    )))
-                }
-            };
-            if !v.is_finite() {
-                return Err(fail(format!("column `{}` row {i} is not finite", names[j])));
-            }
-            cols[j].push(v);
-        }
-    }
-    Ok(names.into_iter().zip(cols).collect())
 }

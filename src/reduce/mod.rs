@@ -5,8 +5,8 @@ pub mod post;
 pub mod rainflow;
 pub mod spectrum;
 
-use rainflow::Rainflow;
 use crate::solve::ChunkPartial;
+use rainflow::Rainflow;
 
 /// Running statistics of one channel.
 #[derive(Debug, Clone, Copy)]

@@ -255,4 +255,3 @@ pub fn rainflow(series: &[f64], residue: Residue) -> Vec<Cycle> {
     counter.push(series);
     counter.finish(residue)
 }
-

@@ -58,8 +58,8 @@ pub fn cumulative(d: &WindDistribution, v: f64) -> f64 {
             1.0 - (-(v / scale_mps).powf(*shape)).exp()
         }
         WindDistribution::IecClass { turbine_class } => {
-            let v_ave = 0.2
-                * crate::excitation::turbulence::reference_speed(turbine_class).unwrap_or(f64::NAN);
+            let v_ave =
+                0.2 * crate::scenario::iec::reference_speed(turbine_class).unwrap_or(f64::NAN);
             cumulative(&WindDistribution::Rayleigh { mean_mps: v_ave }, v)
         }
     }

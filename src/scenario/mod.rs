@@ -7,6 +7,8 @@ pub mod schema;
 mod validate;
 
 pub use matrix::{expand_cases, stream_seed, Case, CaseFilter};
+pub mod gear;
+pub mod iec;
 pub use schema::*;
 
 use crate::error::{nearest, InputError, Result};

@@ -20,7 +20,7 @@ mod csv;
 mod hh;
 mod out;
 mod outb;
-mod parquet;
+pub mod parquet;
 
 use crate::error::{nearest, Error, InputError, Result};
 use std::fmt::Write as _;

@@ -1,10 +1,11 @@
 //! Parquet series in wide form: a time column and one numeric column per channel, units from
-//! `name (unit)` or a drivelanes name suffix. The columns come from `output::read`, the reader
+//! `name (unit)` or a drivelanes name suffix; and the column reader behind it, which
 //! `drivelanes rate` uses as well.
 
 use super::{check_time, csv_name_unit, FileChannel, SeriesFile};
 use crate::error::{InputError, Result};
-use crate::output::read::parquet_columns;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::record::Field;
 use std::path::Path;
 
 /// A unit from a drivelanes-style name suffix (`rotor_torque_nm`), for columns without one.
@@ -74,4 +75,47 @@ pub(super) fn parse_parquet(src: &str, path: &Path) -> Result<SeriesFile> {
         time_s: time,
         channels,
     })
+}
+
+/// Every column of a Parquet file as finite f64 values, by name: the reader behind the wide
+/// Parquet series (here) and behind `drivelanes rate`.
+pub fn parquet_columns(src: &str, path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
+    let fail = |m: String| -> crate::error::Error { InputError::new(src, m).into() };
+    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+    let reader = SerializedFileReader::new(file)
+        .map_err(|e| fail(format!("is not a readable Parquet file: {e}")))?;
+    let names: Vec<String> = reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let rows = reader
+        .get_row_iter(None)
+        .map_err(|e| fail(format!("cannot read its rows: {e}")))?;
+    for (i, row) in rows.enumerate() {
+        let row = row.map_err(|e| fail(format!("row {i}: {e}")))?;
+        for (j, (_, field)) in row.get_column_iter().enumerate() {
+            let v = match field {
+                Field::Double(x) => *x,
+                Field::Float(x) => *x as f64,
+                Field::Long(x) => *x as f64,
+                Field::Int(x) => *x as f64,
+                other => {
+                    return Err(fail(format!(
+                        "column `{}` row {i} is not a number ({other})",
+                        names[j]
+                    )))
+                }
+            };
+            if !v.is_finite() {
+                return Err(fail(format!("column `{}` row {i} is not finite", names[j])));
+            }
+            cols[j].push(v);
+        }
+    }
+    Ok(names.into_iter().zip(cols).collect())
 }

@@ -1,4 +1,5 @@
-//! A bearing's ISO 281 equivalent dynamic load from its gear's support forces, as a channel.
+//! A bearing's ISO 281 equivalent dynamic load: from its gear's support forces in the kernels (a
+//! channel), and the host's general form that the quasi-static ratings use.
 
 use super::super::lane::Lane;
 use super::super::BearingLoad;
@@ -12,6 +13,23 @@ pub fn bearing_equivalent_load<L: Lane>(b: &BearingLoad, fx: L, fy: L, fz: L) ->
     let axial = f(b.axial_share) * fz.abs();
     let pure_radial = axial.eq(L::zero()) | (radial.gt(L::zero()) & axial.le(f(b.e) * radial));
     L::select(pure_radial, radial, f(b.x) * radial + f(b.y) * axial)
+}
+
+/// ISO 281: P = X F_r + Y F_a, with the (X, Y) pair for F_a / F_r <= e or the one for F_a / F_r > e.
+pub fn equivalent_dynamic_load(
+    radial: f64,
+    axial: f64,
+    e: f64,
+    low: (f64, f64),
+    high: (f64, f64),
+) -> f64 {
+    // No axial load, or little of it against the radial: the first pair.
+    let (x, y) = if axial == 0.0 || (radial > 0.0 && axial.abs() / radial <= e) {
+        low
+    } else {
+        high
+    };
+    x * radial + y * axial.abs()
 }
 
 #[cfg(test)]
@@ -35,13 +53,7 @@ mod tests {
             (0.0, 0.0, 10.0),
         ] {
             let (fr, fa) = (0.6 * f64::hypot(fx, fy), 0.5 * fz);
-            let expect = crate::fatigue::iso281::equivalent_dynamic_load(
-                fr,
-                fa,
-                0.28,
-                (1.0, 0.0),
-                (0.67, 3.6),
-            );
+            let expect = equivalent_dynamic_load(fr, fa, 0.28, (1.0, 0.0), (0.67, 3.6));
             let got = bearing_equivalent_load(&b, fx, fy, fz);
             assert!(
                 (got - expect).abs() <= 1e-12 * expect.abs(),

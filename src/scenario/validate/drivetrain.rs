@@ -208,7 +208,7 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 if bending.is_some() || friction.is_some() {
                     // The operating pressure angles come from the centre distance.
                     let rb = |z: u32| {
-                        crate::model::base_radius(
+                        crate::scenario::gear::base_radius(
                             *normal_module_m,
                             z,
                             *pressure_angle_deg,

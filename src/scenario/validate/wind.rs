@@ -70,7 +70,7 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
     }
     if let Some(iec) = s.wind.model.iec() {
         iec_class(c, "wind.model.turbine_class", &iec.turbine_class)?;
-        if crate::excitation::turbulence::reference_intensity(&iec.turbulence_category).is_none() {
+        if crate::scenario::iec::reference_intensity(&iec.turbulence_category).is_none() {
             return Err(c.fail(
                 "wind.model.turbulence_category",
                 format!(
@@ -120,7 +120,7 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
 }
 
 fn iec_class(c: &Checker, key: &str, class: &str) -> Result<()> {
-    if crate::excitation::turbulence::reference_speed(class).is_none() {
+    if crate::scenario::iec::reference_speed(class).is_none() {
         return Err(c.fail(
             key,
             format!("`{class}` is not an IEC turbine class"),

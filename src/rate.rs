@@ -1,9 +1,9 @@
 //! `drivelanes rate`: the fatigue code applied to data from elsewhere, so that a load spectrum or
 //! a series from another tool can be rated and checked against it.
 
-use super::iso281;
-use super::rainflow::{cycle_table, damage_equivalent_load, rainflow, Residue};
 use crate::error::{InputError, Result};
+use crate::fatigue::iso281;
+use crate::fatigue::rainflow::{cycle_table, damage_equivalent_load, rainflow, Residue};
 use std::path::Path;
 
 /// Numeric columns of a CSV (header row of names, `#` comments) or Parquet file.
@@ -15,7 +15,7 @@ pub fn read_columns(path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
         .unwrap_or("")
         .to_ascii_lowercase();
     if ext == "parquet" {
-        return crate::output::read::parquet_columns(&src, path);
+        return crate::excitation::files::parquet::parquet_columns(&src, path);
     }
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;
@@ -294,7 +294,7 @@ pub struct GearRating {
 /// relative to its carrier): stresses per bin, Miner over the tooth cycles, T_eq per mode with
 /// the torque exponent of the curve's finite-life line.
 pub fn rate_gear(ldd: &Path, pick: &LddPick, gear: &Path) -> Result<GearRating> {
-    use super::iso6336::{self, PairGeometry};
+    use crate::fatigue::iso6336::{self, PairGeometry};
     let src = gear.display().to_string();
     let text = std::fs::read_to_string(gear)
         .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;

@@ -540,7 +540,7 @@ mod tests {
         for _ in 0..200 {
             let chunk: Vec<f64> = (0..1000).map(|_| rng.random::<f64>()).collect();
             counter.push(&chunk);
-            largest_state = largest_state.max(counter.open.len() + counter.passed_start.len());
+            largest_state = largest_state.max(counter.held_reversals());
         }
         assert!(largest_state < 100, "{largest_state} points held");
     }

@@ -65,18 +65,26 @@ pub(super) fn torque_limiter(
     } else {
         t.position.as_str()
     };
-    let spring = springs.iter().position(|s| s == name).ok_or_else(|| {
-        let couplings: Vec<&str> = springs
-            .iter()
-            .filter(|s| s.starts_with("coupling"))
-            .map(|s| s.as_str())
-            .collect();
-        Error::Model(format!(
-            "{key}.position `{}` is not a coupling spring: \"hss\" or one of {}",
-            t.position,
-            couplings.join(", ")
-        ))
-    })?;
+    // Only the coupling's springs: a limiter elsewhere (the main shaft) is not this element.
+    let is_coupling = |s: &str| {
+        s.strip_prefix("coupling")
+            .is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()))
+    };
+    let spring = springs
+        .iter()
+        .position(|s| s == name && is_coupling(s))
+        .ok_or_else(|| {
+            let couplings: Vec<&str> = springs
+                .iter()
+                .filter(|s| is_coupling(s))
+                .map(|s| s.as_str())
+                .collect();
+            Error::Model(format!(
+                "{key}.position `{}` is not a coupling spring: \"hss\" or one of {}",
+                t.position,
+                couplings.join(", ")
+            ))
+        })?;
     Ok(TorqueLimiter {
         spring: spring as u32,
         _pad: 0,

@@ -85,6 +85,11 @@ pub struct Rainflow {
 }
 
 impl Rainflow {
+    /// Reversals the counter holds between pushes: what a lane's rainflow costs in memory.
+    pub fn held_reversals(&self) -> usize {
+        self.open.len() + self.passed_start.len()
+    }
+
     pub fn new() -> Self {
         Self::default()
     }

@@ -14,7 +14,6 @@ use crate::program::laws::{
     controller_step, event_factors, stopped, Command, ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::real::Real;
-use crate::program::state::StateLayout;
 use crate::program::*;
 use rayon::prelude::*;
 use std::ops::{Add, BitAnd, BitOr, Div, Index, IndexMut, Mul, Neg, Not, Sub};
@@ -216,15 +215,11 @@ impl<R: Real> Lane for Blk<R> {
 /// The program's laws on blocks of lanes, with what the frame around them reads.
 struct Kernel<R: Real> {
     laws: Laws<Blk<R>>,
-    h: Header,
-    ctl: Controller,
-    layout: StateLayout,
     group_phase0: Vec<R>,
     h_ratio_gen: f64,
     channels: Vec<Channel>,
     ldds: Vec<Ldd>,
     ldd_offsets: Vec<usize>,
-    n_el_states: usize,
 }
 
 impl<R: Real> Kernel<R> {
@@ -241,9 +236,6 @@ impl<R: Real> Kernel<R> {
             .collect();
         Kernel {
             laws: Laws::new(p),
-            h: p.header,
-            ctl: p.controller,
-            layout: StateLayout::of(p),
             h_ratio_gen: p.dofs[p.header.generator_dof as usize].ratio,
             group_phase0: p
                 .phase_groups
@@ -253,12 +245,7 @@ impl<R: Real> Kernel<R> {
             channels: p.channels.clone(),
             ldds: p.ldds.clone(),
             ldd_offsets,
-            n_el_states: p.electrical.n_states as usize,
         }
-    }
-
-    fn n_state(&self) -> usize {
-        self.layout.len()
     }
 }
 
@@ -343,11 +330,11 @@ pub fn run_typed<R: Real>(program: &LaneProgram, lanes: &Lanes, plan: &Plan, sin
 
 fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Block<R> {
     let f = R::from_f64;
-    let lay = k.layout;
+    let lay = k.laws.layout;
     let n = lay.n_dof;
     // Padding lanes repeat the last real lane so that they compute valid numbers; they report nothing.
     let src = |l: usize| members[l.min(members.len() - 1)];
-    let mut x = vec![splat(R::zero()); k.n_state()];
+    let mut x = vec![splat(R::zero()); k.laws.n_state()];
     let mut ctl = vec![ControllerState::default(); BLOCK];
     let n_h = k.laws.n_ripple();
     let mut rotor_speed = [0.0; BLOCK];
@@ -378,13 +365,13 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
             x[lay.phase(gi)][l] = phase0;
         }
         x[lay.electrical_angle()][l] = f(inp.electrical_angle_rad);
-        for j in 0..k.n_el_states {
+        for j in 0..k.laws.layout.n_electrical {
             x[lay.electrical(j)][l] = f(inp.electrical_state[j]);
         }
         events[l] = window_of(inp);
         feather_rate[l] = f(inp.feather_rate_radps);
         let gen_speed = k.h_ratio_gen * inp.rotor_speed_radps;
-        let gen_ref = k.laws.ratio(k.h.generator_dof as usize) * f(inp.rotor_speed_radps);
+        let gen_ref = k.laws.ratio(k.laws.h.generator_dof as usize) * f(inp.rotor_speed_radps);
         ctl[l] = ControllerState {
             error_prev: R::zero(),
             speed_filtered_dev: f(gen_speed - gen_ref.to_f64()),
@@ -486,16 +473,16 @@ struct ChunkAcc<R> {
 #[inline(always)]
 fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &dyn Sink) {
     let f = R::from_f64;
-    let ns = k.n_state();
+    let ns = k.laws.n_state();
     let nc = k.channels.len();
-    let dt = f(k.h.time_step_s);
-    let half_dt = f(0.5 * k.h.time_step_s);
-    let sixth_dt = f(k.h.time_step_s / 6.0);
-    let rev_per_rad_step = f(k.h.time_step_s / std::f64::consts::TAU);
+    let dt = f(k.laws.h.time_step_s);
+    let half_dt = f(0.5 * k.laws.h.time_step_s);
+    let sixth_dt = f(k.laws.h.time_step_s / 6.0);
+    let rev_per_rad_step = f(k.laws.h.time_step_s / std::f64::consts::TAU);
     let two_pi = f(std::f64::consts::TAU);
     let inv_two_pi = f(1.0 / std::f64::consts::TAU);
-    let lay = k.layout;
-    let gen = k.h.generator_dof as usize;
+    let lay = k.laws.layout;
+    let gen = k.laws.h.generator_dof as usize;
     let ratio_gen = k.laws.ratio(gen);
     let sps = plan.steps_per_wind_sample as u64;
     let inv_sps = f(1.0 / sps as f64);
@@ -566,11 +553,11 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             block.held.rotor_speed_base[l] = f(block.rotor_speed[l]);
         }
         while step < chunk_end {
-            if step.is_multiple_of(k.h.controller_every as u64) {
+            if step.is_multiple_of(k.laws.h.controller_every as u64) {
                 for l in 0..BLOCK {
                     // Measured against the rigid generator speed of the chunk's base: both
                     // parts of the deviation are small, so f32 keeps its digits.
-                    let command = if k.h.generator_from_input == 2 {
+                    let command = if k.laws.h.generator_from_input == 2 {
                         // Speed tracking: the reference at this step from the lane's series.
                         let i = (step / sps) as usize;
                         let u = f((step % sps) as f64) * inv_sps;
@@ -584,7 +571,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                         + block.x[lay.psi_rate(gen)][l];
                     let stop = stopped(&block.events[l], step);
                     block.ctl[l] = controller_step(
-                        &k.ctl,
+                        &k.laws.ctl,
                         block.ctl[l],
                         command,
                         stop,

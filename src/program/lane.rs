@@ -68,6 +68,17 @@ pub trait Lane:
     }
 }
 
+/// The sum of `terms` in their order, started from the first rather than from zero: IEEE
+/// arithmetic cannot drop an addition of zero (0 + -0 is +0), so a zero start would cost one
+/// addition per sum on every target. Zero for no terms.
+#[inline(always)]
+pub fn sum_from_first<L: Lane, T: Copy>(terms: &[T], term: impl Fn(T) -> L) -> L {
+    match terms.split_first() {
+        None => L::zero(),
+        Some((&first, rest)) => rest.iter().fold(term(first), |acc, &t| acc + term(t)),
+    }
+}
+
 /// Lanes that also count integer steps: the event windows are compared in steps, exactly, on
 /// every target. Whole-step counts fit u32 (program::NEVER is u32::MAX).
 pub trait Stepped: Lane {

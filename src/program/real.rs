@@ -125,13 +125,15 @@ fn sin_folded<L: Lane>(y: L) -> L {
     p * y
 }
 
-/// Folds y in [-pi, pi] onto [-pi/2, pi/2] with the same sine.
+/// Folds y in [-1.5 pi, 1.5 pi] onto [-pi/2, pi/2] with the same sine: pi - y above pi/2,
+/// -pi - y below -pi/2. One subtraction with the sign of y chosen first, since a select pays for
+/// both of its arms; either difference is exact (Sterbenz), so the fold adds no rounding.
 #[inline(always)]
 fn fold<L: Lane>(y: L) -> L {
     let pi = L::lit(std::f64::consts::PI);
     let half_pi = L::lit(std::f64::consts::FRAC_PI_2);
-    let y = L::select(y.gt(half_pi), pi - y, y);
-    L::select(y.lt(-half_pi), -pi - y, y)
+    let mirror = L::select(y.gt(L::zero()), pi, -pi);
+    L::select(y.gt(half_pi) | y.lt(-half_pi), mirror - y, y)
 }
 
 /// x reduced to [-pi, pi].

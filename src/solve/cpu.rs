@@ -11,7 +11,8 @@
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
 use crate::program::lane::{Lane, Mask};
 use crate::program::laws::{
-    controller_step, event_factors, stopped, Command, ControllerState, EventWindows, Held, Laws,
+    controller_step, cq_feather_taper, event_factors, stopped, Command, ControllerState,
+    EventWindows, Held, Laws,
 };
 use crate::program::real::Real;
 use crate::program::*;
@@ -341,6 +342,7 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
     let mut held = Held {
         torque: splat(R::zero()),
         pitch: splat(R::zero()),
+        cq_taper: splat(R::from_f64(1.0)),
         ripple_cos: vec![splat(R::zero()); n_h],
         ripple_sin: vec![splat(R::zero()); n_h],
         ripple_ref_inv: splat(R::zero()),
@@ -381,6 +383,7 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         };
         held.torque[l] = ctl[l].torque_nm;
         held.pitch[l] = ctl[l].pitch_rad;
+        held.cq_taper[l] = cq_feather_taper(&k.laws.h, held.pitch[l]);
         for j in 0..n_h {
             held.ripple_cos[j][l] = f(inp.ripple_cos_nm[j]);
             held.ripple_sin[j][l] = f(inp.ripple_sin_nm[j]);
@@ -581,6 +584,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     );
                     block.held.torque[l] = block.ctl[l].torque_nm;
                     block.held.pitch[l] = block.ctl[l].pitch_rad;
+                    block.held.cq_taper[l] = cq_feather_taper(&k.laws.h, block.held.pitch[l]);
                 }
             }
             for l in 0..BLOCK {

@@ -73,21 +73,23 @@ impl Ripple {
     /// The ripple torque sum_j (c_j cos o_j theta_e + s_j sin o_j theta_e), N m.
     #[inline(always)]
     pub fn torque<L: Lane>(&self, theta_e: L, cos_nm: &[L], sin_nm: &[L]) -> L {
-        let mut ripple = L::zero();
         if self.steps.is_empty() {
-            return ripple;
+            return L::zero();
         }
         let (s1, c1) = crate::program::real::sin_cos(L::lit(self.base as f64) * theta_e);
         let (mut sk, mut ck) = (s1, c1);
         let mut k = 1;
+        let mut ripple = None;
         for (j, &step) in self.steps.iter().enumerate() {
             while k < step {
                 (sk, ck) = crate::program::real::next_harmonic((sk, ck), (s1, c1));
                 k += 1;
             }
-            ripple = ripple + (cos_nm[j] * ck + sin_nm[j] * sk);
+            let term = cos_nm[j] * ck + sin_nm[j] * sk;
+            // From the first term, not from zero (program::lane::sum_from_first).
+            ripple = Some(ripple.map_or(term, |r| r + term));
         }
-        ripple
+        ripple.unwrap_or_else(L::zero)
     }
 }
 

@@ -2,7 +2,7 @@
 //! error, the stiffness k(phi) over the mesh phase, backlash with its counter-flank contact,
 //! contact damping and smoothed Coulomb tooth friction.
 
-use super::super::lane::Lane;
+use super::super::lane::{sum_from_first, Lane};
 use super::super::{LaneProgram, MAX_STIFFNESS_HARMONICS};
 
 pub struct Mesh<L: Lane> {
@@ -81,17 +81,13 @@ impl<L: Lane> Mesh<L> {
         q: &mut [L],
     ) -> MeshLoad<L> {
         let s = L::splat;
-        let (mut delta, mut rate) = (L::zero(), L::zero());
-        for &(d, gj) in &self.terms {
-            delta = delta + s(gj) * psi[d];
-            rate = rate + s(gj) * psid[d];
-        }
+        let mut delta = sum_from_first(&self.terms, |(d, gj)| s(gj) * psi[d]);
+        let rate = sum_from_first(&self.terms, |(d, gj)| s(gj) * psid[d]);
         if !self.ste.is_empty() {
             // The teeth deflect by delta less the transmission error on the mesh phase.
-            let mut e = L::zero();
-            for &(h, a, b) in &self.ste {
-                e = e + (s(a) * harm_sin[h] + s(b) * harm_cos[h]);
-            }
+            let e = sum_from_first(&self.ste, |(h, a, b)| {
+                s(a) * harm_sin[h] + s(b) * harm_cos[h]
+            });
             delta = delta - e;
         }
         let mut kf = L::one();
@@ -110,10 +106,9 @@ impl<L: Lane> Mesh<L> {
             // pitch per mesh cycle; then the sliding speed and the smoothed Coulomb force.
             let u = phase * L::lit(1.0 / std::f64::consts::TAU) + s(self.offset_turns);
             let sc = s(self.base_pitch) * (u - u.floor() - L::lit(0.5));
-            let mut vs = L::zero();
-            for &(d, h0, h1) in &self.friction {
-                vs = vs + omega[d] * (s(h0) + sc * s(h1));
-            }
+            let vs = sum_from_first(&self.friction, |(d, h0, h1)| {
+                omega[d] * (s(h0) + sc * s(h1))
+            });
             let x = vs * s(self.inv_slide);
             let ff = s(self.mu) * force.abs() * (x / (L::one() + x.abs()));
             for &(d, h0, h1) in &self.friction {

@@ -15,7 +15,7 @@ pub mod spring;
 pub mod torque_limiter;
 pub mod unbalance;
 
-pub use aero::{aero_torque, cq_heier, cq_table};
+pub use aero::{aero_torque, aero_torque_tapered, cq_feather_taper, cq_heier, cq_table};
 pub use ball::ball_contacts;
 pub use bearing::bearing_equivalent_load;
 pub use controller::{
@@ -56,6 +56,8 @@ pub struct Laws<L: Lane> {
 pub struct Held<L> {
     pub torque: L,
     pub pitch: L,
+    /// The Cq table's taper to feather at the held pitch (aero::cq_feather_taper).
+    pub cq_taper: L,
     pub ripple_cos: Vec<L>,
     pub ripple_sin: Vec<L>,
     pub ripple_ref_inv: L,
@@ -258,7 +260,7 @@ impl<L: Lane> Laws<L> {
         let aero = if self.h.aero_model == AERO_INPUT {
             ex[1]
         } else {
-            aero_torque(&self.h, &*self.cq, wref, wind, held.pitch)
+            aero_torque_tapered(&self.h, &*self.cq, wref, wind, held.pitch, held.cq_taper)
         };
         let ripple = self
             .ripple

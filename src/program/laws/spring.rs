@@ -1,6 +1,6 @@
 //! Linear springs and dampers between DOFs: shafts, couplings, gear supports, planet pins.
 
-use super::super::lane::Lane;
+use super::super::lane::{sum_from_first, Lane};
 use super::super::{LaneProgram, GROUND};
 
 /// A spring on two DOFs (a, b or ground), the common case kept in its own body, or on more (a
@@ -78,11 +78,8 @@ impl<L: Lane> Spring<L> {
                 load
             }
             Spring::Many { ref terms, k, c } => {
-                let (mut stretch, mut rate) = (L::zero(), L::zero());
-                for &(d, g) in terms {
-                    stretch = stretch + s(g) * psi[d];
-                    rate = rate + s(g) * psid[d];
-                }
+                let stretch = sum_from_first(terms, |(d, g)| s(g) * psi[d]);
+                let rate = sum_from_first(terms, |(d, g)| s(g) * psid[d]);
                 let load = s(k) * stretch + s(c) * rate;
                 for &(d, g) in terms {
                     q[d] = q[d] - s(g) * load;

@@ -7,7 +7,8 @@ use super::super::Precision;
 use super::trace::{self, Tr, TrStep};
 use crate::program::lane::Lane;
 use crate::program::laws::{
-    controller_step, event_factors, stopped, Command, ControllerState, EventWindows, Held, Laws,
+    controller_step, cq_feather_taper, event_factors, stopped, Command, ControllerState,
+    EventWindows, Held, Laws,
 };
 use crate::program::state::StateLayout;
 use crate::program::*;
@@ -436,6 +437,8 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
     let held = Held {
         torque: Tr::var("ctl.torque"),
         pitch: Tr::var("ctl.pitch"),
+        // Per step here (a few operations): the held pitch changes only at a controller sample.
+        cq_taper: cq_feather_taper(&p.header, Tr::var("ctl.pitch")),
         ripple_cos: (0..n_ripple).map(|j| Tr::var(&format!("rc{j}"))).collect(),
         ripple_sin: (0..n_ripple).map(|j| Tr::var(&format!("rs{j}"))).collect(),
         ripple_ref_inv: Tr::var("ref_inv"),

@@ -3,10 +3,13 @@
 
 mod locate;
 pub mod matrix;
+mod patch;
 pub mod schema;
 mod validate;
 
 pub use matrix::{expand_cases, stream_seed, Case, CaseFilter};
+pub use patch::parse_override;
+use patch::{apply_override, merge};
 pub mod gear;
 pub mod iec;
 pub use schema::*;
@@ -84,6 +87,8 @@ pub struct LoadedStudy {
     pub label: String,
     pub text: String,
     pub overrides: Vec<(String, String)>,
+    /// Each override's key as the study's reader reports it, list elements by index.
+    pub override_paths: Vec<String>,
     /// SHA-256 of the scenario text followed by the overrides, one `key=value` per line.
     pub hash: String,
     pub base: Study,
@@ -117,7 +122,13 @@ impl LoadedStudy {
 
     /// An error about `key`, located in the file, or at the `--set` that gave the key its value.
     pub fn error_at(&self, key: &str, message: impl Into<String>) -> InputError {
-        if let Some((k, v)) = self.overrides.iter().find(|(k, _)| k == key) {
+        if let Some((k, v)) = self
+            .overrides
+            .iter()
+            .zip(&self.override_paths)
+            .find(|((k, _), path)| k == key || *path == key)
+            .map(|(kv, _)| kv)
+        {
             return InputError::new(format!("--set {k}={v}"), message).key(key);
         }
         InputError::new(&self.label, message)
@@ -167,10 +178,16 @@ pub fn load_text(
         let line = e.span().map(|s| locate::line_of_offset(&text, s.start));
         InputError::new(&label, format!("not valid TOML: {}", e.message().trim())).line(line)
     })?;
+    let mut override_paths = Vec::new();
     for (key, value) in overrides {
-        apply_override(&mut table, key, value)?;
+        override_paths.push(apply_override(&mut table, key, value)?);
     }
-    let base = deserialize(&table, &label, &text, None, overrides)?;
+    let given: Vec<(String, String)> = overrides
+        .iter()
+        .zip(&override_paths)
+        .map(|((k, v), path)| (path.clone(), format!("{k}={v}")))
+        .collect();
+    let base = deserialize(&table, &label, &text, None, &given)?;
     let mut variants = Vec::new();
     for name in &base.matrix.variants {
         let Some(partial) = base.variants.get(name) else {
@@ -190,8 +207,18 @@ pub fn load_text(
             return Err(err.into());
         };
         let mut merged = table.clone();
-        merge(&mut merged, partial);
-        let study = deserialize(&merged, &label, &text, Some(name), overrides)?;
+        let at = format!("variants.{name}");
+        merge(&mut merged, partial, &at).map_err(|mut e| {
+            e.source = label.clone();
+            e.line = e
+                .key
+                .as_deref()
+                .and_then(|k| locate::key_line(&text, k))
+                .or_else(|| locate::key_line(&text, &at));
+            e.message = format!("{} (in variant `{name}`)", e.message);
+            e
+        })?;
+        let study = deserialize(&merged, &label, &text, Some(name), &given)?;
         variants.push((name.clone(), study));
     }
     let mut hasher = Sha256::new();
@@ -209,6 +236,7 @@ pub fn load_text(
         label,
         text,
         overrides: overrides.to_vec(),
+        override_paths,
         hash,
         base,
         variants,
@@ -222,6 +250,7 @@ fn deserialize(
     label: &str,
     text: &str,
     variant: Option<&str>,
+    // (key as the reader reports it, `KEY=VALUE` as given)
     overrides: &[(String, String)],
 ) -> Result<Study> {
     let value = toml::Value::Table(table.clone());
@@ -236,10 +265,10 @@ fn deserialize(
             err.message = format!("{} (in variant `{v}`)", err.message);
         }
         // A key that came from the command line is reported there, not at a line of the file.
-        if let Some((k, v)) = overrides.iter().find(|(k, _)| {
+        if let Some((_, given)) = overrides.iter().find(|(k, _)| {
             key == *k || key.starts_with(&format!("{k}.")) || k.starts_with(&format!("{key}."))
         }) {
-            err.source = format!("--set {k}={v}");
+            err.source = format!("--set {given}");
             err.line = None;
         }
         if let Some(h) = help {
@@ -307,61 +336,6 @@ fn explain_serde(path: &str, msg: &str) -> (String, Option<String>) {
         path,
         Some("see scenarios/README.md for the key's type and allowed values".into()),
     )
-}
-
-/// `--set a.b.c=VALUE`: VALUE is read as a TOML value (number, bool, array...) or else a string.
-fn apply_override(table: &mut toml::Table, key: &str, value: &str) -> Result<()> {
-    let parsed: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(value.to_string()));
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err(
-            InputError::new("--set", format!("`{key}` is not a dotted key path"))
-                .help("write --set section.key=value, e.g. --set study.duration_s=10")
-                .into(),
-        );
-    }
-    let mut cur = table;
-    for p in &parts[..parts.len() - 1] {
-        let entry = cur
-            .entry(p.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        cur = match entry {
-            toml::Value::Table(t) => t,
-            _ => {
-                return Err(InputError::new(
-                    "--set",
-                    format!("`{p}` in `{key}` is a value, not a table"),
-                )
-                .key(key)
-                .into())
-            }
-        };
-    }
-    cur.insert(parts[parts.len() - 1].to_string(), parsed);
-    Ok(())
-}
-
-/// Deep merge: tables merge key by key, everything else replaces.
-fn merge(base: &mut toml::Table, over: &toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
-            _ => {
-                base.insert(k.clone(), v.clone());
-            }
-        }
-    }
-}
-
-/// Parses `KEY=VALUE` for `--set`.
-pub fn parse_override(s: &str) -> std::result::Result<(String, String), String> {
-    let (k, v) = s
-        .split_once('=')
-        .ok_or_else(|| format!("`{s}` is not KEY=VALUE"))?;
-    Ok((k.trim().to_string(), v.trim().to_string()))
 }
 
 /// Deserialization helper used by tests and tools that want a study from a string.

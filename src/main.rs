@@ -603,6 +603,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     v.range.min_rpm,
                     v.range.rated_rpm
                 );
+                println!("generator damping: {}", v.generator_damping);
                 println!(
                     "{:>4} {:>12} {:>8}  dominant DOFs (kinetic energy)",
                     "mode", "f [Hz]", "zeta"

@@ -15,6 +15,8 @@ pub struct VariantModes {
     pub variant: String,
     pub dof_names: Vec<String>,
     pub modes: Vec<Mode>,
+    /// What the generator model adds to the linearisation, as a sentence (included or not, why).
+    pub generator_damping: String,
     pub labels: Vec<String>,
     pub excitations: Vec<Excitation>,
     pub range: OperatingRange,
@@ -59,7 +61,8 @@ pub fn modal(
         .filter(|v| variant.is_none_or(|n| n == v.name))
     {
         let a = &v.model;
-        let modes = modal::modes(&a.program);
+        let (damper, generator_damping) = modal::generator_damping(&a.program);
+        let modes = modal::damped_modes(&a.program, damper.as_slice());
         let labels = modes
             .iter()
             .map(|m| modal::mode_label(m, &a.dof_names))
@@ -78,6 +81,7 @@ pub fn modal(
             variant: v.name.clone(),
             dof_names: a.dof_names.clone(),
             modes,
+            generator_damping,
             labels,
             excitations,
             range,
@@ -106,7 +110,11 @@ pub fn modal(
             "drivelanes.modal".to_string(),
             serde_json::json!({
                 "linearisation": "mean mesh stiffness, no backlash, every mesh in contact",
-                "damping": "modal projection phi^T C phi / (2 omega)",
+                "damping": "modal projection phi^T C phi / (2 omega) of the springs' and meshes' damping; with the generator's torque-speed slope (an induction machine's slip law) the complex eigenvalues of the damped first-order system instead",
+                "generator_damping": variants
+                    .iter()
+                    .map(|v| (v.variant.clone(), v.generator_damping.clone()))
+                    .collect::<std::collections::BTreeMap<_, _>>(),
                 "margin_pct": margin_pct,
                 "mesh_harmonics": MESH_HARMONICS,
             })
@@ -217,6 +225,7 @@ fn write_tables(out: &Path, meta: &[(String, String)], variants: &[VariantModes]
 /// The JSON of one variant: modes, excitations at rated speed, crossings.
 pub fn variant_json(v: &VariantModes) -> serde_json::Value {
     serde_json::json!({
+        "generator_damping": v.generator_damping,
         "modes": v.modes.iter().zip(&v.labels).map(|(m, l)| serde_json::json!({
             "frequency_hz": m.frequency_hz,
             "damping_ratio": m.damping_ratio,

@@ -414,3 +414,83 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
     assert_eq!(cases.len(), 6);
     assert!(cases.iter().all(|c| s(c, "status") == "ok"), "{cases:?}");
 }
+
+/// The roots of a J1 J2 s^3 + b s^2 + c s + d cubic with one real root: the real one by
+/// bisection, the complex pair from the quadratic left after dividing it out. Independent of the
+/// eigen-solver that `damped_modes` uses.
+fn cubic_complex_pair(a3: f64, a2: f64, a1: f64, a0: f64) -> (f64, f64) {
+    let f = |s: f64| ((a3 * s + a2) * s + a1) * s + a0;
+    // All coefficients are positive, so the real root is negative: bracket it.
+    let (mut lo, mut hi) = (-1.0, 0.0);
+    while f(lo) > 0.0 {
+        lo *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    let r = 0.5 * (lo + hi);
+    // a3 s^3 + a2 s^2 + a1 s + a0 = (s - r)(a3 s^2 + q1 s + q0)
+    let q1 = a2 + a3 * r;
+    let q0 = a1 + q1 * r;
+    let re = -q1 / (2.0 * a3);
+    let im = (q0 / a3 - re * re).sqrt();
+    (re, im)
+}
+
+#[test]
+fn an_induction_generators_slip_law_damps_the_drivetrain_mode_as_the_closed_form_says() {
+    // Two inertias on a damped spring, the second held by a torque -c omega (a linear slip law):
+    // det(M s^2 + C s + K) = s [J1 J2 s^3 + (J1 c + (J1 + J2) cs) s^2 + ((J1 + J2) k + cs c) s
+    // + k c]; the oscillating pair of the cubic gives the mode's natural frequency |s| / 2 pi and
+    // damping ratio -Re s / |s|.
+    let (j1, j2, k, cs) = (3.0e5, 1.2e5, 4.0e7, 2.0e3);
+    let mut p = chain(&[j1, j2], &[k]);
+    p.springs[0].damping = cs;
+    p.electrical.model = GEN_INDUCTION;
+    let omega_free = (k * (1.0 / j1 + 1.0 / j2)).sqrt();
+    for zeta_hint in [0.02, 0.2, 0.6] {
+        // Slopes from light to heavy: the heaviest moves the mode far from the free one.
+        let c = 2.0 * zeta_hint * omega_free * j2;
+        p.electrical.induction_slope_nms = c;
+        let (damper, said) = modal::generator_damping(&p);
+        let damper = damper.expect("an induction machine damps");
+        assert_eq!(damper.dof, 1);
+        assert!(said.starts_with("included"), "{said}");
+        let modes = modal::damped_modes(&p, &[damper]);
+        let (re, im) = cubic_complex_pair(
+            j1 * j2,
+            j1 * c + (j1 + j2) * cs,
+            (j1 + j2) * k + cs * c,
+            k * c,
+        );
+        let mag = re.hypot(im);
+        let m = modes.last().unwrap();
+        // 1e-9: both sides are exact to round-off (Schur iteration against a 200-step bisection).
+        assert!(
+            (m.frequency_hz - mag / TAU).abs() < 1e-9 * mag / TAU,
+            "{} against {}",
+            m.frequency_hz,
+            mag / TAU
+        );
+        assert!(
+            (m.damping_ratio + re / mag).abs() < 1e-9,
+            "{} against {}",
+            m.damping_ratio,
+            -re / mag
+        );
+        assert_eq!(
+            modes[0].frequency_hz, 0.0,
+            "the rigid-body mode leads, as in modal::modes"
+        );
+        assert!((m.energy.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+    // A converter-fed machine adds nothing, and says why.
+    p.electrical.model = GEN_PMSG;
+    let (none, said) = modal::generator_damping(&p);
+    assert!(none.is_none() && said.starts_with("not included"), "{said}");
+}

@@ -2,7 +2,8 @@
 //! static deflection, natural frequencies, the two-inertia reduction and the largest stable
 //! RK4 step.
 
-use crate::program::{Dof, LaneProgram, Mesh, Spring};
+use crate::program::{Dof, LaneProgram, Mesh, Spring, GEN_DFIG, GEN_INDUCTION};
+use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector};
 
 /// Which stiffness a mesh contributes to the linearised model.
@@ -277,6 +278,133 @@ pub fn modes(p: &LaneProgram) -> Vec<Mode> {
         .collect();
     out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
     out
+}
+
+/// A damper to ground in the linearisation: a torque -c omega on one DOF's absolute speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroundDamper {
+    pub dof: usize,
+    pub damping_nms_per_rad: f64,
+}
+
+/// What the generator model adds to the linearisation at the operating point, and a sentence
+/// that says so (the `modal` output prints and records it).
+pub fn generator_damping(p: &LaneProgram) -> (Option<GroundDamper>, String) {
+    let gen = p.header.generator_dof as usize;
+    let e = &p.electrical;
+    match e.model {
+        GEN_INDUCTION => (
+            Some(GroundDamper {
+                dof: gen,
+                damping_nms_per_rad: e.induction_slope_nms,
+            }),
+            format!(
+                "included: the induction machine's slip law, dT/domega = {:.4e} N m s/rad on the generator shaft, as damping to ground (connected, below pull-out)",
+                e.induction_slope_nms
+            ),
+        ),
+        model => {
+            // The torque demand follows the controller's filtered speed; DISCON's filter corner
+            // (0.25 Hz on the 5 MW) lies below the drivetrain's modes, so at their frequencies the
+            // demand hardly moves and adds neither damping nor stiffness.
+            let c = &p.controller;
+            let corner_hz = if c.filter_alpha > 0.0 && c.sample_period_s > 0.0 {
+                -c.filter_alpha.ln() / c.sample_period_s / std::f64::consts::TAU
+            } else {
+                f64::INFINITY
+            };
+            let machine = if model == GEN_DFIG {
+                "the DFIG's rotor currents follow the converter's torque demand"
+            } else {
+                "the converter's torque follows its demand"
+            };
+            (
+                None,
+                format!(
+                    "not included: {machine}, which follows the controller's filtered speed (corner {corner_hz:.3} Hz), not the shaft's oscillation"
+                ),
+            )
+        }
+    }
+}
+
+/// Modes of the linearised model with `dampers` to ground added to its damping: the complex
+/// eigenvalues lambda of the first-order system [0 I; -M^-1 K -M^-1 C] give each oscillating mode
+/// its natural frequency |lambda| / 2 pi and damping ratio -Re lambda / |lambda|, exact for any
+/// damping (the projection of `modes` is not, once a damper to ground dominates a mode). The
+/// rigid-body mode of `modes` comes first, as there; modes that the dampers make overdamped
+/// (real eigenvalues) are left out. Without dampers this is `modes`.
+pub fn damped_modes(p: &LaneProgram, dampers: &[GroundDamper]) -> Vec<Mode> {
+    let undamped = modes(p);
+    if dampers.is_empty() {
+        return undamped;
+    }
+    let (k, mut c) = matrices(p, MeshStiffness::Mean);
+    for d in dampers {
+        c[(d.dof, d.dof)] += d.damping_nms_per_rad;
+    }
+    let n = p.dofs.len();
+    let m: Vec<f64> = p.dofs.iter().map(|d| d.inertia).collect();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        a[(i, n + i)] = 1.0;
+        for j in 0..n {
+            a[(n + i, j)] = -k[(i, j)] / m[i];
+            a[(n + i, n + j)] = -c[(i, j)] / m[i];
+        }
+    }
+    let Some(schur) = a.clone().try_schur(1e-14, 100_000) else {
+        return undamped;
+    };
+    let eig = schur.complex_eigenvalues();
+    let w_max = eig.iter().fold(0.0f64, |x, l| x.max(l.norm()));
+    let ac = a.map(|x| Complex::new(x, 0.0));
+    let mut out: Vec<Mode> = undamped.into_iter().take(1).collect();
+    for l in eig.iter().filter(|l| l.im > 1e-9 * w_max) {
+        let omega = l.norm();
+        let v = eigenvector(&ac, *l);
+        // Displacements, turned so that the largest is real and positive, as a real shape.
+        let big = (0..n)
+            .max_by(|&i, &j| v[i].norm().total_cmp(&v[j].norm()))
+            .unwrap_or(0);
+        let turn = v[big].conj() / v[big].norm();
+        let mut shape: Vec<f64> = (0..n).map(|i| (v[i] * turn).re).collect();
+        let norm = shape
+            .iter()
+            .zip(&m)
+            .map(|(x, mi)| mi * x * x)
+            .sum::<f64>()
+            .sqrt();
+        shape.iter_mut().for_each(|x| *x /= norm);
+        let e: Vec<f64> = (0..n).map(|i| m[i] * v[i].norm_sqr()).collect();
+        let total: f64 = e.iter().sum();
+        out.push(Mode {
+            frequency_hz: omega / std::f64::consts::TAU,
+            damping_ratio: -l.re / omega,
+            shape,
+            energy: e.iter().map(|x| x / total).collect(),
+        });
+    }
+    out.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    out
+}
+
+/// The eigenvector of `a` for its eigenvalue `lambda`, by inverse iteration with a shift just off
+/// the eigenvalue (the solve is then nearly singular in the eigenvector's direction only).
+fn eigenvector(a: &DMatrix<Complex<f64>>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
+    let n = a.nrows();
+    let shift = lambda * Complex::new(1.0 + 1e-10, 1e-10);
+    let b = a - DMatrix::from_diagonal_element(n, n, shift);
+    let lu = b.lu();
+    let mut v = DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.0));
+    for _ in 0..4 {
+        let Some(next) = lu.solve(&v) else {
+            break;
+        };
+        let norm = next.norm();
+        v = next / Complex::new(norm, 0.0);
+    }
+    v
 }
 
 /// The DOFs holding at least 15 % of a mode's kinetic energy, largest first, e.g.

@@ -53,16 +53,32 @@ pub fn cq_feather_taper<L: Lane>(h: &Header, pitch_rad: L) -> L {
     L::select(pitch_rad.gt(f(last)), falling, L::one())
 }
 
-/// Heier's Cp(lambda, beta), beta in degrees (reference/excitation_models.md 2.2), as Cq = Cp/lambda.
+/// The tip-speed ratio below which Heier's Cq is held, and the pitch beyond which it tapers to
+/// zero at feather. Heier's formula (reference/excitation_models.md 2.2) is a fit for a rotor in
+/// power production, given without its range; outside that, Cq = Cp / lambda diverges as a
+/// feathered rotor stops (-2.7e9 N m on a GRC 750 kW stop) and its magnitude reaches several
+/// times rated torque at high pitch and low speed. Below lambda = 2, Cq keeps its value there
+/// (a stopped, idling or reversing rotor meets a torque proportional to V^2 only); beyond
+/// 30 deg it falls linearly to zero at 90 deg, as the Cq table does beyond its last column;
+/// negative pitch is taken as 0 (the formula's 1/(beta^3 + 1) is singular at -1 deg). The two
+/// bounds are this project's assumption (U), not the source's.
+pub const HEIER_MIN_TSR: f64 = 2.0;
+pub const HEIER_MAX_PITCH_DEG: f64 = 30.0;
+
+/// Heier's Cp(lambda, beta), beta in degrees (reference/excitation_models.md 2.2), as Cq = Cp/lambda,
+/// bounded outside the fit's range (`HEIER_MIN_TSR`, `HEIER_MAX_PITCH_DEG`).
 #[inline(always)]
 pub fn cq_heier<L: Lane>(tsr_scale: L, tsr: L, pitch_rad: L) -> L {
     let f = L::lit;
-    let lam = (tsr * tsr_scale).max(f(1e-3));
-    let beta = pitch_rad * f(180.0 / std::f64::consts::PI);
+    let lam = (tsr * tsr_scale).max(f(HEIER_MIN_TSR));
+    let beta_full = pitch_rad * f(180.0 / std::f64::consts::PI);
+    let beta = beta_full.clamp_to(L::zero(), f(HEIER_MAX_PITCH_DEG));
     let inv_li = f(1.0) / (lam + f(0.08) * beta) - f(0.035) / (beta * beta * beta + f(1.0));
     let cp = f(0.5176) * (f(116.0) * inv_li - f(0.4) * beta - f(5.0)) * (-f(21.0) * inv_li).exp()
         + f(0.0068) * lam;
-    cp / tsr.max(f(1e-3))
+    let taper = ((f(90.0) - beta_full) * f(1.0 / (90.0 - HEIER_MAX_PITCH_DEG)))
+        .clamp_to(L::zero(), L::one());
+    cp / lam * tsr_scale * taper
 }
 
 /// Aerodynamic torque on the rotor, T = 1/2 rho pi R^3 Cq(lambda, beta) V^2 (AeroDyn's RtAeroCq).
@@ -103,4 +119,53 @@ pub fn aero_torque_tapered<L: Lane>(
         cq_table_in_pitch_range(h, table, tsr, pitch_rad) * cq_taper
     };
     f(0.5 * h.air_density_kgpm3 * std::f64::consts::PI * h.rotor_radius_m.powi(3)) * cq * v * v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The published formula itself, for comparison within the bounds.
+    fn heier_as_published(lam: f64, beta_deg: f64) -> f64 {
+        let inv_li = 1.0 / (lam + 0.08 * beta_deg) - 0.035 / (beta_deg.powi(3) + 1.0);
+        0.5176 * (116.0 * inv_li - 0.4 * beta_deg - 5.0) * (-21.0 * inv_li).exp() + 0.0068 * lam
+    }
+
+    #[test]
+    fn heiers_cq_is_the_formula_within_its_bounds_and_bounded_outside() {
+        let deg = std::f64::consts::PI / 180.0;
+        let mut worst_in: f64 = 0.0;
+        let mut largest_out: f64 = 0.0;
+        let mut largest_in: f64 = 0.0;
+        for i in 0..=400 {
+            let tsr = -20.0 + 50.0 * i as f64 / 400.0;
+            for j in 0..=90 {
+                let beta = j as f64;
+                let cq = cq_heier(1.3, tsr, beta * deg);
+                assert!(cq.is_finite(), "Cq({tsr}, {beta}) = {cq}");
+                let lam = 1.3 * tsr;
+                if lam >= HEIER_MIN_TSR && beta <= HEIER_MAX_PITCH_DEG {
+                    // Within the bounds: the published Cp divided by the rotor's own TSR (1e-12:
+                    // the same operations up to the order of one division).
+                    let expect = heier_as_published(lam, beta) / tsr;
+                    worst_in = worst_in.max((cq - expect).abs());
+                    largest_in = largest_in.max(cq.abs());
+                } else {
+                    largest_out = largest_out.max(cq.abs());
+                }
+            }
+        }
+        assert!(worst_in < 1e-12, "{worst_in}");
+        // Outside, |Cq| stays within what the formula gives inside (the held and tapered
+        // values are values from inside).
+        assert!(largest_out <= largest_in, "{largest_out} > {largest_in}");
+        // Feathered: no torque at any speed, stopped included.
+        for tsr in [-3.0, 0.0, 0.5, 5.0] {
+            assert_eq!(cq_heier(1.0, tsr, 90.0 * deg), 0.0);
+        }
+        // Continuous across both bounds.
+        let at = |tsr: f64, b: f64| cq_heier(1.0, tsr, b * deg);
+        assert!((at(HEIER_MIN_TSR - 1e-9, 10.0) - at(HEIER_MIN_TSR, 10.0)).abs() < 1e-9);
+        assert!((at(6.0, HEIER_MAX_PITCH_DEG + 1e-9) - at(6.0, HEIER_MAX_PITCH_DEG)).abs() < 1e-9);
+    }
 }

@@ -162,3 +162,89 @@ fn a_perturbed_start_settles_back_to_the_operating_point() {
         );
     }
 }
+
+#[test]
+fn an_induction_generator_starts_connected_at_its_slip_laws_operating_point() {
+    use drivelanes::excitation::controller::{operating_point_of, slip_torque};
+    // The 5 MW drivetrain with a squirrel-cage machine: synchronous and connection speed
+    // 1150 rpm, about 1 % slip at rated torque, pull-out at 100 kN m. Below rated the slip law
+    // alone sets the speed (pitch at 0); at 20 m/s the pitch loop holds its reference speed.
+    let sets: Vec<(String, String)> = [
+        ("drivetrain.generator.model", "induction"),
+        (
+            "drivetrain.generator.induction.slip_slope_nms_per_rad",
+            "3.58e4",
+        ),
+        ("drivetrain.generator.induction.sync_speed_rpm", "1150"),
+        ("drivetrain.generator.induction.pull_out_torque_nm", "1e5"),
+        ("drivetrain.generator.induction.connect_speed_rpm", "1150"),
+        ("matrix.wind_speeds_mps", "[6.0, 10.0, 20.0]"),
+        ("study.duration_s", "6.0"),
+        ("study.transient_s", "1.0"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    let prep = prepare(Some("nrel5mw-steady"), &sets, None, None).unwrap();
+    let v = &prep.variants[0];
+    let p = &v.model.program;
+    let e = &p.electrical;
+    let n = v.model.gear_ratio;
+    let results = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let ch = |name: &str| v.model.channel_index(name).unwrap();
+    for (case, r) in prep.cases.iter().zip(&results) {
+        let op = operating_point_of(p, n, case.wind_speed_mps).unwrap();
+        let w_gen = op.rotor_speed_radps * n;
+        // Connected from the start: above the connection speed, below pull-out.
+        assert!(
+            w_gen > e.induction_connect_radps,
+            "{}: {w_gen} rad/s",
+            case.id
+        );
+        assert!(op.generator_torque_nm < e.induction_pull_out_nm);
+        // The balance itself: aerodynamic torque equals the slip law's through the ratio
+        // (1e-9 of it: 200 bisection steps).
+        let residual = op.aero_torque_nm - n * slip_torque(e, w_gen);
+        assert!(
+            residual.abs() < 1e-9 * op.aero_torque_nm,
+            "{}: {residual} N m",
+            case.id
+        );
+        // The time domain, started there under constant wind, stays there: the mean rotor speed
+        // within 1e-4 and the generator torque within 0.5 % (its mean carries the meshes'
+        // vibration through the steep slip law), the pitch within 1e-3 rad.
+        let rpm = r.stats[ch("rotor_speed_rpm")];
+        let want = op.rotor_speed_radps * 30.0 / std::f64::consts::PI;
+        assert!(
+            (rpm.mean / want - 1.0).abs() < 1e-4,
+            "{}: {} against {want} rpm",
+            case.id,
+            rpm.mean
+        );
+        let torque = r.stats[ch("generator_torque_nm")].mean;
+        assert!(
+            (torque / op.generator_torque_nm - 1.0).abs() < 5e-3,
+            "{}: {torque} against {} N m",
+            case.id,
+            op.generator_torque_nm
+        );
+        let pitch = r.stats[ch("pitch_angle_rad")].mean;
+        assert!(
+            (pitch - op.pitch_rad).abs() < 1e-3,
+            "{}: pitch {pitch} against {}",
+            case.id,
+            op.pitch_rad
+        );
+        if case.wind_speed_mps > 15.0 {
+            assert!(
+                op.pitch_rad > 0.1,
+                "the pitch loop sheds at 20 m/s: {}",
+                op.pitch_rad
+            );
+            let ref_rpm = p.controller.pitch_ref_speed_radps / n * 30.0 / std::f64::consts::PI;
+            assert!((want / ref_rpm - 1.0).abs() < 1e-12);
+        } else {
+            assert_eq!(op.pitch_rad, 0.0);
+        }
+    }
+}

@@ -1,7 +1,7 @@
 //! The baseline controller's settings and the steady operating point of a mean wind speed.
 
 use crate::program::laws::{aero_torque, torque_schedule};
-use crate::program::{Controller, Header};
+use crate::program::{Controller, Electrical, Header, LaneProgram, GEN_INDUCTION};
 use crate::scenario::ControllerSection;
 
 /// DISCON.F90's derived constants (reference/excitation_models.md 2.4(a)) from the study's values.
@@ -107,6 +107,97 @@ pub fn operating_point(
         rotor_speed_radps: rotor,
         pitch_rad: pitch,
         generator_torque_nm: gen_torque,
+        aero_torque_nm: aero_torque(h, cq, rotor, v, pitch),
+        pitch_integral: pitch / (gk * c.pitch_ki),
+    })
+}
+
+/// The steady state at wind speed `v` of the program's own generator model: the induction
+/// machine's slip law where the program has one, the baseline torque law otherwise
+/// (`operating_point`). A reason in words where there is none.
+pub fn operating_point_of(p: &LaneProgram, ratio: f64, v: f64) -> Result<OperatingPoint, String> {
+    if p.electrical.model == GEN_INDUCTION {
+        return induction_operating_point(
+            &p.header,
+            &p.cq_table,
+            &p.controller,
+            &p.electrical,
+            ratio,
+            v,
+        );
+    }
+    operating_point(&p.header, &p.cq_table, &p.controller, ratio, v).ok_or_else(|| {
+        format!("no steady operating point at {v} m/s (below what the rotor can turn at, or beyond what pitch can shed)")
+    })
+}
+
+/// The slip law's torque on the generator shaft at generator speed `w`, as the kernel applies it
+/// (program::laws::generator): linear in the slip, saturated at pull-out, zero below connection.
+pub fn slip_torque(e: &Electrical, w: f64) -> f64 {
+    if w < e.induction_connect_radps {
+        return 0.0;
+    }
+    (e.induction_slope_nms * (w - e.induction_sync_radps))
+        .clamp(-e.induction_pull_out_nm, e.induction_pull_out_nm)
+}
+
+/// An induction machine's steady state: the rotor turns where the aerodynamic torque equals the
+/// slip law's through the gear ratio, with the blades at their lowest pitch; where that speed
+/// lies above the pitch loop's reference, pitch holds the reference speed and sheds the excess,
+/// as the controller's pitch loop does in the kernel. The connected range runs from the
+/// connection (or synchronous) speed to pull-out.
+pub fn induction_operating_point(
+    h: &Header,
+    cq: &[f64],
+    c: &Controller,
+    e: &Electrical,
+    ratio: f64,
+    v: f64,
+) -> Result<OperatingPoint, String> {
+    let rpm = 30.0 / std::f64::consts::PI;
+    let pitch0 = c.pitch_min_rad.max(0.0);
+    let excess = |rotor: f64, pitch: f64| {
+        aero_torque(h, cq, rotor, v, pitch) - ratio * slip_torque(e, rotor * ratio)
+    };
+    let lo = e.induction_connect_radps.max(e.induction_sync_radps) / ratio;
+    let hi = (e.induction_sync_radps + e.induction_pull_out_nm / e.induction_slope_nms) / ratio;
+    if excess(lo, pitch0) <= 0.0 {
+        return Err(format!(
+            "no steady operating point at {v} m/s: the rotor's aerodynamic torque at the connection speed ({:.1} rpm at the generator) is below the slip law's, so the machine would motor",
+            lo * ratio * rpm
+        ));
+    }
+    let (rotor, pitch) = if excess(hi, pitch0) < 0.0 {
+        (bisect(lo, hi, |w| excess(w, pitch0)), pitch0)
+    } else {
+        (hi, pitch0)
+    };
+    let rotor_ref = c.pitch_ref_speed_radps / ratio;
+    let (rotor, pitch) = if rotor > rotor_ref || excess(hi, pitch0) >= 0.0 {
+        if !(lo..hi).contains(&rotor_ref) {
+            return Err(format!(
+                "no steady operating point at {v} m/s: the pitch loop's reference ({:.1} rpm at the generator) lies outside the induction machine's connected range, {:.1} to {:.1} rpm up to pull-out",
+                c.pitch_ref_speed_radps * rpm,
+                lo * ratio * rpm,
+                hi * ratio * rpm
+            ));
+        }
+        let demand = ratio * slip_torque(e, c.pitch_ref_speed_radps);
+        let shed = |p: f64| aero_torque(h, cq, rotor_ref, v, p) - demand;
+        if shed(c.pitch_max_rad) > 0.0 {
+            return Err(format!(
+                "no steady operating point at {v} m/s: beyond what pitch can shed at the slip law's torque"
+            ));
+        }
+        (rotor_ref, bisect(pitch0, c.pitch_max_rad, shed))
+    } else {
+        (rotor, pitch)
+    };
+    let gk = 1.0 / (1.0 + pitch / c.pitch_kk_rad);
+    Ok(OperatingPoint {
+        rotor_speed_radps: rotor,
+        pitch_rad: pitch,
+        generator_torque_nm: slip_torque(e, rotor * ratio),
         aero_torque_nm: aero_torque(h, cq, rotor, v, pitch),
         pitch_integral: pitch / (gk * c.pitch_ki),
     })

@@ -4,7 +4,7 @@
 use super::inject::{kill_after_steps, kill_at_steps};
 use super::{Backend, Prepared, RunOptions, VariantModel};
 use crate::error::{Error, Result};
-use crate::excitation::controller::operating_point;
+use crate::excitation::controller::operating_point_of;
 use crate::excitation::{decoupled, ripple, wind};
 use crate::model::{self, modal};
 use crate::program::{LaneInput, EXCITATION_CHANNELS};
@@ -34,8 +34,7 @@ pub fn lane_setup(
     case: &Case,
 ) -> std::result::Result<LaneSetup, String> {
     let p = &v.model.program;
-    let op = operating_point(&p.header, &p.cq_table, &p.controller, v.model.gear_ratio, case.wind_speed_mps)
-        .ok_or_else(|| format!("no steady operating point at {} m/s (below what the rotor can turn at, or beyond what pitch can shed)", case.wind_speed_mps))?;
+    let op = operating_point_of(p, v.model.gear_ratio, case.wind_speed_mps)?;
     let mut psi = modal::static_deflection(p, op.aero_torque_nm, op.generator_torque_nm);
     let mut input = LaneInput::no_events();
     input.rotor_speed_radps = op.rotor_speed_radps;

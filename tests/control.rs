@@ -165,7 +165,8 @@ fn a_perturbed_start_settles_back_to_the_operating_point() {
 
 #[test]
 fn an_induction_generator_starts_connected_at_its_slip_laws_operating_point() {
-    use drivelanes::excitation::controller::{operating_point_of, slip_torque};
+    use drivelanes::excitation::controller::operating_point_of;
+    use drivelanes::program::laws::generator::slip_torque;
     // The 5 MW drivetrain with a squirrel-cage machine: synchronous and connection speed
     // 1150 rpm, about 1 % slip at rated torque, pull-out at 100 kN m. Below rated the slip law
     // alone sets the speed (pitch at 0); at 20 m/s the pitch loop holds its reference speed.

@@ -1,5 +1,6 @@
 //! The baseline controller's settings and the steady operating point of a mean wind speed.
 
+use crate::program::laws::generator::slip_torque;
 use crate::program::laws::{aero_torque, torque_schedule};
 use crate::program::{Controller, Electrical, Header, LaneProgram, GEN_INDUCTION};
 use crate::scenario::ControllerSection;
@@ -129,16 +130,6 @@ pub fn operating_point_of(p: &LaneProgram, ratio: f64, v: f64) -> Result<Operati
     operating_point(&p.header, &p.cq_table, &p.controller, ratio, v).ok_or_else(|| {
         format!("no steady operating point at {v} m/s (below what the rotor can turn at, or beyond what pitch can shed)")
     })
-}
-
-/// The slip law's torque on the generator shaft at generator speed `w`, as the kernel applies it
-/// (program::laws::generator): linear in the slip, saturated at pull-out, zero below connection.
-pub fn slip_torque(e: &Electrical, w: f64) -> f64 {
-    if w < e.induction_connect_radps {
-        return 0.0;
-    }
-    (e.induction_slope_nms * (w - e.induction_sync_radps))
-        .clamp(-e.induction_pull_out_nm, e.induction_pull_out_nm)
 }
 
 /// An induction machine's steady state: the rotor turns where the aerodynamic torque equals the

@@ -5,6 +5,25 @@
 use super::super::lane::Lane;
 use super::super::{Electrical, Header, GEN_DFIG, GEN_INDUCTION};
 
+/// Paper 002's slip law on the generator shaft at generator speed `w`: T = slope (w - sync),
+/// saturated at pull-out, connected only at and above the connection speed.
+#[inline(always)]
+pub fn slip_law<L: Lane>(w: L, slope: L, sync: L, pull_out: L, connect: L) -> L {
+    let t = (slope * (w - sync)).clamp_to(-pull_out, pull_out);
+    L::select(w.ge(connect), t, L::zero())
+}
+
+/// The slip law of the program's induction machine in f64, for the host's operating point.
+pub fn slip_torque(e: &Electrical, w: f64) -> f64 {
+    slip_law(
+        w,
+        e.induction_slope_nms,
+        e.induction_sync_radps,
+        e.induction_pull_out_nm,
+        e.induction_connect_radps,
+    )
+}
+
 /// Rotor-current references for a generator torque: i_rd = T L_s w / (1.5 p V L_m) makes the
 /// torque, i_rq = -V / (w L_m) magnetises the machine from the rotor side (no stator reactive
 /// power).
@@ -140,13 +159,13 @@ impl<L: Lane> Generator<L> {
     pub fn torque(&self, w_gen: L, demand: L, voltage: L, el: &[L], d_el: &mut [L]) -> L {
         let s = L::splat;
         match self.model {
-            GEN_INDUCTION => {
-                // Paper 002's slip law on the generator shaft, saturated at pull-out, connected
-                // only above the connection speed.
-                let t = (s(self.slope) * (w_gen - s(self.sync)))
-                    .clamp_to(-s(self.pull_out), s(self.pull_out));
-                L::select(w_gen.ge(s(self.connect_speed)), t, L::zero())
-            }
+            GEN_INDUCTION => slip_law(
+                w_gen,
+                s(self.slope),
+                s(self.sync),
+                s(self.pull_out),
+                s(self.connect_speed),
+            ),
             GEN_DFIG => {
                 // Stator flux in the synchronous frame aligned with the nominal voltage (d);
                 // the rotor-side converter sets the rotor currents (ideal, or a first-order lag).

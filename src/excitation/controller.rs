@@ -158,13 +158,15 @@ pub fn induction_operating_point(
             lo * ratio * rpm
         ));
     }
-    let (rotor, pitch) = if excess(hi, pitch0) < 0.0 {
-        (bisect(lo, hi, |w| excess(w, pitch0)), pitch0)
+    // Beyond pull-out at the lowest pitch the rotor would run away: only pitch can hold it.
+    let runaway = excess(hi, pitch0) >= 0.0;
+    let balance = if runaway {
+        hi
     } else {
-        (hi, pitch0)
+        bisect(lo, hi, |w| excess(w, pitch0))
     };
     let rotor_ref = c.pitch_ref_speed_radps / ratio;
-    let (rotor, pitch) = if rotor > rotor_ref || excess(hi, pitch0) >= 0.0 {
+    let (rotor, pitch) = if runaway || balance > rotor_ref {
         if !(lo..hi).contains(&rotor_ref) {
             return Err(format!(
                 "no steady operating point at {v} m/s: the pitch loop's reference ({:.1} rpm at the generator) lies outside the induction machine's connected range, {:.1} to {:.1} rpm up to pull-out",
@@ -182,7 +184,7 @@ pub fn induction_operating_point(
         }
         (rotor_ref, bisect(pitch0, c.pitch_max_rad, shed))
     } else {
-        (rotor, pitch)
+        (balance, pitch0)
     };
     let gk = 1.0 / (1.0 + pitch / c.pitch_kk_rad);
     Ok(OperatingPoint {

@@ -412,6 +412,10 @@ fn default_sigpipe() {
     }
 }
 
+/// The exit status of a run that finished with cases that failed, diverged or left a physical
+/// bound: its tables are whole, but a batch system or a pipeline must not take it for a clean run.
+const CASES_NOT_OK: u8 = 3;
+
 fn main() -> ExitCode {
     default_sigpipe();
     // Mesa's Vulkan drivers print "error: XDG_RUNTIME_DIR is invalid or not set" whenever an
@@ -423,7 +427,7 @@ fn main() -> ExitCode {
     fixed_mmap_threshold();
     let cli = Cli::parse();
     match dispatch(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             match e {
@@ -435,7 +439,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn dispatch(cli: Cli) -> drivelanes::Result<()> {
+fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
     match cli.command {
         Command::Rate { what } => {
             use drivelanes::{fatigue::rainflow::Residue, rate};
@@ -470,7 +474,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                         GearModeArg::Both => {}
                     }
                     if !matches!(mode, GearModeArg::Both) {
-                        return Ok(());
+                        return Ok(ExitCode::SUCCESS);
                     }
                     if json {
                         println!("{}", serde_json::to_string(&r).unwrap_or_default());
@@ -500,7 +504,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     print_rating(&rate::rate_shaft(&series, &column, m, residue, f_eq)?, json);
                 }
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { file, json } => {
             let report = drivelanes::excitation::inspect::inspect(&file)?;
@@ -509,13 +513,13 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             } else {
                 print!("{}", report.to_text());
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios => {
             for (name, text) in scenario::EMBEDDED {
                 println!("{name:<18} {}", scenario::summary(text));
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Slurm {
             scenario,
@@ -557,7 +561,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     job.run_dir.display()
                 );
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Aggregate { dirs, out } => {
             let a = drivelanes::aggregate::aggregate(&dirs, out.as_deref())?;
@@ -569,7 +573,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 dirs.len(),
                 a.baseline
             );
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Modal {
             scenario,
@@ -588,7 +592,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
             )?;
             if json {
                 println!("{}", drivelanes::modal::report_json(&r));
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             println!(
                 "modes.parquet, mode_shapes.parquet and campbell.parquet in {}",
@@ -639,7 +643,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     );
                 }
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Adapters => {
             let found = drivelanes::solve::gpu::list_adapters();
@@ -653,7 +657,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     if a.shader_f64 { "yes" } else { "no" }
                 );
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
         Command::Check {
             scenario,
@@ -680,7 +684,10 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 r.calibration_lane_steps_per_s
             );
             println!("expected wall   {:.1} s", r.expected_wall_s);
-            Ok(())
+            for n in &r.notes {
+                println!("note            {n}");
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Run {
             scenario,
@@ -742,13 +749,14 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     s.out_dir.display(),
                     opts.out.as_deref().unwrap_or(&s.out_dir).display()
                 );
-                return Ok(());
+                return Ok(ExitCode::SUCCESS);
             }
             println!("results in {}", s.out_dir.display());
             println!(
-                "cases: {} ok, {} diverged, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",
+                "cases: {} ok, {} diverged, {} nonphysical, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",
                 s.counts.ok,
                 s.counts.diverged,
+                s.counts.nonphysical,
                 s.counts.failed,
                 s.counts.total,
                 s.wall_s,
@@ -776,6 +784,13 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 );
             }
             print_verdict(&s);
+            let not_ok = s.counts.not_ok();
+            if not_ok > 0 {
+                eprintln!(
+                    "warning: {not_ok} of {} cases are not ok ({} failed, {} diverged, {} nonphysical): cases.parquet's status says why and when; they are left out of the lifetime (exit status 3)",
+                    s.counts.total, s.counts.failed, s.counts.diverged, s.counts.nonphysical
+                );
+            }
             if report {
                 // The modal analysis is cheap next to the run, and the report draws its
                 // Campbell diagram.
@@ -794,7 +809,11 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                 println!();
                 println!("{r}");
             }
-            Ok(())
+            Ok(if not_ok > 0 {
+                ExitCode::from(CASES_NOT_OK)
+            } else {
+                ExitCode::SUCCESS
+            })
         }
         Command::Report { run, out, open } => {
             let r = drivelanes::report::report(&run, out.as_deref())?;
@@ -808,7 +827,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<()> {
                     );
                 }
             }
-            Ok(())
+            Ok(ExitCode::SUCCESS)
         }
     }
 }

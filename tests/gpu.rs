@@ -915,3 +915,78 @@ fn a_torque_limiter_slips_alike_on_both_backends() {
         e4(w)
     );
 }
+
+#[test]
+fn guards_and_a_start_up_at_a_speed_run_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // One batch: normal production, a runaway after a grid loss with the pitch all but frozen
+    // (it passes the 1.5 x rated overspeed bound near 9 s), and a start-up from 7 rpm (679 rpm
+    // at the generator) that connects when the generator reaches 800 rpm.
+    let text = shipped("nrel5mw-steady")
+        + "\n[faults.loss]\nkind = \"disconnection\"\nat_s = 1.0\n\
+           [faults.start]\nkind = \"start_up\"\nconnect_speed_rpm = 800.0\nconnect_ramp_s = 1.0\n\
+           initial_rotor_speed_rpm = 7.0\n";
+    let path = scenario_file("gpu-guards", &text);
+    let sets = sets(&[
+        ("study.duration_s", "12.0"),
+        ("study.transient_s", "0.5"),
+        ("matrix.wind_speeds_mps", "[11.4]"),
+        ("matrix.faults", "[\"none\", \"loss\", \"start\"]"),
+        ("controller.pitch_max_rate_radps", "1e-6"),
+    ]);
+    let loaded = drivelanes::scenario::load(path.to_str(), &sets).unwrap();
+    let prep = drivelanes::pipeline::prepare_loaded(loaded, None, None).unwrap();
+    assert_eq!(prep.variants[0].model.program.header.connect_on_speed, 1);
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), true);
+    let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, true);
+    let dt = prep.study.base.study.time_step_s;
+    let mut tripped = 0;
+    for ((id, x), (_, y)) in gpu.iter().zip(&cpu) {
+        let (a, b) = (x.nonphysical_at_step(), y.nonphysical_at_step());
+        assert_eq!(a.map(|p| p.0), b.map(|p| p.0), "{id}: the same guard");
+        if let (Some((_, sa)), Some((_, sb))) = (a, b) {
+            // The runaway's generator accelerates at about 60 rpm/s as it passes 1761 rpm, and
+            // the two f32 solutions' speeds differ by round-off of about 1e-5 of it (0.02 rpm):
+            // the crossing moves by under a millisecond. Allowed: 2 ms.
+            let d = (sa as f64 - sb as f64).abs() * dt;
+            assert!(d <= 2e-3, "{id}: guard steps {sa} vs {sb}");
+            tripped += 1;
+        }
+        eprintln!("{id}: nonphysical GPU {a:?} CPU {b:?}");
+    }
+    assert_eq!(tripped, 1, "the runaway trips a guard on both backends");
+    // The start-up connects in the same series block (1 ms) on both: the first block whose
+    // mean generator torque is not zero.
+    let m = &prep.variants[0].model;
+    let (nc, tq) = (
+        m.channels.len(),
+        m.channel_index("generator_torque_nm").unwrap(),
+    );
+    let connected = |r: &LaneResult| r.series.chunks(nc).position(|row| row[tq] != 0.0);
+    let (start_gpu, start_cpu) = (&gpu[2].1, &cpu[2].1);
+    assert!(gpu[2].0.ends_with("-start"));
+    let (bg, bc) = (connected(start_gpu), connected(start_cpu));
+    assert!(
+        bc.is_some() && bg == bc,
+        "connected in block {bg:?} vs {bc:?}"
+    );
+    // Otherwise they agree as any f32 pair does (seen: extremes 2.6e-4 of the mean).
+    let keep = |s: &[(String, LaneResult)]| -> Vec<(String, LaneResult)> {
+        s.iter()
+            .filter(|(id, _)| !id.ends_with("-loss"))
+            .cloned()
+            .collect()
+    };
+    let w = compare(
+        &prep,
+        &keep(&gpu),
+        &keep(&cpu),
+        &F32_VS_F32,
+        "start-up at a speed",
+    );
+    eprintln!(
+        "{}: guards and start-up at a speed, worst {}",
+        g.record.name,
+        e4(w)
+    );
+}

@@ -102,6 +102,7 @@ fn tables_have_the_documented_columns() {
                 "duration_s",
                 "status",
                 "diverged_at_s",
+                "nonphysical_at_s",
                 "backend",
                 "precision",
                 "wall_s",
@@ -198,7 +199,7 @@ fn pyarrow_reads_every_file() {
 import sys, pyarrow.parquet as pq
 d = sys.argv[1]
 want = {
- "cases": ["case_id","design","variant","wind_speed_mps","seed","fault","wind_bin_probability","wind_bin_width_mps","duration_s","status","diverged_at_s","backend","precision","wall_s"],
+ "cases": ["case_id","design","variant","wind_speed_mps","seed","fault","wind_bin_probability","wind_bin_width_mps","duration_s","status","diverged_at_s","nonphysical_at_s","backend","precision","wall_s"],
  "channel_stats": ["case_id","channel","unit","mean","std","min","max"],
  "ldd": ["case_id","component","quantity","unit","bin_lo","bin_hi","time_s","revolutions","shaft"],
  "series": ["case_id","channel","t_s","value"],
@@ -325,16 +326,21 @@ fn a_diverging_lane_is_marked_and_leaves_the_others_untouched() {
         .replace("designs = [\"LC0\"]", "designs = [\"LC0\", \"HUGE\"]")
         + "\n[designs.HUGE]\nripple = [{ order = 6, amplitude_nm = 1e30 }]\n";
     let path = scenario_file("diverge", &text_ok);
-    let out = run_study(
-        "diverge-out",
+    let out = temp_path("diverge-out");
+    let o = drivelanes(&[
+        "run",
         path.to_str().unwrap(),
-        &[
-            "--set",
-            "study.duration_s=5",
-            "--set",
-            "study.transient_s=4",
-        ],
-    );
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--set",
+        "study.duration_s=5",
+        "--set",
+        "study.transient_s=4",
+    ]);
+    // The run finishes and writes every table, but says with its status that cases diverged.
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o));
+    assert!(text(&o).contains("2 diverged"), "{}", text(&o));
     let cases = rows(&out.join("cases.parquet"));
     let huge: Vec<_> = cases.iter().filter(|r| s(r, "design") == "HUGE").collect();
     assert_eq!(huge.len(), 2);

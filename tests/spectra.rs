@@ -142,3 +142,73 @@ fn the_housing_acceleration_rms_is_the_band_power_of_the_bearing_forces() {
         assert!(got > 0.0);
     }
 }
+
+#[test]
+fn a_mesh_line_above_the_nyquist_frequency_is_marked_where_it_folds() {
+    // 400 Hz series of the steady study at 16 m/s: the HSS mesh line near 470 Hz lies above the
+    // 200 Hz Nyquist frequency and folds onto |f - 400| Hz.
+    let out = run_study(
+        "spectra-alias",
+        "nrel5mw-steady",
+        &[
+            "--cases",
+            "wind_speed_mps=16",
+            "--series",
+            "all",
+            "--set",
+            "series.sample_rate_hz=400",
+            "--set",
+            "study.duration_s=6.0",
+            "--set",
+            "study.transient_s=4.0",
+            "--set",
+            "series.spectrum_segment_s=0.5",
+        ],
+    );
+    let rows = rows(&out.join("spectra.parquet"));
+    let mesh: Vec<_> = rows
+        .iter()
+        .filter(|r| s(r, "channel") == "hss_mesh_force_n")
+        .collect();
+    let df = f(mesh[1], "frequency_hz");
+    let st = stats(&out);
+    let id = s(mesh[0], "case_id");
+    let f_mesh = 24.0 * st[&(id, "hss_speed_rpm".to_string())][0] / 60.0;
+    assert!(f_mesh > 200.0, "{f_mesh} Hz is above the Nyquist frequency");
+    // Independent: a line at f sampled at fs appears at |f - fs round(f / fs)|.
+    let folded = (f_mesh - 400.0 * (f_mesh / 400.0).round()).abs();
+    let marked: Vec<f64> = mesh
+        .iter()
+        .filter(|r| {
+            s(r, "excitations")
+                .split(' ')
+                .any(|m| m == "alias:hss_mesh_1x")
+        })
+        .map(|r| f(r, "frequency_hz"))
+        .collect();
+    assert_eq!(marked.len(), 1, "{marked:?}");
+    assert!(
+        (marked[0] - folded).abs() <= 0.5 * df + 1e-9,
+        "{marked:?} against {folded}"
+    );
+    // The folded line is in the spectrum where the mark says: the largest line above 20 Hz,
+    // within a bin of it.
+    let peak = mesh
+        .iter()
+        .filter(|r| f(r, "frequency_hz") > 20.0)
+        .max_by(|a, b| f(a, "amplitude").total_cmp(&f(b, "amplitude")))
+        .unwrap();
+    assert!(
+        (f(peak, "frequency_hz") - folded).abs() <= df,
+        "peak at {} Hz, folded mesh line at {folded} Hz",
+        f(peak, "frequency_hz")
+    );
+    // The run said so in its notices.
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let notices = m["notices"].to_string();
+    assert!(
+        notices.contains("hss_mesh_1x") && notices.contains("Nyquist 200 Hz"),
+        "{notices}"
+    );
+}

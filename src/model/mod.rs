@@ -11,6 +11,7 @@ pub mod campbell;
 mod channels;
 mod coupling;
 mod electrical;
+pub mod guards;
 mod loads;
 pub mod modal;
 mod stages;
@@ -98,6 +99,8 @@ pub struct Assembled {
     pub bearings: Vec<BearingRating>,
     /// Housings of bending-torsional stages with a housing mass.
     pub housings: Vec<Housing>,
+    /// What each of the program's guards bounds.
+    pub guards: Vec<guards::GuardInfo>,
 }
 
 /// A stage's housing as a rigid mass on which its bearings' support forces act.
@@ -201,7 +204,15 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         controller_every: (study.controller.sample_period_s / dt).round() as u32,
         ripple_orders: orders,
         generator_from_input: 0,
-        _pad: 0,
+        connect_on_speed: u32::from(study.matrix.faults.iter().any(|f| {
+            matches!(
+                study.faults.get(f),
+                Some(crate::scenario::Fault::StartUp {
+                    connect_speed_rpm: Some(_),
+                    ..
+                })
+            )
+        })),
         time_step_s: dt,
         air_density_kgpm3: study.turbine.air_density_kgpm3,
         rotor_radius_m: study.turbine.rotor_radius_m,
@@ -227,8 +238,18 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         bearing_loads: dynamic_bearings,
         ball_bearings: std::mem::take(&mut b.ball_bearings),
         torque_limiters,
+        guards: vec![],
     };
     check_kinematics(&program, &b.dof_names, &b.spring_names, &b.mesh_names)?;
+    let (guard_program, guard_infos) = guards::guards(
+        &study.guards,
+        &program,
+        &infos,
+        &b.mesh_names,
+        first_mesh_channel,
+        ratio,
+    );
+    program.guards = guard_program;
 
     // LDD bins span multiples of each component's load at rated generator torque.
     let rated_gen = program.controller.rated_power_w / program.controller.pitch_ref_speed_radps;
@@ -276,6 +297,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     Ok(Assembled {
         program,
         housings,
+        guards: guard_infos,
         dof_names: b.dof_names,
         spring_names: b.spring_names,
         mesh_names: b.mesh_names,

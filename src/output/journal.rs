@@ -23,6 +23,9 @@ pub struct BatchRecord {
     pub ok: usize,
     pub diverged: usize,
     pub failed: usize,
+    /// Solved to the end, but outside a physical bound (scenario::GuardSection).
+    #[serde(default)]
+    pub nonphysical: usize,
     /// `cpu` or `gpu`.
     pub backend: String,
     pub excitation_wall_s: f64,

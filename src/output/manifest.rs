@@ -11,6 +11,22 @@ pub struct CaseCounts {
     pub ok: usize,
     pub diverged: usize,
     pub failed: usize,
+    /// Solved to the end, but outside a physical bound: marked in cases.parquet, left out of the
+    /// lifetime.
+    #[serde(default)]
+    pub nonphysical: usize,
+}
+
+impl CaseCounts {
+    /// Cases with a result of any kind.
+    pub fn done(&self) -> usize {
+        self.ok + self.diverged + self.failed + self.nonphysical
+    }
+
+    /// Cases that are not `ok`: a run with any ends with a non-zero exit status.
+    pub fn not_ok(&self) -> usize {
+        self.diverged + self.failed + self.nonphysical
+    }
 }
 
 /// The file's keys in the order they are written. Read back, a key the file lacks takes its

@@ -15,6 +15,7 @@ pub const CASES: &[(&str, Kind)] = &[
     ("duration_s", Kind::F64),
     ("status", Kind::Str),
     ("diverged_at_s", Kind::OptF64),
+    ("nonphysical_at_s", Kind::OptF64),
     ("backend", Kind::Str),
     ("precision", Kind::Str),
     ("wall_s", Kind::F64),

@@ -61,7 +61,7 @@ impl Tally {
 
     /// Cases of committed batches.
     pub(super) fn cases_done(&self) -> usize {
-        self.counts.ok + self.counts.diverged + self.counts.failed
+        self.counts.done()
     }
 
     /// A committed batch's counts, backend and HSS summary.
@@ -259,6 +259,7 @@ impl SolvedBatch {
                 ok: 0,
                 diverged: 0,
                 failed: 0,
+                nonphysical: 0,
                 backend: backend.into(),
                 excitation_wall_s,
                 tables: vec![],
@@ -284,9 +285,9 @@ impl SolvedBatch {
         let mut series_failure = None;
         for (case, outcome) in batch.iter().zip(outcomes) {
             let mut dmg: Option<Vec<DamageRow>> = None;
-            let (status, diverged_at_s) = match outcome {
-                Outcome::Solved(r) => match r.diverged_at_step {
-                    Some(s) => {
+            let (status, diverged_at_s, nonphysical_at_s) = match outcome {
+                Outcome::Solved(r) => match (r.diverged_at_step, r.nonphysical_at_step()) {
+                    (Some(s), _) => {
                         self.rec.diverged += 1;
                         (
                             format!(
@@ -294,23 +295,41 @@ impl SolvedBatch {
                                 s as f64 * dt
                             ),
                             Some(s as f64 * dt),
+                            None,
                         )
                     }
-                    None => {
-                        dmg = self.solved_case(ctx, case, r, &mut series_failure);
-                        ("ok".to_string(), None)
+                    (None, Some((g, s))) => {
+                        // Its tables are written, for a look at what went wrong, but no seed
+                        // of the lifetime counts it: its loads belong to no turbine.
+                        self.rec.nonphysical += 1;
+                        self.solved_case(ctx, case, r, false, &mut series_failure);
+                        let v = prep.variant(&case.variant);
+                        (
+                            format!(
+                                "nonphysical at t = {:.6} s: {}",
+                                s as f64 * dt,
+                                v.model.guards[g].bound
+                            ),
+                            None,
+                            Some(s as f64 * dt),
+                        )
+                    }
+                    (None, None) => {
+                        self.rec.ok += 1;
+                        dmg = self.solved_case(ctx, case, r, true, &mut series_failure);
+                        ("ok".to_string(), None, None)
                     }
                 },
                 Outcome::Failed(why) => {
                     self.rec.failed += 1;
-                    (format!("failed: {why}"), None)
+                    (format!("failed: {why}"), None, None)
                 }
             };
             self.rows.add_case(
                 case,
                 prep,
                 &status,
-                diverged_at_s,
+                [diverged_at_s, nonphysical_at_s],
                 share,
                 (backend, ctx.precision),
             );
@@ -326,13 +345,13 @@ impl SolvedBatch {
         ctx: &RunContext,
         case: &Case,
         r: &crate::reduce::LaneResult,
+        physical: bool,
         series_failure: &mut Option<Error>,
     ) -> Option<Vec<DamageRow>> {
         let prep = ctx.prep;
         let v = prep.variant(&case.variant);
-        self.rec.ok += 1;
         self.rows.add_results(prep, v, case, r);
-        let d = if r.rainflow_broken {
+        let d = if r.rainflow_broken || !physical {
             None
         } else {
             Some(assess::case_damage(
@@ -361,6 +380,9 @@ impl SolvedBatch {
             *series_failure =
                 write_openfast_series(ctx.out, &case.id, &desc, &v.model.channels, r, &sampling)
                     .err();
+        }
+        if !physical {
+            return None;
         }
         let ch = v
             .model

@@ -18,6 +18,8 @@ pub struct CheckReport {
     pub batch_memory_bytes: u64,
     pub calibration_lane_steps_per_s: f64,
     pub expected_wall_s: f64,
+    /// What the study should know before it runs (series lines that alias, ...).
+    pub notes: Vec<String>,
 }
 
 /// Validates, then times a short run of a few lanes to estimate the whole study's wall time.
@@ -118,5 +120,6 @@ pub fn check(
         batch_memory_bytes: batch * per_lane,
         calibration_lane_steps_per_s: rate,
         expected_wall_s,
+        notes: prep.aliasing_notices(false),
     })
 }

@@ -168,6 +168,7 @@ pub(super) fn count_batch(
     counts.ok += rec.ok;
     counts.diverged += rec.diverged;
     counts.failed += rec.failed;
+    counts.nonphysical += rec.nonphysical;
     if !backends_used.contains(&rec.backend) {
         backends_used.push(rec.backend.clone());
     }

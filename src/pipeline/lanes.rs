@@ -141,10 +141,17 @@ fn apply_fault(
         }
         scenario::Fault::StartUp {
             connect_s,
+            connect_speed_rpm,
             connect_ramp_s,
             initial_rotor_speed_rpm,
         } => {
-            input.connect_step = step(*connect_s);
+            match (connect_s, connect_speed_rpm) {
+                (_, Some(rpm)) => {
+                    input.connect_step = crate::program::CONNECT_ON_SPEED;
+                    input.connect_speed_radps = rpm * std::f64::consts::PI / 30.0;
+                }
+                (t, None) => input.connect_step = step(t.unwrap_or(0.0)),
+            }
             input.connect_ramp_steps = step(*connect_ramp_s);
             input.rotor_speed_radps = initial_rotor_speed_rpm * std::f64::consts::PI / 30.0;
             input.generator_torque_nm = 0.0;

@@ -126,6 +126,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let selection = selection_sha256(&prep);
     let out = output_dir(opts, &prep.study.base.study.name, &prep.study.hash)?;
     let (mut device, precision, mut notices) = backend_choice(opts)?;
+    notices.extend(prep.aliasing_notices(true));
     let previous = if opts.resume {
         resumable(&out, &prep, &selection, precision)?
     } else {
@@ -224,7 +225,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         m.target_ci = Some(record);
     }
     let c = &tally.counts;
-    let complete = failure.is_none() && c.ok + c.diverged + c.failed == c.total;
+    let complete = failure.is_none() && c.done() == c.total;
     let lifetime = lifetime_tables(&ctx, &mut tally, complete, &mut notices)?;
     // The lifetime accumulator is done with: its memory goes before the merge.
     let Tally {
@@ -248,7 +249,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         journal.remove()?;
     }
     let wall_s = started.elapsed().as_secs_f64();
-    let done_steps = prep.plan.steps * (counts.ok + counts.diverged) as u64;
+    let done_steps = prep.plan.steps * (counts.ok + counts.diverged + counts.nonphysical) as u64;
     m.backend = if backends_used.is_empty() {
         engine_name_of(&adapter).into()
     } else {
@@ -470,12 +471,15 @@ fn run_status(
     match failure {
         Some(e) => format!(
             "stopped after {} of {} cases: {e}; `drivelanes run` with the same arguments and --resume {} computes the rest",
-            counts.ok + counts.diverged + counts.failed,
+            counts.done(),
             counts.total,
             opts.out.as_deref().unwrap_or(out).display()
         ),
-        None if counts.failed == 0 => "complete".into(),
-        None => format!("complete with {} failed cases", counts.failed),
+        None if counts.not_ok() == 0 => "complete".into(),
+        None => format!(
+            "complete with {} failed, {} diverged and {} nonphysical cases (cases.parquet's status says why)",
+            counts.failed, counts.diverged, counts.nonphysical
+        ),
     }
 }
 

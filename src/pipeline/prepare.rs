@@ -371,6 +371,39 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
 }
 
 impl Prepared {
+    /// One note per variant whose mesh or ripple lines at the rated rotor speed lie above the
+    /// series' Nyquist frequency (`written_only`: only where this run writes series): each
+    /// line folds onto a lower frequency in the series and its spectra, which mark it
+    /// `alias:NAME`.
+    pub fn aliasing_notices(&self, written_only: bool) -> Vec<String> {
+        if written_only && !self.cases.iter().any(|c| self.series.matches(c)) {
+            return vec![];
+        }
+        let fs = 1.0 / (self.plan.series_every as f64 * self.study.base.study.time_step_s);
+        let mut out = vec![];
+        for v in &self.variants {
+            let c = &v.model.program.controller;
+            let rpm = c.pitch_ref_speed_radps / v.model.gear_ratio * 30.0 / std::f64::consts::PI;
+            let orders = crate::excitation::ripple::study_orders(&v.study.designs);
+            let lines = crate::reduce::post::aliased_excitations(&v.model, &orders, fs, rpm);
+            let Some(top) = lines.iter().map(|l| l.1).reduce(f64::max) else {
+                continue;
+            };
+            let list: Vec<String> = lines
+                .iter()
+                .map(|(name, f, a)| format!("{name} {f:.1} Hz -> {a:.1} Hz"))
+                .collect();
+            out.push(format!(
+                "variant {}: series at {fs:.0} Hz (Nyquist {:.0} Hz) alias the lines above it at the rated rotor speed ({rpm:.2} rpm): {}; spectra.parquet marks where they fold as alias:NAME; series.sample_rate_hz = {:.0} or more resolves them",
+                v.name,
+                0.5 * fs,
+                list.join(", "),
+                (2.0 * top).ceil()
+            ));
+        }
+        out
+    }
+
     /// The plan of one variant's lanes: the study's, with that variant's rainflow channels.
     pub fn plan_for(&self, v: &VariantModel) -> Plan {
         Plan {

@@ -15,7 +15,7 @@ impl BatchRows {
         case: &Case,
         prep: &Prepared,
         status: &str,
-        diverged_at_s: Option<f64>,
+        [diverged_at_s, nonphysical_at_s]: [Option<f64>; 2],
         wall: f64,
         (backend, precision): (&str, Precision),
     ) {
@@ -30,6 +30,7 @@ impl BatchRows {
         self.c_duration.push(prep.study.base.study.duration_s);
         self.c_status.push(status.to_string());
         self.c_div.push(diverged_at_s);
+        self.c_nonphysical.push(nonphysical_at_s);
         self.c_backend.push(backend.into());
         self.c_precision.push(precision.name().into());
         self.c_wall.push(wall);

@@ -92,6 +92,8 @@ pub trait Stepped: Lane {
     fn step_value(s: Self::Step) -> Self;
     /// `a - b` where `m`, else 0: a difference that would wrap below zero is never formed.
     fn step_since(m: Self::Mask, a: Self::Step, b: Self::Step) -> Self::Step;
+    /// `a` where `m`, else `b`.
+    fn step_select(m: Self::Mask, a: Self::Step, b: Self::Step) -> Self::Step;
 }
 
 impl Mask for bool {}
@@ -205,6 +207,14 @@ impl<R: Real> Stepped for R {
             a - b
         } else {
             0
+        }
+    }
+    #[inline(always)]
+    fn step_select(m: bool, a: u64, b: u64) -> u64 {
+        if m {
+            a
+        } else {
+            b
         }
     }
 }

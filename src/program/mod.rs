@@ -61,7 +61,9 @@ pub struct Header {
     /// 1: the generator torque demand comes from the lane's excitation series, not the
     /// controller; 2: the series holds a generator speed (rad/s) the controller's PID follows.
     pub generator_from_input: u32,
-    pub _pad: u32,
+    /// 1: some lane's start-up connects the generator when its speed reaches a value
+    /// (LaneInput::connect_speed_radps), so the kernels test it at every step.
+    pub connect_on_speed: u32,
     pub time_step_s: f64,
     pub air_density_kgpm3: f64,
     pub rotor_radius_m: f64,
@@ -241,6 +243,10 @@ pub const GEN_DFIG: u32 = 2;
 pub const DFIG_STATES: usize = 4;
 /// A step index meaning "never" in a lane's event windows.
 pub const NEVER: u32 = u32::MAX;
+/// A start-up's connect step while it waits for its connection speed; the kernels replace it
+/// with the step at which the generator reaches the speed. Far above any run's step count and
+/// far below NEVER, so that `connect + connect_ramp` cannot wrap in u32.
+pub const CONNECT_ON_SPEED: u32 = 1 << 31;
 
 /// The generator's electrical model and the brake, SI units on the generator shaft.
 #[repr(C)]
@@ -353,6 +359,9 @@ pub struct LaneInput {
     pub dip_voltage: f64,
     /// Feathering rate of an emergency stop, rad/s.
     pub feather_rate_radps: f64,
+    /// With `connect_step` = CONNECT_ON_SPEED: the generator speed at which the start-up's
+    /// connection begins, rad/s.
+    pub connect_speed_radps: f64,
     /// Initial electrical states (DFIG: stator flux d, q in Wb; rotor current d, q in A).
     pub electrical_state: [f64; DFIG_STATES],
 }
@@ -396,6 +405,20 @@ pub struct LaneProgram {
     pub ball_bearings: Vec<BallBearing>,
     /// Slip couplings in series with a shaft spring.
     pub torque_limiters: Vec<TorqueLimiter>,
+    /// Physical bounds on channels, tested at every step: the first step outside marks the lane
+    /// non-physical (its numbers are finite but describe no machine).
+    pub guards: Vec<Guard>,
+}
+
+/// Channel `channel` must stay within [lo, hi] (its scaled value, as written); a lane records the
+/// first step it does not (NaN included: a diverged lane is also outside).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Guard {
+    pub channel: u32,
+    pub _pad: u32,
+    pub lo: f64,
+    pub hi: f64,
 }
 
 /// A torque limiter (slip coupling) in series with shaft spring `spring`: a friction clutch
@@ -534,6 +557,7 @@ mod tests {
         assert_eq!(std::mem::size_of::<BearingLoad>(), 4 * 4 + 5 * 8);
         assert_eq!(std::mem::size_of::<BallBearing>(), 4 * 4 + 2 * 8);
         assert_eq!(std::mem::size_of::<TorqueLimiter>(), 2 * 4 + 2 * 8);
+        assert_eq!(std::mem::size_of::<Guard>(), 2 * 4 + 2 * 8);
         assert_eq!(std::mem::size_of::<Header>(), 22 * 4 + 9 * 8);
     }
 }

@@ -74,9 +74,20 @@ pub struct LaneResult {
     pub contact_steps: Vec<u64>,
     pub contact_events: Vec<u64>,
     pub contact_first_step: Vec<Option<u64>>,
+    /// Per guard of the program: the first step the lane left its bounds.
+    pub guard_first_step: Vec<Option<u64>>,
 }
 
 impl LaneResult {
+    /// The guard the lane left first and the step it did (the lowest guard index on a tie).
+    pub fn nonphysical_at_step(&self) -> Option<(usize, u64)> {
+        self.guard_first_step
+            .iter()
+            .enumerate()
+            .filter_map(|(g, s)| s.map(|s| (g, s)))
+            .min_by_key(|&(g, s)| (s, g))
+    }
+
     /// A result that counts `n_rainflow` rainflow channels.
     pub fn with_rainflow(n_rainflow: usize) -> Self {
         LaneResult {
@@ -115,6 +126,14 @@ impl LaneResult {
             self.contact_events[m] += p.contact_events[m];
             if self.contact_first_step[m].is_none() {
                 self.contact_first_step[m] = p.contact_first_step[m];
+            }
+        }
+        if self.guard_first_step.len() < p.guard_first_step.len() {
+            self.guard_first_step.resize(p.guard_first_step.len(), None);
+        }
+        for (a, b) in self.guard_first_step.iter_mut().zip(&p.guard_first_step) {
+            if a.is_none() {
+                *a = *b;
             }
         }
         for (a, b) in self.ldd_steps.iter_mut().zip(&p.ldd_steps) {

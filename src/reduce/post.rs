@@ -32,6 +32,32 @@ impl WelchSampling {
     }
 }
 
+/// Where a line at `f` Hz appears in a series sampled at `fs` Hz: folded into [0, fs / 2].
+pub fn folded_hz(f: f64, fs: f64) -> f64 {
+    (f - fs * (f / fs).round()).abs()
+}
+
+/// The excitations a model has (its meshes' harmonics up to those its stiffness carries, at
+/// least the fundamental, and the designs' ripple orders) that lie above the Nyquist frequency
+/// of a series sampled at `fs` Hz at rotor speed `rotor_rpm`: (name, frequency, folded), Hz.
+pub fn aliased_excitations(
+    model: &Assembled,
+    ripple_orders: &[u32],
+    fs: f64,
+    rotor_rpm: f64,
+) -> Vec<(String, f64, f64)> {
+    let harmonics = (model.program.n_stiffness_harmonics() as u32).max(1);
+    crate::model::campbell::excitations(model, ripple_orders, harmonics)
+        .into_iter()
+        .filter(|e| e.kind != "shaft")
+        .map(|e| {
+            let f = e.frequency_hz(rotor_rpm);
+            (e.name, f, folded_hz(f, fs))
+        })
+        .filter(|&(_, f, _)| f > 0.5 * fs)
+        .collect()
+}
+
 /// One housing axis's acceleration RMS in the VDI band and the limit it is held to.
 pub struct HousingVibration<'a> {
     pub stage: &'a str,
@@ -127,12 +153,20 @@ pub fn channel_spectra<'a>(
         let df = sp.frequency_hz.get(1).copied().unwrap_or(fs);
         let mut marks = vec![String::new(); sp.frequency_hz.len()];
         for e in &excitations {
-            let k = (e.frequency_hz(rpm) / df).round() as usize;
+            // A line above the Nyquist frequency shows where it folds to, marked as an alias:
+            // the block means attenuate it (a sinc) but do not remove it.
+            let f = e.frequency_hz(rpm);
+            let (at, name) = if f > 0.5 * fs {
+                (folded_hz(f, fs), format!("alias:{}", e.name))
+            } else {
+                (f, e.name.clone())
+            };
+            let k = (at / df).round() as usize;
             if k > 0 && k < marks.len() {
                 if !marks[k].is_empty() {
                     marks[k].push(' ');
                 }
-                marks[k].push_str(&e.name);
+                marks[k].push_str(&name);
             }
         }
         out.push(ChannelSpectrum {

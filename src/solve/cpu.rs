@@ -11,8 +11,8 @@
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
 use crate::program::lane::{Lane, Mask};
 use crate::program::laws::{
-    controller_step, cq_feather_taper, event_factors, stopped, Command, ControllerState,
-    EventWindows, Held, Laws,
+    connect_step_at_speed, controller_step, cq_feather_taper, event_factors, stopped, Command,
+    ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::real::Real;
 use crate::program::*;
@@ -221,6 +221,8 @@ struct Kernel<R: Real> {
     channels: Vec<Channel>,
     ldds: Vec<Ldd>,
     ldd_offsets: Vec<usize>,
+    /// Each guard's channel and bounds in the lanes' precision.
+    guards: Vec<(usize, R, R)>,
 }
 
 impl<R: Real> Kernel<R> {
@@ -246,6 +248,11 @@ impl<R: Real> Kernel<R> {
             channels: p.channels.clone(),
             ldds: p.ldds.clone(),
             ldd_offsets,
+            guards: p
+                .guards
+                .iter()
+                .map(|g| (g.channel as usize, R::from_f64(g.lo), R::from_f64(g.hi)))
+                .collect(),
         }
     }
 }
@@ -428,6 +435,7 @@ fn window_of<R: Real>(e: &LaneInput) -> EventWindows<R> {
         connect_ramp: e.connect_ramp_steps as u64,
         brake_ramp: e.brake_ramp_steps as u64,
         dip_voltage: R::from_f64(e.dip_voltage),
+        connect_speed: R::from_f64(e.connect_speed_radps),
     }
 }
 
@@ -471,6 +479,7 @@ struct ChunkAcc<R> {
     contact_steps: Vec<[u64; BLOCK]>,
     contact_events: Vec<[u64; BLOCK]>,
     contact_first: Vec<[Option<u64>; BLOCK]>,
+    guard_first: Vec<[Option<u64>; BLOCK]>,
 }
 
 #[inline(always)]
@@ -518,6 +527,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
         contact_steps: vec![[0; BLOCK]; n_mesh],
         contact_events: vec![[0; BLOCK]; n_mesh],
         contact_first: vec![[None; BLOCK]; n_mesh],
+        guard_first: vec![[None; BLOCK]; k.guards.len()],
     };
     let rf_every = plan.rainflow_every.max(1) as u64;
     let inv_rf_every = f(1.0 / rf_every as f64);
@@ -550,6 +560,9 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             acc.contact_steps[m] = [0; BLOCK];
             acc.contact_events[m] = [0; BLOCK];
             acc.contact_first[m] = [None; BLOCK];
+        }
+        for g in acc.guard_first.iter_mut() {
+            *g = [None; BLOCK];
         }
         let series_first_block = step.max(plan.series_from_step).div_ceil(every);
         for l in 0..BLOCK {
@@ -585,6 +598,15 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     block.held.torque[l] = block.ctl[l].torque_nm;
                     block.held.pitch[l] = block.ctl[l].pitch_rad;
                     block.held.cq_taper[l] = cq_feather_taper(&k.laws.h, block.held.pitch[l]);
+                }
+            }
+            if k.laws.h.connect_on_speed == 1 {
+                for l in 0..BLOCK {
+                    // The generator's speed as the controller measures it.
+                    let speed = ratio_gen * block.x[lay.reference_speed()][l]
+                        + block.x[lay.psi_rate(gen)][l]
+                        + ratio_gen * block.held.rotor_speed_base[l];
+                    block.events[l].connect = connect_step_at_speed(&block.events[l], step, speed);
                 }
             }
             for l in 0..BLOCK {
@@ -707,6 +729,16 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     }
                 }
             }
+            // Physical bounds, over every step: a stop or a start-up leaves them as readily as
+            // the window does. `!(inside)` also catches NaN.
+            for (gi, &(c, lo, hi)) in k.guards.iter().enumerate() {
+                for l in 0..BLOCK {
+                    let v = values[c][l];
+                    if !(v >= lo && v <= hi) {
+                        acc.guard_first[gi][l].get_or_insert(step);
+                    }
+                }
+            }
             // Counter-flank contact, over every step: start-ups and stops matter from t = 0.
             for (mi, over) in rec.over.iter().enumerate() {
                 for l in 0..BLOCK {
@@ -814,6 +846,10 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                 partial.contact_events.push(acc.contact_events[m][l]);
                 partial.contact_first_step.push(acc.contact_first[m][l]);
             }
+            partial.guard_first_step.clear();
+            partial
+                .guard_first_step
+                .extend(acc.guard_first.iter().map(|g| g[l]));
             partial.diverged_at_step = block.diverged[l];
             sink.absorb(lane, &partial);
         }

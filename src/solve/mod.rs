@@ -98,6 +98,8 @@ pub struct ChunkPartial {
     pub contact_steps: Vec<u64>,
     pub contact_events: Vec<u64>,
     pub contact_first_step: Vec<Option<u64>>,
+    /// Per guard of the program: the first step of this chunk outside its bounds.
+    pub guard_first_step: Vec<Option<u64>>,
     /// The step at which the lane first produced a non-finite value.
     pub diverged_at_step: Option<u64>,
 }

@@ -60,6 +60,7 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         bearing_loads: vec![],
         ball_bearings: vec![],
         torque_limiters: vec![],
+        guards: vec![],
     }
 }
 

@@ -3,7 +3,7 @@
 //! engagement (0 to 1). Integer comparisons only, so that every target switches at the same step.
 
 use super::super::lane::Stepped;
-use super::super::NEVER;
+use super::super::{CONNECT_ON_SPEED, NEVER};
 
 /// A lane's event windows as the target holds them.
 #[derive(Clone, Copy)]
@@ -16,6 +16,8 @@ pub struct EventWindows<L: Stepped> {
     pub connect_ramp: L::Step,
     pub brake_ramp: L::Step,
     pub dip_voltage: L,
+    /// Generator speed at which a start-up waiting with `connect` = CONNECT_ON_SPEED connects.
+    pub connect_speed: L,
 }
 
 /// The factors in force during one step.
@@ -30,6 +32,23 @@ pub struct EventFactors<L> {
 #[inline(always)]
 pub fn stopped<L: Stepped>(e: &EventWindows<L>, step: L::Step) -> L::Mask {
     L::step_ne(e.estop, L::step_lit(NEVER)) & L::step_ge(step, e.estop)
+}
+
+/// The connect step after step `step`: a start-up waiting for its speed connects at the first
+/// step that begins with the generator at or above it (paper 002: "connected when the generator
+/// rotational speed reaches a certain value"); any other window keeps its step.
+#[inline(always)]
+pub fn connect_step_at_speed<L: Stepped>(
+    e: &EventWindows<L>,
+    step: L::Step,
+    generator_speed: L,
+) -> L::Step {
+    let waiting = !L::step_ne(e.connect, L::step_lit(CONNECT_ON_SPEED));
+    L::step_select(
+        waiting & generator_speed.ge(e.connect_speed),
+        step,
+        e.connect,
+    )
 }
 
 #[inline(always)]

@@ -22,7 +22,7 @@ pub use controller::{
     controller_sample, controller_step, torque_region, torque_schedule, tracking_sample, Command,
     ControllerState,
 };
-pub use events::{event_factors, stopped, EventFactors, EventWindows};
+pub use events::{connect_step_at_speed, event_factors, stopped, EventFactors, EventWindows};
 pub use generator::dfig_rotor_current_reference;
 
 use super::lane::Lane;

@@ -42,6 +42,40 @@ pub struct Study {
     /// Grid faults and manoeuvres the matrix's `faults` axis names.
     #[serde(default)]
     pub faults: BTreeMap<String, Fault>,
+    /// Bounds outside which a case describes no machine and is marked `nonphysical`.
+    #[serde(default)]
+    pub guards: GuardSection,
+}
+
+/// Physical bounds on every step of every case, as multiples of the rated point the controller
+/// section gives (rated power at `pitch_ref_speed_radps`, the same point the LDD ranges use).
+/// A case that leaves one is marked `nonphysical` with the time and the quantity: its numbers
+/// are finite but belong to no turbine (a rotor spun backwards by an aerodynamic model beyond
+/// its range, a generator far beyond any overspeed trip, teeth passing through each other).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GuardSection {
+    /// The rotor turning backwards faster than this fraction of its rated speed: it turns
+    /// against the wind.
+    pub reverse_rotor_speed_of_rated: f64,
+    /// The generator above this multiple of its rated speed (overspeed trips sit at 1.1 to 1.3).
+    pub generator_overspeed_of_rated: f64,
+    /// The aerodynamic torque's magnitude above this multiple of the rated rotor torque.
+    pub aero_torque_of_rated: f64,
+    /// A mesh with backlash deflected by more than this many backlashes (its force over its mean
+    /// stiffness, beyond the free play).
+    pub mesh_deflection_of_backlash: f64,
+}
+
+impl Default for GuardSection {
+    fn default() -> Self {
+        GuardSection {
+            reverse_rotor_speed_of_rated: 0.1,
+            generator_overspeed_of_rated: 1.5,
+            aero_torque_of_rated: 3.0,
+            mesh_deflection_of_backlash: 10.0,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -105,9 +139,14 @@ pub enum Fault {
         #[serde(default = "feather_rate")]
         pitch_rate_degps: f64,
     },
-    /// The rotor runs up with the generator disengaged, which is then connected progressively.
+    /// The rotor runs up with the generator disengaged, which is then connected progressively:
+    /// at a time (`connect_s`) or when the generator reaches a speed (`connect_speed_rpm`, as
+    /// paper 002's induction machine connects), one of the two.
     StartUp {
-        connect_s: f64,
+        #[serde(default)]
+        connect_s: Option<f64>,
+        #[serde(default)]
+        connect_speed_rpm: Option<f64>,
         connect_ramp_s: f64,
         #[serde(default = "idle_rpm")]
         initial_rotor_speed_rpm: f64,

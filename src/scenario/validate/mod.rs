@@ -398,6 +398,21 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         }
     }
     validate_faults(&c, s)?;
+    let g = &s.guards;
+    for (key, v) in [
+        (
+            "reverse_rotor_speed_of_rated",
+            g.reverse_rotor_speed_of_rated,
+        ),
+        (
+            "generator_overspeed_of_rated",
+            g.generator_overspeed_of_rated,
+        ),
+        ("aero_torque_of_rated", g.aero_torque_of_rated),
+        ("mesh_deflection_of_backlash", g.mesh_deflection_of_backlash),
+    ] {
+        c.positive(&format!("guards.{key}"), v)?;
+    }
     let mut orders: Vec<u32> = Vec::new();
     for (name, d) in &s.designs {
         let base = format!("designs.{name}");
@@ -532,10 +547,25 @@ fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
             }
             Fault::StartUp {
                 connect_s,
+                connect_speed_rpm,
                 connect_ramp_s,
                 initial_rotor_speed_rpm,
             } => {
-                c.range(&k("connect_s"), *connect_s, 0.0, dur)?;
+                match (connect_s, connect_speed_rpm) {
+                    (Some(t), None) => c.range(&k("connect_s"), *t, 0.0, dur)?,
+                    (None, Some(n)) => c.positive(&k("connect_speed_rpm"), *n)?,
+                    (both, _) => {
+                        return Err(c.fail(
+                            &format!("faults.{name}"),
+                            if both.is_some() {
+                                "a start-up gives both connect_s and connect_speed_rpm"
+                            } else {
+                                "a start-up gives neither connect_s nor connect_speed_rpm"
+                            },
+                            "one of them: the time at which the generator connects, s, or the generator speed at which it does, rpm",
+                        ))
+                    }
+                }
                 c.non_negative(&k("connect_ramp_s"), *connect_ramp_s)?;
                 c.positive(&k("initial_rotor_speed_rpm"), *initial_rotor_speed_rpm)?;
             }

@@ -7,8 +7,8 @@ use super::super::Precision;
 use super::trace::{self, Tr, TrStep};
 use crate::program::lane::Lane;
 use crate::program::laws::{
-    controller_step, cq_feather_taper, event_factors, stopped, Command, ControllerState,
-    EventWindows, Held, Laws,
+    connect_step_at_speed, controller_step, cq_feather_taper, event_factors, stopped, Command,
+    ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::state::StateLayout;
 use crate::program::*;
@@ -40,13 +40,16 @@ pub struct Layout {
     /// Emergency-stop feathering rate and dip voltage.
     pub slot_feather_rate: usize,
     pub slot_dip_voltage: usize,
+    /// A start-up's connection speed, rad/s at the generator.
+    pub slot_connect_speed: usize,
     pub n_lane_state: usize,
     pub n_mesh: usize,
+    pub n_guard: usize,
     /// lane_words: diverged, count, series slot, then the 7 event steps (WORD_EVENTS), then one
     /// contact flag per mesh.
     pub n_words: usize,
     /// ldd_steps holds the LDD bins, then per mesh the contact steps, contacts begun and the
-    /// first contact's step + 1 of the chunk.
+    /// first contact's step + 1 of the chunk, then per guard its first step outside + 1.
     pub n_step_counters: usize,
     /// accumulator slots: 4 per channel (mean, M2, min, max), then one per LDD bin.
     pub n_accumulators: usize,
@@ -81,10 +84,12 @@ impl Layout {
             n_rainflow,
             slot_feather_rate: slot_series_sum + nc + n_rainflow,
             slot_dip_voltage: slot_series_sum + nc + n_rainflow + 1,
-            n_lane_state: slot_series_sum + nc + n_rainflow + 2,
+            slot_connect_speed: slot_series_sum + nc + n_rainflow + 2,
+            n_lane_state: slot_series_sum + nc + n_rainflow + 3,
             n_mesh: p.meshes.len(),
+            n_guard: p.guards.len(),
             n_words: WORD_EVENTS + 7 + p.meshes.len(),
-            n_step_counters: p.n_ldd_bins() + 3 * p.meshes.len(),
+            n_step_counters: p.n_ldd_bins() + 3 * p.meshes.len() + p.guards.len(),
             n_accumulators: 4 * nc + p.n_ldd_bins(),
         }
     }
@@ -211,12 +216,19 @@ fn load(lay: &Layout) -> String {
     .iter()
     .enumerate()
     {
+        // The connect step changes when a start-up reaches its speed: a var, stored back.
+        let binding = if *name == "ev_connect" { "var" } else { "let" };
         let _ = writeln!(
             o,
-            "    let {name} = lane_words[st({}u, lane)];",
+            "    {binding} {name} = lane_words[st({}u, lane)];",
             WORD_EVENTS + j
         );
     }
+    let _ = writeln!(
+        o,
+        "    let connect_speed = lane_state[st({}u, lane)];",
+        lay.slot_connect_speed
+    );
     let _ = writeln!(
         o,
         "    let feather_rate = lane_state[st({}u, lane)];",
@@ -284,6 +296,12 @@ fn store(lay: &Layout) -> String {
             WORD_EVENTS + 7 + m
         );
     }
+    // ev_connect is the fifth event word (dip start, dip end, disconnect, stop, connect).
+    let _ = writeln!(
+        o,
+        "    lane_words[st({}u, lane)] = ev_connect;",
+        WORD_EVENTS + 4
+    );
     for (j, f) in [
         "speed_filtered_dev",
         "torque",
@@ -348,6 +366,7 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         connect_ramp: TrStep::var("ev_connect_ramp"),
         brake_ramp: TrStep::var("ev_brake_ramp"),
         dip_voltage: Tr::var("dip_voltage"),
+        connect_speed: Tr::var("connect_speed"),
     };
     let istep = TrStep::var("istep");
 
@@ -407,6 +426,13 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
     }
     w(&mut o, "}".into());
 
+    if p.header.connect_on_speed == 1 {
+        // The generator's speed as the controller measures it (solve/cpu.rs).
+        let speed = ratio_gen * x[st.reference_speed()] + x[st.psi_rate(gen)] + ratio_gen * base;
+        let connect = connect_step_at_speed(&windows, istep, speed);
+        o.push_str(&trace::take_lines("        "));
+        w(&mut o, format!("ev_connect = {};", connect.text()));
+    }
     let factors = event_factors(&windows, istep);
     // Excitation at t_n, t_n + dt/2 and t_n + dt from the integer step count.
     w(&mut o, "let si = istep / SPS - params.exc_first;".into());
@@ -520,6 +546,30 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         w(&mut o, format!("    in_contact{m} = 1u;"));
         w(&mut o, "} else {".into());
         w(&mut o, format!("    in_contact{m} = 0u;"));
+        w(&mut o, "}".into());
+    }
+    // Physical bounds, every step (solve/cpu.rs); `!(inside)` also catches NaN.
+    for (gi, g) in p.guards.iter().enumerate() {
+        let c = g.channel;
+        w(
+            &mut o,
+            format!(
+                "if (!(v{c} >= {} && v{c} <= {})) {{",
+                l.of(g.lo),
+                l.of(g.hi)
+            ),
+        );
+        w(
+            &mut o,
+            format!(
+                "    let gf{gi} = st({}u, lane);",
+                nb + 3 * p.meshes.len() + gi
+            ),
+        );
+        w(
+            &mut o,
+            format!("    if (ldd_steps[gf{gi}] == 0u) {{ ldd_steps[gf{gi}] = istep + 1u; }}"),
+        );
         w(&mut o, "}".into());
     }
     let nc = lay.n_channel;

@@ -9,14 +9,17 @@
 //! a single bit. A chunk's partials are copied to one of two staging buffers and read while the
 //! next chunk runs.
 
+mod adapter;
 pub mod codegen;
 pub mod trace;
+
+use adapter::all_adapters;
+pub use adapter::{list_adapters, AdapterRecord};
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
 use crate::program::{LaneProgram, EXCITATION_CHANNELS};
 use codegen::{Layout, Specialisation};
 use rayon::prelude::*;
-use serde::Serialize;
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
@@ -30,88 +33,6 @@ const DISPATCH_LANE_STEPS: u64 = 1 << 28;
 use codegen::WORKGROUP;
 /// Host memory a batch may hold for its lanes' excitation series (f64, before upload).
 const HOST_EXCITATION_BUDGET_BYTES: usize = 2 << 30;
-
-/// What the manifest records of the adapter a run used.
-#[derive(Clone, Debug, Serialize)]
-pub struct AdapterRecord {
-    pub name: String,
-    pub driver: String,
-    pub driver_info: String,
-    /// The graphics API wgpu drives it through (Vulkan, Metal, Dx12).
-    pub backend_api: String,
-    pub device_type: String,
-    pub shader_f64: bool,
-}
-
-/// Data-centre GPUs, whose f64 units run at half (or a third of) their f32 rate: an NVIDIA
-/// Tesla/Hopper/Blackwell or AMD Instinct part by its name. Consumer and workstation parts run
-/// f64 at 1/32 to 1/64 of f32, where f32 and the shadow check are the better choice.
-const FULL_RATE_F64_PARTS: &[&str] = &[
-    "H100", "H200", "H800", "GH200", "A100", "A800", "A30", "V100", "P100", "B100", "B200",
-    "GB200", "MI100", "MI210", "MI250", "MI300",
-];
-
-impl AdapterRecord {
-    /// The precision a run takes here unless told: f64 where the adapter has SHADER_F64 and is
-    /// a data-centre part with full-rate f64 (its f64 costs at most twice f32 and needs no
-    /// shadow check), f32 otherwise, software adapters included (they test the f32 kernel).
-    pub fn default_precision(&self) -> crate::solve::Precision {
-        let full_rate = FULL_RATE_F64_PARTS
-            .iter()
-            .any(|p| self.name.to_ascii_uppercase().contains(p));
-        if self.shader_f64 && full_rate && !self.is_software() {
-            crate::solve::Precision::F64
-        } else {
-            crate::solve::Precision::F32
-        }
-    }
-
-    fn of(a: &wgpu::Adapter) -> Self {
-        let i = a.get_info();
-        AdapterRecord {
-            name: i.name,
-            driver: i.driver,
-            driver_info: i.driver_info,
-            backend_api: format!("{:?}", i.backend),
-            device_type: format!("{:?}", i.device_type),
-            shader_f64: a.features().contains(wgpu::Features::SHADER_F64),
-        }
-    }
-    /// One line for notices and error messages.
-    pub fn describe(&self) -> String {
-        format!(
-            "{} ({}, {}, {})",
-            self.name,
-            if self.device_type == "Cpu" {
-                "software".to_string()
-            } else {
-                self.device_type.clone()
-            },
-            self.backend_api,
-            if self.driver_info.is_empty() {
-                self.driver.clone()
-            } else {
-                format!("{} {}", self.driver, self.driver_info)
-            }
-        )
-    }
-    pub fn is_software(&self) -> bool {
-        self.device_type == "Cpu"
-    }
-}
-
-fn all_adapters() -> (wgpu::Instance, Vec<wgpu::Adapter>) {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
-    let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-    (instance, adapters)
-}
-
-/// Every adapter wgpu finds, described.
-pub fn list_adapters() -> Vec<AdapterRecord> {
-    all_adapters().1.iter().map(AdapterRecord::of).collect()
-}
 
 /// An open device, ready to run batches.
 pub struct Gpu {
@@ -896,6 +817,14 @@ impl Gpu {
                         s => Some(s as u64 - 1),
                     });
                 }
+                part.guard_first_step.clear();
+                for gi in 0..lay.n_guard {
+                    part.guard_first_step
+                        .push(match ldd[(nb + 3 * lay.n_mesh + gi) * n + l] {
+                            0 => None,
+                            s => Some(s as u64 - 1),
+                        });
+                }
                 part.rainflow.clear();
                 for blk in 0..rf_blocks {
                     for j in 0..n_rf {
@@ -966,6 +895,7 @@ fn initial_state(p: &LaneProgram, lay: &Layout, lanes: &Lanes, precision: Precis
         }
         set(lay.slot_feather_rate, inp.feather_rate_radps);
         set(lay.slot_dip_voltage, inp.dip_voltage);
+        set(lay.slot_connect_speed, inp.connect_speed_radps);
         // The filter starts at the rigid generator speed, as a deviation from the generator speed
         // of the base, computed as the kernel computes it.
         let gen_ref = match precision {

@@ -131,6 +131,12 @@ impl TrMask {
 }
 
 impl TrStep {
+    pub fn text(self) -> String {
+        name(self.0)
+    }
+}
+
+impl TrStep {
     pub fn var(name: &str) -> TrStep {
         TrStep(named(name.to_string()))
     }
@@ -306,6 +312,13 @@ impl Stepped for Tr {
         TrStep(emit(
             "ls",
             format!("select(0u, {} - {}, {})", name(a.0), name(b.0), name(m.0)),
+            false,
+        ))
+    }
+    fn step_select(m: TrMask, a: TrStep, b: TrStep) -> TrStep {
+        TrStep(emit(
+            "ls",
+            format!("select({}, {}, {})", name(b.0), name(a.0), name(m.0)),
             false,
         ))
     }

@@ -54,6 +54,7 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "hss-stage-friction",
         include_str!("../../scenarios/hss-stage-friction.toml"),
     ),
+    ("grc750", include_str!("../../scenarios/grc750.toml")),
 ];
 
 /// Data files the embedded scenarios refer to, by their path relative to scenarios/.

@@ -497,7 +497,9 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
 fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
     use super::Fault;
     let dur = s.study.duration_s;
-    for (name, f) in &s.faults {
+    // Only the faults the matrix runs: their times are checked against the study's duration,
+    // which a shortened study (`--set study.duration_s`) may put before an unused one's.
+    for (name, f) in s.faults.iter().filter(|(n, _)| s.matrix.faults.contains(n)) {
         let k = |field: &str| format!("faults.{name}.{field}");
         match f {
             Fault::VoltageDip {

@@ -687,6 +687,28 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             for n in &r.notes {
                 println!("note            {n}");
             }
+            if !r.reference_defaults.is_empty() {
+                println!(
+                    "defaults        {} values of the reference turbine (turbine.reference) that this study does not give:",
+                    r.reference_defaults.len()
+                );
+                // One line per source, its keys after it.
+                let mut sources: Vec<&str> = vec![];
+                for d in &r.reference_defaults {
+                    if !sources.contains(&d.source) {
+                        sources.push(d.source);
+                    }
+                }
+                for src in sources {
+                    let keys: Vec<&str> = r
+                        .reference_defaults
+                        .iter()
+                        .filter(|d| d.source == src)
+                        .map(|d| d.key.as_str())
+                        .collect();
+                    println!("  from {src}: {}", keys.join(", "));
+                }
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Run {

@@ -20,6 +20,8 @@ pub struct CheckReport {
     pub expected_wall_s: f64,
     /// What the study should know before it runs (series lines that alias, ...).
     pub notes: Vec<String>,
+    /// The reference turbine's values in effect because the study does not give them.
+    pub reference_defaults: Vec<crate::scenario::reference::ReferenceDefault>,
 }
 
 /// Validates, then times a short run of a few lanes to estimate the whole study's wall time.
@@ -121,5 +123,6 @@ pub fn check(
         calibration_lane_steps_per_s: rate,
         expected_wall_s,
         notes: prep.aliasing_notices(false),
+        reference_defaults: prep.study.reference_defaults.clone(),
     })
 }

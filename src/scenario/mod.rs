@@ -4,6 +4,7 @@
 mod locate;
 pub mod matrix;
 mod patch;
+pub mod reference;
 pub mod schema;
 mod validate;
 
@@ -95,6 +96,9 @@ pub struct LoadedStudy {
     pub base: Study,
     /// Each variant's complete study, in the order of `matrix.variants`.
     pub variants: Vec<(String, Study)>,
+    /// The reference turbine's values the study takes because it does not give them (only a
+    /// study with `turbine.reference` may).
+    pub reference_defaults: Vec<reference::ReferenceDefault>,
 }
 
 impl LoadedStudy {
@@ -189,6 +193,7 @@ pub fn load_text(
         .map(|((k, v), path)| (path.clone(), format!("{k}={v}")))
         .collect();
     let base = deserialize(&table, &label, &text, None, &given)?;
+    let reference_defaults = reference::require_given(&table, &base, &label, &text)?;
     let mut variants = Vec::new();
     for name in &base.matrix.variants {
         let Some(partial) = base.variants.get(name) else {
@@ -220,6 +225,10 @@ pub fn load_text(
             e
         })?;
         let study = deserialize(&merged, &label, &text, Some(name), &given)?;
+        reference::require_given(&merged, &study, &label, &text).map_err(|mut e| {
+            e.message = format!("{} (in variant `{name}`)", e.message);
+            e
+        })?;
         variants.push((name.clone(), study));
     }
     let mut hasher = Sha256::new();
@@ -241,6 +250,7 @@ pub fn load_text(
         hash,
         base,
         variants,
+        reference_defaults,
     };
     validate::validate(&loaded)?;
     Ok(loaded)

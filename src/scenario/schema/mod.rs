@@ -93,10 +93,22 @@ pub struct StudySection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Turbine {
+    /// The published turbine whose values (controller, bearings, speed loop) apply where the
+    /// study leaves them out; without it, leaving one out is an error (scenario/reference.rs).
+    #[serde(default)]
+    pub reference: Option<ReferenceTurbine>,
     pub rotor_radius_m: f64,
     pub air_density_kgpm3: f64,
     pub rotor_inertia_kgm2: f64,
     pub aero: Aero,
+}
+
+/// A published reference turbine.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+pub enum ReferenceTurbine {
+    /// Jonkman et al. 2009, NREL/TP-500-38060, with the Nejad et al. 2016 gearbox.
+    #[serde(rename = "nrel5mw")]
+    Nrel5mw,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -286,3 +286,45 @@ fn the_grc_start_up_connects_at_the_stated_speed() {
     assert!(top < 1.1 * 1800.0, "{top} rpm");
     assert_eq!(r.nonphysical_at_step(), None);
 }
+
+#[test]
+fn each_grc_mesh_has_paper_002s_own_stiffness_harmonic() {
+    // Table 1 of paper 002: mean stiffness Km and harmonic amplitude A per gear pair, N/m. The
+    // program's first-harmonic amplitude, Km |(sin, cos)|, is A to the 5 digits the scenario
+    // gives A / Km with (1e-4).
+    let table = [
+        ("planetary_sun_planet", 6.0827e9, 7.276e8),
+        ("planetary_ring_planet", 5.7605e9, 6.287e8),
+        ("ims_mesh", 2.9956e9, 3.468e8),
+        ("hss_mesh", 1.7947e9, 1.809e8),
+    ];
+    let check = |prep: &Prepared, hss_ratio: f64| {
+        let m = &prep.variants[0].model;
+        for (name, mesh) in m.mesh_names.iter().zip(&m.program.meshes) {
+            let (_, km, a) = table
+                .iter()
+                .find(|(n, _, _)| name.starts_with(n))
+                .unwrap_or_else(|| panic!("{name}"));
+            assert!((mesh.stiffness_mean / km - 1.0).abs() < 1e-12, "{name}");
+            let amp = mesh.stiffness_mean * mesh.sin_coef[0].hypot(mesh.cos_coef[0]);
+            let want = if name == "hss_mesh" {
+                hss_ratio * km
+            } else {
+                *a
+            };
+            assert!(
+                (amp / want - 1.0).abs() < 1e-4,
+                "{name}: {amp:.5e} against {want:.5e}"
+            );
+        }
+    };
+    check(&grc(&[], None), 1.809e8 / 1.7947e9);
+    // `--set` by stage name patches that stage's meshes alone.
+    check(
+        &grc(
+            &[("drivetrain.stages.hss.stiffness_harmonics", "[0.2]")],
+            None,
+        ),
+        0.2,
+    );
+}

@@ -237,6 +237,8 @@ fn a_free_response_peaks_at_the_modal_frequencies() {
     p.header.n_channel = n as u32;
     p.ldds.clear();
     p.header.n_ldd = 0;
+    // The guards bound the assembled channels, which these replace.
+    p.guards.clear();
     // RK4's phase error shifts a mode by about (w h)^4 / 120 of its frequency: 8e-4 (1.5 Hz) at
     // the 1787 Hz sun mode with the study's 50 us step, 1.3e-6 with 10 us.
     p.header.time_step_s = 1e-5;

@@ -45,6 +45,7 @@ pub(super) fn stages(b: &mut Builder, d: &Drivetrain, rotor: u32) -> Result<Chai
     for (si, stage) in d.stages.iter().enumerate() {
         let last = si + 1 == n_stages;
         b.transmission_error = stage.transmission_error_m().to_vec();
+        b.harmonics = stage.stiffness_harmonics(&d.stiffness_harmonics)[0].to_vec();
         match stage {
             Stage::Planetary { .. } => planetary_stage(b, &mut chain, d, stage, si, last)?,
             Stage::Parallel { .. } => parallel_stage(b, &mut chain, d, stage, si, last)?,
@@ -246,6 +247,10 @@ fn planetary_stage(
             backlash,
             shaft.clone(),
         );
+        let sun_harmonics = std::mem::replace(
+            &mut b.harmonics,
+            stage.stiffness_harmonics(&d.stiffness_harmonics)[1].to_vec(),
+        );
         b.mesh(
             format!("{name}_ring_planet{}_mesh", p + 1),
             &[(planet, rbp), (carrier, rbr - rbp)],
@@ -255,6 +260,7 @@ fn planetary_stage(
             backlash,
             shaft,
         );
+        b.harmonics = sun_harmonics;
         if let (Some(sun_xyz), Some(rtz)) = (&sun_xyz, &planet_rtz) {
             // Lines of action in the carrier's frame at the planet's angle psi:
             // n_s = cos(a_ws) e_t - sin(a_ws) e_r toward the planet from the sun's

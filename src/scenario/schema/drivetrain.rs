@@ -109,6 +109,13 @@ pub enum Stage {
         /// Static transmission error per mesh-frequency harmonic (orders 1, 2, 3), m.
         #[serde(default)]
         transmission_error_m: Vec<f64>,
+        /// This stage's sun-planet mesh-stiffness harmonics (fractions of the mean, orders 1, 2,
+        /// 3), and its ring-planet meshes' too unless given apart; absent: the drivetrain's.
+        #[serde(default)]
+        stiffness_harmonics: Option<Vec<f64>>,
+        /// The ring-planet meshes' harmonics; absent: the stage's `stiffness_harmonics`.
+        #[serde(default)]
+        ring_planet_stiffness_harmonics: Option<Vec<f64>>,
         /// Bending-torsional: the sun and the planets translate on their bearings.
         #[serde(default)]
         bending: Option<Box<PlanetaryBending>>,
@@ -141,6 +148,10 @@ pub enum Stage {
         /// Static transmission error per mesh-frequency harmonic (orders 1, 2, 3), m.
         #[serde(default)]
         transmission_error_m: Vec<f64>,
+        /// This mesh's stiffness harmonics (fractions of the mean, orders 1, 2, 3); absent:
+        /// the drivetrain's `stiffness_harmonics`.
+        #[serde(default)]
+        stiffness_harmonics: Option<Vec<f64>>,
     },
 }
 
@@ -255,6 +266,31 @@ impl Stage {
             Stage::Planetary { name, .. } | Stage::Parallel { name, .. } => name,
         }
     }
+    /// The stiffness harmonics of the stage's meshes, the ring-planet meshes' second (the same
+    /// for a parallel stage), each falling back to `drivetrain` (the drivetrain's list).
+    pub fn stiffness_harmonics<'a>(&'a self, drivetrain: &'a [f64]) -> [&'a [f64]; 2] {
+        match self {
+            Stage::Planetary {
+                stiffness_harmonics,
+                ring_planet_stiffness_harmonics,
+                ..
+            } => {
+                let stage = stiffness_harmonics.as_deref().unwrap_or(drivetrain);
+                [
+                    stage,
+                    ring_planet_stiffness_harmonics.as_deref().unwrap_or(stage),
+                ]
+            }
+            Stage::Parallel {
+                stiffness_harmonics,
+                ..
+            } => {
+                let h = stiffness_harmonics.as_deref().unwrap_or(drivetrain);
+                [h, h]
+            }
+        }
+    }
+
     pub fn transmission_error_m(&self) -> &[f64] {
         match self {
             Stage::Planetary {

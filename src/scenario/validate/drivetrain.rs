@@ -28,20 +28,7 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
         1.0,
     )?;
     c.non_negative("drivetrain.backlash_m", d.backlash_m)?;
-    if d.stiffness_harmonics.len() > MAX_STIFFNESS_HARMONICS {
-        return Err(c.fail(
-            "drivetrain.stiffness_harmonics",
-            format!("{} harmonics", d.stiffness_harmonics.len()),
-            format!("at most {MAX_STIFFNESS_HARMONICS} (orders 1 to {MAX_STIFFNESS_HARMONICS})"),
-        ));
-    }
-    if d.stiffness_harmonics.iter().map(|a| a.abs()).sum::<f64>() >= 1.0 {
-        return Err(c.fail(
-            "drivetrain.stiffness_harmonics",
-            "the harmonics can make the mesh stiffness negative",
-            "fractions of the mean stiffness summing to less than 1",
-        ));
-    }
+    stiffness_harmonics(c, "drivetrain.stiffness_harmonics", &d.stiffness_harmonics)?;
     if d.stages.is_empty() {
         return Err(c.fail(
             "drivetrain.stages",
@@ -51,6 +38,9 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     }
     for (i, stage) in d.stages.iter().enumerate() {
         let k = |f: &str| format!("drivetrain.stages[{i}].{f}");
+        let [sun, ring] = stage.stiffness_harmonics(&d.stiffness_harmonics);
+        stiffness_harmonics(c, &k("stiffness_harmonics"), sun)?;
+        stiffness_harmonics(c, &k("ring_planet_stiffness_harmonics"), ring)?;
         let ste = stage.transmission_error_m();
         if ste.len() > MAX_STIFFNESS_HARMONICS
             || ste.iter().any(|e| !e.is_finite() || e.abs() > 1e-3)
@@ -435,4 +425,24 @@ fn shaft_damping(c: &Checker, base: &str, sh: &ShaftSpring) -> Result<()> {
         (None, Some(v)) => c.range(&format!("{base}.damping_ratio"), v, 0.0, 1.0),
         (None, None) => Ok(()),
     }
+}
+
+/// Mesh-stiffness harmonics as fractions of the mean: at most MAX_STIFFNESS_HARMONICS, and
+/// together below 1 so that the stiffness stays positive.
+fn stiffness_harmonics(c: &Checker, key: &str, h: &[f64]) -> Result<()> {
+    if h.len() > MAX_STIFFNESS_HARMONICS {
+        return Err(c.fail(
+            key,
+            format!("{} harmonics", h.len()),
+            format!("at most {MAX_STIFFNESS_HARMONICS} (orders 1 to {MAX_STIFFNESS_HARMONICS})"),
+        ));
+    }
+    if !(h.iter().map(|a| a.abs()).sum::<f64>() < 1.0) {
+        return Err(c.fail(
+            key,
+            "the harmonics can make the mesh stiffness negative",
+            "fractions of the mean stiffness summing to less than 1",
+        ));
+    }
+    Ok(())
 }

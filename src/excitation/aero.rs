@@ -1,4 +1,5 @@
-//! Rotor aerodynamics: Cq tables in ROSCO's rotor-performance format, or Heier's formula.
+//! Rotor aerodynamics: Cq tables in ROSCO's rotor-performance format, Cp(lambda, pitch) tables
+//! from CSV, or Heier's formula.
 
 use crate::error::{InputError, Result};
 use crate::program::{AERO_CQ_TABLE, AERO_HEIER};
@@ -117,6 +118,123 @@ impl AeroSurface {
             dtsr,
             pitch0_rad: pitch_deg[0].to_radians(),
             dpitch_rad: dpitch.to_radians(),
+            cq,
+            heier_tsr_scale: 1.0,
+        })
+    }
+}
+
+impl AeroSurface {
+    /// A Cp(lambda, pitch) table as CSV in long form, a header naming the columns `tsr`,
+    /// `pitch_deg` and `cp` (any order, other columns ignored) and one row per grid point of a
+    /// uniform grid, as a Cq = Cp / lambda surface. Lambda must be positive: Cq is undefined
+    /// at 0, and below the grid the table holds its lowest row.
+    pub fn parse_cp_csv(text: &str, source: &str) -> Result<Self> {
+        let err = |line: Option<usize>, msg: String| -> crate::error::Error {
+            InputError::new(source, msg)
+                .line(line)
+                .help("expected CSV with a header `tsr,pitch_deg,cp` and one row per point of a uniform (tsr, pitch) grid, tsr > 0")
+                .into()
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| err(None, "the file is empty".into()))?;
+        let names: Vec<String> = header
+            .split(',')
+            .map(|c| c.trim().trim_matches('"').to_ascii_lowercase())
+            .collect();
+        let col = |want: &str| {
+            names.iter().position(|n| n == want).ok_or_else(|| {
+                err(
+                    Some(1),
+                    format!("no `{want}` column (columns: {})", names.join(", ")),
+                )
+            })
+        };
+        let (ct, cpitch, ccp) = (col("tsr")?, col("pitch_deg")?, col("cp")?);
+        let mut points = vec![];
+        for (i, l) in lines {
+            let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+            let get = |c: usize, what: &str| -> Result<f64> {
+                let cell = cells.get(c).copied().unwrap_or("");
+                cell.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        err(
+                            Some(i + 1),
+                            format!("{what} `{cell}` is not a finite number"),
+                        )
+                    })
+            };
+            let (t, p, cp) = (get(ct, "tsr")?, get(cpitch, "pitch_deg")?, get(ccp, "cp")?);
+            if t <= 0.0 {
+                return Err(err(
+                    Some(i + 1),
+                    format!("tsr {t} is not positive: Cq = Cp / tsr is undefined"),
+                ));
+            }
+            points.push((i + 1, t, p, cp));
+        }
+        let axis = |v: Vec<f64>, what: &str| -> Result<(f64, f64, usize)> {
+            let mut v = v;
+            v.sort_by(f64::total_cmp);
+            v.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs().max(1.0));
+            if v.len() < 2 {
+                return Err(err(
+                    None,
+                    format!("the {what} values need at least 2 distinct entries"),
+                ));
+            }
+            let d = v[1] - v[0];
+            if v.windows(2)
+                .any(|w| ((w[1] - w[0]) - d).abs() > 1e-6 * d.max(1.0))
+            {
+                return Err(err(
+                    None,
+                    format!("the {what} values are not uniformly spaced"),
+                ));
+            }
+            Ok((v[0], d, v.len()))
+        };
+        let (t0, dt, nt) = axis(points.iter().map(|p| p.1).collect(), "tsr")?;
+        let (p0, dp, np) = axis(points.iter().map(|p| p.2).collect(), "pitch_deg")?;
+        let mut cq = vec![f64::NAN; nt * np];
+        for &(line, t, p, cp) in &points {
+            let (i, j) = (
+                ((t - t0) / dt).round() as usize,
+                ((p - p0) / dp).round() as usize,
+            );
+            if !cq[i * np + j].is_nan() {
+                return Err(err(
+                    Some(line),
+                    format!("tsr {t}, pitch {p} deg is given twice"),
+                ));
+            }
+            cq[i * np + j] = cp / t;
+        }
+        if let Some(k) = cq.iter().position(|c| c.is_nan()) {
+            return Err(err(
+                None,
+                format!(
+                    "the grid has no value at tsr {}, pitch {} deg: every (tsr, pitch) of the grid needs one",
+                    t0 + (k / np) as f64 * dt,
+                    p0 + (k % np) as f64 * dp
+                ),
+            ));
+        }
+        Ok(AeroSurface {
+            model: AERO_CQ_TABLE,
+            n_tsr: nt,
+            n_pitch: np,
+            tsr0: t0,
+            dtsr: dt,
+            pitch0_rad: p0.to_radians(),
+            dpitch_rad: dp.to_radians(),
             cq,
             heier_tsr_scale: 1.0,
         })

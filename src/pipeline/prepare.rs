@@ -40,6 +40,10 @@ fn aero_surface(loaded: &LoadedStudy, s: &Study) -> Result<AeroSurface> {
             let text = loaded.read_data(file, "turbine.aero.file")?;
             AeroSurface::parse_rosco(&text, file)
         }
+        Aero::CpCsv { file } => {
+            let text = loaded.read_data(file, "turbine.aero.file")?;
+            AeroSurface::parse_cp_csv(&text, file)
+        }
         Aero::Heier { tsr_scale } => Ok(AeroSurface::heier(*tsr_scale)),
     }
 }

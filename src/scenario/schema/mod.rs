@@ -116,6 +116,8 @@ pub enum ReferenceTurbine {
 pub enum Aero {
     /// Cq(TSR, pitch) in the ROSCO rotor-performance text format.
     CqTable { file: String },
+    /// Cp(TSR, pitch) as CSV in long form (`tsr`, `pitch_deg`, `cp`), used as Cq = Cp / TSR.
+    CpCsv { file: String },
     /// Heier's Cp(lambda, beta); `tsr_scale` stretches lambda to move the optimum to a turbine's.
     Heier {
         #[serde(default = "one")]

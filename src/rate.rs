@@ -219,7 +219,8 @@ pub fn rate_bearing(path: &Path, pick: &LddPick, c: f64, exponent: f64) -> Resul
 }
 
 /// Rainflow (ASTM E1049-85, three-point) and DEL of a series column, with n_eq = T f_eq
-/// equivalent cycles (T from the `time_s`/`time`/`t` column, or the sample count over f_eq = 1 Hz).
+/// equivalent cycles (T from the time column, as `excitation::files::is_time_header` knows it:
+/// `time_s`, `t_s`, `time`, `t`, `Time [s]`, ...; without one, the sample count over f_eq = 1 Hz).
 pub fn rate_shaft(
     path: &Path,
     column_name: &str,
@@ -230,9 +231,10 @@ pub fn rate_shaft(
     let src = path.display().to_string();
     let cols = read_columns(path)?;
     let x = column(&cols, column_name, &src)?;
-    let duration = ["time_s", "time", "t"]
+    let duration = cols
         .iter()
-        .find_map(|t| column(&cols, t, &src).ok())
+        .find(|(name, _)| crate::excitation::files::is_time_header(name))
+        .map(|(_, t)| t.as_slice())
         .and_then(|t| {
             let n = t.len();
             (n > 1).then(|| (t[n - 1] - t[0]) * n as f64 / (n - 1) as f64)

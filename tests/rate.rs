@@ -114,3 +114,41 @@ fn shaft_rainflow_of_the_astm_sequence() {
         text(&o)
     );
 }
+
+#[test]
+fn shaft_del_takes_the_duration_from_every_usual_time_column() {
+    // The ASTM sequence at 0.5 s per sample: T = 4.5 s (n samples span n - 1 intervals, so
+    // T = (t_last - t_first) n / (n - 1)), DEL = (1094 / 4.5)^(1/3) at f_eq = 1 Hz. A reader
+    // that missed the time column would fall back to the sample count (9) and give
+    // (1094 / 9)^(1/3), 21 % lower: drivelanes' own `t_s`, and weio's and OpenFAST's
+    // `Time [s]` / `Time_[s]`, must all be read as time.
+    let dir = temp_path("rate-time");
+    std::fs::create_dir_all(&dir).unwrap();
+    let values = [-2, 1, -3, 5, -1, 3, -4, 4, -2];
+    let want = (1094.0f64 / 4.5).powf(1.0 / 3.0);
+    for (i, head) in ["time_s", "t_s", "Time [s]", "Time_[s]", "time (s)", "t"]
+        .iter()
+        .enumerate()
+    {
+        let mut csv = format!("{head},torque_nm\n");
+        for (k, v) in values.iter().enumerate() {
+            csv.push_str(&format!("{},{v}\n", 0.5 * k as f64));
+        }
+        let f = dir.join(format!("astm{i}.csv"));
+        std::fs::write(&f, csv).unwrap();
+        let j = json(&[
+            "rate",
+            "shaft",
+            "--series",
+            f.to_str().unwrap(),
+            "--column",
+            "torque_nm",
+            "-m",
+            "3",
+            "--json",
+        ]);
+        let del = j["equivalent_load"].as_f64().unwrap();
+        // 1e-12: one cube root of a ratio of exact values.
+        assert!((del - want).abs() < 1e-12, "`{head}`: {del} against {want}");
+    }
+}

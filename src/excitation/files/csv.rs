@@ -17,12 +17,9 @@ pub(super) fn parse_csv(src: &str, text: &str) -> Result<SeriesFile> {
     if let Some(j) = heads.iter().position(|(n, _)| n.is_empty()) {
         return Err(at(hi + 1, format!("column {} has no name", j + 1)));
     }
-    let is_time = |n: &str| {
-        ["time", "t", "time_s"]
-            .iter()
-            .any(|t| n.eq_ignore_ascii_case(t))
-    };
-    let times: Vec<usize> = (0..heads.len()).filter(|&j| is_time(&heads[j].0)).collect();
+    let times: Vec<usize> = (0..heads.len())
+        .filter(|&j| super::is_time_column(&heads[j].0, &heads[j].1))
+        .collect();
     let names = || {
         heads
             .iter()
@@ -43,7 +40,7 @@ pub(super) fn parse_csv(src: &str, text: &str) -> Result<SeriesFile> {
                 format!("has no time column; its columns are: {}{sep}", names()),
             )
             .line(Some(hi + 1))
-            .help("name the time column time, t or time_s, in seconds")
+            .help("name the time column time, t, time_s or t_s, or `Time [s]`, in seconds")
             .into());
         }
         _ => {

@@ -97,7 +97,7 @@ impl SeriesFile {
 ///   when it has one, else InflowWind's column order (HorSpd, WndDir, VerSpd, HorShr, VerShr,
 ///   LnVShr, GstSpd, optionally Upflow).
 /// - `.csv`: a header row of names, each optionally `name (unit)` or `name [unit]`; the column
-///   named time, t or time_s (any case) gives the time in seconds; `#` lines are comments.
+///   named as `is_time_column` knows it (time, t, time_s, t_s, `Time [s]`) gives the time in seconds; `#` lines are comments.
 pub fn read_series(path: &Path) -> Result<SeriesFile> {
     let src = path.display().to_string();
     let ext = path
@@ -240,6 +240,25 @@ fn value(src: &str, tok: &str, channel: &str, line: usize) -> Result<f64> {
 }
 
 /// `name (unit)` or `name [unit]`; quotes around the whole field are dropped.
+/// Whether a column named `name` with unit `unit` (as `csv_name_unit` splits a header) holds time
+/// in seconds: `time`, `t`, `time_s` or `t_s` without a unit (drivelanes' own tables write
+/// `t_s`), or `time` or `t` in s as OpenFAST, weio and pyDatView write it (`Time [s]`,
+/// `Time_[s]`, `Time (s)`); any case.
+pub fn is_time_column(name: &str, unit: &str) -> bool {
+    let base = name.trim().trim_end_matches('_').to_ascii_lowercase();
+    match unit.trim().to_ascii_lowercase().as_str() {
+        "" => matches!(base.as_str(), "time" | "t" | "time_s" | "t_s"),
+        "s" | "sec" => matches!(base.as_str(), "time" | "t"),
+        _ => false,
+    }
+}
+
+/// `is_time_column` of a whole header field, its unit in brackets if it has one.
+pub fn is_time_header(field: &str) -> bool {
+    let (name, unit) = csv_name_unit(field);
+    is_time_column(&name, &unit)
+}
+
 fn csv_name_unit(field: &str) -> (String, String) {
     let f = field.trim();
     let f = f

@@ -731,11 +731,19 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             }
             // Physical bounds, over every step: a stop or a start-up leaves them as readily as
             // the window does. `!(inside)` also catches NaN.
+            // A branch-free test of the block first (it vectorises); the rare lane outside
+            // is recorded after.
             for (gi, &(c, lo, hi)) in k.guards.iter().enumerate() {
+                let v = &values[c];
+                let mut outside = false;
                 for l in 0..BLOCK {
-                    let v = values[c][l];
-                    if !(v >= lo && v <= hi) {
-                        acc.guard_first[gi][l].get_or_insert(step);
+                    outside |= !(v[l] >= lo) | !(v[l] <= hi);
+                }
+                if outside {
+                    for l in 0..BLOCK {
+                        if !(v[l] >= lo && v[l] <= hi) {
+                            acc.guard_first[gi][l].get_or_insert(step);
+                        }
                     }
                 }
             }

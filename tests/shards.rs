@@ -157,3 +157,44 @@ fn the_slurm_array_script_runs_every_part_and_the_aggregation_after_them() {
     assert_eq!(cases, 36);
     assert!(!rows(&run.join("lifetime.parquet")).is_empty());
 }
+
+#[test]
+fn a_resume_keeps_the_shard_layout_it_was_run_with() {
+    // An unsharded run resumed as a shard would write part=1 inside it (its cases twice); a
+    // sharded run resumed unsharded would compute every case again at its top. Both refused,
+    // exit 2, nothing written.
+    let whole = temp_path("layout-whole");
+    run(&["--out", whole.to_str().unwrap()]);
+    let mut args = vec!["run", "--resume", whole.to_str().unwrap(), "--shard", "1/2"];
+    args.extend_from_slice(SHORT);
+    let o = drivelanes(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("holds an unsharded run"), "{}", text(&o));
+    assert!(!whole.join("part=1").exists());
+
+    let sharded = temp_path("layout-sharded");
+    run(&["--shard", "1/2", "--out", sharded.to_str().unwrap()]);
+    let mut args = vec!["run", "--resume", sharded.to_str().unwrap()];
+    args.extend_from_slice(SHORT);
+    let o = drivelanes(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("holds a sharded run (part=1)"),
+        "{}",
+        text(&o)
+    );
+    assert!(!sharded.join("cases.parquet").exists());
+    assert!(!sharded.join("manifest.json").exists());
+    // Resumed as the shard it is, it is complete.
+    let mut args = vec![
+        "run",
+        "--resume",
+        sharded.to_str().unwrap(),
+        "--shard",
+        "1/2",
+    ];
+    args.extend_from_slice(SHORT);
+    let o = drivelanes(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("already complete"), "{}", text(&o));
+}

@@ -22,6 +22,20 @@ pub fn output_files(dir: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
+/// The `part=I` folders of a sharded run folder, by name.
+fn shard_parts(dir: &Path) -> Vec<String> {
+    let mut parts: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_dir())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("part="))
+        .collect();
+    parts.sort();
+    parts
+}
+
 pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<PathBuf> {
     if let Some((i, n)) = opts.shard {
         // Every part of a run writes into the same run folder: its own `part=I` beside the
@@ -34,6 +48,14 @@ pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<P
                 .join(format!("sharded-{}-of-{n}", &hash[..hash.len().min(12)])),
         };
         let part = run.join(format!("part={i}"));
+        // Only a run writes a manifest, and a sharded one only in its parts: one at the top
+        // is an unsharded run's, which a shard must not resume into.
+        if opts.resume && run.join(manifest::FILE).exists() {
+            return Err(Error::Usage(format!(
+                "--resume {} --shard {i}/{n}: the folder holds an unsharded run (its manifest.json is at the top); resume it without --shard",
+                run.display()
+            )));
+        }
         if part.exists() && !opts.overwrite && !opts.resume {
             let non_empty = std::fs::read_dir(&part)
                 .map_err(|e| Error::output(&part, e))?
@@ -48,6 +70,16 @@ pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<P
             }
         }
         return Ok(part);
+    }
+    if let (true, Some(dir)) = (opts.resume, &opts.out) {
+        let parts = shard_parts(dir);
+        if !parts.is_empty() {
+            return Err(Error::Usage(format!(
+                "--resume {}: the folder holds a sharded run ({}); resume each part with its --shard I/N",
+                dir.display(),
+                parts.join(", ")
+            )));
+        }
     }
     match &opts.out {
         Some(dir) => {

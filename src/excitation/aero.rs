@@ -96,17 +96,12 @@ impl AeroSurface {
             cq.extend(row);
         }
         let uniform = |v: &[f64], what: &str, line: usize| -> Result<f64> {
-            let d = v[1] - v[0];
-            if d <= 0.0
-                || v.windows(2)
-                    .any(|w| ((w[1] - w[0]) - d).abs() > 1e-6 * d.abs().max(1.0))
-            {
-                return Err(err(
+            uniform_step(v).ok_or_else(|| {
+                err(
                     Some(line),
                     format!("the {what} vector is not uniformly spaced and increasing"),
-                ));
-            }
-            Ok(d)
+                )
+            })
         };
         let dtsr = uniform(&tsr, "TSR", tsr_at + 2)?;
         let dpitch = uniform(&pitch_deg, "pitch", pitch_at + 2)?;
@@ -122,6 +117,16 @@ impl AeroSurface {
             heier_tsr_scale: 1.0,
         })
     }
+}
+
+/// The step of a grid axis that increases uniformly (to 1e-6 of the step, or of 1 where the step
+/// is smaller: the tables' printed digits), or None.
+fn uniform_step(v: &[f64]) -> Option<f64> {
+    let d = v[1] - v[0];
+    let even = v
+        .windows(2)
+        .all(|w| ((w[1] - w[0]) - d).abs() <= 1e-6 * d.abs().max(1.0));
+    (d > 0.0 && even).then_some(d)
 }
 
 impl AeroSurface {
@@ -190,15 +195,8 @@ impl AeroSurface {
                     format!("the {what} values need at least 2 distinct entries"),
                 ));
             }
-            let d = v[1] - v[0];
-            if v.windows(2)
-                .any(|w| ((w[1] - w[0]) - d).abs() > 1e-6 * d.max(1.0))
-            {
-                return Err(err(
-                    None,
-                    format!("the {what} values are not uniformly spaced"),
-                ));
-            }
+            let d = uniform_step(&v)
+                .ok_or_else(|| err(None, format!("the {what} values are not uniformly spaced")))?;
             Ok((v[0], d, v.len()))
         };
         let (t0, dt, nt) = axis(points.iter().map(|p| p.1).collect(), "tsr")?;

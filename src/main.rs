@@ -170,9 +170,13 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
         set: Vec<(String, String)>,
     },
-    /// Show what drivelanes reads from a series file (.out, .outb, .bts, .hh, .csv).
+    /// Show what drivelanes reads from a series file (.out, .outb, .bts, .hh, .csv, .parquet;
+    /// other extensions by their content).
     Inspect {
         file: PathBuf,
+        /// In a run's series.parquet: the case id, where it holds several.
+        #[arg(long)]
+        case: Option<String>,
         /// As JSON: {"samples", "dt_s", "channels": [{"name", "unit", "first", "last", "mean"}]}.
         #[arg(long)]
         json: bool,
@@ -241,10 +245,16 @@ enum RateWhat {
     },
     /// Rainflow (ASTM E1049-85, three-point) and damage-equivalent load of a series column.
     Shaft {
-        /// CSV or Parquet; a `time_s` (or `time`, `t`) column sets the duration.
+        /// A series file as `inspect` reads it: CSV or Parquet with one time column (time, t,
+        /// time_s, t_s, `Time [s]`, `Time (s)`), OpenFAST .out or .outb, or a run's
+        /// series.parquet (with --case); the time column sets the duration.
         #[arg(long)]
         series: PathBuf,
+        /// In a run's series.parquet: the case id, where it holds several.
         #[arg(long)]
+        case: Option<String>,
+        /// The channel to count (a column name without its unit; any case).
+        #[arg(long, visible_alias = "channel")]
         column: String,
         /// Wöhler exponent.
         #[arg(short = 'm', long = "m")]
@@ -487,6 +497,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 }
                 RateWhat::Shaft {
                     series,
+                    case,
                     column,
                     m,
                     residue,
@@ -501,13 +512,16 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                         ResidueArg::Full => Residue::Full,
                         ResidueArg::Repeat => Residue::Repeat,
                     };
-                    print_rating(&rate::rate_shaft(&series, &column, m, residue, f_eq)?, json);
+                    print_rating(
+                        &rate::rate_shaft(&series, case.as_deref(), &column, m, residue, f_eq)?,
+                        json,
+                    );
                 }
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Inspect { file, json } => {
-            let report = drivelanes::excitation::inspect::inspect(&file)?;
+        Command::Inspect { file, case, json } => {
+            let report = drivelanes::excitation::inspect::inspect(&file, case.as_deref())?;
             if json {
                 println!("{}", report.to_json());
             } else {

@@ -6,62 +6,35 @@ use crate::fatigue::iso281;
 use crate::fatigue::rainflow::{cycle_table, damage_equivalent_load, rainflow, Residue};
 use std::path::Path;
 
-/// Numeric columns of a CSV (header row of names, `#` comments) or Parquet file.
+/// Numeric columns of a CSV or Parquet table (the readers of `excitation::files`), by name
+/// without its unit: `load (N)` is `load`. Text columns of a Parquet file are left out.
 pub fn read_columns(path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
+    use crate::excitation::files::{
+        csv::parse_csv_table,
+        parquet::{parquet_table, ParquetColumn},
+    };
     let src = path.display().to_string();
-    let ext = path
+    let is_parquet = path
         .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    if ext == "parquet" {
-        return crate::excitation::files::parquet::parquet_columns(&src, path);
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    if is_parquet {
+        return Ok(parquet_table(&src, path)?
+            .into_iter()
+            .filter_map(|(n, c)| match c {
+                ParquetColumn::Numbers(v) => Some((n, v)),
+                ParquetColumn::Text(_) => None,
+            })
+            .collect());
     }
     let text = std::fs::read_to_string(path)
         .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (_, head) = lines
-        .next()
-        .ok_or_else(|| InputError::new(&src, "is empty"))?;
-    let names: Vec<String> = head
-        .split(',')
-        .map(|s| s.trim().trim_matches('"').to_string())
-        .collect();
-    let mut cols = vec![Vec::new(); names.len()];
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').collect();
-        if fields.len() != names.len() {
-            return Err(InputError::new(
-                &src,
-                format!("{} values, the header has {}", fields.len(), names.len()),
-            )
-            .line(Some(i + 1))
-            .into());
-        }
-        for (j, f) in fields.iter().enumerate() {
-            let v: f64 = f
-                .trim()
-                .parse()
-                .ok()
-                .filter(|v: &f64| v.is_finite())
-                .ok_or_else(|| {
-                    InputError::new(
-                        &src,
-                        format!(
-                            "`{}` in column `{}` is not a finite number",
-                            f.trim(),
-                            names[j]
-                        ),
-                    )
-                    .line(Some(i + 1))
-                })?;
-            cols[j].push(v);
-        }
-    }
-    Ok(names.into_iter().zip(cols).collect())
+    let table = parse_csv_table(&src, &text)?;
+    Ok(table
+        .heads
+        .into_iter()
+        .map(|(name, _)| name)
+        .zip(table.columns)
+        .collect())
 }
 
 fn column<'a>(cols: &'a [(String, Vec<f64>)], name: &str, src: &str) -> Result<&'a [f64]> {
@@ -218,28 +191,22 @@ pub fn rate_bearing(path: &Path, pick: &LddPick, c: f64, exponent: f64) -> Resul
     })
 }
 
-/// Rainflow (ASTM E1049-85, three-point) and DEL of a series column, with n_eq = T f_eq
-/// equivalent cycles (T from the time column, as `excitation::files::is_time_header` knows it:
-/// `time_s`, `t_s`, `time`, `t`, `Time [s]`, ...; without one, the sample count over f_eq = 1 Hz).
+/// Rainflow (ASTM E1049-85, three-point) and DEL of one channel of a series file, with
+/// n_eq = T f_eq equivalent cycles. The file is read as `excitation::files::read_series_of`
+/// reads it (CSV, Parquet wide or drivelanes' long series with `case`, OpenFAST .out/.outb,
+/// ...), so it has exactly one time column and a uniform step, and T = n dt: n samples stand
+/// for n steps, as the run's own shaft DEL counts its window.
 pub fn rate_shaft(
     path: &Path,
-    column_name: &str,
+    case: Option<&str>,
+    channel: &str,
     m: f64,
     residue: Residue,
     f_eq_hz: f64,
 ) -> Result<Rating> {
-    let src = path.display().to_string();
-    let cols = read_columns(path)?;
-    let x = column(&cols, column_name, &src)?;
-    let duration = cols
-        .iter()
-        .find(|(name, _)| crate::excitation::files::is_time_header(name))
-        .map(|(_, t)| t.as_slice())
-        .and_then(|t| {
-            let n = t.len();
-            (n > 1).then(|| (t[n - 1] - t[0]) * n as f64 / (n - 1) as f64)
-        });
-    let n_eq = duration.map(|d| d * f_eq_hz).unwrap_or(x.len() as f64);
+    let s = crate::excitation::files::read_series_of(path, case)?;
+    let x = &s.channel(channel)?.values;
+    let n_eq = x.len() as f64 * s.dt_s() * f_eq_hz;
     let cycles = rainflow(x, residue);
     Ok(Rating {
         equivalent_load: damage_equivalent_load(&cycles, m, n_eq),

@@ -152,3 +152,128 @@ fn shaft_del_takes_the_duration_from_every_usual_time_column() {
         assert!((del - want).abs() < 1e-12, "`{head}`: {del} against {want}");
     }
 }
+
+/// From one case of a run: the samples of its HSS torque written as CSV by pandas with each time
+/// header users' tools write (pandas' index column kept, as `to_csv()` writes it by default), and
+/// the DEL of those samples and of the case's OpenFAST `.out` channel GenTq (parsed here, not by
+/// drivelanes), each counted by the `rainflow` package (ASTM E1049-85, residue as half cycles)
+/// with n_eq = n dt.
+const SAMPLES_AND_COUNTS: &str = r#"
+import sys, pandas as pd, pyarrow.parquet as pq, rainflow
+run, case, m = sys.argv[1], sys.argv[2], 4.0
+def del_of(x, dt):
+    return (sum(n * r**m for r, n in rainflow.count_cycles(x)) / (len(x) * dt)) ** (1 / m)
+s = pq.read_table(f"{run}/series.parquet").to_pandas()
+s = s[(s.case_id == case) & (s.channel == "hss_torque_nm")].sort_values("t_s")
+t, x = s.t_s.to_numpy(), s.value.to_numpy()
+dt = (t[-1] - t[0]) / (len(t) - 1)
+print("parquet", del_of(x, dt))
+for i, head in enumerate(["t_s", "time_s", "Time [s]", "Time_[s]", "Time (s)", "time", "t"]):
+    pd.DataFrame({head: t, "hss_torque (N m)": x}).to_csv(f"{run}/hss{i}.csv")
+    print(f"hss{i}.csv", del_of(x, dt))
+lines = open(f"{run}/series/{case}.out").read().splitlines()
+k = next(i for i, l in enumerate(lines) if l.split() and l.split()[0] == "Time")
+names = lines[k].split()
+rows = [[float(v) for v in l.split()] for l in lines[k + 2:] if l.strip()]
+tq = [r[names.index("GenTq")] for r in rows]
+tt = [r[0] for r in rows]
+print(f"series/{case}.out", del_of(tq, (tt[-1] - tt[0]) / (len(tt) - 1)))
+"#;
+
+#[test]
+fn shaft_del_from_every_reader_equals_an_independent_count() {
+    if python_with("pyarrow, pandas, rainflow").is_none() {
+        return;
+    }
+    // Two cases of the steady study, 1 s of record at the series' 2 kHz, the .out export on.
+    let run = run_study(
+        "rate-readers",
+        "nrel5mw-steady",
+        &[
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+            "--set",
+            "series.openfast=true",
+        ],
+    );
+    let case = "LC0-DT1-ws16-s1";
+    let counts = python(SAMPLES_AND_COUNTS, &[run.to_str().unwrap(), case]);
+    assert_eq!(counts.lines().count(), 9, "{counts}");
+    for line in counts.lines() {
+        let (file, want) = line.split_once(' ').unwrap();
+        let want: f64 = want.parse().unwrap();
+        let (channel, picked) = match file {
+            "parquet" => ("hss_torque_nm", Some(case)),
+            f if f.ends_with(".out") => ("GenTq", None),
+            _ => ("hss_torque", None),
+        };
+        let path = if file == "parquet" {
+            run.join("series.parquet")
+        } else {
+            run.join(file)
+        };
+        let mut args = vec![
+            "rate",
+            "shaft",
+            "--series",
+            path.to_str().unwrap(),
+            "--channel",
+            channel,
+            "-m",
+            "4",
+            "--json",
+        ];
+        if let Some(c) = picked {
+            args.extend(["--case", c]);
+        }
+        let got = json(&args)["equivalent_load"].as_f64().unwrap();
+        // The same samples through two counters that differ only in the order of summation.
+        assert!(
+            (got / want - 1.0).abs() < 1e-9,
+            "{file}: drivelanes {got} against rainflow {want}"
+        );
+    }
+    // Without --case the run's table names its cases; two time columns are refused by name;
+    // a table without one is refused rather than rated over its sample count.
+    let o = drivelanes(&[
+        "rate",
+        "shaft",
+        "--series",
+        run.join("series.parquet").to_str().unwrap(),
+        "--channel",
+        "hss_torque_nm",
+        "-m",
+        "4",
+    ]);
+    assert!(
+        o.status.code() == Some(2) && text(&o).contains("--case") && text(&o).contains(case),
+        "{}",
+        text(&o)
+    );
+    for (name, csv, want) in [
+        ("two.csv", "time,t_s,x\n0,0,1\n1,1,2\n", "`time`, `t_s`"),
+        ("none.csv", "sample,x\n0,1\n1,2\n", "no time column"),
+    ] {
+        let p = run.join(name);
+        std::fs::write(&p, csv).unwrap();
+        let o = drivelanes(&[
+            "rate",
+            "shaft",
+            "--series",
+            p.to_str().unwrap(),
+            "--channel",
+            "x",
+            "-m",
+            "4",
+        ]);
+        assert!(
+            o.status.code() == Some(2) && text(&o).contains(want),
+            "{name}: {}",
+            text(&o)
+        );
+    }
+}

@@ -5,35 +5,6 @@
 mod common;
 use common::*;
 
-/// python3 with these modules, or None (a skip) unless DRIVELANES_REQUIRE_PYARROW=1, when it is a
-/// failure: CI installs them.
-fn python_with(modules: &str) -> Option<()> {
-    let required = std::env::var("DRIVELANES_REQUIRE_PYARROW").is_ok_and(|v| v == "1");
-    let probe = std::process::Command::new("python3")
-        .args(["-c", &format!("import {modules}")])
-        .output();
-    if probe.is_ok_and(|o| o.status.success()) {
-        return Some(());
-    }
-    assert!(
-        !required,
-        "DRIVELANES_REQUIRE_PYARROW=1 but python3 cannot import {modules}"
-    );
-    eprintln!("skipped: python3 with {modules} is not available");
-    None
-}
-
-fn python(script: &str, args: &[&str]) -> String {
-    let o = std::process::Command::new("python3")
-        .arg("-c")
-        .arg(script)
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", text(&o));
-    String::from_utf8_lossy(&o.stdout).to_string()
-}
-
 /// The HSS DEL of each case, counted by the `rainflow` package (ASTM E1049-85, residue as half
 /// cycles) on the case's series written at every step, against damage.parquet.
 const DEL_FROM_SERIES: &str = r#"

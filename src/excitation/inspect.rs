@@ -1,7 +1,7 @@
 //! `drivelanes inspect FILE`: a series file's sample count, step and, per channel, its unit,
 //! first, last and mean value, as aligned text or JSON.
 
-use super::files::read_series;
+use super::files::read_series_of;
 use crate::error::Result;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -15,8 +15,9 @@ pub struct Inspect {
     pub channels: Vec<(String, String, f64, f64, f64)>,
 }
 
-pub fn inspect(path: &Path) -> Result<Inspect> {
-    let s = read_series(path)?;
+/// `case`: one case of a drivelanes series.parquet, as `read_series_of` picks it.
+pub fn inspect(path: &Path, case: Option<&str>) -> Result<Inspect> {
+    let s = read_series_of(path, case)?;
     let channels = s
         .channels
         .iter()
@@ -116,7 +117,7 @@ mod tests {
 
     #[test]
     fn inspect_fastout_gives_json_and_text() {
-        let i = inspect(&fixture("FASTOut.out")).unwrap();
+        let i = inspect(&fixture("FASTOut.out"), None).unwrap();
         assert_eq!(i.samples, 21);
         // The values as printed in the file, for an independent mean.
         let printed = [

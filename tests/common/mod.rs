@@ -168,3 +168,32 @@ pub fn assert_sharded_rows_equal(whole: &Path, parts: &[&Path]) {
         assert!(a == b, "{table}: the sharded rows differ");
     }
 }
+
+/// python3 with these modules, or None (a skip) unless DRIVELANES_REQUIRE_PYARROW=1, when it is a
+/// failure: CI installs them.
+pub fn python_with(modules: &str) -> Option<()> {
+    let required = std::env::var("DRIVELANES_REQUIRE_PYARROW").is_ok_and(|v| v == "1");
+    let probe = std::process::Command::new("python3")
+        .args(["-c", &format!("import {modules}")])
+        .output();
+    if probe.is_ok_and(|o| o.status.success()) {
+        return Some(());
+    }
+    assert!(
+        !required,
+        "DRIVELANES_REQUIRE_PYARROW=1 but python3 cannot import {modules}"
+    );
+    eprintln!("skipped: python3 with {modules} is not available");
+    None
+}
+
+pub fn python(script: &str, args: &[&str]) -> String {
+    let o = std::process::Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}

@@ -1,86 +1,112 @@
-//! CSV series: a header row of `name (unit)` fields with a time column in seconds, `#` lines
-//! as comments.
+//! CSV tables: a header row of `name (unit)` or `name [unit]` fields, `#` lines as comments,
+//! fields split by the `csv` crate (so quoted fields may hold commas). A series is such a table
+//! with one time column in seconds; `rate` reads LDD tables of the same form.
 
 use super::{check_time, csv_name_unit, value, FileChannel, SeriesFile};
 use crate::error::{Error, InputError, Result};
 
-pub(super) fn parse_csv(src: &str, text: &str) -> Result<SeriesFile> {
+/// Every column of a CSV as numbers, with the header split into name and unit.
+pub(crate) struct CsvTable {
+    /// (name, unit) per column, the unit empty where the header gives none.
+    pub heads: Vec<(String, String)>,
+    pub columns: Vec<Vec<f64>>,
+    /// The 1-based line of each data row, for messages about a row.
+    pub row_lines: Vec<usize>,
+    pub header_line: usize,
+}
+
+/// Parses a CSV table. A first column whose header is empty is pandas' row index (what
+/// `DataFrame.to_csv()` writes by default) and is dropped; any other column without a name is
+/// refused, since nothing could select it.
+pub(crate) fn parse_csv_table(src: &str, text: &str) -> Result<CsvTable> {
     let at = |line: usize, m: String| -> Error { InputError::new(src, m).line(Some(line)).into() };
-    let mut rows = text.lines().enumerate().filter(|(_, l)| {
-        let t = l.trim();
-        !t.is_empty() && !t.starts_with('#')
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(false)
+        .comment(Some(b'#'))
+        .trim(::csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let mut records = reader.records().filter(|r| {
+        // A line of only commas or spaces carries nothing, like an empty line.
+        r.as_ref().map_or(true, |r| r.iter().any(|f| !f.is_empty()))
     });
-    let Some((hi, header)) = rows.next() else {
-        return Err(InputError::new(src, "holds no header row").into());
+    let line_of = |r: &::csv::StringRecord| r.position().map_or(0, |p| p.line() as usize);
+    let header = match records.next() {
+        None => return Err(InputError::new(src, "holds no header row").into()),
+        Some(Err(e)) => return Err(csv_error(src, e)),
+        Some(Ok(h)) => h,
     };
-    let heads: Vec<(String, String)> = header.split(',').map(csv_name_unit).collect();
-    if let Some(j) = heads.iter().position(|(n, _)| n.is_empty()) {
-        return Err(at(hi + 1, format!("column {} has no name", j + 1)));
-    }
-    let times: Vec<usize> = (0..heads.len())
-        .filter(|&j| super::is_time_column(&heads[j].0, &heads[j].1))
-        .collect();
-    let names = || {
-        heads
-            .iter()
-            .map(|(n, _)| n.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let ti = match times.as_slice() {
-        [ti] => *ti,
-        [] => {
-            let sep = if header.contains(';') {
-                " (fields must be separated by commas)"
-            } else {
-                ""
-            };
-            return Err(InputError::new(
-                src,
-                format!("has no time column; its columns are: {}{sep}", names()),
-            )
-            .line(Some(hi + 1))
-            .help("name the time column time, t, time_s or t_s, or `Time [s]`, in seconds")
-            .into());
-        }
-        _ => {
-            return Err(at(
-                hi + 1,
-                format!("has more than one time column: {}", names()),
-            ))
-        }
-    };
-    let time_unit = heads[ti].1.as_str();
-    if !["", "s", "sec"].contains(&time_unit) {
+    let header_line = line_of(&header);
+    if header.len() == 1 && header[0].contains(';') {
         return Err(at(
-            hi + 1,
-            format!("the time is in `{time_unit}`; drivelanes reads it in seconds (s)"),
+            header_line,
+            format!(
+                "the header `{}` is one field: fields must be separated by commas",
+                &header[0]
+            ),
         ));
     }
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); heads.len()];
+    let mut heads: Vec<(String, String)> = header.iter().map(csv_name_unit).collect();
+    let index_column = heads.len() > 1 && heads[0].0.is_empty();
+    if index_column {
+        heads.remove(0);
+    }
+    if let Some(j) = heads.iter().position(|(n, _)| n.is_empty()) {
+        return Err(at(
+            header_line,
+            format!("column {} has no name", j + 1 + usize::from(index_column)),
+        ));
+    }
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); heads.len()];
     let mut row_lines = Vec::new();
-    for (i, line) in rows {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != heads.len() {
+    let skip = usize::from(index_column);
+    let width = heads.len() + skip;
+    for record in records {
+        let record = record.map_err(|e| csv_error(src, e))?;
+        let line = line_of(&record);
+        if record.len() != width {
             return Err(at(
-                i + 1,
-                format!(
-                    "the row has {} fields for {} columns",
-                    fields.len(),
-                    heads.len()
-                ),
+                line,
+                format!("the row has {} fields for {} columns", record.len(), width),
             ));
         }
-        for ((col, tok), (name, _)) in cols.iter_mut().zip(&fields).zip(&heads) {
-            col.push(value(src, tok, name, i + 1)?);
+        for ((col, tok), (name, _)) in columns.iter_mut().zip(record.iter().skip(skip)).zip(&heads)
+        {
+            col.push(value(src, tok, name, line)?);
         }
-        row_lines.push(i + 1);
+        row_lines.push(line);
     }
-    let time = std::mem::take(&mut cols[ti]);
-    check_time(src, &time, &row_lines)?;
-    let channels = cols
+    Ok(CsvTable {
+        heads,
+        columns,
+        row_lines,
+        header_line,
+    })
+}
+
+fn csv_error(src: &str, e: ::csv::Error) -> Error {
+    let line = e.position().map(|p| p.line() as usize);
+    let message = match e.kind() {
+        ::csv::ErrorKind::Utf8 { .. } => "is not UTF-8 text".to_string(),
+        _ => format!("is not a readable CSV table: {e}"),
+    };
+    InputError::new(src, message).line(line).into()
+}
+
+pub(super) fn parse_csv(src: &str, text: &str) -> Result<SeriesFile> {
+    let mut table = parse_csv_table(src, text)?;
+    let ti = super::time_index(
+        src,
+        &table.heads,
+        Some(table.header_line),
+        text.contains(';'),
+    )?;
+    let time = std::mem::take(&mut table.columns[ti]);
+    check_time(src, &time, &table.row_lines)?;
+    let channels = table
+        .columns
         .into_iter()
-        .zip(heads)
+        .zip(table.heads)
         .enumerate()
         .filter(|(j, _)| *j != ti)
         .map(|(_, (values, (name, unit)))| FileChannel { name, unit, values })
@@ -91,7 +117,6 @@ pub(super) fn parse_csv(src: &str, text: &str) -> Result<SeriesFile> {
         channels,
     })
 }
-
 #[cfg(test)]
 mod tests {
     use super::super::read_series;
@@ -137,7 +162,31 @@ mod tests {
         let p = dir.join("notime.csv");
         std::fs::write(&p, "x;y\n0;1\n").unwrap();
         let e = error_of(&p);
-        assert!(e.contains("no time column") && e.contains("commas"), "{e}");
+        assert!(e.contains("one field") && e.contains("commas"), "{e}");
+        // pandas' `to_csv()` with its index, quoted names holding commas: the index column is
+        // dropped, the quotes are the CSV's, not the name's.
+        let p = dir.join("pandas.csv");
+        std::fs::write(
+            &p,
+            ",Time [s],\"torque, hss (N m)\"\n0,0.0,1.5\n1,0.5,2.5\n",
+        )
+        .unwrap();
+        let s = read_series(&p).unwrap();
+        assert_eq!(s.time_s, [0.0, 0.5]);
+        assert_eq!(s.channels.len(), 1);
+        assert_eq!(
+            (s.channels[0].name.as_str(), s.channels[0].unit.as_str()),
+            ("torque, hss", "N m")
+        );
+        assert_eq!(s.channels[0].values, [1.5, 2.5]);
+        // An unnamed column elsewhere could not be selected.
+        let p = dir.join("unnamed.csv");
+        std::fs::write(&p, "t,,x\n0,1,2\n1,1,2\n").unwrap();
+        assert!(error_of(&p).contains("column 2 has no name"));
+        // The same table under an extension drivelanes does not know is read by its content.
+        let p = dir.join("loads.txt");
+        std::fs::write(&p, "time_s,x\n0,1\n1,2\n").unwrap();
+        assert_eq!(read_series(&p).unwrap().channels[0].values, [1.0, 2.0]);
         let p = dir.join("ms.csv");
         std::fs::write(&p, "time (ms),a\n0,1\n1,2\n").unwrap();
         assert!(error_of(&p).contains("seconds"));

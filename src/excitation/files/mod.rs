@@ -16,7 +16,7 @@
 
 mod binary;
 mod bts;
-mod csv;
+pub(crate) mod csv;
 mod hh;
 mod out;
 mod outb;
@@ -96,38 +96,98 @@ impl SeriesFile {
 /// - `.hh`: TurbSim/InflowWind hub-height text; names and units from the file's header comment
 ///   when it has one, else InflowWind's column order (HorSpd, WndDir, VerSpd, HorShr, VerShr,
 ///   LnVShr, GstSpd, optionally Upflow).
-/// - `.csv`: a header row of names, each optionally `name (unit)` or `name [unit]`; the column
-///   named as `is_time_column` knows it (time, t, time_s, t_s, `Time [s]`) gives the time in seconds; `#` lines are comments.
+/// - `.csv`: a header row of names, each optionally `name (unit)` or `name [unit]`; the one
+///   column `time_index` finds (time, t, time_s, t_s, `Time [s]`, `Time (s)`) gives the time in
+///   seconds; `#` lines are comments; pandas' unnamed index column is dropped.
+/// - `.parquet`: wide (as CSV), or drivelanes' long `series.parquet`.
+///
+/// Any other extension (`.txt`, `.dat`, none) is read by its content: Parquet by its magic
+/// bytes, OpenFAST binary by its FileID, OpenFAST text by its `Time` / `(s)` header rows, else
+/// CSV.
 pub fn read_series(path: &Path) -> Result<SeriesFile> {
+    read_series_of(path, None)
+}
+
+/// [`read_series`], with `case` picking one case of a drivelanes `series.parquet` (required
+/// where the file holds several; refused for a file that holds one series).
+pub fn read_series_of(path: &Path, case: Option<&str>) -> Result<SeriesFile> {
     let src = path.display().to_string();
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
-    if ext == "parquet" {
-        return parquet::parse_parquet(&src, path);
-    }
-    if !["out", "outb", "bts", "hh", "csv"].contains(&ext.as_str()) {
+    const KNOWN: [&str; 6] = ["out", "outb", "bts", "hh", "csv", "parquet"];
+    let bytes = if ext == "parquet" {
+        vec![]
+    } else {
+        std::fs::read(path)
+            .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?
+    };
+    let format = if KNOWN.contains(&ext.as_str()) {
+        ext.as_str()
+    } else {
+        sniff(&bytes).ok_or_else(|| {
+            InputError::new(
+                &src,
+                format!("cannot tell the file's format from its extension `{ext}` or its content"),
+            )
+            .help(
+                "supported: .out (OpenFAST text), .outb (OpenFAST binary), .bts (TurbSim full \
+                 field), .hh (hub-height wind text), .csv, .parquet",
+            )
+        })?
+    };
+    if format != "parquet" && case.is_some() {
         return Err(InputError::new(
             &src,
-            format!("cannot tell the file's format from its extension `{ext}`"),
+            "holds one series, so there is no case to pick",
         )
-        .help(
-            "supported: .out (OpenFAST text), .outb (OpenFAST binary), .bts (TurbSim full \
-             field), .hh (hub-height wind text), .csv, .parquet",
-        )
+        .help("--case picks one case of a drivelanes series.parquet (case_id, channel, t_s, value)")
         .into());
     }
-    let bytes = std::fs::read(path)
-        .map_err(|e| InputError::new(&src, format!("cannot read the file: {e}")))?;
-    match ext.as_str() {
+    match format {
+        "parquet" => parquet::parse_parquet(&src, path, case),
         "out" => out::parse_out(&src, text(&src, &bytes)?),
         "outb" => outb::parse_outb(&src, &bytes).map(|(_, s)| s),
         "bts" => bts::parse_bts(&src, &bytes).map(|(_, s)| s),
         "hh" => hh::parse_hh(&src, text(&src, &bytes)?),
         _ => csv::parse_csv(&src, text(&src, &bytes)?),
     }
+}
+
+/// The format of a file without a known extension, from its first bytes: Parquet's `PAR1`,
+/// OpenFAST binary's FileID (1 to 4, little-endian i16) ahead of bytes that are no text,
+/// OpenFAST text's channel row (`Time` first) above its units row (`(s)` first), else CSV for
+/// text whose header has commas.
+fn sniff(bytes: &[u8]) -> Option<&'static str> {
+    if bytes.starts_with(b"PAR1") {
+        return Some("parquet");
+    }
+    let head = &bytes[..bytes.len().min(4096)];
+    let text = match std::str::from_utf8(head) {
+        Ok(t) => t,
+        // A cut in the middle of a character at the 4096th byte is still text.
+        Err(e) if e.error_len().is_none() => std::str::from_utf8(&head[..e.valid_up_to()]).ok()?,
+        Err(_) => {
+            let id = bytes.get(..2).map(|b| i16::from_le_bytes([b[0], b[1]]));
+            return id.is_some_and(|id| (1..=4).contains(&id)).then_some("outb");
+        }
+    };
+    let lines: Vec<&str> = text.lines().take(40).collect();
+    let first = |l: &str| l.split_whitespace().next().map(str::to_ascii_lowercase);
+    let openfast = lines
+        .windows(2)
+        .any(|w| first(w[0]).as_deref() == Some("time") && first(w[1]).as_deref() == Some("(s)"));
+    if openfast {
+        return Some("out");
+    }
+    // CSV only where the first line that is not a comment has a comma: a space-separated table
+    // (FAST's .wnd) is no CSV, and reading it as one would only give a one-column table.
+    let header = lines
+        .iter()
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))?;
+    header.contains(',').then_some("csv")
 }
 
 fn text<'a>(src: &str, bytes: &'a [u8]) -> Result<&'a str> {
@@ -250,6 +310,74 @@ pub fn is_time_column(name: &str, unit: &str) -> bool {
         "" => matches!(base.as_str(), "time" | "t" | "time_s" | "t_s"),
         "s" | "sec" => matches!(base.as_str(), "time" | "t"),
         _ => false,
+    }
+}
+
+/// The time column among `heads` ((name, unit) as `csv_name_unit` splits them): exactly one
+/// that `is_time_column` knows. None, or several, is refused with the candidates, never guessed:
+/// a duration taken from the wrong column, or from the sample count, gives a wrong DEL silently.
+pub(crate) fn time_index(
+    src: &str,
+    heads: &[(String, String)],
+    line: Option<usize>,
+    semicolons: bool,
+) -> Result<usize> {
+    let times: Vec<usize> = (0..heads.len())
+        .filter(|&j| is_time_column(&heads[j].0, &heads[j].1))
+        .collect();
+    let field = |j: usize| match heads[j].1.as_str() {
+        "" => format!("`{}`", heads[j].0),
+        u => format!("`{} ({u})`", heads[j].0),
+    };
+    match times.as_slice() {
+        [ti] => Ok(*ti),
+        [] => {
+            if let Some(j) = (0..heads.len()).find(|&j| is_time_column(&heads[j].0, "")) {
+                return Err(InputError::new(
+                    src,
+                    format!(
+                        "the time column {} is in `{}`; drivelanes reads time in seconds (s)",
+                        field(j),
+                        heads[j].1
+                    ),
+                )
+                .line(line)
+                .into());
+            }
+            let names: Vec<String> = (0..heads.len()).map(field).collect();
+            let sep = if semicolons {
+                " (fields must be separated by commas)"
+            } else {
+                ""
+            };
+            Err(InputError::new(
+                src,
+                format!(
+                    "has no time column; its columns are: {}{sep}",
+                    names.join(", ")
+                ),
+            )
+            .line(line)
+            .help(
+                "name the time column time, t, time_s or t_s, or `Time [s]` / `Time (s)`, in \
+                 seconds",
+            )
+            .into())
+        }
+        many => {
+            let names: Vec<String> = many.iter().map(|&j| field(j)).collect();
+            Err(InputError::new(
+                src,
+                format!(
+                    "has {} time columns: {}; drivelanes will not guess which one is the time",
+                    many.len(),
+                    names.join(", ")
+                ),
+            )
+            .line(line)
+            .help("keep one time column, or rename the others")
+            .into())
+        }
     }
 }
 
@@ -468,6 +596,16 @@ mod tests {
             e.contains("nothing.out") && e.contains("cannot read"),
             "{e}"
         );
+        // OpenFAST's own files under other extensions are read by content, as themselves.
+        for (name, copy) in [("FASTOut.out", "fast.txt"), ("FASTOutBin.outb", "fast.dat")] {
+            let q = dir.join(copy);
+            std::fs::copy(fixture(name), &q).unwrap();
+            assert_eq!(read_series(&q).unwrap(), {
+                let mut s = read_series(&fixture(name)).unwrap();
+                s.source = q.display().to_string();
+                s
+            });
+        }
         let p = dir.join("wind.wnd");
         std::fs::write(&p, "0 1\n").unwrap();
         assert!(error_of(&p).contains("extension `wnd`"));

@@ -1,6 +1,7 @@
-//! Parquet series in wide form: a time column and one numeric column per channel, units from
-//! `name (unit)` or a drivelanes name suffix; and the column reader behind it, which
-//! `drivelanes rate` uses as well.
+//! Parquet series: wide (a time column and one numeric column per channel, units from
+//! `name (unit)` or a drivelanes name suffix) or long, as drivelanes writes `series.parquet`
+//! (`case_id`, `channel`, `t_s`, `value`: one case picked, its channels side by side); and the
+//! column reader behind both, which `drivelanes rate` uses as well.
 
 use super::{check_time, csv_name_unit, FileChannel, SeriesFile};
 use crate::error::{InputError, Result};
@@ -33,31 +34,53 @@ fn suffix_unit(name: &str) -> (String, String) {
     (n, String::new())
 }
 
-/// Parquet in wide form: a time column (time, t, time_s or t_s) and one numeric column per
-/// channel, named `name (unit)` or with a drivelanes unit suffix.
-pub(super) fn parse_parquet(src: &str, path: &Path) -> Result<SeriesFile> {
-    let fail = |m: String| -> crate::error::Error { InputError::new(src, m).into() };
-    let (names, mut cols): (Vec<String>, Vec<Vec<f64>>) =
-        parquet_columns(src, path)?.into_iter().unzip();
-    let ti = names
+/// One column of a Parquet file: numbers (any integer or float type, as f64) or text.
+pub enum ParquetColumn {
+    Numbers(Vec<f64>),
+    Text(Vec<String>),
+}
+
+/// Columns a drivelanes long series table has.
+fn is_long_series(names: &[String]) -> bool {
+    ["case_id", "channel", "value", "t_s"]
         .iter()
-        .position(|n| {
-            ["time", "t", "time_s", "t_s"]
-                .contains(&csv_name_unit(n).0.to_ascii_lowercase().as_str())
-        })
-        .ok_or_else(|| {
-            InputError::new(src, "has no time column").help(format!(
-                "name one column time, t, time_s or t_s; the columns are: {}",
-                names.join(", ")
-            ))
-        })?;
-    let time = std::mem::take(&mut cols[ti]);
-    if time.len() < 2 {
-        return Err(fail(format!(
-            "has {} rows; a series needs at least 2",
-            time.len()
-        )));
+        .all(|k| names.iter().any(|n| n == k))
+}
+
+/// A Parquet series; `case` picks one case of a long drivelanes table.
+pub(super) fn parse_parquet(src: &str, path: &Path, case: Option<&str>) -> Result<SeriesFile> {
+    let (names, cols): (Vec<String>, Vec<ParquetColumn>) =
+        parquet_table(src, path)?.into_iter().unzip();
+    if is_long_series(&names) {
+        return long_series(src, &names, cols, case);
     }
+    if let Some(c) = case {
+        return Err(InputError::new(
+            src,
+            format!("holds one series, so there is no case `{c}` to pick"),
+        )
+        .help("--case picks one case of a drivelanes series.parquet (case_id, channel, t_s, value)")
+        .into());
+    }
+    let mut numeric = Vec::with_capacity(cols.len());
+    for (name, col) in names.iter().zip(cols) {
+        match col {
+            ParquetColumn::Numbers(v) => numeric.push((name.clone(), v)),
+            ParquetColumn::Text(_) => {
+                return Err(InputError::new(
+                    src,
+                    format!(
+                        "column `{name}` holds text; a wide series needs numbers in every column"
+                    ),
+                )
+                .into())
+            }
+        }
+    }
+    let heads: Vec<(String, String)> = numeric.iter().map(|(n, _)| csv_name_unit(n)).collect();
+    let ti = super::time_index(src, &heads, None, false)?;
+    let mut cols: Vec<Vec<f64>> = numeric.into_iter().map(|(_, v)| v).collect();
+    let time = std::mem::take(&mut cols[ti]);
     let lines: Vec<usize> = (1..=time.len()).collect();
     check_time(src, &time, &lines)?;
     let channels = cols
@@ -77,9 +100,96 @@ pub(super) fn parse_parquet(src: &str, path: &Path) -> Result<SeriesFile> {
     })
 }
 
-/// Every column of a Parquet file as finite f64 values, by name: the reader behind the wide
-/// Parquet series (here) and behind `drivelanes rate`.
-pub fn parquet_columns(src: &str, path: &Path) -> Result<Vec<(String, Vec<f64>)>> {
+/// One case of a long table, each channel a column: every channel must have the same times.
+fn long_series(
+    src: &str,
+    names: &[String],
+    mut cols: Vec<ParquetColumn>,
+    case: Option<&str>,
+) -> Result<SeriesFile> {
+    let fail = |m: String| -> crate::error::Error { InputError::new(src, m).into() };
+    let mut take = |key: &str| {
+        std::mem::replace(
+            &mut cols[names.iter().position(|n| n == key).unwrap()],
+            ParquetColumn::Text(vec![]),
+        )
+    };
+    let (ParquetColumn::Text(ids), ParquetColumn::Text(chans)) = (take("case_id"), take("channel"))
+    else {
+        return Err(fail(
+            "columns `case_id` and `channel` must hold text".into(),
+        ));
+    };
+    let (ParquetColumn::Numbers(t), ParquetColumn::Numbers(v)) = (take("t_s"), take("value"))
+    else {
+        return Err(fail("columns `t_s` and `value` must hold numbers".into()));
+    };
+    let cases: std::collections::BTreeSet<&str> = ids.iter().map(String::as_str).collect();
+    let list = || {
+        let mut l: Vec<&str> = cases.iter().copied().take(12).collect();
+        if cases.len() > 12 {
+            l.push("...");
+        }
+        l.join(", ")
+    };
+    let case = match case {
+        Some(c) if cases.contains(c) => c,
+        Some(c) => {
+            return Err(InputError::new(src, format!("has no case `{c}`"))
+                .help(format!("its cases: {}", list()))
+                .into())
+        }
+        None if cases.len() == 1 => cases.iter().next().copied().unwrap_or_default(),
+        None => {
+            return Err(InputError::new(
+                src,
+                format!("holds {} cases; say which with --case", cases.len()),
+            )
+            .help(format!("its cases: {}", list()))
+            .into())
+        }
+    };
+    // Channels in the order the file first lists them, each with its own times.
+    let mut channels: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    for i in (0..ids.len()).filter(|&i| ids[i] == case) {
+        let k = match channels.iter().position(|c| c.0 == chans[i]) {
+            Some(k) => k,
+            None => {
+                channels.push((chans[i].clone(), vec![], vec![]));
+                channels.len() - 1
+            }
+        };
+        channels[k].1.push(t[i]);
+        channels[k].2.push(v[i]);
+    }
+    let time = channels.first().map(|c| c.1.clone()).unwrap_or_default();
+    if let Some(c) = channels.iter().find(|c| c.1 != time) {
+        return Err(fail(format!(
+            "case `{case}`: channel `{}` has other times than `{}` ({} samples against {})",
+            c.0,
+            channels[0].0,
+            c.1.len(),
+            time.len()
+        )));
+    }
+    let lines: Vec<usize> = (1..=time.len()).collect();
+    check_time(src, &time, &lines)?;
+    Ok(SeriesFile {
+        source: format!("{src} (case {case})"),
+        time_s: time,
+        channels: channels
+            .into_iter()
+            .map(|(name, _, values)| {
+                let (name, unit) = suffix_unit(&name);
+                FileChannel { name, unit, values }
+            })
+            .collect(),
+    })
+}
+
+/// Every column of a Parquet file by name: numbers as finite f64, text as strings. A null, a
+/// non-finite number or another type is refused with its column and row.
+pub fn parquet_table(src: &str, path: &Path) -> Result<Vec<(String, ParquetColumn)>> {
     let fail = |m: String| -> crate::error::Error { InputError::new(src, m).into() };
     let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
     let reader = SerializedFileReader::new(file)
@@ -92,30 +202,48 @@ pub fn parquet_columns(src: &str, path: &Path) -> Result<Vec<(String, Vec<f64>)>
         .iter()
         .map(|c| c.name().to_string())
         .collect();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut cols: Vec<Option<ParquetColumn>> = (0..names.len()).map(|_| None).collect();
     let rows = reader
         .get_row_iter(None)
         .map_err(|e| fail(format!("cannot read its rows: {e}")))?;
     for (i, row) in rows.enumerate() {
         let row = row.map_err(|e| fail(format!("row {i}: {e}")))?;
         for (j, (_, field)) in row.get_column_iter().enumerate() {
-            let v = match field {
-                Field::Double(x) => *x,
-                Field::Float(x) => *x as f64,
-                Field::Long(x) => *x as f64,
-                Field::Int(x) => *x as f64,
+            let number = match field {
+                Field::Double(x) => Some(*x),
+                Field::Float(x) => Some(*x as f64),
+                Field::Long(x) => Some(*x as f64),
+                Field::Int(x) => Some(*x as f64),
+                Field::Str(_) => None,
                 other => {
                     return Err(fail(format!(
-                        "column `{}` row {i} is not a number ({other})",
+                        "column `{}` row {i} is neither a number nor text ({other})",
                         names[j]
                     )))
                 }
             };
-            if !v.is_finite() {
-                return Err(fail(format!("column `{}` row {i} is not finite", names[j])));
+            let col = cols[j].get_or_insert_with(|| match number {
+                Some(_) => ParquetColumn::Numbers(vec![]),
+                None => ParquetColumn::Text(vec![]),
+            });
+            match (col, number, field) {
+                (ParquetColumn::Numbers(c), Some(v), _) if v.is_finite() => c.push(v),
+                (ParquetColumn::Numbers(_), Some(_), _) => {
+                    return Err(fail(format!("column `{}` row {i} is not finite", names[j])))
+                }
+                (ParquetColumn::Text(c), None, Field::Str(s)) => c.push(s.clone()),
+                _ => {
+                    return Err(fail(format!(
+                        "column `{}` row {i} mixes numbers and text",
+                        names[j]
+                    )))
+                }
             }
-            cols[j].push(v);
         }
     }
-    Ok(names.into_iter().zip(cols).collect())
+    Ok(names
+        .into_iter()
+        .zip(cols)
+        .map(|(n, c)| (n, c.unwrap_or(ParquetColumn::Numbers(vec![]))))
+        .collect())
 }

@@ -65,9 +65,13 @@ enum Command {
         /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
         set: Vec<(String, String)>,
-        /// No progress bar and no notices.
+        /// No progress bar, no progress lines and no notices.
         #[arg(long, short)]
         quiet: bool,
+        /// Off a terminal (piped, or in a batch system's log), a progress line to stderr at
+        /// most every SECONDS: cases done, lane-steps/s and the time left. 0: at every update.
+        #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+        progress_every: f64,
         /// Run part I of N (1 <= I <= N) of the case matrix into `part=I/` of the run folder
         /// (--out, or results/<study>/sharded-<hash>-of-N/); `drivelanes aggregate RUN` then
         /// weights the parts together.
@@ -737,6 +741,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             series,
             set,
             quiet,
+            progress_every,
             shard,
             resume,
             report,
@@ -745,6 +750,11 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
         } => {
             if threads == Some(0) {
                 return Err(Error::Usage("--threads must be at least 1".into()));
+            }
+            if !(progress_every >= 0.0 && progress_every < 1e9) {
+                return Err(Error::Usage(format!(
+                    "--progress-every is {progress_every}; give seconds, 0 or more"
+                )));
             }
             // Study keys, so that the scenario hash, the manifest and --resume know them.
             let mut set = set;
@@ -774,6 +784,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 series,
                 overrides: set,
                 quiet,
+                progress_every_s: Some(progress_every),
                 command: std::env::args().collect(),
                 results_root: PathBuf::from("results"),
                 shard,

@@ -417,3 +417,61 @@ fn a_write_failure_keeps_the_batches_already_written() {
     );
     assert!(!out.join("cases.parquet.partial").exists());
 }
+
+#[test]
+fn a_run_off_a_terminal_logs_progress_lines() {
+    // The test's stderr is a pipe, as under a batch system: no bar, progress lines instead. At
+    // --progress-every 0 every update prints, so the lines reach both cases and all lane-steps.
+    let out = temp_path("progress");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-steady",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "study.duration_s=5",
+        "--set",
+        "study.transient_s=4",
+        "--progress-every",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("progress: "))
+        .collect();
+    assert!(lines.len() >= 2, "{err}");
+    assert!(lines.iter().any(|l| l.contains("2/2 cases")), "{err}");
+    assert!(
+        lines.iter().any(|l| l.contains(" 100.0 % of lane-steps")),
+        "{err}"
+    );
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.contains("lane-steps/s") && l.contains("eta ")),
+        "{err}"
+    );
+    // --quiet silences them; the default interval (30 s) prints none in a run this short.
+    for flags in [&["--quiet", "--progress-every", "0"][..], &[][..]] {
+        let out = temp_path("progress-quiet");
+        let mut args = vec![
+            "run",
+            "nrel5mw-steady",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+        ];
+        args.extend_from_slice(flags);
+        let o = drivelanes(&args);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(
+            !String::from_utf8_lossy(&o.stderr).contains("progress: "),
+            "{flags:?}"
+        );
+    }
+}

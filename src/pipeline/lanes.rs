@@ -162,32 +162,47 @@ fn apply_fault(
     }
 }
 
-/// Progress of a run, shared by the worker threads: lane-steps and cases done, shown on a bar.
+/// Progress of a run, shared by the worker threads: lane-steps and cases done, shown on a bar on
+/// a terminal, and off one (a pipe, a batch system's log) as a line every `line_every`.
 pub struct Progress {
     lane_steps: AtomicU64,
     cases_done: AtomicU64,
     total_cases: u64,
+    total_lane_steps: u64,
     time_step_s: f64,
     started: Instant,
     pub(super) bar: ProgressBar,
+    /// Off a terminal: the least time between two progress lines (None: no lines).
+    line_every: Option<std::time::Duration>,
+    /// When the last line was printed, in µs since `started`: the thread that moves it prints.
+    last_line_us: AtomicU64,
     /// Test hook (`fault-injection` only): SIGKILL once this many lane steps are solved.
     kill_at_steps: Option<u64>,
 }
 
 impl Progress {
-    pub fn new(bar: ProgressBar, total_cases: u64, time_step_s: f64) -> Self {
+    pub fn new(
+        bar: ProgressBar,
+        line_every: Option<std::time::Duration>,
+        total_cases: u64,
+        steps_per_case: u64,
+        time_step_s: f64,
+    ) -> Self {
         Progress {
             lane_steps: AtomicU64::new(0),
             cases_done: AtomicU64::new(0),
             total_cases,
+            total_lane_steps: total_cases * steps_per_case,
             time_step_s,
             started: Instant::now(),
             bar,
+            line_every,
+            last_line_us: AtomicU64::new(0),
             kill_at_steps: kill_at_steps(),
         }
     }
     pub fn hidden() -> Self {
-        Self::new(ProgressBar::hidden(), 0, 0.0)
+        Self::new(ProgressBar::hidden(), None, 0, 0, 0.0)
     }
     pub fn lane_steps(&self) -> u64 {
         self.lane_steps.load(Ordering::Relaxed)
@@ -199,6 +214,9 @@ impl Progress {
             .fetch_add(u64::from(case_finished), Ordering::Relaxed)
             + u64::from(case_finished);
         kill_after_steps(self.kill_at_steps, done);
+        if let Some(every) = self.line_every {
+            self.maybe_line(every, done, cases);
+        }
         if self.bar.is_hidden() {
             return;
         }
@@ -210,6 +228,45 @@ impl Progress {
             done as f64 * self.time_step_s / el
         ));
     }
+
+    /// One line to stderr when `every` has passed since the last: cases, lane-steps done, their
+    /// rate and the time left at that rate.
+    fn maybe_line(&self, every: std::time::Duration, done: u64, cases: u64) {
+        let now_us = self.started.elapsed().as_micros() as u64;
+        let last = self.last_line_us.load(Ordering::Relaxed);
+        let due = now_us.saturating_sub(last) >= every.as_micros() as u64;
+        // Of the threads that find a line due, the one that moves the mark prints it; at 0 s
+        // every update prints, so the last one always shows the whole run.
+        if !every.is_zero()
+            && (!due
+                || self
+                    .last_line_us
+                    .compare_exchange(last, now_us, Ordering::Relaxed, Ordering::Relaxed)
+                    .is_err())
+        {
+            return;
+        }
+        let el = (now_us as f64 * 1e-6).max(1e-9);
+        let rate = done as f64 / el;
+        let left = self.total_lane_steps.saturating_sub(done) as f64 / rate.max(1e-30);
+        eprintln!(
+            "progress: {cases}/{} cases, {:.1} % of lane-steps, {rate:.3e} lane-steps/s, \
+             elapsed {}, eta {}",
+            self.total_cases,
+            100.0 * done as f64 / self.total_lane_steps.max(1) as f64,
+            clock(el),
+            clock(left)
+        );
+    }
+}
+
+/// h:mm:ss, as the bar writes its times.
+fn clock(seconds: f64) -> String {
+    if !seconds.is_finite() {
+        return "-".into();
+    }
+    let s = seconds.round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
 struct Collect<'a> {

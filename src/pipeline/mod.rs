@@ -74,6 +74,9 @@ pub struct RunOptions {
     pub series: Option<String>,
     pub overrides: Vec<(String, String)>,
     pub quiet: bool,
+    /// Off a terminal, a progress line at most this often (seconds; 0: at every update); None:
+    /// no lines. On a terminal the bar shows progress instead.
+    pub progress_every_s: Option<f64>,
     pub command: Vec<String>,
     pub results_root: PathBuf,
     /// Run the I-th (1-based) of N parts of the case matrix, into `part=I/` of the run folder.
@@ -96,6 +99,7 @@ impl Default for RunOptions {
             series: None,
             overrides: vec![],
             quiet: true,
+            progress_every_s: None,
             command: vec![],
             results_root: PathBuf::from("results"),
             shard: None,
@@ -187,9 +191,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     if rounds.is_some() {
         todo.sort_by_key(|(i, c)| (c.seed, *i));
     }
+    let on_terminal = std::io::stderr().is_terminal();
     let progress = Progress::new(
-        progress_bar(opts, prep.plan.steps * todo.len() as u64),
+        progress_bar(opts, on_terminal, prep.plan.steps * todo.len() as u64),
+        opts.progress_every_s
+            .filter(|_| !opts.quiet && !on_terminal)
+            .map(std::time::Duration::from_secs_f64),
         todo.len() as u64,
+        prep.plan.steps,
         prep.study.base.study.time_step_s,
     );
     let ctx = RunContext {
@@ -415,8 +424,8 @@ fn first_manifest(
 }
 
 /// The progress bar of a run: drawn on a terminal unless quiet.
-fn progress_bar(opts: &RunOptions, total_lane_steps: u64) -> ProgressBar {
-    let bar = if opts.quiet || !std::io::stderr().is_terminal() {
+fn progress_bar(opts: &RunOptions, on_terminal: bool, total_lane_steps: u64) -> ProgressBar {
+    let bar = if opts.quiet || !on_terminal {
         ProgressBar::hidden()
     } else {
         ProgressBar::with_draw_target(Some(total_lane_steps), ProgressDrawTarget::stderr())

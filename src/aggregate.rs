@@ -43,6 +43,7 @@ pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
     }
     parts.sort();
     let mut count = None;
+    let mut unfinished = vec![];
     for (i, p) in &parts {
         let m = manifest::read(p)
             .map_err(|e| Error::Usage(format!("aggregate: {e}")))?
@@ -68,23 +69,28 @@ pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
             }
             _ => {}
         }
-        let status = &m.status;
-        if !status.starts_with("complete") {
-            return Err(Error::Usage(format!(
-                "aggregate: part {i} did not complete ({status}); rerun it"
-            )));
+        if !m.status.starts_with("complete") {
+            unfinished.push(format!("{i} ({})", m.status));
         }
     }
     let n = count.expect("a part at least");
+    // Every part that is not there or not complete, in one message: a cluster user resubmits
+    // them together.
     let missing: Vec<String> = (1..=n)
         .filter(|i| !parts.iter().any(|(k, _)| k == i))
-        .map(|i| i.to_string())
+        .map(|i| format!("{i} (not started)"))
         .collect();
-    if !missing.is_empty() {
+    if !(missing.is_empty() && unfinished.is_empty()) {
+        let mut all = missing;
+        all.extend(unfinished);
+        all.sort_by_key(|p| p.split(' ').next().and_then(|i| i.parse::<u32>().ok()));
         return Err(Error::Usage(format!(
-            "aggregate: {} lacks part(s) {} of {n}; run them with --shard I/{n} --out {}",
+            "aggregate: {} is not complete: part(s) {} of {n}; run or resume each with \
+             `drivelanes run ... --shard I/{n} --resume {}`, or on Slurm `drivelanes slurm \
+             --resubmit {}`",
             run.display(),
-            missing.join(", "),
+            all.join(", "),
+            run.display(),
             run.display()
         )));
     }

@@ -124,21 +124,51 @@ enum Command {
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
     /// Write a Slurm job array running a study's shards (one task each) and an aggregation job
-    /// after them, print the array script, and with --submit submit both with sbatch.
+    /// after them, print the array script, and with --submit submit both with sbatch; or with
+    /// --resubmit RUN submit again only the parts of RUN that did not complete.
+    #[command(
+        after_help = "Examples:\n  drivelanes slurm nrel5mw-ripple --shards 8 --partition compute --submit\n  \
+        drivelanes slurm --resubmit results/nrel5mw-ripple/sharded-0123456789ab-of-8"
+    )]
     Slurm {
-        scenario: String,
-        #[arg(long)]
-        shards: u32,
+        #[arg(required_unless_present = "resubmit")]
+        scenario: Option<String>,
+        #[arg(long, required_unless_present = "resubmit")]
+        shards: Option<u32>,
         /// The run folder (default: results/<study>/sharded-<hash>-of-N/).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// CPUs per array task (each part's worker threads).
+        /// CPUs per array task; each task runs with $SLURM_CPUS_PER_TASK threads.
         #[arg(long, default_value_t = 4)]
         cpus_per_task: u32,
+        /// Each task's wall-time limit as sbatch takes it (default: `check`'s estimate of a
+        /// shard on this machine, doubled, plus 10 minutes).
+        #[arg(long)]
+        time: Option<String>,
+        #[arg(long)]
+        partition: Option<String>,
+        #[arg(long)]
+        account: Option<String>,
+        /// Memory per node, as sbatch takes it (e.g. 8G).
+        #[arg(long)]
+        mem: Option<String>,
+        #[arg(long)]
+        qos: Option<String>,
+        /// Any other sbatch option for the array's tasks, e.g. --sbatch=--constraint=avx512
+        /// (repeatable).
+        #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
+        sbatch: Vec<String>,
+        /// A progress line in each task's log at most every SECONDS.
+        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+        progress_every: f64,
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
         set: Vec<(String, String)>,
         #[arg(long)]
         submit: bool,
+        /// A run folder `drivelanes slurm` wrote: submit its incomplete parts again (they resume)
+        /// and a new aggregation job after them.
+        #[arg(long, value_name = "RUN", conflicts_with_all = ["scenario", "shards", "out", "set", "submit"])]
+        resubmit: Option<PathBuf>,
     },
     /// Recompute lifetime.parquet from one or several result folders of one study (its shards).
     Aggregate {
@@ -544,16 +574,85 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             shards,
             out,
             cpus_per_task,
+            time,
+            partition,
+            account,
+            mem,
+            qos,
+            sbatch,
+            progress_every,
             set,
             submit,
+            resubmit,
         } => {
+            if let Some(run) = resubmit {
+                let (job, n, todo) = drivelanes::slurm::incomplete_parts(&run)?;
+                if todo.is_empty() {
+                    eprintln!(
+                        "all {n} parts of {} are complete; submitting the aggregation only",
+                        run.display()
+                    );
+                } else {
+                    let list: Vec<String> = todo.iter().map(u32::to_string).collect();
+                    eprintln!(
+                        "resubmitting part(s) {} of {n} of {}",
+                        list.join(", "),
+                        run.display()
+                    );
+                }
+                let (array, aggregate) = if todo.is_empty() {
+                    let id = drivelanes::slurm::submit_aggregation(&job)?;
+                    (String::new(), id)
+                } else {
+                    drivelanes::slurm::submit(&job, Some(&todo))?
+                };
+                if !array.is_empty() {
+                    eprintln!(
+                        "submitted array job {array} and aggregation job {aggregate} (after it)"
+                    );
+                } else {
+                    eprintln!("submitted aggregation job {aggregate}");
+                }
+                return Ok(ExitCode::SUCCESS);
+            }
+            let (Some(scenario), Some(shards)) = (scenario, shards) else {
+                return Err(Error::Usage(
+                    "give a scenario and --shards, or --resubmit RUN".into(),
+                ));
+            };
             if shards == 0 || cpus_per_task == 0 {
                 return Err(Error::Usage(
                     "--shards and --cpus-per-task must be at least 1".into(),
                 ));
             }
+            if !(progress_every >= 0.0 && progress_every < 1e9) {
+                return Err(Error::Usage(format!(
+                    "--progress-every is {progress_every}; give seconds, 0 or more"
+                )));
+            }
             // Refuse a bad study now, not in every array task.
             let prep = pipeline::prepare(Some(&scenario), &set, None, None)?;
+            let time = match time {
+                Some(t) => t,
+                None => {
+                    let r = pipeline::check(Some(&scenario), &set, Some(cpus_per_task as usize))?;
+                    let t = drivelanes::slurm::time_limit(r.expected_wall_s, shards);
+                    eprintln!(
+                        "--time {t}: this machine's estimate of the study on {cpus_per_task} CPU(s), {:.0} s, over {shards} shards, doubled, plus 10 minutes (give --time to set it)",
+                        r.expected_wall_s
+                    );
+                    t
+                }
+            };
+            let options = drivelanes::slurm::Sbatch {
+                time,
+                partition,
+                account,
+                mem,
+                qos,
+                extra: sbatch,
+                progress_every_s: progress_every,
+            };
             let run = out.unwrap_or_else(|| {
                 PathBuf::from("results")
                     .join(&prep.study.base.study.name)
@@ -562,8 +661,14 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                         &prep.study.hash[..12.min(prep.study.hash.len())]
                     ))
             });
-            let job =
-                drivelanes::slurm::write_scripts(&scenario, &set, shards, &run, cpus_per_task)?;
+            let job = drivelanes::slurm::write_scripts(
+                &scenario,
+                &set,
+                shards,
+                &run,
+                cpus_per_task,
+                &options,
+            )?;
             print!("{}", job.array_text);
             eprintln!(
                 "wrote {} and {} ({} cases in {shards} parts)",
@@ -572,7 +677,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 prep.cases.len()
             );
             if submit {
-                let (array, aggregate) = drivelanes::slurm::submit(&job)?;
+                let (array, aggregate) = drivelanes::slurm::submit(&job, None)?;
                 eprintln!("submitted array job {array} and aggregation job {aggregate} (after it)");
                 eprintln!(
                     "watch: squeue -j {array},{aggregate}; results: {}",

@@ -1,15 +1,37 @@
 //! `drivelanes slurm`: a Slurm job array that runs a study's shards, one array task each, and an
-//! aggregation job that waits for them. Slurm distributes; drivelanes partitions (the shards are
-//! deterministic) and merges (`aggregate`).
+//! aggregation job that runs after all of them. Slurm distributes; drivelanes partitions (the
+//! shards are deterministic) and merges (`aggregate`). `--resubmit` sends only the parts that
+//! did not complete, which resume where they stopped.
 
 use crate::error::{Error, Result};
 use std::path::{Path, PathBuf};
+
+/// The array script's name in the run folder: `--resubmit` reads the shard count back from it.
+pub const ARRAY_SCRIPT: &str = "drivelanes-slurm.sh";
+pub const AGGREGATE_SCRIPT: &str = "drivelanes-aggregate.sh";
 
 pub struct SlurmJob {
     pub run_dir: PathBuf,
     pub array_script: PathBuf,
     pub aggregate_script: PathBuf,
     pub array_text: String,
+}
+
+/// What the scripts ask Slurm for, besides the array itself.
+#[derive(Debug, Clone, Default)]
+pub struct Sbatch {
+    /// Each array task's wall-time limit, in a form sbatch takes (`MM`, `HH:MM:SS`, `D-HH:MM`).
+    pub time: String,
+    pub partition: Option<String>,
+    pub account: Option<String>,
+    /// Memory per node, as sbatch takes it (`4G`).
+    pub mem: Option<String>,
+    pub qos: Option<String>,
+    /// Any other sbatch option for the array's tasks, each one `#SBATCH` line
+    /// (`--constraint=avx512`).
+    pub extra: Vec<String>,
+    /// A progress line in each task's log at most this often.
+    pub progress_every_s: f64,
 }
 
 /// A word for bash, single-quoted unless it is plainly safe.
@@ -24,15 +46,96 @@ fn quote(s: &str) -> String {
     }
 }
 
+/// A task's wall-time limit from `check`'s estimate of the whole study on this machine: its
+/// share per shard, doubled (the compute nodes may be slower than the machine that estimated,
+/// and a task also writes its tables), plus 10 minutes for start-up and the merge, in whole
+/// minutes as `D-HH:MM:00`.
+pub fn time_limit(expected_wall_s: f64, shards: u32) -> String {
+    let minutes = (2.0 * expected_wall_s / f64::from(shards.max(1)) / 60.0).ceil() as u64 + 10;
+    format!(
+        "{}-{:02}:{:02}:00",
+        minutes / 1440,
+        minutes / 60 % 24,
+        minutes % 60
+    )
+}
+
+/// Checks what is passed to sbatch: values without white space or quotes (a `#SBATCH` line is
+/// not parsed by a shell), options starting with `-`.
+pub fn check_sbatch(o: &Sbatch) -> Result<()> {
+    let plain = |flag: &str, v: &str| -> Result<()> {
+        if v.is_empty() || v.chars().any(|c| c.is_whitespace() || "'\"#\\".contains(c)) {
+            return Err(Error::Usage(format!(
+                "{flag} `{v}`: give one word without spaces, quotes or `#`, as sbatch takes it"
+            )));
+        }
+        Ok(())
+    };
+    plain("--time", &o.time)?;
+    if !o
+        .time
+        .chars()
+        .all(|c| c.is_ascii_digit() || c == ':' || c == '-')
+    {
+        return Err(Error::Usage(format!(
+            "--time `{}`: sbatch takes MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS",
+            o.time
+        )));
+    }
+    for (flag, v) in [
+        ("--partition", &o.partition),
+        ("--account", &o.account),
+        ("--mem", &o.mem),
+        ("--qos", &o.qos),
+    ] {
+        if let Some(v) = v {
+            plain(flag, v)?;
+        }
+    }
+    for x in &o.extra {
+        if !x.starts_with('-') || x.contains(['\n', '#']) {
+            return Err(Error::Usage(format!(
+                "--sbatch `{x}`: give one sbatch option as it would follow `#SBATCH`, e.g. \
+                 --sbatch=--constraint=avx512"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// `#SBATCH` lines of both scripts: time, partition, account, memory, QOS; `extra` only for the
+/// array's tasks (an option such as --hold or --begin is meant for them, not for the
+/// aggregation that waits on them).
+fn sbatch_lines(o: &Sbatch, with_extra: bool) -> String {
+    let mut lines = format!("#SBATCH --time={}\n", o.time);
+    for (flag, v) in [
+        ("partition", &o.partition),
+        ("account", &o.account),
+        ("mem", &o.mem),
+        ("qos", &o.qos),
+    ] {
+        if let Some(v) = v {
+            lines.push_str(&format!("#SBATCH --{flag}={v}\n"));
+        }
+    }
+    for x in o.extra.iter().filter(|_| with_extra) {
+        lines.push_str(&format!("#SBATCH {x}\n"));
+    }
+    lines
+}
+
 /// Writes the two scripts into the run folder. `scenario` is a path (made absolute) or an
-/// embedded name; `overrides` are passed on as `--set`.
+/// embedded name; `overrides` are passed on as `--set`. Each task runs with the CPUs Slurm gives
+/// it (`$SLURM_CPUS_PER_TASK`, `cpus_per_task` where it is unset) and logs progress lines.
 pub fn write_scripts(
     scenario: &str,
     overrides: &[(String, String)],
     shards: u32,
     run_dir: &Path,
     cpus_per_task: u32,
+    options: &Sbatch,
 ) -> Result<SlurmJob> {
+    check_sbatch(options)?;
     let exe = std::env::current_exe()
         .map_err(|e| Error::Usage(format!("cannot find the drivelanes binary: {e}")))?;
     let scenario = if Path::new(scenario).exists() {
@@ -50,38 +153,44 @@ pub fn write_scripts(
         .iter()
         .map(|(k, v)| format!(" --set {}", quote(&format!("{k}={v}"))))
         .collect();
+    let sbatch = sbatch_lines(options, true);
     let array_text = format!(
         "#!/bin/bash
 # drivelanes study {scenario}: {shards} shards as a Slurm job array, one part each.
 # A part resumes where it stopped (a killed, timed-out or requeued task keeps its written
-# batches); rerun failed parts with: sbatch --array=I,J {array}
+# batches); resubmit the parts that did not complete with: drivelanes slurm --resubmit {run_q}
 #SBATCH --job-name=drivelanes
 #SBATCH --array=1-{shards}
 #SBATCH --cpus-per-task={cpus_per_task}
 #SBATCH --output={out}/slurm-%A_%a.out
-set -euo pipefail
-exec {exe} run {scenario_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --resume {run_q} --threads {cpus_per_task} --quiet{sets}
+{sbatch}set -euo pipefail
+exec {exe} run {scenario_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --resume {run_q} --threads \"${{SLURM_CPUS_PER_TASK:-{cpus_per_task}}}\" --progress-every {every}{sets}
 ",
-        array = quote(&run_dir.join("drivelanes-slurm.sh").display().to_string()),
         out = quote(&run),
         exe = quote(&exe.display().to_string()),
         scenario_q = quote(&scenario),
         run_q = quote(&run),
+        every = options.progress_every_s,
     );
     let aggregate_text = format!(
         "#!/bin/bash
-# Weights the {shards} parts of {run} together once every array task has succeeded.
+# Weights the {shards} parts of {run} together once every array task has ended (afterany): it
+# fails, naming the parts, where one did not complete.
 #SBATCH --job-name=drivelanes-aggregate
 #SBATCH --output={out}/slurm-aggregate-%j.out
-set -euo pipefail
-exec {exe} aggregate {run_q}
+{sbatch}set -uo pipefail
+{exe} aggregate {run_q} || {{
+    echo \"drivelanes: not aggregated; resubmit the parts that did not complete with: drivelanes slurm --resubmit {run_q}\" >&2
+    exit 1
+}}
 ",
         out = quote(&run),
         exe = quote(&exe.display().to_string()),
         run_q = quote(&run),
+        sbatch = sbatch_lines(options, false),
     );
-    let array_script = run_dir.join("drivelanes-slurm.sh");
-    let aggregate_script = run_dir.join("drivelanes-aggregate.sh");
+    let array_script = run_dir.join(ARRAY_SCRIPT);
+    let aggregate_script = run_dir.join(AGGREGATE_SCRIPT);
     for (p, t) in [
         (&array_script, &array_text),
         (&aggregate_script, &aggregate_text),
@@ -101,37 +210,137 @@ exec {exe} aggregate {run_q}
     })
 }
 
-/// Submits the array, then the aggregation as a job that runs after every task succeeded;
-/// returns both job ids.
-pub fn submit(job: &SlurmJob) -> Result<(String, String)> {
-    let sbatch = |args: &[&str]| -> Result<String> {
-        let o = std::process::Command::new("sbatch")
-            .args(args)
-            .output()
-            .map_err(|e| {
-                Error::Usage(format!("cannot run sbatch (is Slurm installed here?): {e}"))
-            })?;
-        if !o.status.success() {
-            return Err(Error::Usage(format!(
-                "sbatch {} failed: {}",
-                args.join(" "),
-                String::from_utf8_lossy(&o.stderr).trim()
-            )));
-        }
-        // --parsable prints `id` or `id;cluster`.
-        Ok(String::from_utf8_lossy(&o.stdout)
-            .trim()
-            .split(';')
-            .next()
-            .unwrap_or("")
-            .to_string())
-    };
-    let array = sbatch(&["--parsable", &job.array_script.display().to_string()])?;
-    let after = format!("--dependency=afterok:{array}");
+fn sbatch(args: &[&str]) -> Result<String> {
+    let o = std::process::Command::new("sbatch")
+        .args(args)
+        .output()
+        .map_err(|e| Error::Usage(format!("cannot run sbatch (is Slurm installed here?): {e}")))?;
+    if !o.status.success() {
+        return Err(Error::Usage(format!(
+            "sbatch {} failed: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr).trim()
+        )));
+    }
+    // --parsable prints `id` or `id;cluster`.
+    Ok(String::from_utf8_lossy(&o.stdout)
+        .trim()
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .to_string())
+}
+
+/// Submits the array (all tasks, or only `tasks`), then the aggregation as a job that runs
+/// after every task has ended, however it ended; returns both job ids.
+pub fn submit(job: &SlurmJob, tasks: Option<&[u32]>) -> Result<(String, String)> {
+    let array_flag = tasks.map(|t| {
+        let list: Vec<String> = t.iter().map(u32::to_string).collect();
+        format!("--array={}", list.join(","))
+    });
+    let script = job.array_script.display().to_string();
+    let mut args = vec!["--parsable"];
+    if let Some(a) = &array_flag {
+        args.push(a);
+    }
+    args.push(&script);
+    let array = sbatch(&args)?;
+    let after = format!("--dependency=afterany:{array}");
     let aggregate = sbatch(&[
         "--parsable",
         &after,
         &job.aggregate_script.display().to_string(),
     ])?;
     Ok((array, aggregate))
+}
+
+/// Submits the aggregation alone, for a run whose parts are all complete.
+pub fn submit_aggregation(job: &SlurmJob) -> Result<String> {
+    sbatch(&["--parsable", &job.aggregate_script.display().to_string()])
+}
+
+/// The run folder's scripts as `write_scripts` left them, its shard count, and the parts that
+/// did not complete (no manifest, or one that is not `complete`).
+pub fn incomplete_parts(run: &Path) -> Result<(SlurmJob, u32, Vec<u32>)> {
+    let array_script = run.join(ARRAY_SCRIPT);
+    let text = std::fs::read_to_string(&array_script).map_err(|e| {
+        Error::Usage(format!(
+            "{} is not a folder `drivelanes slurm` wrote: cannot read {}: {e}",
+            run.display(),
+            array_script.display()
+        ))
+    })?;
+    let shards = text
+        .lines()
+        .find_map(|l| l.strip_prefix("#SBATCH --array=1-"))
+        .and_then(|n| n.trim().parse::<u32>().ok())
+        .ok_or_else(|| {
+            Error::Usage(format!(
+                "{} has no `#SBATCH --array=1-N` line: was it edited?",
+                array_script.display()
+            ))
+        })?;
+    let mut todo = vec![];
+    for i in 1..=shards {
+        let part = run.join(format!("part={i}"));
+        let done = crate::output::manifest::read(&part)
+            .ok()
+            .flatten()
+            .is_some_and(|m| m.status.starts_with("complete"));
+        if !done {
+            todo.push(i);
+        }
+    }
+    let job = SlurmJob {
+        run_dir: run.to_path_buf(),
+        array_script,
+        aggregate_script: run.join(AGGREGATE_SCRIPT),
+        array_text: text,
+    };
+    Ok((job, shards, todo))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_time_limit_is_twice_the_share_plus_ten_minutes() {
+        // 4 shards of a 2 h study: 30 min each, doubled, plus 10: 70 min.
+        assert_eq!(time_limit(7200.0, 4), "0-01:10:00");
+        // A tiny study still gets the 10 minutes; a long one crosses days.
+        assert_eq!(time_limit(1.0, 1), "0-00:11:00");
+        assert_eq!(time_limit(86_400.0, 1), "2-00:10:00");
+    }
+
+    #[test]
+    fn sbatch_values_are_refused_where_a_script_would_misread_them() {
+        let ok = Sbatch {
+            time: "0-01:10:00".into(),
+            partition: Some("debug".into()),
+            extra: vec!["--constraint=avx512".into()],
+            ..Default::default()
+        };
+        assert!(check_sbatch(&ok).is_ok());
+        for bad in [
+            Sbatch {
+                time: "1 hour".into(),
+                ..ok.clone()
+            },
+            Sbatch {
+                time: "1h".into(),
+                ..ok.clone()
+            },
+            Sbatch {
+                partition: Some("a b".into()),
+                ..ok.clone()
+            },
+            Sbatch {
+                extra: vec!["constraint=x".into()],
+                ..ok.clone()
+            },
+        ] {
+            assert!(check_sbatch(&bad).is_err(), "{bad:?}");
+        }
+    }
 }

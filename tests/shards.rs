@@ -41,7 +41,11 @@ fn sharded_equals_unsharded_after_aggregation() {
     }
     let o = drivelanes(&["aggregate", partial.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("lacks part(s) 2 of 3"), "{}", text(&o));
+    assert!(
+        text(&o).contains("part(s) 2 (not started) of 3"),
+        "{}",
+        text(&o)
+    );
 
     let o = drivelanes(&["aggregate", sharded.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));

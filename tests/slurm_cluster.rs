@@ -1,7 +1,8 @@
 //! `drivelanes slurm --submit` on a real Slurm cluster: one node started from Debian's slurm-wlm
 //! and munge (tests/slurm/cluster.sh), a 4-shard array of a cut-down study submitted through
-//! sbatch, its aggregation run by Slurm after it, and the results compared with the same study
-//! run in one piece. Needs root and the packages; CI installs them and sets
+//! sbatch with a time limit and a partition, one task cancelled, its aggregation run by Slurm
+//! after all tasks and failing by name, the missing part resubmitted with `--resubmit`, and the
+//! results compared with the same study run in one piece. Needs root and the packages; CI installs them and sets
 //! DRIVELANES_REQUIRE_SLURM=1 so that the test fails instead of skipping without them.
 
 mod common;
@@ -101,6 +102,8 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
     assert!(o.status.success(), "{}", text(&o));
 
     let run = temp_path("slurm-run");
+    // Submitted held (a pass-through sbatch option), with a time limit and a partition; task 4
+    // is cancelled before the array is released, as a task killed by the cluster would be.
     let o = Command::new(env!("CARGO_BIN_EXE_drivelanes"))
         .args([
             "slurm",
@@ -109,6 +112,13 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
             "4",
             "--cpus-per-task",
             "1",
+            "--time",
+            "0-00:20:00",
+            "--partition",
+            "debug",
+            "--sbatch=--hold",
+            "--progress-every",
+            "0",
         ])
         .args(["--out", run.to_str().unwrap(), "--submit"])
         .args(SHORT)
@@ -116,35 +126,27 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
-    // "submitted array job N and aggregation job M (after it)"
-    let said = text(&o);
-    let ids: Vec<String> = said
-        .split_whitespace()
-        .skip_while(|w| *w != "submitted")
-        .filter(|w| w.chars().all(|c| c.is_ascii_digit()))
-        .take(2)
-        .map(String::from)
-        .collect();
-    assert_eq!(ids.len(), 2, "no job ids in: {said}");
-
-    // Both jobs leave the queue when done (or failed); 5 minutes is far more than they need.
-    let t0 = Instant::now();
-    loop {
-        let q = Command::new("squeue")
-            .args(["-h", "-o", "%i %T", "-j", &ids.join(",")])
+    let script = std::fs::read_to_string(run.join("drivelanes-slurm.sh")).unwrap();
+    for line in [
+        "#SBATCH --time=0-00:20:00",
+        "#SBATCH --partition=debug",
+        "#SBATCH --hold",
+        "--threads \"${SLURM_CPUS_PER_TASK:-1}\"",
+    ] {
+        assert!(script.contains(line), "no `{line}` in:\n{script}");
+    }
+    let ids = job_ids(&text(&o));
+    let slurm = |tool: &str, args: &[&str]| {
+        let o = Command::new(tool)
+            .args(args)
             .env("SLURM_CONF", &conf)
             .output()
             .unwrap();
-        let listing = String::from_utf8_lossy(&q.stdout).trim().to_string();
-        if q.status.success() && listing.is_empty() {
-            break;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(300),
-            "the jobs are still queued after 300 s: {listing}"
-        );
-        std::thread::sleep(Duration::from_millis(500));
-    }
+        assert!(o.status.success(), "{tool} {args:?}: {}", text(&o));
+    };
+    slurm("scancel", &[&format!("{}_4", ids[0])]);
+    slurm("scontrol", &["release", &ids[0]]);
+    wait_for(&conf, &ids);
     let logs = || {
         std::fs::read_dir(&run)
             .unwrap()
@@ -154,6 +156,33 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
             .collect::<Vec<_>>()
             .join("\n")
     };
+    // The aggregation ran after all tasks had ended (afterany), and refused the run by naming
+    // the part that never started.
+    let first = logs();
+    assert!(
+        first.contains("part(s) 4 (not started) of 4") && first.contains("--resubmit"),
+        "logs:\n{first}"
+    );
+    assert!(!run.join("lifetime.parquet").exists());
+    // The task logs show progress as the tasks run.
+    assert!(first.contains("progress: "), "logs:\n{first}");
+
+    let o = Command::new(env!("CARGO_BIN_EXE_drivelanes"))
+        .args(["slurm", "--resubmit", run.to_str().unwrap()])
+        .env("SLURM_CONF", &conf)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("resubmitting part(s) 4 of 4"),
+        "{}",
+        text(&o)
+    );
+    // The script still asks for --hold: the resubmitted task waits for its release too.
+    let ids = job_ids(&text(&o));
+    slurm("scontrol", &["release", &ids[0]]);
+    wait_for(&conf, &ids);
+
     // Every array task ran its part to completion, and the dependent job aggregated them.
     let parts: Vec<PathBuf> = (1..=4).map(|i| run.join(format!("part={i}"))).collect();
     for p in &parts {
@@ -177,4 +206,39 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
         rows(&whole.join("lifetime.parquet"))
     );
     drop(cluster);
+}
+
+/// "submitted array job N and aggregation job M (after it)": [N, M].
+fn job_ids(said: &str) -> Vec<String> {
+    let ids: Vec<String> = said
+        .split_whitespace()
+        .skip_while(|w| *w != "submitted")
+        .filter(|w| w.chars().all(|c| c.is_ascii_digit()))
+        .take(2)
+        .map(String::from)
+        .collect();
+    assert_eq!(ids.len(), 2, "no job ids in: {said}");
+    ids
+}
+
+/// Until the jobs have left the queue (done, failed or cancelled); 5 minutes is far more than
+/// they need.
+fn wait_for(conf: &Path, ids: &[String]) {
+    let t0 = Instant::now();
+    loop {
+        let q = Command::new("squeue")
+            .args(["-h", "-o", "%i %T", "-j", &ids.join(",")])
+            .env("SLURM_CONF", conf)
+            .output()
+            .unwrap();
+        let listing = String::from_utf8_lossy(&q.stdout).trim().to_string();
+        if q.status.success() && listing.is_empty() {
+            return;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(300),
+            "the jobs are still queued after 300 s: {listing}"
+        );
+        std::thread::sleep(Duration::from_millis(500));
+    }
 }

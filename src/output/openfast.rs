@@ -26,18 +26,34 @@ pub const OPENFAST_NAMES: &[(&str, &str, &str, f64)] = &[
     ),
     ("wind_speed_mps", "Wind1VelX", "m/s", 1.0),
     ("lss_torque_nm", "LSShftTq", "kN-m", 1e-3),
+    ("hss_torque_nm", "HSShftTq", "kN-m", 1e-3),
+    ("hss_speed_rpm", "HSShftV", "rpm", 1.0),
     ("generator_power_w", "GenPwr", "kW", 1e-3),
 ];
 
-/// How a run decimates and which of its channels a series keeps (all when `keep` is empty).
+/// A drivelanes unit as OpenFAST spells units: no spaces (`N m` is `N-m`), `-` for none.
+fn openfast_unit(unit: &str) -> String {
+    match unit.trim() {
+        "" | "1" | "-" => "-".into(),
+        u => u.replace(' ', "-"),
+    }
+}
+
+/// How a run decimates, which of its channels a series keeps (all when `keep` is empty), and
+/// which OpenFAST files it writes.
 pub struct SeriesSampling<'a> {
     pub series_every: u32,
     pub time_step_s: f64,
     pub keep: &'a [String],
+    /// `series/<case_id>.out`
+    pub text: bool,
+    /// `series/<case_id>.outb`
+    pub binary: bool,
 }
 
-/// Writes one series case as OpenFAST text, `out/series/<case_id>.out`, time from 0 at the first
-/// block; `description` is the file's second line. A case without series writes nothing.
+/// Writes one series case as OpenFAST text, `out/series/<case_id>.out`, and/or binary,
+/// `.outb`, as `sampling` asks; time is the block centre; `description` goes on the
+/// description line. A case without series writes nothing.
 pub fn write_openfast_series(
     out: &Path,
     case_id: &str,
@@ -66,7 +82,7 @@ pub fn write_openfast_series(
         }
         let (name, unit, k) = match OPENFAST_NAMES.iter().find(|m| m.0 == ch.name) {
             Some(&(_, n, u, k)) => (n.to_string(), u.to_string(), k),
-            None => (ch.name.clone(), ch.unit.replace(' ', "-"), 1.0),
+            None => (ch.name.clone(), openfast_unit(&ch.unit), 1.0),
         };
         cols.push((name, unit, r.series.chunks(nc).map(|b| b[c] * k).collect()));
     }
@@ -74,12 +90,23 @@ pub fn write_openfast_series(
         .iter()
         .map(|(n, u, v)| (n.as_str(), u.as_str(), v.as_slice()))
         .collect();
-    write_openfast_out(
-        &dir.join(format!("{case_id}.out")),
-        description,
-        &time,
-        &refs,
-    )
+    if sampling.text {
+        write_openfast_out(
+            &dir.join(format!("{case_id}.out")),
+            description,
+            &time,
+            &refs,
+        )?;
+    }
+    if sampling.binary {
+        write_openfast_outb(
+            &dir.join(format!("{case_id}.outb")),
+            description,
+            &time,
+            &refs,
+        )?;
+    }
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -105,14 +132,41 @@ fn push_es(out: &mut String, x: f64, decimals: usize) {
     let _ = write!(out, "{sign}{:02}", exp.unsigned_abs());
 }
 
-/// Writes an OpenFAST-style text .out file: a blank line, a "Predictions were generated ..."
-/// line, a blank, `description`, a blank, the tab-separated names from `Time`, the units in
-/// parentheses from `(s)`, then one row per time. Channels are `(name, unit, values)`.
+/// Writes an OpenFAST text .out file in OpenFAST's own layout (reference 4.2), so that readers
+/// that count lines find everything where OpenFAST puts it: line 1 blank, line 2 "Predictions
+/// were generated ... using drivelanes", line 3 " linked with ...", line 4 blank, line 5
+/// "Description from the FAST input file: `description`", line 6 blank, line 7 the channel
+/// names from `Time`, line 8 the units in parentheses from `(s)` (`(-)` for none), each
+/// tab-separated and padded to OpenFAST's 10 characters (never cut), then one row per time.
+/// Channels are `(name, unit, values)`. The date OpenFAST puts on line 2 is left out, so that
+/// the same study writes the same file.
 ///
-/// Only what `read_series` accepts back is written (uniform time, finite values, names without
-/// white space), so a refused series fails here, before a run's results are in an unreadable file.
-/// The file appears under its name only once complete: it is written to `path.partial` first.
 pub fn write_openfast_out(
+    path: &Path,
+    description: &str,
+    time_s: &[f64],
+    channels: &[(&str, &str, &[f64])],
+) -> Result<()> {
+    validate(path, description, time_s, channels)?;
+    let bad = |m: String| Error::output(path, m);
+    let Some(file_name) = path.file_name() else {
+        return Err(bad("the path has no file name".into()));
+    };
+    let mut partial_name = file_name.to_os_string();
+    partial_name.push(".partial");
+    let partial = path.with_file_name(partial_name);
+    let written = write_out_body(&partial, description, time_s, channels)
+        .and_then(|()| std::fs::rename(&partial, path).map_err(|e| Error::output(path, e)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written
+}
+
+/// What both writers refuse: what `read_series` would refuse back (a time step that is not
+/// uniform, values that are not finite), names or units that would not split back, a channel of
+/// the wrong length.
+fn validate(
     path: &Path,
     description: &str,
     time_s: &[f64],
@@ -137,9 +191,10 @@ pub fn write_openfast_out(
                 "a channel is named `Time`; time is written from the time series".into(),
             ));
         }
-        if unit.contains(['\t', '\n', '\r', '(', ')']) {
+        if unit.is_empty() || unit.contains(char::is_whitespace) || unit.contains(['(', ')']) {
             return Err(bad(format!(
-                "the unit `{unit}` of {name} holds a tab, line end or parenthesis"
+                "the unit `{unit}` of {name} is empty or holds white space or a parenthesis \
+                 (OpenFAST writes `kN-m`, and `-` for none)"
             )));
         }
         if values.len() != time_s.len() {
@@ -156,18 +211,7 @@ pub fn write_openfast_out(
             )));
         }
     }
-    let Some(file_name) = path.file_name() else {
-        return Err(bad("the path has no file name".into()));
-    };
-    let mut partial_name = file_name.to_os_string();
-    partial_name.push(".partial");
-    let partial = path.with_file_name(partial_name);
-    let written = write_out_body(&partial, description, time_s, channels)
-        .and_then(|()| std::fs::rename(&partial, path).map_err(|e| Error::output(path, e)));
-    if written.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    written
+    Ok(())
 }
 
 fn write_out_body(
@@ -179,22 +223,34 @@ fn write_out_body(
     let io = |e: std::io::Error| Error::output(partial, e);
     let mut w = BufWriter::new(File::create(partial).map_err(io)?);
     let mut line = String::new();
-    line.push('\n');
     let _ = writeln!(
         line,
-        "Predictions were generated using drivelanes {}",
+        "\nPredictions were generated using drivelanes {}, a drivetrain model in the decoupled \
+         method (not OpenFAST)",
         env!("CARGO_PKG_VERSION")
     );
-    line.push('\n');
-    line.push_str(description);
-    line.push_str("\n\nTime");
+    line.push_str(
+        " linked with  no OpenFAST modules; channels in OpenFAST's names and units \
+         where OpenFAST has them, in SI otherwise\n\n",
+    );
+    let _ = writeln!(
+        line,
+        "Description from the FAST input file: {description}\n"
+    );
+    // OpenFAST's A10 fields: padded to ten characters; a longer name is kept whole.
+    let pad = |line: &mut String, field: &str| {
+        let _ = write!(line, "{field:<10}");
+    };
+    pad(&mut line, "Time");
     for (name, _, _) in channels {
         line.push('\t');
-        line.push_str(name);
+        pad(&mut line, name);
     }
-    line.push_str("\n(s)");
+    line.push('\n');
+    pad(&mut line, "(s)");
     for (_, unit, _) in channels {
-        let _ = write!(line, "\t({unit})");
+        line.push('\t');
+        pad(&mut line, &format!("({unit})"));
     }
     line.push('\n');
     w.write_all(line.as_bytes()).map_err(io)?;
@@ -214,6 +270,115 @@ fn write_out_body(
     let file = w.into_inner().map_err(|e| io(e.into_error()))?;
     // On disk before the rename, so a crash cannot leave a complete-looking empty file.
     file.sync_all().map_err(io)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing OpenFAST binary files
+
+/// OpenFAST's int16 packing range (NWTC_IO `WrBinFAST`): IntMin, IntMax.
+const INT_MIN: f64 = -32768.0;
+const INT_MAX: f64 = 32767.0;
+
+/// Writes an OpenFAST binary .outb in OpenFAST's layout (reference 4.3): each channel packed to
+/// int16 over its own range, as OpenFAST's `WrBinFAST` packs it (ColScl = 65535 / (max - min),
+/// 1 for a constant channel, ColOff = -32768 - ColScl min, both f32; value = NINT(ColScl x +
+/// ColOff)), so that a channel is resolved to (max - min) / 65535; time as its first value and
+/// step. FileID 2 (names and units in 10 characters) where every name and unit fits, else
+/// FileID 4, whose header gives the name length, so that no name is cut. The same checks as
+/// `write_openfast_out`, and the same `.partial` then rename.
+pub fn write_openfast_outb(
+    path: &Path,
+    description: &str,
+    time_s: &[f64],
+    channels: &[(&str, &str, &[f64])],
+) -> Result<()> {
+    validate(path, description, time_s, channels)?;
+    let bad = |m: String| Error::output(path, m);
+    if !description.is_ascii() {
+        return Err(bad("the description must be ASCII in a binary .outb".into()));
+    }
+    let labels = |f: &dyn Fn(&(&str, &str, &[f64])) -> String| -> Vec<String> {
+        channels.iter().map(f).collect()
+    };
+    let names: Vec<String> = std::iter::once("Time".to_string())
+        .chain(labels(&|c| c.0.to_string()))
+        .collect();
+    let units: Vec<String> = std::iter::once("(s)".to_string())
+        .chain(labels(&|c| format!("({})", c.1)))
+        .collect();
+    if names.iter().chain(&units).any(|n| !n.is_ascii()) {
+        return Err(bad(
+            "channel names and units must be ASCII in a binary .outb".into(),
+        ));
+    }
+    let longest = names
+        .iter()
+        .chain(&units)
+        .map(String::len)
+        .max()
+        .unwrap_or(0);
+    let (file_id, name_len) = if longest <= 10 {
+        (2i16, 10)
+    } else {
+        (4i16, longest)
+    };
+    let nt = time_s.len();
+    let mut b: Vec<u8> = Vec::with_capacity(64 + 2 * nt * channels.len());
+    b.extend(file_id.to_le_bytes());
+    if file_id == 4 {
+        b.extend((name_len as i16).to_le_bytes());
+    }
+    b.extend((channels.len() as i32).to_le_bytes());
+    b.extend((nt as i32).to_le_bytes());
+    let dt = (time_s[nt - 1] - time_s[0]) / (nt - 1) as f64;
+    b.extend(time_s[0].to_le_bytes());
+    b.extend(dt.to_le_bytes());
+    let (scl, off): (Vec<f32>, Vec<f32>) = channels
+        .iter()
+        .map(|(_, _, v)| {
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let scl = if hi > lo {
+                ((INT_MAX - INT_MIN) / (hi - lo)) as f32
+            } else {
+                1.0
+            };
+            (scl, (INT_MIN - f64::from(scl) * lo) as f32)
+        })
+        .unzip();
+    scl.iter().for_each(|x| b.extend(x.to_le_bytes()));
+    off.iter().for_each(|x| b.extend(x.to_le_bytes()));
+    b.extend((description.len() as i32).to_le_bytes());
+    b.extend(description.as_bytes());
+    for label in names.iter().chain(&units) {
+        b.extend(format!("{label:<name_len$}").as_bytes());
+    }
+    for k in 0..nt {
+        for (c, (_, _, v)) in channels.iter().enumerate() {
+            let packed = (f64::from(scl[c]) * v[k] + f64::from(off[c])).clamp(INT_MIN, INT_MAX);
+            // NINT: half away from zero, as f64::round.
+            b.extend((packed.round() as i16).to_le_bytes());
+        }
+    }
+    let Some(file_name) = path.file_name() else {
+        return Err(bad("the path has no file name".into()));
+    };
+    let mut partial_name = file_name.to_os_string();
+    partial_name.push(".partial");
+    let partial = path.with_file_name(partial_name);
+    let written = write_synced(&partial, &b)
+        .and_then(|()| std::fs::rename(&partial, path).map_err(|e| Error::output(path, e)));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&partial);
+    }
+    written
+}
+
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |e: std::io::Error| Error::output(path, e);
+    let mut f = File::create(path).map_err(io)?;
+    f.write_all(bytes).map_err(io)?;
+    f.sync_all().map_err(io)
 }
 
 #[cfg(test)]
@@ -238,7 +403,7 @@ mod tests {
         let chans: [(&str, &str, &[f64]); 4] = [
             ("RtAeroMxh", "N-m", &torque),
             ("GenSpeed", "rpm", &speed),
-            ("Tiny", "kN m", &tiny),
+            ("Tiny", "kN-m", &tiny),
             ("Zero", "-", &zero),
         ];
         write_openfast_out(&path, "drivelanes round trip", &time, &chans).unwrap();
@@ -246,21 +411,39 @@ mod tests {
 
         let text = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines[0], "");
+        // OpenFAST's own FASTOut.out, line by line: the same line holds the same thing.
+        let fixture = std::fs::read_to_string(crate::excitation::files::test_support::fixture(
+            "FASTOut.out",
+        ))
+        .unwrap();
+        let theirs: Vec<&str> = fixture.lines().collect();
+        for k in [0, 3, 5] {
+            assert_eq!((lines[k], theirs[k]), ("", ""), "line {}", k + 1);
+        }
         assert!(
             lines[1].starts_with("Predictions were generated")
                 && lines[1].contains("using drivelanes")
         );
+        assert!(theirs[1].starts_with("Predictions were generated"));
+        assert!(lines[2].starts_with(" linked with ") && theirs[2].starts_with(" linked with "));
+        let described = "Description from the FAST input file: ";
+        assert_eq!(lines[4], format!("{described}drivelanes round trip"));
+        assert!(theirs[4].starts_with(described));
+        // Names and units as OpenFAST pads them: `Time      \tGenSpeed  `, `(s)       \t(rpm)     `.
+        assert_eq!(&theirs[6][..21], "Time      \tGenSpeed  ");
+        assert_eq!(&theirs[7][..21], "(s)       \t(rpm)     ");
         assert_eq!(
-            (lines[2], lines[3], lines[4]),
-            ("", "drivelanes round trip", "")
+            lines[6],
+            "Time      \tRtAeroMxh \tGenSpeed  \tTiny      \tZero      "
         );
-        assert_eq!(lines[5], "Time\tRtAeroMxh\tGenSpeed\tTiny\tZero");
-        assert_eq!(lines[6], "(s)\t(N-m)\t(rpm)\t(kN m)\t(-)");
+        assert_eq!(
+            lines[7],
+            "(s)       \t(N-m)     \t(rpm)     \t(kN-m)    \t(-)       "
+        );
         assert!(
-            lines[7].starts_with(" 3.600000000000000E+03\t "),
+            lines[8].starts_with(" 3.600000000000000E+03\t "),
             "{}",
-            lines[7]
+            lines[8]
         );
 
         let s = read_series(&path).unwrap();
@@ -283,6 +466,46 @@ mod tests {
     }
 
     #[test]
+    fn written_outb_reads_back_within_its_packing() {
+        let dir = scratch("outb");
+        let time: Vec<f64> = (0..500).map(|k| 12.0 + k as f64 * 0.002).collect();
+        let torque: Vec<f64> = time
+            .iter()
+            .map(|t| 4.2e6 * (1.0 + 0.1 * (7.0 * t).sin()))
+            .collect();
+        let constant = vec![973.5; time.len()];
+        for (name, file_id) in [("GenTq", 2i16), ("hss_mesh_force_n", 4)] {
+            let path = dir.join(format!("{name}.outb"));
+            let chans: [(&str, &str, &[f64]); 2] =
+                [(name, "kN-m", &torque), ("Const", "-", &constant)];
+            write_openfast_outb(&path, "drivelanes binary", &time, &chans).unwrap();
+            let bytes = std::fs::read(&path).unwrap();
+            assert_eq!(i16::from_le_bytes([bytes[0], bytes[1]]), file_id);
+            let s = read_series(&path).unwrap();
+            assert_eq!(s.time_s.len(), time.len());
+            for (a, b) in s.time_s.iter().zip(&time) {
+                assert!((a - b).abs() < 1e-12, "{a} against {b}");
+            }
+            let c = s.channel(name).unwrap();
+            assert_eq!(c.unit, "kN-m");
+            // Half a packing level, (max - min) / 65535 / 2, and f32 scale and offset: 1e-6
+            // of the values.
+            let (lo, hi) = (3.78e6, 4.62e6);
+            let level = (hi - lo) / 65535.0;
+            for (r, v) in c.values.iter().zip(&torque) {
+                assert!(
+                    (r - v).abs() <= 0.5 * level + 1e-6 * v.abs(),
+                    "{name}: {v} as {r}"
+                );
+            }
+            // A constant channel keeps its value (ColScl = 1).
+            for r in &s.channel("Const").unwrap().values {
+                assert!((r - 973.5).abs() < 1e-3, "{r}");
+            }
+        }
+    }
+
+    #[test]
     fn writer_refuses_what_the_reader_would_refuse() {
         let dir = scratch("refuse");
         let path = dir.join("bad.out");
@@ -294,6 +517,7 @@ mod tests {
         };
         assert!(e(&[("A", "-", &[1.0, 2.0][..])], &time).contains("2 values for 3 times"));
         assert!(e(&[("A B", "-", &[1.0; 3][..])], &time).contains("white space"));
+        assert!(e(&[("A", "kN m", &[1.0; 3][..])], &time).contains("white space"));
         assert!(e(&[("A", "-", &[1.0, f64::NAN, 3.0][..])], &time).contains("NaN at t = 0.1 s"));
         assert!(e(&[("A", "-", &[1.0; 3][..])], &[0.0, 0.1, 0.3]).contains("not uniform"));
         assert!(!path.exists() && !dir.join("bad.out.partial").exists());

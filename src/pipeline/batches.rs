@@ -367,7 +367,8 @@ impl SolvedBatch {
                 .damage
                 .extend(d.iter().map(|x| (case.id.clone(), x.clone())));
         }
-        if prep.study.base.series.openfast && series_failure.is_none() {
+        let formats = &prep.study.base.series;
+        if (formats.openfast || formats.openfast_binary) && series_failure.is_none() {
             let desc = format!(
                 "drivelanes study {} case {} (scenario sha256 {})",
                 prep.study.base.study.name, case.id, prep.study.hash
@@ -376,6 +377,8 @@ impl SolvedBatch {
                 series_every: prep.plan.series_every,
                 time_step_s: prep.study.base.study.time_step_s,
                 keep: &prep.study.base.series.channels,
+                text: formats.openfast,
+                binary: formats.openfast_binary,
             };
             *series_failure =
                 write_openfast_series(ctx.out, &case.id, &desc, &v.model.channels, r, &sampling)

@@ -582,6 +582,9 @@ pub struct SeriesSection {
     pub channels: Vec<String>,
     /// Also write each series case as an OpenFAST text file, series/<case_id>.out.
     pub openfast: bool,
+    /// Also write each series case as an OpenFAST binary file, series/<case_id>.outb (int16
+    /// channels, FileID 2, or 4 where a name is longer than 10 characters).
+    pub openfast_binary: bool,
     /// Window; absent means from the end of the transient to the end of the run.
     pub start_s: Option<f64>,
     pub end_s: Option<f64>,
@@ -597,6 +600,7 @@ impl Default for SeriesSection {
             sample_rate_hz: 1000.0,
             channels: vec![],
             openfast: false,
+            openfast_binary: false,
             start_s: None,
             end_s: None,
             spectra: vec!["hss_mesh_force_n".into()],

@@ -126,7 +126,7 @@ fn tables_have_the_documented_columns() {
                 "shaft",
             ],
         ),
-        ("series", &["case_id", "channel", "t_s", "value"]),
+        ("series", &["case_id", "channel", "unit", "t_s", "value"]),
     ];
     for (table, cols) in want {
         assert_eq!(
@@ -170,17 +170,8 @@ fn tables_have_the_documented_columns() {
 }
 
 #[test]
-fn pyarrow_reads_every_file() {
-    let required = std::env::var("DRIVELANES_REQUIRE_PYARROW").is_ok_and(|v| v == "1");
-    let probe = std::process::Command::new("python3")
-        .args(["-c", "import pyarrow"])
-        .output();
-    if !probe.is_ok_and(|o| o.status.success()) {
-        assert!(
-            !required,
-            "DRIVELANES_REQUIRE_PYARROW=1 but python3 cannot import pyarrow"
-        );
-        eprintln!("skipped: python3 with pyarrow is not available");
+fn pyarrow_pandas_polars_and_duckdb_read_every_file() {
+    if python_with("pyarrow, pandas, polars, duckdb").is_none() {
         return;
     }
     let out = run_study(
@@ -196,13 +187,13 @@ fn pyarrow_reads_every_file() {
         ],
     );
     let script = r#"
-import sys, pyarrow.parquet as pq
+import sys, pyarrow as pa, pyarrow.parquet as pq, pandas as pd, polars, duckdb
 d = sys.argv[1]
 want = {
  "cases": ["case_id","design","variant","wind_speed_mps","seed","fault","wind_bin_probability","wind_bin_width_mps","duration_s","status","diverged_at_s","nonphysical_at_s","backend","precision","wall_s"],
  "channel_stats": ["case_id","channel","unit","mean","std","min","max"],
  "ldd": ["case_id","component","quantity","unit","bin_lo","bin_hi","time_s","revolutions","shaft"],
- "series": ["case_id","channel","t_s","value"],
+ "series": ["case_id","channel","unit","t_s","value"],
  "damage": ["case_id","component","mode","exponent","equivalent_load","unit","cycles","damage","equivalent_cycles","damage_beyond_curve"],
  "lifetime": ["design","variant","component","mode","exponent","unit","damage","damage_ci_low","damage_ci_high","damage_validated_share","equivalent_load","equivalent_load_ci_low","equivalent_load_ci_high","seeds","load_change_pct","load_change_ci_low_pct","load_change_ci_high_pct","load_change_distinguishable","precision_noise_pct","load_change_resolved","damage_change_pct","damage_change_ci_low_pct","damage_change_ci_high_pct","note"],
  "lifetime_seeds": ["design","variant","component","mode","unit","seed","damage","damage_beyond_curve","equivalent_load"],
@@ -214,6 +205,22 @@ for name, cols in want.items():
     assert t.num_rows > 0, name
     meta = pq.read_metadata(f"{d}/{name}.parquet").metadata
     assert meta[b"drivelanes.study"] == b"nrel5mw-steady", meta
+    # The stored Arrow schema: text as dictionaries (pandas categoricals), every float with its
+    # unit, or the column that holds each row's unit, in its field metadata.
+    for field in t.schema:
+        if pa.types.is_string(field.type) or pa.types.is_large_string(field.type):
+            raise AssertionError((name, field.name, "text that is not a dictionary"))
+        if pa.types.is_floating(field.type):
+            m = field.metadata or {}
+            assert b"unit" in m or m.get(b"unit_column", b"").decode() in cols, (name, field)
+    df = pd.read_parquet(f"{d}/{name}.parquet")
+    assert all(str(df[c].dtype) == "category" for c in df.columns if pa.types.is_dictionary(t.schema.field(c).type)), (name, df.dtypes)
+    assert polars.read_parquet(f"{d}/{name}.parquet").shape == (t.num_rows, len(cols)), name
+    assert duckdb.sql(f"select count(*) from '{d}/{name}.parquet'").fetchall() == [(t.num_rows,)], name
+units = pq.read_table(f"{d}/cases.parquet").schema.field("wind_speed_mps").metadata
+assert units == {b"unit": b"m/s"}, units
+s = pd.read_parquet(f"{d}/series.parquet")
+assert set(s[s.channel == "hss_mesh_force_n"].unit) == {"N"}, s
 c = pq.read_table(f"{d}/cases.parquet").to_pylist()
 assert [r["status"] for r in c] == ["ok", "ok"], c
 life = pq.read_table(f"{d}/lifetime.parquet").to_pylist()

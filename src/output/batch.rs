@@ -150,7 +150,7 @@ pub struct BatchRows {
     pub(crate) s_v: [Vec<f64>; 4],
     pub(crate) l_s: [Labels; 5],
     pub(crate) l_v: [Vec<f64>; 4],
-    pub(crate) ts_s: [Labels; 2],
+    pub(crate) ts_s: [Labels; 3],
     pub(crate) ts_v: [Vec<f64>; 2],
     /// Spectra: case id, channel, unit, PSD unit, excitations marked; frequency, amplitude, PSD.
     pub(crate) sp_s: [Labels; 5],
@@ -225,11 +225,12 @@ impl BatchRows {
     }
 
     fn series(&mut self) -> Vec<Column> {
-        let [id, ch] = std::mem::take(&mut self.ts_s);
+        let [id, ch, unit] = std::mem::take(&mut self.ts_s);
         let [t, v] = std::mem::take(&mut self.ts_v);
         vec![
             Column::Labels(id),
             Column::Labels(ch),
+            Column::Labels(unit),
             Column::F64(t),
             Column::F64(v),
         ]

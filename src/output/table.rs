@@ -1,8 +1,11 @@
-//! A columnar table written as Parquet through parquet's low-level writer (no arrow), one row
-//! group per batch, to `NAME.parquet.partial` until `finish` renames it to `NAME.parquet`.
+//! A columnar table written as Parquet through parquet's low-level writer, one row group per
+//! batch, to `NAME.parquet.partial` until `finish` renames it to `NAME.parquet`. The file also
+//! carries its Arrow schema (`ARROW:schema`, as pyarrow writes it), so that Arrow readers give
+//! text columns as dictionaries (pandas: categoricals) and find each number's unit in its
+//! field's metadata (`output::tables::unit_of`); zstd compresses the pages.
 
 use crate::error::{Error, Result};
-use parquet::basic::Compression;
+use parquet::basic::{Compression, ZstdLevel};
 use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
@@ -95,6 +98,35 @@ pub enum Kind {
     OptBool,
 }
 
+/// The Arrow schema of a table: text as dictionary-encoded UTF-8 (its values repeat down the
+/// column), numbers with their unit in the field metadata.
+fn arrow_schema(table: &str, columns: &[(&str, Kind)]) -> arrow_schema::Schema {
+    use arrow_schema::{DataType, Field};
+    let text = DataType::Dictionary(Box::new(DataType::Int32), Box::new(DataType::Utf8));
+    let fields: Vec<Field> = columns
+        .iter()
+        .map(|&(c, k)| {
+            let (dt, nullable) = match k {
+                Kind::Str => (text.clone(), false),
+                Kind::OptStr => (text.clone(), true),
+                Kind::F64 => (DataType::Float64, false),
+                Kind::OptF64 => (DataType::Float64, true),
+                Kind::I64 => (DataType::Int64, false),
+                Kind::OptBool => (DataType::Boolean, true),
+            };
+            let field = Field::new(c, dt, nullable);
+            match super::tables::unit_of(table, c) {
+                Some((key, unit)) => field.with_metadata(HashMap::from([(
+                    key.to_string(),
+                    unit.to_string(),
+                )])),
+                None => field,
+            }
+        })
+        .collect();
+    arrow_schema::Schema::new(fields)
+}
+
 pub struct TableWriter {
     name: String,
     columns: Vec<(String, Kind)>,
@@ -128,10 +160,11 @@ impl TableWriter {
             .iter()
             .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
             .collect();
-        let props = WriterProperties::builder()
-            .set_compression(Compression::SNAPPY)
+        let mut props = WriterProperties::builder()
+            .set_compression(Compression::ZSTD(ZstdLevel::default()))
             .set_key_value_metadata(Some(kv))
             .build();
+        parquet::arrow::add_encoded_arrow_schema_to_metadata(&arrow_schema(name, columns), &mut props);
         let final_path = dir.join(format!("{name}.parquet"));
         let partial = dir.join(format!("{name}.parquet.partial"));
         let file = File::create(&partial).map_err(|e| Error::output(&partial, e))?;

@@ -114,6 +114,7 @@ impl BatchRows {
                     }
                     self.ts_s[0].push(&case.id);
                     self.ts_s[1].push(&ch.name);
+                    self.ts_s[2].push(&ch.unit);
                     self.ts_v[0].push(t);
                     self.ts_v[1].push(*val);
                 }

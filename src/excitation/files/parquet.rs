@@ -124,6 +124,14 @@ fn long_series(
     else {
         return Err(fail("columns `t_s` and `value` must hold numbers".into()));
     };
+    // drivelanes' own series carry each row's unit; without the column it comes from the name.
+    let units = names
+        .iter()
+        .position(|n| n == "unit")
+        .and_then(|j| match std::mem::replace(&mut cols[j], ParquetColumn::Text(vec![])) {
+            ParquetColumn::Text(u) if u.len() == ids.len() => Some(u),
+            _ => None,
+        });
     let cases: std::collections::BTreeSet<&str> = ids.iter().map(String::as_str).collect();
     let list = || {
         let mut l: Vec<&str> = cases.iter().copied().take(12).collect();
@@ -151,11 +159,13 @@ fn long_series(
     };
     // Channels in the order the file first lists them, each with its own times.
     let mut channels: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    let mut unit_of: Vec<Option<String>> = Vec::new();
     for i in (0..ids.len()).filter(|&i| ids[i] == case) {
         let k = match channels.iter().position(|c| c.0 == chans[i]) {
             Some(k) => k,
             None => {
                 channels.push((chans[i].clone(), vec![], vec![]));
+                unit_of.push(units.as_ref().map(|u| u[i].clone()));
                 channels.len() - 1
             }
         };
@@ -179,9 +189,13 @@ fn long_series(
         time_s: time,
         channels: channels
             .into_iter()
-            .map(|(name, _, values)| {
-                let (name, unit) = suffix_unit(&name);
-                FileChannel { name, unit, values }
+            .zip(unit_of)
+            .map(|((name, _, values), unit)| match unit {
+                Some(unit) => FileChannel { name, unit, values },
+                None => {
+                    let (name, unit) = suffix_unit(&name);
+                    FileChannel { name, unit, values }
+                }
             })
             .collect(),
     })

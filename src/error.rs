@@ -12,8 +12,19 @@ pub struct InputError {
     pub key: Option<String>,
     /// 1-based line in the file.
     pub line: Option<usize>,
+    /// 1-based column of the key on that line, with the line's text and the key's length in
+    /// characters, for a caret under it.
+    pub excerpt: Option<Excerpt>,
     pub message: String,
     pub help: Option<String>,
+}
+
+/// A line of the input, shown under the message with a caret at the key it is about.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excerpt {
+    pub text: String,
+    pub column: usize,
+    pub width: usize,
 }
 
 impl InputError {
@@ -22,6 +33,7 @@ impl InputError {
             source: source.into(),
             key: None,
             line: None,
+            excerpt: None,
             message: message.into(),
             help: None,
         }
@@ -32,6 +44,21 @@ impl InputError {
     }
     pub fn line(mut self, line: Option<usize>) -> Self {
         self.line = line;
+        self
+    }
+    /// Points at bytes `span` of `text`, the input `source` names: its line, column and a caret.
+    pub fn span(mut self, text: &str, span: std::ops::Range<usize>) -> Self {
+        let start = span.start.min(text.len());
+        let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+        let line = &text[line_start..line_end];
+        let end = span.end.clamp(start, line_end);
+        self.line = Some(text[..start].matches('\n').count() + 1);
+        self.excerpt = Some(Excerpt {
+            text: line.trim_end_matches('\r').to_string(),
+            column: text[line_start..start].chars().count() + 1,
+            width: text[start..end].chars().count().max(1),
+        });
         self
     }
     pub fn help(mut self, help: impl Into<String>) -> Self {
@@ -45,11 +72,24 @@ impl fmt::Display for InputError {
         write!(f, "{}", self.source)?;
         if let Some(line) = self.line {
             write!(f, ":{line}")?;
+            if let Some(e) = &self.excerpt {
+                write!(f, ":{}", e.column)?;
+            }
         }
         if let Some(key) = &self.key {
             write!(f, ": key `{key}`")?;
         }
         write!(f, ": {}", self.message)?;
+        if let (Some(line), Some(e)) = (self.line, &self.excerpt) {
+            let gutter = " ".repeat(line.to_string().len());
+            write!(
+                f,
+                "\n{gutter} |\n{line} | {}\n{gutter} | {}{}",
+                e.text,
+                " ".repeat(e.column - 1),
+                "^".repeat(e.width)
+            )?;
+        }
         if let Some(help) = &self.help {
             write!(f, "\n  help: {help}")?;
         }

@@ -11,7 +11,21 @@ use std::process::ExitCode;
 #[command(
     name = "drivelanes",
     version,
-    about = "Monte Carlo and fatigue batch runner for wind-turbine drivetrain load studies"
+    about = "Monte Carlo and fatigue batch runner for wind-turbine drivetrain load studies",
+    after_help = "Examples:
+  drivelanes run                                   the default study (nrel5mw-ripple)
+  drivelanes check nrel5mw-ripple                  validate and estimate the wall time
+  drivelanes run study.toml --set matrix.seeds=8   a study file with one key changed
+  drivelanes run --resume results/nrel5mw-ripple/2026-12-13T09-20-01Z
+  drivelanes report results/nrel5mw-ripple/2026-12-13T09-20-01Z
+  drivelanes rate shaft --series series.parquet --case LC0-DT1-ws8-s1 --channel hss_torque_nm -m 4
+
+Exit status:
+  0  done
+  1  a run, device or file write failed (results already written are kept)
+  2  bad input: the study, a flag or a file, with where and what is allowed; nothing written
+  3  the run finished, but some cases failed, diverged or left their [guards] bounds
+     (cases.parquet says which)"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -114,13 +128,23 @@ enum Command {
     /// Validate a study and estimate its cost on this machine.
     Check {
         scenario: String,
+        /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
         set: Vec<(String, String)>,
+        /// Worker threads for the timed probe (default: every core).
         #[arg(long)]
         threads: Option<usize>,
     },
     /// List the scenarios embedded in the binary.
-    Scenarios,
+    Scenarios {
+        /// Write this embedded scenario to OUT/NAME.toml, with the data files it reads, to edit
+        /// and run as a file.
+        #[arg(long, value_name = "NAME")]
+        export: Option<String>,
+        /// The folder --export writes into (default: the current folder).
+        #[arg(long, requires = "export")]
+        out: Option<PathBuf>,
+    },
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
     /// Write a Slurm job array running a study's shards (one task each) and an aggregation job
@@ -133,6 +157,7 @@ enum Command {
     Slurm {
         #[arg(required_unless_present = "resubmit")]
         scenario: Option<String>,
+        /// How many parts (array tasks) the case matrix is split into.
         #[arg(long, required_unless_present = "resubmit")]
         shards: Option<u32>,
         /// The run folder (default: results/<study>/sharded-<hash>-of-N/).
@@ -145,13 +170,16 @@ enum Command {
         /// shard on this machine, doubled, plus 10 minutes).
         #[arg(long)]
         time: Option<String>,
+        /// The Slurm partition for both jobs.
         #[arg(long)]
         partition: Option<String>,
+        /// The account both jobs are charged to.
         #[arg(long)]
         account: Option<String>,
         /// Memory per node, as sbatch takes it (e.g. 8G).
         #[arg(long)]
         mem: Option<String>,
+        /// The quality of service for both jobs.
         #[arg(long)]
         qos: Option<String>,
         /// Any other sbatch option for the array's tasks, e.g. --sbatch=--constraint=avx512
@@ -161,8 +189,10 @@ enum Command {
         /// A progress line in each task's log at most every SECONDS.
         #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
         progress_every: f64,
+        /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
         set: Vec<(String, String)>,
+        /// Submit the array and the aggregation with sbatch (else only write the scripts).
         #[arg(long)]
         submit: bool,
         /// A run folder `drivelanes slurm` wrote: submit its incomplete parts again (they resume)
@@ -201,6 +231,7 @@ enum Command {
         /// A crossing within this many percent of rated speed is flagged.
         #[arg(long, default_value_t = 5.0)]
         margin: f64,
+        /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
         set: Vec<(String, String)>,
     },
@@ -251,6 +282,7 @@ enum RateWhat {
         /// Life exponent: 3 (ball) or 3.333 (roller).
         #[arg(long)]
         p: f64,
+        /// Print the result as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -274,6 +306,7 @@ enum RateWhat {
         /// root (ISO 6336-3), flank (ISO 6336-2), or both; one mode prints one rating.
         #[arg(long, value_enum, default_value = "both")]
         mode: GearModeArg,
+        /// Print the result as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -293,11 +326,14 @@ enum RateWhat {
         /// Wöhler exponent.
         #[arg(short = 'm', long = "m")]
         m: f64,
+        /// How the residue (the half cycles left at the end of the count) counts: as half cycles
+        /// (ASTM), as full cycles, or repeated (the series appended to itself).
         #[arg(long, value_enum, default_value = "half")]
         residue: ResidueArg,
         /// Equivalent frequency: N_eq = duration x f_eq.
         #[arg(long = "f-eq", default_value_t = 1.0)]
         f_eq: f64,
+        /// Print the result as JSON.
         #[arg(long)]
         json: bool,
     },
@@ -563,7 +599,17 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Scenarios => {
+        Command::Scenarios {
+            export: Some(name),
+            out,
+        } => {
+            let dir = out.unwrap_or_else(|| PathBuf::from("."));
+            for p in scenario::export(&name, &dir)? {
+                println!("wrote {}", p.display());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Scenarios { export: None, .. } => {
             for (name, text) in scenario::EMBEDDED {
                 println!("{name:<18} {}", scenario::summary(text));
             }

@@ -54,7 +54,7 @@ fn unknown_key_suggests_the_nearest() {
         "{t}"
     );
     assert!(
-        t.contains(&format!("study.toml:{line}: key `study.durration_s`")),
+        t.contains(&format!("study.toml:{line}:1: key `study.durration_s`")),
         "{t}"
     );
 }
@@ -79,8 +79,10 @@ fn wrong_type_is_named() {
         |s| s.replace("duration_s = 12.0", "duration_s = \"twelve\""),
         &[],
     );
+    // serde's "invalid type: string, expected f64" in the study's words.
     assert!(
-        t.contains("invalid type") && t.contains("key `study.duration_s`"),
+        t.contains("`duration_s` is string \"twelve\"; it takes a number")
+            && t.contains("key `study.duration_s`"),
         "{t}"
     );
     assert!(
@@ -536,4 +538,110 @@ fn a_torque_limiter_on_no_coupling_spring_exits_2_and_names_its_key() {
     );
     assert!(!t.contains("panicked"), "{t}");
     assert!(!out.exists(), "wrote {}", out.display());
+}
+
+#[test]
+fn a_bad_value_is_shown_at_its_own_line_with_a_caret_in_the_domain_s_words() {
+    // A multi-line description that holds `seeds = 4` as text: the parser's spans, not a line
+    // scanner, say where the real key is. serde's "did not match any variant of untagged enum"
+    // becomes what the key takes.
+    let edit = |s: String| {
+        s.replace(
+            "description = \"constant wind, LC0, DT1: equilibrium checks\"",
+            "description = \"\"\"\nconstant wind, LC0, DT1\n  seeds = 4\n\"\"\"",
+        )
+        .replace("\nseeds = 1\n", "\nseeds = \"many\"\n")
+    };
+    let t = refused("seeds-span", edit, &[]);
+    let file = edit(shipped("nrel5mw-steady"));
+    let line = file
+        .lines()
+        .position(|l| l == "seeds = \"many\"")
+        .map(|i| i + 1)
+        .unwrap();
+    assert!(
+        t.contains(&format!("study.toml:{line}:1: key `matrix.seeds`")),
+        "{t}"
+    );
+    assert!(
+        t.contains("a whole number, at least 1) or a list of seed numbers")
+            && !t.contains("untagged"),
+        "{t}"
+    );
+    assert!(
+        t.contains(&format!("{line} | seeds = \"many\"\n")) && t.contains("| ^^^^^\n"),
+        "{t}"
+    );
+}
+
+#[test]
+fn an_exported_scenario_runs_as_a_file_and_is_never_overwritten() {
+    let dir = temp_path("export");
+    let o = drivelanes(&[
+        "scenarios",
+        "--export",
+        "nrel5mw-steady",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let file = dir.join("nrel5mw-steady.toml");
+    // The embedded text itself, and the data file it reads beside it.
+    assert_eq!(
+        std::fs::read_to_string(&file).unwrap(),
+        shipped("nrel5mw-steady")
+    );
+    assert!(dir.join("data/Cp_Ct_Cq.NREL5MW.txt").exists());
+    let o = drivelanes(&["check", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = drivelanes(&[
+        "scenarios",
+        "--export",
+        "nrel5mw-steady",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("exists already"), "{}", text(&o));
+}
+
+#[test]
+fn help_gives_exit_codes_examples_and_a_line_for_every_option() {
+    let o = drivelanes(&["--help"]);
+    let t = text(&o);
+    // The codes this suite asserts elsewhere: 2 for bad input, 3 for cases not ok.
+    for want in [
+        "Examples:",
+        "Exit status:",
+        "  2  bad input",
+        "  3  the run finished",
+    ] {
+        assert!(t.contains(want), "no `{want}` in:\n{t}");
+    }
+    for cmd in [
+        &["run"][..],
+        &["check"],
+        &["report"],
+        &["slurm"],
+        &["aggregate"],
+        &["modal"],
+        &["inspect"],
+        &["scenarios"],
+        &["rate", "shaft"],
+        &["rate", "bearing"],
+        &["rate", "gear"],
+    ] {
+        let mut args = cmd.to_vec();
+        args.push("--help");
+        let help = text(&drivelanes(&args));
+        let options = help.split("Options:").nth(1).unwrap_or("");
+        for line in options.lines().filter(|l| l.trim_start().starts_with('-')) {
+            // `  -q, --quiet  No progress ...`: the flag, two spaces, then its description.
+            let described = line
+                .trim()
+                .split_once("  ")
+                .is_some_and(|(_, d)| !d.trim().is_empty());
+            assert!(described, "{cmd:?}: `{}` has no help text", line.trim());
+        }
+    }
 }

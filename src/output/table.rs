@@ -116,10 +116,9 @@ fn arrow_schema(table: &str, columns: &[(&str, Kind)]) -> arrow_schema::Schema {
             };
             let field = Field::new(c, dt, nullable);
             match super::tables::unit_of(table, c) {
-                Some((key, unit)) => field.with_metadata(HashMap::from([(
-                    key.to_string(),
-                    unit.to_string(),
-                )])),
+                Some((key, unit)) => {
+                    field.with_metadata(HashMap::from([(key.to_string(), unit.to_string())]))
+                }
                 None => field,
             }
         })
@@ -164,7 +163,10 @@ impl TableWriter {
             .set_compression(Compression::ZSTD(ZstdLevel::default()))
             .set_key_value_metadata(Some(kv))
             .build();
-        parquet::arrow::add_encoded_arrow_schema_to_metadata(&arrow_schema(name, columns), &mut props);
+        parquet::arrow::add_encoded_arrow_schema_to_metadata(
+            &arrow_schema(name, columns),
+            &mut props,
+        );
         let final_path = dir.join(format!("{name}.parquet"));
         let partial = dir.join(format!("{name}.parquet.partial"));
         let file = File::create(&partial).map_err(|e| Error::output(&partial, e))?;

@@ -105,9 +105,7 @@ impl LoadedStudy {
     /// Reads a data file named in the study, relative to the scenario's folder.
     pub fn read_data(&self, relative: &str, key: &str) -> Result<String> {
         let fail = |why: String| {
-            InputError::new(&self.label, why)
-                .key(key)
-                .line(locate::key_line(&self.text, key))
+            locate::at_key(InputError::new(&self.label, why).key(key), &self.text, key)
                 .help("paths are relative to the scenario file's folder")
         };
         match &self.origin {
@@ -136,10 +134,49 @@ impl LoadedStudy {
         {
             return InputError::new(format!("--set {k}={v}"), message).key(key);
         }
-        InputError::new(&self.label, message)
-            .key(key)
-            .line(locate::key_line(&self.text, key))
+        locate::at_key(
+            InputError::new(&self.label, message).key(key),
+            &self.text,
+            key,
+        )
     }
+}
+
+/// Writes embedded scenario `name` to `dir/NAME.toml`, with the data files it reads beside it
+/// (`dir/data/...`), so that the copy runs as it is and can be edited. Nothing is overwritten:
+/// a file already there is refused before anything is written. Returns the files written.
+pub fn export(name: &str, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
+    let Some((n, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
+        let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+        let mut err = InputError::new(name, "is no embedded scenario");
+        err = match nearest(name, names.iter().copied()) {
+            Some(n) => err.help(format!("did you mean `{n}`?")),
+            None => err.help(format!("embedded scenarios: {}", names.join(", "))),
+        };
+        return Err(err.into());
+    };
+    let mut files = vec![(dir.join(format!("{n}.toml")), *text)];
+    files.extend(
+        EMBEDDED_DATA
+            .iter()
+            .filter(|(p, _)| text.contains(p))
+            .map(|(p, t)| (dir.join(p), *t)),
+    );
+    if let Some((p, _)) = files.iter().find(|(p, _)| p.exists()) {
+        return Err(InputError::new(
+            p.display().to_string(),
+            "exists already; drivelanes does not overwrite it",
+        )
+        .help("give another folder with --out, or move the file")
+        .into());
+    }
+    for (p, t) in &files {
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| crate::error::Error::output(parent, e))?;
+        }
+        std::fs::write(p, t).map_err(|e| crate::error::Error::output(p, e))?;
+    }
+    Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 
 /// Resolves SCENARIO: an existing path, or the name of an embedded scenario.
@@ -180,8 +217,11 @@ pub fn load_text(
     overrides: &[(String, String)],
 ) -> Result<LoadedStudy> {
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| {
-        let line = e.span().map(|s| locate::line_of_offset(&text, s.start));
-        InputError::new(&label, format!("not valid TOML: {}", e.message().trim())).line(line)
+        let err = InputError::new(&label, format!("not valid TOML: {}", e.message().trim()));
+        match e.span() {
+            Some(span) => err.span(&text, span),
+            None => err,
+        }
     })?;
     let mut override_paths = Vec::new();
     for (key, value) in overrides {
@@ -199,12 +239,15 @@ pub fn load_text(
         let Some(partial) = base.variants.get(name) else {
             let key = "matrix.variants";
             let known: Vec<&str> = base.variants.keys().map(String::as_str).collect();
-            let mut err = InputError::new(
-                &label,
-                format!("variant `{name}` is not defined in [variants]"),
-            )
-            .key(key)
-            .line(locate::key_line(&text, key));
+            let mut err = locate::at_key(
+                InputError::new(
+                    &label,
+                    format!("variant `{name}` is not defined in [variants]"),
+                )
+                .key(key),
+                &text,
+                key,
+            );
             if let Some(n) = nearest(name, known.iter().copied()) {
                 err = err.help(format!("did you mean `{n}`?"));
             } else {
@@ -269,9 +312,11 @@ fn deserialize(
         let path = e.path().to_string();
         let inner = e.inner().to_string();
         let (key, help) = explain_serde(&path, &inner);
-        let mut err = InputError::new(label, first_sentence(&inner))
-            .key(&key)
-            .line(locate::key_line(text, &key));
+        let mut err = locate::at_key(
+            InputError::new(label, in_domain_words(&key, &first_sentence(&inner))).key(&key),
+            text,
+            &key,
+        );
         if let Some(v) = variant {
             err.message = format!("{} (in variant `{v}`)", err.message);
         }
@@ -281,12 +326,40 @@ fn deserialize(
         }) {
             err.source = format!("--set {given}");
             err.line = None;
+            err.excerpt = None;
         }
         if let Some(h) = help {
             err = err.help(h);
         }
         err.into()
     })
+}
+
+/// serde's message in the words of a study file: what the value is, what the key takes.
+fn in_domain_words(key: &str, msg: &str) -> String {
+    if msg.contains("did not match any variant of untagged enum Seeds") {
+        return "takes a number of seeds (a whole number, at least 1) or a list of seed numbers, \
+                e.g. 4 or [1, 2, 7]"
+            .into();
+    }
+    let Some(rest) = msg.strip_prefix("invalid type: ") else {
+        return msg.to_string();
+    };
+    let Some((found, expected)) = rest.split_once(", expected ") else {
+        return msg.to_string();
+    };
+    let wanted = match expected.trim() {
+        "u8" | "u16" | "u32" | "u64" | "usize" => "a whole number, 0 or more".to_string(),
+        "i8" | "i16" | "i32" | "i64" | "isize" => "a whole number".into(),
+        "f32" | "f64" => "a number".into(),
+        "a boolean" => "true or false".into(),
+        "a string" => "text in quotes".into(),
+        "a sequence" => "a list, [a, b, ...]".into(),
+        e if e.starts_with("struct ") || e == "a map" => "a table of keys".into(),
+        e => e.to_string(),
+    };
+    let what = key.rsplit('.').next().unwrap_or(key);
+    format!("`{what}` is {found}; it takes {wanted}")
 }
 
 fn first_sentence(msg: &str) -> String {

@@ -125,13 +125,12 @@ fn long_series(
         return Err(fail("columns `t_s` and `value` must hold numbers".into()));
     };
     // drivelanes' own series carry each row's unit; without the column it comes from the name.
-    let units = names
-        .iter()
-        .position(|n| n == "unit")
-        .and_then(|j| match std::mem::replace(&mut cols[j], ParquetColumn::Text(vec![])) {
+    let units = names.iter().position(|n| n == "unit").and_then(|j| {
+        match std::mem::replace(&mut cols[j], ParquetColumn::Text(vec![])) {
             ParquetColumn::Text(u) if u.len() == ids.len() => Some(u),
             _ => None,
-        });
+        }
+    });
     let cases: std::collections::BTreeSet<&str> = ids.iter().map(String::as_str).collect();
     let list = || {
         let mut l: Vec<&str> = cases.iter().copied().take(12).collect();

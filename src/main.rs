@@ -631,105 +631,22 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             submit,
             resubmit,
         } => {
-            if let Some(run) = resubmit {
-                let (job, n, todo) = drivelanes::slurm::incomplete_parts(&run)?;
-                if todo.is_empty() {
-                    eprintln!(
-                        "all {n} parts of {} are complete; submitting the aggregation only",
-                        run.display()
-                    );
-                } else {
-                    let list: Vec<String> = todo.iter().map(u32::to_string).collect();
-                    eprintln!(
-                        "resubmitting part(s) {} of {n} of {}",
-                        list.join(", "),
-                        run.display()
-                    );
-                }
-                let (array, aggregate) = if todo.is_empty() {
-                    let id = drivelanes::slurm::submit_aggregation(&job)?;
-                    (String::new(), id)
-                } else {
-                    drivelanes::slurm::submit(&job, Some(&todo))?
-                };
-                if !array.is_empty() {
-                    eprintln!(
-                        "submitted array job {array} and aggregation job {aggregate} (after it)"
-                    );
-                } else {
-                    eprintln!("submitted aggregation job {aggregate}");
-                }
-                return Ok(ExitCode::SUCCESS);
-            }
-            let (Some(scenario), Some(shards)) = (scenario, shards) else {
-                return Err(Error::Usage(
-                    "give a scenario and --shards, or --resubmit RUN".into(),
-                ));
-            };
-            if shards == 0 || cpus_per_task == 0 {
-                return Err(Error::Usage(
-                    "--shards and --cpus-per-task must be at least 1".into(),
-                ));
-            }
-            if !(progress_every >= 0.0 && progress_every < 1e9) {
-                return Err(Error::Usage(format!(
-                    "--progress-every is {progress_every}; give seconds, 0 or more"
-                )));
-            }
-            // Refuse a bad study now, not in every array task.
-            let prep = pipeline::prepare(Some(&scenario), &set, None, None)?;
-            let time = match time {
-                Some(t) => t,
-                None => {
-                    let r = pipeline::check(Some(&scenario), &set, Some(cpus_per_task as usize))?;
-                    let t = drivelanes::slurm::time_limit(r.expected_wall_s, shards);
-                    eprintln!(
-                        "--time {t}: this machine's estimate of the study on {cpus_per_task} CPU(s), {:.0} s, over {shards} shards, doubled, plus 10 minutes (give --time to set it)",
-                        r.expected_wall_s
-                    );
-                    t
-                }
-            };
-            let options = drivelanes::slurm::Sbatch {
+            drivelanes::slurm::command(drivelanes::slurm::SlurmCommand {
+                scenario,
+                shards,
+                out,
+                cpus_per_task,
                 time,
                 partition,
                 account,
                 mem,
                 qos,
-                extra: sbatch,
+                sbatch,
                 progress_every_s: progress_every,
-            };
-            let run = out.unwrap_or_else(|| {
-                PathBuf::from("results")
-                    .join(&prep.study.base.study.name)
-                    .join(format!(
-                        "sharded-{}-of-{shards}",
-                        &prep.study.hash[..12.min(prep.study.hash.len())]
-                    ))
-            });
-            let job = drivelanes::slurm::write_scripts(
-                &scenario,
-                &set,
-                shards,
-                &run,
-                cpus_per_task,
-                &options,
-            )?;
-            print!("{}", job.array_text);
-            eprintln!(
-                "wrote {} and {} ({} cases in {shards} parts)",
-                job.array_script.display(),
-                job.aggregate_script.display(),
-                prep.cases.len()
-            );
-            if submit {
-                let (array, aggregate) = drivelanes::slurm::submit(&job, None)?;
-                eprintln!("submitted array job {array} and aggregation job {aggregate} (after it)");
-                eprintln!(
-                    "watch: squeue -j {array},{aggregate}; results: {}",
-                    job.run_dir.display()
-                );
-            }
+                set,
+                submit,
+                resubmit,
+            })?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Aggregate { dirs, out } => {

@@ -300,6 +300,136 @@ pub fn incomplete_parts(run: &Path) -> Result<(SlurmJob, u32, Vec<u32>)> {
     Ok((job, shards, todo))
 }
 
+/// `drivelanes slurm` as the command line gives it.
+pub struct SlurmCommand {
+    pub scenario: Option<String>,
+    pub shards: Option<u32>,
+    pub out: Option<PathBuf>,
+    pub cpus_per_task: u32,
+    pub time: Option<String>,
+    pub partition: Option<String>,
+    pub account: Option<String>,
+    pub mem: Option<String>,
+    pub qos: Option<String>,
+    pub sbatch: Vec<String>,
+    pub progress_every_s: f64,
+    pub set: Vec<(String, String)>,
+    pub submit: bool,
+    pub resubmit: Option<PathBuf>,
+}
+
+/// Writes (and with `submit` submits) the scripts of a study, or resubmits a run's incomplete
+/// parts; what it did goes to stderr, the array script to stdout.
+pub fn command(c: SlurmCommand) -> Result<()> {
+    let SlurmCommand {
+        scenario,
+        shards,
+        out,
+        cpus_per_task,
+        time,
+        partition,
+        account,
+        mem,
+        qos,
+        sbatch,
+        progress_every_s,
+        set,
+        submit: submit_now,
+        resubmit,
+    } = c;
+    if let Some(run) = resubmit {
+        let (job, n, todo) = incomplete_parts(&run)?;
+        if todo.is_empty() {
+            eprintln!(
+                "all {n} parts of {} are complete; submitting the aggregation only",
+                run.display()
+            );
+        } else {
+            let list: Vec<String> = todo.iter().map(u32::to_string).collect();
+            eprintln!(
+                "resubmitting part(s) {} of {n} of {}",
+                list.join(", "),
+                run.display()
+            );
+        }
+        let (array, aggregate) = if todo.is_empty() {
+            let id = submit_aggregation(&job)?;
+            (String::new(), id)
+        } else {
+            submit(&job, Some(&todo))?
+        };
+        if !array.is_empty() {
+            eprintln!("submitted array job {array} and aggregation job {aggregate} (after it)");
+        } else {
+            eprintln!("submitted aggregation job {aggregate}");
+        }
+        return Ok(());
+    }
+    let (Some(scenario), Some(shards)) = (scenario, shards) else {
+        return Err(Error::Usage(
+            "give a scenario and --shards, or --resubmit RUN".into(),
+        ));
+    };
+    if shards == 0 || cpus_per_task == 0 {
+        return Err(Error::Usage(
+            "--shards and --cpus-per-task must be at least 1".into(),
+        ));
+    }
+    if !(progress_every_s >= 0.0 && progress_every_s < 1e9) {
+        return Err(Error::Usage(format!(
+            "--progress-every is {progress_every_s}; give seconds, 0 or more"
+        )));
+    }
+    // Refuse a bad study now, not in every array task.
+    let prep = crate::pipeline::prepare(Some(&scenario), &set, None, None)?;
+    let time = match time {
+        Some(t) => t,
+        None => {
+            let r = crate::pipeline::check(Some(&scenario), &set, Some(cpus_per_task as usize))?;
+            let t = time_limit(r.expected_wall_s, shards);
+            eprintln!(
+                "--time {t}: this machine's estimate of the study on {cpus_per_task} CPU(s), {:.0} s, over {shards} shards, doubled, plus 10 minutes (give --time to set it)",
+                r.expected_wall_s
+            );
+            t
+        }
+    };
+    let options = Sbatch {
+        time,
+        partition,
+        account,
+        mem,
+        qos,
+        extra: sbatch,
+        progress_every_s: progress_every_s,
+    };
+    let run = out.unwrap_or_else(|| {
+        PathBuf::from("results")
+            .join(&prep.study.base.study.name)
+            .join(format!(
+                "sharded-{}-of-{shards}",
+                &prep.study.hash[..12.min(prep.study.hash.len())]
+            ))
+    });
+    let job = write_scripts(&scenario, &set, shards, &run, cpus_per_task, &options)?;
+    print!("{}", job.array_text);
+    eprintln!(
+        "wrote {} and {} ({} cases in {shards} parts)",
+        job.array_script.display(),
+        job.aggregate_script.display(),
+        prep.cases.len()
+    );
+    if submit_now {
+        let (array, aggregate) = submit(&job, None)?;
+        eprintln!("submitted array job {array} and aggregation job {aggregate} (after it)");
+        eprintln!(
+            "watch: squeue -j {array},{aggregate}; results: {}",
+            job.run_dir.display()
+        );
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -148,14 +148,21 @@ pub fn write_openfast_out(
     channels: &[(&str, &str, &[f64])],
 ) -> Result<()> {
     validate(path, description, time_s, channels)?;
-    let bad = |m: String| Error::output(path, m);
+    complete_or_nothing(path, |partial| {
+        write_out_body(partial, description, time_s, channels)
+    })
+}
+
+/// Writes `path` through `write` into `path.partial`, renamed to `path` once complete; on
+/// failure the partial file is removed, so that no torn file looks like a result.
+fn complete_or_nothing(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let Some(file_name) = path.file_name() else {
-        return Err(bad("the path has no file name".into()));
+        return Err(Error::output(path, "the path has no file name"));
     };
     let mut partial_name = file_name.to_os_string();
     partial_name.push(".partial");
     let partial = path.with_file_name(partial_name);
-    let written = write_out_body(&partial, description, time_s, channels)
+    let written = write(&partial)
         .and_then(|()| std::fs::rename(&partial, path).map_err(|e| Error::output(path, e)));
     if written.is_err() {
         let _ = std::fs::remove_file(&partial);
@@ -360,25 +367,12 @@ pub fn write_openfast_outb(
             b.extend((packed.round() as i16).to_le_bytes());
         }
     }
-    let Some(file_name) = path.file_name() else {
-        return Err(bad("the path has no file name".into()));
-    };
-    let mut partial_name = file_name.to_os_string();
-    partial_name.push(".partial");
-    let partial = path.with_file_name(partial_name);
-    let written = write_synced(&partial, &b)
-        .and_then(|()| std::fs::rename(&partial, path).map_err(|e| Error::output(path, e)));
-    if written.is_err() {
-        let _ = std::fs::remove_file(&partial);
-    }
-    written
-}
-
-fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e: std::io::Error| Error::output(path, e);
-    let mut f = File::create(path).map_err(io)?;
-    f.write_all(bytes).map_err(io)?;
-    f.sync_all().map_err(io)
+    complete_or_nothing(path, |partial| {
+        let io = |e: std::io::Error| Error::output(partial, e);
+        let mut f = File::create(partial).map_err(io)?;
+        f.write_all(&b).map_err(io)?;
+        f.sync_all().map_err(io)
+    })
 }
 
 #[cfg(test)]

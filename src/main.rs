@@ -886,16 +886,30 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
                 "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
             );
+            // Without the baseline's cases (filtered out by --cases) there is no change to show.
+            let pct = |x: f64, decimals: usize| {
+                if x.is_finite() {
+                    format!("{x:.decimals$}%")
+                } else {
+                    "-".into()
+                }
+            };
             for r in &s.rows {
                 println!(
-                    "{:<8} {:<8} {:>5} {:>14.1} {:>9.3}% {:>12.2} {:>9.2}%",
+                    "{:<8} {:<8} {:>5} {:>14.1} {:>10} {:>12.2} {:>10}",
                     r.variant,
                     r.design,
                     r.cases,
                     r.mean_n,
-                    r.mean_change_pct,
+                    pct(r.mean_change_pct, 3),
                     r.std_n,
-                    r.std_change_pct
+                    pct(r.std_change_pct, 2)
+                );
+            }
+            if s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
+                println!(
+                    "(-: the run has no {} case of that variant to compare with)",
+                    s.baseline
                 );
             }
             print_verdict(&s);

@@ -482,3 +482,27 @@ fn a_run_off_a_terminal_logs_progress_lines() {
         );
     }
 }
+
+#[test]
+fn the_summary_says_when_the_baseline_is_not_in_the_run() {
+    // Only LC1 of the ripple study: no LC0 case to compare with, so no change is shown (it was
+    // printed as NaN%).
+    let out = temp_path("no-baseline");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-ripple",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--cases",
+        "design=LC1,variant=DT1,wind_speed_mps=16,seed=1",
+        "--set",
+        "study.duration_s=1.5",
+        "--set",
+        "study.transient_s=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(!t.contains("NaN"), "{t}");
+    assert!(t.contains("-: the run has no LC0 case"), "{t}");
+}

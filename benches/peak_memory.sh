@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Peak memory against study size: the default study cut to 0.2 s cases (0.1 s of record), once
 # with 1,008 cases (56 seeds) and once with 10,008 (556 seeds), on the CPU backend. Each run
-# records its peak resident memory (Linux VmHWM) in manifest.json as peak_memory_bytes; a run
+# records its peak resident memory (Linux VmHWM) in _manifest.json as peak_memory_bytes; a run
 # that streams its results holds the same memory whatever its number of cases.
 #
 #   bash benches/peak_memory.sh            # builds the release binary first
@@ -19,7 +19,7 @@ for seeds in 56 556; do
         --set study.duration_s=0.2 --set study.transient_s=0.1 --set "matrix.seeds=$seeds" \
         > /dev/null
 done
-python3 - "$out/s56/manifest.json" "$out/s556/manifest.json" "$threads" <<'PY'
+python3 - "$out/s56/_manifest.json" "$out/s556/_manifest.json" "$threads" <<'PY'
 import json, platform, sys
 runs = [json.load(open(p)) for p in sys.argv[1:3]]
 for m in runs:

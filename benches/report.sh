@@ -16,7 +16,7 @@ trap 'rm -rf "$out"' EXIT
     --set study.duration_s=12 --set matrix.seeds=12 --series seed=1 > /dev/null
 ./target/release/drivelanes modal nrel5mw-ripple --set study.duration_s=12 --set matrix.seeds=12 \
     --out "$out/run/modal" > /dev/null
-cases=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['cases']['total'])" "$out/run/manifest.json")
+cases=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['cases']['total'])" "$out/run/_manifest.json")
 for i in 1 2 3; do
     start=$(date +%s.%N)
     ./target/release/drivelanes report "$out/run" > /dev/null
@@ -25,4 +25,4 @@ for i in 1 2 3; do
     python3 -c "import sys; print(f'{int(sys.argv[1])} cases: report {float(sys.argv[3]) - float(sys.argv[2]):.2f} s, {int(sys.argv[4]) / 1e6:.2f} MB')" \
         "$cases" "$start" "$end" "$size"
 done
-echo "series.parquet: $(stat -c %s "$out/run/series.parquet") bytes; $(nproc) cores, $(uname -m)"
+echo "series table: $(stat -c %s "$out/run/series/data.parquet") bytes; $(nproc) cores, $(uname -m)"

@@ -1,9 +1,10 @@
 //! `drivelanes aggregate`: the lifetime tables recomputed from written results, one folder or
-//! several (the shards of one study), from `cases.parquet` and `damage.parquet` alone.
+//! several (the shards of one study), from their cases and damage tables alone.
 
 use crate::error::{Error, Result};
 use crate::fatigue::assess::DamageRow;
 use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeSettings, LifetimeTables};
+use crate::output::layout::{self, RunFolder};
 use crate::output::manifest;
 use crate::output::read::{number, read_table, text};
 use crate::output::tables;
@@ -17,46 +18,53 @@ pub struct Aggregated {
     pub baseline: String,
 }
 
+impl Aggregated {
+    /// What `drivelanes aggregate --json` prints: where the tables went, their size, and the
+    /// verdict over every part.
+    pub fn to_json(&self, folders: usize) -> serde_json::Value {
+        serde_json::json!({
+            "out": self.out,
+            "lifetime_rows": self.lifetime.rows.len(),
+            "cases": self.cases,
+            "folders": folders,
+            "baseline": self.baseline,
+            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime.rows, &self.baseline),
+        })
+    }
+}
+
 fn mode_name(m: &str) -> Option<&'static str> {
     ["gear_root", "gear_flank", "bearing", "shaft_del"]
         .into_iter()
         .find(|k| *k == m)
 }
 
-/// A sharded run's parts, `RUN/part=I`, checked complete: every part of the manifests' count
-/// present, finished, and of one count. None when `run` has no parts.
-pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<PathBuf>>> {
-    let Ok(entries) = std::fs::read_dir(run) else {
-        return Ok(None);
-    };
-    let mut parts: Vec<(u32, PathBuf)> = entries
-        .filter_map(|e| e.ok())
-        .filter_map(|e| {
-            let name = e.file_name().to_string_lossy().to_string();
-            name.strip_prefix("part=")
-                .and_then(|i| i.parse::<u32>().ok())
-                .map(|i| (i, e.path()))
-        })
+/// A sharded run's parts (their manifests in `RUN/_part=I/`), checked complete: every part of
+/// the manifests' count present, finished, and of one count. None when `run` has no parts.
+pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<RunFolder>>> {
+    let parts: Vec<(u32, RunFolder)> = layout::parts(run)
+        .into_iter()
+        .map(|i| (i, RunFolder::part(run, i)))
         .collect();
     if parts.is_empty() {
         return Ok(None);
     }
-    parts.sort();
     let mut count = None;
     let mut unfinished = vec![];
     for (i, p) in &parts {
-        let m = manifest::read(p)
+        let path = p.state_dir().join(manifest::FILE);
+        let m = manifest::read(&p.state_dir())
             .map_err(|e| Error::Usage(format!("aggregate: {e}")))?
             .ok_or_else(|| {
                 Error::Usage(format!(
-                    "aggregate: part {i} has no manifest ({}): it did not finish; rerun it",
-                    p.join("manifest.json").display()
+                    "aggregate: part {i} has no manifest ({}): it did not start its run; rerun it",
+                    path.display()
                 ))
             })?;
         let n = m.shard.map(|s| s.count).ok_or_else(|| {
             Error::Usage(format!(
                 "aggregate: {} is not a shard's manifest",
-                p.join("manifest.json").display()
+                path.display()
             ))
         })?;
         match count {
@@ -104,23 +112,21 @@ pub struct FolderDamage {
     pub metadata: std::collections::BTreeMap<String, String>,
 }
 
-/// Reads `cases.parquet` and `damage.parquet` of one folder (a run, a part or a batch).
-pub fn read_case_damage(dir: &Path) -> Result<FolderDamage> {
-    let cases_path = dir.join("cases.parquet");
-    let damage_path = dir.join("damage.parquet");
-    let cases = read_table(&cases_path)?;
-    let dmg = read_table(&damage_path)?;
+/// Reads the cases and damage tables of one run, part or batch from their files.
+pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderDamage> {
+    let cases = read_table(cases_path)?;
+    let dmg = read_table(damage_path)?;
     let mut by_case: HashMap<String, Vec<DamageRow>> = HashMap::new();
     for (i, r) in dmg.rows.iter().enumerate() {
-        let id = text(r, "case_id", &damage_path, i)?;
-        let mode = text(r, "mode", &damage_path, i)?;
+        let id = text(r, "case_id", damage_path, i)?;
+        let mode = text(r, "mode", damage_path, i)?;
         let need = |k: &str| -> Result<f64> {
-            number(r, k, &damage_path, i)?.ok_or_else(|| {
+            number(r, k, damage_path, i)?.ok_or_else(|| {
                 Error::Usage(format!("{} row {i}: `{k}` is null", damage_path.display()))
             })
         };
         by_case.entry(id).or_default().push(DamageRow {
-            component: text(r, "component", &damage_path, i)?,
+            component: text(r, "component", damage_path, i)?,
             mode: mode_name(&mode).ok_or_else(|| {
                 Error::Usage(format!(
                     "{} row {i}: unknown mode `{mode}`",
@@ -129,24 +135,24 @@ pub fn read_case_damage(dir: &Path) -> Result<FolderDamage> {
             })?,
             exponent: need("exponent")?,
             equivalent_load: need("equivalent_load")?,
-            unit: text(r, "unit", &damage_path, i)?,
+            unit: text(r, "unit", damage_path, i)?,
             cycles: need("cycles")?,
-            damage: number(r, "damage", &damage_path, i)?,
-            equivalent_cycles: number(r, "equivalent_cycles", &damage_path, i)?,
-            damage_beyond_curve: number(r, "damage_beyond_curve", &damage_path, i)?,
+            damage: number(r, "damage", damage_path, i)?,
+            equivalent_cycles: number(r, "equivalent_cycles", damage_path, i)?,
+            damage_beyond_curve: number(r, "damage_beyond_curve", damage_path, i)?,
         });
     }
     let mut out = Vec::with_capacity(cases.rows.len());
     for (i, r) in cases.rows.iter().enumerate() {
-        let id = text(r, "case_id", &cases_path, i)?;
+        let id = text(r, "case_id", cases_path, i)?;
         let weight = CaseWeight {
             case_id: id.clone(),
-            design: text(r, "design", &cases_path, i)?,
-            variant: text(r, "variant", &cases_path, i)?,
-            wind_speed_mps: number(r, "wind_speed_mps", &cases_path, i)?.unwrap_or(0.0),
-            seed: number(r, "seed", &cases_path, i)?.unwrap_or(0.0) as u64,
-            probability: number(r, "wind_bin_probability", &cases_path, i)?,
-            fault: text(r, "fault", &cases_path, i)?,
+            design: text(r, "design", cases_path, i)?,
+            variant: text(r, "variant", cases_path, i)?,
+            wind_speed_mps: number(r, "wind_speed_mps", cases_path, i)?.unwrap_or(0.0),
+            seed: number(r, "seed", cases_path, i)?.unwrap_or(0.0) as u64,
+            probability: number(r, "wind_bin_probability", cases_path, i)?,
+            fault: text(r, "fault", cases_path, i)?,
         };
         let rows = by_case.remove(&id);
         out.push((weight, rows));
@@ -158,8 +164,8 @@ pub fn read_case_damage(dir: &Path) -> Result<FolderDamage> {
 }
 
 /// Reads every folder (a sharded run's folder stands for its parts), checks that they come from
-/// one study, and writes lifetime.parquet to `out` (default: the first folder, or the run folder
-/// of the parts).
+/// one study, and writes the lifetime tables to run folder `out` (default: the first folder, or
+/// the run folder of the parts).
 pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     if dirs.is_empty() {
         return Err(Error::Usage(
@@ -174,27 +180,28 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
                 default_out.get_or_insert_with(|| d.clone());
                 expanded.extend(parts);
             }
-            None => expanded.push(d.clone()),
+            None => expanded.push(RunFolder::whole(d)),
         }
     }
     let dirs = &expanded[..];
     let mut all: Vec<(CaseWeight, Option<Vec<DamageRow>>)> = vec![];
-    let mut where_from: HashMap<String, PathBuf> = HashMap::new();
+    let mut where_from: HashMap<String, String> = HashMap::new();
     let mut first: Option<(String, String, LifetimeSettings, String, PathBuf)> = None;
     let mut meta = vec![];
-    for dir in dirs {
-        let cases_path = dir.join("cases.parquet");
-        let damage_path = dir.join("damage.parquet");
+    for run in dirs {
+        let cases_path = run.table("cases");
+        let damage_path = run.table("damage");
         for p in [&cases_path, &damage_path] {
             if !p.exists() {
                 return Err(Error::Usage(format!(
                     "aggregate: {} is missing: {} is not a complete result folder",
                     p.display(),
-                    dir.display()
+                    run.describe()
                 )));
             }
         }
-        let folder = read_case_damage(dir)?;
+        let folder = read_case_damage(&cases_path, &damage_path)?;
+        let dir = run.describe();
         let dmg_meta = &folder.metadata;
         let hash = dmg_meta
             .get("drivelanes.scenario_sha256")
@@ -224,12 +231,11 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
                     .iter()
                     .map(|(k, v)| (k.clone(), v.clone()))
                     .collect();
-                first = Some((hash, study, settings, baseline, dir.clone()));
+                first = Some((hash, study, settings, baseline, run.root().to_path_buf()));
             }
             Some((h, s, _, _, d)) if *h != hash => {
                 return Err(Error::Usage(format!(
-                    "aggregate: {} (study `{study}`, scenario sha256 {}) and {} (study `{s}`, sha256 {}) come from different studies; aggregate the folders of one study",
-                    dir.display(),
+                    "aggregate: {dir} (study `{study}`, scenario sha256 {}) and {} (study `{s}`, sha256 {}) come from different studies; aggregate the folders of one study",
                     &hash[..hash.len().min(12)],
                     d.display(),
                     &h[..h.len().min(12)]
@@ -240,10 +246,8 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         for (weight, rows) in folder.cases {
             if let Some(other) = where_from.insert(weight.case_id.clone(), dir.clone()) {
                 return Err(Error::Usage(format!(
-                    "aggregate: case {} is in both {} and {}; give each part of the study once",
+                    "aggregate: case {} is in both {other} and {dir}; give each part of the study once",
                     weight.case_id,
-                    other.display(),
-                    dir.display()
                 )));
             }
             all.push((weight, rows));
@@ -260,7 +264,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         .or(default_out)
         .unwrap_or(first_dir);
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
-    tables::write_lifetime(&out, &tables, &meta)?;
+    tables::write_lifetime(&RunFolder::whole(&out), &tables, &meta)?;
     Ok(Aggregated {
         out,
         cases: all.len(),

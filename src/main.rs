@@ -18,14 +18,14 @@ use std::process::ExitCode;
   drivelanes run study.toml --set matrix.seeds=8   a study file with one key changed
   drivelanes run --resume results/nrel5mw-ripple/2026-12-13T09-20-01Z
   drivelanes report results/nrel5mw-ripple/2026-12-13T09-20-01Z
-  drivelanes rate shaft --series series.parquet --case LC0-DT1-ws8-s1 --channel hss_torque_nm -m 4
+  drivelanes rate shaft --series RUN/series --case LC0-DT1-ws8-s1 --channel hss_torque_nm -m 4
 
 Exit status:
   0  done
   1  a run, device or file write failed (results already written are kept)
   2  bad input: the study, a flag or a file, with where and what is allowed; nothing written
   3  the run finished, but some cases failed, diverged or left their [guards] bounds
-     (cases.parquet says which)"
+     (the cases table, RUN/cases, says which)"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -86,9 +86,9 @@ enum Command {
         /// most every SECONDS: cases done, lane-steps/s and the time left. 0: at every update.
         #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
         progress_every: f64,
-        /// Run part I of N (1 <= I <= N) of the case matrix into `part=I/` of the run folder
-        /// (--out, or results/<study>/sharded-<hash>-of-N/); `drivelanes aggregate RUN` then
-        /// weights the parts together.
+        /// Run part I of N (1 <= I <= N) of the case matrix into the run folder (--out, or
+        /// results/<study>/sharded-<hash>-of-N/), as `part=I/` in each table's folder;
+        /// `drivelanes aggregate RUN` then weights the parts together.
         #[arg(long, value_name = "I/N", value_parser = parse_shard)]
         shard: Option<(u32, u32)>,
         /// Resume the run in folder RUN (in place of --out): keep every batch it wrote
@@ -110,6 +110,9 @@ enum Command {
         /// --set matrix.max_seeds=N).
         #[arg(long, value_name = "N", requires = "target_ci")]
         max_seeds: Option<u32>,
+        /// Print the closing summary as JSON on stdout (counts, rate, HSS table, verdict).
+        #[arg(long)]
+        json: bool,
     },
     /// Write one self-contained HTML page of a run folder (or a sharded run after `aggregate`):
     /// study summary, lifetime damage chart and table, load-duration distributions, time traces
@@ -134,6 +137,9 @@ enum Command {
         /// Worker threads for the timed probe (default: every core).
         #[arg(long)]
         threads: Option<usize>,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// List the scenarios embedded in the binary.
     Scenarios {
@@ -144,6 +150,9 @@ enum Command {
         /// The folder --export writes into (default: the current folder).
         #[arg(long, requires = "export")]
         out: Option<PathBuf>,
+        /// List as JSON: [{"name", "summary"}].
+        #[arg(long, conflicts_with = "export")]
+        json: bool,
     },
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
@@ -200,13 +209,17 @@ enum Command {
         #[arg(long, value_name = "RUN", conflicts_with_all = ["scenario", "shards", "out", "set", "submit"])]
         resubmit: Option<PathBuf>,
     },
-    /// Recompute lifetime.parquet from one or several result folders of one study (its shards).
+    /// Recompute the lifetime tables from one or several result folders of one study (its shards).
     Aggregate {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
-        /// Where lifetime.parquet goes (default: the first folder).
+        /// The run folder the lifetime tables go to, as lifetime/ and lifetime_seeds/ (default: the
+        /// first folder).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Print the result and the verdict as JSON.
+        #[arg(long)]
+        json: bool,
     },
     /// Rate data from elsewhere with drivelanes' fatigue code.
     Rate {
@@ -221,7 +234,7 @@ enum Command {
         /// Only this variant (default: every variant of the study).
         #[arg(long)]
         variant: Option<String>,
-        /// Output folder for modes.parquet, mode_shapes.parquet and campbell.parquet
+        /// Output folder for the modes, mode_shapes and campbell tables (one dataset folder each)
         /// (default: results/<study>/modal-<UTC timestamp>/).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -239,7 +252,7 @@ enum Command {
     /// other extensions by their content).
     Inspect {
         file: PathBuf,
-        /// In a run's series.parquet: the case id, where it holds several.
+        /// In a run's series table (RUN/series): the case id, where it holds several.
         #[arg(long)]
         case: Option<String>,
         /// As JSON: {"samples", "dt_s", "channels": [{"name", "unit", "first", "last", "mean"}]}.
@@ -267,13 +280,13 @@ enum RateWhat {
     /// ISO 281: equivalent load, L10 and Miner damage of a load-revolution distribution.
     Bearing {
         /// CSV or Parquet with columns `load` and `revolutions`, or `load`, `time_s`, `speed_rpm`;
-        /// or a run's ldd.parquet (with --component and --case).
+        /// or a run's ldd table, RUN/ldd (with --component and --case).
         #[arg(long)]
         ldd: PathBuf,
-        /// In a run's ldd.parquet: the component (e.g. hs_a), where it holds several.
+        /// In a run's ldd table: the component (e.g. hs_a), where it holds several.
         #[arg(long)]
         component: Option<String>,
-        /// In a run's ldd.parquet: the case id, where it holds several.
+        /// In a run's ldd table: the case id, where it holds several.
         #[arg(long)]
         case: Option<String>,
         /// Basic dynamic load rating C, in the unit of the loads (N).
@@ -289,14 +302,14 @@ enum RateWhat {
     /// ISO 6336 root and flank rating of a gear's torque LDD (stresses per bin, Miner, T_eq).
     Gear {
         /// CSV or Parquet: `load` (torque on the gear, N m) and `revolutions`, or `load`,
-        /// `time_s` and `speed_rpm`; or a run's ldd.parquet, whose torque LDDs (`hss`, the
+        /// `time_s` and `speed_rpm`; or a run's ldd table (RUN/ldd), whose torque LDDs (`hss`, the
         /// stage shafts) are torque against revolutions (with --component and --case).
         #[arg(long)]
         ldd: PathBuf,
-        /// In a run's ldd.parquet: the component (e.g. hss), where it holds several.
+        /// In a run's ldd table: the component (e.g. hss), where it holds several.
         #[arg(long)]
         component: Option<String>,
-        /// In a run's ldd.parquet: the case id, where it holds several.
+        /// In a run's ldd table: the case id, where it holds several.
         #[arg(long)]
         case: Option<String>,
         /// The gear: teeth, mating_teeth, module, angles, face width, contacts per revolution,
@@ -314,10 +327,10 @@ enum RateWhat {
     Shaft {
         /// A series file as `inspect` reads it: CSV or Parquet with one time column (time, t,
         /// time_s, t_s, `Time [s]`, `Time (s)`), OpenFAST .out or .outb, or a run's
-        /// series.parquet (with --case); the time column sets the duration.
+        /// series table, RUN/series (with --case); the time column sets the duration.
         #[arg(long)]
         series: PathBuf,
-        /// In a run's series.parquet: the case id, where it holds several.
+        /// In a run's series table (RUN/series): the case id, where it holds several.
         #[arg(long)]
         case: Option<String>,
         /// The channel to count (a column name without its unit; any case).
@@ -370,90 +383,79 @@ fn print_rating(r: &drivelanes::rate::Rating, json: bool) {
     }
 }
 
-/// A change in percent to two decimals, or to two significant digits below 0.01 %, where the
-/// changes a precision cannot resolve live.
-fn percent(x: f64) -> String {
-    if x == 0.0 || x.abs() >= 0.01 {
-        format!("{x:+.2}")
-    } else {
-        format!("{x:+.1e}")
-    }
-}
-
-/// The verdict: per variant and design against the baseline, the paired change of the
-/// lifetime equivalent load of each component group (the HSS pinion, the gear roots and flanks
-/// and the bearings by their largest change, every shaft), with its 95 % interval and whether
-/// the run's precision resolves it. lifetime.parquet holds every component.
-fn print_verdict(s: &pipeline::RunSummary) {
-    let rows = &s.lifetime.rows;
-    let lines = drivelanes::fatigue::verdict::headline(rows, &s.baseline);
-    if lines.is_empty() {
-        return;
-    }
-    let seeds = lines.iter().map(|h| h.row.seeds).min().unwrap_or(0);
+/// The closing summary of `drivelanes run`: where, how many, how fast, the HSS mesh force per
+/// variant and design, and the verdict.
+fn print_run_summary(s: &pipeline::RunSummary) {
+    println!("results in {}", s.out.describe());
+    println!(
+        "cases: {} ok, {} diverged, {} nonphysical, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",
+        s.counts.ok,
+        s.counts.diverged,
+        s.counts.nonphysical,
+        s.counts.failed,
+        s.counts.total,
+        s.wall_s,
+        s.lane_steps as f64 / s.wall_s.max(1e-9)
+    );
     println!();
     println!(
-        "Verdict: lifetime equivalent load against {}, paired over {seeds} seed(s), 95 % interval{}:",
-        s.baseline,
-        if seeds < drivelanes::fatigue::verdict::MIN_SEEDS_FOR_INTERVAL {
-            " (none: 3 seeds needed)"
-        } else {
-            ""
-        }
+        "HSS mesh force (hss_mesh_force_n), mean over cases, change against {}:",
+        s.baseline
     );
     println!(
-        "{:<7} {:<7} {:<17} {:<12} {:>10} {:>8} {:>18} {:>8} {:>10}",
-        "variant",
-        "design",
-        "group",
-        "component",
-        "eq. load",
-        "change",
-        "95 % interval",
-        "distinct",
-        "resolved"
+        "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
+        "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
     );
-    for h in lines {
-        let r = h.row;
-        let c = r.load_change.expect("headline rows have a change");
-        let interval = c
-            .interval_pct
-            .map(|(lo, hi)| format!("[{}, {}]", percent(lo), percent(hi)))
-            .unwrap_or_else(|| "-".into());
-        let distinct = match c.distinguishable() {
-            Some(true) => "yes",
-            Some(false) => "no",
-            None => "-",
-        };
-        let resolved = match (r.precision_noise_pct, r.load_change_resolved()) {
-            (None, _) => "f64",
-            (Some(_), Some(true)) => "yes",
-            _ => "not in f32",
-        };
+    // Without the baseline's cases (filtered out by --cases) there is no change to show.
+    let pct = |x: f64, decimals: usize| {
+        if x.is_finite() {
+            format!("{x:.decimals$}%")
+        } else {
+            "-".into()
+        }
+    };
+    for r in &s.rows {
         println!(
-            "{:<7} {:<7} {:<17} {:<12} {:>10.4e} {:>8} {:>18} {:>8} {:>10}",
+            "{:<8} {:<8} {:>5} {:>14.1} {:>10} {:>12.2} {:>10}",
             r.variant,
             r.design,
-            h.group,
-            r.component,
-            r.equivalent_load,
-            format!("{}%", percent(c.change_pct)),
-            interval,
-            distinct,
-            resolved
+            r.cases,
+            r.mean_n,
+            pct(r.mean_change_pct, 3),
+            r.std_n,
+            pct(r.std_change_pct, 2)
         );
     }
-    let withheld = rows
-        .iter()
-        .filter(|r| r.damage.is_some() && r.design != s.baseline && r.damage_change.is_none())
-        .count();
-    println!(
-        "eq. load: T_eq over tooth cycles (gears, N m), P_eq over revolutions (bearings, N; ISO 281 basic L10, load shares estimated), DEL over N_eq = record x f_eq (shafts, N m)."
+    if s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
+        println!(
+            "(-: the run has no {} case of that variant to compare with)",
+            s.baseline
+        );
+    }
+    print!(
+        "{}",
+        drivelanes::fatigue::verdict::verdict_text(&s.lifetime.rows, &s.baseline)
     );
-    println!(
-        "Damage changes: in lifetime.parquet where 99 % of the damage is within the S-N curve's validated range; {withheld} withheld there with the reason in `note`."
-    );
-    println!("Per-seed values: lifetime_seeds.parquet; every component: lifetime.parquet.");
+}
+
+/// The modal analysis into RUN/modal/ (cheap next to the run; the report draws its Campbell
+/// diagram from it), then RUN/report.html.
+fn write_report(
+    opts: &RunOptions,
+    s: &pipeline::RunSummary,
+) -> drivelanes::Result<drivelanes::report::Report> {
+    let scenario = opts
+        .scenario
+        .as_deref()
+        .unwrap_or(scenario::DEFAULT_SCENARIO);
+    drivelanes::modal::modal(
+        scenario,
+        &opts.overrides,
+        None,
+        Some(&s.out.root().join("modal")),
+        5.0,
+    )?;
+    drivelanes::report::report(s.out.root(), None)
 }
 
 /// Every batch builds its tables in large, short-lived blocks. glibc raises its mmap threshold
@@ -602,6 +604,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
         Command::Scenarios {
             export: Some(name),
             out,
+            ..
         } => {
             let dir = out.unwrap_or_else(|| PathBuf::from("."));
             for p in scenario::export(&name, &dir)? {
@@ -609,7 +612,19 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Scenarios { export: None, .. } => {
+        Command::Scenarios {
+            export: None, json, ..
+        } => {
+            if json {
+                let list: Vec<serde_json::Value> = scenario::EMBEDDED
+                    .iter()
+                    .map(|(name, text)| {
+                        serde_json::json!({"name": name, "summary": scenario::summary(text)})
+                    })
+                    .collect();
+                println!("{}", serde_json::Value::Array(list));
+                return Ok(ExitCode::SUCCESS);
+            }
             for (name, text) in scenario::EMBEDDED {
                 println!("{name:<18} {}", scenario::summary(text));
             }
@@ -649,15 +664,23 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             })?;
             Ok(ExitCode::SUCCESS)
         }
-        Command::Aggregate { dirs, out } => {
+        Command::Aggregate { dirs, out, json } => {
             let a = drivelanes::aggregate::aggregate(&dirs, out.as_deref())?;
+            if json {
+                println!("{}", a.to_json(dirs.len()));
+                return Ok(ExitCode::SUCCESS);
+            }
             println!(
-                "lifetime.parquet in {}: {} rows from {} cases of {} folder(s), baseline {}",
+                "lifetime tables in {}: {} rows from {} cases of {} folder(s), baseline {}",
                 a.out.display(),
                 a.lifetime.rows.len(),
                 a.cases,
                 dirs.len(),
                 a.baseline
+            );
+            print!(
+                "{}",
+                drivelanes::fatigue::verdict::verdict_text(&a.lifetime.rows, &a.baseline)
             );
             Ok(ExitCode::SUCCESS)
         }
@@ -681,7 +704,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 return Ok(ExitCode::SUCCESS);
             }
             println!(
-                "modes.parquet, mode_shapes.parquet and campbell.parquet in {}",
+                "tables modes/, mode_shapes/ and campbell/ in {}",
                 r.out.display()
             );
             for v in &r.variants {
@@ -749,8 +772,13 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             scenario,
             set,
             threads,
+            json,
         } => {
             let r = pipeline::check(Some(&scenario), &set, threads)?;
+            if json {
+                println!("{}", r.to_json(&scenario));
+                return Ok(ExitCode::SUCCESS);
+            }
             println!("scenario        {scenario}: valid");
             println!("cases           {}", r.cases);
             println!(
@@ -815,6 +843,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             report,
             target_ci,
             max_seeds,
+            json,
         } => {
             if threads == Some(0) {
                 return Err(Error::Usage("--threads must be at least 1".into()));
@@ -858,85 +887,34 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 shard,
             };
             let s = pipeline::run(&opts)?;
-            if s.already_complete {
-                println!(
-                    "{} is already complete; nothing to resume (pass --out {} --overwrite to run it again)",
-                    s.out_dir.display(),
-                    opts.out.as_deref().unwrap_or(&s.out_dir).display()
-                );
-                return Ok(ExitCode::SUCCESS);
-            }
-            println!("results in {}", s.out_dir.display());
-            println!(
-                "cases: {} ok, {} diverged, {} nonphysical, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",
-                s.counts.ok,
-                s.counts.diverged,
-                s.counts.nonphysical,
-                s.counts.failed,
-                s.counts.total,
-                s.wall_s,
-                s.lane_steps as f64 / s.wall_s.max(1e-9)
-            );
-            println!();
-            println!(
-                "HSS mesh force (hss_mesh_force_n), mean over cases, change against {}:",
-                s.baseline
-            );
-            println!(
-                "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
-                "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
-            );
-            // Without the baseline's cases (filtered out by --cases) there is no change to show.
-            let pct = |x: f64, decimals: usize| {
-                if x.is_finite() {
-                    format!("{x:.decimals$}%")
-                } else {
-                    "-".into()
-                }
-            };
-            for r in &s.rows {
-                println!(
-                    "{:<8} {:<8} {:>5} {:>14.1} {:>10} {:>12.2} {:>10}",
-                    r.variant,
-                    r.design,
-                    r.cases,
-                    r.mean_n,
-                    pct(r.mean_change_pct, 3),
-                    r.std_n,
-                    pct(r.std_change_pct, 2)
-                );
-            }
-            if s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
-                println!(
-                    "(-: the run has no {} case of that variant to compare with)",
-                    s.baseline
-                );
-            }
-            print_verdict(&s);
             let not_ok = s.counts.not_ok();
+            if json {
+                let mut v = s.to_json();
+                if report && !s.already_complete {
+                    v["report"] = serde_json::json!(write_report(&opts, &s)?.path);
+                }
+                println!("{v}");
+            } else {
+                if s.already_complete {
+                    println!(
+                        "{} is already complete; nothing to resume (pass --out {} --overwrite to run it again)",
+                        s.out.describe(),
+                        opts.out.as_deref().unwrap_or(s.out.root()).display()
+                    );
+                    return Ok(ExitCode::SUCCESS);
+                }
+                print_run_summary(&s);
+                if report {
+                    let r = write_report(&opts, &s)?;
+                    println!();
+                    println!("{r}");
+                }
+            }
             if not_ok > 0 {
                 eprintln!(
-                    "warning: {not_ok} of {} cases are not ok ({} failed, {} diverged, {} nonphysical): cases.parquet's status says why and when; they are left out of the lifetime (exit status 3)",
+                    "warning: {not_ok} of {} cases are not ok ({} failed, {} diverged, {} nonphysical): the cases table's status says why and when; they are left out of the lifetime (exit status 3)",
                     s.counts.total, s.counts.failed, s.counts.diverged, s.counts.nonphysical
                 );
-            }
-            if report {
-                // The modal analysis is cheap next to the run, and the report draws its
-                // Campbell diagram.
-                let scenario = opts
-                    .scenario
-                    .as_deref()
-                    .unwrap_or(scenario::DEFAULT_SCENARIO);
-                drivelanes::modal::modal(
-                    scenario,
-                    &opts.overrides,
-                    None,
-                    Some(&s.out_dir.join("modal")),
-                    5.0,
-                )?;
-                let r = drivelanes::report::report(&s.out_dir, None)?;
-                println!();
-                println!("{r}");
             }
             Ok(if not_ok > 0 {
                 ExitCode::from(CASES_NOT_OK)

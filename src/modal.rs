@@ -5,6 +5,7 @@
 use crate::error::{Error, Result};
 use crate::model::campbell::{self, Crossing, Excitation, OperatingRange};
 use crate::model::modal::{self, Mode};
+use crate::output::layout::RunFolder;
 use crate::output::{tables, utc_now, Column, TableWriter};
 use crate::pipeline::prepare;
 use std::path::{Path, PathBuf};
@@ -30,8 +31,8 @@ pub struct ModalReport {
     pub variants: Vec<VariantModes>,
 }
 
-/// Analyses the study's variants (or one) and writes modes.parquet, mode_shapes.parquet and
-/// campbell.parquet to `out` (default `results/<study>/modal-<UTC>/`).
+/// Analyses the study's variants (or one) and writes the modes, mode_shapes and campbell tables
+/// to `out` (default `results/<study>/modal-<UTC>/`), each as `out/<table>/data.parquet`.
 pub fn modal(
     scenario: &str,
     overrides: &[(String, String)],
@@ -181,7 +182,12 @@ fn write_tables(out: &Path, meta: &[(String, String)], variants: &[VariantModes]
             }
         }
     }
-    let mut t = TableWriter::create(out, "modes", tables::MODES, meta)?;
+    let mut t = TableWriter::create(
+        &RunFolder::whole(out).table("modes"),
+        "modes",
+        tables::MODES,
+        meta,
+    )?;
     t.write(&[
         Column::Str(mv),
         Column::I64(mi),
@@ -190,7 +196,12 @@ fn write_tables(out: &Path, meta: &[(String, String)], variants: &[VariantModes]
         Column::Str(ml),
     ])?;
     t.finish()?;
-    let mut t = TableWriter::create(out, "mode_shapes", tables::MODE_SHAPES, meta)?;
+    let mut t = TableWriter::create(
+        &RunFolder::whole(out).table("mode_shapes"),
+        "mode_shapes",
+        tables::MODE_SHAPES,
+        meta,
+    )?;
     t.write(&[
         Column::Str(sv),
         Column::I64(si),
@@ -202,7 +213,12 @@ fn write_tables(out: &Path, meta: &[(String, String)], variants: &[VariantModes]
     let [c0, c1, c2] = c;
     let [f0, f1, f2, f3] = cf;
     let [o0, o1, o2, o3] = co;
-    let mut t = TableWriter::create(out, "campbell", tables::CAMPBELL, meta)?;
+    let mut t = TableWriter::create(
+        &RunFolder::whole(out).table("campbell"),
+        "campbell",
+        tables::CAMPBELL,
+        meta,
+    )?;
     t.write(&[
         Column::Str(c0),
         Column::Str(c1),

@@ -120,11 +120,16 @@ fn read_run_ldd(path: &Path, pick: &LddPick) -> Result<Vec<(f64, f64)>> {
 /// The file is a drivelanes `ldd.parquet`: it has the run's bin edges.
 fn is_run_ldd(path: &Path) -> bool {
     use parquet::file::reader::{FileReader, SerializedFileReader};
+    // A folder is a table's dataset (RUN/ldd/): its first file says what it is.
+    let first = crate::excitation::files::dataset::dataset_files(path)
+        .ok()
+        .and_then(|f| f.into_iter().next());
+    let Some(path) = first else { return false };
     let is_parquet = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
     is_parquet
-        && std::fs::File::open(path)
+        && std::fs::File::open(&path)
             .ok()
             .and_then(|f| SerializedFileReader::new(f).ok())
             .is_some_and(|r| {

@@ -282,8 +282,8 @@ pub fn incomplete_parts(run: &Path) -> Result<(SlurmJob, u32, Vec<u32>)> {
         })?;
     let mut todo = vec![];
     for i in 1..=shards {
-        let part = run.join(format!("part={i}"));
-        let done = crate::output::manifest::read(&part)
+        let part = crate::output::layout::RunFolder::part(run, i);
+        let done = crate::output::manifest::read(&part.state_dir())
             .ok()
             .flatten()
             .is_some_and(|m| m.status.starts_with("complete"));

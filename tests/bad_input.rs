@@ -344,7 +344,7 @@ fn a_non_empty_output_folder_is_not_overwritten_without_leave() {
         "study.transient_s=4",
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(out.join("cases.parquet").exists() && out.join("keep.txt").exists());
+    assert!(out.join("cases/data.parquet").exists() && out.join("keep.txt").exists());
 }
 
 #[test]

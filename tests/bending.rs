@@ -159,9 +159,9 @@ fn in_production_the_bearing_force_channels_follow_the_mesh_force() {
         "{fz} against {f}"
     );
     assert!(((fx / fy).abs() / alpha_t.tan() - 1.0).abs() < 1e-4);
-    let cols = columns(&out.join("channel_stats.parquet"));
+    let cols = columns(&out.join("channel_stats/data.parquet"));
     assert!(cols.contains(&"unit".to_string()));
-    let units: Vec<String> = rows(&out.join("channel_stats.parquet"))
+    let units: Vec<String> = rows(&out.join("channel_stats/data.parquet"))
         .iter()
         .filter(|r| s(r, "channel") == "hss_wheel_bearing_z_force_n")
         .map(|r| s(r, "unit"))
@@ -176,7 +176,7 @@ fn series_of(
     channels: &[&str],
 ) -> std::collections::BTreeMap<String, Vec<f64>> {
     let mut out: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
-    for r in rows(&dir.join("series.parquet")) {
+    for r in rows(&dir.join("series/data.parquet")) {
         let ch = s(&r, "channel");
         if channels.contains(&ch.as_str()) {
             out.entry(ch)
@@ -257,7 +257,7 @@ fn bearing_ratings_take_the_support_forces() {
     let (sb, st) = (stats(&bending), stats(&torsional));
     let key = |dir: &std::path::Path, ch: &str| {
         (
-            s(&rows(&dir.join("cases.parquet"))[0], "case_id"),
+            s(&rows(&dir.join("cases/data.parquet"))[0], "case_id"),
             ch.to_string(),
         )
     };
@@ -308,7 +308,7 @@ fn a_ball_bearing_passes_its_balls_at_z_times_the_cage_frequency() {
                 "series.spectra=[\"hss_bearing_y_force_n\"]",
             ],
         );
-        let lines: Vec<(f64, f64)> = rows(&out.join("spectra.parquet"))
+        let lines: Vec<(f64, f64)> = rows(&out.join("spectra/data.parquet"))
             .iter()
             .map(|r| (f(r, "frequency_hz"), f(r, "amplitude")))
             .collect();

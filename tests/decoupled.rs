@@ -20,7 +20,7 @@ fn a_decoupled_run_reproduces_the_coupled_loads() {
         coupled.to_str().unwrap(),
         &["--series", "all"],
     );
-    let file = out_c.join("series/LC0-DT1-ws10-s1.out");
+    let file = out_c.join("openfast/LC0-DT1-ws10-s1.out");
     assert!(file.exists());
     // The file is OpenFAST text that the readers take back, with OpenFAST's names and units.
     let o = drivelanes(&["inspect", file.to_str().unwrap(), "--json"]);
@@ -155,7 +155,7 @@ fn shipped_turbulent_and_decoupled_studies_run_end_to_end() {
         "nrel5mw-turbulent-short",
         &["--set", "matrix.seeds=2"],
     );
-    let cases = rows(&out.join("cases.parquet"));
+    let cases = rows(&out.join("cases/data.parquet"));
     assert_eq!(cases.len(), 66);
     assert!(cases.iter().all(|r| s(r, "status") == "ok"));
     // Every case carries its bin: 2 m/s wide, probabilities of the class I Rayleigh summing (per
@@ -183,7 +183,7 @@ fn shipped_turbulent_and_decoupled_studies_run_end_to_end() {
         &format!("{root}/scenarios/openfast-decoupled.toml"),
         &[],
     );
-    assert_eq!(rows(&out.join("cases.parquet")).len(), 6);
+    assert_eq!(rows(&out.join("cases/data.parquet")).len(), 6);
 }
 
 #[test]

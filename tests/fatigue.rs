@@ -136,7 +136,7 @@ fn the_hss_bearing_loads_are_the_static_reactions_of_the_mesh_force() {
 }
 
 fn lifetime_rows(dir: &std::path::Path) -> Vec<BTreeMap<String, parquet::record::Field>> {
-    rows(&dir.join("lifetime.parquet"))
+    rows(&dir.join("lifetime/data.parquet"))
 }
 
 fn opt(r: &BTreeMap<String, parquet::record::Field>, k: &str) -> Option<f64> {
@@ -388,7 +388,7 @@ fn rate_gear_reads_the_hss_torque_ldd_of_a_run_and_rates_it_as_the_run_did() {
             "study.transient_s=2",
         ],
     );
-    let ldd = rows(&out.join("ldd.parquet"));
+    let ldd = rows(&out.join("ldd/data.parquet"));
     let revolutions = |component: &str| -> f64 {
         ldd.iter()
             .filter(|r| s(r, "component") == component && s(r, "quantity") == "torque")
@@ -406,7 +406,7 @@ fn rate_gear_reads_the_hss_torque_ldd_of_a_run_and_rates_it_as_the_run_did() {
     let dir = temp_path("torque-ldd-gear");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("gear.toml"), PINION).unwrap();
-    let (ldd_path, gear_path) = (out.join("ldd.parquet"), dir.join("gear.toml"));
+    let (ldd_path, gear_path) = (out.join("ldd/data.parquet"), dir.join("gear.toml"));
     let rate = |extra: &[&str]| {
         let mut args = vec![
             "rate",
@@ -429,7 +429,7 @@ fn rate_gear_reads_the_hss_torque_ldd_of_a_run_and_rates_it_as_the_run_did() {
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     // The run rated the pinion from its mesh-force LDD, whose bins are the torque LDD's over the
     // base radius: the same T_eq and damage up to round-off (1e-9).
-    let damage = rows(&out.join("damage.parquet"));
+    let damage = rows(&out.join("damage/data.parquet"));
     for mode in ["gear_root", "gear_flank"] {
         let run = damage
             .iter()

@@ -32,7 +32,7 @@ fn run(
     let out = run_study(tag, path.to_str().unwrap(), &args);
     let st = stats(&out);
     let mut by_variant = BTreeMap::new();
-    for c in rows(&out.join("cases.parquet")) {
+    for c in rows(&out.join("cases/data.parquet")) {
         let id = s(&c, "case_id");
         let v: Vec<[f64; 2]> = channels
             .iter()
@@ -124,7 +124,7 @@ fn the_mesh_frequency_and_its_harmonic_stand_out_in_the_spectra() {
             "study.transient_s=2.0",
         ],
     );
-    let spec: Vec<_> = rows(&out.join("spectra.parquet"))
+    let spec: Vec<_> = rows(&out.join("spectra/data.parquet"))
         .into_iter()
         .filter(|r| s(r, "channel") == "hss_mesh_force_n")
         .collect();

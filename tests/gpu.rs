@@ -477,14 +477,15 @@ fn the_manifest_names_the_adapter_and_the_cases_their_backend() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(m["backend"], "gpu");
     assert_eq!(m["precision"], "f32");
     assert_eq!(m["adapter"]["name"], name.as_str());
     for key in ["driver", "backend_api", "device_type"] {
         assert!(m["adapter"][key].is_string(), "adapter.{key} in {m}");
     }
-    let rows = rows(&out.join("cases.parquet"));
+    let rows = rows(&out.join("cases/data.parquet"));
     assert_eq!(rows.len(), 36);
     assert!(rows.iter().all(|r| s(r, "backend") == "gpu"));
 }
@@ -525,9 +526,10 @@ fn a_lost_device_keeps_the_written_batches_and_auto_finishes_on_the_cpu() {
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     let msg = text(&o);
     assert!(msg.contains("the GPU failed after 12 of 36 cases"), "{msg}");
-    assert_eq!(rows(&out.join("cases.parquet")).len(), 12);
+    assert_eq!(rows(&out.join("cases/data.parquet")).len(), 12);
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert!(
         m["status"]
             .as_str()
@@ -539,12 +541,13 @@ fn a_lost_device_keeps_the_written_batches_and_auto_finishes_on_the_cpu() {
     let out = temp_path("gpu-lost-auto");
     let o = run("auto", &out);
     assert!(o.status.success(), "{}", text(&o));
-    let rows = rows(&out.join("cases.parquet"));
+    let rows = rows(&out.join("cases/data.parquet"));
     assert_eq!(rows.len(), 36);
     let on = |b: &str| rows.iter().filter(|r| s(r, "backend") == b).count();
     assert_eq!((on("gpu"), on("cpu")), (12, 24));
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(m["backend"], "gpu, then cpu");
     assert_eq!(m["status"], "complete");
     assert!(
@@ -575,7 +578,8 @@ fn without_a_hardware_gpu_auto_runs_on_the_cpu_and_gpu_says_what_it_found() {
     assert!(o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("running on the CPU"), "{}", text(&o));
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(m["backend"], "cpu");
     assert_eq!(m["precision"], "f64");
     assert!(m["adapter"].is_null());

@@ -123,7 +123,7 @@ fn a_nonphysical_case_is_marked_counted_and_ends_the_run_with_status_3() {
     let o = drivelanes(&args);
     assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     assert!(text(&o).contains("1 nonphysical"), "{}", text(&o));
-    let cases = rows(&out.join("cases.parquet"));
+    let cases = rows(&out.join("cases/data.parquet"));
     assert_eq!(cases.len(), 2);
     for c in &cases {
         let status = s(c, "status");
@@ -141,11 +141,12 @@ fn a_nonphysical_case_is_marked_counted_and_ends_the_run_with_status_3() {
         }
     }
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(m["cases"]["nonphysical"], 1, "{m}");
     assert_eq!(m["cases"]["ok"], 1, "{m}");
     // Its loads are in no damage row: no seed of the lifetime counts them.
-    let damage = rows(&out.join("damage.parquet"));
+    let damage = rows(&out.join("damage/data.parquet"));
     let lost = s(
         cases.iter().find(|c| s(c, "fault") == "loss").unwrap(),
         "case_id",

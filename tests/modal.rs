@@ -345,7 +345,7 @@ fn the_campbell_check_places_the_mesh_frequencies_by_teeth_and_speed() {
         );
     }
     // The tables hold the same modes.
-    let rows = rows(&out.join("modes.parquet"));
+    let rows = rows(&out.join("modes/data.parquet"));
     assert_eq!(rows.len(), 13);
     for (r, m) in rows.iter().zip(modes) {
         // JSON's decimal text of the same f64 (serde_json's parse is within an ulp).
@@ -353,10 +353,10 @@ fn the_campbell_check_places_the_mesh_frequencies_by_teeth_and_speed() {
         assert!((f(r, "frequency_hz") - want).abs() <= 1e-12 * want.abs());
     }
     assert_eq!(
-        common::rows(&out.join("mode_shapes.parquet")).len(),
+        common::rows(&out.join("mode_shapes/data.parquet")).len(),
         13 * 13
     );
-    assert!(!common::rows(&out.join("campbell.parquet")).is_empty());
+    assert!(!common::rows(&out.join("campbell/data.parquet")).is_empty());
 }
 
 #[test]
@@ -393,7 +393,7 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
         );
     }
     // campbell.parquet flags exactly the crossings within the default 5 % of rated speed.
-    for r in rows(&out.join("campbell.parquet")) {
+    for r in rows(&out.join("campbell/data.parquet")) {
         let flagged = matches!(r["near_rated"], parquet::record::Field::Long(1));
         let near = match &r["margin_pct"] {
             parquet::record::Field::Double(m) => m.abs() < 5.0,
@@ -412,7 +412,7 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
             "study.transient_s=0.5",
         ],
     );
-    let cases = rows(&run.join("cases.parquet"));
+    let cases = rows(&run.join("cases/data.parquet"));
     assert_eq!(cases.len(), 6);
     assert!(cases.iter().all(|c| s(c, "status") == "ok"), "{cases:?}");
 }

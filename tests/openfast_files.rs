@@ -13,10 +13,10 @@ use common::*;
 const READ_BY_LAYOUT: &str = r#"
 import sys, struct, numpy as np, pyarrow.parquet as pq
 run, case = sys.argv[1], sys.argv[2]
-lines = open(f"{run}/series/{case}.out").read().split("\n")
+lines = open(f"{run}/openfast/{case}.out").read().split("\n")
 names, units = lines[6].split(), lines[7].split()
 rows = np.array([[float(v) for v in l.split()] for l in lines[8:] if l.strip()])
-b = open(f"{run}/series/{case}.outb", "rb").read()
+b = open(f"{run}/openfast/{case}.outb", "rb").read()
 file_id, = struct.unpack_from("<h", b, 0); p = 2
 name_len = 10
 if file_id == 4:
@@ -33,7 +33,7 @@ packed = np.frombuffer(b, "<i2", nt * nc, p).reshape(nt, nc); p += 2 * nt * nc
 assert p == len(b), (p, len(b))
 values = (packed - off.astype(np.float64)) / scl.astype(np.float64)
 print("header", file_id, nc, nt, len(rows), repr(desc))
-s = pq.read_table(f"{run}/series.parquet").to_pandas()
+s = pq.read_table(f"{run}/series").to_pandas()
 s = s[s.case_id == case]
 t_run = np.sort(s[s.channel == s.channel.iloc[0]].t_s.to_numpy())
 print("time", abs(rows[:, 0] - (t_run - t_run[0] + rows[0, 0])).max(), abs(t0 + dt * np.arange(nt) - rows[:, 0]).max())
@@ -123,7 +123,7 @@ fn openfast_exports_read_by_their_published_layout() {
     // drivelanes reads the .outb back with the same channels.
     let o = drivelanes(&[
         "inspect",
-        run.join(format!("series/{case}.outb")).to_str().unwrap(),
+        run.join(format!("openfast/{case}.outb")).to_str().unwrap(),
         "--json",
     ]);
     assert!(o.status.success(), "{}", text(&o));

@@ -163,7 +163,7 @@ import sys, pandas as pd, pyarrow.parquet as pq, rainflow
 run, case, m = sys.argv[1], sys.argv[2], 4.0
 def del_of(x, dt):
     return (sum(n * r**m for r, n in rainflow.count_cycles(x)) / (len(x) * dt)) ** (1 / m)
-s = pq.read_table(f"{run}/series.parquet").to_pandas()
+s = pq.read_table(f"{run}/series").to_pandas()
 s = s[(s.case_id == case) & (s.channel == "hss_torque_nm")].sort_values("t_s")
 t, x = s.t_s.to_numpy(), s.value.to_numpy()
 dt = (t[-1] - t[0]) / (len(t) - 1)
@@ -171,13 +171,13 @@ print("parquet", del_of(x, dt))
 for i, head in enumerate(["t_s", "time_s", "Time [s]", "Time_[s]", "Time (s)", "time", "t"]):
     pd.DataFrame({head: t, "hss_torque (N m)": x}).to_csv(f"{run}/hss{i}.csv")
     print(f"hss{i}.csv", del_of(x, dt))
-lines = open(f"{run}/series/{case}.out").read().splitlines()
+lines = open(f"{run}/openfast/{case}.out").read().splitlines()
 k = next(i for i, l in enumerate(lines) if l.split() and l.split()[0] == "Time")
 names = lines[k].split()
 rows = [[float(v) for v in l.split()] for l in lines[k + 2:] if l.strip()]
 tq = [r[names.index("GenTq")] for r in rows]
 tt = [r[0] for r in rows]
-print(f"series/{case}.out", del_of(tq, (tt[-1] - tt[0]) / (len(tt) - 1)))
+print(f"openfast/{case}.out", del_of(tq, (tt[-1] - tt[0]) / (len(tt) - 1)))
 "#;
 
 #[test]
@@ -212,7 +212,7 @@ fn shaft_del_from_every_reader_equals_an_independent_count() {
             _ => ("hss_torque", None),
         };
         let path = if file == "parquet" {
-            run.join("series.parquet")
+            run.join("series/data.parquet")
         } else {
             run.join(file)
         };
@@ -243,7 +243,7 @@ fn shaft_del_from_every_reader_equals_an_independent_count() {
         "rate",
         "shaft",
         "--series",
-        run.join("series.parquet").to_str().unwrap(),
+        run.join("series/data.parquet").to_str().unwrap(),
         "--channel",
         "hss_torque_nm",
         "-m",

@@ -131,7 +131,7 @@ fn damage_table_equals_lifetime_parquet() {
         .collect();
     let body = between(table[0], "<tbody>", "</tbody>")[0];
     let html_rows = between(body, "<tr>", "</tr>");
-    let parquet = rows(&run().join("lifetime.parquet"));
+    let parquet = rows(&run().join("lifetime/data.parquet"));
     assert_eq!(html_rows.len(), parquet.len());
     assert_eq!(
         parquet.len(),
@@ -298,7 +298,7 @@ fn report_command_rewrites_and_refuses_bad_input() {
     std::fs::create_dir_all(&empty).unwrap();
     let o = drivelanes(&["report", empty.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("no manifest.json"), "{}", text(&o));
+    assert!(text(&o).contains("no _manifest.json"), "{}", text(&o));
     assert_eq!(std::fs::read_dir(&empty).unwrap().count(), 0);
 
     // --report with --shard is refused before anything runs.
@@ -352,7 +352,7 @@ fn a_sharded_run_reports_its_parts_together() {
     let body = between(&h, "<tbody>", "</tbody>")[0];
     assert_eq!(
         between(body, "<tr>", "</tr>").len(),
-        rows(&dir.join("lifetime.parquet")).len()
+        rows(&dir.join("lifetime/data.parquet")).len()
     );
     // The one series case, found in whichever part ran it.
     assert!(h.contains("<h3>LC2-DT2-ws16-s2 "));

@@ -50,7 +50,7 @@ fn run_with(extra: &[&str], kill: Option<&str>) -> Output {
 
 /// Every row of a table in file order, without the per-case wall time.
 fn table(dir: &Path, name: &str) -> Vec<Vec<(String, Field)>> {
-    rows(&dir.join(format!("{name}.parquet")))
+    rows(&dir.join(format!("{name}/data.parquet")))
         .into_iter()
         .map(|r| r.into_iter().filter(|(c, _)| c != "wall_s").collect())
         .collect()
@@ -64,7 +64,7 @@ fn assert_same_results(reference: &Path, resumed: &Path) {
             assert_eq!(x, y, "{t}: row {i} differs");
         }
     }
-    let ids: Vec<String> = rows(&resumed.join("cases.parquet"))
+    let ids: Vec<String> = rows(&resumed.join("cases/data.parquet"))
         .iter()
         .map(|r| s(r, "case_id"))
         .collect();
@@ -73,15 +73,23 @@ fn assert_same_results(reference: &Path, resumed: &Path) {
     unique.dedup();
     assert_eq!((ids.len(), unique.len()), (36, 36), "a case lost or twice");
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(resumed.join("manifest.json")).unwrap())
+        serde_json::from_str(&std::fs::read_to_string(resumed.join("_manifest.json")).unwrap())
             .unwrap();
     assert_eq!(m["status"], "complete", "{m}");
     assert_eq!(m["cases"]["ok"], 36, "{m}");
     // The journal goes once the run is complete, and nothing torn is left.
     assert!(!resumed.join(".batches").exists());
+    // Torn tables would be hidden `.data.parquet.partial` files inside the tables' folders.
     for e in std::fs::read_dir(resumed).unwrap() {
-        let name = e.unwrap().file_name().to_string_lossy().to_string();
+        let e = e.unwrap();
+        let name = e.file_name().to_string_lossy().to_string();
         assert!(!name.ends_with(".partial"), "{name} left behind");
+        if e.path().is_dir() {
+            for inner in std::fs::read_dir(e.path()).unwrap() {
+                let inner = inner.unwrap().file_name().to_string_lossy().to_string();
+                assert!(!inner.ends_with(".partial"), "{name}/{inner} left behind");
+            }
+        }
     }
 }
 
@@ -113,9 +121,9 @@ fn a_run_killed_anywhere_resumes_to_the_uninterrupted_results() {
             &*format!("steps:{}", STEPS_PER_CASE * 4 * 2 + STEPS_PER_CASE * 2),
             2,
         ),
-        // The second batch's cases.parquet written, its other tables not.
+        // The second batch's cases table written, its other tables not.
         ("write:2", 1),
-        // Every batch committed; the run's cases.parquet merged, its other tables not.
+        // Every batch committed; the run's cases table merged, its other tables not.
         ("finalize", 9),
     ];
     for (point, committed) in points {
@@ -140,11 +148,11 @@ fn a_run_killed_anywhere_resumes_to_the_uninterrupted_results() {
     assert_same_results(&reference, &dir);
 
     // Resuming a complete run changes nothing.
-    let before = std::fs::read(dir.join("ldd.parquet")).unwrap();
+    let before = std::fs::read(dir.join("ldd/data.parquet")).unwrap();
     let o = run_with(&["--resume", dir.to_str().unwrap()], None);
     assert!(o.status.success(), "{}", text(&o));
     assert!(text(&o).contains("already complete"), "{}", text(&o));
-    assert_eq!(std::fs::read(dir.join("ldd.parquet")).unwrap(), before);
+    assert_eq!(std::fs::read(dir.join("ldd/data.parquet")).unwrap(), before);
 }
 
 #[test]

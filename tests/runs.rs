@@ -15,14 +15,14 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
         "{t}"
     );
     for f in [
-        "cases.parquet",
-        "channel_stats.parquet",
-        "ldd.parquet",
-        "manifest.json",
+        "cases/data.parquet",
+        "channel_stats/data.parquet",
+        "ldd/data.parquet",
+        "_manifest.json",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
-    let cases = rows(&out.join("cases.parquet"));
+    let cases = rows(&out.join("cases/data.parquet"));
     assert_eq!(cases.len(), 54);
     assert!(cases.iter().all(|r| s(r, "status") == "ok"));
     let st = stats(&out);
@@ -61,7 +61,8 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
         }
     }
     let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert_eq!(manifest["cases"]["ok"], 54);
     // The verdict has a paired interval for the HSS pinion root of DT1 LC1.
     assert!(
@@ -130,12 +131,12 @@ fn tables_have_the_documented_columns() {
     ];
     for (table, cols) in want {
         assert_eq!(
-            columns(&out.join(format!("{table}.parquet"))),
+            columns(&out.join(format!("{table}/data.parquet"))),
             cols.iter().map(|c| c.to_string()).collect::<Vec<_>>(),
             "{table}"
         );
     }
-    let channels: Vec<String> = rows(&out.join("channel_stats.parquet"))
+    let channels: Vec<String> = rows(&out.join("channel_stats/data.parquet"))
         .iter()
         .map(|r| s(r, "channel"))
         .collect();
@@ -151,7 +152,7 @@ fn tables_have_the_documented_columns() {
         assert!(channels.iter().any(|c| c == ch), "channel {ch} missing");
     }
     // Every LDD counts the whole statistics window: 1 s of time per component and case.
-    let ldd = rows(&out.join("ldd.parquet"));
+    let ldd = rows(&out.join("ldd/data.parquet"));
     let mut per: std::collections::BTreeMap<(String, String), f64> = Default::default();
     for r in &ldd {
         *per.entry((s(r, "case_id"), s(r, "component"))).or_default() += f(r, "time_s");
@@ -161,7 +162,7 @@ fn tables_have_the_documented_columns() {
         assert!((t - 1.0).abs() < 1e-9, "{k:?}: {t} s");
     }
     // The series at 2 kHz covers [4 s, 5 s): 2000 samples per channel and case.
-    let series = rows(&out.join("series.parquet"));
+    let series = rows(&out.join("series/data.parquet"));
     let n = series
         .iter()
         .filter(|r| s(r, "channel") == "hss_mesh_force_n" && s(r, "case_id") == "LC0-DT1-ws8-s1")
@@ -170,25 +171,39 @@ fn tables_have_the_documented_columns() {
 }
 
 #[test]
-fn pyarrow_pandas_polars_and_duckdb_read_every_file() {
+fn pyarrow_pandas_polars_and_duckdb_read_every_table_in_one_call() {
     if python_with("pyarrow, pandas, polars, duckdb").is_none() {
         return;
     }
-    let out = run_study(
-        "pyarrow",
-        "nrel5mw-steady",
-        &[
-            "--series",
-            "all",
-            "--set",
-            "study.duration_s=5",
-            "--set",
-            "study.transient_s=4",
-        ],
-    );
+    let args: &[&str] = &[
+        "--series",
+        "all",
+        "--set",
+        "study.duration_s=5",
+        "--set",
+        "study.transient_s=4",
+    ];
+    let whole = run_study("pyarrow", "nrel5mw-steady", args);
+    // The same two cases as two shards, aggregated: each table a hive-partitioned dataset.
+    let sharded = temp_path("pyarrow-sharded");
+    for i in ["1/2", "2/2"] {
+        let mut a = vec![
+            "run",
+            "nrel5mw-steady",
+            "--out",
+            sharded.to_str().unwrap(),
+            "-q",
+        ];
+        a.extend_from_slice(&["--shard", i]);
+        a.extend_from_slice(args);
+        let o = drivelanes(&a);
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    let o = drivelanes(&["aggregate", sharded.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
     let script = r#"
-import sys, pyarrow as pa, pyarrow.parquet as pq, pandas as pd, polars, duckdb
-d = sys.argv[1]
+import sys, pyarrow as pa, pyarrow.dataset as ds, pyarrow.parquet as pq, pandas as pd, polars, duckdb
+d, sharded = sys.argv[1], sys.argv[2] == "sharded"
 want = {
  "cases": ["case_id","design","variant","wind_speed_mps","seed","fault","wind_bin_probability","wind_bin_width_mps","duration_s","status","diverged_at_s","nonphysical_at_s","backend","precision","wall_s"],
  "channel_stats": ["case_id","channel","unit","mean","std","min","max"],
@@ -199,11 +214,18 @@ want = {
  "lifetime_seeds": ["design","variant","component","mode","unit","seed","damage","damage_beyond_curve","equivalent_load"],
  "contacts": ["case_id","component","events","time_s","first_t_s"],
 }
+aggregated = ("lifetime", "lifetime_seeds")
 for name, cols in want.items():
-    t = pq.read_table(f"{d}/{name}.parquet")
-    assert t.column_names == cols, (name, t.column_names)
+    # One call per table, whatever the shards: the table's folder is the dataset.
+    path = f"{d}/{name}"
+    t = ds.dataset(path, partitioning="hive").to_table()
+    parts = sharded and name not in aggregated
+    assert t.column_names == cols + (["part"] if parts else []), (name, t.column_names)
     assert t.num_rows > 0, name
-    meta = pq.read_metadata(f"{d}/{name}.parquet").metadata
+    if parts:
+        assert sorted(set(t.column("part").to_pylist())) == [1, 2], name
+    first = ds.dataset(path, partitioning="hive").files[0]
+    meta = pq.read_metadata(first).metadata
     assert meta[b"drivelanes.study"] == b"nrel5mw-steady", meta
     # The stored Arrow schema: text as dictionaries (pandas categoricals), every float with its
     # unit, or the column that holds each row's unit, in its field metadata.
@@ -213,31 +235,36 @@ for name, cols in want.items():
         if pa.types.is_floating(field.type):
             m = field.metadata or {}
             assert b"unit" in m or m.get(b"unit_column", b"").decode() in cols, (name, field)
-    df = pd.read_parquet(f"{d}/{name}.parquet")
-    assert all(str(df[c].dtype) == "category" for c in df.columns if pa.types.is_dictionary(t.schema.field(c).type)), (name, df.dtypes)
-    assert polars.read_parquet(f"{d}/{name}.parquet").shape == (t.num_rows, len(cols)), name
-    assert duckdb.sql(f"select count(*) from '{d}/{name}.parquet'").fetchall() == [(t.num_rows,)], name
-units = pq.read_table(f"{d}/cases.parquet").schema.field("wind_speed_mps").metadata
+    df = pd.read_parquet(path)
+    assert len(df) == t.num_rows, name
+    assert all(str(df[c].dtype) == "category" for c in cols if pa.types.is_dictionary(t.schema.field(c).type)), (name, df.dtypes)
+    assert polars.read_parquet(path).shape == (t.num_rows, t.num_columns), name
+    assert polars.scan_parquet(path).collect().height == t.num_rows, name
+    n = duckdb.sql(f"select count(*) from read_parquet('{path}/**/*.parquet', hive_partitioning = true)").fetchall()
+    assert n == [(t.num_rows,)], (name, n)
+units = ds.dataset(f"{d}/cases", partitioning="hive").schema.field("wind_speed_mps").metadata
 assert units == {b"unit": b"m/s"}, units
-s = pd.read_parquet(f"{d}/series.parquet")
+s = pd.read_parquet(f"{d}/series")
 assert set(s[s.channel == "hss_mesh_force_n"].unit) == {"N"}, s
-c = pq.read_table(f"{d}/cases.parquet").to_pylist()
+c = pq.read_table(f"{d}/cases").to_pylist()
 assert [r["status"] for r in c] == ["ok", "ok"], c
-life = pq.read_table(f"{d}/lifetime.parquet").to_pylist()
+life = pq.read_table(f"{d}/lifetime").to_pylist()
 assert {r["mode"] for r in life} == {"gear_root", "gear_flank", "bearing", "shaft_del"}, life
 assert all(r["damage_ci_low"] is None and r["equivalent_load_ci_low"] is None for r in life), "one seed: no interval"
 assert all("no interval: 1 seed" in r["note"] for r in life), life
 print("pyarrow ok")
 "#;
-    let o = std::process::Command::new("python3")
-        .args(["-c", script, out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success() && text(&o).contains("pyarrow ok"),
-        "{}",
-        text(&o)
-    );
+    for (dir, kind) in [(&whole, "whole"), (&sharded, "sharded")] {
+        let o = std::process::Command::new("python3")
+            .args(["-c", script, dir.to_str().unwrap(), kind])
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success() && text(&o).contains("pyarrow ok"),
+            "{kind}: {}",
+            text(&o)
+        );
+    }
 }
 
 fn subset(out: &std::path::Path, extra: &[&str]) {
@@ -272,7 +299,11 @@ fn results_are_bit_identical_across_runs_threads_and_batch_sizes() {
     subset(&runs[1], &["--threads", "1"]);
     subset(&runs[2], &["--threads", "2"]);
     subset(&runs[3], &["--threads", "2", "--set", "run.batch_lanes=5"]);
-    for f in ["channel_stats.parquet", "ldd.parquet", "series.parquet"] {
+    for f in [
+        "channel_stats/data.parquet",
+        "ldd/data.parquet",
+        "series/data.parquet",
+    ] {
         // Same row groups: the files are byte for byte the same.
         let a = std::fs::read(runs[0].join(f)).unwrap();
         for r in &runs[1..3] {
@@ -348,7 +379,7 @@ fn a_diverging_lane_is_marked_and_leaves_the_others_untouched() {
     // The run finishes and writes every table, but says with its status that cases diverged.
     assert_eq!(o.status.code(), Some(3), "{}", text(&o));
     assert!(text(&o).contains("2 diverged"), "{}", text(&o));
-    let cases = rows(&out.join("cases.parquet"));
+    let cases = rows(&out.join("cases/data.parquet"));
     let huge: Vec<_> = cases.iter().filter(|r| s(r, "design") == "HUGE").collect();
     assert_eq!(huge.len(), 2);
     for r in huge {
@@ -385,10 +416,10 @@ fn a_diverging_lane_is_marked_and_leaves_the_others_untouched() {
 
 #[test]
 fn a_write_failure_keeps_the_batches_already_written() {
-    // A file where the series folder should go makes the first OpenFAST series write fail.
+    // A file where the OpenFAST folder should go makes the first OpenFAST series write fail.
     let out = temp_path("write-fail");
     std::fs::create_dir_all(&out).unwrap();
-    std::fs::write(out.join("series"), "in the way").unwrap();
+    std::fs::write(out.join("openfast"), "in the way").unwrap();
     let o = drivelanes(&[
         "run",
         "nrel5mw-steady",
@@ -408,13 +439,14 @@ fn a_write_failure_keeps_the_batches_already_written() {
         "run.batch_lanes=1",
     ]);
     assert!(!o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("series"), "{}", text(&o));
+    assert!(text(&o).contains("openfast"), "{}", text(&o));
     // The batch that was computed is in the tables, closed and readable; the manifest says so.
-    let cases = rows(&out.join("cases.parquet"));
+    let cases = rows(&out.join("cases/data.parquet"));
     assert_eq!(cases.len(), 1);
     assert_eq!(s(&cases[0], "status"), "ok");
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     assert!(
         m["status"]
             .as_str()
@@ -422,7 +454,7 @@ fn a_write_failure_keeps_the_batches_already_written() {
             .starts_with("stopped after 1 of 2 cases"),
         "{m}"
     );
-    assert!(!out.join("cases.parquet.partial").exists());
+    assert!(!out.join("cases/.data.parquet.partial").exists());
 }
 
 #[test]

@@ -4,7 +4,6 @@
 mod common;
 
 use common::*;
-use std::path::Path;
 
 /// The default study cut to 2 seeds (36 cases) and 1.5 s.
 const SHORT: &[&str] = &[
@@ -49,27 +48,27 @@ fn sharded_equals_unsharded_after_aggregation() {
 
     let o = drivelanes(&["aggregate", sharded.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
-    let parts: Vec<std::path::PathBuf> =
-        (1..=3).map(|i| sharded.join(format!("part={i}"))).collect();
-    let part_refs: Vec<&Path> = parts.iter().map(|p| p.as_path()).collect();
     // Every part has some of the 36 cases, and each case is in exactly one part.
-    for p in &parts {
-        assert!(
-            !rows(&p.join("cases.parquet")).is_empty(),
-            "{}",
-            p.display()
+    let parts = table_files(&sharded, "cases");
+    assert_eq!(parts.len(), 3);
+    for (i, p) in parts.iter().enumerate() {
+        assert_eq!(
+            *p,
+            sharded.join(format!("cases/part={}/data.parquet", i + 1))
         );
+        assert!(!rows(p).is_empty(), "{}", p.display());
     }
-    assert_sharded_rows_equal(&whole, &part_refs);
+    assert_sharded_rows_equal(&whole, &sharded);
     assert_eq!(keyed(&[whole.as_path()], "cases", &["case_id"]).len(), 36);
     // The lifetime table, weighted across the parts, equals the whole run's to the last bit.
     assert_eq!(
-        rows(&sharded.join("lifetime.parquet")),
-        rows(&whole.join("lifetime.parquet"))
+        rows(&sharded.join("lifetime/data.parquet")),
+        rows(&whole.join("lifetime/data.parquet"))
     );
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(parts[1].join("manifest.json")).unwrap())
-            .unwrap();
+    let m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(sharded.join("_part=2/_manifest.json")).unwrap(),
+    )
+    .unwrap();
     assert_eq!(m["shard"], serde_json::json!({"index": 2, "count": 3}));
 
     // DuckDB reads the parts as one hive-partitioned table.
@@ -88,8 +87,8 @@ fn sharded_equals_unsharded_after_aggregation() {
     let script = r#"
 import sys, duckdb
 run = sys.argv[1]
-n, parts = duckdb.sql(f"select count(*), count(distinct part) from read_parquet('{run}/*/cases.parquet', hive_partitioning = true)").fetchall()[0]
-s = duckdb.sql(f"select count(*) from read_parquet('{run}/*/channel_stats.parquet', hive_partitioning = true)").fetchall()[0][0]
+n, parts = duckdb.sql(f"select count(*), count(distinct part) from read_parquet('{run}/cases/**/*.parquet', hive_partitioning = true)").fetchall()[0]
+s = duckdb.sql(f"select count(*) from read_parquet('{run}/channel_stats/**/*.parquet', hive_partitioning = true)").fetchall()[0][0]
 print(n, parts, s)
 "#;
     let o = std::process::Command::new("python3")
@@ -156,15 +155,15 @@ fn the_slurm_array_script_runs_every_part_and_the_aggregation_after_them() {
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
     let cases: usize = (1..=4)
-        .map(|i| rows(&run.join(format!("part={i}/cases.parquet"))).len())
+        .map(|i| rows(&run.join(format!("cases/part={i}/data.parquet"))).len())
         .sum();
     assert_eq!(cases, 36);
-    assert!(!rows(&run.join("lifetime.parquet")).is_empty());
+    assert!(!rows(&run.join("lifetime/data.parquet")).is_empty());
 }
 
 #[test]
 fn a_resume_keeps_the_shard_layout_it_was_run_with() {
-    // An unsharded run resumed as a shard would write part=1 inside it (its cases twice); a
+    // An unsharded run resumed as a shard would write part=1 beside it (its cases twice); a
     // sharded run resumed unsharded would compute every case again at its top. Both refused,
     // exit 2, nothing written.
     let whole = temp_path("layout-whole");
@@ -174,7 +173,7 @@ fn a_resume_keeps_the_shard_layout_it_was_run_with() {
     let o = drivelanes(&args);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("holds an unsharded run"), "{}", text(&o));
-    assert!(!whole.join("part=1").exists());
+    assert!(!whole.join("_part=1").exists() && !whole.join("cases/part=1").exists());
 
     let sharded = temp_path("layout-sharded");
     run(&["--shard", "1/2", "--out", sharded.to_str().unwrap()]);
@@ -183,12 +182,12 @@ fn a_resume_keeps_the_shard_layout_it_was_run_with() {
     let o = drivelanes(&args);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
-        text(&o).contains("holds a sharded run (part=1)"),
+        text(&o).contains("holds a sharded run (part 1)"),
         "{}",
         text(&o)
     );
-    assert!(!sharded.join("cases.parquet").exists());
-    assert!(!sharded.join("manifest.json").exists());
+    assert!(!sharded.join("cases/data.parquet").exists());
+    assert!(!sharded.join("_manifest.json").exists());
     // Resumed as the shard it is, it is complete.
     let mut args = vec![
         "run",

@@ -163,7 +163,7 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
         first.contains("part(s) 4 (not started) of 4") && first.contains("--resubmit"),
         "logs:\n{first}"
     );
-    assert!(!run.join("lifetime.parquet").exists());
+    assert!(!run.join("lifetime/data.parquet").exists());
     // The task logs show progress as the tasks run.
     assert!(first.contains("progress: "), "logs:\n{first}");
 
@@ -184,10 +184,10 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
     wait_for(&conf, &ids);
 
     // Every array task ran its part to completion, and the dependent job aggregated them.
-    let parts: Vec<PathBuf> = (1..=4).map(|i| run.join(format!("part={i}"))).collect();
+    let parts: Vec<PathBuf> = (1..=4).map(|i| run.join(format!("_part={i}"))).collect();
     for p in &parts {
         let m: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(p.join("manifest.json"))
+            &std::fs::read_to_string(p.join("_manifest.json"))
                 .unwrap_or_else(|_| panic!("{} has no manifest; logs:\n{}", p.display(), logs())),
         )
         .unwrap();
@@ -195,15 +195,14 @@ fn a_slurm_array_of_four_shards_equals_the_unsharded_run() {
         assert_eq!(m["shard"]["count"], 4);
     }
     assert!(
-        run.join("lifetime.parquet").exists(),
-        "the aggregation job wrote no lifetime.parquet; logs:\n{}",
+        run.join("lifetime/data.parquet").exists(),
+        "the aggregation job wrote no lifetime table; logs:\n{}",
         logs()
     );
-    let part_refs: Vec<&Path> = parts.iter().map(|p| p.as_path()).collect();
-    assert_sharded_rows_equal(&whole, &part_refs);
+    assert_sharded_rows_equal(&whole, &run);
     assert_eq!(
-        rows(&run.join("lifetime.parquet")),
-        rows(&whole.join("lifetime.parquet"))
+        rows(&run.join("lifetime/data.parquet")),
+        rows(&whole.join("lifetime/data.parquet"))
     );
     drop(cluster);
 }

@@ -26,7 +26,7 @@ fn the_mesh_force_spectrum_peaks_in_the_bin_marked_with_the_mesh_frequency() {
             "series.spectrum_segment_s=0.5",
         ],
     );
-    let rows = rows(&out.join("spectra.parquet"));
+    let rows = rows(&out.join("spectra/data.parquet"));
     let mesh: Vec<_> = rows
         .iter()
         .filter(|r| s(r, "channel") == "hss_mesh_force_n")
@@ -104,9 +104,9 @@ fn the_housing_acceleration_rms_is_the_band_power_of_the_bearing_forces() {
             "series.spectrum_segment_s=0.5",
         ],
     );
-    let vib = rows(&out.join("vibration.parquet"));
+    let vib = rows(&out.join("vibration/data.parquet"));
     assert_eq!(vib.len(), 3, "x, y and z of the hss housing");
-    let series = rows(&out.join("series.parquet"));
+    let series = rows(&out.join("series/data.parquet"));
     for axis in ["x", "y", "z"] {
         let r = vib.iter().find(|r| s(r, "axis") == axis).unwrap();
         assert_eq!(s(r, "stage"), "hss");
@@ -165,7 +165,7 @@ fn a_mesh_line_above_the_nyquist_frequency_is_marked_where_it_folds() {
             "series.spectrum_segment_s=0.5",
         ],
     );
-    let rows = rows(&out.join("spectra.parquet"));
+    let rows = rows(&out.join("spectra/data.parquet"));
     let mesh: Vec<_> = rows
         .iter()
         .filter(|r| s(r, "channel") == "hss_mesh_force_n")
@@ -205,7 +205,8 @@ fn a_mesh_line_above_the_nyquist_frequency_is_marked_where_it_folds() {
     );
     // The run said so in its notices.
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
     let notices = m["notices"].to_string();
     assert!(
         notices.contains("hss_mesh_1x") && notices.contains("Nyquist 200 Hz"),

@@ -10,8 +10,8 @@ use common::*;
 const DEL_FROM_SERIES: &str = r#"
 import sys, pyarrow.parquet as pq, rainflow
 d, m, n_eq = sys.argv[1], 4.0, float(sys.argv[2])
-series = pq.read_table(f"{d}/series.parquet").to_pandas()
-damage = pq.read_table(f"{d}/damage.parquet").to_pandas()
+series = pq.read_table(f"{d}/series").to_pandas()
+damage = pq.read_table(f"{d}/damage").to_pandas()
 for case, s in series[series.channel == "hss_torque_nm"].groupby("case_id"):
     s = s.sort_values("t_s")
     del_series = (sum(n * r**m for r, n in rainflow.count_cycles(s.value.to_numpy())) / n_eq) ** (1 / m)
@@ -74,11 +74,11 @@ fn the_hss_shaft_del_is_the_rainflow_count_of_the_full_rate_series() {
 const PAIRED_FROM_SEEDS: &str = r#"
 import sys, numpy as np, pandas as pd, scipy.stats as st
 run = sys.argv[1]
-s = pd.read_parquet(f"{run}/lifetime_seeds.parquet").query("variant == 'DT1' and component == 'hss_pinion' and mode == 'gear_root'").pivot(index="seed", columns="design", values="equivalent_load"); r = np.log(s.LC1 / s.LC0); print(*100 * np.expm1(r.mean() + np.array([0, -1, 1]) * st.t.ppf(0.975, len(r) - 1) * r.std() / np.sqrt(len(r))))
+s = pd.read_parquet(f"{run}/lifetime_seeds").query("variant == 'DT1' and component == 'hss_pinion' and mode == 'gear_root'").pivot(index="seed", columns="design", values="equivalent_load"); r = np.log(s.LC1 / s.LC0); print(*100 * np.expm1(r.mean() + np.array([0, -1, 1]) * st.t.ppf(0.975, len(r) - 1) * r.std() / np.sqrt(len(r))))
 import pyarrow.parquet as pq
-rating = pq.read_metadata(f"{run}/lifetime.parquet").metadata[b"drivelanes.bearing_rating"].decode()
+rating = pq.read_metadata(f"{run}/lifetime/data.parquet").metadata[b"drivelanes.bearing_rating"].decode()
 assert "basic rating life" in rating and "are estimates" in rating, rating
-life = pd.read_parquet(f"{run}/lifetime.parquet").query("variant == 'DT1' and component == 'hss_pinion' and mode == 'gear_root' and design == 'LC1'").iloc[0]
+life = pd.read_parquet(f"{run}/lifetime").query("variant == 'DT1' and component == 'hss_pinion' and mode == 'gear_root' and design == 'LC1'").iloc[0]
 print(life.load_change_pct, life.load_change_ci_low_pct, life.load_change_ci_high_pct, life.seeds)
 "#;
 
@@ -132,7 +132,7 @@ fn pandas_reproduces_the_paired_interval_from_the_seed_rows() {
 /// load_change_resolved) of lifetime.parquet.
 fn resolution(run: &std::path::Path) -> Vec<(String, Option<f64>, Option<f64>, Option<bool>)> {
     use parquet::record::Field;
-    rows(&run.join("lifetime.parquet"))
+    rows(&run.join("lifetime/data.parquet"))
         .iter()
         .filter(|r| s(r, "component") == "hss_pinion" && s(r, "mode") == "gear_root")
         .filter(|r| s(r, "design") != "LC0")
@@ -173,7 +173,7 @@ fn an_f32_run_marks_the_dt2_ripple_changes_not_resolved_and_f64_reports_them() {
     let f32_run = run_study("resolution-f32", "nrel5mw-ripple", &args("f32"));
     let f64_run = run_study("resolution-f64", "nrel5mw-ripple", &args("f64"));
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(f32_run.join("manifest.json")).unwrap())
+        serde_json::from_str(&std::fs::read_to_string(f32_run.join("_manifest.json")).unwrap())
             .unwrap();
     assert!(
         m["notices"].to_string().contains("6 shadow cases"),
@@ -212,7 +212,8 @@ fn an_f32_run_marks_the_dt2_ripple_changes_not_resolved_and_f64_reports_them() {
 /// The manifest's `target_ci` record of a run.
 fn target_record(run: &std::path::Path) -> serde_json::Value {
     let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(run.join("_manifest.json")).unwrap())
+            .unwrap();
     m["target_ci"].clone()
 }
 
@@ -237,7 +238,7 @@ fn target_ci_adds_seeds_until_the_target_or_the_maximum() {
         (t["seeds"].as_u64(), t["max_seeds"].as_u64()),
         (Some(6), Some(6))
     );
-    assert_eq!(rows(&never.join("cases.parquet")).len(), 12);
+    assert_eq!(rows(&never.join("cases/data.parquet")).len(), 12);
     let widest_at_6 = t["widest_pct"].as_f64().unwrap();
     assert!(widest_at_6 > 1e-9, "{t}");
     // A target between the widest interval at 3 seeds and at 6: met on the way, after 3 seeds
@@ -260,9 +261,12 @@ fn target_ci_adds_seeds_until_the_target_or_the_maximum() {
     let seeds = t["seeds"].as_u64().unwrap();
     assert!((4..=6).contains(&seeds), "{t}");
     assert!(t["widest_pct"].as_f64().unwrap() < t["target_pct"].as_f64().unwrap());
-    assert_eq!(rows(&reached.join("cases.parquet")).len() as u64, 2 * seeds);
+    assert_eq!(
+        rows(&reached.join("cases/data.parquet")).len() as u64,
+        2 * seeds
+    );
     // Every headline change then has its interval from exactly those seeds.
-    let life = rows(&reached.join("lifetime.parquet"));
+    let life = rows(&reached.join("lifetime/data.parquet"));
     assert!(life.iter().all(|r| f(r, "seeds") == seeds as f64));
 }
 
@@ -286,7 +290,7 @@ fn target_ci_refuses_a_start_without_an_interval_and_a_shard() {
         "{}",
         text(&o)
     );
-    assert!(!out.join("cases.parquet").exists());
+    assert!(!out.join("cases/data.parquet").exists());
     // A maximum below the start is refused likewise.
     let o = drivelanes(&[
         "check",

@@ -193,7 +193,7 @@ mod parquet_tests {
         let t: Vec<f64> = (0..50).map(|i| i as f64 * 0.02).collect();
         let q: Vec<f64> = t.iter().map(|x| 3.0e6 + 1e5 * x).collect();
         let mut w = TableWriter::create(
-            &dir,
+            &dir.join("loads.parquet"),
             "loads",
             &[("time_s", Kind::F64), ("rotor_torque_nm", Kind::F64)],
             &[],

@@ -215,6 +215,129 @@ pub fn precision_noise(
     out
 }
 
+/// A change in percent to two decimals, or to two significant digits below 0.01 %, where the
+/// changes a precision cannot resolve live.
+fn percent(x: f64) -> String {
+    if x == 0.0 || x.abs() >= 0.01 {
+        format!("{x:+.2}")
+    } else {
+        format!("{x:+.1e}")
+    }
+}
+
+/// How far a headline change is resolved: "f64" (always), "yes", or "not in f32".
+fn resolved_word(r: &LifetimeRow) -> &'static str {
+    match (r.precision_noise_pct, r.load_change_resolved()) {
+        (None, _) => "f64",
+        (Some(_), Some(true)) => "yes",
+        _ => "not in f32",
+    }
+}
+
+/// The verdict as the run and `aggregate` print it: per variant and design against the
+/// baseline, the paired change of the lifetime equivalent load of each component group (see
+/// [`headline`]), with its 95 % interval and whether the run's precision resolves it; empty
+/// without a design to compare.
+pub fn verdict_text(rows: &[LifetimeRow], baseline: &str) -> String {
+    use std::fmt::Write as _;
+    let lines = headline(rows, baseline);
+    if lines.is_empty() {
+        return String::new();
+    }
+    let seeds = lines.iter().map(|h| h.row.seeds).min().unwrap_or(0);
+    let mut o = String::from("\n");
+    let _ = writeln!(
+        o,
+        "Verdict: lifetime equivalent load against {baseline}, paired over {seeds} seed(s), 95 % interval{}:",
+        if seeds < MIN_SEEDS_FOR_INTERVAL {
+            " (none: 3 seeds needed)"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(
+        o,
+        "{:<7} {:<7} {:<17} {:<12} {:>10} {:>8} {:>18} {:>8} {:>10}",
+        "variant",
+        "design",
+        "group",
+        "component",
+        "eq. load",
+        "change",
+        "95 % interval",
+        "distinct",
+        "resolved"
+    );
+    for h in &lines {
+        let r = h.row;
+        let c = r.load_change.expect("headline rows have a change");
+        let interval = c
+            .interval_pct
+            .map(|(lo, hi)| format!("[{}, {}]", percent(lo), percent(hi)))
+            .unwrap_or_else(|| "-".into());
+        let distinct = match c.distinguishable() {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        };
+        let _ = writeln!(
+            o,
+            "{:<7} {:<7} {:<17} {:<12} {:>10.4e} {:>8} {:>18} {:>8} {:>10}",
+            r.variant,
+            r.design,
+            h.group,
+            r.component,
+            r.equivalent_load,
+            format!("{}%", percent(c.change_pct)),
+            interval,
+            distinct,
+            resolved_word(r)
+        );
+    }
+    let withheld = rows
+        .iter()
+        .filter(|r| r.damage.is_some() && r.design != baseline && r.damage_change.is_none())
+        .count();
+    o.push_str("eq. load: T_eq over tooth cycles (gears, N m), P_eq over revolutions (bearings, N; ISO 281 basic L10, load shares estimated), DEL over N_eq = record x f_eq (shafts, N m).\n");
+    let _ = writeln!(
+        o,
+        "Damage changes: in the lifetime table where 99 % of the damage is within the S-N curve's validated range; {withheld} withheld there with the reason in `note`."
+    );
+    o.push_str("Per-seed values: RUN/lifetime_seeds; every component: RUN/lifetime.\n");
+    o
+}
+
+/// The verdict's lines as JSON, the numbers unrounded: one object per headline line with
+/// `variant`, `design`, `group`, `component`, `mode`, `unit`, `equivalent_load`, `seeds`,
+/// `change_pct`, `interval_pct` ([low, high] or null below three seeds), `distinguishable`
+/// (the interval excludes 0; null without one), `precision_noise_pct` (null in f64) and
+/// `resolved` ("f64", "yes" or "not in f32").
+pub fn verdict_json(rows: &[LifetimeRow], baseline: &str) -> serde_json::Value {
+    let lines: Vec<serde_json::Value> = headline(rows, baseline)
+        .iter()
+        .map(|h| {
+            let r = h.row;
+            let c = r.load_change.expect("headline rows have a change");
+            serde_json::json!({
+                "variant": r.variant,
+                "design": r.design,
+                "group": h.group,
+                "component": r.component,
+                "mode": r.mode,
+                "unit": r.unit,
+                "equivalent_load": r.equivalent_load,
+                "seeds": r.seeds,
+                "change_pct": c.change_pct,
+                "interval_pct": c.interval_pct.map(|(lo, hi)| [lo, hi]),
+                "distinguishable": c.distinguishable(),
+                "precision_noise_pct": r.precision_noise_pct,
+                "resolved": resolved_word(r),
+            })
+        })
+        .collect();
+    serde_json::json!({ "baseline": baseline, "lines": lines })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,7 @@
 //! The tables every batch of a run writes, each declared once here: its name, its schema, the
 //! metadata it carries, when a batch and a run have it, and how the batch's rows become its
 //! columns. The journal writes a batch by this list, the merge splices the run's tables by it,
-//! and `--overwrite` and the manifest's file list name the files from it.
+//! and `--overwrite` and the manifest's file list name the tables from it.
 
 use super::table::Kind;
 use super::{tables, Column, Labels};
@@ -40,6 +40,7 @@ pub struct BatchTable {
 }
 
 impl BatchTable {
+    /// The table's file in a journal's batch folder.
     pub fn file_name(&self) -> String {
         format!("{}.parquet", self.name)
     }
@@ -113,19 +114,13 @@ pub const BATCH_TABLES: &[BatchTable] = &[
     },
 ];
 
-/// Every file a run folder's tables and manifest may be: what `--overwrite` clears (besides
-/// `series/` and the journal).
-pub fn run_files() -> Vec<String> {
+/// Every table a run folder may hold: what `--overwrite` clears (besides the OpenFAST files,
+/// the manifest and the journal).
+pub fn run_tables() -> impl Iterator<Item = &'static str> {
     BATCH_TABLES
         .iter()
-        .map(BatchTable::file_name)
-        .chain(
-            tables::LIFETIME_TABLES
-                .iter()
-                .map(|n| format!("{n}.parquet")),
-        )
-        .chain(std::iter::once(super::manifest::FILE.to_string()))
-        .collect()
+        .map(|t| t.name)
+        .chain(tables::LIFETIME_TABLES.iter().copied())
 }
 
 /// The rows one batch adds to each table.

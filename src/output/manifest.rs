@@ -114,8 +114,9 @@ pub struct Shard {
     pub count: u32,
 }
 
-/// The manifest's file name in a run folder.
-pub const FILE: &str = "manifest.json";
+/// The manifest's file name in a run folder (or a part's `_part=I/`): its leading underscore
+/// keeps dataset readers off it.
+pub const FILE: &str = "_manifest.json";
 
 /// Writes the manifest through a temporary file and a rename, so that it is whole or absent.
 pub fn write(dir: &Path, m: &Manifest) -> Result<()> {
@@ -149,7 +150,7 @@ mod tests {
             study: "s".into(),
             status: "complete".into(),
             shard: Some(Shard { index: 2, count: 3 }),
-            files: vec!["cases.parquet".into(), "manifest.json".into()],
+            files: vec!["cases/data.parquet".into()],
             ..Default::default()
         };
         write(&dir, &m).unwrap();

@@ -3,6 +3,7 @@
 
 pub mod batch;
 pub mod journal;
+pub mod layout;
 pub mod manifest;
 pub mod openfast;
 pub mod read;

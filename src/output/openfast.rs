@@ -1,10 +1,11 @@
-//! The OpenFAST export of series cases: `series/<case_id>.out` in OpenFAST's text format, the
+//! The OpenFAST export of series cases: `openfast/<case_id>.out` in OpenFAST's text format, the
 //! channels OpenFAST has under its own names and units, for users' existing post-processing,
 //! and the writer of OpenFAST text files itself.
 
 use crate::error::{Error, Result};
 use crate::excitation::files::time_problem;
 use crate::model::ChannelInfo;
+use crate::output::layout::RunFolder;
 use crate::reduce::LaneResult;
 use std::fmt::Write as _;
 use std::fs::File;
@@ -13,6 +14,9 @@ use std::path::Path;
 
 /// OpenFAST's names and units for the drivelanes channels it has (reference 4.4), with the
 /// factor from SI; every other channel keeps its own name, in SI.
+/// The folder of a run's OpenFAST files, beside its tables' folders.
+pub const OPENFAST_DIR: &str = "openfast";
+
 pub const OPENFAST_NAMES: &[(&str, &str, &str, f64)] = &[
     ("aero_torque_nm", "RtAeroMxh", "N-m", 1.0),
     ("generator_torque_nm", "GenTq", "kN-m", 1e-3),
@@ -45,17 +49,18 @@ pub struct SeriesSampling<'a> {
     pub series_every: u32,
     pub time_step_s: f64,
     pub keep: &'a [String],
-    /// `series/<case_id>.out`
+    /// `openfast/<case_id>.out`
     pub text: bool,
-    /// `series/<case_id>.outb`
+    /// `openfast/<case_id>.outb`
     pub binary: bool,
 }
 
-/// Writes one series case as OpenFAST text, `out/series/<case_id>.out`, and/or binary,
+/// Writes one series case as OpenFAST text, `RUN/openfast/<case_id>.out`
+/// (`RUN/openfast/part=I/` in a sharded run), and/or binary,
 /// `.outb`, as `sampling` asks; time is the block centre; `description` goes on the
 /// description line. A case without series writes nothing.
 pub fn write_openfast_series(
-    out: &Path,
+    out: &RunFolder,
     case_id: &str,
     description: &str,
     channels: &[ChannelInfo],
@@ -65,7 +70,7 @@ pub fn write_openfast_series(
     let Some(first) = r.series_first_block else {
         return Ok(());
     };
-    let dir = out.join("series");
+    let dir = out.table_dir(OPENFAST_DIR);
     std::fs::create_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
     let nc = channels.len();
     let every = sampling.series_every as f64;

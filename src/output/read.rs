@@ -14,6 +14,22 @@ pub struct Table {
 }
 
 pub fn read_table(path: &Path) -> Result<Table> {
+    let files = crate::excitation::files::dataset::dataset_files(path)?;
+    let mut all = Table {
+        rows: vec![],
+        metadata: BTreeMap::new(),
+    };
+    for f in &files {
+        let t = read_file_table(f)?;
+        if all.metadata.is_empty() {
+            all.metadata = t.metadata;
+        }
+        all.rows.extend(t.rows);
+    }
+    Ok(all)
+}
+
+fn read_file_table(path: &Path) -> Result<Table> {
     let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
     let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
     let reader = SerializedFileReader::new(file)

@@ -1,5 +1,5 @@
 //! A columnar table written as Parquet through parquet's low-level writer, one row group per
-//! batch, to `NAME.parquet.partial` until `finish` renames it to `NAME.parquet`. The file also
+//! batch, to a hidden `.FILE.partial` beside its final name until `finish` renames it. The file also
 //! carries its Arrow schema (`ARROW:schema`, as pyarrow writes it), so that Arrow readers give
 //! text columns as dictionaries (pandas: categoricals) and find each number's unit in its
 //! field's metadata (`output::tables::unit_of`); zstd compresses the pages.
@@ -136,8 +136,11 @@ pub struct TableWriter {
 }
 
 impl TableWriter {
+    /// A writer of table `name` (its schema's and its units' key) to `path`, written under a
+    /// hidden temporary name beside it (`.FILE.partial`, which dataset readers skip) and
+    /// renamed by `finish`; the folder is created.
     pub fn create(
-        dir: &Path,
+        path: &Path,
         name: &str,
         columns: &[(&str, Kind)],
         metadata: &[(String, String)],
@@ -154,7 +157,7 @@ impl TableWriter {
             })
             .collect();
         let schema = parse_message_type(&format!("message {name} {{ {} }}", fields.join(" ")))
-            .map_err(|e| Error::output(dir.join(name), e))?;
+            .map_err(|e| Error::output(path, e))?;
         let kv = metadata
             .iter()
             .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
@@ -167,8 +170,13 @@ impl TableWriter {
             &arrow_schema(name, columns),
             &mut props,
         );
-        let final_path = dir.join(format!("{name}.parquet"));
-        let partial = dir.join(format!("{name}.parquet.partial"));
+        let final_path = path.to_path_buf();
+        let dir = path.parent().unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).map_err(|e| Error::output(dir, e))?;
+        let file_name = path
+            .file_name()
+            .map_or_else(|| name.to_string(), |f| f.to_string_lossy().into_owned());
+        let partial = dir.join(format!(".{file_name}.partial"));
         let file = File::create(&partial).map_err(|e| Error::output(&partial, e))?;
         let writer = SerializedFileWriter::new(file, Arc::new(schema), Arc::new(props))
             .map_err(|e| Error::output(&partial, e))?;

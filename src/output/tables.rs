@@ -183,25 +183,23 @@ pub fn lifetime_seed_columns(rows: &[crate::fatigue::lifetime::SeedRow]) -> Vec<
 /// `aggregate`), in the order `write_lifetime` writes them.
 pub const LIFETIME_TABLES: &[&str] = &["lifetime", "lifetime_seeds"];
 
-/// Writes lifetime.parquet and lifetime_seeds.parquet into `dir`; returns their file names.
+/// Writes the lifetime and lifetime_seeds tables of run folder `run`; returns their files,
+/// relative to it.
 pub fn write_lifetime(
-    dir: &std::path::Path,
+    run: &super::layout::RunFolder,
     l: &crate::fatigue::lifetime::LifetimeTables,
     metadata: &[(String, String)],
 ) -> crate::error::Result<Vec<String>> {
     let [rows, seeds] = LIFETIME_TABLES else {
         unreachable!("two lifetime tables")
     };
-    let mut t = super::TableWriter::create(dir, rows, LIFETIME, metadata)?;
+    let mut t = super::TableWriter::create(&run.table(rows), rows, LIFETIME, metadata)?;
     t.write(&lifetime_columns(&l.rows))?;
     t.finish()?;
-    let mut t = super::TableWriter::create(dir, seeds, LIFETIME_SEEDS, metadata)?;
+    let mut t = super::TableWriter::create(&run.table(seeds), seeds, LIFETIME_SEEDS, metadata)?;
     t.write(&lifetime_seed_columns(&l.seeds))?;
     t.finish()?;
-    Ok(LIFETIME_TABLES
-        .iter()
-        .map(|n| format!("{n}.parquet"))
-        .collect())
+    Ok(LIFETIME_TABLES.iter().map(|n| run.relative(n)).collect())
 }
 
 pub const CONTACTS: &[(&str, Kind)] = &[

@@ -9,12 +9,14 @@ use super::rounds::Rounds;
 use super::shadow::shadow_cases;
 use super::summary::HssForce;
 use super::{weight_of, Backend, Engine, Prepared, Progress, RunOptions, TableMeta};
+use crate::aggregate::read_case_damage;
 use crate::error::{Error, Result};
 use crate::fatigue::assess;
 use crate::fatigue::assess::DamageRow;
 use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeSettings};
 use crate::output::batch::BatchRows;
 use crate::output::journal::{BatchRecord, Journal};
+use crate::output::layout::RunFolder;
 use crate::output::manifest::CaseCounts;
 use crate::output::openfast::{write_openfast_series, SeriesSampling};
 use crate::scenario::Case;
@@ -84,11 +86,7 @@ impl Tally {
 
     /// The batches of the run that stopped: counted as they are, their cases not run again.
     /// Returns their case ids.
-    pub(super) fn replay(
-        &mut self,
-        journal: &Journal,
-        out: &std::path::Path,
-    ) -> Result<HashSet<String>> {
+    pub(super) fn replay(&mut self, journal: &Journal, out: &RunFolder) -> Result<HashSet<String>> {
         let mut done = HashSet::new();
         for (dir, rec) in journal.batches()? {
             if !rec.series_files_written {
@@ -98,12 +96,14 @@ impl Tally {
             }
             for id in &rec.cases {
                 if !done.insert(id.clone()) {
-                    return Err(Error::Usage(format!("--resume: case {id} is in two batches of {}; the journal is damaged; run again with --overwrite", out.display())));
+                    return Err(Error::Usage(format!("--resume: case {id} is in two batches of {}; the journal is damaged; run again with --overwrite", out.describe())));
                 }
             }
             self.add_batch(&rec);
             self.excitation_s += rec.excitation_wall_s;
-            for (w, d) in crate::aggregate::read_case_damage(&dir)?.cases {
+            let batch_file = |t: &str| dir.join(format!("{t}.parquet"));
+            let damage = read_case_damage(&batch_file("cases"), &batch_file("damage"))?;
+            for (w, d) in damage.cases {
                 self.add_damage(&w, d.as_ref());
             }
         }
@@ -115,7 +115,7 @@ impl Tally {
 pub(super) struct RunContext<'a> {
     pub(super) opts: &'a RunOptions,
     pub(super) prep: &'a Prepared,
-    pub(super) out: &'a std::path::Path,
+    pub(super) out: &'a RunFolder,
     pub(super) pool: &'a rayon::ThreadPool,
     pub(super) precision: Precision,
     pub(super) journal: &'a Journal,

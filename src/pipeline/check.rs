@@ -24,6 +24,44 @@ pub struct CheckReport {
     pub reference_defaults: Vec<crate::scenario::reference::ReferenceDefault>,
 }
 
+impl CheckReport {
+    /// What `drivelanes check --json` prints.
+    pub fn to_json(&self, scenario: &str) -> serde_json::Value {
+        let variants: Vec<serde_json::Value> = self
+            .variants
+            .iter()
+            .map(|(name, dofs, max_step, f_max)| {
+                serde_json::json!({
+                    "name": name,
+                    "dofs": dofs,
+                    "highest_natural_frequency_hz": f_max,
+                    "largest_stable_time_step_s": max_step,
+                    "stability_margin": max_step / self.time_step_s,
+                })
+            })
+            .collect();
+        let defaults: Vec<serde_json::Value> = self
+            .reference_defaults
+            .iter()
+            .map(|d| serde_json::json!({"key": d.key, "source": d.source}))
+            .collect();
+        serde_json::json!({
+            "scenario": scenario,
+            "valid": true,
+            "cases": self.cases,
+            "steps_per_case": self.steps_per_case,
+            "time_step_s": self.time_step_s,
+            "variants": variants,
+            "lane_steps": self.lane_steps,
+            "batch_memory_bytes": self.batch_memory_bytes,
+            "calibration_lane_steps_per_s": self.calibration_lane_steps_per_s,
+            "expected_wall_s": self.expected_wall_s,
+            "notes": self.notes,
+            "reference_defaults": defaults,
+        })
+    }
+}
+
 /// Validates, then times a short run of a few lanes to estimate the whole study's wall time.
 pub fn check(
     scenario: Option<&str>,

@@ -6,93 +6,72 @@ use super::summary::HssForce;
 use super::{Prepared, RunOptions};
 use crate::error::{Error, Result};
 use crate::fatigue::lifetime::LifetimeTables;
-use crate::output::batch::{run_files, BatchRows, Metadata, Presence, BATCH_TABLES};
-use crate::output::journal::{BatchRecord, Journal};
+use crate::output::batch::{run_tables, BatchRows, Metadata, Presence, BATCH_TABLES};
+use crate::output::journal::{self, BatchRecord, Journal};
+use crate::output::layout::{self, RunFolder};
 use crate::output::manifest::{self, CaseCounts};
+use crate::output::openfast::OPENFAST_DIR;
 use crate::output::{tables, utc_now, TableWriter};
 use crate::solve::Precision;
 use std::path::{Path, PathBuf};
 
-/// The output files a run writes, for callers that want to list them.
-pub fn output_files(dir: &Path) -> Vec<PathBuf> {
-    run_files()
-        .iter()
-        .map(|f| dir.join(f))
-        .filter(|p| p.exists())
-        .collect()
+/// Whether `dir` exists and holds anything.
+fn non_empty(dir: &Path) -> Result<bool> {
+    if !dir.exists() {
+        return Ok(false);
+    }
+    Ok(std::fs::read_dir(dir)
+        .map_err(|e| Error::output(dir, e))?
+        .next()
+        .is_some())
 }
 
-/// The `part=I` folders of a sharded run folder, by name.
-fn shard_parts(dir: &Path) -> Vec<String> {
-    let mut parts: Vec<String> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.path().is_dir())
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with("part="))
-        .collect();
-    parts.sort();
-    parts
-}
-
-pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<PathBuf> {
+pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<RunFolder> {
     if let Some((i, n)) = opts.shard {
-        // Every part of a run writes into the same run folder: its own `part=I` beside the
-        // others', which hive-partitioned readers then see as one table.
-        let run = match &opts.out {
+        // Every part of a run writes into the same run folder: its rows as `part=I` inside each
+        // table's folder, beside the others', which hive-partitioned readers then see as one
+        // table.
+        let root = match &opts.out {
             Some(dir) => dir.clone(),
             None => opts
                 .results_root
                 .join(study)
                 .join(format!("sharded-{}-of-{n}", &hash[..hash.len().min(12)])),
         };
-        let part = run.join(format!("part={i}"));
-        // Only a run writes a manifest, and a sharded one only in its parts: one at the top
-        // is an unsharded run's, which a shard must not resume into.
-        if opts.resume && run.join(manifest::FILE).exists() {
+        let part = RunFolder::part(&root, i);
+        // A manifest at the top is an unsharded run's, which a shard must not resume into.
+        if opts.resume && root.join(manifest::FILE).exists() {
             return Err(Error::Usage(format!(
-                "--resume {} --shard {i}/{n}: the folder holds an unsharded run (its manifest.json is at the top); resume it without --shard",
-                run.display()
+                "--resume {} --shard {i}/{n}: the folder holds an unsharded run (its {} is at the top); resume it without --shard",
+                root.display(),
+                manifest::FILE
             )));
         }
-        if part.exists() && !opts.overwrite && !opts.resume {
-            let non_empty = std::fs::read_dir(&part)
-                .map_err(|e| Error::output(&part, e))?
-                .next()
-                .is_some();
-            if non_empty {
-                return Err(Error::Usage(format!(
-                    "part {i} of {} already has results in {}; pass --overwrite to replace them",
-                    n,
-                    part.display()
-                )));
-            }
+        if !opts.overwrite && !opts.resume && non_empty(&part.state_dir())? {
+            return Err(Error::Usage(format!(
+                "part {i} of {n} already has results in {}; pass --overwrite to replace them",
+                part.describe()
+            )));
         }
         return Ok(part);
     }
     if let (true, Some(dir)) = (opts.resume, &opts.out) {
-        let parts = shard_parts(dir);
+        let parts = layout::parts(dir);
         if !parts.is_empty() {
+            let names: Vec<String> = parts.iter().map(|i| format!("part {i}")).collect();
             return Err(Error::Usage(format!(
                 "--resume {}: the folder holds a sharded run ({}); resume each part with its --shard I/N",
                 dir.display(),
-                parts.join(", ")
+                names.join(", ")
             )));
         }
     }
     match &opts.out {
         Some(dir) => {
-            if dir.exists() {
-                let non_empty = std::fs::read_dir(dir)
-                    .map_err(|e| Error::output(dir, e))?
-                    .next()
-                    .is_some();
-                if non_empty && !opts.overwrite && !opts.resume {
-                    return Err(Error::Usage(format!("the output folder {} exists and is not empty; pass --overwrite to replace its results, or choose another --out", dir.display())));
-                }
+            if non_empty(dir)? && !opts.overwrite && !opts.resume {
+                return Err(Error::Usage(format!("the output folder {} exists and is not empty; pass --overwrite to replace its results, or choose another --out", dir.display())));
             }
-            Ok(dir.clone())
+            Ok(RunFolder::whole(dir))
         }
         None => {
             let (stamp, _) = utc_now();
@@ -103,9 +82,35 @@ pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<P
                 dir = PathBuf::from(format!("{}-{k}", base.display()));
                 k += 1;
             }
-            Ok(dir)
+            Ok(RunFolder::whole(dir))
         }
     }
+}
+
+/// Creates the run folder, clears a replaced run's results (only this part's, in a sharded
+/// run), removes the tables a killed run was writing when it died, and opens the journal.
+pub(super) fn open_folder(out: &RunFolder, opts: &RunOptions) -> Result<Journal> {
+    let state = out.state_dir();
+    std::fs::create_dir_all(&state).map_err(|e| Error::output(&state, e))?;
+    let tables: Vec<&str> = run_tables().chain([OPENFAST_DIR]).collect();
+    if opts.overwrite && !opts.resume {
+        for t in &tables {
+            let _ = std::fs::remove_dir_all(out.table_dir(t));
+        }
+        if out.part_index().is_none() {
+            // A whole run replaces a sharded one that was there, every part of it.
+            for i in layout::parts(out.root()) {
+                let _ = std::fs::remove_dir_all(RunFolder::part(out.root(), i).state_dir());
+            }
+        }
+        let _ = std::fs::remove_file(state.join(manifest::FILE));
+        let _ = std::fs::remove_dir_all(state.join(journal::JOURNAL_DIR));
+    }
+    for t in &tables {
+        journal::remove_torn(&out.table_dir(t))?;
+    }
+    journal::remove_torn(&state)?;
+    Journal::open(&state)
 }
 
 /// SHA-256 of the run's case list and series selection: a resumed run must be the same run.
@@ -141,17 +146,19 @@ pub(super) enum Previous {
     Complete,
 }
 
-/// Checks that `out` holds a run of the same study, cases and precision.
+/// Checks that `run` holds a run of the same study, cases and precision.
 pub(super) fn resumable(
-    out: &Path,
+    run: &RunFolder,
     prep: &Prepared,
     selection: &str,
     precision: Precision,
 ) -> Result<Previous> {
-    let journal = out.join(crate::output::journal::JOURNAL_DIR);
-    let Some(m) = manifest::read(out).map_err(|e| Error::Usage(format!("--resume: {e}")))? else {
+    let state = run.state_dir();
+    let journal = state.join(journal::JOURNAL_DIR);
+    let Some(m) = manifest::read(&state).map_err(|e| Error::Usage(format!("--resume: {e}")))?
+    else {
         if journal.exists() {
-            return Err(Error::Usage(format!("--resume: {} has batches but no manifest.json; it was not written by this drivelanes, or was damaged; run again with --overwrite", out.display())));
+            return Err(Error::Usage(format!("--resume: {} has batches but no {}; it was not written by this drivelanes, or was damaged; run again with --overwrite", run.describe(), manifest::FILE)));
         }
         return Ok(Previous::Nothing);
     };
@@ -159,7 +166,7 @@ pub(super) fn resumable(
     if m.scenario_sha256 != prep.study.hash {
         return Err(Error::Usage(format!(
             "--resume: {} is a run of study `{}` (scenario sha256 {}), but this command gives `{}` (sha256 {}); resume with the same scenario file and --set options",
-            out.display(),
+            run.describe(),
             m.study,
             short(&m.scenario_sha256),
             prep.study.base.study.name,
@@ -169,7 +176,7 @@ pub(super) fn resumable(
     if m.selection_sha256 != selection {
         return Err(Error::Usage(format!(
             "--resume: {} ran another selection of cases or series (selection sha256 {} against {}); resume with the same --cases, --series and --shard",
-            out.display(),
+            run.describe(),
             short(&m.selection_sha256),
             short(selection)
         )));
@@ -177,7 +184,7 @@ pub(super) fn resumable(
     if m.precision != precision.name() {
         return Err(Error::Usage(format!(
             "--resume: {} ran in {}, this command in {}; pass --precision {} (and a backend that has it)",
-            out.display(),
+            run.describe(),
             m.precision,
             precision.name(),
             m.precision
@@ -229,7 +236,7 @@ pub(super) fn write_batch(
                 Metadata::Run => meta,
                 Metadata::Fatigue => fatigue_meta,
             };
-            let mut w = TableWriter::create(&dir, t.name, t.schema, md)?;
+            let mut w = TableWriter::create(&dir.join(t.file_name()), t.name, t.schema, md)?;
             w.write(&cols)?;
             w.finish()?;
             rec.tables.push(t.name.into());
@@ -244,10 +251,10 @@ pub(super) fn write_batch(
     written.map(|_| ())
 }
 
-/// The run's tables from its committed batches, spliced in case order, and lifetime.parquet
-/// when given; returns the file names.
+/// The run's tables from its committed batches, spliced in case order, and the lifetime tables
+/// when given; returns their files, relative to the run folder.
 pub(super) fn merge_batches(
-    out: &Path,
+    out: &RunFolder,
     journal: &Journal,
     any_series: bool,
     meta: &[(String, String)],
@@ -277,14 +284,14 @@ pub(super) fn merge_batches(
             Metadata::Run => meta,
             Metadata::Fatigue => fatigue_meta,
         };
-        let mut w = TableWriter::create(out, t.name, t.schema, md)?;
+        let mut w = TableWriter::create(&out.table(t.name), t.name, t.schema, md)?;
         for (dir, names) in &batches {
             if names.iter().any(|n| n == t.name) {
                 w.append_file(&dir.join(t.file_name()))?;
             }
         }
         w.finish()?;
-        files.push(t.file_name());
+        files.push(out.relative(t.name));
         kill_point("finalize");
     }
     Ok(files)

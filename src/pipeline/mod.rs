@@ -13,14 +13,17 @@
 use crate::error::{Error, Result};
 use crate::fatigue::assess;
 use crate::fatigue::lifetime::{CaseWeight, LifetimeSettings, LifetimeTables, PRECISION_MARGIN};
-use crate::output::journal::{self, Journal};
+use crate::output::layout::RunFolder;
 use crate::output::manifest::{self, CaseCounts, Manifest};
 use crate::output::utc_now;
 use crate::scenario::Case;
 use crate::solve::gpu::AdapterRecord;
 use crate::solve::Precision;
 use batches::{run_batches, RunContext, Tally};
-use folder::{merge_batches, output_dir, peak_memory_bytes, resumable, selection_sha256, Previous};
+use folder::{
+    merge_batches, open_folder, output_dir, peak_memory_bytes, resumable, selection_sha256,
+    Previous,
+};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use inject::kill_point;
 use lanes::{backend_choice, engine_name_of};
@@ -43,7 +46,6 @@ mod shadow;
 mod summary;
 
 pub use check::{check, CheckReport};
-pub use folder::output_files;
 pub use lanes::{
     lane_setup, solve_cases, solve_cases_on, solve_lanes, solve_lanes_on, Engine, LaneSetup,
     Progress,
@@ -159,7 +161,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     m.started_utc = started_utc;
     if !matches!(previous, Previous::Stopped) {
         // The first manifest says which study this folder runs, for a later --resume.
-        manifest::write(&out, &m)?;
+        manifest::write(&out.state_dir(), &m)?;
     }
     kill_point("start");
 
@@ -275,14 +277,13 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let solved_now = progress.lane_steps();
     m.lane_steps_per_s = solved_now as f64 / wall_s.max(1e-9);
     m.files = files;
-    m.files.push(manifest::FILE.into());
     m.peak_memory_bytes = peak_memory_bytes();
-    manifest::write(&out, &m)?;
+    manifest::write(&out.state_dir(), &m)?;
     if let Some(e) = failure {
         return Err(e);
     }
     Ok(RunSummary {
-        out_dir: out,
+        out,
         counts,
         wall_s,
         lane_steps: done_steps,
@@ -306,22 +307,6 @@ fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize)> {
         .build()
         .map_err(|e| Error::Backend(format!("cannot start {threads} worker threads: {e}")))?;
     Ok((pool, threads))
-}
-
-/// Creates the run folder, clears a replaced run's results, and opens its journal, removing
-/// the tables a killed run was writing when it died.
-fn open_folder(out: &std::path::Path, opts: &RunOptions) -> Result<Journal> {
-    std::fs::create_dir_all(out).map_err(|e| Error::output(out, e))?;
-    if opts.overwrite && !opts.resume {
-        for f in crate::output::batch::run_files() {
-            let _ = std::fs::remove_file(out.join(f));
-        }
-        let _ = std::fs::remove_dir_all(out.join("series"));
-        let _ = std::fs::remove_dir_all(out.join(journal::JOURNAL_DIR));
-    }
-    // Tables a killed run was writing when it died.
-    journal::remove_torn(out)?;
-    Journal::open(out)
 }
 
 /// The design the others are compared against: the study's, or its first.
@@ -473,7 +458,7 @@ fn lifetime_tables(
 /// The manifest's `status` at the end of a run.
 fn run_status(
     opts: &RunOptions,
-    out: &std::path::Path,
+    out: &RunFolder,
     counts: &CaseCounts,
     failure: Option<&Error>,
 ) -> String {
@@ -482,11 +467,11 @@ fn run_status(
             "stopped after {} of {} cases: {e}; `drivelanes run` with the same arguments and --resume {} computes the rest",
             counts.done(),
             counts.total,
-            opts.out.as_deref().unwrap_or(out).display()
+            opts.out.as_deref().unwrap_or(out.root()).display()
         ),
         None if counts.not_ok() == 0 => "complete".into(),
         None => format!(
-            "complete with {} failed, {} diverged and {} nonphysical cases (cases.parquet's status says why)",
+            "complete with {} failed, {} diverged and {} nonphysical cases (the cases table's status says why)",
             counts.failed, counts.diverged, counts.nonphysical
         ),
     }

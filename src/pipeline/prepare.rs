@@ -398,7 +398,7 @@ impl Prepared {
                 .map(|(name, f, a)| format!("{name} {f:.1} Hz -> {a:.1} Hz"))
                 .collect();
             out.push(format!(
-                "variant {}: series at {fs:.0} Hz (Nyquist {:.0} Hz) alias the lines above it at the rated rotor speed ({rpm:.2} rpm): {}; spectra.parquet marks where they fold as alias:NAME; series.sample_rate_hz = {:.0} or more resolves them",
+                "variant {}: series at {fs:.0} Hz (Nyquist {:.0} Hz) alias the lines above it at the rated rotor speed ({rpm:.2} rpm): {}; the spectra table marks where they fold as alias:NAME; series.sample_rate_hz = {:.0} or more resolves them",
                 v.name,
                 0.5 * fs,
                 list.join(", "),

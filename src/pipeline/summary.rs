@@ -3,8 +3,8 @@
 
 use super::Prepared;
 use crate::fatigue::lifetime::LifetimeTables;
+use crate::output::layout::RunFolder;
 use crate::output::manifest::CaseCounts;
-use std::path::PathBuf;
 
 /// One line of the closing table.
 #[derive(Debug, Clone)]
@@ -19,7 +19,7 @@ pub struct SummaryRow {
 }
 
 pub struct RunSummary {
-    pub out_dir: PathBuf,
+    pub out: RunFolder,
     pub counts: CaseCounts,
     pub wall_s: f64,
     pub lane_steps: u64,
@@ -33,9 +33,9 @@ pub struct RunSummary {
 
 impl RunSummary {
     /// What `--resume` of a complete run says: nothing done.
-    pub(super) fn already_complete(out_dir: PathBuf, total: usize, wall_s: f64) -> Self {
+    pub(super) fn already_complete(out: RunFolder, total: usize, wall_s: f64) -> Self {
         RunSummary {
-            out_dir,
+            out,
             counts: CaseCounts {
                 total,
                 ..Default::default()
@@ -48,6 +48,39 @@ impl RunSummary {
             lifetime: LifetimeTables::default(),
             already_complete: true,
         }
+    }
+
+    /// What `drivelanes run --json` prints: the counts, the rate, the HSS table (a change is
+    /// null where the run has no baseline case to compare with) and the verdict.
+    pub fn to_json(&self) -> serde_json::Value {
+        let finite = |x: f64| x.is_finite().then_some(x);
+        let hss: Vec<serde_json::Value> = self
+            .rows
+            .iter()
+            .map(|r| {
+                serde_json::json!({
+                    "variant": r.variant,
+                    "design": r.design,
+                    "cases": r.cases,
+                    "mean_n": r.mean_n,
+                    "std_n": r.std_n,
+                    "mean_change_pct": finite(r.mean_change_pct),
+                    "std_change_pct": finite(r.std_change_pct),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "out": self.out.root(),
+            "part": self.out.part_index(),
+            "already_complete": self.already_complete,
+            "cases": self.counts,
+            "wall_s": self.wall_s,
+            "lane_steps": self.lane_steps,
+            "lane_steps_per_s": self.lane_steps as f64 / self.wall_s.max(1e-9),
+            "hss_mesh_force_n": hss,
+            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime.rows, &self.baseline),
+            "notices": self.notices,
+        })
     }
 }
 

@@ -4,6 +4,8 @@
 //! cases and channels the report draws; everything else is small and read row-wise.
 
 use crate::error::{Error, Result};
+use crate::output::layout::RunFolder;
+use crate::output::manifest;
 use crate::output::read::{number, read_table, text};
 use parquet::column::reader::ColumnReader;
 use parquet::data_type::ByteArray;
@@ -76,7 +78,7 @@ pub struct Modal {
 pub struct RunData {
     pub dir: PathBuf,
     /// The folders holding per-case tables: the run, or its parts.
-    pub folders: Vec<PathBuf>,
+    pub folders: Vec<RunFolder>,
     pub manifests: Vec<serde_json::Value>,
     pub cases: Vec<CaseInfo>,
     pub lifetime: Vec<LifetimeEntry>,
@@ -98,21 +100,22 @@ fn need(v: Option<f64>, key: &str, path: &Path, i: usize) -> Result<f64> {
 pub fn load(dir: &Path) -> Result<RunData> {
     if !dir.is_dir() {
         return Err(Error::Usage(format!(
-            "report: {} is not a folder; give a run folder (the one holding manifest.json, or a sharded run's part=I folders)",
+            "report: {} is not a folder; give a run folder (the one holding _manifest.json, or a sharded run's _part=I folders)",
             dir.display()
         )));
     }
     let folders = match crate::aggregate::parts_of(dir)? {
         Some(parts) => parts,
-        None => vec![dir.to_path_buf()],
+        None => vec![RunFolder::whole(dir)],
     };
     let mut manifests = vec![];
     for f in &folders {
-        let m = f.join("manifest.json");
+        let m = f.state_dir().join(manifest::FILE);
         let text = std::fs::read_to_string(&m).map_err(|_| {
             Error::Usage(format!(
-                "report: {} has no manifest.json: it is not a finished run folder",
-                f.display()
+                "report: {} has no {}: it is not a finished run folder",
+                f.describe(),
+                manifest::FILE
             ))
         })?;
         manifests.push(
@@ -120,10 +123,10 @@ pub fn load(dir: &Path) -> Result<RunData> {
                 .map_err(|e| Error::Usage(format!("report: {}: {e}", m.display())))?,
         );
     }
-    let lifetime_path = dir.join("lifetime.parquet");
+    let lifetime_path = RunFolder::whole(dir).table("lifetime");
     if !lifetime_path.exists() {
         return Err(Error::Usage(format!(
-            "report: {} has no lifetime.parquet; for a sharded run, run `drivelanes aggregate {}` first",
+            "report: {} has no lifetime table (lifetime/data.parquet); for a sharded run, run `drivelanes aggregate {}` first",
             dir.display(),
             dir.display()
         )));
@@ -143,18 +146,19 @@ pub fn load(dir: &Path) -> Result<RunData> {
         modal: None,
     };
     for f in &folders {
-        read_cases(&f.join("cases.parquet"), &mut data.cases)?;
-        read_ldd(&f.join("ldd.parquet"), &mut data.ldd)?;
-        read_stats(&f.join("channel_stats.parquet"), &mut data.stats)?;
-        let spectra = f.join("spectra.parquet");
+        read_cases(&f.table("cases"), &mut data.cases)?;
+        read_ldd(&f.table("ldd"), &mut data.ldd)?;
+        read_stats(&f.table("channel_stats"), &mut data.stats)?;
+        let spectra = f.table("spectra");
         if spectra.exists() {
             read_spectra(&spectra, &mut data.spectra)?;
         }
-        data.has_series |= f.join("series.parquet").exists();
+        data.has_series |= f.table("series").exists();
     }
     data.modal = [dir.join("modal"), dir.to_path_buf()]
         .into_iter()
-        .find(|f| f.join("campbell.parquet").exists() && f.join("modes.parquet").exists())
+        .map(RunFolder::whole)
+        .find(|f| f.table("campbell").exists() && f.table("modes").exists())
         .map(|f| read_modal(&f))
         .transpose()?;
     Ok(data)
@@ -261,8 +265,8 @@ fn read_spectra(
     Ok(())
 }
 
-fn read_modal(folder: &Path) -> Result<Modal> {
-    let mp = folder.join("modes.parquet");
+fn read_modal(folder: &RunFolder) -> Result<Modal> {
+    let mp = folder.table("modes");
     let t = read_table(&mp)?;
     let mut modes: BTreeMap<String, Vec<(f64, String)>> = BTreeMap::new();
     for (i, r) in t.rows.iter().enumerate() {
@@ -271,7 +275,7 @@ fn read_modal(folder: &Path) -> Result<Modal> {
             text(r, "label", &mp, i)?,
         ));
     }
-    let cp = folder.join("campbell.parquet");
+    let cp = folder.table("campbell");
     let t = read_table(&cp)?;
     let mut campbell = vec![];
     for (i, r) in t.rows.iter().enumerate() {
@@ -294,7 +298,7 @@ fn read_modal(folder: &Path) -> Result<Modal> {
         });
     }
     Ok(Modal {
-        folder: folder.to_path_buf(),
+        folder: folder.root().to_path_buf(),
         modes,
         campbell,
     })
@@ -313,13 +317,13 @@ pub struct Trace {
 /// Reads the samples of `cases` x `channels` from every folder's series.parquet, in chunks of
 /// the four columns side by side so that memory stays with what is kept.
 pub fn read_series(
-    folders: &[PathBuf],
+    folders: &[RunFolder],
     cases: &BTreeSet<String>,
     channels: &BTreeSet<String>,
 ) -> Result<HashMap<(String, String), Trace>> {
     let mut out: HashMap<(String, String), Trace> = HashMap::new();
     for f in folders {
-        let path = f.join("series.parquet");
+        let path = f.table("series");
         if !path.exists() {
             continue;
         }
@@ -439,10 +443,10 @@ fn read_series_file(
 }
 
 /// The case ids that series.parquet holds, from its case_id column alone.
-pub fn series_cases(folders: &[PathBuf]) -> Result<BTreeSet<String>> {
+pub fn series_cases(folders: &[RunFolder]) -> Result<BTreeSet<String>> {
     let mut out = BTreeSet::new();
     for f in folders {
-        let path = f.join("series.parquet");
+        let path = f.table("series");
         if !path.exists() {
             continue;
         }

@@ -50,7 +50,7 @@ pub fn run_study(tag: &str, scenario: &str, args: &[&str]) -> PathBuf {
 /// The mean of each channel of the first case a run wrote, from channel_stats.parquet.
 pub fn first_case_means(dir: &Path) -> impl Fn(&str) -> f64 {
     let st = stats(dir);
-    let id = s(&rows(&dir.join("cases.parquet"))[0], "case_id");
+    let id = s(&rows(&dir.join("cases/data.parquet"))[0], "case_id");
     move |ch: &str| st[&(id.clone(), ch.to_string())][0]
 }
 
@@ -124,7 +124,7 @@ pub fn s(row: &BTreeMap<String, Field>, key: &str) -> String {
 
 /// (case_id, channel) -> (mean, std, min, max) from channel_stats.parquet.
 pub fn stats(dir: &Path) -> BTreeMap<(String, String), [f64; 4]> {
-    rows(&dir.join("channel_stats.parquet"))
+    rows(&dir.join("channel_stats/data.parquet"))
         .iter()
         .map(|r| {
             (
@@ -135,18 +135,43 @@ pub fn stats(dir: &Path) -> BTreeMap<(String, String), [f64; 4]> {
         .collect()
 }
 
-/// A table's rows keyed by their identifying columns, without the timing column `wall_s`.
+/// The files of a table in a run folder: `TABLE/data.parquet`, or each shard's
+/// `TABLE/part=I/data.parquet`, in part order.
+pub fn table_files(run: &Path, table: &str) -> Vec<PathBuf> {
+    let whole = run.join(table).join("data.parquet");
+    if whole.exists() {
+        return vec![whole];
+    }
+    let mut parts: Vec<(u32, PathBuf)> = std::fs::read_dir(run.join(table))
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let n = e.file_name().to_string_lossy().to_string();
+            let i = n.strip_prefix("part=")?.parse().ok()?;
+            Some((i, e.path().join("data.parquet")))
+        })
+        .collect();
+    parts.sort();
+    parts.into_iter().map(|(_, p)| p).collect()
+}
+
+/// A table's rows keyed by their identifying columns, without the timing column `wall_s`, from
+/// every part of each run folder.
 pub fn keyed(
-    paths: &[&Path],
+    runs: &[&Path],
     table: &str,
     key: &[&str],
 ) -> BTreeMap<Vec<String>, Vec<(String, Field)>> {
     let mut out = BTreeMap::new();
-    for p in paths {
-        for r in rows(&p.join(format!("{table}.parquet"))) {
-            let k: Vec<String> = key.iter().map(|c| format!("{}", r[*c])).collect();
-            let v: Vec<(String, Field)> = r.into_iter().filter(|(c, _)| c != "wall_s").collect();
-            assert!(out.insert(k.clone(), v).is_none(), "{table}: {k:?} twice");
+    for run in runs {
+        for p in table_files(run, table) {
+            for r in rows(&p) {
+                let k: Vec<String> = key.iter().map(|c| format!("{}", r[*c])).collect();
+                let v: Vec<(String, Field)> =
+                    r.into_iter().filter(|(c, _)| c != "wall_s").collect();
+                assert!(out.insert(k.clone(), v).is_none(), "{table}: {k:?} twice");
+            }
         }
     }
     out
@@ -154,7 +179,7 @@ pub fn keyed(
 
 /// Every per-case table of a sharded run's parts holds the whole run's rows, value for value
 /// (the per-case wall time aside).
-pub fn assert_sharded_rows_equal(whole: &Path, parts: &[&Path]) {
+pub fn assert_sharded_rows_equal(whole: &Path, sharded: &Path) {
     for (table, key) in [
         ("cases", &["case_id"][..]),
         ("channel_stats", &["case_id", "channel"][..]),
@@ -162,8 +187,12 @@ pub fn assert_sharded_rows_equal(whole: &Path, parts: &[&Path]) {
         ("damage", &["case_id", "component", "mode"][..]),
         ("contacts", &["case_id", "component"][..]),
     ] {
+        assert!(
+            table_files(sharded, table).len() > 1,
+            "{table}: one part only"
+        );
         let a = keyed(&[whole], table, key);
-        let b = keyed(parts, table, key);
+        let b = keyed(&[sharded], table, key);
         assert_eq!(a.len(), b.len(), "{table}: row counts");
         assert!(a == b, "{table}: the sharded rows differ");
     }

@@ -17,6 +17,7 @@
 mod binary;
 mod bts;
 pub(crate) mod csv;
+pub mod dataset;
 mod hh;
 mod out;
 mod outb;
@@ -99,7 +100,8 @@ impl SeriesFile {
 /// - `.csv`: a header row of names, each optionally `name (unit)` or `name [unit]`; the one
 ///   column `time_index` finds (time, t, time_s, t_s, `Time [s]`, `Time (s)`) gives the time in
 ///   seconds; `#` lines are comments; pandas' unnamed index column is dropped.
-/// - `.parquet`: wide (as CSV), or drivelanes' long `series.parquet`.
+/// - `.parquet`: wide (as CSV), or drivelanes' long series table (`RUN/series/`, a folder
+///   standing for its Parquet files).
 ///
 /// Any other extension (`.txt`, `.dat`, none) is read by its content: Parquet by its magic
 /// bytes, OpenFAST binary by its FileID, OpenFAST text by its `Time` / `(s)` header rows, else
@@ -118,6 +120,8 @@ pub fn read_series_of(path: &Path, case: Option<&str>) -> Result<SeriesFile> {
         .map(str::to_ascii_lowercase)
         .unwrap_or_default();
     const KNOWN: [&str; 6] = ["out", "outb", "bts", "hh", "csv", "parquet"];
+    // A folder is a table's dataset (RUN/series/, its parts inside).
+    let ext = if path.is_dir() { "parquet".into() } else { ext };
     let bytes = if ext == "parquet" {
         vec![]
     } else {
@@ -143,7 +147,7 @@ pub fn read_series_of(path: &Path, case: Option<&str>) -> Result<SeriesFile> {
             &src,
             "holds one series, so there is no case to pick",
         )
-        .help("--case picks one case of a drivelanes series.parquet (case_id, channel, t_s, value)")
+        .help("--case picks one case of a drivelanes series table (RUN/series: case_id, channel, t_s, value)")
         .into());
     }
     match format {

@@ -40,6 +40,15 @@ pub enum ParquetColumn {
     Text(Vec<String>),
 }
 
+impl ParquetColumn {
+    fn is_empty(&self) -> bool {
+        match self {
+            ParquetColumn::Numbers(v) => v.is_empty(),
+            ParquetColumn::Text(v) => v.is_empty(),
+        }
+    }
+}
+
 /// Columns a drivelanes long series table has.
 fn is_long_series(names: &[String]) -> bool {
     ["case_id", "channel", "value", "t_s"]
@@ -59,7 +68,7 @@ pub(super) fn parse_parquet(src: &str, path: &Path, case: Option<&str>) -> Resul
             src,
             format!("holds one series, so there is no case `{c}` to pick"),
         )
-        .help("--case picks one case of a drivelanes series.parquet (case_id, channel, t_s, value)")
+        .help("--case picks one case of a drivelanes series table (RUN/series: case_id, channel, t_s, value)")
         .into());
     }
     let mut numeric = Vec::with_capacity(cols.len());
@@ -200,9 +209,52 @@ fn long_series(
     })
 }
 
-/// Every column of a Parquet file by name: numbers as finite f64, text as strings. A null, a
-/// non-finite number or another type is refused with its column and row.
+/// Every column of a Parquet file, or of a table's dataset folder (its parts one after the
+/// other), by name: numbers as finite f64, text as strings. A null, a non-finite number or
+/// another type is refused with its column and row.
 pub fn parquet_table(src: &str, path: &Path) -> Result<Vec<(String, ParquetColumn)>> {
+    let files = super::dataset::dataset_files(path)?;
+    let mut table: Option<Vec<(String, ParquetColumn)>> = None;
+    for f in &files {
+        let part_src = if files.len() > 1 {
+            f.display().to_string()
+        } else {
+            src.to_string()
+        };
+        let next = parquet_file_table(&part_src, f)?;
+        let Some(t) = table.as_mut() else {
+            table = Some(next);
+            continue;
+        };
+        let same = t.len() == next.len() && t.iter().zip(&next).all(|(a, b)| a.0 == b.0);
+        if !same {
+            return Err(InputError::new(
+                &part_src,
+                "has other columns than the dataset's first file",
+            )
+            .into());
+        }
+        for ((name, all), (_, more)) in t.iter_mut().zip(next) {
+            match (all, more) {
+                (ParquetColumn::Numbers(a), ParquetColumn::Numbers(b)) => a.extend(b),
+                (ParquetColumn::Text(a), ParquetColumn::Text(b)) => a.extend(b),
+                // A file without rows types its columns as numbers.
+                (_, b) if b.is_empty() => {}
+                (a, b) if a.is_empty() => *a = b,
+                _ => {
+                    return Err(InputError::new(
+                        &part_src,
+                        format!("column `{name}` holds numbers in one part and text in another"),
+                    )
+                    .into())
+                }
+            }
+        }
+    }
+    Ok(table.unwrap_or_default())
+}
+
+fn parquet_file_table(src: &str, path: &Path) -> Result<Vec<(String, ParquetColumn)>> {
     let fail = |m: String| -> crate::error::Error { InputError::new(src, m).into() };
     let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
     let reader = SerializedFileReader::new(file)

@@ -580,9 +580,9 @@ pub struct SeriesSection {
     pub sample_rate_hz: f64,
     /// Channels written; empty means every channel.
     pub channels: Vec<String>,
-    /// Also write each series case as an OpenFAST text file, series/<case_id>.out.
+    /// Also write each series case as an OpenFAST text file, openfast/<case_id>.out.
     pub openfast: bool,
-    /// Also write each series case as an OpenFAST binary file, series/<case_id>.outb (int16
+    /// Also write each series case as an OpenFAST binary file, openfast/<case_id>.outb (int16
     /// channels, FileID 2, or 4 where a name is longer than 10 characters).
     pub openfast_binary: bool,
     /// Window; absent means from the end of the transient to the end of the run.

@@ -350,7 +350,7 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             format!("at most {MAX_CASES} cases per study; split it, or run shards of it"),
         ));
     }
-    // Axis values make the case ids, which name files (series/<case_id>.out): none may leave
+    // Axis values make the case ids, which name files (openfast/<case_id>.out): none may leave
     // the run folder.
     for (key, names) in [
         ("matrix.designs", &m.designs),

@@ -1,6 +1,8 @@
-//! `drivelanes report`: the HTML page of the default study (cut to 14 s) has every section and a
-//! drawn SVG per figure, its damage table is lifetime.parquet cell for cell, headless Chromium
-//! renders it to a picture that is not blank, and bad input is refused without output.
+//! `drivelanes report`: the HTML page of the default study (cut to 14 s) leads with the verdict,
+//! has every section and a drawn SVG per figure, its damage table is the lifetime table cell for
+//! cell; in headless Chromium it renders to pictures that are not blank, and its DOM shows every
+//! datum inside its axes, no legend over the data, hover titles and no text under 12 px; bad
+//! input is refused without output.
 
 mod common;
 
@@ -53,6 +55,7 @@ fn between<'a>(s: &'a str, open: &str, close: &str) -> Vec<&'a str> {
 fn every_section_and_a_drawn_svg_per_figure() {
     let h = html();
     for id in [
+        "verdict",
         "summary",
         "damage",
         "damage-table",
@@ -81,13 +84,16 @@ fn every_section_and_a_drawn_svg_per_figure() {
     for (i, fig) in figures.iter().enumerate() {
         let svg = between(fig, "<svg", "</svg>");
         assert_eq!(svg.len(), 1, "figure {i} holds one SVG");
-        let drawn = ["<polyline", "<rect", "<circle", "<line", "<path"]
-            .iter()
-            .map(|e| svg[0].matches(e).count())
-            .sum::<usize>();
-        // A frame and a background alone are a handful of elements; a plot has axes, ticks
-        // and data.
-        assert!(drawn > 20, "figure {i} draws {drawn} elements");
+        // A chart: its plot area with its axis ranges, and data drawn in it.
+        assert_eq!(
+            svg[0].matches("class=\"plot-area\"").count(),
+            1,
+            "figure {i}"
+        );
+        assert!(
+            svg[0].contains("class=\"data\""),
+            "figure {i} draws no data"
+        );
         assert!(svg[0].contains("<text"), "figure {i} has labels");
         let caption = between(fig, "<figcaption>", "</figcaption>");
         assert!(
@@ -99,11 +105,14 @@ fn every_section_and_a_drawn_svg_per_figure() {
         let s = between(&h, &format!("<section id=\"{id}\">"), "</section>");
         s[0].matches("<figure>").count()
     };
-    // Two variants: a damage chart and a Campbell diagram each.
+    // Two variants: a verdict chart, a damage chart and a Campbell diagram each.
+    assert_eq!(in_section("verdict"), 2);
     assert_eq!(in_section("damage"), 2);
     assert_eq!(in_section("campbell"), 2);
-    // 6 + 6 + 1 gear meshes and 6 bearings with load-duration distributions.
-    assert_eq!(in_section("ldd"), 19);
+    // Of the 6 + 6 + 1 gear meshes and 6 bearings with load-duration distributions, the 9 whose
+    // designs differ most, the others named.
+    assert_eq!(in_section("ldd"), 9);
+    assert!(h.contains("the 9 of 19 components whose designs differ most"));
     // Three series cases; per case the channels that vary (wind, speed, torques, mesh force,
     // and pitch at 16 m/s).
     assert!(in_section("series") >= 15, "{}", in_section("series"));
@@ -178,8 +187,9 @@ fn damage_table_equals_lifetime_parquet() {
     assert!(numbers >= 4 * parquet.len(), "{numbers}");
 }
 
-/// Decodes an 8-bit RGB or RGBA PNG with Python's zlib and prints the share of pixels that
-/// differ from the most common colour, and how many colours there are.
+/// Decodes an 8-bit RGB or RGBA PNG with Python's zlib and prints, for each band of argv[2]
+/// rows, the share of pixels that differ from the most common colour and how many colours
+/// there are.
 const PNG_STATS: &str = r#"
 import sys, zlib, struct, collections
 data = open(sys.argv[1], 'rb').read()
@@ -198,8 +208,12 @@ bpp = 3 if ctype == 2 else 4
 raw = zlib.decompress(idat)
 stride = w * bpp
 prev = bytearray(stride)
+band = int(sys.argv[2])
 counts = collections.Counter()
 for y in range(h):
+    if y % band == 0 and y:
+        print(1 - counts.most_common(1)[0][1] / (w * band), len(counts))
+        counts = collections.Counter()
     f = raw[y * (stride + 1)]
     line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
     if f == 1:
@@ -222,34 +236,43 @@ for y in range(h):
     for x in range(0, stride, bpp):
         counts[bytes(line[x:x + 3])] += 1
     prev = line
-total = w * h
-print(1 - counts.most_common(1)[0][1] / total, len(counts))
+print(1 - counts.most_common(1)[0][1] / (w * (h - (h - 1) // band * band)), len(counts))
 "#;
 
-#[test]
-fn chromium_renders_the_report() {
-    let chromium = ["chromium", "chromium-browser"].into_iter().find(|c| {
+fn chromium() -> Option<&'static str> {
+    let found = ["chromium", "chromium-browser"].into_iter().find(|c| {
         std::process::Command::new(c)
             .arg("--version")
             .output()
             .is_ok_and(|o| o.status.success())
     });
-    let Some(chromium) = chromium else {
+    if found.is_none() {
         if std::env::var("DRIVELANES_REQUIRE_CHROMIUM").as_deref() == Ok("1") {
             panic!("DRIVELANES_REQUIRE_CHROMIUM=1 but no chromium is on PATH");
         }
         eprintln!("skipped: chromium is not installed");
-        return;
-    };
+    }
+    found
+}
+
+const HEADLESS: &[&str] = &[
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--hide-scrollbars",
+];
+
+#[test]
+fn chromium_renders_the_report_with_the_verdict_first() {
+    let Some(chromium) = chromium() else { return };
+    // Headless Chromium draws a scrolled page blank, so the page is taken whole, 1000 px wide,
+    // down to 4000 px, and read band by band as a reader scrolls through it.
     let shot = temp_path("report-shot").with_extension("png");
     let url = format!("file://{}", run().join("report.html").display());
     let o = std::process::Command::new(chromium)
+        .args(HEADLESS)
         .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--hide-scrollbars",
-            "--window-size=800,1000",
+            "--window-size=1000,4000",
             &format!("--screenshot={}", shot.display()),
             &url,
         ])
@@ -257,22 +280,93 @@ fn chromium_renders_the_report() {
         .unwrap();
     assert!(o.status.success() && shot.exists(), "{}", text(&o));
     let o = std::process::Command::new("python3")
-        .args(["-c", PNG_STATS, shot.to_str().unwrap()])
+        .args(["-c", PNG_STATS, shot.to_str().unwrap(), "1000"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", text(&o));
-    let out = String::from_utf8_lossy(&o.stdout);
-    let mut it = out.split_whitespace();
-    let inked: f64 = it.next().unwrap().parse().unwrap();
-    let colours: usize = it.next().unwrap().parse().unwrap();
-    // The first 1000 px hold the title, the summary and the top of the damage chart: text and
-    // coloured bars cover a few percent of the page, and anti-aliased text alone brings
-    // dozens of greys. A blank or failed page is one colour.
-    assert!(
-        inked > 0.02,
-        "only {inked} of the screenshot differs from the background"
+    let bands: Vec<(f64, usize)> = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .map(|l| {
+            let mut it = l.split_whitespace();
+            (
+                it.next().unwrap().parse().unwrap(),
+                it.next().unwrap().parse().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(bands.len(), 4);
+    // Each 1000 px holds text, tables and coloured charts: a few percent of the pixels are ink
+    // and anti-aliased text alone brings dozens of greys. A blank or failed band is one colour.
+    for (i, (inked, colours)) in bands.iter().enumerate() {
+        assert!(
+            *inked > 0.02,
+            "band {i}: only {inked} of it differs from the background"
+        );
+        assert!(*colours > 50, "band {i}: only {colours} colours");
+    }
+    // What those first bands are: the verdict (table and charts) and the damage charts.
+    let dom = dom_check(chromium, &html());
+    assert_eq!(dom["sections"][0], "verdict", "{dom}");
+    assert_eq!(dom["first_figure_in"], "verdict", "{dom}");
+}
+
+/// Renders `page` with tests/report/dom_check.js appended and returns what the script found.
+fn dom_check(chromium: &str, page: &str) -> serde_json::Value {
+    let script = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/report/dom_check.js"),
+    )
+    .unwrap();
+    let file = temp_path("report-dom").with_extension("html");
+    std::fs::write(
+        &file,
+        page.replace("</body>", &format!("<script>{script}</script></body>")),
+    )
+    .unwrap();
+    let o = std::process::Command::new(chromium)
+        .args(HEADLESS)
+        .args([
+            "--window-size=1000,1000",
+            "--dump-dom",
+            &format!("file://{}", file.display()),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let dom = String::from_utf8_lossy(&o.stdout).to_string();
+    let found = between(&dom, "<pre id=\"dom-check\">", "</pre>");
+    let json = found.last().expect("the check ran").replace("&quot;", "\"");
+    let json = json
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&");
+    serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"))
+}
+
+#[test]
+fn every_datum_is_inside_its_axes_and_clear_of_the_legends() {
+    let Some(chromium) = chromium() else { return };
+    let h = html();
+    let dom = dom_check(chromium, &h);
+    let figures = between(&h, "<figure>", "</figure>").len() as u64;
+    // One chart per figure, and the LDD grid's shared legend strip.
+    assert_eq!(dom["charts"], figures, "{dom}");
+    assert!(dom["data"].as_u64().unwrap() >= figures, "{dom}");
+    assert!(dom["legends"].as_u64().unwrap() >= 10, "{dom}");
+    assert_eq!(dom["problem_count"], 0, "{dom}");
+    assert!(dom["min_font_px"].as_f64().unwrap() >= 12.0, "{dom}");
+
+    // The check itself, on the same page with one legend moved onto its plot: it says so.
+    let planted = h.replacen(
+        "<g class=\"legend\">",
+        "<g class=\"legend\" transform=\"translate(-400 40)\">",
+        1,
     );
-    assert!(colours > 50, "only {colours} colours");
+    let dom = dom_check(chromium, &planted);
+    let problems = dom["problems"].to_string();
+    assert!(
+        dom["problem_count"].as_u64().unwrap() > 0 && problems.contains("legend"),
+        "{dom}"
+    );
 }
 
 #[test]
@@ -349,7 +443,8 @@ fn a_sharded_run_reports_its_parts_together() {
     let h = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(h.contains("36 in all: 36 ok"), "both parts' cases");
     assert!(h.contains("<dt>parts</dt><dd>2</dd>"));
-    let body = between(&h, "<tbody>", "</tbody>")[0];
+    let table = between(&h, "id=\"damage-values\">", "</table>")[0];
+    let body = between(table, "<tbody>", "</tbody>")[0];
     assert_eq!(
         between(body, "<tr>", "</tr>").len(),
         rows(&dir.join("lifetime/data.parquet")).len()
@@ -390,9 +485,13 @@ fn an_emergency_stop_is_drawn_around_its_event_with_a_spectrogram() {
     let figures = between(spectra, "<figure>", "</figure>");
     let spectrogram: Vec<&&str> = figures
         .iter()
-        .filter(|f| f.contains("<figcaption>Spectrogram of hss_mesh_force_n"))
+        .filter(|f| f.contains("<figcaption>Spectrogram of hss_mesh_force_n "))
         .collect();
     assert_eq!(spectrogram.len(), 1);
-    // 48 segments x 64 bands, and the colour key's 40 steps.
-    assert!(spectrogram[0].matches("<rect").count() >= 48 * 64 + 40);
+    // 48 segments x 64 bands, each a datum, and the five-step colour key.
+    assert_eq!(
+        spectrogram[0].matches("<rect class=\"data\"").count(),
+        48 * 64
+    );
+    assert!(spectrogram[0].contains("4 decades below"));
 }

@@ -217,7 +217,7 @@ pub fn precision_noise(
 
 /// A change in percent to two decimals, or to two significant digits below 0.01 %, where the
 /// changes a precision cannot resolve live.
-fn percent(x: f64) -> String {
+pub fn percent(x: f64) -> String {
     if x == 0.0 || x.abs() >= 0.01 {
         format!("{x:+.2}")
     } else {

@@ -121,6 +121,14 @@ impl Axis {
         }
     }
 
+    /// [`Axis::linear`] with room beyond the extremes, for markers drawn at them.
+    pub fn linear_padded(title: &str, values: impl Iterator<Item = f64>) -> Axis {
+        let v: Vec<f64> = values.collect();
+        let (lo, hi) = finite_bounds(v.iter().copied(), false).unwrap_or((0.0, 1.0));
+        let pad = 0.03 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
+        Axis::linear(title, [lo - pad, hi + pad].into_iter())
+    }
+
     /// A log axis over the whole decades that hold the positive values.
     pub fn log(title: &str, values: impl Iterator<Item = f64>) -> Axis {
         let (lo, hi) = finite_bounds(values, true).unwrap_or((1.0, 10.0));
@@ -179,7 +187,9 @@ fn number_label(v: f64, step: f64) -> String {
     }
     let mag = v.abs().max(step.abs());
     if (1e-3..1e6).contains(&mag) {
-        let decimals = (-step.log10().floor()).max(0.0) as usize + usize::from(step_has_half(step));
+        let p = step.log10().floor();
+        // 2.5 needs a decimal, 25 none.
+        let decimals = (-p).max(0.0) as usize + usize::from(step_has_half(step) && p <= 0.0);
         format!("{v:.decimals$}")
     } else {
         let s = format!("{v:.3e}");
@@ -251,14 +261,15 @@ pub enum Mark {
         to: (f64, f64),
         title: String,
     },
-    /// A reference line across the whole plot area at x (vertical) or y (horizontal), with its
-    /// label inside the plot area's top (vertical) or left end (horizontal).
+    /// A reference line across the whole plot area at x (vertical) or y (horizontal); its
+    /// label shows on hover and, with `written`, beside a vertical line's top.
     Rule {
         vertical: bool,
         at: f64,
         colour: String,
         dashed: bool,
         label: String,
+        written: bool,
     },
     /// A shaded x-range across the plot area's height.
     Band {
@@ -552,6 +563,7 @@ impl Chart {
                 colour,
                 dashed,
                 label,
+                written,
             } => {
                 let dash = if *dashed {
                     " stroke-dasharray=\"6 4\""
@@ -568,7 +580,7 @@ impl Chart {
                         num(b),
                         esc(label)
                     );
-                    if !label.is_empty() {
+                    if *written {
                         let _ = write!(
                             s,
                             "<text class=\"rule-label\" x=\"{}\" y=\"{}\" fill=\"{colour}\">{}</text>",
@@ -725,7 +737,11 @@ mod tests {
         });
         let (l, t, r, b) = c.frame();
         let svg = c.svg();
-        let want = format!("cx=\"{}\" cy=\"{}\"", num(0.5 * (l + r)), num(0.5 * (t + b)));
+        let want = format!(
+            "cx=\"{}\" cy=\"{}\"",
+            num(0.5 * (l + r)),
+            num(0.5 * (t + b))
+        );
         assert!(svg.contains(&want), "{want} in {svg}");
         assert!(svg.contains("<title>mid</title>"));
     }
@@ -734,6 +750,7 @@ mod tests {
     fn tick_labels_read_as_numbers() {
         assert_eq!(number_label(2.5, 2.5), "2.5");
         assert_eq!(number_label(20000.0, 5000.0), "20000");
+        assert_eq!(number_label(225000.0, 25000.0), "225000");
         assert_eq!(number_label(0.25, 0.25), "0.25");
         assert_eq!(number_label(2.5e6, 5e5), "2.5e6");
     }

@@ -30,6 +30,7 @@ pub struct LifetimeEntry {
     pub variant: String,
     pub component: String,
     pub mode: String,
+    pub exponent: f64,
     pub unit: String,
     pub damage: Option<f64>,
     pub damage_ci_low: Option<f64>,
@@ -40,7 +41,57 @@ pub struct LifetimeEntry {
     pub load_change_ci_low_pct: Option<f64>,
     pub load_change_ci_high_pct: Option<f64>,
     pub damage_change_pct: Option<f64>,
+    pub damage_change_ci_low_pct: Option<f64>,
+    pub damage_change_ci_high_pct: Option<f64>,
+    pub equivalent_load_ci_low: Option<f64>,
+    pub equivalent_load_ci_high: Option<f64>,
+    pub damage_validated_share: Option<f64>,
+    pub precision_noise_pct: Option<f64>,
     pub note: Option<String>,
+}
+
+impl LifetimeEntry {
+    /// The row as the lifetime weighting made it, so that the report picks the verdict's lines
+    /// as the run's summary does (`fatigue::verdict::headline`).
+    pub fn as_row(&self) -> crate::fatigue::lifetime::LifetimeRow {
+        use crate::fatigue::verdict::PairedChange;
+        let pairs = self.seeds.max(0) as usize;
+        let change = |c: Option<f64>, lo: Option<f64>, hi: Option<f64>| {
+            c.map(|change_pct| PairedChange {
+                change_pct,
+                interval_pct: lo.zip(hi),
+                pairs,
+            })
+        };
+        crate::fatigue::lifetime::LifetimeRow {
+            design: self.design.clone(),
+            variant: self.variant.clone(),
+            component: self.component.clone(),
+            mode: self.mode.clone(),
+            exponent: self.exponent,
+            unit: self.unit.clone(),
+            damage: self.damage,
+            damage_ci: self.damage_ci_low.zip(self.damage_ci_high),
+            damage_validated_share: self.damage_validated_share,
+            equivalent_load: self.equivalent_load,
+            equivalent_load_ci: self
+                .equivalent_load_ci_low
+                .zip(self.equivalent_load_ci_high),
+            seeds: pairs,
+            load_change: change(
+                self.load_change_pct,
+                self.load_change_ci_low_pct,
+                self.load_change_ci_high_pct,
+            ),
+            damage_change: change(
+                self.damage_change_pct,
+                self.damage_change_ci_low_pct,
+                self.damage_change_ci_high_pct,
+            ),
+            precision_noise_pct: self.precision_noise_pct,
+            note: self.note.clone(),
+        }
+    }
 }
 
 pub struct LddRow {
@@ -179,6 +230,7 @@ fn read_lifetime(path: &Path) -> Result<(Vec<LifetimeEntry>, String)> {
             variant: text(r, "variant", path, i)?,
             component: text(r, "component", path, i)?,
             mode: text(r, "mode", path, i)?,
+            exponent: number(r, "exponent", path, i)?.unwrap_or(f64::NAN),
             unit: text(r, "unit", path, i)?,
             damage: number(r, "damage", path, i)?,
             damage_ci_low: number(r, "damage_ci_low", path, i)?,
@@ -194,6 +246,12 @@ fn read_lifetime(path: &Path) -> Result<(Vec<LifetimeEntry>, String)> {
             load_change_ci_low_pct: number(r, "load_change_ci_low_pct", path, i)?,
             load_change_ci_high_pct: number(r, "load_change_ci_high_pct", path, i)?,
             damage_change_pct: number(r, "damage_change_pct", path, i)?,
+            damage_change_ci_low_pct: number(r, "damage_change_ci_low_pct", path, i)?,
+            damage_change_ci_high_pct: number(r, "damage_change_ci_high_pct", path, i)?,
+            equivalent_load_ci_low: number(r, "equivalent_load_ci_low", path, i)?,
+            equivalent_load_ci_high: number(r, "equivalent_load_ci_high", path, i)?,
+            damage_validated_share: number(r, "damage_validated_share", path, i)?,
+            precision_noise_pct: number(r, "precision_noise_pct", path, i)?,
             note: match r.get("note") {
                 Some(parquet::record::Field::Str(s)) => Some(s.clone()),
                 _ => None,

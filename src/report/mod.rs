@@ -1,8 +1,10 @@
 //! `drivelanes report`: one self-contained HTML page (inline SVG and CSS; a few lines of script
 //! only make the damage table sortable) drawn from a finished run folder, for people rather
-//! than analytics tools. Every figure is computed from the run's own Parquet tables, so the
-//! page says nothing the tables do not.
+//! than analytics tools. It leads with the answer, the design verdict, and then shows the
+//! detail. Every figure is computed from the run's own Parquet tables, so the page says nothing
+//! the tables do not.
 
+pub mod chart;
 pub mod data;
 pub mod plots;
 
@@ -14,8 +16,9 @@ use std::path::{Path, PathBuf};
 
 /// The sections every report has, in order: (id, heading). A section without data says why.
 pub const SECTIONS: &[(&str, &str)] = &[
-    ("summary", "Study summary"),
+    ("verdict", "Verdict"),
     ("damage", "Lifetime damage"),
+    ("summary", "Run details"),
     ("damage-table", "Lifetime damage table"),
     ("ldd", "Load-duration distributions"),
     ("series", "Time series"),
@@ -39,8 +42,14 @@ const TRACE_CHANNELS: &[&str] = &[
 const MAX_SERIES_CASES: usize = 4;
 /// Time traces and spectra are decimated to the min and max of this many columns.
 const DRAW_COLUMNS: usize = 600;
-/// Spectra are drawn up to this frequency: the VDI 3834 band's upper edge.
+/// Spectra are drawn up to this frequency (the VDI 3834 band's upper edge), or their Nyquist
+/// frequency below it.
 const SPECTRUM_TOP_HZ: f64 = 2000.0;
+/// At most this many load-duration panels: those whose designs differ most.
+const MAX_LDD_PANELS: usize = 9;
+/// Damage below this share of a chart's largest is left out of it (and named below it): a log
+/// axis over sixty decades shows nothing.
+const DAMAGE_RANGE: f64 = 1e-9;
 /// Excitation marks drawn per spectrum: those at its strongest lines.
 const MAX_MARKS: usize = 12;
 
@@ -67,6 +76,7 @@ impl std::fmt::Display for Report {
 pub fn report(run: &Path, out: Option<&Path>) -> Result<Report> {
     let data = data::load(run)?;
     let mut page = Page::default();
+    verdict(&data, &mut page);
     summary(&data, &mut page);
     damage(&data, &mut page)?;
     load_duration(&data, &mut page)?;
@@ -139,24 +149,20 @@ impl Page {
     }
 }
 
-const CSS: &str = "body{font-family:sans-serif;max-width:940px;margin:1em auto;padding:0 1em;color:#222}\
-nav a{margin-right:.8em}h2{border-bottom:1px solid #ccc;margin-top:1.6em}\
+const CSS: &str = "body{font-family:sans-serif;font-size:16px;max-width:940px;margin:1em auto;padding:0 1em;color:#222}\
+nav a{margin-right:.8em}h2{border-bottom:1px solid #ccc;margin-top:1.6em}.lead{font-size:1.05em}\
 figure{margin:1em 0}figcaption{font-size:.9em;color:#444}svg{max-width:100%;height:auto}\
 table{border-collapse:collapse;font-size:.85em}td,th{border:1px solid #ccc;padding:2px 6px}\
-td.n{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}th{cursor:pointer;background:#f2f2f2}\
+td.n{text-align:right;white-space:nowrap;font-variant-numeric:tabular-nums}th{background:#f2f2f2}\
+table.sortable th{cursor:pointer}tr.distinct-yes td{font-weight:bold}#verdict-table td{white-space:nowrap}\
 .scroll{overflow-x:auto}.note{color:#555;font-style:italic}.grid{display:flex;flex-wrap:wrap;gap:8px}\
-.grid figure{width:440px;margin:0}dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px}\
+td.note{min-width:26em}.grid2 figure{width:460px!important}.grid figure{width:300px;margin:0}.grid figcaption{font-size:.8em}dl{display:grid;grid-template-columns:max-content auto;gap:2px 12px}\
 dt{font-weight:bold}dd{margin:0}";
 
 /// Click a column heading to sort by it; numeric columns sort by their exact values.
 const SORT_SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(th,i){th.addEventListener('click',function(){var b=th.closest('table').tBodies[0],r=Array.prototype.slice.call(b.rows),d=th.dataset.dir=th.dataset.dir==='a'?'d':'a',n=th.dataset.num==='1';r.sort(function(x,y){var p=x.cells[i],q=y.cells[i],u=n?parseFloat(p.dataset.value):p.textContent,v=n?parseFloat(q.dataset.value):q.textContent;if(n){u=isNaN(u)?-Infinity:u;v=isNaN(v)?-Infinity:v;return d==='a'?u-v:v-u}return d==='a'?u.localeCompare(v):v.localeCompare(u)});r.forEach(function(x){b.appendChild(x)})})});";
 
-pub fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+pub use chart::esc;
 
 fn summary(d: &RunData, page: &mut Page) {
     let m0 = &d.manifests[0];
@@ -263,57 +269,211 @@ fn designs_in_order(d: &RunData) -> Vec<String> {
     designs
 }
 
+/// The answer first: per variant and design, the paired change of each component group's
+/// lifetime equivalent load against the baseline (the lines the run's own summary prints), as a
+/// table and as one chart per variant.
+fn verdict(d: &RunData, page: &mut Page) {
+    use crate::fatigue::verdict::{headline, percent, MIN_SEEDS_FOR_INTERVAL};
+    let rows: Vec<crate::fatigue::lifetime::LifetimeRow> =
+        d.lifetime.iter().map(|e| e.as_row()).collect();
+    let lines = headline(&rows, &d.baseline);
+    let ok = d.cases.iter().filter(|c| c.status == "ok").count();
+    let m0 = &d.manifests[0];
+    let seeds = lines.iter().map(|h| h.row.seeds).min().unwrap_or(0);
+    page.push(
+        "verdict",
+        &format!(
+            "<p class=\"lead\">Study <b>{}</b>: {} cases, {ok} ok, in {}. Each design against the baseline <b>{}</b> by the change of its lifetime equivalent loads (T_eq of gears, P_eq of bearings, DEL of shafts), paired over {seeds} seed(s) of common wind.</p>\n",
+            esc(m0["study"].as_str().unwrap_or("")),
+            d.cases.len(),
+            esc(m0["precision"].as_str().unwrap_or("")),
+            esc(&d.baseline)
+        ),
+    );
+    if lines.is_empty() {
+        page.note(
+            "verdict",
+            "The run has one design only (or no baseline case): there is no change to judge. The damage and the load-duration distributions below are the result.",
+        );
+        return;
+    }
+    if seeds < MIN_SEEDS_FOR_INTERVAL {
+        page.note(
+            "verdict",
+            &format!("{seeds} seed(s): no intervals; {MIN_SEEDS_FOR_INTERVAL} seeds give the first 95 % interval of a change, and only an interval that excludes 0 says the change is real."),
+        );
+    }
+    let mut h = String::from(
+        "<div class=\"scroll\"><table id=\"verdict-table\">\n<thead><tr><th>variant</th><th>design</th><th>group</th><th>component</th><th>equivalent load</th><th>change</th><th>95 % interval</th><th>distinct from 0</th><th>resolved</th></tr></thead>\n<tbody>\n",
+    );
+    for l in &lines {
+        let r = l.row;
+        let c = r.load_change.expect("headline rows have a change");
+        let interval = c.interval_pct.map_or("–".to_string(), |(lo, hi)| {
+            format!("[{} %, {} %]", percent(lo), percent(hi))
+        });
+        let distinct = match c.distinguishable() {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "–",
+        };
+        let resolved = match (r.precision_noise_pct, r.load_change_resolved()) {
+            (None, _) => "yes (f64)",
+            (Some(_), Some(true)) => "yes",
+            _ => "no: within f32 noise",
+        };
+        let _ = writeln!(
+            h,
+            "<tr class=\"distinct-{distinct}\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"n\" data-value=\"{}\">{:.4e} {}</td><td class=\"n\" data-value=\"{}\">{} %</td><td class=\"n\">{interval}</td><td>{distinct}</td><td>{resolved}</td></tr>",
+            esc(&r.variant),
+            esc(&r.design),
+            esc(&l.group),
+            esc(&r.component),
+            r.equivalent_load,
+            r.equivalent_load,
+            esc(&r.unit),
+            c.change_pct,
+            percent(c.change_pct),
+        );
+    }
+    h.push_str("</tbody>\n</table></div>\n");
+    let mut variants: Vec<&str> = lines.iter().map(|l| l.row.variant.as_str()).collect();
+    variants.dedup();
+    for v in variants {
+        let of: Vec<&crate::fatigue::verdict::Headline> =
+            lines.iter().filter(|l| l.row.variant == v).collect();
+        let mut labels: Vec<String> = vec![];
+        let mut designs: Vec<String> = vec![];
+        let mut points = vec![];
+        for l in &of {
+            let label = format!("{} ({})", l.group, l.row.component);
+            let row = labels.iter().position(|x| *x == label).unwrap_or_else(|| {
+                labels.push(label.clone());
+                labels.len() - 1
+            });
+            let series = designs
+                .iter()
+                .position(|x| *x == l.row.design)
+                .unwrap_or_else(|| {
+                    designs.push(l.row.design.clone());
+                    designs.len() - 1
+                });
+            let c = l.row.load_change.expect("headline rows have a change");
+            points.push(plots::ChangePoint {
+                row,
+                series,
+                change_pct: c.change_pct,
+                interval_pct: c.interval_pct,
+                title: format!(
+                    "{} {}: {label} {} %{}",
+                    l.row.design,
+                    v,
+                    percent(c.change_pct),
+                    c.interval_pct.map_or(String::new(), |(lo, hi)| format!(
+                        ", 95 % interval [{} %, {} %]",
+                        percent(lo),
+                        percent(hi)
+                    ))
+                ),
+            });
+        }
+        // A group label names its component: one row per (group, component).
+        let svg = plots::verdict(
+            &format!("Verdict, variant {v}: change against {}", d.baseline),
+            &labels,
+            &designs,
+            &points,
+        );
+        page.figure(
+            "verdict",
+            &svg,
+            &format!("Paired change of the lifetime equivalent load of each component group of variant {v} against the baseline design {}, one point per design; a bar spans the 95 % interval over seeds where there are three or more, and a change whose interval crosses the zero line is not distinguishable from none. Hover a point for its numbers.", d.baseline),
+        );
+    }
+    // The charts answer at a glance; the table gives the numbers (bold: distinct from none).
+    page.push("verdict", &h);
+}
+
 fn damage(d: &RunData, page: &mut Page) -> Result<()> {
     let designs = designs_in_order(d);
     let mut variants: Vec<String> = d.lifetime.iter().map(|r| r.variant.clone()).collect();
-    variants.dedup();
     variants.sort();
     variants.dedup();
     for v in &variants {
-        let mut rows: Vec<String> = vec![];
-        let mut bars = vec![];
-        for r in d.lifetime.iter().filter(|r| &r.variant == v) {
-            let label = format!("{} {}", r.component, r.mode);
-            let row = match rows.iter().position(|x| *x == label) {
-                Some(i) => i,
-                None => {
-                    rows.push(label);
-                    rows.len() - 1
-                }
-            };
-            let Some(damage) = r.damage else { continue };
-            bars.push(plots::DamageBar {
-                row,
-                series: designs.iter().position(|x| *x == r.design).unwrap_or(0),
-                damage,
-                ci: r.damage_ci_low.zip(r.damage_ci_high),
-                label: (r.design != d.baseline)
-                    .then_some(r.damage_change_pct)
-                    .flatten()
-                    .map(|c| format!("{c:+.1} %")),
-            });
-        }
-        if bars.iter().all(|b| b.damage <= 0.0) {
+        let of: Vec<&data::LifetimeEntry> = d
+            .lifetime
+            .iter()
+            .filter(|r| &r.variant == v && r.damage.is_some_and(|x| x > 0.0))
+            .collect();
+        let top = of.iter().filter_map(|r| r.damage).fold(0.0f64, f64::max);
+        if top <= 0.0 {
             page.note(
                 "damage",
                 &format!("variant {v}: no positive damage to draw"),
             );
             continue;
         }
+        let mut rows: Vec<String> = vec![];
+        let mut bars = vec![];
+        let mut left_out = BTreeSet::new();
+        for r in &of {
+            let damage = r.damage.expect("filtered");
+            let label = format!("{} {}", r.component, r.mode);
+            if damage < top * DAMAGE_RANGE {
+                left_out.insert(label);
+                continue;
+            }
+            let row = rows.iter().position(|x| *x == label).unwrap_or_else(|| {
+                rows.push(label.clone());
+                rows.len() - 1
+            });
+            let ci = r.damage_ci_low.zip(r.damage_ci_high);
+            bars.push(plots::DamageBar {
+                row,
+                series: designs.iter().position(|x| *x == r.design).unwrap_or(0),
+                damage,
+                ci,
+                title: format!(
+                    "{} {label}: D = {damage:.3e}{}{}",
+                    r.design,
+                    ci.map_or(String::new(), |(lo, hi)| format!(
+                        ", 95 % interval [{lo:.3e}, {hi:.3e}]"
+                    )),
+                    r.damage_change_pct
+                        .filter(|_| r.design != d.baseline)
+                        .map_or(String::new(), |c| format!(
+                            ", {c:+.2} % against {}",
+                            d.baseline
+                        ))
+                ),
+            });
+        }
+        left_out.retain(|l| !rows.contains(l));
         let svg = plots::damage_bars(
             &format!("Lifetime damage, variant {v}"),
             &rows,
             &designs,
             &bars,
-        )?;
+        );
         page.figure(
             "damage",
             &svg,
             &format!(
-                "Lifetime Miner damage per component and failure mode of variant {v}, one bar per design; error bars span the seeds' 95 % interval (three seeds or more), labels give the paired damage change against the baseline {} where the damage comes from the S-N curve's validated range.",
+                "Lifetime Miner damage per component and failure mode of variant {v}, one bar per design, over the design life; the dashed line D = 1 is where that life is used up. Error bars span the seeds' 95 % interval (three seeds or more); hover a bar for its value and its change against the baseline {}.",
                 d.baseline
             ),
         );
+        if !left_out.is_empty() {
+            let names: Vec<String> = left_out.into_iter().collect();
+            page.note(
+                "damage",
+                &format!(
+                    "Variant {v}: {} component modes with damage below {DAMAGE_RANGE:e} of the largest are not drawn: {}.",
+                    names.len(),
+                    names.join(", ")
+                ),
+            );
+        }
     }
     let mut h = String::from(
         "<div class=\"scroll\"><table class=\"sortable\" id=\"damage-values\">\n<thead><tr><th>design</th><th>variant</th><th>component</th><th>mode</th><th data-num=\"1\">equivalent_load</th><th>unit</th><th data-num=\"1\">load_change_pct</th><th data-num=\"1\">load_change_ci_low_pct</th><th data-num=\"1\">load_change_ci_high_pct</th><th data-num=\"1\">damage</th><th data-num=\"1\">damage_ci_low</th><th data-num=\"1\">damage_ci_high</th><th data-num=\"1\">damage_change_pct</th><th data-num=\"1\">seeds</th><th>note</th></tr></thead>\n<tbody>\n",
@@ -321,7 +481,7 @@ fn damage(d: &RunData, page: &mut Page) -> Result<()> {
     for r in &d.lifetime {
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td>{}{}{}{}{}{}{}{}<td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td>{}{}{}{}{}{}{}{}<td class=\"note\">{}</td></tr>",
             esc(&r.design),
             esc(&r.variant),
             esc(&r.component),
@@ -340,8 +500,14 @@ fn damage(d: &RunData, page: &mut Page) -> Result<()> {
         );
     }
     h.push_str("</tbody>\n</table></div>\n");
-    page.push("damage-table", "<p>Every row of lifetime.parquet; click a heading to sort. Numbers show four significant digits; each cell's <code>data-value</code> holds the exact value.</p>\n");
-    page.push("damage-table", &h);
+    // The detail: folded until asked for, so that the figures after it stay in reach.
+    page.push(
+        "damage-table",
+        &format!(
+            "<details><summary>Every row of the lifetime table (RUN/lifetime), {} rows</summary>\n<p>Click a heading to sort. Numbers show four significant digits; each cell's <code>data-value</code> holds the exact value.</p>\n{h}</details>\n",
+            d.lifetime.len()
+        ),
+    );
     Ok(())
 }
 
@@ -379,7 +545,11 @@ fn load_duration(d: &RunData, page: &mut Page) -> Result<()> {
     let weights = case_weights(d);
     // component -> group -> load bin (upper edge bits) -> revolutions per second of operation
     let mut acc: BTreeMap<(String, String), BTreeMap<String, BTreeMap<u64, f64>>> = BTreeMap::new();
-    for r in d.ldd.iter().filter(|r| r.unit == "N") {
+    for r in d
+        .ldd
+        .iter()
+        .filter(|r| r.unit == "N" && r.revolutions > 0.0)
+    {
         let Some((group, w)) = weights.get(&r.case_id) else {
             continue;
         };
@@ -397,30 +567,90 @@ fn load_duration(d: &RunData, page: &mut Page) -> Result<()> {
         );
         return Ok(());
     }
-    page.push("ldd", "<div class=\"grid\">\n");
-    for ((component, unit), groups) in &acc {
+    let mut groups: Vec<String> = acc.values().flat_map(|g| g.keys().cloned()).collect();
+    groups.sort();
+    groups.dedup();
+    // The panels that tell designs apart: by how far the groups' cubic-mean loads spread.
+    let spread = |by_group: &BTreeMap<String, BTreeMap<u64, f64>>| {
+        let eq: Vec<f64> = by_group
+            .values()
+            .map(|bins| {
+                let (mut num, mut den) = (0.0, 0.0);
+                for (bits, revs) in bins {
+                    let load = from_ordered(*bits);
+                    if load.is_finite() {
+                        num += revs * load.abs().powi(3);
+                        den += revs;
+                    }
+                }
+                (num / den.max(1e-300)).cbrt()
+            })
+            .collect();
+        let (lo, hi) = eq
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(*v), b.max(*v))
+            });
+        if hi > 0.0 {
+            (hi - lo) / hi
+        } else {
+            0.0
+        }
+    };
+    let mut ranked: Vec<(&(String, String), f64)> =
+        acc.iter().map(|(k, g)| (k, spread(g))).collect();
+    ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(b.0)));
+    let shown = ranked.len().min(MAX_LDD_PANELS);
+    let legend: Vec<(chart::Key, String)> = groups
+        .iter()
+        .enumerate()
+        .map(|(k, g)| (chart::Key::Line(chart::colour(k).into()), g.clone()))
+        .collect();
+    page.push(
+        "ldd",
+        &format!(
+            "<p>Load against the shaft revolutions at or above it, per hour of operation, cases weighted by their wind bin; one line per design. Drawn: the {shown} of {} components whose designs differ most (by the spread of their cubic-mean load); empty load bins are not drawn.</p>\n<div class=\"legend-strip\">{}</div>\n<div class=\"grid\">\n",
+            ranked.len(),
+            chart::legend_strip(&legend)
+        ),
+    );
+    for ((component, unit), spread) in ranked.iter().take(shown) {
         let mut lines = vec![];
-        for (group, bins) in groups {
+        for (group, bins) in &acc[&(component.clone(), unit.clone())] {
+            let k = groups.iter().position(|g| g == group).unwrap_or(0);
             let mut cum = 0.0;
             let mut pts = vec![];
             // From the highest load down: the revolutions at or above each bin.
             for (bits, revs) in bins.iter().rev() {
                 cum += revs * 3600.0;
                 let load = from_ordered(*bits);
-                if load.is_finite() && cum > 0.0 {
+                if load.is_finite() {
                     pts.push((cum, load));
                 }
             }
-            lines.push((group.clone(), pts));
+            lines.push((k, group.clone(), pts));
         }
-        let svg = plots::load_duration(component, unit, &lines)?;
+        let svg = plots::load_duration(component, unit, &lines);
         page.figure(
             "ldd",
             &svg,
-            &format!("{component}: load (upper bin edge) against the shaft revolutions at or above it per hour of operation, cases weighted by their wind bin; one line per design."),
+            &format!(
+                "{component}: designs' cubic-mean loads {:.1} % apart.",
+                100.0 * spread
+            ),
         );
     }
     page.push("ldd", "</div>\n");
+    if ranked.len() > shown {
+        let rest: Vec<&str> = ranked[shown..].iter().map(|(k, _)| k.0.as_str()).collect();
+        page.note(
+            "ldd",
+            &format!(
+                "Not drawn (designs closer together): {}. Every distribution is in RUN/ldd.",
+                rest.join(", ")
+            ),
+        );
+    }
     Ok(())
 }
 
@@ -519,6 +749,7 @@ fn series(d: &RunData, page: &mut Page) -> Result<()> {
             c.wind_speed_mps,
             esc(&c.fault)
         );
+        page.push("series", "<div class=\"grid grid2\">\n");
         for ch in TRACE_CHANNELS {
             let Some(tr) = trace(ch) else { continue };
             let (lo, hi) = match window {
@@ -535,18 +766,13 @@ fn series(d: &RunData, page: &mut Page) -> Result<()> {
             let pts = decimate(t, v, DRAW_COLUMNS);
             let note = if pts.len() < t.len() {
                 format!(
-                    "decimated: min and max of {DRAW_COLUMNS} columns of {} samples",
+                    "drawn as the min and max of {DRAW_COLUMNS} columns of its {} samples",
                     t.len()
                 )
             } else {
                 format!("all {} samples", t.len())
             };
-            let svg = plots::trace(
-                &format!("{}: {ch}", c.case_id),
-                &channel_desc(ch),
-                &pts,
-                &note,
-            )?;
+            let svg = plots::trace(&format!("{}: {ch}", c.case_id), &channel_desc(ch), &pts);
             let span = match window {
                 Some(_) => format!("around the event, {:.2} s to {:.2} s", t[0], t[t.len() - 1]),
                 None => "over the whole case".to_string(),
@@ -554,9 +780,10 @@ fn series(d: &RunData, page: &mut Page) -> Result<()> {
             page.figure(
                 "series",
                 &svg,
-                &format!("{ch} of case {} {span}.", c.case_id),
+                &format!("{ch} of case {} {span}, {note}.", c.case_id),
             );
         }
+        page.push("series", "</div>\n");
         for ((case, ch, unit), lines) in d
             .spectra
             .range((c.case_id.clone(), String::new(), String::new())..)
@@ -634,18 +861,25 @@ fn spectrum_figure(
         .take(MAX_MARKS)
         .map(|l| (l.frequency_hz, l.excitations.replace(' ', ", ")))
         .collect();
+    let top_hz = f.iter().copied().fold(0.0f64, f64::max);
     let svg = plots::spectrum(
         &format!("{case}: {ch}"),
         &format!("amplitude ({unit})"),
         &pts,
         &marks,
-    )?;
+        top_hz,
+    );
+    let names: Vec<String> = marks
+        .iter()
+        .map(|(f, n)| format!("{f:.1} Hz {n}"))
+        .collect();
     page.figure(
         "spectra",
         &svg,
         &format!(
-            "Welch amplitude spectrum of {ch} in case {case} up to {SPECTRUM_TOP_HZ} Hz; the strongest lines near a mesh, shaft or ripple order at the case's mean speed are marked with the orders' names{}.",
-            if pts.len() < f.len() { ", drawn as the max of each frequency column" } else { "" }
+            "Welch amplitude spectrum of {ch} in case {case}, 0 to {top_hz:.0} Hz{}; dashed: the strongest lines near a mesh, shaft or ripple order at the case's mean speed (hover for the order): {}.",
+            if pts.len() < f.len() { ", drawn as the min and max of each frequency column" } else { "" },
+            if names.is_empty() { "none".to_string() } else { names.join("; ") }
         ),
     );
     Ok(())
@@ -704,13 +938,12 @@ fn spectrogram_figure(
         &freqs,
         df_band,
         &cells,
-        unit,
-    )?;
+    );
     page.figure(
         "spectra",
         &svg,
         &format!(
-            "Spectrogram of {ch} in case {case}, whose rotor speed runs from {lo_rpm:.1} to {hi_rpm:.1} rpm: {SEGMENTS} Hann-windowed segments of {:.3} s, each {df_band:.1} Hz band coloured by its largest line in decades below the peak.",
+            "Spectrogram of {ch} ({unit}) in case {case}, whose rotor speed runs from {lo_rpm:.1} to {hi_rpm:.1} rpm: {SEGMENTS} Hann-windowed segments of {:.3} s, each {df_band:.1} Hz band coloured by its largest line in decades below the peak.",
             seg as f64 * dt
         ),
     );
@@ -735,6 +968,7 @@ fn campbell(d: &RunData, page: &mut Page) -> Result<()> {
             if seen.insert(l.excitation.clone()) {
                 excitations.push(plots::CampbellExcitation {
                     kind: l.kind.clone(),
+                    name: l.excitation.clone(),
                     hz_per_rotor_rpm: l.hz_per_rotor_rpm,
                 });
             }
@@ -747,7 +981,7 @@ fn campbell(d: &RunData, page: &mut Page) -> Result<()> {
             &freqs,
             (first.min_rotor_speed_rpm, first.rated_rotor_speed_rpm),
             &crossings,
-        )?;
+        );
         let flagged: Vec<String> = lines
             .iter()
             .filter(|l| l.crossing.is_some_and(|c| c.2))
@@ -827,8 +1061,8 @@ fn wind(d: &RunData, page: &mut Page) -> Result<()> {
         "mean wind speed (m/s)",
         &means,
         Some(("bin wind speed", bins.iter().map(|b| (*b, *b)).collect())),
-    )?;
-    page.push("wind", "<div class=\"grid\">\n");
+    );
+    page.push("wind", "<div class=\"grid grid2\">\n");
     page.figure(
         "wind",
         &svg,
@@ -849,7 +1083,7 @@ fn wind(d: &RunData, page: &mut Page) -> Result<()> {
         "turbulence intensity (1)",
         &tis,
         line,
-    )?;
+    );
     page.figure(
         "wind",
         &svg,

@@ -1,162 +1,101 @@
-//! The report's charts, drawn with plotters' SVG backend into strings that the page inlines.
-//! Colours are the Okabe-Ito palette (Okabe and Ito 2008, "Color Universal Design"), which stays
-//! distinguishable under the common colour-vision deficiencies; the spectrogram uses a
-//! viridis-like ramp for the same reason.
+//! The report's figures, each a [`Chart`]: what is drawn, on which axes, with which legend.
 
-use crate::error::{Error, Result};
-use plotters::coord::{CoordTranslate, Shift};
-use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use super::chart::{colour, ramp, Axis, Chart, Key, Mark};
 
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),   // blue
-    RGBColor(230, 159, 0),   // orange
-    RGBColor(0, 158, 115),   // bluish green
-    RGBColor(204, 121, 167), // reddish purple
-    RGBColor(86, 180, 233),  // sky blue
-    RGBColor(213, 94, 0),    // vermillion
-    RGBColor(240, 228, 66),  // yellow
-    RGBColor(0, 0, 0),       // black
-];
+/// Rows of a row chart (verdict, damage) are this many px apart per drawn item.
+const ROW_ITEM_PX: f64 = 11.0;
 
-pub fn colour(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
-}
-
-fn err<E: std::fmt::Debug>(e: E) -> Error {
-    Error::Usage(format!("report: drawing a plot failed: {e:?}"))
-}
-
-const FONT: &str = "sans-serif";
-
-/// Draws into a fresh SVG string of `size` pixels.
-fn svg(
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<SVGBackend, Shift>) -> Result<()>,
-) -> Result<String> {
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, size).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        draw(&root)?;
-        root.present().map_err(err)?;
-    }
-    Ok(s)
-}
-
-/// A chart with its caption of `font` px and [margin, x label area, y label area] in px.
-fn chart<'a, 'b>(
-    area: &'a DrawingArea<SVGBackend<'b>, Shift>,
-    title: &str,
-    font: u32,
-    [margin, x_area, y_area]: [u32; 3],
-) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
-    let mut b = ChartBuilder::on(area);
-    b.caption(title, (FONT, font))
-        .margin(margin)
-        .x_label_area_size(x_area)
-        .y_label_area_size(y_area);
-    b
-}
-
-/// The series' legend on a translucent white box at `position`, in `font` px.
-fn legend<'a, 'b: 'a, CT: CoordTranslate>(
-    c: &mut ChartContext<'a, SVGBackend<'b>, CT>,
-    position: SeriesLabelPosition,
-    font: u32,
-) -> Result<()> {
-    c.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(position)
-        .label_font((FONT, font))
-        .draw()
-        .map_err(err)
-}
-
-/// A positive range around `lo..hi` for a log axis, widened to whole decades.
-fn log_range(lo: f64, hi: f64) -> (f64, f64) {
-    let lo = if lo > 0.0 && lo.is_finite() {
-        lo
+/// The y of row `row` (0 at the top) of `n`, shifted within the row for item `k` of `of`.
+fn row_y(n: usize, row: usize, k: usize, of: usize) -> f64 {
+    let centre = n as f64 - row as f64 - 0.5;
+    let spread = 0.7;
+    if of <= 1 {
+        centre
     } else {
-        1e-12
-    };
-    let hi = if hi > lo && hi.is_finite() {
-        hi
-    } else {
-        lo * 10.0
-    };
-    (
-        10f64.powf(lo.log10().floor()),
-        10f64.powf(hi.log10().ceil()),
-    )
-}
-
-/// A linear range around the data with 5 % headroom, never empty.
-fn lin_range(lo: f64, hi: f64) -> (f64, f64) {
-    if !(lo.is_finite() && hi.is_finite()) {
-        return (0.0, 1.0);
-    }
-    let span = (hi - lo)
-        .abs()
-        .max(1e-9 * lo.abs().max(hi.abs()))
-        .max(1e-300);
-    (lo - 0.05 * span, hi + 0.05 * span)
-}
-
-fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-}
-
-fn sci(x: f64) -> String {
-    if x == 0.0 {
-        "0".into()
-    } else if (1e-3..1e5).contains(&x.abs()) {
-        format!("{}", (x * 1e4).round() / 1e4)
-    } else {
-        // Enough digits that neighbouring ticks of a narrow range stay apart.
-        format!("{x:.4e}")
+        centre + spread * (0.5 - (k as f64 + 0.5) / of as f64)
     }
 }
 
-/// One line per design (or design and variant): load against the cycles at or above it.
-pub fn load_duration(
-    title: &str,
-    unit: &str,
-    lines: &[(String, Vec<(f64, f64)>)],
-) -> Result<String> {
-    let (x0, x1) = bounds(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
-    let (y0, y1) = bounds(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
-    let (x0, x1) = log_range(x0, x1);
-    let (y0, y1) = lin_range(y0, y1);
-    svg((560, 340), |root| {
-        let mut c = chart(root, title, 16, [10, 40, 70])
-            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-            .map_err(err)?;
-        c.configure_mesh()
-            .x_desc("revolutions at or above the load, per hour of operation")
-            .y_desc(format!("load ({unit})"))
-            .x_label_formatter(&|x| format!("{x:.0e}"))
-            .y_label_formatter(&|y| sci(*y))
-            .draw()
-            .map_err(err)?;
-        for (i, (name, pts)) in lines.iter().enumerate() {
-            let col = colour(i);
-            c.draw_series(LineSeries::new(
-                pts.iter().copied().filter(|p| p.0 > 0.0),
-                col.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(2)));
+fn row_axis(n: usize) -> Axis {
+    Axis {
+        title: String::new(),
+        lo: 0.0,
+        hi: n.max(1) as f64,
+        scale: super::chart::Scale::Linear,
+    }
+}
+
+fn row_height(rows: usize, per_row: usize) -> f64 {
+    90.0 + rows.max(1) as f64 * (per_row.max(1) as f64 * ROW_ITEM_PX + 10.0)
+}
+
+/// One design's paired change of one row's equivalent load.
+pub struct ChangePoint {
+    pub row: usize,
+    pub series: usize,
+    pub change_pct: f64,
+    pub interval_pct: Option<(f64, f64)>,
+    pub title: String,
+}
+
+/// The verdict as a picture: per row (a component group), each design's paired change of the
+/// lifetime equivalent load against the baseline with its 95 % interval, and the zero line.
+pub fn verdict(title: &str, rows: &[String], designs: &[String], points: &[ChangePoint]) -> String {
+    let x = Axis::linear_padded(
+        "change of the lifetime equivalent load against the baseline (%)",
+        points
+            .iter()
+            .flat_map(|p| {
+                let (lo, hi) = p.interval_pct.unwrap_or((p.change_pct, p.change_pct));
+                [p.change_pct, lo, hi]
+            })
+            .chain(std::iter::once(0.0)),
+    );
+    let n = rows.len();
+    let mut c = Chart::new(title, (900.0, row_height(n, designs.len())), x, row_axis(n));
+    c.rows = Some(rows.to_vec());
+    c.marks.push(Mark::Rule {
+        vertical: true,
+        at: 0.0,
+        colour: "#444".into(),
+        dashed: false,
+        label: "no change".into(),
+        written: false,
+    });
+    for p in points {
+        if let Some((lo, hi)) = p.interval_pct {
+            let y = row_y(n, p.row, p.series, designs.len());
+            c.marks.push(Mark::Whisker {
+                from: (lo, y),
+                to: (hi, y),
+                title: p.title.clone(),
+            });
         }
-        legend(&mut c, SeriesLabelPosition::UpperRight, 12)?;
-        Ok(())
-    })
+    }
+    for (k, d) in designs.iter().enumerate() {
+        let mine: Vec<&ChangePoint> = points.iter().filter(|p| p.series == k).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        c.marks.push(Mark::Dots {
+            colour: colour(k + 1).into(),
+            radius: 4.5,
+            hollow: false,
+            points: mine
+                .iter()
+                .map(|p| (p.change_pct, row_y(n, p.row, k, designs.len())))
+                .collect(),
+            titles: mine.iter().map(|p| p.title.clone()).collect(),
+        });
+        c.legend.push((Key::Dot(colour(k + 1).into()), d.clone()));
+    }
+    if points.iter().any(|p| p.interval_pct.is_some()) {
+        c.legend.push((
+            Key::Line("#222".into()),
+            "95 % interval, paired over seeds".into(),
+        ));
+    }
+    c.svg()
 }
 
 pub struct DamageBar {
@@ -164,192 +103,154 @@ pub struct DamageBar {
     pub series: usize,
     pub damage: f64,
     pub ci: Option<(f64, f64)>,
-    pub label: Option<String>,
+    pub title: String,
 }
 
 /// Horizontal bars of lifetime damage on a log axis, one row per component and mode, one bar
-/// per design, with the seeds' confidence interval as error bars and the change against the
-/// baseline as a label.
-pub fn damage_bars(
-    title: &str,
-    rows: &[String],
-    series: &[String],
-    bars: &[DamageBar],
-) -> Result<String> {
-    let (lo, hi) = bounds(
+/// per design, the seeds' interval as error bars, and the line D = 1 where the design life is
+/// used up.
+pub fn damage_bars(title: &str, rows: &[String], series: &[String], bars: &[DamageBar]) -> String {
+    let x = Axis::log(
+        "lifetime damage (Miner sum, log scale)",
         bars.iter()
-            .flat_map(|b| [Some(b.damage), b.ci.map(|c| c.0), b.ci.map(|c| c.1)])
-            .flatten()
-            .filter(|v| *v > 0.0),
+            .flat_map(|b| {
+                let (lo, hi) = b.ci.unwrap_or((b.damage, b.damage));
+                [b.damage, lo, hi]
+            })
+            .chain(std::iter::once(1.0)),
     );
-    // Room on the right for the change labels: two decades.
-    let (x0, x1) = log_range(lo, hi * 100.0);
-    // Three empty rows at the bottom hold the legend clear of the bars.
-    let n_rows = rows.len().max(1) + 3;
-    let per_bar = 9.0;
-    let height = (70.0 + n_rows as f64 * (series.len() as f64 * per_bar + 8.0)) as u32;
-    let label_area = 10 + 7 * rows.iter().map(|r| r.len()).max().unwrap_or(4) as u32;
-    svg((900, height), |root| {
-        let mut c = ChartBuilder::on(root)
-            .caption(title, (FONT, 16))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(label_area)
-            .build_cartesian_2d((x0..x1).log_scale(), 0f64..n_rows as f64)
-            .map_err(err)?;
-        c.configure_mesh()
-            .disable_y_mesh()
-            .y_labels(0)
-            .x_desc("lifetime damage (Miner sum, log scale)")
-            .x_label_formatter(&|x| format!("{x:.0e}"))
-            .draw()
-            .map_err(err)?;
-        let s = series.len().max(1) as f64;
-        let slot = |b: &DamageBar| {
-            // Row 0 at the top.
-            let top = n_rows as f64 - b.row as f64 - 0.1;
-            let h = 0.8 / s;
-            (top - h * (b.series as f64 + 1.0), top - h * b.series as f64)
-        };
-        for (k, name) in series.iter().enumerate() {
-            let col = colour(k);
-            c.draw_series(
-                bars.iter()
-                    .filter(|b| b.series == k && b.damage > 0.0)
-                    .map(|b| {
-                        let (y0, y1) = slot(b);
-                        Rectangle::new([(x0, y0), (b.damage, y1)], col.filled())
-                    }),
-            )
-            .map_err(err)?
-            .label(name.as_str())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 12, y + 4)], col.filled()));
+    let x0 = x.lo;
+    let n = rows.len();
+    let mut c = Chart::new(title, (900.0, row_height(n, series.len())), x, row_axis(n));
+    c.rows = Some(rows.to_vec());
+    let half = 0.7 / series.len().max(1) as f64 * 0.42;
+    for b in bars {
+        let y = row_y(n, b.row, b.series, series.len());
+        c.marks.push(Mark::Rect {
+            colour: colour(b.series).into(),
+            from: (x0, y - half),
+            to: (b.damage, y + half),
+            title: b.title.clone(),
+        });
+    }
+    for b in bars {
+        if let Some((lo, hi)) = b.ci {
+            let y = row_y(n, b.row, b.series, series.len());
+            c.marks.push(Mark::Whisker {
+                from: (lo, y),
+                to: (hi, y),
+                title: b.title.clone(),
+            });
         }
-        c.draw_series(bars.iter().filter_map(|b| {
-            let (lo, hi) = b.ci?;
-            let (y0, y1) = slot(b);
-            let y = 0.5 * (y0 + y1);
-            (lo > 0.0 && hi > 0.0).then(|| PathElement::new(vec![(lo, y), (hi, y)], BLACK))
-        }))
-        .map_err(err)?
-        .label("confidence interval over seeds")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLACK));
-        let style = TextStyle::from((FONT, 10).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-        c.draw_series(bars.iter().filter_map(|b| {
-            let label = b.label.clone()?;
-            let (y0, y1) = slot(b);
-            let x = b.ci.map_or(b.damage, |c| c.1.max(b.damage)) * 1.3;
-            (x > 0.0).then(|| Text::new(label, (x, 0.5 * (y0 + y1)), style.clone()))
-        }))
-        .map_err(err)?;
-        let row_style =
-            TextStyle::from((FONT, 11).into_font()).pos(Pos::new(HPos::Right, VPos::Center));
-        for (r, name) in rows.iter().enumerate() {
-            let (px, py) = c.backend_coord(&(x0, n_rows as f64 - r as f64 - 0.5));
-            root.draw(&Text::new(name.clone(), (px - 6, py), row_style.clone()))
-                .map_err(err)?;
-        }
-        legend(&mut c, SeriesLabelPosition::LowerRight, 12)?;
-        Ok(())
-    })
+    }
+    c.marks.push(Mark::Rule {
+        vertical: true,
+        at: 1.0,
+        colour: colour(5).into(),
+        dashed: true,
+        label: "D = 1".into(),
+        written: true,
+    });
+    for (k, s) in series.iter().enumerate() {
+        c.legend.push((Key::Box(colour(k).into()), s.clone()));
+    }
+    if bars.iter().any(|b| b.ci.is_some()) {
+        c.legend
+            .push((Key::Line("#222".into()), "95 % interval over seeds".into()));
+    }
+    c.legend.push((
+        Key::Dashed(colour(5).into()),
+        "D = 1: design life used up".into(),
+    ));
+    c.svg()
 }
 
-/// A time trace, `note` saying how it was decimated.
-pub fn trace(title: &str, y_desc: &str, pts: &[(f64, f64)], note: &str) -> Result<String> {
-    let (x0, x1) = bounds(pts.iter().map(|p| p.0));
-    let (y0, y1) = bounds(pts.iter().map(|p| p.1));
-    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
-    let (y0, y1) = lin_range(y0, y1);
-    svg((900, 220), |root| {
-        let mut c = chart(root, title, 14, [8, 36, 80])
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        c.configure_mesh()
-            .x_desc("time (s)")
-            .y_desc(y_desc)
-            .y_label_formatter(&|y| sci(*y))
-            .draw()
-            .map_err(err)?;
-        c.draw_series(LineSeries::new(
-            pts.iter().copied(),
-            colour(0).stroke_width(1),
-        ))
-        .map_err(err)?
-        .label(note)
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour(0)));
-        legend(&mut c, SeriesLabelPosition::UpperRight, 10)?;
-        Ok(())
-    })
+/// One small panel of a load-duration distribution: per design, the load against the
+/// revolutions at or above it; its legend is the grid's (see [`super::chart::legend_strip`]).
+pub fn load_duration(
+    title: &str,
+    unit: &str,
+    lines: &[(usize, String, Vec<(f64, f64)>)],
+) -> String {
+    let x = Axis::log(
+        "revolutions at or above, per hour",
+        lines.iter().flat_map(|l| l.2.iter().map(|p| p.0)),
+    );
+    let y = Axis::linear(
+        &format!("load ({unit})"),
+        lines.iter().flat_map(|l| l.2.iter().map(|p| p.1)),
+    );
+    let mut c = Chart::new(title, (300.0, 240.0), x, y);
+    for (k, name, pts) in lines {
+        c.marks.push(Mark::Line {
+            colour: colour(*k).into(),
+            width: 2.0,
+            points: pts.iter().copied().filter(|p| p.0 > 0.0).collect(),
+            title: format!("{name}: {title}"),
+        });
+    }
+    c.svg()
 }
 
-/// An amplitude spectrum on a log axis with the excitation orders marked at their lines.
+/// A time trace.
+pub fn trace(title: &str, y_title: &str, pts: &[(f64, f64)]) -> String {
+    let x = Axis::linear("time (s)", pts.iter().map(|p| p.0));
+    let y = Axis::linear(y_title, pts.iter().map(|p| p.1));
+    let mut c = Chart::new(title, (460.0, 230.0), x, y);
+    c.marks.push(Mark::Line {
+        colour: colour(0).into(),
+        width: 1.0,
+        points: pts.to_vec(),
+        title: title.into(),
+    });
+    c.svg()
+}
+
+/// An amplitude spectrum on a log axis up to `top_hz`, the excitation orders marked at their
+/// lines (their names on hover).
 pub fn spectrum(
     title: &str,
-    y_desc: &str,
+    y_title: &str,
     pts: &[(f64, f64)],
     marks: &[(f64, String)],
-) -> Result<String> {
-    let (x0, x1) = bounds(pts.iter().map(|p| p.0));
-    let (y0, y1) = bounds(pts.iter().map(|p| p.1).filter(|v| *v > 0.0));
-    let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
+    top_hz: f64,
+) -> String {
+    let peak = pts.iter().map(|p| p.1).fold(0.0f64, f64::max);
     // Amplitudes below a millionth of the peak are numerical floor, not signal.
-    let (y0, y1) = log_range(y0.max(y1 * 1e-6), y1);
-    svg((900, 320), |root| {
-        let mut c = chart(root, title, 14, [8, 36, 80])
-            .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
-            .map_err(err)?;
-        c.configure_mesh()
-            .x_desc("frequency (Hz)")
-            .y_desc(y_desc)
-            .y_label_formatter(&|y| format!("{y:.0e}"))
-            .draw()
-            .map_err(err)?;
-        c.draw_series(LineSeries::new(
-            pts.iter().copied().filter(|p| p.1 > 0.0),
-            colour(0).stroke_width(1),
-        ))
-        .map_err(err)?
-        .label("amplitude")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour(0)));
-        let mark = colour(5);
-        c.draw_series(
-            marks
-                .iter()
-                .map(|(f, _)| PathElement::new(vec![(*f, y0), (*f, y1)], mark.mix(0.6))),
-        )
-        .map_err(err)?
-        .label("mesh, shaft and ripple orders")
-        .legend(move |(x, y)| PathElement::new(vec![(x + 8, y - 6), (x + 8, y + 6)], mark));
-        let style = TextStyle::from((FONT, 9).into_font())
-            .color(&mark)
-            .pos(Pos::new(HPos::Left, VPos::Top))
-            .transform(FontTransform::Rotate90);
-        c.draw_series(
-            marks
-                .iter()
-                .map(|(f, name)| Text::new(name.clone(), (*f, y1), style.clone())),
-        )
-        .map_err(err)?;
-        legend(&mut c, SeriesLabelPosition::LowerRight, 12)?;
-        Ok(())
-    })
-}
-
-/// A viridis-like ramp, t in [0, 1].
-fn ramp(t: f64) -> RGBColor {
-    const STOPS: [(u8, u8, u8); 5] = [
-        (68, 1, 84),
-        (59, 82, 139),
-        (33, 145, 140),
-        (94, 201, 98),
-        (253, 231, 37),
-    ];
-    let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(STOPS.len() - 2);
-    let f = x - i as f64;
-    let lerp = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    RGBColor(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+    let floor = peak * 1e-6;
+    let kept: Vec<(f64, f64)> = pts.iter().copied().filter(|p| p.1 > floor).collect();
+    let x = Axis::linear(
+        "frequency (Hz)",
+        kept.iter().map(|p| p.0).chain([0.0, top_hz]),
+    );
+    let y = Axis::log(y_title, kept.iter().map(|p| p.1));
+    let mut c = Chart::new(title, (900.0, 320.0), x, y);
+    for (f, name) in marks {
+        c.marks.push(Mark::Rule {
+            vertical: true,
+            at: *f,
+            colour: colour(5).into(),
+            dashed: true,
+            // Shown on hover only: the names are long and the marks close together.
+            label: format!("{f:.1} Hz: {name}"),
+            written: false,
+        });
+    }
+    c.marks.push(Mark::Line {
+        colour: colour(0).into(),
+        width: 1.0,
+        points: kept,
+        title: title.into(),
+    });
+    c.legend
+        .push((Key::Line(colour(0).into()), "amplitude".into()));
+    if !marks.is_empty() {
+        c.legend.push((
+            Key::Dashed(colour(5).into()),
+            "mesh, shaft, ripple order".into(),
+        ));
+    }
+    c.svg()
 }
 
 /// A spectrogram: `cells[i][j]` is the amplitude in time segment i (starting at `times[i]`) and
@@ -361,75 +262,45 @@ pub fn spectrogram(
     freqs: &[f64],
     df: f64,
     cells: &[Vec<f64>],
-    unit: &str,
-) -> Result<String> {
+) -> String {
     let peak = cells
         .iter()
         .flatten()
         .fold(0.0f64, |a, v| a.max(*v))
         .max(1e-300);
-    let decades = 4.0;
-    let (t0, t1) = (times[0], times[times.len() - 1] + dt);
-    let (f0, f1) = (freqs[0], freqs[freqs.len() - 1] + df);
-    svg((900, 360), |root| {
-        let (plot, key) = root.split_horizontally(800);
-        let mut c = chart(&plot, title, 14, [8, 36, 70])
-            .build_cartesian_2d(t0..t1, f0..f1)
-            .map_err(err)?;
-        c.configure_mesh()
-            .disable_mesh()
-            .x_desc("time (s)")
-            .y_desc("frequency (Hz)")
-            .draw()
-            .map_err(err)?;
-        let level = |v: f64| 1.0 + (v.max(1e-300) / peak).log10() / decades;
-        c.draw_series(cells.iter().enumerate().flat_map(|(i, row)| {
-            row.iter().enumerate().map(move |(j, v)| {
-                Rectangle::new(
-                    [(times[i], freqs[j]), (times[i] + dt, freqs[j] + df)],
-                    ramp(level(*v)).filled(),
-                )
-            })
-        }))
-        .map_err(err)?;
-        // The colour key: decades below the peak.
-        let mut k = ChartBuilder::on(&key)
-            .margin_top(40)
-            .margin_bottom(44)
-            .margin_right(30)
-            .y_label_area_size(30)
-            .build_cartesian_2d(0f64..1.0, -decades..0.0)
-            .map_err(err)?;
-        k.configure_mesh()
-            .disable_mesh()
-            .x_labels(0)
-            .y_labels(5)
-            .y_label_style((FONT, 11))
-            .y_label_formatter(&|y| format!("{y:.0}"))
-            .draw()
-            .map_err(err)?;
-        let n = 40;
-        k.draw_series((0..n).map(|i| {
-            let a = -decades + decades * i as f64 / n as f64;
-            let b = a + decades / n as f64;
-            Rectangle::new([(0.0, a), (1.0, b)], ramp(1.0 + a / decades).filled())
-        }))
-        .map_err(err)?;
-        let style = TextStyle::from((FONT, 10).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
-        key.draw(&Text::new(
-            format!("decades of {unit}"),
-            (50, 14),
-            style.clone(),
-        ))
-        .map_err(err)?;
-        key.draw(&Text::new("below peak".to_string(), (50, 26), style))
-            .map_err(err)?;
-        Ok(())
-    })
+    const DECADES: f64 = 4.0;
+    let t1 = times.last().map_or(1.0, |t| t + dt);
+    let f1 = freqs.last().map_or(1.0, |f| f + df);
+    let x = Axis::linear("time (s)", [times[0], t1].into_iter());
+    let y = Axis::linear("frequency (Hz)", [freqs[0], f1].into_iter());
+    let mut c = Chart::new(title, (900.0, 360.0), x, y);
+    let level = |v: f64| 1.0 + (v.max(1e-300) / peak).log10() / DECADES;
+    for (i, row) in cells.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            c.marks.push(Mark::Rect {
+                colour: ramp(level(*v)),
+                from: (times[i], freqs[j]),
+                to: (times[i] + dt, freqs[j] + df),
+                title: String::new(),
+            });
+        }
+    }
+    for d in 0..=DECADES as usize {
+        c.legend.push((
+            Key::Box(ramp(1.0 - d as f64 / DECADES)),
+            match d {
+                0 => "peak".to_string(),
+                1 => "1 decade below".to_string(),
+                _ => format!("{d} decades below"),
+            },
+        ));
+    }
+    c.svg()
 }
 
 pub struct CampbellExcitation {
     pub kind: String,
+    pub name: String,
     pub hz_per_rotor_rpm: f64,
 }
 
@@ -441,7 +312,7 @@ pub fn campbell(
     modes: &[f64],
     range: (f64, f64),
     crossings: &[(f64, f64, bool)],
-) -> Result<String> {
+) -> String {
     let (min_rpm, rated) = range;
     let x1 = rated * 1.15;
     let top_mode = modes.iter().cloned().fold(0.0f64, f64::max);
@@ -450,116 +321,114 @@ pub fn campbell(
         .map(|e| e.hz_per_rotor_rpm * x1)
         .fold(0.0f64, f64::max);
     let y1 = top_mode.min(top_exc).max(1.0) * 1.1;
-    let kinds: Vec<String> = {
-        let mut k: Vec<String> = excitations.iter().map(|e| e.kind.clone()).collect();
-        k.sort();
-        k.dedup();
-        k
-    };
-    svg((900, 480), |root| {
-        let mut c = chart(root, title, 16, [10, 40, 70])
-            .build_cartesian_2d(0f64..x1, 0f64..y1)
-            .map_err(err)?;
-        c.configure_mesh()
-            .x_desc("rotor speed (rpm)")
-            .y_desc("frequency (Hz)")
-            .draw()
-            .map_err(err)?;
-        let shade = colour(4).mix(0.15);
-        c.draw_series(std::iter::once(Rectangle::new(
-            [(min_rpm, 0.0), (rated, y1)],
-            shade.filled(),
-        )))
-        .map_err(err)?
-        .label("operating range")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], shade.filled()));
-        let grey = RGBColor(110, 110, 110);
-        c.draw_series(
-            modes
-                .iter()
-                .filter(|f| **f <= y1)
-                .map(|f| PathElement::new(vec![(0.0, *f), (x1, *f)], grey.stroke_width(1))),
-        )
-        .map_err(err)?
-        .label("natural frequency")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], grey));
-        for (k, kind) in kinds.iter().enumerate() {
-            let col = colour(k);
-            c.draw_series(excitations.iter().filter(|e| &e.kind == kind).map(|e| {
-                PathElement::new(
-                    vec![(0.0, 0.0), (x1, e.hz_per_rotor_rpm * x1)],
-                    col.stroke_width(1),
-                )
-            }))
-            .map_err(err)?
-            .label(format!("{kind} excitation"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], col));
+    let x = Axis::linear("rotor speed (rpm)", [0.0, x1].into_iter());
+    // Room below zero and above the top for the crossing markers drawn at them.
+    let y = Axis::linear_padded("frequency (Hz)", [0.0, y1].into_iter());
+    let (x1, y1) = (x.hi, y.hi);
+    let mut c = Chart::new(title, (900.0, 480.0), x, y);
+    c.marks.push(Mark::Band {
+        from: min_rpm,
+        to: rated,
+        colour: colour(4).into(),
+        title: format!("operating range {min_rpm:.1} to {rated:.1} rpm"),
+    });
+    for (i, f) in modes.iter().enumerate().filter(|(_, f)| **f <= y1) {
+        c.marks.push(Mark::Rule {
+            vertical: false,
+            at: *f,
+            colour: "#777".into(),
+            dashed: false,
+            label: format!("mode {}: {f:.2} Hz", i + 1),
+            written: false,
+        });
+    }
+    let mut kinds: Vec<&str> = excitations.iter().map(|e| e.kind.as_str()).collect();
+    kinds.sort_unstable();
+    kinds.dedup();
+    c.legend
+        .push((Key::Box(colour(4).into()), "operating range".into()));
+    c.legend
+        .push((Key::Line("#777".into()), "natural frequency".into()));
+    for (k, kind) in kinds.iter().enumerate() {
+        for e in excitations.iter().filter(|e| e.kind == *kind) {
+            // The line ends where it leaves the plot: at the top or at the right edge.
+            let x_end = if e.hz_per_rotor_rpm > 0.0 {
+                x1.min(y1 / e.hz_per_rotor_rpm)
+            } else {
+                x1
+            };
+            c.marks.push(Mark::Line {
+                colour: colour(k).into(),
+                width: 1.0,
+                points: vec![(0.0, 0.0), (x_end, e.hz_per_rotor_rpm * x_end)],
+                title: format!("{}: {:.4} Hz per rpm", e.name, e.hz_per_rotor_rpm),
+            });
         }
-        let flagged = colour(5);
-        c.draw_series(
-            crossings
+        c.legend
+            .push((Key::Line(colour(k).into()), format!("{kind} excitation")));
+    }
+    let inside: Vec<&(f64, f64, bool)> = crossings.iter().filter(|x| x.0 <= y1).collect();
+    for (flag, hollow, legend) in [
+        (false, true, "crossing in the operating range"),
+        (true, false, "within the margin of rated speed"),
+    ] {
+        let pts: Vec<&&(f64, f64, bool)> = inside.iter().filter(|x| x.2 == flag).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        let col = if flag { colour(5) } else { "#000000" };
+        c.marks.push(Mark::Dots {
+            colour: col.into(),
+            radius: if flag { 6.0 } else { 4.0 },
+            hollow,
+            points: pts.iter().map(|(f, n, _)| (*n, *f)).collect(),
+            titles: pts
                 .iter()
-                .filter(|x| x.0 <= y1 && !x.2)
-                .map(|(f, n, _)| Circle::new((*n, *f), 4, BLACK.stroke_width(1))),
-        )
-        .map_err(err)?
-        .label("crossing in the operating range")
-        .legend(|(x, y)| Circle::new((x + 8, y), 4, BLACK.stroke_width(1)));
-        c.draw_series(
-            crossings
-                .iter()
-                .filter(|x| x.0 <= y1 && x.2)
-                .map(|(f, n, _)| Circle::new((*n, *f), 6, flagged.filled())),
-        )
-        .map_err(err)?
-        .label("flagged: within the margin of rated speed")
-        .legend(move |(x, y)| Circle::new((x + 8, y), 5, flagged.filled()));
-        legend(&mut c, SeriesLabelPosition::UpperLeft, 12)?;
-        Ok(())
-    })
+                .map(|(f, n, _)| format!("{f:.2} Hz at {n:.2} rpm"))
+                .collect(),
+        });
+        c.legend.push((Key::Dot(col.into()), legend.into()));
+    }
+    c.svg()
 }
 
 /// Realised values per case (points) against a target line over the wind-speed bins.
 pub fn wind(
     title: &str,
-    y_desc: &str,
+    y_title: &str,
     points: &[(f64, f64)],
     target: Option<(&str, Vec<(f64, f64)>)>,
-) -> Result<String> {
-    let (x0, x1) = bounds(points.iter().map(|p| p.0));
-    let (y0, y1) = bounds(
+) -> String {
+    let x = Axis::linear_padded("wind-speed bin (m/s)", points.iter().map(|p| p.0));
+    let y = Axis::linear_padded(
+        y_title,
         points
             .iter()
             .map(|p| p.1)
-            .chain(target.iter().flat_map(|t| t.1.iter().map(|p| p.1))),
+            .chain(target.iter().flat_map(|t| t.1.iter().map(|p| p.1)))
+            .chain(std::iter::once(0.0)),
     );
-    let (x0, x1) = lin_range(x0, x1);
-    let (y0, y1) = lin_range(y0.min(0.0), y1);
-    svg((440, 320), |root| {
-        let mut c = chart(root, title, 14, [10, 40, 60])
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(err)?;
-        c.configure_mesh()
-            .x_desc("wind-speed bin (m/s)")
-            .y_desc(y_desc)
-            .y_label_formatter(&|y| sci(*y))
-            .draw()
-            .map_err(err)?;
-        let col = colour(0);
-        c.draw_series(points.iter().map(|p| Circle::new(*p, 3, col.filled())))
-            .map_err(err)?
-            .label("realised, per case")
-            .legend(move |(x, y)| Circle::new((x + 8, y), 3, col.filled()));
-        if let Some((name, line)) = target {
-            let t = colour(5);
-            c.draw_series(LineSeries::new(line, t.stroke_width(2)))
-                .map_err(err)?
-                .label(name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 16, y)], t.stroke_width(2))
-                });
-        }
-        legend(&mut c, SeriesLabelPosition::UpperLeft, 12)?;
-        Ok(())
-    })
+    let mut c = Chart::new(title, (460.0, 300.0), x, y);
+    c.marks.push(Mark::Dots {
+        colour: colour(0).into(),
+        radius: 3.0,
+        hollow: false,
+        points: points.to_vec(),
+        titles: points
+            .iter()
+            .map(|(b, v)| format!("bin {b} m/s: {v:.4}"))
+            .collect(),
+    });
+    c.legend
+        .push((Key::Dot(colour(0).into()), "realised, per case".into()));
+    if let Some((name, line)) = target {
+        c.marks.push(Mark::Line {
+            colour: colour(5).into(),
+            width: 2.0,
+            points: line,
+            title: name.into(),
+        });
+        c.legend.push((Key::Line(colour(5).into()), name.into()));
+    }
+    c.svg()
 }

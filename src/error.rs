@@ -109,6 +109,19 @@ pub enum Error {
     Output { path: PathBuf, message: String },
     #[error("{0}")]
     Usage(String),
+    /// SIGINT, SIGTERM or SIGHUP stopped a run between batches (the signal's number).
+    #[error("interrupted by {}", signal_name(*.0))]
+    Interrupted(i32),
+}
+
+/// The name of a signal that stops a run, for messages.
+pub fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        1 => "SIGHUP",
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "a signal",
+    }
 }
 
 impl From<InputError> for Error {

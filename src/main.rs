@@ -515,6 +515,8 @@ fn main() -> ExitCode {
             match e {
                 // Model errors are the drivetrain data the study gave: bad input too.
                 Error::Input(_) | Error::Usage(_) | Error::Model(_) => ExitCode::from(2),
+                // The shell's convention for a process a signal ended: 128 + its number.
+                Error::Interrupted(sig) => ExitCode::from((128 + sig) as u8),
                 _ => ExitCode::from(1),
             }
         }
@@ -886,6 +888,9 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 results_root: PathBuf::from("results"),
                 shard,
             };
+            // Ctrl-C, a scheduler's SIGTERM or a closed terminal stops the run between batches,
+            // its results kept and its manifest saying how to resume.
+            pipeline::signals::install();
             let s = pipeline::run(&opts)?;
             let not_ok = s.counts.not_ok();
             if json {

@@ -11,6 +11,19 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 pub const JOURNAL_DIR: &str = ".batches";
+/// What the journal is renamed to while a complete run removes it.
+const REMOVING: &str = ".batches.removing";
+
+/// Removes the journal of run state folder `dir`, and what a removal cut short left of one.
+pub fn finish_removal(dir: &Path) -> Result<()> {
+    for name in [JOURNAL_DIR, REMOVING] {
+        let p = dir.join(name);
+        if p.exists() {
+            std::fs::remove_dir_all(&p).map_err(|e| Error::output(&p, e))?;
+        }
+    }
+    Ok(())
+}
 const RECORD: &str = "batch.json";
 
 /// What a batch computed, beside its tables.
@@ -37,6 +50,37 @@ pub struct BatchRecord {
     /// False when an OpenFAST series file of the batch failed to write: its tables are in the
     /// stopped run's results, and a resumed run computes the batch again.
     pub series_files_written: bool,
+    /// Each table file of the batch folder with the SHA-256 of its bytes as committed: a
+    /// resumed run merges a batch only where every file still has it.
+    #[serde(default)]
+    pub sha256: Vec<(String, String)>,
+}
+
+/// The SHA-256 of a file's bytes, hex.
+pub fn file_sha256(path: &Path) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).map_err(|e| Error::output(path, e))?;
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
+}
+
+/// Why a committed batch's files are not what it committed, if they are not.
+pub fn damaged(dir: &Path, rec: &BatchRecord) -> Option<String> {
+    for (name, want) in &rec.sha256 {
+        let p = dir.join(name);
+        match file_sha256(&p) {
+            Err(_) => return Some(format!("{name} is missing or unreadable")),
+            Ok(got) if got != *want => {
+                return Some(format!(
+                    "{name} does not match the checksum it was committed with"
+                ))
+            }
+            Ok(_) => {}
+        }
+    }
+    None
 }
 
 pub struct Journal {
@@ -67,6 +111,10 @@ pub fn remove_torn(dir: &Path) -> Result<usize> {
 impl Journal {
     /// Opens (creating) the journal of run folder `run`, removing torn batches.
     pub fn open(run: &Path) -> Result<Journal> {
+        let removing = run.join(REMOVING);
+        if removing.exists() {
+            std::fs::remove_dir_all(&removing).map_err(|e| Error::output(&removing, e))?;
+        }
         let dir = run.join(JOURNAL_DIR);
         std::fs::create_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
         remove_torn(&dir)?;
@@ -131,8 +179,13 @@ impl Journal {
         Ok(done)
     }
 
-    /// Removes the journal of a complete run: its batches are in the run's tables.
-    pub fn remove(self) -> Result<()> {
-        std::fs::remove_dir_all(&self.dir).map_err(|e| Error::output(&self.dir, e))
+    /// The first step of removing the journal of a complete run (its batches are in the run's
+    /// tables): a rename out of the way, atomic, so that a kill during the removal leaves no
+    /// journal that looks like batches to merge, only a `.batches.removing` that
+    /// [`finish_removal`] (or the next open) clears.
+    pub fn set_aside(self) -> Result<()> {
+        let parent = self.dir.parent().unwrap_or(Path::new("."));
+        let gone = parent.join(REMOVING);
+        std::fs::rename(&self.dir, &gone).map_err(|e| Error::output(&self.dir, e))
     }
 }

@@ -4,6 +4,7 @@
 pub mod batch;
 pub mod journal;
 pub mod layout;
+pub mod lock;
 pub mod manifest;
 pub mod openfast;
 pub mod read;

@@ -85,12 +85,29 @@ impl Tally {
     }
 
     /// The batches of the run that stopped: counted as they are, their cases not run again.
-    /// Returns their case ids.
-    pub(super) fn replay(&mut self, journal: &Journal, out: &RunFolder) -> Result<HashSet<String>> {
+    /// Returns their case ids; a damaged batch is removed and said why in `notices`.
+    pub(super) fn replay(
+        &mut self,
+        journal: &Journal,
+        out: &RunFolder,
+        notices: &mut Vec<String>,
+    ) -> Result<HashSet<String>> {
         let mut done = HashSet::new();
         for (dir, rec) in journal.batches()? {
             if !rec.series_files_written {
                 // Its tables are whole but an OpenFAST series file is not: compute it again.
+                std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
+                continue;
+            }
+            if let Some(why) = crate::output::journal::damaged(&dir, &rec) {
+                // Damaged on disk since it was committed (a flipped bit, a truncated copy):
+                // never merged, computed again.
+                notices.push(format!(
+                    "batch {} ({} cases from {}) is damaged: {why}; its cases are computed again",
+                    dir.display(),
+                    rec.cases.len(),
+                    rec.cases.first().map_or("", String::as_str)
+                ));
                 std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
                 continue;
             }
@@ -143,6 +160,10 @@ pub(super) fn run_batches(
     let mut gpu_batches = 0usize;
     let mut batches_run = 0usize;
     'batches: while next < todo.len() {
+        if let Some(sig) = super::signals::caught() {
+            // Between batches: every batch so far is committed, none is half done.
+            return Some(Error::Interrupted(sig));
+        }
         if let Some(r) = rounds.as_mut() {
             // Seeds are numbered from 1, so a round of n seeds is the cases of seed <= n.
             while todo[next].1.seed > r.seeds {
@@ -265,6 +286,7 @@ impl SolvedBatch {
                 tables: vec![],
                 hss_force_n: vec![],
                 series_files_written: true,
+                sha256: vec![],
             },
             damage: vec![],
         }

@@ -9,6 +9,7 @@ use crate::fatigue::lifetime::LifetimeTables;
 use crate::output::batch::{run_tables, BatchRows, Metadata, Presence, BATCH_TABLES};
 use crate::output::journal::{self, BatchRecord, Journal};
 use crate::output::layout::{self, RunFolder};
+use crate::output::lock::RunLock;
 use crate::output::manifest::{self, CaseCounts};
 use crate::output::openfast::OPENFAST_DIR;
 use crate::output::{tables, utc_now, TableWriter};
@@ -87,11 +88,17 @@ pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<R
     }
 }
 
-/// Creates the run folder, clears a replaced run's results (only this part's, in a sharded
-/// run), removes the tables a killed run was writing when it died, and opens the journal.
-pub(super) fn open_folder(out: &RunFolder, opts: &RunOptions) -> Result<Journal> {
+/// Creates the run folder and takes its lock, clears a replaced run's results (only this
+/// part's, in a sharded run), removes the tables a killed run was writing when it died, and
+/// opens the journal. With them, a notice when the lock was a dead run's.
+pub(super) fn open_folder(
+    out: &RunFolder,
+    opts: &RunOptions,
+) -> Result<(Journal, RunLock, Option<String>)> {
     let state = out.state_dir();
     std::fs::create_dir_all(&state).map_err(|e| Error::output(&state, e))?;
+    // Before anything is removed: a folder another process writes is not touched.
+    let (lock, took_over) = RunLock::take(&state, &out.describe())?;
     let tables: Vec<&str> = run_tables().chain([OPENFAST_DIR]).collect();
     if opts.overwrite && !opts.resume {
         for t in &tables {
@@ -110,7 +117,7 @@ pub(super) fn open_folder(out: &RunFolder, opts: &RunOptions) -> Result<Journal>
         journal::remove_torn(&out.table_dir(t))?;
     }
     journal::remove_torn(&state)?;
-    Journal::open(&state)
+    Ok((Journal::open(&state)?, lock, took_over))
 }
 
 /// SHA-256 of the run's case list and series selection: a resumed run must be the same run.
@@ -190,7 +197,9 @@ pub(super) fn resumable(
             m.precision
         )));
     }
-    if m.status.starts_with("complete") && !journal.exists() {
+    if m.status.starts_with("complete") {
+        // The manifest is written complete before the journal goes: a run killed while it
+        // removed its journal is complete (`run` removes the rest).
         return Ok(Previous::Complete);
     }
     Ok(Previous::Stopped)
@@ -238,7 +247,9 @@ pub(super) fn write_batch(
             };
             let mut w = TableWriter::create(&dir.join(t.file_name()), t.name, t.schema, md)?;
             w.write(&cols)?;
-            w.finish()?;
+            let file = w.finish()?;
+            rec.sha256
+                .push((t.file_name(), journal::file_sha256(&file)?));
             rec.tables.push(t.name.into());
             kill_point(&kill_after);
         }

@@ -13,6 +13,7 @@
 use crate::error::{Error, Result};
 use crate::fatigue::assess;
 use crate::fatigue::lifetime::{CaseWeight, LifetimeSettings, LifetimeTables, PRECISION_MARGIN};
+use crate::output::journal;
 use crate::output::layout::RunFolder;
 use crate::output::manifest::{self, CaseCounts, Manifest};
 use crate::output::utc_now;
@@ -43,6 +44,7 @@ mod prepare;
 mod rounds;
 mod rows;
 mod shadow;
+pub mod signals;
 mod summary;
 
 pub use check::{check, CheckReport};
@@ -139,6 +141,10 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         Previous::Nothing
     };
     if let Previous::Complete = previous {
+        // What a kill during the journal's removal left of it goes, under the folder's lock.
+        let (lock, _) = crate::output::lock::RunLock::take(&out.state_dir(), &out.describe())?;
+        journal::finish_removal(&out.state_dir())?;
+        drop(lock);
         return Ok(RunSummary::already_complete(
             out,
             prep.cases.len(),
@@ -151,7 +157,13 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             eprintln!("note: {n}");
         }
     }
-    let journal = open_folder(&out, opts)?;
+    let (journal, lock, took_over) = open_folder(&out, opts)?;
+    if let Some(n) = took_over {
+        if !opts.quiet {
+            eprintln!("note: {n}");
+        }
+        notices.push(n);
+    }
     let settings = lifetime_settings(&prep);
     let baseline = baseline_design(&prep);
     let meta = TableMeta::of(&prep, &settings, &baseline);
@@ -166,7 +178,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     kill_point("start");
 
     let mut tally = Tally::new(&prep, settings, precision, opts.shard.is_none());
-    let done = tally.replay(&journal, &out)?;
+    let mut damaged = vec![];
+    let done = tally.replay(&journal, &out, &mut damaged)?;
+    for n in damaged {
+        if !opts.quiet {
+            eprintln!("note: {n}");
+        }
+        notices.push(n);
+    }
     if !done.is_empty() {
         let n = format!(
             "resuming: {} of {} cases are already written; computing the other {}",
@@ -256,9 +275,6 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             .then_some(&lifetime)
             .filter(|_| opts.shard.is_none()),
     )?;
-    if complete {
-        journal.remove()?;
-    }
     let wall_s = started.elapsed().as_secs_f64();
     let done_steps = prep.plan.steps * (counts.ok + counts.diverged + counts.nonphysical) as u64;
     m.backend = if backends_used.is_empty() {
@@ -279,7 +295,20 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     m.files = files;
     m.peak_memory_bytes = peak_memory_bytes();
     manifest::write(&out.state_dir(), &m)?;
+    // Only once the manifest says complete does the journal go: a kill from here on leaves a
+    // complete run that --resume finishes tidying.
+    kill_point("manifest");
+    if complete {
+        journal.set_aside()?;
+        kill_point("remove");
+        journal::finish_removal(&out.state_dir())?;
+    }
+    drop(lock);
     if let Some(e) = failure {
+        if matches!(e, Error::Interrupted(_)) {
+            // Said where the user looks, not only in the manifest.
+            eprintln!("note: {}", m.status);
+        }
         return Err(e);
     }
     Ok(RunSummary {
@@ -463,11 +492,18 @@ fn run_status(
     failure: Option<&Error>,
 ) -> String {
     match failure {
-        Some(e) => format!(
-            "stopped after {} of {} cases: {e}; `drivelanes run` with the same arguments and --resume {} computes the rest",
+        Some(Error::Interrupted(sig)) => format!(
+            "interrupted by {} after {} of {} cases; `{}` computes the rest",
+            signals::name(*sig),
             counts.done(),
             counts.total,
-            opts.out.as_deref().unwrap_or(out.root()).display()
+            resume_command(opts, out)
+        ),
+        Some(e) => format!(
+            "stopped after {} of {} cases: {e}; `{}` computes the rest",
+            counts.done(),
+            counts.total,
+            resume_command(opts, out)
         ),
         None if counts.not_ok() == 0 => "complete".into(),
         None => format!(
@@ -475,6 +511,43 @@ fn run_status(
             counts.failed, counts.diverged, counts.nonphysical
         ),
     }
+}
+
+/// The command line that resumes this run: the run's own, without --out, --overwrite or an
+/// earlier --resume, with `--resume RUN`; arguments with spaces or quotes quoted for a POSIX
+/// shell.
+fn resume_command(opts: &RunOptions, out: &RunFolder) -> String {
+    let mut args: Vec<String> = vec![];
+    let mut skip_value = false;
+    for (i, a) in opts.command.iter().enumerate() {
+        if i == 0 {
+            args.push("drivelanes".into());
+            continue;
+        }
+        if std::mem::take(&mut skip_value) {
+            continue;
+        }
+        match a.as_str() {
+            "--out" | "--resume" => skip_value = true,
+            "--overwrite" => {}
+            s if s.starts_with("--out=") || s.starts_with("--resume=") => {}
+            _ => args.push(a.clone()),
+        }
+    }
+    if args.is_empty() {
+        args.push("drivelanes".into());
+        args.push("run".into());
+    }
+    args.push("--resume".into());
+    args.push(out.root().display().to_string());
+    let quote = |a: &String| {
+        if a.is_empty() || a.chars().any(|c| " '\"$`\\*?[]{}()<>|&;#~".contains(c)) {
+            format!("'{}'", a.replace('\'', "'\\''"))
+        } else {
+            a.clone()
+        }
+    };
+    args.iter().map(quote).collect::<Vec<_>>().join(" ")
 }
 
 /// What lifetime weighting needs of a case.

@@ -1,0 +1,135 @@
+//! One writer per run folder (or per part of a sharded one): `.lock` in its state folder holds
+//! the writer's PID, host and start, created exclusively (O_EXCL), so that a second run, resume
+//! or `--overwrite` of a folder in use is refused with the holder named instead of tearing the
+//! journal under it. A lock whose process is gone (same host, no such PID) is stale and taken
+//! over; one from another host cannot be checked and is left to the user.
+
+use crate::error::{Error, Result};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+pub const FILE: &str = ".lock";
+
+/// The held lock; dropping it removes the file if it is still this process's.
+pub struct RunLock {
+    path: PathBuf,
+    mine: String,
+}
+
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|h| h.trim().to_string())
+        .ok()
+        .filter(|h| !h.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// (pid, host, started) of a lock file's text.
+fn holder(text: &str) -> Option<(u32, String, String)> {
+    let field = |k: &str| {
+        text.split_whitespace()
+            .find_map(|w| w.strip_prefix(k).map(str::to_string))
+    };
+    Some((
+        field("pid=")?.parse().ok()?,
+        field("host=")?,
+        field("started=")?,
+    ))
+}
+
+fn alive(pid: u32) -> bool {
+    Path::new(&format!("/proc/{pid}")).exists()
+}
+
+impl RunLock {
+    /// Takes the lock of state folder `dir` (created already); with it, the description of a
+    /// stale lock it took over, for a notice.
+    pub fn take(dir: &Path, describe: &str) -> Result<(RunLock, Option<String>)> {
+        let path = dir.join(FILE);
+        let mine = format!(
+            "pid={} host={} started={}\n",
+            std::process::id(),
+            host(),
+            super::utc_now().1
+        );
+        let mut took_over = None;
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    f.write_all(mine.as_bytes())
+                        .map_err(|e| Error::output(&path, e))?;
+                    return Ok((RunLock { path, mine }, took_over));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let text = std::fs::read_to_string(&path).unwrap_or_default();
+                    match holder(&text) {
+                        Some((pid, h, started)) if h != host() || alive(pid) => {
+                            return Err(Error::Usage(format!(
+                                "{describe} is being written by process {pid} on host {h} (since {started}); wait for it to end, or, if it is gone, remove {}",
+                                path.display()
+                            )));
+                        }
+                        // Gone, or a lock file its writer never finished: stale.
+                        stale => {
+                            took_over = Some(match stale {
+                                Some((pid, h, started)) => format!(
+                                    "took over the stale lock of process {pid} on {h} (since {started}), which has ended"
+                                ),
+                                None => "took over an unreadable lock file".to_string(),
+                            });
+                            std::fs::remove_file(&path).map_err(|e| Error::output(&path, e))?;
+                        }
+                    }
+                }
+                Err(e) => return Err(Error::output(&path, e)),
+            }
+        }
+        Err(Error::Usage(format!(
+            "{describe}: another process took its lock ({}) as this one took over a stale one; try again",
+            path.display()
+        )))
+    }
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        if std::fs::read_to_string(&self.path).ok().as_deref() == Some(self.mine.as_str()) {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_held_lock_refuses_and_a_dead_one_is_taken_over() {
+        let dir = std::env::temp_dir().join(format!("drivelanes-lock-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (held, stale) = RunLock::take(&dir, "R").unwrap();
+        assert!(stale.is_none());
+        // This process holds it: alive, same host.
+        let e = RunLock::take(&dir, "R").err().expect("refused").to_string();
+        assert!(
+            e.contains(&format!("process {}", std::process::id())),
+            "{e}"
+        );
+        drop(held);
+        assert!(!dir.join(FILE).exists());
+        // A PID above the kernel's limit (2^22) is no process.
+        std::fs::write(
+            dir.join(FILE),
+            format!("pid=99999999 host={} started=then\n", host()),
+        )
+        .unwrap();
+        let (_lock, stale) = RunLock::take(&dir, "R").unwrap();
+        assert!(stale.unwrap().contains("process 99999999"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -229,13 +229,19 @@ fn resume_refuses_another_study_or_selection() {
     assert_eq!(committed_batches(&dir), 1);
 }
 
-/// The same study in batches of one case (36 batches), so that a signal sent after the first
-/// batch lands while batches are still to come.
-const SLOW: &[&str] = &["--set", "run.batch_lanes=1"];
+/// The same study in batches of one case (36 batches) on one thread, about 1.5 s here, so that
+/// a signal or a second writer after the first batch finds batches still to come. Its results
+/// equal the reference run's: they do not depend on batch size or thread count.
+fn slow_args() -> Vec<&'static str> {
+    let mut args = STUDY.to_vec();
+    let t = args.iter().position(|a| *a == "--threads").unwrap();
+    args[t + 1] = "1";
+    args.extend(["--set", "run.batch_lanes=1"]);
+    args
+}
 
 fn spawn_slow(dir: &Path) -> std::process::Child {
-    let mut args = STUDY.to_vec();
-    args.extend_from_slice(SLOW);
+    let args = slow_args();
     Command::new(env!("CARGO_BIN_EXE_drivelanes"))
         .args(&args)
         .args(["--out", dir.to_str().unwrap()])
@@ -244,10 +250,9 @@ fn spawn_slow(dir: &Path) -> std::process::Child {
 }
 
 fn resume_slow(dir: &Path) -> Output {
-    let mut args = STUDY.to_vec();
+    let mut args = slow_args();
     // Not quiet: the notes are part of what is checked.
     args.retain(|a| *a != "-q");
-    args.extend_from_slice(SLOW);
     args.extend(["--resume", dir.to_str().unwrap()]);
     drivelanes(&args)
 }
@@ -349,8 +354,7 @@ fn a_second_writer_is_refused_and_a_dead_ones_lock_taken_over() {
         t.contains(&format!("is being written by process {}", child.id())),
         "{t}"
     );
-    let mut args = STUDY.to_vec();
-    args.extend_from_slice(SLOW);
+    let mut args = slow_args();
     args.extend(["--out", dir.to_str().unwrap(), "--overwrite"]);
     let o = drivelanes(&args);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));

@@ -163,52 +163,7 @@ enum Command {
         after_help = "Examples:\n  drivelanes slurm nrel5mw-ripple --shards 8 --partition compute --submit\n  \
         drivelanes slurm --resubmit results/nrel5mw-ripple/sharded-0123456789ab-of-8"
     )]
-    Slurm {
-        #[arg(required_unless_present = "resubmit")]
-        scenario: Option<String>,
-        /// How many parts (array tasks) the case matrix is split into.
-        #[arg(long, required_unless_present = "resubmit")]
-        shards: Option<u32>,
-        /// The run folder (default: results/<study>/sharded-<hash>-of-N/).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// CPUs per array task; each task runs with $SLURM_CPUS_PER_TASK threads.
-        #[arg(long, default_value_t = 4)]
-        cpus_per_task: u32,
-        /// Each task's wall-time limit as sbatch takes it (default: `check`'s estimate of a
-        /// shard on this machine, doubled, plus 10 minutes).
-        #[arg(long)]
-        time: Option<String>,
-        /// The Slurm partition for both jobs.
-        #[arg(long)]
-        partition: Option<String>,
-        /// The account both jobs are charged to.
-        #[arg(long)]
-        account: Option<String>,
-        /// Memory per node, as sbatch takes it (e.g. 8G).
-        #[arg(long)]
-        mem: Option<String>,
-        /// The quality of service for both jobs.
-        #[arg(long)]
-        qos: Option<String>,
-        /// Any other sbatch option for the array's tasks, e.g. --sbatch=--constraint=avx512
-        /// (repeatable).
-        #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
-        sbatch: Vec<String>,
-        /// A progress line in each task's log at most every SECONDS.
-        #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
-        progress_every: f64,
-        /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
-        set: Vec<(String, String)>,
-        /// Submit the array and the aggregation with sbatch (else only write the scripts).
-        #[arg(long)]
-        submit: bool,
-        /// A run folder `drivelanes slurm` wrote: submit its incomplete parts again (they resume)
-        /// and a new aggregation job after them.
-        #[arg(long, value_name = "RUN", conflicts_with_all = ["scenario", "shards", "out", "set", "submit"])]
-        resubmit: Option<PathBuf>,
-    },
+    Slurm(drivelanes::slurm::SlurmCommand),
     /// Recompute the lifetime tables from one or several result folders of one study (its shards).
     Aggregate {
         #[arg(required = true)]
@@ -632,38 +587,8 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Slurm {
-            scenario,
-            shards,
-            out,
-            cpus_per_task,
-            time,
-            partition,
-            account,
-            mem,
-            qos,
-            sbatch,
-            progress_every,
-            set,
-            submit,
-            resubmit,
-        } => {
-            drivelanes::slurm::command(drivelanes::slurm::SlurmCommand {
-                scenario,
-                shards,
-                out,
-                cpus_per_task,
-                time,
-                partition,
-                account,
-                mem,
-                qos,
-                sbatch,
-                progress_every_s: progress_every,
-                set,
-                submit,
-                resubmit,
-            })?;
+        Command::Slurm(c) => {
+            drivelanes::slurm::command(c)?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Aggregate { dirs, out, json } => {

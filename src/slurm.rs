@@ -300,21 +300,57 @@ pub fn incomplete_parts(run: &Path) -> Result<(SlurmJob, u32, Vec<u32>)> {
     Ok((job, shards, todo))
 }
 
-/// `drivelanes slurm` as the command line gives it.
+/// `drivelanes slurm` as the command line gives it: declared once, here, for clap and the code.
+#[derive(clap::Args, Debug)]
 pub struct SlurmCommand {
+    /// A scenario file, or the name of an embedded scenario (see `drivelanes scenarios`).
+    #[arg(required_unless_present = "resubmit")]
     pub scenario: Option<String>,
+    /// How many parts (array tasks) the case matrix is split into.
+    #[arg(long, required_unless_present = "resubmit")]
     pub shards: Option<u32>,
+    /// The run folder (default: results/<study>/sharded-<hash>-of-N/).
+    #[arg(long)]
     pub out: Option<PathBuf>,
+    /// CPUs per array task; each task runs with $SLURM_CPUS_PER_TASK threads.
+    #[arg(long, default_value_t = 4)]
     pub cpus_per_task: u32,
+    /// Each task's wall-time limit as sbatch takes it (default: `check`'s estimate of a
+    /// shard on this machine, doubled, plus 10 minutes).
+    #[arg(long)]
     pub time: Option<String>,
+    /// The Slurm partition for both jobs.
+    #[arg(long)]
     pub partition: Option<String>,
+    /// The account both jobs are charged to.
+    #[arg(long)]
     pub account: Option<String>,
+    /// Memory per node, as sbatch takes it (e.g. 8G).
+    #[arg(long)]
     pub mem: Option<String>,
+    /// The quality of service for both jobs.
+    #[arg(long)]
     pub qos: Option<String>,
+    /// Any other sbatch option for the array's tasks, e.g. --sbatch=--constraint=avx512
+    /// (repeatable).
+    #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
     pub sbatch: Vec<String>,
+    /// A progress line in each task's log at most every SECONDS.
+    #[arg(
+        long = "progress-every",
+        value_name = "SECONDS",
+        default_value_t = 60.0
+    )]
     pub progress_every_s: f64,
+    /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::scenario::parse_override)]
     pub set: Vec<(String, String)>,
+    /// Submit the array and the aggregation with sbatch (else only write the scripts).
+    #[arg(long)]
     pub submit: bool,
+    /// A run folder `drivelanes slurm` wrote: submit its incomplete parts again (they resume)
+    /// and a new aggregation job after them.
+    #[arg(long, value_name = "RUN", conflicts_with_all = ["scenario", "shards", "out", "set", "submit"])]
     pub resubmit: Option<PathBuf>,
 }
 

@@ -297,6 +297,8 @@ fn bad_filters_and_overrides_are_refused() {
             vec!["--set", "study.duration_s=-1"],
             "must be a positive number",
         ),
+        // Thousands of threads would be started, each with its stack: bounded by the cores.
+        (vec!["--threads", "100000"], "cores; give 1 to"),
     ] {
         let mut a = vec!["run", "--out", out.to_str().unwrap()];
         a.extend(args.iter().copied());
@@ -308,6 +310,17 @@ fn bad_filters_and_overrides_are_refused() {
         );
         assert!(!out.exists(), "{args:?} wrote output");
     }
+    let o = drivelanes(&["check", "nrel5mw-steady", "--threads", "100000"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let cores = std::thread::available_parallelism().unwrap().get();
+    assert!(
+        text(&o).contains(&format!(
+            "this machine has {cores} cores; give 1 to {}",
+            4 * cores
+        )),
+        "{}",
+        text(&o)
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use super::lanes::{lane_setup, solve_lanes, LaneSetup, Progress};
 use super::{prepare, Prepared};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::scenario::{Case, CaseFilter};
 use crate::solve::{self, Precision};
 use std::time::Instant;
@@ -69,15 +69,7 @@ pub fn check(
     threads: Option<usize>,
 ) -> Result<CheckReport> {
     let prep = prepare(scenario, overrides, None, None)?;
-    let threads = threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Backend(e.to_string()))?;
+    let (pool, threads) = super::worker_pool(threads)?;
     let v = prep
         .variants
         .iter()

@@ -324,13 +324,22 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     })
 }
 
-/// The worker threads of a run (all cores unless told) and their count.
-fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize)> {
-    let threads = threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
+/// More threads than this per core only add switching, and a slip like `--threads 100000`
+/// would start that many (tens of GB of stacks): refused.
+const MAX_THREADS_PER_CORE: usize = 4;
+
+/// The worker threads of a run or a check (all cores unless told) and their count.
+pub(super) fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize)> {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let threads = threads.unwrap_or(cores);
+    let most = MAX_THREADS_PER_CORE * cores;
+    if threads == 0 || threads > most {
+        return Err(Error::Usage(format!(
+            "--threads {threads}: this machine has {cores} cores; give 1 to {most} (more threads than cores only add switching)"
+        )));
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

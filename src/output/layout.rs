@@ -108,21 +108,6 @@ fn numbered(dir: &Path, prefix: &str) -> Vec<u32> {
     found
 }
 
-/// The files of table `name` in run folder `root`, in part order: `data.parquet` of an
-/// unsharded run, else that of every `part=I/` there is.
-pub fn table_files(root: &Path, name: &str) -> Vec<PathBuf> {
-    let dir = root.join(name);
-    let whole = dir.join(TABLE_FILE);
-    if whole.is_file() {
-        return vec![whole];
-    }
-    numbered(&dir, PART_PREFIX)
-        .into_iter()
-        .map(|i| dir.join(format!("{PART_PREFIX}{i}")).join(TABLE_FILE))
-        .filter(|p| p.is_file())
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -150,11 +135,12 @@ mod tests {
         }
         std::fs::write(root.join("cases").join(".data.parquet.partial"), b"x").unwrap();
         assert_eq!(parts(&root), vec![1, 2, 10]);
-        let files = table_files(&root, "cases");
-        assert_eq!(files[2], RunFolder::part(&root, 10).table("cases"));
         let listed = crate::excitation::files::dataset::dataset_files(&root.join("cases")).unwrap();
+        let want: Vec<PathBuf> = [1, 2, 10]
+            .map(|i| RunFolder::part(&root, i).table("cases"))
+            .into();
         assert_eq!(
-            listed, files,
+            listed, want,
             "the partial file is skipped, parts in number order"
         );
         std::fs::remove_dir_all(&root).unwrap();

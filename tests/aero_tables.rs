@@ -54,7 +54,7 @@ fn a_cp_table_from_csv_runs_the_rotor_as_the_rosco_table_does() {
         let prep =
             prepare_loaded(scenario::load(path.to_str(), &sets).unwrap(), None, None).unwrap();
         let v = &prep.variants[0];
-        let r = solve_cases(&prep, &v.name, &prep.cases, false, Precision::F64).unwrap();
+        let r = solve_cases(&prep, &v.name, &prep.cases.to_vec(), false, Precision::F64).unwrap();
         let ch = |name: &str| v.model.channel_index(name).unwrap();
         let out: Vec<(f64, f64, f64)> = r
             .iter()

@@ -72,7 +72,7 @@ fn the_controller_holds_each_operating_point() {
     let prep = prepare(Some("nrel5mw-steady"), &sets, None, None).unwrap();
     let v = &prep.variants[0];
     let p = &v.model.program;
-    let results = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let results = solve_cases(&prep, "DT1", &prep.cases.to_vec(), false, Precision::F64).unwrap();
     let ch = |name: &str| v.model.channel_index(name).unwrap();
     for (case, r) in prep.cases.iter().zip(&results) {
         let op = operating_point(
@@ -128,7 +128,7 @@ fn a_perturbed_start_settles_back_to_the_operating_point() {
     let mut setups: Vec<_> = prep
         .cases
         .iter()
-        .map(|c| lane_setup(&prep, v, c).unwrap())
+        .map(|c| lane_setup(&prep, v, &c).unwrap())
         .collect();
     for s in setups.iter_mut() {
         s.input.rotor_speed_radps *= 1.08;
@@ -191,7 +191,7 @@ fn an_induction_generator_starts_connected_at_its_slip_laws_operating_point() {
     let p = &v.model.program;
     let e = &p.electrical;
     let n = v.model.gear_ratio;
-    let results = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let results = solve_cases(&prep, "DT1", &prep.cases.to_vec(), false, Precision::F64).unwrap();
     let ch = |name: &str| v.model.channel_index(name).unwrap();
     for (case, r) in prep.cases.iter().zip(&results) {
         let op = operating_point_of(p, n, case.wind_speed_mps).unwrap();

@@ -30,7 +30,7 @@ fn steady_damage(duration: &str) -> (Prepared, Vec<DamageRow>, f64) {
         None,
     )
     .unwrap();
-    let r = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases.to_vec(), false, Precision::F64).unwrap();
     let v = &prep.variants[0];
     let record = prep.study.base.study.duration_s - 1.0;
     let rows = case_damage(&v.model, &v.study.fatigue, &v.rainflow, &r[0], record);
@@ -105,7 +105,7 @@ fn planetary_cycle_counts_follow_the_relative_speeds() {
 fn the_hss_bearing_loads_are_the_static_reactions_of_the_mesh_force() {
     let (prep, rows, _) = steady_damage("2.0");
     let v = &prep.variants[0];
-    let r = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases.to_vec(), false, Precision::F64).unwrap();
     let mesh = v.model.channel_index("hss_mesh_force_n").unwrap();
     let f = r[0].stats[mesh].mean;
     // Default positions: HS-A at -0.35 m, HS-B and HS-C at +0.30 and +0.45 m (their support at

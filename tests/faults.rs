@@ -90,14 +90,15 @@ fn dips() -> (Prepared, Vec<LaneResult>) {
             ("series.sample_rate_hz", "1000.0"),
         ],
     );
-    let r = solve_cases(&prep, "DT1", &prep.cases, true, Precision::F64).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases.to_vec(), true, Precision::F64).unwrap();
     (prep, r)
 }
 
 #[test]
 fn a_dfig_voltage_dip_behaves_as_the_stator_flux_dictates() {
     let (prep, r) = dips();
-    let ids: Vec<&str> = prep.cases.iter().map(|c| &*c.fault).collect();
+    let cases = prep.cases.to_vec();
+    let ids: Vec<&str> = cases.iter().map(|c| &*c.fault).collect();
     let get = |f: &str| {
         trace(
             &prep,
@@ -181,7 +182,7 @@ fn the_induction_generators_steady_torque_is_its_slip_law() {
             ("study.transient_s", "20.0"),
         ],
     );
-    let r = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases.to_vec(), false, Precision::F64).unwrap();
     let v = &prep.variants[0];
     let stat = |c: &str| r[0].stats[v.model.channel_index(c).unwrap()];
     let torque = stat("generator_torque_nm").mean;
@@ -209,10 +210,10 @@ fn an_emergency_stop_brings_the_rotor_to_rest_with_the_brake_within_its_rating()
     )
     .unwrap();
     let prep = prepare_loaded(loaded, None, None).unwrap();
-    let r = solve_cases(&prep, "DT1", &prep.cases, true, Precision::F64).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases.to_vec(), true, Precision::F64).unwrap();
     let v = &prep.variants[0];
     let (none, stop) = (&r[0], &r[1]);
-    assert_eq!(&*prep.cases[1].fault, "estop");
+    assert_eq!(&*prep.cases.get(1).fault, "estop");
     let rotor = trace(&prep, stop, "rotor_speed_rpm");
     let running = mean(&window(&trace(&prep, none, "rotor_speed_rpm"), 38.0, 40.0));
     let end = mean(&window(&rotor, 38.0, 40.0));
@@ -277,7 +278,7 @@ fn the_generator_follows_the_files_speed_through_the_pid() {
     )
     .unwrap();
     let prep = prepare_loaded(loaded, Some("design=LC0,variant=DT1"), None).unwrap();
-    let r = solve_cases(&prep, "DT1", &prep.cases, true, Precision::F64).unwrap();
+    let r = solve_cases(&prep, "DT1", &prep.cases.to_vec(), true, Precision::F64).unwrap();
     let file = drivelanes::excitation::files::read_series(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("scenarios/data/nrel5mw-coupled-ws12.out"),
@@ -337,8 +338,8 @@ fn a_dips_duration_is_drawn_per_wind_realisation_and_shared_by_designs() {
     let v = &prep.variants[0];
     let dt = prep.study.base.study.time_step_s;
     let mut by_seed: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
-    for c in &prep.cases {
-        let s = lane_setup(&prep, v, c).unwrap();
+    for c in prep.cases.iter() {
+        let s = lane_setup(&prep, v, &c).unwrap();
         assert_eq!(s.input.dip_start_step as f64 * dt, 5.0);
         let d = (s.input.dip_end_step - s.input.dip_start_step) as f64 * dt;
         // Within the study's 200 ms +- 50 ms.

@@ -53,7 +53,6 @@ fn solve_all(
             .cases
             .iter()
             .filter(|c| *c.variant == *v.name)
-            .cloned()
             .collect();
         let r = match engine {
             Engine::Cpu => solve_cases(prep, &v.name, &cases, series, precision),
@@ -384,7 +383,7 @@ fn one_batch_and_several_smaller_batches_give_identical_results() {
         None,
     )
     .unwrap();
-    let cases = prep.cases.clone();
+    let cases = prep.cases.to_vec();
     assert_eq!(cases.len(), 18);
     let whole =
         solve_cases_on(&prep, "DT1", &cases, true, Precision::F32, Engine::Gpu(&g)).unwrap();
@@ -719,7 +718,7 @@ fn a_batch_larger_than_the_device_holds_runs_in_parts() {
         prep.wind_samples,
         Precision::F32,
     );
-    let cases = prep.cases.clone();
+    let cases = prep.cases.to_vec();
     eprintln!(
         "{}: {cap} lanes per part, {} cases",
         g.record.name,

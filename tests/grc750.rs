@@ -176,7 +176,7 @@ fn grc_cases_start_connected_at_the_slip_laws_operating_point() {
     );
     assert_eq!(prep.cases.len(), 1);
     let v = &prep.variants[0];
-    let r = &solve_cases(&prep, &v.name, &prep.cases, true, Precision::F64).unwrap()[0];
+    let r = &solve_cases(&prep, &v.name, &prep.cases.to_vec(), true, Precision::F64).unwrap()[0];
     let speed = per_step(&prep, r, "generator_speed_rpm");
     let torque = per_step(&prep, r, "generator_torque_nm");
     let aero = per_step(&prep, r, "aero_torque_nm");
@@ -222,7 +222,7 @@ fn the_grc_emergency_stop_brings_the_rotor_to_rest_with_a_bounded_aero_torque() 
         Some("wind_speed_mps=14,seed=1,fault=estop"),
     );
     let v = &prep.variants[0];
-    let r = &solve_cases(&prep, &v.name, &prep.cases, true, Precision::F64).unwrap()[0];
+    let r = &solve_cases(&prep, &v.name, &prep.cases.to_vec(), true, Precision::F64).unwrap()[0];
     assert_eq!(r.diverged_at_step, None);
     assert_eq!(r.nonphysical_at_step(), None, "inside every physical bound");
     let dt = prep.study.base.study.time_step_s;
@@ -266,7 +266,7 @@ fn the_grc_start_up_connects_at_the_stated_speed() {
         Some("wind_speed_mps=14,seed=1,fault=startup"),
     );
     let v = &prep.variants[0];
-    let r = &solve_cases(&prep, &v.name, &prep.cases, true, Precision::F64).unwrap()[0];
+    let r = &solve_cases(&prep, &v.name, &prep.cases.to_vec(), true, Precision::F64).unwrap()[0];
     let speed = per_step(&prep, r, "generator_speed_rpm");
     let torque = per_step(&prep, r, "generator_torque_nm");
     // Independent: the first step at or above 1790 rpm in the written speed. The torque is zero

@@ -54,7 +54,7 @@ fn per_step(prep: &Prepared, r: &LaneResult, channel: &str) -> (u64, Vec<f64>) {
 fn a_runaway_generator_is_marked_at_the_step_it_passes_the_overspeed_bound() {
     let prep = prepare("runaway", &runaway_text(), RUNAWAY_SETS);
     let v = &prep.variants[0];
-    let r = &solve_cases(&prep, &v.name, &prep.cases, true, Precision::F64).unwrap()[0];
+    let r = &solve_cases(&prep, &v.name, &prep.cases.to_vec(), true, Precision::F64).unwrap()[0];
     assert_eq!(r.diverged_at_step, None);
     let (g, step) = r.nonphysical_at_step().expect("the runaway leaves a bound");
     let guard = v.model.program.guards[g];
@@ -172,7 +172,7 @@ fn a_start_up_connects_the_generator_when_it_reaches_the_stated_speed() {
     );
     let v = &prep.variants[0];
     assert_eq!(v.model.program.header.connect_on_speed, 1);
-    let r = &solve_cases(&prep, &v.name, &prep.cases, true, Precision::F64).unwrap()[0];
+    let r = &solve_cases(&prep, &v.name, &prep.cases.to_vec(), true, Precision::F64).unwrap()[0];
     let (first, speed) = per_step(&prep, r, "generator_speed_rpm");
     let (_, torque) = per_step(&prep, r, "generator_torque_nm");
     // Independent: the step the speed series first reaches 800 rpm. The connection ramps from

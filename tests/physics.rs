@@ -181,7 +181,7 @@ fn base_radius_is_the_reference_value() {
 #[test]
 fn steady_state_loads_balance_the_generator_torque() {
     let prep = steady(&[], "all");
-    let results = solve_cases(&prep, "DT1", &prep.cases, false, Precision::F64).unwrap();
+    let results = solve_cases(&prep, "DT1", &prep.cases.to_vec(), false, Precision::F64).unwrap();
     let model = &prep.variants[0].model;
     let ch = |name: &str| model.channel_index(name).unwrap();
     let ratio = (1.0 + 56.0 / 19.0) * (1.0 + 93.0 / 18.0) * (95.0 / 24.0);
@@ -225,7 +225,7 @@ fn hss_mesh_force_spectrum_peaks_at_the_mesh_frequency() {
         ],
         "wind_speed_mps=16",
     );
-    let r = &solve_cases(&prep, "DT1", &prep.cases, true, Precision::F64).unwrap()[0];
+    let r = &solve_cases(&prep, "DT1", &prep.cases.to_vec(), true, Precision::F64).unwrap()[0];
     let model = &prep.variants[0].model;
     let nc = model.channels.len();
     let (ci, si) = (

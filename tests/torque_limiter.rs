@@ -34,7 +34,6 @@ fn solve(prep: &Prepared, variant: &str, series: bool) -> (Vec<String>, LaneResu
         .cases
         .iter()
         .filter(|c| &*c.variant == variant)
-        .cloned()
         .collect();
     assert_eq!(cases.len(), 1, "{variant}");
     let mut r = solve_cases(prep, variant, &cases, series, Precision::F64).unwrap();
@@ -108,7 +107,6 @@ fn grid_dips_limiter_variant_cuts_the_hss_torque_peak_and_holds_in_normal_operat
             .cases
             .iter()
             .filter(|c| &*c.variant == variant && &*c.fault == fault)
-            .cloned()
             .collect();
         let r = solve_cases(&prep, variant, &cases, false, Precision::F64).unwrap();
         let m = &prep.variant(variant).model;

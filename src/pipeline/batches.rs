@@ -8,6 +8,7 @@ use super::lanes::{gpu_batch_lanes, solve_batch, Outcome};
 use super::rounds::Rounds;
 use super::shadow::shadow_cases;
 use super::summary::HssForce;
+use super::todo::Todo;
 use super::{weight_of, Backend, Engine, Prepared, Progress, RunOptions, TableMeta};
 use crate::aggregate::read_case_damage;
 use crate::error::{Error, Result};
@@ -19,7 +20,7 @@ use crate::output::journal::{BatchRecord, Journal};
 use crate::output::layout::RunFolder;
 use crate::output::manifest::CaseCounts;
 use crate::output::openfast::{write_openfast_series, SeriesSampling};
-use crate::scenario::Case;
+use crate::scenario::{Case, CaseSet};
 use crate::solve::gpu::Gpu;
 use crate::solve::Precision;
 use std::collections::{HashMap, HashSet};
@@ -49,7 +50,7 @@ impl Tally {
                 total: prep.cases.len(),
                 ..Default::default()
             },
-            life: Lifetime::expecting(settings, prep.cases.iter().map(weight_of)),
+            life: Lifetime::expecting(settings, prep.cases.iter().map(|c| weight_of(&c))),
             shadow: match precision {
                 Precision::F32 if whole => shadow_cases(prep),
                 _ => vec![],
@@ -85,13 +86,15 @@ impl Tally {
     }
 
     /// The batches of the run that stopped: counted as they are, their cases not run again.
-    /// Returns their case ids; a damaged batch is removed and said why in `notices`.
+    /// Returns their cases' matrix indices; a damaged batch is removed and said why in
+    /// `notices`.
     pub(super) fn replay(
         &mut self,
         journal: &Journal,
         out: &RunFolder,
+        cases: &CaseSet,
         notices: &mut Vec<String>,
-    ) -> Result<HashSet<String>> {
+    ) -> Result<HashSet<u64>> {
         let mut done = HashSet::new();
         for (dir, rec) in journal.batches()? {
             if !rec.series_files_written {
@@ -112,7 +115,12 @@ impl Tally {
                 continue;
             }
             for id in &rec.cases {
-                if !done.insert(id.clone()) {
+                let index = cases
+                    .matrix()
+                    .locate(id)
+                    .filter(|&i| cases.contains(i))
+                    .ok_or_else(|| Error::Usage(format!("--resume: batch {} holds case {id}, which is not one of this run's cases; the journal is damaged; run again with --overwrite", dir.display())))?;
+                if !done.insert(index) {
                     return Err(Error::Usage(format!("--resume: case {id} is in two batches of {}; the journal is damaged; run again with --overwrite", out.describe())));
                 }
             }
@@ -148,7 +156,7 @@ pub(super) struct RunContext<'a> {
 /// run early, if anything did.
 pub(super) fn run_batches(
     ctx: &RunContext,
-    todo: &[(usize, &Case)],
+    todo: &mut Todo,
     rounds: &mut Option<Rounds>,
     tally: &mut Tally,
     device: &mut Option<Gpu>,
@@ -156,17 +164,16 @@ pub(super) fn run_batches(
 ) -> Option<Error> {
     let prep = ctx.prep;
     let cpu_batch_lanes = prep.study.base.run.batch_lanes as usize;
-    let mut next = 0usize;
     let mut gpu_batches = 0usize;
     let mut batches_run = 0usize;
-    'batches: while next < todo.len() {
+    'batches: while let Some(next_seed) = todo.next_seed() {
         if let Some(sig) = super::signals::caught() {
             // Between batches: every batch so far is committed, none is half done.
             return Some(Error::Interrupted(sig));
         }
         if let Some(r) = rounds.as_mut() {
             // Seeds are numbered from 1, so a round of n seeds is the cases of seed <= n.
-            while todo[next].1.seed > r.seeds {
+            while next_seed > r.seeds {
                 if r.target_reached(&tally.life, ctx.baseline) {
                     break 'batches;
                 }
@@ -182,13 +189,7 @@ pub(super) fn run_batches(
             Engine::Gpu(g) => gpu_batch_lanes(g, prep, ctx.precision),
         };
         // A batch stays within its round.
-        let round_end = match &*rounds {
-            Some(r) => todo.partition_point(|(_, c)| c.seed <= r.seeds),
-            None => todo.len(),
-        };
-        let chosen = &todo[next..(next + size).min(round_end)];
-        let first = chosen[0].0;
-        let batch: Vec<Case> = chosen.iter().map(|(_, c)| (*c).clone()).collect();
+        let (first, batch) = todo.take(size, rounds.as_ref().map(|r| r.seeds));
         let t0 = Instant::now();
         if let Engine::Gpu(g) = engine {
             gpu_batches += 1;
@@ -219,6 +220,7 @@ pub(super) fn run_batches(
                     notices.push(n);
                     // The precision stays, so that the two parts of the run stay comparable.
                     *device = None;
+                    todo.untake();
                     continue;
                 }
                 return Some(Error::Backend(format!(
@@ -229,7 +231,6 @@ pub(super) fn run_batches(
         };
         tally.excitation_s += batch_excitation_s;
         batches_run += 1;
-        next += batch.len();
         let share = t0.elapsed().as_secs_f64() / batch.len() as f64;
         let mut solved = SolvedBatch::new(first, &batch, engine.name(), batch_excitation_s);
         let series_failure = solved.collect(ctx, &batch, &outcomes, engine.name(), share);

@@ -4,7 +4,7 @@
 use super::lanes::{lane_setup, solve_lanes, LaneSetup, Progress};
 use super::{prepare, Prepared};
 use crate::error::Result;
-use crate::scenario::{Case, CaseFilter};
+use crate::scenario::{Case, CaseSet, Selector};
 use crate::solve::{self, Precision};
 use std::time::Instant;
 
@@ -75,11 +75,13 @@ pub fn check(
         .iter()
         .max_by_key(|v| v.model.program.dofs.len())
         .expect("a study has a variant");
-    let probe: Vec<&Case> = prep
-        .cases
+    let blocks = prep.cases.variant_blocks();
+    let probe: Vec<Case> = blocks
         .iter()
-        .filter(|c| *c.variant == *v.name)
+        .filter(|(name, _)| **name == *v.name)
+        .flat_map(|(_, r)| r.clone())
         .take(solve::cpu::BLOCK * threads)
+        .map(|k| prep.cases.get(k))
         .collect();
     let setups: Vec<LaneSetup> = probe
         .iter()
@@ -90,8 +92,8 @@ pub fn check(
         series_files: vec![],
         study: prep.study.clone(),
         variants: vec![],
-        cases: vec![],
-        series: CaseFilter::none(),
+        cases: CaseSet::select(prep.cases.matrix().clone(), &Selector::nothing()),
+        series: Selector::nothing(),
         plan: prep.plan.clone(),
         wind_samples: prep.wind_samples,
     };
@@ -108,20 +110,22 @@ pub fn check(
     // Lanes run in blocks of BLOCK and a batch's blocks share the threads, so a batch costs
     // ceil(blocks / threads) rounds of one block per thread; partial blocks cost a whole one.
     let block_rate = rate / (solve::cpu::BLOCK * threads) as f64; // block-steps per second per thread
+    // Variants are blocks of consecutive cases, so a batch's share of each is an overlap of
+    // ranges: counted batch by batch without listing the cases.
     let mut rounds = 0u64;
-    for batch in prep.cases.chunks(prep.study.base.run.batch_lanes as usize) {
-        let blocks: usize = prep
-            .variants
+    let (n, per_batch) = (prep.cases.len(), prep.study.base.run.batch_lanes as usize);
+    for start in (0..n).step_by(per_batch.max(1)) {
+        let end = (start + per_batch).min(n);
+        let lanes: usize = blocks
             .iter()
-            .map(|v| {
-                batch
-                    .iter()
-                    .filter(|c| *c.variant == *v.name)
-                    .count()
+            .map(|(_, r)| {
+                r.end
+                    .min(end)
+                    .saturating_sub(r.start.max(start))
                     .div_ceil(solve::cpu::BLOCK)
             })
             .sum();
-        rounds += blocks.div_ceil(threads) as u64;
+        rounds += lanes.div_ceil(threads) as u64;
     }
     let expected_wall_s = rounds as f64 * prep.plan.steps as f64 / block_rate.max(1e-9);
     let batch = (prep.study.base.run.batch_lanes as usize).min(prep.cases.len()) as u64;

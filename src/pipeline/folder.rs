@@ -122,17 +122,8 @@ pub(super) fn open_folder(
 
 /// SHA-256 of the run's case list and series selection: a resumed run must be the same run.
 pub(super) fn selection_sha256(prep: &Prepared) -> String {
-    use sha2::{Digest, Sha256};
-    let mut h = Sha256::new();
-    for c in &prep.cases {
-        h.update(c.id.as_bytes());
-        h.update(if prep.series.matches(c) {
-            b"\t1\n"
-        } else {
-            b"\t0\n"
-        });
-    }
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    let m = prep.cases.matrix();
+    prep.cases.digest(|i| prep.series.matches_index(m, i))
 }
 
 /// Peak resident memory of this process (Linux VmHWM), bytes.

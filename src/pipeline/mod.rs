@@ -46,6 +46,7 @@ mod rows;
 mod shadow;
 pub mod signals;
 mod summary;
+mod todo;
 
 pub use check::{check, CheckReport};
 pub use lanes::{
@@ -179,7 +180,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
 
     let mut tally = Tally::new(&prep, settings, precision, opts.shard.is_none());
     let mut damaged = vec![];
-    let done = tally.replay(&journal, &out, &mut damaged)?;
+    let done = tally.replay(&journal, &out, &prep.cases, &mut damaged)?;
     for n in damaged {
         if !opts.quiet {
             eprintln!("note: {n}");
@@ -198,27 +199,18 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         }
         notices.push(n);
     }
-    // The cases to compute, with their index in the run's case list (a batch folder's name).
-    let mut todo: Vec<(usize, &Case)> = prep
-        .cases
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| !done.contains(&c.id))
-        .collect();
     // With a confidence target the seeds come in rounds, the first `seeds` of them, then one
     // more a round: the cases run seed by seed (in case order within a seed), and every round
     // ends with the verdict's check.
     let mut rounds = Rounds::of(&prep.study.base.matrix);
-    if rounds.is_some() {
-        todo.sort_by_key(|(i, c)| (c.seed, *i));
-    }
+    let mut todo = todo::Todo::new(&prep.cases, done, rounds.is_some());
     let on_terminal = std::io::stderr().is_terminal();
     let progress = Progress::new(
-        progress_bar(opts, on_terminal, prep.plan.steps * todo.len() as u64),
+        progress_bar(opts, on_terminal, prep.plan.steps * todo.remaining() as u64),
         opts.progress_every_s
             .filter(|_| !opts.quiet && !on_terminal)
             .map(std::time::Duration::from_secs_f64),
-        todo.len() as u64,
+        todo.remaining() as u64,
         prep.plan.steps,
         prep.study.base.study.time_step_s,
     );
@@ -236,7 +228,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     };
     let failure = run_batches(
         &ctx,
-        &todo,
+        &mut todo,
         &mut rounds,
         &mut tally,
         &mut device,
@@ -245,7 +237,12 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     progress.bar.finish_and_clear();
     if let Some(r) = rounds.as_mut().filter(|_| failure.is_none()) {
         // Cases of the seeds the run did not need are not part of it.
-        tally.counts.total = prep.cases.iter().filter(|c| c.seed <= r.seeds).count();
+        let matrix = prep.cases.matrix();
+        tally.counts.total = prep
+            .cases
+            .indices()
+            .filter(|&i| matrix.seed_of(i) <= r.seeds)
+            .count();
         let record = r.finish(&tally.life, &baseline);
         let n = record.notice();
         if !opts.quiet {
@@ -268,7 +265,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let files = merge_batches(
         &out,
         &journal,
-        prep.cases.iter().any(|c| prep.series.matches(c)),
+        prep.writes_series(),
         &meta.all,
         &meta.fatigue,
         complete

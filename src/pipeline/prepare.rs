@@ -7,7 +7,10 @@ use crate::excitation::aero::AeroSurface;
 use crate::excitation::decoupled;
 use crate::fatigue::lifetime::LifetimeSettings;
 use crate::model::{self, modal, Assembled};
-use crate::scenario::{self, Aero, Case, CaseFilter, LoadedStudy, Study, WindModel};
+use crate::scenario::{
+    self, Aero, Case, CaseFilter, CaseMatrix, CaseSet, LoadedStudy, Selector, Study, WindModel,
+};
+use std::sync::Arc;
 use crate::solve::Plan;
 
 /// One variant's complete study and its assembled model.
@@ -28,8 +31,10 @@ pub struct Prepared {
     /// The series files of a decoupled (`file`) wind model; seed s drives case s from the s-th.
     pub series_files: Vec<std::path::PathBuf>,
     pub variants: Vec<VariantModel>,
-    pub cases: Vec<Case>,
-    pub series: CaseFilter,
+    /// The run's cases, computed from their index when needed.
+    pub cases: CaseSet,
+    /// The cases whose series the run writes.
+    pub series: Selector,
     pub plan: Plan,
     pub wind_samples: usize,
 }
@@ -221,31 +226,30 @@ fn check_series_channels(study: &LoadedStudy, variants: &[VariantModel]) -> Resu
     Ok(())
 }
 
-/// The cases `--cases` selects (all by default) and the filter of those `--series` writes.
+/// The cases `--cases` selects (all by default) and the selector of those `--series` writes.
+/// Neither lists the matrix: a study at the case limit is selected in microseconds.
 fn select_cases(
     study: &LoadedStudy,
     cases: Option<&str>,
     series: Option<&str>,
-) -> Result<(Vec<Case>, CaseFilter)> {
-    let all = scenario::expand_cases(study);
+) -> Result<(CaseSet, Selector)> {
+    let matrix = Arc::new(CaseMatrix::of(study));
     let filter = match cases {
         Some(f) => CaseFilter::parse(f, "--cases")?,
         None => CaseFilter::all(),
     };
-    filter.check_against(&all, "--cases")?;
-    let mut selected: Vec<Case> = all.into_iter().filter(|c| filter.matches(c)).collect();
-    // The filter reuses the matrix's allocation; a study holds its cases to the end.
-    selected.shrink_to_fit();
+    let selected = CaseSet::select(matrix.clone(), &filter.resolve(&matrix, "--cases")?);
     if selected.is_empty() {
         return Err(InputError::new("--cases", "the filter selects no case")
             .help("use `drivelanes check SCENARIO` to list the case ids")
             .into());
     }
-    let series = match series {
+    let series_filter = match series {
         Some(f) => CaseFilter::parse(f, "--series")?,
         None => CaseFilter::none(),
     };
-    series.check_against(&selected, "--series")?;
+    let series = series_filter.resolve(&matrix, "--series")?;
+    series_filter.check_within(&selected, "--series", &matrix)?;
     Ok((selected, series))
 }
 
@@ -352,7 +356,12 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
         }
         other => other,
     })?;
-    let seeds = study.base.matrix.seed_axis();
+    // Seeds in order: the first without a file is the one to name, found without listing them.
+    let m = &study.base.matrix;
+    let seeds: Vec<u64> = match &m.seeds {
+        scenario::Seeds::List(v) => v.clone(),
+        scenario::Seeds::Count(_) => (1..=m.seed_count().min(files.len() as u64 + 1)).collect(),
+    };
     if let Some(bad) = seeds.iter().find(|&&s| s == 0 || s as usize > files.len()) {
         return Err(study
             .error_at(
@@ -380,7 +389,7 @@ impl Prepared {
     /// line folds onto a lower frequency in the series and its spectra, which mark it
     /// `alias:NAME`.
     pub fn aliasing_notices(&self, written_only: bool) -> Vec<String> {
-        if written_only && !self.cases.iter().any(|c| self.series.matches(c)) {
+        if written_only && !self.writes_series() {
             return vec![];
         }
         let fs = 1.0 / (self.plan.series_every as f64 * self.study.base.study.time_step_s);
@@ -416,6 +425,16 @@ impl Prepared {
         }
     }
 
+    /// Whether the run writes the series of this case.
+    pub fn is_series(&self, case: &Case) -> bool {
+        self.series.matches(self.cases.matrix(), case)
+    }
+
+    /// Whether the run writes any case's series.
+    pub fn writes_series(&self) -> bool {
+        self.cases.meets(&self.series)
+    }
+
     pub fn variant(&self, name: &str) -> &VariantModel {
         self.variants
             .iter()
@@ -434,29 +453,11 @@ pub fn lifetime_settings(prep: &Prepared) -> LifetimeSettings {
     }
 }
 
-/// The cases of shard `index` (1-based) of `count`: a longest-processing-time partition by each
-/// case's cost (its variant's state count; every case has the same steps), cases taken in
-/// (cost, id) order and each given to the least loaded part, the lower number on ties. It depends
-/// on the study and the count only.
-pub fn shard_cases(prep: &Prepared, index: u32, count: u32) -> Vec<Case> {
-    let cost = |c: &Case| prep.variant(&c.variant).model.program.n_state() as u64;
-    let mut order: Vec<&Case> = prep.cases.iter().collect();
-    order.sort_by(|a, b| cost(b).cmp(&cost(a)).then(a.id.cmp(&b.id)));
-    let mut load = vec![0u64; count as usize];
-    let mut mine = std::collections::BTreeSet::new();
-    for c in order {
-        let k = (0..load.len())
-            .min_by_key(|&k| (load[k], k))
-            .expect("at least one part");
-        load[k] += cost(c);
-        if k + 1 == index as usize {
-            mine.insert(c.id.clone());
-        }
-    }
-    // In the study's own case order.
-    prep.cases
-        .iter()
-        .filter(|c| mine.contains(&c.id))
-        .cloned()
-        .collect()
+/// The cases of shard `index` (1-based) of `count`: the cases dealt in turn in order of falling
+/// cost (each case's variant's state count; every case has the same steps), so that no part
+/// carries more than one case's cost above another. It depends on the study and the count only.
+pub fn shard_cases(prep: &Prepared, index: u32, count: u32) -> CaseSet {
+    prep.cases.shard(index, count, |variant| {
+        prep.variant(variant).model.program.n_state() as u64
+    })
 }

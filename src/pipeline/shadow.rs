@@ -12,18 +12,22 @@ use crate::solve::Precision;
 /// variant, in normal production. One bin of one seed is enough because what is measured is
 /// the precision's error on a change between designs of one wind, not the wind's spread.
 pub(super) fn shadow_cases(prep: &Prepared) -> Vec<Case> {
-    let production: Vec<&Case> = prep.cases.iter().filter(|c| &*c.fault == "none").collect();
-    let Some(seed) = production.iter().map(|c| c.seed).min() else {
+    let m = prep.cases.matrix();
+    let production = || prep.cases.indices().filter(|&i| m.is_production(i));
+    let Some(seed) = production().map(|i| m.seed_of(i)).min() else {
         return vec![];
     };
-    let mut winds: Vec<f64> = production.iter().map(|c| c.wind_speed_mps).collect();
-    winds.sort_by(f64::total_cmp);
-    winds.dedup();
+    // The distinct wind speeds, kept sorted as they are met.
+    let mut winds: Vec<f64> = vec![];
+    for w in production().map(|i| m.wind_at(i)) {
+        if let Err(at) = winds.binary_search_by(|x| x.total_cmp(&w)) {
+            winds.insert(at, w);
+        }
+    }
     let wind = winds[winds.len() / 2];
-    production
-        .into_iter()
-        .filter(|c| c.seed == seed && c.wind_speed_mps == wind)
-        .cloned()
+    production()
+        .filter(|&i| m.seed_of(i) == seed && m.wind_at(i) == wind)
+        .map(|i| m.case(i))
         .collect()
 }
 

@@ -1,16 +1,22 @@
 //! The case matrix: axes crossed into cases with stable ids and their own random streams.
 
-use super::{LoadedStudy, Seeds, WindDistribution};
+use super::cases::{CaseMatrix, CaseSet, Pick, Selector};
+use super::{Seeds, WindDistribution};
 use crate::error::{nearest, InputError, Result};
 use sha2::{Digest, Sha256};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
+/// The case axes in matrix order, outermost first.
+const CASE_ORDER: [&str; 5] = ["variant", "design", "wind_speed_mps", "seed", "fault"];
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
     /// Stable id built from the case's axes, the same whatever the filter or the order.
     pub id: String,
-    /// Shared by every case of the axis value: a study holds up to 10^8 cases in memory.
+    /// Its index in the study's case matrix (see `cases::CaseMatrix`).
+    pub index: u64,
+    /// Shared by every case of the axis value.
     pub design: Arc<str>,
     pub variant: Arc<str>,
     pub wind_speed_mps: f64,
@@ -70,22 +76,7 @@ pub fn bin_probability(d: &WindDistribution, centre: f64, width: f64) -> f64 {
     cumulative(d, centre + 0.5 * width) - cumulative(d, centre - 0.5 * width)
 }
 
-pub fn seed_values(seeds: &Seeds) -> Vec<u64> {
-    match seeds {
-        Seeds::Count(n) => (1..=*n as u64).collect(),
-        Seeds::List(v) => v.clone(),
-    }
-}
-
 impl super::Matrix {
-    /// The seeds a run may need: `seeds`, or with `target_ci_pct` every seed up to `max_seeds`.
-    pub fn seed_axis(&self) -> Vec<u64> {
-        match (&self.seeds, self.target_ci_pct) {
-            (Seeds::Count(_), Some(_)) => (1..=self.max_seeds_or_default() as u64).collect(),
-            (s, _) => seed_values(s),
-        }
-    }
-
     /// The length of `seed_axis`, without making it.
     pub fn seed_count(&self) -> u64 {
         match (&self.seeds, self.target_ci_pct) {
@@ -111,55 +102,6 @@ impl super::Matrix {
         };
         self.max_seeds.unwrap_or(start.saturating_mul(4)).max(start)
     }
-}
-
-/// Every case of the study, variants outermost (a variant is a program, and so a batch group).
-pub fn expand_cases(study: &LoadedStudy) -> Vec<Case> {
-    let m = &study.base.matrix;
-    let seed0 = study.base.study.seed;
-    let bins = m.wind_bins.map(|b| {
-        (
-            b,
-            site_distribution(&study.base)
-                .expect("validation requires a distribution with wind_bins"),
-        )
-    });
-    let mut cases = Vec::new();
-    let shared = |names: &[String]| -> Vec<Arc<str>> {
-        names.iter().map(|n| Arc::from(n.as_str())).collect()
-    };
-    let (variants, designs, faults) = (shared(&m.variants), shared(&m.designs), shared(&m.faults));
-    for variant in &variants {
-        for design in &designs {
-            for ws in m.wind_speeds() {
-                for seed in m.seed_axis() {
-                    for fault in &faults {
-                        let mut id = format!("{design}-{variant}-ws{ws}-s{seed}");
-                        if &**fault != "none" {
-                            id.push_str(&format!("-{fault}"));
-                        }
-                        let wind_stream = stream_seed(seed0, &format!("wind/ws{ws}/s{seed}"));
-                        let case_stream = stream_seed(seed0, &format!("case/{id}"));
-                        cases.push(Case {
-                            id,
-                            design: design.clone(),
-                            variant: variant.clone(),
-                            wind_speed_mps: ws,
-                            seed,
-                            fault: fault.clone(),
-                            wind_bin_probability: bins
-                                .as_ref()
-                                .map(|(b, d)| bin_probability(d, ws, b.width_mps)),
-                            wind_bin_width_mps: bins.as_ref().map(|(b, _)| b.width_mps),
-                            wind_stream,
-                            case_stream,
-                        });
-                    }
-                }
-            }
-        }
-    }
-    cases
 }
 
 const AXES: &[&str] = &[
@@ -226,86 +168,89 @@ impl CaseFilter {
         Ok(CaseFilter { all: false, terms })
     }
 
-    pub fn matches(&self, case: &Case) -> bool {
+    /// The filter as a selector of the matrix's cases. Every term must name something in the
+    /// matrix, so a typo is not a silent no-op.
+    pub fn resolve(&self, matrix: &CaseMatrix, option: &str) -> Result<Selector> {
         if self.all {
-            return true;
+            return Ok(Selector::everything(matrix));
         }
-        if self.terms.is_empty() {
-            return false;
-        }
-        let ids: Vec<&(String, String)> =
-            self.terms.iter().filter(|(a, _)| a == "case_id").collect();
-        let axes: Vec<&(String, String)> =
-            self.terms.iter().filter(|(a, _)| a != "case_id").collect();
-        let by_id = !ids.is_empty() && ids.iter().any(|(_, v)| *v == case.id);
-        let by_axes = !axes.is_empty()
-            && AXES.iter().filter(|a| **a != "case_id").all(|axis| {
-                let wanted: Vec<&str> = axes
-                    .iter()
-                    .filter(|(a, _)| a == axis)
-                    .map(|(_, v)| v.as_str())
-                    .collect();
-                wanted.is_empty() || wanted.iter().any(|v| axis_matches(case, axis, v))
-            });
-        by_id || by_axes
-    }
-
-    /// Checks that every term names something in the matrix, so a typo is not a silent no-op.
-    pub fn check_against(&self, cases: &[Case], option: &str) -> Result<()> {
+        let mut ids = vec![];
+        let mut picks: [Option<Vec<u64>>; 5] = Default::default();
         for (axis, value) in &self.terms {
-            if !cases.iter().any(|c| {
-                if axis == "case_id" {
-                    c.id == *value
-                } else {
-                    axis_matches(c, axis, value)
+            if axis == "case_id" {
+                match matrix.locate(value) {
+                    Some(i) => ids.push(i),
+                    None => {
+                        let mut e =
+                            InputError::new(option, format!("no case has case_id = `{value}`"));
+                        e = e.help(format!(
+                            "case ids are DESIGN-VARIANT-wsSPEED-sSEED[-FAULT], for example `{}`; `drivelanes check SCENARIO` lists the axes",
+                            matrix.case_id(0)
+                        ));
+                        return Err(e.into());
+                    }
                 }
-            }) {
-                let known: Vec<String> = match axis.as_str() {
-                    "case_id" => cases.iter().map(|c| c.id.clone()).collect(),
-                    "design" => dedup(cases.iter().map(|c| c.design.to_string())),
-                    "variant" => dedup(cases.iter().map(|c| c.variant.to_string())),
-                    "fault" => dedup(cases.iter().map(|c| c.fault.to_string())),
-                    "seed" => dedup(cases.iter().map(|c| c.seed.to_string())),
-                    _ => dedup(cases.iter().map(|c| c.wind_speed_mps.to_string())),
-                };
+                continue;
+            }
+            let found = matrix.positions(axis, value);
+            if found.is_empty() {
+                let known = matrix.values(axis, 200);
                 let mut e = InputError::new(option, format!("no case has {axis} = `{value}`"));
                 e = match nearest(value, known.iter().map(String::as_str)) {
                     Some(n) => e.help(format!("did you mean `{n}`?")),
-                    None => e.help(format!("values in this study: {}", truncate_list(&known))),
+                    None => e.help(format!(
+                        "values in this study: {}",
+                        truncate_list(&known, matrix.axis_count(axis))
+                    )),
                 };
                 return Err(e.into());
+            }
+            let a = CASE_ORDER.iter().position(|x| x == axis).expect("a case axis");
+            picks[a].get_or_insert_with(Vec::new).extend(found);
+        }
+        let product = picks.iter().any(Option::is_some).then(|| {
+            std::array::from_fn(|a| match picks[a].take() {
+                Some(mut v) => {
+                    v.sort_unstable();
+                    v.dedup();
+                    Pick::Some(v)
+                }
+                None => Pick::All(matrix.axis_count(CASE_ORDER[a])),
+            })
+        });
+        Ok(Selector::new(product, ids))
+    }
+
+    /// Checks that every term names a case of `set` (a `--series` term names a case the run
+    /// computes).
+    pub fn check_within(
+        &self,
+        set: &CaseSet,
+        option: &str,
+        matrix: &CaseMatrix,
+    ) -> Result<()> {
+        for (axis, value) in &self.terms {
+            let term = CaseFilter {
+                all: false,
+                terms: vec![(axis.clone(), value.clone())],
+            };
+            let sel = term.resolve(matrix, option)?;
+            if !set.meets(&sel) {
+                return Err(InputError::new(
+                    option,
+                    format!("no case of the run has {axis} = `{value}`"),
+                )
+                .help("--series picks among the cases --cases selects")
+                .into());
             }
         }
         Ok(())
     }
 }
 
-fn axis_matches(case: &Case, axis: &str, value: &str) -> bool {
-    match axis {
-        "design" => &*case.design == value,
-        "variant" => &*case.variant == value,
-        "fault" => &*case.fault == value,
-        "seed" => value.parse::<u64>().is_ok_and(|s| s == case.seed),
-        "wind_speed_mps" => value
-            .parse::<f64>()
-            .is_ok_and(|w| (w - case.wind_speed_mps).abs() < 1e-9),
-        _ => false,
-    }
-}
-
-fn dedup(it: impl Iterator<Item = String>) -> Vec<String> {
-    let mut v: Vec<String> = Vec::new();
-    for s in it {
-        if !v.contains(&s) {
-            v.push(s);
-        }
-    }
-    v
-}
-
-fn truncate_list(v: &[String]) -> String {
-    if v.len() > 12 {
-        format!("{}, ... ({} in all)", v[..12].join(", "), v.len())
+fn truncate_list(v: &[String], all: u64) -> String {
+    if all > 12 {
+        format!("{}, ... ({all} in all)", v[..12.min(v.len())].join(", "))
     } else {
         v.join(", ")
     }

@@ -2,13 +2,15 @@
 //! the case matrix.
 
 mod locate;
+pub mod cases;
 pub mod matrix;
 mod patch;
 pub mod reference;
 pub mod schema;
 mod validate;
 
-pub use matrix::{expand_cases, stream_seed, Case, CaseFilter};
+pub use cases::{CaseMatrix, CaseSet, Selector};
+pub use matrix::{stream_seed, Case, CaseFilter};
 pub use patch::parse_override;
 use patch::{apply_override, merge};
 pub mod gear;

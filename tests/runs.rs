@@ -538,3 +538,37 @@ fn the_summary_says_when_the_baseline_is_not_in_the_run() {
     assert!(!t.contains("NaN"), "{t}");
     assert!(t.contains("-: the run has no LC0 case"), "{t}");
 }
+
+/// A study at the case limit (10^8 cases) is checked, and a few of its cases run, from the cases'
+/// indices alone: listing the matrix first took 6.4 GB in `check` and then aborted on a 9.1 GB
+/// allocation, in `run` too with `--cases` picking one case.
+#[test]
+fn a_study_at_the_case_limit_is_checked_and_run_without_listing_its_cases() {
+    let limit = ["--set", "matrix.seeds=50000000"];
+    let mut args = vec!["check", "nrel5mw-steady", "--json"];
+    args.extend(limit);
+    let o = drivelanes(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["cases"], 100_000_000u64);
+    // The last case of the matrix by its id, and seed 7 by its axis (two wind speeds).
+    let mut args = vec!["--cases", "LC0-DT1-ws16-s50000000,seed=7"];
+    args.extend(limit);
+    args.extend(["--set", "study.duration_s=0.2", "--set", "study.transient_s=0.1"]);
+    let out = run_study("limit", "nrel5mw-steady", &args);
+    let ids: Vec<String> = rows(&out.join("cases/data.parquet"))
+        .iter()
+        .map(|r| s(r, "case_id"))
+        .collect();
+    assert_eq!(
+        ids,
+        ["LC0-DT1-ws8-s7", "LC0-DT1-ws16-s7", "LC0-DT1-ws16-s50000000"]
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
+            .unwrap();
+    // 1 GB: about 40 times what this run takes (25 MB measured), a ninth of the one allocation
+    // that listing the matrix asked for.
+    let peak = m["peak_memory_bytes"].as_f64().unwrap();
+    assert!(peak < 1e9, "peak memory {peak} bytes");
+}

@@ -117,11 +117,84 @@ pub struct SeedRow {
     pub equivalent_load: f64,
 }
 
+/// One design and variant's seed values, held as numbers (24 bytes a seed and component):
+/// lifetime_seeds' rows are made from it as they are written, so that a study of many seeds does
+/// not hold them as rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedBlock {
+    design: String,
+    variant: String,
+    keys: Vec<Key>,
+    /// The complete seeds, ascending.
+    seeds: Vec<u64>,
+    /// Per component, then per seed: [damage, equivalent load, damage beyond the curve].
+    values: Vec<[f64; 3]>,
+}
+
+impl SeedBlock {
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    /// Its rows, component by component, each component's seeds ascending.
+    pub fn rows(&self) -> impl Iterator<Item = SeedRow> + '_ {
+        let n = self.seeds.len();
+        self.values.iter().enumerate().map(move |(i, v)| {
+            let t = &self.keys[i / n];
+            let shaft = t.mode == "shaft_del";
+            let gear = t.mode == "gear_root" || t.mode == "gear_flank";
+            SeedRow {
+                design: self.design.clone(),
+                variant: self.variant.clone(),
+                component: t.component.clone(),
+                mode: t.mode.to_string(),
+                unit: t.unit.clone(),
+                seed: self.seeds[i % n],
+                damage: (!shaft).then_some(v[0]),
+                damage_beyond_curve: gear.then_some(v[2]),
+                equivalent_load: v[1],
+            }
+        })
+    }
+
+    /// One component's (seed, damage, equivalent load), seeds ascending; damage 0 for a shaft.
+    fn column(&self, component: &str, mode: &str) -> Option<Vec<(u64, f64, f64)>> {
+        let k = self
+            .keys
+            .iter()
+            .position(|t| t.component == component && t.mode == mode)?;
+        let n = self.seeds.len();
+        Some(
+            self.seeds
+                .iter()
+                .zip(&self.values[k * n..(k + 1) * n])
+                .map(|(&s, v)| (s, if mode == "shaft_del" { 0.0 } else { v[0] }, v[1]))
+                .collect(),
+        )
+    }
+}
+
 /// The two lifetime tables of a run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LifetimeTables {
     pub rows: Vec<LifetimeRow>,
-    pub seeds: Vec<SeedRow>,
+    /// lifetime_seeds, one block per design and variant in the order of `rows`.
+    pub seeds: Vec<std::sync::Arc<SeedBlock>>,
+}
+
+impl LifetimeTables {
+    /// lifetime_seeds' rows, made as they are asked for.
+    pub fn seed_rows(&self) -> impl Iterator<Item = SeedRow> + '_ {
+        self.seeds.iter().flat_map(|b| b.rows())
+    }
+
+    pub fn seed_row_count(&self) -> usize {
+        self.seeds.iter().map(|b| b.len()).sum()
+    }
 }
 
 /// Student's t quantile t(0.975, dof), from tables to 4 digits; 1.96 beyond 120.
@@ -181,8 +254,8 @@ struct Group {
     sums: Vec<[f64; 4]>,
     expected: usize,
     added: usize,
-    /// The group's rows and seed rows once its last case is in (its sums are then dropped).
-    folded: Option<(Vec<LifetimeRow>, Vec<SeedRow>)>,
+    /// The group's rows and seed values once its last case is in (its sums are then dropped).
+    folded: Option<(Vec<LifetimeRow>, std::sync::Arc<SeedBlock>)>,
 }
 
 /// The lifetime tables of a known set of cases, accumulated case by case in any order. Each
@@ -355,12 +428,12 @@ impl Lifetime {
             match &g.folded {
                 Some((rows, seeds)) => {
                     out.rows.extend(rows.iter().cloned());
-                    out.seeds.extend(seeds.iter().cloned());
+                    out.seeds.push(seeds.clone());
                 }
                 None => {
                     let (rows, seeds) = group_rows(design, variant, g);
                     out.rows.extend(rows);
-                    out.seeds.extend(seeds);
+                    out.seeds.push(seeds);
                 }
             }
         }
@@ -369,18 +442,14 @@ impl Lifetime {
     }
 }
 
-/// Per row key (design, variant, component, mode), every seed's (seed, damage, equivalent load).
-type BySeed<'a> = BTreeMap<(&'a str, &'a str, &'a str, &'a str), Vec<(u64, f64, f64)>>;
-
 /// Sets every row's paired changes against the baseline design of its variant, and its notes.
 fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
-    let mut by_seed: BySeed = BTreeMap::new();
-    for s in &t.seeds {
-        by_seed
-            .entry((&s.design, &s.variant, &s.component, &s.mode))
-            .or_default()
-            .push((s.seed, s.damage.unwrap_or(0.0), s.equivalent_load));
-    }
+    let block = |design: &str, variant: &str| {
+        t.seeds
+            .iter()
+            .find(|b| b.design == design && b.variant == variant)
+            .cloned()
+    };
     let validated = |share: Option<f64>| share.is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE);
     // The baseline's validated share per (variant, component, mode), read before the rows change.
     let baseline_validated: BTreeMap<(String, String, String), bool> = t
@@ -394,8 +463,8 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
         .collect();
     for r in t.rows.iter_mut() {
         let mut notes: Vec<String> = vec![];
-        let mine = by_seed.get(&(&r.design[..], &r.variant[..], &r.component[..], &r.mode[..]));
-        let base = by_seed.get(&(baseline, &r.variant[..], &r.component[..], &r.mode[..]));
+        let mine = block(&r.design, &r.variant).and_then(|b| b.column(&r.component, &r.mode));
+        let base = block(baseline, &r.variant).and_then(|b| b.column(&r.component, &r.mode));
         if r.seeds > 0 && r.seeds < MIN_SEEDS_FOR_INTERVAL {
             notes.push(format!(
                 "no interval: {} seed{} ({MIN_SEEDS_FOR_INTERVAL} needed)",
@@ -421,6 +490,7 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
                 .map(|s| (s.0, if load { s.2 } else { s.1 }))
                 .collect()
         };
+        let (mine, base) = (&mine[..], &base[..]);
         r.load_change = paired_change(&pick(mine, true), &pick(base, true));
         let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
         let base_validated = baseline_validated.get(&key).copied().unwrap_or(false);
@@ -436,25 +506,33 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
 }
 
 /// The rows of one design and variant from the seeds with every bin, and their seed rows.
-fn group_rows(design: &str, variant: &str, g: &Group) -> (Vec<LifetimeRow>, Vec<SeedRow>) {
-    let Some(keys) = &g.keys else {
-        return (vec![], vec![]);
-    };
+fn group_rows(
+    design: &str,
+    variant: &str,
+    g: &Group,
+) -> (Vec<LifetimeRow>, std::sync::Arc<SeedBlock>) {
     let complete: Vec<(u64, usize)> = g
         .seeds
         .iter()
         .filter(|(_, s)| !s.broken && s.next_bin == g.bins.len())
         .filter_map(|(seed, s)| s.at.map(|at| (*seed, at)))
         .collect();
+    let keys = g.keys.clone().unwrap_or_default();
+    let mut block = SeedBlock {
+        design: design.to_string(),
+        variant: variant.to_string(),
+        seeds: complete.iter().map(|c| c.0).collect(),
+        values: Vec::with_capacity(keys.len() * complete.len()),
+        keys,
+    };
     let mut rows = vec![];
-    let mut seed_rows = vec![];
-    for (k, t) in keys.iter().enumerate() {
+    for (k, t) in block.keys.iter().enumerate() {
         let shaft = t.mode == "shaft_del";
         let gear = t.mode == "gear_root" || t.mode == "gear_flank";
         let mut damages = vec![];
         let mut loads = vec![];
         let mut beyond = 0.0;
-        for &(seed, at) in &complete {
+        for &(_, at) in &complete {
             let [d, num, den, b] = g.sums[at + k];
             let load = if den > 0.0 {
                 (num / den).powf(1.0 / t.exponent)
@@ -464,17 +542,7 @@ fn group_rows(design: &str, variant: &str, g: &Group) -> (Vec<LifetimeRow>, Vec<
             loads.push(load);
             damages.push(d);
             beyond += b;
-            seed_rows.push(SeedRow {
-                design: design.to_string(),
-                variant: variant.to_string(),
-                component: t.component.clone(),
-                mode: t.mode.to_string(),
-                unit: t.unit.clone(),
-                seed,
-                damage: (!shaft).then_some(d),
-                damage_beyond_curve: gear.then_some(b),
-                equivalent_load: load,
-            });
+            block.values.push([d, load, b]);
         }
         let (damage, damage_ci) = positive_mean_interval(&damages);
         let (load, load_ci) = positive_mean_interval(&loads);
@@ -498,7 +566,7 @@ fn group_rows(design: &str, variant: &str, g: &Group) -> (Vec<LifetimeRow>, Vec<
             note: None,
         });
     }
-    (rows, seed_rows)
+    (rows, std::sync::Arc::new(block))
 }
 
 #[cfg(test)]
@@ -795,9 +863,10 @@ mod tests {
             .unwrap()
             .contains("beyond the S-N curve's end"));
         // The seed rows hold what the intervals come from: 2 designs x 3 seeds.
-        assert_eq!(t.seeds.len(), 6);
-        let seed_ratio = t.seeds[4].equivalent_load / t.seeds[1].equivalent_load;
-        assert_eq!((t.seeds[1].seed, t.seeds[4].seed), (2, 2));
+        let seeds: Vec<SeedRow> = t.seed_rows().collect();
+        assert_eq!(seeds.len(), 6);
+        let seed_ratio = seeds[4].equivalent_load / seeds[1].equivalent_load;
+        assert_eq!((seeds[1].seed, seeds[4].seed), (2, 2));
         assert!((seed_ratio - e[1].exp()).abs() < 1e-12);
     }
 }

@@ -197,7 +197,15 @@ pub fn write_lifetime(
     t.write(&lifetime_columns(&l.rows))?;
     t.finish()?;
     let mut t = super::TableWriter::create(&run.table(seeds), seeds, LIFETIME_SEEDS, metadata)?;
-    t.write(&lifetime_seed_columns(&l.seeds))?;
+    // In slices: a study of many seeds never holds its seed rows all at once.
+    let mut rows = l.seed_rows().peekable();
+    loop {
+        let slice: Vec<_> = rows.by_ref().take(1 << 13).collect();
+        t.write(&lifetime_seed_columns(&slice))?;
+        if rows.peek().is_none() {
+            break;
+        }
+    }
     t.finish()?;
     Ok(LIFETIME_TABLES.iter().map(|n| run.relative(n)).collect())
 }

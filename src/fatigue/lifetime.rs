@@ -14,6 +14,7 @@
 
 use super::assess::DamageRow;
 use super::verdict::{paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL};
+use super::seed_store::{SeedStore, SeedValues};
 use std::collections::BTreeMap;
 
 /// What lifetime weighting needs of a case.
@@ -117,47 +118,47 @@ pub struct SeedRow {
     pub equivalent_load: f64,
 }
 
-/// One design and variant's seed values, held as numbers (24 bytes a seed and component):
-/// lifetime_seeds' rows are made from it as they are written, so that a study of many seeds does
-/// not hold them as rows.
+/// One design and variant's seed values (see `seed_store`): lifetime_seeds' rows are made from
+/// them as they are written, so that a study of many seeds never holds them as rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeedBlock {
     design: String,
     variant: String,
     keys: Vec<Key>,
-    /// The complete seeds, ascending.
-    seeds: Vec<u64>,
-    /// Per component, then per seed: [damage, equivalent load, damage beyond the curve].
-    values: Vec<[f64; 3]>,
+    store: SeedStore,
 }
 
 impl SeedBlock {
+    /// Its number of rows (seeds times components).
     pub fn len(&self) -> usize {
-        self.values.len()
+        self.store.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
+        self.store.is_empty()
     }
 
-    /// Its rows, component by component, each component's seeds ascending.
+    /// Its rows, component by component, each component's seeds ascending; one component's
+    /// values are read at a time.
     pub fn rows(&self) -> impl Iterator<Item = SeedRow> + '_ {
-        let n = self.seeds.len();
-        self.values.iter().enumerate().map(move |(i, v)| {
-            let t = &self.keys[i / n];
+        let seeds = self.store.seeds();
+        (0..self.keys.len()).flat_map(move |k| {
+            let t = &self.keys[k];
             let shaft = t.mode == "shaft_del";
             let gear = t.mode == "gear_root" || t.mode == "gear_flank";
-            SeedRow {
+            let column = self.store.column(k);
+            let seeds = seeds.clone();
+            column.into_iter().zip(seeds).map(move |(v, seed)| SeedRow {
                 design: self.design.clone(),
                 variant: self.variant.clone(),
                 component: t.component.clone(),
                 mode: t.mode.to_string(),
                 unit: t.unit.clone(),
-                seed: self.seeds[i % n],
+                seed,
                 damage: (!shaft).then_some(v[0]),
                 damage_beyond_curve: gear.then_some(v[2]),
                 equivalent_load: v[1],
-            }
+            })
         })
     }
 
@@ -167,12 +168,12 @@ impl SeedBlock {
             .keys
             .iter()
             .position(|t| t.component == component && t.mode == mode)?;
-        let n = self.seeds.len();
         Some(
-            self.seeds
-                .iter()
-                .zip(&self.values[k * n..(k + 1) * n])
-                .map(|(&s, v)| (s, if mode == "shaft_del" { 0.0 } else { v[0] }, v[1]))
+            self.store
+                .seeds()
+                .into_iter()
+                .zip(self.store.column(k))
+                .map(|(s, v)| (s, if mode == "shaft_del" { 0.0 } else { v[0] }, v[1]))
                 .collect(),
         )
     }
@@ -227,17 +228,17 @@ struct Key {
     unit: String,
 }
 
-/// One seed's climate sums, bin by bin in ascending wind speed, per component: Miner damage
-/// sum_b w_b T D, the numerator and denominator of its equivalent load, and the damage beyond
-/// the S-N curve's end.
+/// One seed's climate sums while its bins come in, bin by bin in ascending wind speed, per
+/// component: Miner damage sum_b w_b T D, the numerator and denominator of its equivalent load,
+/// and the damage beyond the S-N curve's end.
 #[derive(Default)]
 struct Seed {
     /// Bins folded in so far; the next one expected.
     next_bin: usize,
     /// A case of the seed failed, diverged or gave other rows: the seed is incomplete.
     broken: bool,
-    /// Where the seed's sums start in its group's `sums`, once it has any.
-    at: Option<usize>,
+    /// Per component, once the seed has a bin.
+    sums: Vec<[f64; 4]>,
     /// Cells that came before an earlier bin of their seed, until it comes.
     waiting: BTreeMap<usize, Option<Box<[Cell]>>>,
 }
@@ -248,10 +249,11 @@ struct Group {
     /// (wind speed, weight) per bin, in ascending wind speed: the bins' probabilities, or equal.
     bins: Vec<(f64, f64)>,
     keys: Option<Vec<Key>>,
+    /// The seeds whose bins are still coming in (in case order, those of the batch in flight).
     seeds: BTreeMap<u64, Seed>,
-    /// Every seed's sums, per component, one block for the group: allocated once, when the
-    /// first damage rows say how many components there are.
-    sums: Vec<[f64; 4]>,
+    /// Every complete seed's values, from when the first damage rows say how many components
+    /// there are.
+    store: Option<SeedStore>,
     expected: usize,
     added: usize,
     /// The group's rows and seed values once its last case is in (its sums are then dropped).
@@ -260,9 +262,10 @@ struct Group {
 
 /// The lifetime tables of a known set of cases, accumulated case by case in any order. Each
 /// seed's bins are summed in ascending wind speed whatever order they come in, so that one run,
-/// its shards and a resumed run give the same numbers to the last bit. A run in case order (the
-/// bins of a seed in order, one group after another) holds one running sum per seed and
-/// component of one group at a time, however many cases the study has.
+/// its shards and a resumed run give the same numbers to the last bit, and the seeds' values in
+/// ascending seed order. A run in case order (a seed's bins one after another) holds running
+/// sums only for the seeds of the batch in flight, and each complete seed's values in a
+/// `SeedStore`, on disk beyond a megabyte: its memory does not grow with the seeds.
 pub struct Lifetime {
     settings: LifetimeSettings,
     groups: BTreeMap<(String, String), Group>,
@@ -290,7 +293,7 @@ impl Lifetime {
                     bins: vec![],
                     keys: None,
                     seeds: BTreeMap::new(),
-                    sums: vec![],
+                    store: None,
                     expected: 0,
                     added: 0,
                     folded: None,
@@ -299,7 +302,6 @@ impl Lifetime {
             if c.case_id < g.first_case {
                 g.first_case = c.case_id.clone();
             }
-            g.seeds.entry(c.seed).or_default();
             if !g.bins.iter().any(|(w, _)| *w == c.wind_speed_mps) {
                 // The probability for now; equal weights are set below once the bins are known.
                 g.bins
@@ -380,7 +382,6 @@ impl Lifetime {
                     .collect()
             })
         });
-        let n_seeds = g.seeds.len();
         let seed = g.seeds.entry(case.seed).or_default();
         seed.waiting.insert(bin, cells);
         // Fold in every bin that is now next in line.
@@ -391,18 +392,10 @@ impl Lifetime {
                 seed.broken = true;
                 continue;
             };
-            if g.sums.is_empty() {
-                g.sums = Vec::with_capacity(n_seeds * keys.len());
+            if seed.sums.is_empty() {
+                seed.sums = vec![[0.0; 4]; keys.len()];
             }
-            let at = *seed.at.get_or_insert_with(|| {
-                g.sums.extend(std::iter::repeat_n([0.0; 4], keys.len()));
-                g.sums.len() - keys.len()
-            });
-            for ((sum, c), k) in g.sums[at..at + keys.len()]
-                .iter_mut()
-                .zip(cells.iter())
-                .zip(keys)
-            {
+            for ((sum, c), k) in seed.sums.iter_mut().zip(cells.iter()).zip(keys) {
                 let p = k.exponent;
                 sum[0] += wb * factor * c[2];
                 sum[1] += wb * c[0].powf(p) * c[1];
@@ -410,10 +403,32 @@ impl Lifetime {
                 sum[3] += wb * factor * c[3];
             }
         }
+        if seed.next_bin == g.bins.len() {
+            // The seed is complete: its values go to the store, its sums go.
+            let seed = g.seeds.remove(&case.seed).expect("the seed just folded");
+            if let (false, false, Some(keys)) = (seed.broken, seed.sums.is_empty(), &g.keys) {
+                let values: Vec<SeedValues> = seed
+                    .sums
+                    .iter()
+                    .zip(keys)
+                    .map(|(&[d, num, den, b], k)| {
+                        let load = if den > 0.0 {
+                            (num / den).powf(1.0 / k.exponent)
+                        } else {
+                            0.0
+                        };
+                        [d, load, b]
+                    })
+                    .collect();
+                g.store
+                    .get_or_insert_with(|| SeedStore::new(keys.len()))
+                    .push(case.seed, &values);
+            }
+        }
         if g.added == g.expected {
             let tables = group_rows(&key.0, &key.1, g);
             g.seeds = BTreeMap::new();
-            g.sums = vec![];
+            g.store = None;
             g.folded = Some(tables);
         }
     }
@@ -511,39 +526,29 @@ fn group_rows(
     variant: &str,
     g: &Group,
 ) -> (Vec<LifetimeRow>, std::sync::Arc<SeedBlock>) {
-    let complete: Vec<(u64, usize)> = g
-        .seeds
-        .iter()
-        .filter(|(_, s)| !s.broken && s.next_bin == g.bins.len())
-        .filter_map(|(seed, s)| s.at.map(|at| (*seed, at)))
-        .collect();
     let keys = g.keys.clone().unwrap_or_default();
-    let mut block = SeedBlock {
+    let block = SeedBlock {
         design: design.to_string(),
         variant: variant.to_string(),
-        seeds: complete.iter().map(|c| c.0).collect(),
-        values: Vec::with_capacity(keys.len() * complete.len()),
+        // A snapshot: a group still running goes on adding seeds to its own store.
+        store: g
+            .store
+            .clone()
+            .unwrap_or_else(|| SeedStore::new(keys.len())),
         keys,
     };
     let mut rows = vec![];
     for (k, t) in block.keys.iter().enumerate() {
         let shaft = t.mode == "shaft_del";
         let gear = t.mode == "gear_root" || t.mode == "gear_flank";
-        let mut damages = vec![];
-        let mut loads = vec![];
-        let mut beyond = 0.0;
-        for &(_, at) in &complete {
-            let [d, num, den, b] = g.sums[at + k];
-            let load = if den > 0.0 {
-                (num / den).powf(1.0 / t.exponent)
-            } else {
-                0.0
-            };
-            loads.push(load);
-            damages.push(d);
-            beyond += b;
-            block.values.push([d, load, b]);
-        }
+        let column = if block.store.is_empty() {
+            vec![]
+        } else {
+            block.store.column(k)
+        };
+        let damages: Vec<f64> = column.iter().map(|v| v[0]).collect();
+        let loads: Vec<f64> = column.iter().map(|v| v[1]).collect();
+        let beyond: f64 = column.iter().map(|v| v[2]).sum();
         let (damage, damage_ci) = positive_mean_interval(&damages);
         let (load, load_ci) = positive_mean_interval(&loads);
         let total: f64 = damages.iter().sum();

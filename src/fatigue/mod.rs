@@ -9,4 +9,5 @@ pub mod iso6336;
 pub mod ldd;
 pub mod lifetime;
 pub mod rainflow;
+pub mod seed_store;
 pub mod verdict;

@@ -8,13 +8,15 @@ use super::{LoadedStudy, Seeds, WindDistribution};
 use std::ops::Range;
 use std::sync::Arc;
 
-/// The five axes in case order, outermost first: a variant is a program, so its cases are one
-/// contiguous block of indices, and a block of consecutive cases shares as few programs as can be.
-const ORDER: [&str; 5] = ["variant", "design", "wind_speed_mps", "seed", "fault"];
+/// The five axes in case order, outermost first. A variant is a program, so its cases are one
+/// contiguous block of indices and a batch shares as few programs as can be. The seed is outside
+/// the wind speed, so that a seed's bins come one after another: the lifetime folds a seed as
+/// soon as its last bin is in, and holds sums only for the seeds of the batch in flight.
+pub const CASE_AXES: [&str; 5] = ["variant", "design", "seed", "wind_speed_mps", "fault"];
 const VARIANT: usize = 0;
 const DESIGN: usize = 1;
-const WIND: usize = 2;
-const SEED: usize = 3;
+const SEED: usize = 2;
+const WIND: usize = 3;
 const FAULT: usize = 4;
 
 /// The wind-speed axis: listed speeds, or the centres of equal bins.
@@ -259,7 +261,10 @@ impl CaseMatrix {
                     ) else {
                         continue;
                     };
-                    let index = self.index(&[v as u64, d as u64, w, s, f as u64]);
+                    let mut c = [0; 5];
+                    (c[VARIANT], c[DESIGN], c[WIND], c[SEED], c[FAULT]) =
+                        (v as u64, d as u64, w, s, f as u64);
+                    let index = self.index(&c);
                     if self.case_id(index) == id {
                         return Some(index);
                     }
@@ -313,7 +318,7 @@ impl CaseMatrix {
 
     /// Up to `most` values of an axis as `--cases` writes them, for a message.
     pub fn values(&self, axis: &str, most: u64) -> Vec<String> {
-        let a = ORDER.iter().position(|x| *x == axis).unwrap_or(VARIANT);
+        let a = CASE_AXES.iter().position(|x| *x == axis).unwrap_or(VARIANT);
         (0..self.axis_len(a).min(most))
             .map(|i| match a {
                 VARIANT => self.variants[i as usize].to_string(),
@@ -326,7 +331,7 @@ impl CaseMatrix {
     }
 
     pub fn axis_count(&self, axis: &str) -> u64 {
-        ORDER.iter()
+        CASE_AXES.iter()
             .position(|x| *x == axis)
             .map_or(0, |a| self.axis_len(a))
     }
@@ -694,7 +699,7 @@ mod tests {
     }
 
     /// The matrix written out the way it is defined: nested loops over the axes, variants
-    /// outermost, each case built from its axis values (the reference the index arithmetic
+    /// outermost, then designs, seeds, wind speeds and faults, each case built from its axis values (the reference the index arithmetic
     /// must reproduce, ids, streams and weights included).
     fn brute_force(s: &LoadedStudy) -> Vec<Case> {
         let m = &s.base.matrix;
@@ -707,8 +712,8 @@ mod tests {
         let mut out = vec![];
         for variant in &m.variants {
             for design in &m.designs {
-                for ws in m.wind_speeds() {
-                    for &seed in &seeds {
+                for &seed in &seeds {
+                    for ws in m.wind_speeds() {
                         for fault in &m.faults {
                             let mut id = format!("{design}-{variant}-ws{ws}-s{seed}");
                             if fault != "none" {
@@ -875,6 +880,7 @@ mod tests {
         assert_eq!(m.len(), 100_000_000);
         let last = m.case(m.len() - 1);
         assert_eq!(last.id, "LC0-DT1-ws16-s50000000");
+        assert_eq!(m.case_id(1), "LC0-DT1-ws16-s1");
         assert_eq!(m.locate(&last.id), Some(m.len() - 1));
         let set = CaseSet::select(m.clone(), &Selector::everything(&m));
         let part = set.shard(2, 3, |_| 1);

@@ -1,14 +1,11 @@
 //! The case matrix: axes crossed into cases with stable ids and their own random streams.
 
-use super::cases::{CaseMatrix, CaseSet, Pick, Selector};
+use super::cases::{CaseMatrix, CaseSet, Pick, Selector, CASE_AXES};
 use super::{Seeds, WindDistribution};
 use crate::error::{nearest, InputError, Result};
 use sha2::{Digest, Sha256};
 use std::f64::consts::PI;
 use std::sync::Arc;
-
-/// The case axes in matrix order, outermost first.
-const CASE_ORDER: [&str; 5] = ["variant", "design", "wind_speed_mps", "seed", "fault"];
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
@@ -205,7 +202,7 @@ impl CaseFilter {
                 };
                 return Err(e.into());
             }
-            let a = CASE_ORDER.iter().position(|x| x == axis).expect("a case axis");
+            let a = CASE_AXES.iter().position(|x| x == axis).expect("a case axis");
             picks[a].get_or_insert_with(Vec::new).extend(found);
         }
         let product = picks.iter().any(Option::is_some).then(|| {
@@ -215,7 +212,7 @@ impl CaseFilter {
                     v.dedup();
                     Pick::Some(v)
                 }
-                None => Pick::All(matrix.axis_count(CASE_ORDER[a])),
+                None => Pick::All(matrix.axis_count(CASE_AXES[a])),
             })
         });
         Ok(Selector::new(product, ids))

@@ -1,5 +1,7 @@
 //! Lane-steps per second of the GPU and CPU backends on the same machine, for batches of 1k, 8k
-//! and 32k lanes of the default study's DT1 drivetrain (13 DOFs), both in f32.
+//! and 32k lanes of the default study's DT1 drivetrain (13 DOFs), in f32 (and on the GPU in f64
+//! where the adapter has it). `drivelanes gpu-survey` measures the same batches up to 1M lanes
+//! as one JSON record, for a lent machine (benches/gpu_device.sh).
 //!
 //! Run with `cargo bench --bench gpu`. The GPU is the first hardware adapter, else lavapipe;
 //! `DRIVELANES_BENCH_ADAPTER=name` picks another. A batch runs `DRIVELANES_BENCH_STEPS` steps
@@ -8,50 +10,15 @@
 //! upload, dispatches, read-back and the f64 merge of every chunk's partials.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use drivelanes::pipeline::{lane_setup, prepare, LaneSetup, Prepared};
 use drivelanes::solve::gpu::{self, Gpu};
-use drivelanes::solve::{cpu, ChunkPartial, Lanes, Plan, Precision, Sink};
+use drivelanes::solve::{cpu, ChunkPartial, Precision, Sink};
+use drivelanes::survey::{batch_plan, dt1, SurveyBatch};
 use std::time::Duration;
 
 struct Discard;
 impl Sink for Discard {
     fn absorb(&self, _: usize, p: &ChunkPartial) {
         std::hint::black_box(p.mean.first());
-    }
-}
-
-struct Batch {
-    inputs: Vec<drivelanes::program::LaneInput>,
-    psi: Vec<f64>,
-    excitation: Vec<f64>,
-    series: Vec<bool>,
-}
-
-fn batch(prep: &Prepared, n: usize) -> Batch {
-    let v = &prep.variants[0];
-    // The default study's 18 DT1 cases (designs, wind speeds, seeds) repeated to fill the batch,
-    // so that neighbouring lanes differ as they do in a study.
-    let setups: Vec<LaneSetup> = prep
-        .cases
-        .iter()
-        .map(|c| lane_setup(prep, v, c).unwrap())
-        .collect();
-    let pick = |i: usize| &setups[i % setups.len()];
-    Batch {
-        inputs: (0..n).map(|i| pick(i).input).collect(),
-        psi: (0..n).flat_map(|i| pick(i).psi.clone()).collect(),
-        excitation: (0..n).flat_map(|i| pick(i).excitation.clone()).collect(),
-        series: vec![false; n],
-    }
-}
-
-fn lanes<'a>(b: &'a Batch, prep: &Prepared) -> Lanes<'a> {
-    Lanes {
-        inputs: &b.inputs,
-        initial_psi: &b.psi,
-        excitation: &b.excitation,
-        wind_samples: prep.wind_samples,
-        series: &b.series,
     }
 }
 
@@ -65,27 +32,22 @@ fn adapter() -> Option<Gpu> {
 }
 
 fn throughput(c: &mut Criterion) {
-    let prep = prepare(None, &[], Some("variant=DT1"), None).expect("the default study is valid");
+    let prep = dt1().expect("the default study is valid");
     let g = adapter();
     let software = g.as_ref().is_none_or(|g| g.record.is_software());
     let steps: u64 = std::env::var("DRIVELANES_BENCH_STEPS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(if software { 200 } else { 4000 });
-    let plan = Plan {
-        steps,
-        chunk_steps: 2000,
-        stats_from_step: 0,
-        ..prep.plan.clone()
-    };
+    let plan = batch_plan(&prep, steps);
     let program = &prep.variants[0].model.program;
     match &g {
         Some(g) => println!("GPU adapter: {}", g.record.describe()),
         None => println!("no GPU adapter: CPU figures only"),
     }
     for n in [1024usize, 8192, 32768] {
-        let b = batch(&prep, n);
-        let l = lanes(&b, &prep);
+        let b = SurveyBatch::of(&prep, n);
+        let l = b.lanes();
         let mut grp = c.benchmark_group(format!("lanes_{n}"));
         grp.throughput(Throughput::Elements(n as u64 * steps));
         grp.sample_size(10)
@@ -101,6 +63,14 @@ fn throughput(c: &mut Criterion) {
                         .expect("the GPU runs the batch")
                 })
             });
+            if g.has_f64() {
+                grp.bench_function("gpu_f64", |bn| {
+                    bn.iter(|| {
+                        g.run_batch(program, &l, &plan, Precision::F64, &Discard)
+                            .expect("the GPU runs the batch")
+                    })
+                });
+            }
         }
         grp.finish();
     }

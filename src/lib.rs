@@ -20,5 +20,6 @@ pub mod report;
 pub mod scenario;
 pub mod slurm;
 pub mod solve;
+pub mod survey;
 
 pub use error::{Error, Result};

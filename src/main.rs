@@ -156,6 +156,28 @@ enum Command {
     },
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
+    /// Measure the GPU backend on this machine as one JSON record: lane-steps/s of DT1 batches
+    /// in f32 and f64, their ratio, the same batch on the CPU, and a run of the default study.
+    GpuSurvey {
+        /// Batch sizes, lanes.
+        #[arg(long, value_delimiter = ',', default_values_t = drivelanes::survey::DEFAULT_LANES)]
+        lanes: Vec<usize>,
+        /// Steps a batch runs (default 4000 on hardware, 200 on a software adapter).
+        #[arg(long)]
+        steps: Option<u64>,
+        /// The adapter, by a part of its name (default: the first hardware adapter).
+        #[arg(long)]
+        adapter: Option<String>,
+        /// Lanes of the CPU reference batch (0: none).
+        #[arg(long, default_value_t = 8192)]
+        cpu_lanes: usize,
+        /// Override a key of the default study's run, e.g. --set study.duration_s=1 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
+        set: Vec<(String, String)>,
+        /// Write the JSON record to this file (default: standard output).
+        #[arg(long, value_name = "FILE")]
+        out: Option<PathBuf>,
+    },
     /// Write a Slurm job array running a study's shards (one task each) and an aggregation job
     /// after them, print the array script, and with --submit submit both with sbatch; or with
     /// --resubmit RUN submit again only the parts of RUN that did not complete.
@@ -692,6 +714,29 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                     a.describe(),
                     if a.shader_f64 { "yes" } else { "no" }
                 );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::GpuSurvey {
+            lanes,
+            steps,
+            adapter,
+            cpu_lanes,
+            set,
+            out,
+        } => {
+            let record = drivelanes::survey::survey(&drivelanes::survey::SurveyOptions {
+                lanes,
+                steps,
+                adapter,
+                study_overrides: set,
+                cpu_lanes,
+            })?;
+            let text = serde_json::to_string_pretty(&record).expect("a JSON value prints");
+            match out {
+                Some(path) => std::fs::write(&path, text + "\n")
+                    .map_err(|e| Error::output(&path, e))?,
+                None => println!("{text}"),
             }
             Ok(ExitCode::SUCCESS)
         }

@@ -56,10 +56,14 @@ impl PairedChange {
 /// The paired change of `design` against `baseline`, each a list of (seed, value): only seeds in
 /// both with positive values pair. None when no seed pairs.
 pub fn paired_change(design: &[(u64, f64)], baseline: &[(u64, f64)]) -> Option<PairedChange> {
+    // The baseline by seed, searched: a scan per seed is quadratic (55,556 seeds, 3e9 steps).
+    let mut by_seed: Vec<(u64, f64)> = baseline.to_vec();
+    by_seed.sort_by_key(|p| p.0);
     let ratios: Vec<f64> = design
         .iter()
         .filter_map(|&(seed, v)| {
-            let (_, b) = baseline.iter().find(|(s, _)| *s == seed)?;
+            let at = by_seed.binary_search_by_key(&seed, |p| p.0).ok()?;
+            let b = &by_seed[at].1;
             (v > 0.0 && *b > 0.0 && v.is_finite() && b.is_finite()).then(|| (v / b).ln())
         })
         .collect();

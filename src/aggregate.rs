@@ -189,8 +189,9 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     let mut first: Option<(String, String, LifetimeSettings, String, PathBuf)> = None;
     let mut meta = vec![];
     for run in dirs {
-        let cases_path = run.table("cases");
-        let damage_path = run.table("damage");
+        // The tables' folders: a part of many batches continues over several files.
+        let cases_path = run.table_dir("cases");
+        let damage_path = run.table_dir("damage");
         for p in [&cases_path, &damage_path] {
             if !p.exists() {
                 return Err(Error::Usage(format!(

@@ -61,6 +61,20 @@ impl RunFolder {
         self.table_dir(name).join(TABLE_FILE)
     }
 
+    /// File `n` of table `name`: `data.parquet` first, then `data_00001.parquet`, ... for a table
+    /// of more batches than one file's footer should hold (names that sort in row order).
+    pub fn table_file(&self, name: &str, n: usize) -> PathBuf {
+        self.table_dir(name).join(continuation(n))
+    }
+
+    /// `table_file(name, n)` relative to the run folder, as the manifest lists it.
+    pub fn relative_file(&self, name: &str, n: usize) -> String {
+        match self.part {
+            Some(i) => format!("{name}/{PART_PREFIX}{i}/{}", continuation(n)),
+            None => format!("{name}/{}", continuation(n)),
+        }
+    }
+
     /// `table(name)` relative to the run folder, as the manifest lists it.
     pub fn relative(&self, name: &str) -> String {
         match self.part {
@@ -145,4 +159,20 @@ mod tests {
         );
         std::fs::remove_dir_all(&root).unwrap();
     }
+}
+
+/// The name of a table's file `n`.
+fn continuation(n: usize) -> String {
+    if n == 0 {
+        TABLE_FILE.to_string()
+    } else {
+        format!("data_{n:05}.parquet")
+    }
+}
+
+/// Whether `name` is a continuation file of a table (`data_NNNNN.parquet`).
+pub fn is_continuation(name: &str) -> bool {
+    name.strip_prefix("data_")
+        .and_then(|r| r.strip_suffix(".parquet"))
+        .is_some_and(|d| d.len() == 5 && d.bytes().all(|b| b.is_ascii_digit()))
 }

@@ -253,6 +253,24 @@ pub(super) fn write_batch(
     written.map(|_| ())
 }
 
+/// Batches spliced into one file of a table: a writer holds each row group's metadata until
+/// its footer is written (about 16 kB a batch measured), so a file of 1,000,000 cases' 3,907
+/// batches would hold some 60 MB; a table of more batches continues in `data_00001.parquet`...
+pub(super) const BATCHES_PER_FILE: usize = 256;
+
+/// Removes a table folder's continuation files (`data_NNNNN.parquet`).
+fn remove_continuations(dir: &std::path::Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for e in entries.filter_map(|e| e.ok()) {
+        if crate::output::layout::is_continuation(&e.file_name().to_string_lossy()) {
+            std::fs::remove_file(e.path()).map_err(|err| Error::output(&e.path(), err))?;
+        }
+    }
+    Ok(())
+}
+
 /// The run's tables from its committed batches, spliced in case order, and the lifetime tables
 /// when given; returns their files, relative to the run folder.
 pub(super) fn merge_batches(
@@ -286,14 +304,26 @@ pub(super) fn merge_batches(
             Metadata::Run => meta,
             Metadata::Fatigue => fatigue_meta,
         };
-        let mut w = TableWriter::create(&out.table(t.name), t.name, t.schema, md)?;
+        // Continuation files of an earlier merge that a kill interrupted go first.
+        remove_continuations(&out.table_dir(t.name))?;
+        let mut n = 0;
+        let mut w = TableWriter::create(&out.table_file(t.name, n), t.name, t.schema, md)?;
+        let mut in_file = 0;
         for (dir, names) in &batches {
             if names.iter().any(|n| n == t.name) {
+                if in_file == BATCHES_PER_FILE {
+                    w.finish()?;
+                    files.push(out.relative_file(t.name, n));
+                    n += 1;
+                    w = TableWriter::create(&out.table_file(t.name, n), t.name, t.schema, md)?;
+                    in_file = 0;
+                }
                 w.append_file(&dir.join(t.file_name()))?;
+                in_file += 1;
             }
         }
         w.finish()?;
-        files.push(out.relative(t.name));
+        files.push(out.relative_file(t.name, n));
         kill_point("finalize");
     }
     Ok(files)

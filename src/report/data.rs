@@ -197,10 +197,11 @@ pub fn load(dir: &Path) -> Result<RunData> {
         modal: None,
     };
     for f in &folders {
-        read_cases(&f.table("cases"), &mut data.cases)?;
-        read_ldd(&f.table("ldd"), &mut data.ldd)?;
-        read_stats(&f.table("channel_stats"), &mut data.stats)?;
-        let spectra = f.table("spectra");
+        // Each table's folder: a table of many batches continues over several files.
+        read_cases(&f.table_dir("cases"), &mut data.cases)?;
+        read_ldd(&f.table_dir("ldd"), &mut data.ldd)?;
+        read_stats(&f.table_dir("channel_stats"), &mut data.stats)?;
+        let spectra = f.table_dir("spectra");
         if spectra.exists() {
             read_spectra(&spectra, &mut data.spectra)?;
         }
@@ -381,11 +382,9 @@ pub fn read_series(
 ) -> Result<HashMap<(String, String), Trace>> {
     let mut out: HashMap<(String, String), Trace> = HashMap::new();
     for f in folders {
-        let path = f.table("series");
-        if !path.exists() {
-            continue;
+        for path in series_files(f)? {
+            read_series_file(&path, cases, channels, &mut out)?;
         }
-        read_series_file(&path, cases, channels, &mut out)?;
     }
     Ok(out)
 }
@@ -500,14 +499,19 @@ fn read_series_file(
     Ok(())
 }
 
+/// The files of a folder's series table, in row order (none where it has no series).
+fn series_files(f: &RunFolder) -> Result<Vec<std::path::PathBuf>> {
+    let dir = f.table_dir("series");
+    if !dir.exists() {
+        return Ok(vec![]);
+    }
+    crate::excitation::files::dataset::dataset_files(&dir)
+}
+
 /// The case ids that series.parquet holds, from its case_id column alone.
 pub fn series_cases(folders: &[RunFolder]) -> Result<BTreeSet<String>> {
     let mut out = BTreeSet::new();
-    for f in folders {
-        let path = f.table("series");
-        if !path.exists() {
-            continue;
-        }
+    for path in folders.iter().map(series_files).collect::<Result<Vec<_>>>()?.concat() {
         let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
         let file =
             std::fs::File::open(&path).map_err(|e| fail(format!("cannot read the file: {e}")))?;

@@ -290,7 +290,7 @@ enum RateWhat {
         #[arg(long)]
         case: Option<String>,
         /// The gear: teeth, mating_teeth, module, angles, face width, contacts per revolution,
-        /// and [factors] (README: rate gear).
+        /// and [factors] (docs/commands.md: rate gear).
         #[arg(long)]
         gear: PathBuf,
         /// root (ISO 6336-3), flank (ISO 6336-2), or both; one mode prints one rating.

@@ -1,4 +1,4 @@
-//! The channels a study's lanes write: the fixed ones the README lists, the torque limiter's,
+//! The channels a study's lanes write: the fixed ones docs/outputs.md lists, the torque limiter's,
 //! every spring and mesh by its element name, the high-speed shaft torque, and the rated
 //! bearings' loads.
 
@@ -23,7 +23,7 @@ pub(super) struct Channels {
     pub(super) bearing_loads: Vec<RatedBearing>,
 }
 
-/// The channels, in this order: the names the README lists, then every spring and mesh by its
+/// The channels, in this order: the names docs/outputs.md lists, then every spring and mesh by its
 /// element name, then the high-speed shaft torque and the rated bearings' loads.
 pub(super) fn channels(
     b: &Builder,
@@ -35,7 +35,7 @@ pub(super) fn channels(
 ) -> Result<Channels> {
     let d = &study.drivetrain;
     let [rotor, generator] = speeds;
-    // Channels: the names the README lists, then every spring and mesh by its element name.
+    // Channels: the names docs/outputs.md lists, then every spring and mesh by its element name.
     let mut channels = vec![];
     let mut infos = vec![];
     // A macro rather than a closure, so that the channel count can be read between pushes.

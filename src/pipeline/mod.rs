@@ -383,7 +383,7 @@ impl TableMeta {
             "drivelanes.lifetime".into(),
             serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
         ));
-        // What the bearing rows rest on, with the table, for whoever reads it without the README.
+        // What the bearing rows rest on, with the table, for whoever reads it without the docs.
         fatigue.push((
             "drivelanes.bearing_rating".into(),
             assess::bearing_rating_basis(&prep.study.base.fatigue.bearings),

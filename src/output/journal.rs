@@ -121,42 +121,41 @@ impl Journal {
         Ok(Journal { dir })
     }
 
-    /// The complete batches, in case order, with their folders.
-    pub fn batches(&self) -> Result<Vec<(PathBuf, BatchRecord)>> {
+    /// The complete batches with their records, in case order, each record read as it is
+    /// reached: a million cases' 3,907 records held at once took 150 MB.
+    pub fn batches(&self) -> Result<impl Iterator<Item = Result<(PathBuf, BatchRecord)>>> {
+        Ok(self
+            .batch_dirs()?
+            .into_iter()
+            .map(|p| read_record(&p).map(|r| (p, r))))
+    }
+
+    /// The complete batches' folders, in case order: a folder is named by its first case.
+    fn batch_dirs(&self) -> Result<Vec<PathBuf>> {
         let mut out = vec![];
         let entries = std::fs::read_dir(&self.dir).map_err(|e| Error::output(&self.dir, e))?;
         for e in entries.filter_map(|e| e.ok()) {
             let p = e.path();
-            if !p.is_dir() || e.file_name().to_string_lossy().ends_with(".partial") {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if !p.is_dir() || name.ends_with(".partial") {
                 continue;
             }
-            let rec_path = p.join(RECORD);
-            let text = std::fs::read_to_string(&rec_path).map_err(|err| {
-                Error::output(
-                    &rec_path,
-                    format!(
-                        "a committed batch without its record ({err}); remove {} to recompute it",
-                        p.display()
-                    ),
-                )
-            })?;
-            let rec: BatchRecord = serde_json::from_str(&text).map_err(|err| {
-                Error::output(&rec_path, format!("unreadable batch record: {err}"))
-            })?;
-            out.push((p, rec));
+            let first = match name.parse::<usize>() {
+                Ok(n) => n,
+                Err(_) => read_record(&p)?.first,
+            };
+            out.push((first, p));
         }
-        out.sort_by_key(|(_, r)| r.first);
-        Ok(out)
+        out.sort();
+        Ok(out.into_iter().map(|(_, p)| p).collect())
     }
 
     /// The complete batches' folders and tables, in case order: what merging needs, without
     /// holding every batch's case list.
     pub fn batch_tables(&self) -> Result<Vec<(PathBuf, Vec<String>)>> {
-        Ok(self
-            .batches()?
-            .into_iter()
-            .map(|(p, r)| (p, r.tables))
-            .collect())
+        self.batches()?
+            .map(|b| b.map(|(p, r)| (p, r.tables)))
+            .collect()
     }
 
     /// A fresh folder for the batch starting at case `first`.
@@ -188,4 +187,20 @@ impl Journal {
         let gone = parent.join(REMOVING);
         std::fs::rename(&self.dir, &gone).map_err(|e| Error::output(&self.dir, e))
     }
+}
+
+/// A committed batch's record.
+fn read_record(batch: &Path) -> Result<BatchRecord> {
+    let rec_path = batch.join(RECORD);
+    let text = std::fs::read_to_string(&rec_path).map_err(|err| {
+        Error::output(
+            &rec_path,
+            format!(
+                "a committed batch without its record ({err}); remove {} to recompute it",
+                batch.display()
+            ),
+        )
+    })?;
+    serde_json::from_str(&text)
+        .map_err(|err| Error::output(&rec_path, format!("unreadable batch record: {err}")))
 }

@@ -96,7 +96,8 @@ impl Tally {
         notices: &mut Vec<String>,
     ) -> Result<HashSet<u64>> {
         let mut done = HashSet::new();
-        for (dir, rec) in journal.batches()? {
+        for batch in journal.batches()? {
+            let (dir, rec) = batch?;
             if !rec.series_files_written {
                 // Its tables are whole but an OpenFAST series file is not: compute it again.
                 std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;

@@ -734,8 +734,9 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             })?;
             let text = serde_json::to_string_pretty(&record).expect("a JSON value prints");
             match out {
-                Some(path) => std::fs::write(&path, text + "\n")
-                    .map_err(|e| Error::output(&path, e))?,
+                Some(path) => {
+                    std::fs::write(&path, text + "\n").map_err(|e| Error::output(&path, e))?
+                }
                 None => println!("{text}"),
             }
             Ok(ExitCode::SUCCESS)

@@ -100,7 +100,9 @@ fn precision_name(p: Precision) -> &'static str {
 
 /// Seconds of one batch, the faster of two runs where one is short (a first run pays for the
 /// pipeline's compilation).
-fn time_batch(mut run: impl FnMut() -> std::result::Result<(), String>) -> std::result::Result<f64, String> {
+fn time_batch(
+    mut run: impl FnMut() -> std::result::Result<(), String>,
+) -> std::result::Result<f64, String> {
     let t0 = Instant::now();
     run()?;
     let first = t0.elapsed().as_secs_f64();

@@ -50,7 +50,10 @@ fn the_gpu_survey_record_holds_every_figure_consistently() {
             .iter()
             .find(|b| b["lanes"] == lanes && b["precision"] == p)
             .unwrap_or_else(|| panic!("no {lanes}-lane {p} batch"));
-        let (s, r) = (b["seconds"].as_f64().unwrap(), b["lane_steps_per_s"].as_f64().unwrap());
+        let (s, r) = (
+            b["seconds"].as_f64().unwrap(),
+            b["lane_steps_per_s"].as_f64().unwrap(),
+        );
         // The rate is the batch's lane-steps over its time (1e-12: one division in f64).
         assert!(((lanes * 40) as f64 / s / r - 1.0).abs() < 1e-12, "{b}");
         let cap = b["max_batch_lanes"].as_u64().unwrap();
@@ -74,10 +77,15 @@ fn the_gpu_survey_record_holds_every_figure_consistently() {
     }
     let cpu = r["cpu"].as_array().unwrap();
     assert_eq!(cpu.len(), 2);
-    assert!(cpu.iter().all(|c| c["lane_steps_per_s"].as_f64().unwrap() > 0.0));
+    assert!(cpu
+        .iter()
+        .all(|c| c["lane_steps_per_s"].as_f64().unwrap() > 0.0));
     // The default study: 54 cases of 1000 steps, every one solved.
     let d = &r["default_study"];
-    assert_eq!((d["cases"].as_u64(), d["ok"].as_u64()), (Some(54), Some(54)));
+    assert_eq!(
+        (d["cases"].as_u64(), d["ok"].as_u64()),
+        (Some(54), Some(54))
+    );
     assert_eq!(d["lane_steps"].as_u64(), Some(54 * 1000));
     let per_s = d["lane_steps_per_s"].as_f64().unwrap();
     assert!((per_s * d["wall_s"].as_f64().unwrap() / 54000.0 - 1.0).abs() < 1e-9);

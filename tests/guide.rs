@@ -30,8 +30,9 @@ const CUT: [&str; 4] = ["run", "check", "modal", "slurm"];
 
 #[test]
 fn every_command_of_the_guide_runs_as_written() {
-    let guide = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/guide.md"))
-        .unwrap();
+    let guide =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/guide.md"))
+            .unwrap();
     let dir = temp_path("guide");
     std::fs::create_dir_all(&dir).unwrap();
     // The guide's decoupled study is the repository's file, by its path there.
@@ -79,7 +80,11 @@ fn every_command_of_the_guide_runs_as_written() {
                     .current_dir(&dir)
                     .output()
                     .unwrap();
-                assert!(o.status.success(), "the guide's python failed:\n{body}\n{}", text(&o));
+                assert!(
+                    o.status.success(),
+                    "the guide's python failed:\n{body}\n{}",
+                    text(&o)
+                );
             }
             _ => {}
         }

@@ -554,7 +554,12 @@ fn a_study_at_the_case_limit_is_checked_and_run_without_listing_its_cases() {
     // The last case of the matrix by its id, and seed 7 by its axis (two wind speeds).
     let mut args = vec!["--cases", "LC0-DT1-ws16-s50000000,seed=7"];
     args.extend(limit);
-    args.extend(["--set", "study.duration_s=0.2", "--set", "study.transient_s=0.1"]);
+    args.extend([
+        "--set",
+        "study.duration_s=0.2",
+        "--set",
+        "study.transient_s=0.1",
+    ]);
     let out = run_study("limit", "nrel5mw-steady", &args);
     let ids: Vec<String> = rows(&out.join("cases/data.parquet"))
         .iter()
@@ -562,7 +567,11 @@ fn a_study_at_the_case_limit_is_checked_and_run_without_listing_its_cases() {
         .collect();
     assert_eq!(
         ids,
-        ["LC0-DT1-ws8-s7", "LC0-DT1-ws16-s7", "LC0-DT1-ws16-s50000000"]
+        [
+            "LC0-DT1-ws8-s7",
+            "LC0-DT1-ws16-s7",
+            "LC0-DT1-ws16-s50000000"
+        ]
     );
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())

@@ -13,8 +13,8 @@
 //! common to numerator and denominator and cancels.
 
 use super::assess::DamageRow;
-use super::verdict::{paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL};
 use super::seed_store::{SeedStore, SeedValues};
+use super::verdict::{paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL};
 use std::collections::BTreeMap;
 
 /// What lifetime weighting needs of a case.

@@ -140,10 +140,7 @@ impl SeedStore {
 fn spill(values: &[SeedValues]) -> std::io::Result<File> {
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let path = std::env::temp_dir().join(format!(
-        ".drivelanes-seeds-{}-{n}",
-        std::process::id()
-    ));
+    let path = std::env::temp_dir().join(format!(".drivelanes-seeds-{}-{n}", std::process::id()));
     let file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -201,7 +198,11 @@ mod tests {
     /// Values that change with seed, component and slot, bit patterns included.
     fn value(seed: u64, k: usize) -> SeedValues {
         let s = seed as f64;
-        [s.sqrt() * (k + 1) as f64, 1.0 / (s + k as f64), (s * 1e-300).sin()]
+        [
+            s.sqrt() * (k + 1) as f64,
+            1.0 / (s + k as f64),
+            (s * 1e-300).sin(),
+        ]
     }
 
     #[test]

@@ -110,8 +110,8 @@ pub fn check(
     // Lanes run in blocks of BLOCK and a batch's blocks share the threads, so a batch costs
     // ceil(blocks / threads) rounds of one block per thread; partial blocks cost a whole one.
     let block_rate = rate / (solve::cpu::BLOCK * threads) as f64; // block-steps per second per thread
-    // Variants are blocks of consecutive cases, so a batch's share of each is an overlap of
-    // ranges: counted batch by batch without listing the cases.
+                                                                  // Variants are blocks of consecutive cases, so a batch's share of each is an overlap of
+                                                                  // ranges: counted batch by batch without listing the cases.
     let mut rounds = 0u64;
     let (n, per_batch) = (prep.cases.len(), prep.study.base.run.batch_lanes as usize);
     for start in (0..n).step_by(per_batch.max(1)) {

@@ -451,10 +451,7 @@ pub(super) fn solve_batch(
     }
     *excitation_s += t0.elapsed().as_secs_f64();
     let solve_group = |(v, idx, setups): &(&VariantModel, Vec<usize>, Vec<LaneSetup>)| {
-        let flags: Vec<bool> = idx
-            .iter()
-            .map(|&i| prep.is_series(&batch[i]))
-            .collect();
+        let flags: Vec<bool> = idx.iter().map(|&i| prep.is_series(&batch[i])).collect();
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             solve_lanes_on(prep, v, setups, &flags, precision, progress, engine)
         }))

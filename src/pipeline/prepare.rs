@@ -10,8 +10,8 @@ use crate::model::{self, modal, Assembled};
 use crate::scenario::{
     self, Aero, Case, CaseFilter, CaseMatrix, CaseSet, LoadedStudy, Selector, Study, WindModel,
 };
-use std::sync::Arc;
 use crate::solve::Plan;
+use std::sync::Arc;
 
 /// One variant's complete study and its assembled model.
 pub struct VariantModel {

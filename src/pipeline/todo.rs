@@ -48,9 +48,7 @@ impl<'a> Todo<'a> {
     /// The next case to take: its position in the case set and its matrix index.
     fn peek(&mut self) -> Option<(usize, u64)> {
         match &self.by_seed {
-            Some(order) => order
-                .get(self.next)
-                .map(|&k| (k, self.cases.index(k))),
+            Some(order) => order.get(self.next).map(|&k| (k, self.cases.index(k))),
             None => {
                 while self.next < self.cases.len() {
                     let i = self.cases.index(self.next);

@@ -511,7 +511,12 @@ fn series_files(f: &RunFolder) -> Result<Vec<std::path::PathBuf>> {
 /// The case ids that series.parquet holds, from its case_id column alone.
 pub fn series_cases(folders: &[RunFolder]) -> Result<BTreeSet<String>> {
     let mut out = BTreeSet::new();
-    for path in folders.iter().map(series_files).collect::<Result<Vec<_>>>()?.concat() {
+    for path in folders
+        .iter()
+        .map(series_files)
+        .collect::<Result<Vec<_>>>()?
+        .concat()
+    {
         let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
         let file =
             std::fs::File::open(&path).map_err(|e| fail(format!("cannot read the file: {e}")))?;

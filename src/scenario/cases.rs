@@ -23,7 +23,11 @@ const FAULT: usize = 4;
 #[derive(Debug, Clone)]
 enum WindAxis {
     Listed(Vec<f64>),
-    Bins { cut_in_mps: f64, width_mps: f64, count: u64 },
+    Bins {
+        cut_in_mps: f64,
+        width_mps: f64,
+        count: u64,
+    },
 }
 
 impl WindAxis {
@@ -226,10 +230,7 @@ impl CaseMatrix {
             wind_speed_mps: ws,
             seed,
             fault,
-            wind_bin_probability: self
-                .bins
-                .as_ref()
-                .map(|(w, d)| bin_probability(d, ws, *w)),
+            wind_bin_probability: self.bins.as_ref().map(|(w, d)| bin_probability(d, ws, *w)),
             wind_bin_width_mps: self.bins.as_ref().map(|(w, _)| *w),
         }
     }
@@ -331,7 +332,8 @@ impl CaseMatrix {
     }
 
     pub fn axis_count(&self, axis: &str) -> u64 {
-        CASE_AXES.iter()
+        CASE_AXES
+            .iter()
             .position(|x| *x == axis)
             .map_or(0, |a| self.axis_len(a))
     }
@@ -518,7 +520,10 @@ impl CaseSet {
             return self.extra[j].0;
         }
         let before = self.extra.partition_point(|e| e.1 < k) as u64;
-        let p = self.product.as_ref().expect("a position outside the ids is the product's");
+        let p = self
+            .product
+            .as_ref()
+            .expect("a position outside the ids is the product's");
         let mut rest = k - before;
         let mut c = [0; 5];
         for a in (0..5).rev() {
@@ -571,8 +576,8 @@ impl CaseSet {
 
     /// Whether the set holds the case of this index.
     pub fn contains(&self, index: u64) -> bool {
-        let selected = self.extra.binary_search_by_key(&index, |e| e.0).is_ok()
-            || self.in_product(index);
+        let selected =
+            self.extra.binary_search_by_key(&index, |e| e.0).is_ok() || self.in_product(index);
         if !selected {
             return false;
         }
@@ -588,9 +593,7 @@ impl CaseSet {
     /// Whether any case of the set is one the selector keeps.
     pub fn meets(&self, sel: &Selector) -> bool {
         if self.shard.is_some() {
-            return self
-                .indices()
-                .any(|i| sel.matches_index(&self.matrix, i));
+            return self.indices().any(|i| sel.matches_index(&self.matrix, i));
         }
         let products_meet = match (&self.product, &sel.product) {
             (Some(a), Some(b)) => (0..5).all(|k| a[k].meets(&b[k])),
@@ -598,7 +601,10 @@ impl CaseSet {
         };
         products_meet
             || sel.ids.iter().any(|&i| self.contains(i))
-            || self.extra.iter().any(|e| sel.matches_index(&self.matrix, e.0))
+            || self
+                .extra
+                .iter()
+                .any(|e| sel.matches_index(&self.matrix, e.0))
     }
 
     /// Each matrix variant's positions in the selection (before any shard), empty where it
@@ -774,7 +780,10 @@ mod tests {
         vec![
             study("grid-dip", &[("matrix.seeds", "[4, 1, 9]")]),
             study("nrel5mw-turbulent", &[("matrix.seeds", "2")]),
-            study("nrel5mw-ripple", &[("matrix.target_ci_pct", "5"), ("matrix.max_seeds", "5")]),
+            study(
+                "nrel5mw-ripple",
+                &[("matrix.target_ci_pct", "5"), ("matrix.max_seeds", "5")],
+            ),
         ]
     }
 
@@ -791,7 +800,13 @@ mod tests {
                 assert_eq!(m.seed_of(i as u64), c.seed);
                 assert_eq!(m.wind_at(i as u64), c.wind_speed_mps);
             }
-            for bad in ["LC0-DT1-ws8-s99", "LC9-DT1-ws8-s1", "LC0-DT1-ws8.5-s1", "LC0-DT1-ws8-s01", ""] {
+            for bad in [
+                "LC0-DT1-ws8-s99",
+                "LC9-DT1-ws8-s1",
+                "LC0-DT1-ws8.5-s1",
+                "LC0-DT1-ws8-s01",
+                "",
+            ] {
                 assert_eq!(m.locate(bad), None, "{bad}");
             }
         }
@@ -807,7 +822,12 @@ mod tests {
             vec![("fault", "dip90"), ("wind_speed_mps", "11.4")],
             vec![("variant", "DT2"), ("variant", "DT1"), ("seed", "9")],
             vec![("case_id", "LC0-DT2-ws16-s4-dip90")],
-            vec![("case_id", "LC0-DT1-ws8-s1"), ("case_id", "LC0-DT2-ws16-s9"), ("seed", "4"), ("variant", "DT2-TL")],
+            vec![
+                ("case_id", "LC0-DT1-ws8-s1"),
+                ("case_id", "LC0-DT2-ws16-s9"),
+                ("seed", "4"),
+                ("variant", "DT2-TL"),
+            ],
             vec![("case_id", "LC0-DT2-ws16-s4"), ("variant", "DT2")],
         ];
         for terms in filters {
@@ -822,7 +842,12 @@ mod tests {
                 assert_eq!(g, *w, "{text:?}");
             }
             for c in &all {
-                assert_eq!(set.contains(c.index), brute_matches(&terms, c), "{text:?} {}", c.id);
+                assert_eq!(
+                    set.contains(c.index),
+                    brute_matches(&terms, c),
+                    "{text:?} {}",
+                    c.id
+                );
                 assert_eq!(sel.matches(&m, c), brute_matches(&terms, c));
             }
             // A variant's cases are one block of the set.
@@ -852,7 +877,10 @@ mod tests {
                 for i in 1..=n {
                     let part = set.shard(i, n, cost);
                     let idx: Vec<u64> = part.indices().collect();
-                    assert!(idx.windows(2).all(|w| w[0] < w[1]), "a shard keeps case order");
+                    assert!(
+                        idx.windows(2).all(|w| w[0] < w[1]),
+                        "a shard keeps case order"
+                    );
                     for &x in &idx {
                         seen[x as usize] += 1;
                         assert!(part.contains(x));

@@ -202,7 +202,10 @@ impl CaseFilter {
                 };
                 return Err(e.into());
             }
-            let a = CASE_AXES.iter().position(|x| x == axis).expect("a case axis");
+            let a = CASE_AXES
+                .iter()
+                .position(|x| x == axis)
+                .expect("a case axis");
             picks[a].get_or_insert_with(Vec::new).extend(found);
         }
         let product = picks.iter().any(Option::is_some).then(|| {
@@ -220,12 +223,7 @@ impl CaseFilter {
 
     /// Checks that every term names a case of `set` (a `--series` term names a case the run
     /// computes).
-    pub fn check_within(
-        &self,
-        set: &CaseSet,
-        option: &str,
-        matrix: &CaseMatrix,
-    ) -> Result<()> {
+    pub fn check_within(&self, set: &CaseSet, option: &str, matrix: &CaseMatrix) -> Result<()> {
         for (axis, value) in &self.terms {
             let term = CaseFilter {
                 all: false,

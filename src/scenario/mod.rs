@@ -1,8 +1,8 @@
 //! Study files: parsing with located diagnostics, `--set` overrides, variants, validation and
 //! the case matrix.
 
-mod locate;
 pub mod cases;
+mod locate;
 pub mod matrix;
 mod patch;
 pub mod reference;

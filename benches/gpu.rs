@@ -11,16 +11,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use drivelanes::solve::gpu::{self, Gpu};
-use drivelanes::solve::{cpu, ChunkPartial, Precision, Sink};
-use drivelanes::survey::{batch_plan, dt1, SurveyBatch};
+use drivelanes::solve::{cpu, Precision};
+use drivelanes::survey::{batch_plan, dt1, Discard, SurveyBatch};
 use std::time::Duration;
-
-struct Discard;
-impl Sink for Discard {
-    fn absorb(&self, _: usize, p: &ChunkPartial) {
-        std::hint::black_box(p.mean.first());
-    }
-}
 
 fn adapter() -> Option<Gpu> {
     match std::env::var("DRIVELANES_BENCH_ADAPTER") {

@@ -29,8 +29,9 @@ pub struct SurveyOptions {
 
 pub const DEFAULT_LANES: [usize; 4] = [8192, 32768, 131072, 1 << 20];
 
-/// Discards what the kernel reduces: the survey times the batch, not what follows it.
-struct Discard;
+/// Discards what the kernel reduces: the survey (and `cargo bench --bench gpu`) times the
+/// batch, not what follows it.
+pub struct Discard;
 impl Sink for Discard {
     fn absorb(&self, _: usize, p: &ChunkPartial) {
         std::hint::black_box(p.mean.first());
@@ -174,6 +175,8 @@ pub fn survey(opts: &SurveyOptions) -> Result<Value> {
             }));
         }
     }
+    // The device goes before the study's run opens its own.
+    let adapter = g.record.clone();
     drop(g);
     let out = std::env::temp_dir().join(format!("drivelanes-gpu-survey-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
@@ -187,15 +190,10 @@ pub fn survey(opts: &SurveyOptions) -> Result<Value> {
     });
     let _ = std::fs::remove_dir_all(&out);
     let run = run?;
-    let g = match &opts.adapter {
-        Some(n) => gpu::open(Some(n)),
-        None => gpu::open(None),
-    }
-    .map_err(Error::Backend)?;
     Ok(json!({
         "drivelanes_version": env!("CARGO_PKG_VERSION"),
         "utc": crate::output::utc_now().1,
-        "adapter": g.record,
+        "adapter": adapter,
         "workgroup_size": gpu::codegen::WORKGROUP,
         // wgpu exposes no register or occupancy query; a profiler (Nsight Compute) reads them.
         "registers_per_thread": Value::Null,

@@ -10,7 +10,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use drivelanes::pipeline::{lane_setup, prepare, LaneSetup, Prepared, VariantModel};
 use drivelanes::program::real::Real;
-use drivelanes::solve::{cpu, ChunkPartial, Lanes, Plan, Sink};
+use drivelanes::solve::{cpu, ChunkPartial, Lanes, Plan, Precision, Sink};
 use std::cell::Cell;
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 use std::time::Duration;
@@ -38,7 +38,7 @@ fn setup(scenario: Option<&str>, variant: &str) -> (Prepared, usize, Vec<LaneSet
         .iter()
         .position(|v| v.name == variant)
         .unwrap();
-    let case = prep.cases[0].clone();
+    let case = prep.cases.get(0);
     let setups: Vec<LaneSetup> = (0..LANES)
         .map(|_| lane_setup(&prep, &prep.variants[vi], &case).unwrap())
         .collect();
@@ -54,19 +54,26 @@ fn plan(prep: &Prepared) -> Plan {
     }
 }
 
-fn run<R: Real>(v: &VariantModel, prep: &Prepared, setups: &[LaneSetup], p: &Plan) {
+/// The batch's lanes as the backends take them.
+fn with_lanes(prep: &Prepared, setups: &[LaneSetup], run: impl FnOnce(&Lanes)) {
     let inputs: Vec<_> = setups.iter().map(|s| s.input).collect();
     let psi: Vec<f64> = setups.iter().flat_map(|s| s.psi.clone()).collect();
     let wind: Vec<f64> = setups.iter().flat_map(|s| s.excitation.clone()).collect();
     let series = vec![false; setups.len()];
-    let lanes = Lanes {
+    run(&Lanes {
         inputs: &inputs,
         initial_psi: &psi,
         excitation: &wind,
         wind_samples: prep.wind_samples,
         series: &series,
-    };
-    cpu::run_typed::<R>(&v.model.program, &lanes, p, &Discard);
+    });
+}
+
+/// The batch as a run computes it: the CPU's widest instruction set and its block width.
+fn run(v: &VariantModel, prep: &Prepared, setups: &[LaneSetup], p: &Plan, precision: Precision) {
+    with_lanes(prep, setups, |lanes| {
+        cpu::run_batch(&v.model.program, lanes, p, precision, &Discard)
+    });
 }
 
 fn throughput(c: &mut Criterion) {
@@ -89,10 +96,13 @@ fn throughput(c: &mut Criterion) {
         g.sample_size(10)
             .measurement_time(Duration::from_secs(8))
             .warm_up_time(Duration::from_secs(1));
-        g.bench_function("f64", |b| b.iter(|| run::<f64>(v, &prep, &setups, &p)));
-        g.bench_function("f32", |b| b.iter(|| run::<f32>(v, &prep, &setups, &p)));
+        for precision in [Precision::F64, Precision::F32] {
+            g.bench_function(precision.name(), |b| {
+                b.iter(|| run(v, &prep, &setups, &p, precision))
+            });
+        }
         g.finish();
-        let flops = count_flops(v, &prep, &setups[..cpu::BLOCK]);
+        let flops = count_flops(v, &prep, &setups[..8]);
         println!("cpu_{label}: {flops:.0} floating-point operations per lane-step (RK4 step with its reductions)");
     }
 }
@@ -231,7 +241,9 @@ fn count_flops(v: &VariantModel, prep: &Prepared, setups: &[LaneSetup]) -> f64 {
         ..prep.plan.clone()
     };
     OPS.with(|c| c.set(0));
-    run::<Counted>(v, prep, setups, &p);
+    with_lanes(prep, setups, |lanes| {
+        cpu::run_width::<Counted, 8>(&v.model.program, lanes, &p, &Discard)
+    });
     OPS.with(|c| c.get()) as f64 / (steps as f64 * setups.len() as f64)
 }
 

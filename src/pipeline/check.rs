@@ -76,11 +76,13 @@ pub fn check(
         .max_by_key(|v| v.model.program.dofs.len())
         .expect("a study has a variant");
     let blocks = prep.cases.variant_blocks();
+    // The probe runs in f64, and so is the estimate's block width.
+    let width = solve::cpu::block_width(Precision::F64);
     let probe: Vec<Case> = blocks
         .iter()
         .filter(|(name, _)| **name == *v.name)
         .flat_map(|(_, r)| r.clone())
-        .take(solve::cpu::BLOCK * threads)
+        .take(width * threads)
         .map(|k| prep.cases.get(k))
         .collect();
     let setups: Vec<LaneSetup> = probe
@@ -107,11 +109,11 @@ pub fn check(
     }
     let rate = (steps * setups.len() as u64) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
     let lane_steps = prep.plan.steps * prep.cases.len() as u64;
-    // Lanes run in blocks of BLOCK and a batch's blocks share the threads, so a batch costs
+    // Lanes run in blocks of `width` and a batch's blocks share the threads, so a batch costs
     // ceil(blocks / threads) rounds of one block per thread; partial blocks cost a whole one.
-    let block_rate = rate / (solve::cpu::BLOCK * threads) as f64; // block-steps per second per thread
-                                                                  // Variants are blocks of consecutive cases, so a batch's share of each is an overlap of
-                                                                  // ranges: counted batch by batch without listing the cases.
+    let block_rate = rate / (width * threads) as f64; // block-steps per second per thread
+                                                      // Variants are blocks of consecutive cases, so a batch's share of each is an overlap of
+                                                      // ranges: counted batch by batch without listing the cases.
     let mut rounds = 0u64;
     let (n, per_batch) = (prep.cases.len(), prep.study.base.run.batch_lanes as usize);
     for start in (0..n).step_by(per_batch.max(1)) {
@@ -122,7 +124,7 @@ pub fn check(
                 r.end
                     .min(end)
                     .saturating_sub(r.start.max(start))
-                    .div_ceil(solve::cpu::BLOCK)
+                    .div_ceil(width)
             })
             .sum();
         rounds += lanes.div_ceil(threads) as u64;

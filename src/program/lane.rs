@@ -53,6 +53,13 @@ pub trait Lane:
     /// `table[(row + at.0) cols + col + at.1]`, `row` and `col` whole numbers that keep the
     /// index within the table.
     fn gather(table: &Self::Table, row: Self, col: Self, cols: usize, at: (usize, usize)) -> Self;
+    /// The four corners of the table's cell at (`row`, `col`): `[c00, c01, c10, c11]`, the
+    /// values `gather` gives at `at` = (0, 0), (0, 1), (1, 0) and (1, 1). A target that loads
+    /// them from one index computed once overrides this; the values are the same.
+    #[inline(always)]
+    fn gather_cell(table: &Self::Table, row: Self, col: Self, cols: usize) -> [Self; 4] {
+        [(0, 0), (0, 1), (1, 0), (1, 1)].map(|at| Self::gather(table, row, col, cols, at))
+    }
 
     #[inline(always)]
     fn zero() -> Self {
@@ -172,6 +179,12 @@ impl<R: Real> Lane for R {
     #[inline(always)]
     fn gather(table: &[R], row: Self, col: Self, cols: usize, at: (usize, usize)) -> Self {
         table[(row.to_f64() as usize + at.0) * cols + col.to_f64() as usize + at.1]
+    }
+    #[inline(always)]
+    fn gather_cell(table: &[R], row: Self, col: Self, cols: usize) -> [Self; 4] {
+        let at = row.to_f64() as usize * cols + col.to_f64() as usize;
+        let cell = &table[at..at + cols + 2];
+        [cell[0], cell[1], cell[cols], cell[cols + 1]]
     }
 }
 

@@ -27,10 +27,7 @@ fn cq_table_in_pitch_range<L: Lane>(h: &Header, table: &L::Table, tsr: L, pitch_
     let it = ft.floor().clamp_to(L::zero(), f((nt - 2) as f64));
     let ip = fp.floor().clamp_to(L::zero(), f((np - 2) as f64));
     let (u, v) = (ft - it, fp - ip);
-    let c00 = L::gather(table, it, ip, np, (0, 0));
-    let c01 = L::gather(table, it, ip, np, (0, 1));
-    let c10 = L::gather(table, it, ip, np, (1, 0));
-    let c11 = L::gather(table, it, ip, np, (1, 1));
+    let [c00, c01, c10, c11] = L::gather_cell(table, it, ip, np);
     let one = L::one();
     let (nu, nv) = (one - u, one - v);
     nu * (nv * c00 + v * c01) + u * (nv * c10 + v * c11)

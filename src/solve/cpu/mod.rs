@@ -8,233 +8,68 @@
 // Index loops over lanes and rows are the point here: they are the vector lanes of a block.
 #![allow(clippy::needless_range_loop)]
 
+mod blk;
+
+pub use blk::{block_width, Blk, BlkMask, Isa};
+
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
-use crate::program::lane::{Lane, Mask};
+use crate::program::lane::Lane;
 use crate::program::laws::{
     connect_step_at_speed, controller_step, cq_feather_taper, event_factors, stopped, Command,
     ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::real::Real;
 use crate::program::*;
+use blk::splat;
 use rayon::prelude::*;
-use std::ops::{Add, BitAnd, BitOr, Div, Index, IndexMut, Mul, Neg, Not, Sub};
-
-/// Lanes per block: two AVX2 registers of f64, one of f32.
-pub const BLOCK: usize = 8;
-
-/// One value per lane of a block. Working on whole blocks by value, rather than through
-/// references, lets the compiler see that nothing aliases, so every operation vectorises.
-#[derive(Clone, Copy, Debug)]
-#[repr(transparent)]
-pub struct Blk<R>(pub [R; BLOCK]);
-
-/// One condition per lane of a block.
-#[derive(Clone, Copy, Debug)]
-pub struct BlkMask(pub [bool; BLOCK]);
-
-#[inline(always)]
-fn splat<R: Real>(x: R) -> Blk<R> {
-    Blk([x; BLOCK])
-}
-
-impl<R> Index<usize> for Blk<R> {
-    type Output = R;
-    #[inline(always)]
-    fn index(&self, l: usize) -> &R {
-        &self.0[l]
-    }
-}
-impl<R> IndexMut<usize> for Blk<R> {
-    #[inline(always)]
-    fn index_mut(&mut self, l: usize) -> &mut R {
-        &mut self.0[l]
-    }
-}
-
-macro_rules! lane_op {
-    ($tr:ident, $f:ident, $o:tt) => {
-        impl<R: Real> $tr for Blk<R> {
-            type Output = Blk<R>;
-            #[inline(always)]
-            fn $f(self, r: Blk<R>) -> Blk<R> {
-                let mut o = self;
-                for l in 0..BLOCK {
-                    o.0[l] = self.0[l] $o r.0[l];
-                }
-                o
-            }
-        }
-    };
-}
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
-lane_op!(Div, div, /);
-
-impl<R: Real> Neg for Blk<R> {
-    type Output = Blk<R>;
-    #[inline(always)]
-    fn neg(self) -> Blk<R> {
-        Blk(self.0.map(|x| -x))
-    }
-}
-
-macro_rules! mask_op {
-    ($tr:ident, $f:ident, $o:tt) => {
-        impl $tr for BlkMask {
-            type Output = BlkMask;
-            #[inline(always)]
-            fn $f(self, r: BlkMask) -> BlkMask {
-                let mut o = self;
-                for l in 0..BLOCK {
-                    o.0[l] = self.0[l] $o r.0[l];
-                }
-                o
-            }
-        }
-    };
-}
-mask_op!(BitAnd, bitand, &);
-mask_op!(BitOr, bitor, |);
-impl Not for BlkMask {
-    type Output = BlkMask;
-    #[inline(always)]
-    fn not(self) -> BlkMask {
-        BlkMask(self.0.map(|m| !m))
-    }
-}
-impl Mask for BlkMask {}
-
-#[inline(always)]
-fn map1<R: Real>(a: Blk<R>, f: impl Fn(R) -> R) -> Blk<R> {
-    let mut o = a;
-    for l in 0..BLOCK {
-        o.0[l] = f(a.0[l]);
-    }
-    o
-}
-
-#[inline(always)]
-fn compare<R: Real>(a: Blk<R>, b: Blk<R>, f: impl Fn(R, R) -> bool) -> BlkMask {
-    let mut o = [false; BLOCK];
-    for l in 0..BLOCK {
-        o[l] = f(a.0[l], b.0[l]);
-    }
-    BlkMask(o)
-}
-
-impl<R: Real> Lane for Blk<R> {
-    type Mask = BlkMask;
-    type Scalar = R;
-    type Table = [R];
-    #[inline(always)]
-    fn constant(x: f64) -> R {
-        R::from_f64(x)
-    }
-    #[inline(always)]
-    fn splat(s: R) -> Self {
-        splat(s)
-    }
-    fn table(values: &[f64]) -> Box<[R]> {
-        values.iter().map(|&v| R::from_f64(v)).collect()
-    }
-    #[inline(always)]
-    fn floor(self) -> Self {
-        map1(self, Real::floor)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        map1(self, Real::abs)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        map1(self, Real::sqrt)
-    }
-    #[inline(always)]
-    fn exp(self) -> Self {
-        map1(self, Real::exp)
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        let mut r = self;
-        for l in 0..BLOCK {
-            r.0[l] = Real::max(self.0[l], o.0[l]);
-        }
-        r
-    }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        let mut r = self;
-        for l in 0..BLOCK {
-            r.0[l] = Real::min(self.0[l], o.0[l]);
-        }
-        r
-    }
-    #[inline(always)]
-    fn gt(self, o: Self) -> BlkMask {
-        compare(self, o, |a, b| a > b)
-    }
-    #[inline(always)]
-    fn ge(self, o: Self) -> BlkMask {
-        compare(self, o, |a, b| a >= b)
-    }
-    #[inline(always)]
-    fn lt(self, o: Self) -> BlkMask {
-        compare(self, o, |a, b| a < b)
-    }
-    #[inline(always)]
-    fn le(self, o: Self) -> BlkMask {
-        compare(self, o, |a, b| a <= b)
-    }
-    #[inline(always)]
-    fn eq(self, o: Self) -> BlkMask {
-        compare(self, o, |a, b| a == b)
-    }
-    #[inline(always)]
-    fn ne(self, o: Self) -> BlkMask {
-        compare(self, o, |a, b| a != b)
-    }
-    #[inline(always)]
-    fn select(m: BlkMask, if_true: Self, if_false: Self) -> Self {
-        let mut r = if_false;
-        for l in 0..BLOCK {
-            r.0[l] = if m.0[l] { if_true.0[l] } else { if_false.0[l] };
-        }
-        r
-    }
-    #[inline(always)]
-    fn gather(table: &[R], row: Self, col: Self, cols: usize, at: (usize, usize)) -> Self {
-        // The Cq lookup gathers from the table, lane by lane.
-        let mut r = row;
-        for l in 0..BLOCK {
-            r.0[l] = <R as Lane>::gather(table, row.0[l], col.0[l], cols, at);
-        }
-        r
-    }
-}
 
 /// The program's laws on blocks of lanes, with what the frame around them reads.
-struct Kernel<R: Real> {
-    laws: Laws<Blk<R>>,
+struct Kernel<R: Real, const N: usize> {
+    laws: Laws<Blk<R, N>>,
     group_phase0: Vec<R>,
     h_ratio_gen: f64,
     channels: Vec<Channel>,
-    ldds: Vec<Ldd>,
-    ldd_offsets: Vec<usize>,
+    ldd_bins: Vec<LddBins<R, N>>,
+    /// Bins of all LDDs, each LDD's underflow and overflow bins included.
+    n_ldd_bins: usize,
     /// Each guard's channel and bounds in the lanes' precision.
     guards: Vec<(usize, R, R)>,
 }
 
-impl<R: Real> Kernel<R> {
+/// An LDD's binning constants in the lanes' precision, rounded once from the program's f64.
+struct LddBins<R, const N: usize> {
+    channel: usize,
+    lo: Blk<R, N>,
+    inv_width: Blk<R, N>,
+    /// The overflow bin's index: underflow is bin 0, the LDD's own bins 1 to n_bins.
+    top: i32,
+    speed_dofs: [usize; 2],
+    coef: [Blk<R, N>; 2],
+    /// Where its bins start among all LDDs' bins, and how many there are.
+    offset: usize,
+    len: usize,
+}
+
+impl<R: Real, const N: usize> Kernel<R, N> {
     fn new(p: &LaneProgram) -> Self {
-        let mut off = 0;
-        let ldd_offsets = p
+        let f = |x: f64| splat(R::from_f64(x));
+        let mut n_ldd_bins = 0;
+        let ldd_bins = p
             .ldds
             .iter()
             .map(|l| {
-                let o = off;
-                off += l.n_bins as usize + 2;
-                o
+                let len = l.n_bins as usize + 2;
+                n_ldd_bins += len;
+                LddBins {
+                    channel: l.channel as usize,
+                    lo: f(l.lo),
+                    inv_width: f(1.0 / l.width),
+                    top: l.n_bins as i32 + 1,
+                    speed_dofs: l.speed_dofs.map(|d| d as usize),
+                    coef: l.speed_coef.map(f),
+                    offset: n_ldd_bins - len,
+                    len,
+                }
             })
             .collect();
         Kernel {
@@ -246,8 +81,8 @@ impl<R: Real> Kernel<R> {
                 .map(|g| R::from_f64(g.initial_phase_rad))
                 .collect(),
             channels: p.channels.clone(),
-            ldds: p.ldds.clone(),
-            ldd_offsets,
+            ldd_bins,
+            n_ldd_bins,
             guards: p
                 .guards
                 .iter()
@@ -259,20 +94,20 @@ impl<R: Real> Kernel<R> {
 
 /// The lanes of a run of blocks as one flat slice, so that whole-state updates vectorise.
 #[inline(always)]
-fn flat<R>(v: &[Blk<R>]) -> &[R] {
-    // SAFETY: Blk is a transparent wrapper of [R; BLOCK], so n blocks are n * BLOCK values.
-    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const R, v.len() * BLOCK) }
+fn flat<R, const N: usize>(v: &[Blk<R, N>]) -> &[R] {
+    // SAFETY: Blk is a transparent wrapper of [R; N], so n blocks are n * N values.
+    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const R, v.len() * N) }
 }
 
 #[inline(always)]
-fn flat_mut<R>(v: &mut [Blk<R>]) -> &mut [R] {
+fn flat_mut<R, const N: usize>(v: &mut [Blk<R, N>]) -> &mut [R] {
     // SAFETY: as in `flat`, and the borrow is unique.
-    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr() as *mut R, v.len() * BLOCK) }
+    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr() as *mut R, v.len() * N) }
 }
 
 /// out = x + h k, over the whole state, written over flat slices so that it vectorises.
 #[inline(always)]
-fn axpy<R: Real>(out: &mut [Blk<R>], x: &[Blk<R>], h: R, k: &[Blk<R>]) {
+fn axpy<R: Real, const N: usize>(out: &mut [Blk<R, N>], x: &[Blk<R, N>], h: R, k: &[Blk<R, N>]) {
     for ((o, x), k) in flat_mut(out).iter_mut().zip(flat(x)).zip(flat(k)) {
         *o = *x + h * *k;
     }
@@ -280,7 +115,7 @@ fn axpy<R: Real>(out: &mut [Blk<R>], x: &[Blk<R>], h: R, k: &[Blk<R>]) {
 
 /// x += h/6 (k1 + 2 (k2 + k3) + k4).
 #[inline(always)]
-fn rk4_combine<R: Real>(x: &mut [Blk<R>], sixth_h: R, k: [&[Blk<R>]; 4]) {
+fn rk4_combine<R: Real, const N: usize>(x: &mut [Blk<R, N>], sixth_h: R, k: [&[Blk<R, N>]; 4]) {
     let two = R::from_f64(2.0);
     let [k1, k2, k3, k4] = k.map(|k| flat(k));
     for ((((x, a), b), c), d) in flat_mut(x).iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
@@ -289,28 +124,32 @@ fn rk4_combine<R: Real>(x: &mut [Blk<R>], sixth_h: R, k: [&[Blk<R>]; 4]) {
 }
 
 /// One block's lanes and everything they accumulate.
-struct Block<R: Real> {
+struct Block<R: Real, const N: usize> {
     lanes: Vec<usize>,
-    x: Vec<Blk<R>>,
+    x: Vec<Blk<R, N>>,
     ctl: Vec<ControllerState<R>>,
-    held: Held<Blk<R>>,
-    excitation: Vec<[Blk<R>; EXCITATION_CHANNELS]>,
-    series: [bool; BLOCK],
-    diverged: [Option<u64>; BLOCK],
+    held: Held<Blk<R, N>>,
+    excitation: Vec<[Blk<R, N>; EXCITATION_CHANNELS]>,
+    series: [bool; N],
+    diverged: [Option<u64>; N],
     /// Lanes of the block that have not diverged.
     alive: usize,
     /// Reference (rotor) speed at the start of the current chunk, kept in f64: a single-precision
     /// speed near 1.3 rad/s has an ulp of 1.2e-7 rad/s, larger than the 1e-8 rad/s a step adds,
     /// so the kernel integrates only the change within a chunk and the block re-bases here.
-    rotor_speed: [f64; BLOCK],
+    rotor_speed: [f64; N],
     /// Each lane's event windows and feathering rate (padding lanes repeat the last lane's).
-    events: [EventWindows<R>; BLOCK],
-    feather_rate: [R; BLOCK],
+    events: [EventWindows<R>; N],
+    feather_rate: [R; N],
     /// Per mesh and lane: in counter-flank contact at the last step.
-    in_contact: Vec<[bool; BLOCK]>,
+    in_contact: Vec<[bool; N]>,
 }
 
-/// Runs a batch on the CPU with `threads` worker threads (0: rayon's default pool).
+/// A block's step loop compiled for one instruction set.
+type BlockRunner<R, const N: usize> = unsafe fn(&Kernel<R, N>, &mut Block<R, N>, &Plan, &dyn Sink);
+
+/// Runs a batch on the CPU with the widest instruction set the CPU has and blocks of
+/// `block_width` lanes, on the current rayon pool.
 pub fn run_batch(
     program: &LaneProgram,
     lanes: &Lanes,
@@ -318,34 +157,74 @@ pub fn run_batch(
     precision: Precision,
     sink: &dyn Sink,
 ) {
+    // Each arm pairs a width with the instruction set it is sized for, so that only these six
+    // copies of the step loop are compiled.
+    #[cfg(target_arch = "x86_64")]
+    match (precision, Isa::detect()) {
+        (Precision::F64, Isa::Avx512) => {
+            return run_blocks::<f64, 16>(program, lanes, plan, sink, run_block_avx512)
+        }
+        (Precision::F32, Isa::Avx512) => {
+            return run_blocks::<f32, 32>(program, lanes, plan, sink, run_block_avx512)
+        }
+        (Precision::F64, Isa::Avx2) => {
+            return run_blocks::<f64, 8>(program, lanes, plan, sink, run_block_avx2)
+        }
+        (Precision::F32, Isa::Avx2) => {
+            return run_blocks::<f32, 16>(program, lanes, plan, sink, run_block_avx2)
+        }
+        (_, Isa::Portable) => {}
+    }
     match precision {
-        Precision::F64 => run_typed::<f64>(program, lanes, plan, sink),
-        Precision::F32 => run_typed::<f32>(program, lanes, plan, sink),
+        Precision::F64 => run_blocks::<f64, 4>(program, lanes, plan, sink, run_block_portable),
+        Precision::F32 => run_blocks::<f32, 8>(program, lanes, plan, sink, run_block_portable),
     }
 }
 
-/// The batch in a given precision type; public so that benchmarks can count operations with an
+/// The batch in blocks of `N` lanes of any `Real`, compiled for the target's baseline
+/// instruction set: for tests that compare widths and benchmarks that count operations with an
 /// instrumented `Real`.
-pub fn run_typed<R: Real>(program: &LaneProgram, lanes: &Lanes, plan: &Plan, sink: &dyn Sink) {
-    let k = Kernel::<R>::new(program);
-    let n_blocks = lanes.len().div_ceil(BLOCK);
+pub fn run_width<R: Real, const N: usize>(
+    program: &LaneProgram,
+    lanes: &Lanes,
+    plan: &Plan,
+    sink: &dyn Sink,
+) {
+    run_blocks::<R, N>(program, lanes, plan, sink, run_block_portable);
+}
+
+fn run_blocks<R: Real, const N: usize>(
+    program: &LaneProgram,
+    lanes: &Lanes,
+    plan: &Plan,
+    sink: &dyn Sink,
+    runner: BlockRunner<R, N>,
+) {
+    let k = Kernel::<R, N>::new(program);
+    let n_blocks = lanes.len().div_ceil(N);
     (0..n_blocks).into_par_iter().for_each(|b| {
-        let members: Vec<usize> = (b * BLOCK..((b + 1) * BLOCK).min(lanes.len())).collect();
+        let members: Vec<usize> = (b * N..((b + 1) * N).min(lanes.len())).collect();
         let mut block = make_block(&k, lanes, members);
-        run_block_dispatch(&k, &mut block, plan, sink);
+        // SAFETY: a runner compiled for an instruction set is only passed (run_batch) after
+        // the CPU was checked for it.
+        unsafe { runner(&k, &mut block, plan, sink) };
     });
 }
 
-fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Block<R> {
+fn make_block<R: Real, const N: usize>(
+    k: &Kernel<R, N>,
+    lanes: &Lanes,
+    members: Vec<usize>,
+) -> Block<R, N> {
     let f = R::from_f64;
     let lay = k.laws.layout;
     let n = lay.n_dof;
     // Padding lanes repeat the last real lane so that they compute valid numbers; they report nothing.
     let src = |l: usize| members[l.min(members.len() - 1)];
     let mut x = vec![splat(R::zero()); k.laws.n_state()];
-    let mut ctl = vec![ControllerState::default(); BLOCK];
+    let mut ctl = vec![ControllerState::default(); N];
     let n_h = k.laws.n_ripple();
-    let mut rotor_speed = [0.0; BLOCK];
+    let mut rotor_speed = [0.0; N];
     let mut held = Held {
         torque: splat(R::zero()),
         pitch: splat(R::zero()),
@@ -358,11 +237,11 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         voltage: splat(R::from_f64(1.0)),
         brake: splat(R::zero()),
     };
-    let mut events = [window_of::<R>(&LaneInput::no_events()); BLOCK];
-    let mut feather_rate = [R::zero(); BLOCK];
+    let mut events = [window_of::<R>(&LaneInput::no_events()); N];
+    let mut feather_rate = [R::zero(); N];
     let mut excitation = vec![[splat(R::zero()); EXCITATION_CHANNELS]; lanes.wind_samples];
-    let mut series = [false; BLOCK];
-    for l in 0..BLOCK {
+    let mut series = [false; N];
+    for l in 0..N {
         let lane = src(l);
         let inp = &lanes.inputs[lane];
         for i in 0..n {
@@ -415,12 +294,12 @@ fn make_block<R: Real>(k: &Kernel<R>, lanes: &Lanes, members: Vec<usize>) -> Blo
         held,
         excitation,
         series,
-        diverged: [None; BLOCK],
-        alive: BLOCK,
+        diverged: [None; N],
+        alive: N,
         rotor_speed,
         events,
         feather_rate,
-        in_contact: vec![[false; BLOCK]; k.laws.n_mesh()],
+        in_contact: vec![[false; N]; k.laws.n_mesh()],
     }
 }
 
@@ -439,24 +318,34 @@ fn window_of<R: Real>(e: &LaneInput) -> EventWindows<R> {
     }
 }
 
-fn run_block_dispatch<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &dyn Sink) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU was just checked for AVX2; the body is the same portable code,
-            // compiled with wider vectors (no FMA contraction, so results are identical).
-            unsafe { run_block_avx2(k, block, plan, sink) };
-            return;
-        }
-    }
+/// The step loop as the target's baseline compiles it. `unsafe` only to share the runners' type.
+unsafe fn run_block_portable<R: Real, const N: usize>(
+    k: &Kernel<R, N>,
+    block: &mut Block<R, N>,
+    plan: &Plan,
+    sink: &dyn Sink,
+) {
+    run_block(k, block, plan, sink);
+}
+
+// The same portable step loop compiled with wider vectors; Rust never contracts a * b + c to
+// an FMA, so the results are those of the portable loop.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn run_block_avx512<R: Real, const N: usize>(
+    k: &Kernel<R, N>,
+    block: &mut Block<R, N>,
+    plan: &Plan,
+    sink: &dyn Sink,
+) {
     run_block(k, block, plan, sink);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn run_block_avx2<R: Real>(
-    k: &Kernel<R>,
-    block: &mut Block<R>,
+unsafe fn run_block_avx2<R: Real, const N: usize>(
+    k: &Kernel<R, N>,
+    block: &mut Block<R, N>,
     plan: &Plan,
     sink: &dyn Sink,
 ) {
@@ -464,33 +353,41 @@ unsafe fn run_block_avx2<R: Real>(
 }
 
 /// Per-block accumulators of one chunk, in the lanes' precision (chunk-local, merged in f64 by the sink).
-struct ChunkAcc<R> {
-    count: [u64; BLOCK],
-    mean: Vec<Blk<R>>,
-    m2: Vec<Blk<R>>,
-    min: Vec<Blk<R>>,
-    max: Vec<Blk<R>>,
-    ldd_steps: Vec<[u32; BLOCK]>,
-    ldd_revs: Vec<Blk<R>>,
-    series_sum: Vec<Blk<R>>,
+struct ChunkAcc<R, const N: usize> {
+    count: [u64; N],
+    mean: Vec<Blk<R, N>>,
+    m2: Vec<Blk<R, N>>,
+    min: Vec<Blk<R, N>>,
+    max: Vec<Blk<R, N>>,
+    /// The next step's extremes while every lane is alive.
+    min_next: Vec<Blk<R, N>>,
+    max_next: Vec<Blk<R, N>>,
+    ldd_steps: Vec<[u32; N]>,
+    ldd_revs: Vec<Blk<R, N>>,
+    series_sum: Vec<Blk<R, N>>,
     series: Vec<Vec<R>>,
-    rainflow_sum: Vec<Blk<R>>,
+    rainflow_sum: Vec<Blk<R, N>>,
     rainflow: Vec<Vec<R>>,
-    contact_steps: Vec<[u64; BLOCK]>,
-    contact_events: Vec<[u64; BLOCK]>,
-    contact_first: Vec<[Option<u64>; BLOCK]>,
-    guard_first: Vec<[Option<u64>; BLOCK]>,
+    contact_steps: Vec<[u64; N]>,
+    contact_events: Vec<[u64; N]>,
+    contact_first: Vec<[Option<u64>; N]>,
+    guard_first: Vec<[Option<u64>; N]>,
 }
 
 #[inline(always)]
-fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &dyn Sink) {
+fn run_block<R: Real, const N: usize>(
+    k: &Kernel<R, N>,
+    block: &mut Block<R, N>,
+    plan: &Plan,
+    sink: &dyn Sink,
+) {
     let f = R::from_f64;
     let ns = k.laws.n_state();
     let nc = k.channels.len();
     let dt = f(k.laws.h.time_step_s);
     let half_dt = f(0.5 * k.laws.h.time_step_s);
     let sixth_dt = f(k.laws.h.time_step_s / 6.0);
-    let rev_per_rad_step = f(k.laws.h.time_step_s / std::f64::consts::TAU);
+    let rev_per_rad_step: Blk<R, N> = splat(f(k.laws.h.time_step_s / std::f64::consts::TAU));
     let two_pi = f(std::f64::consts::TAU);
     let inv_two_pi = f(1.0 / std::f64::consts::TAU);
     let lay = k.laws.layout;
@@ -498,12 +395,13 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
     let ratio_gen = k.laws.ratio(gen);
     let sps = plan.steps_per_wind_sample as u64;
     let inv_sps = f(1.0 / sps as f64);
-    let n_ldd_bins: usize = k.ldds.iter().map(|l| l.n_bins as usize + 2).sum();
+    let n_ldd_bins = k.n_ldd_bins;
     let n_mesh = k.laws.n_mesh();
     let mut scratch = k.laws.scratch();
     let mut rec = k.laws.record();
     let mut dummy = k.laws.record();
     let zero = splat(R::zero());
+    let one = splat(R::one());
     let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
         vec![zero; ns],
         vec![zero; ns],
@@ -513,21 +411,23 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
     );
     let mut values = vec![zero; nc];
     let mut acc = ChunkAcc {
-        count: [0; BLOCK],
+        count: [0; N],
         mean: vec![zero; nc],
         m2: vec![zero; nc],
         min: vec![zero; nc],
         max: vec![zero; nc],
-        ldd_steps: vec![[0; BLOCK]; n_ldd_bins],
+        min_next: vec![zero; nc],
+        max_next: vec![zero; nc],
+        ldd_steps: vec![[0; N]; n_ldd_bins],
         ldd_revs: vec![zero; n_ldd_bins],
         series_sum: vec![zero; nc],
-        series: vec![Vec::new(); BLOCK],
+        series: vec![Vec::new(); N],
         rainflow_sum: vec![zero; plan.rainflow_channels.len()],
-        rainflow: vec![Vec::new(); BLOCK],
-        contact_steps: vec![[0; BLOCK]; n_mesh],
-        contact_events: vec![[0; BLOCK]; n_mesh],
-        contact_first: vec![[None; BLOCK]; n_mesh],
-        guard_first: vec![[None; BLOCK]; k.guards.len()],
+        rainflow: vec![Vec::new(); N],
+        contact_steps: vec![[0; N]; n_mesh],
+        contact_events: vec![[0; N]; n_mesh],
+        contact_first: vec![[None; N]; n_mesh],
+        guard_first: vec![[None; N]; k.guards.len()],
     };
     let rf_every = plan.rainflow_every.max(1) as u64;
     let inv_rf_every = f(1.0 / rf_every as f64);
@@ -543,9 +443,9 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             acc.min[c] = splat(f(f64::INFINITY));
             acc.max[c] = splat(f(f64::NEG_INFINITY));
         }
-        acc.count = [0; BLOCK];
+        acc.count = [0; N];
         for b in acc.ldd_steps.iter_mut() {
-            *b = [0; BLOCK];
+            *b = [0; N];
         }
         for r in acc.ldd_revs.iter_mut() {
             *r = zero;
@@ -557,20 +457,20 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             s.clear();
         }
         for m in 0..n_mesh {
-            acc.contact_steps[m] = [0; BLOCK];
-            acc.contact_events[m] = [0; BLOCK];
-            acc.contact_first[m] = [None; BLOCK];
+            acc.contact_steps[m] = [0; N];
+            acc.contact_events[m] = [0; N];
+            acc.contact_first[m] = [None; N];
         }
         for g in acc.guard_first.iter_mut() {
-            *g = [None; BLOCK];
+            *g = [None; N];
         }
         let series_first_block = step.max(plan.series_from_step).div_ceil(every);
-        for l in 0..BLOCK {
+        for l in 0..N {
             block.held.rotor_speed_base[l] = f(block.rotor_speed[l]);
         }
         while step < chunk_end {
             if step.is_multiple_of(k.laws.h.controller_every as u64) {
-                for l in 0..BLOCK {
+                for l in 0..N {
                     // Measured against the rigid generator speed of the chunk's base: both
                     // parts of the deviation are small, so f32 keeps its digits.
                     let command = if k.laws.h.generator_from_input == 2 {
@@ -601,7 +501,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                 }
             }
             if k.laws.h.connect_on_speed == 1 {
-                for l in 0..BLOCK {
+                for l in 0..N {
                     // The generator's speed as the controller measures it.
                     let speed = ratio_gen * block.x[lay.reference_speed()][l]
                         + block.x[lay.psi_rate(gen)][l]
@@ -609,7 +509,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                     block.events[l].connect = connect_step_at_speed(&block.events[l], step, speed);
                 }
             }
-            for l in 0..BLOCK {
+            for l in 0..N {
                 let e = event_factors(&block.events[l], step);
                 block.held.connection[l] = e.connection;
                 block.held.voltage[l] = e.voltage;
@@ -618,12 +518,12 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             // Excitation at the stage times t_n, t_n + dt/2 and t_n + dt, from the integer step count.
             let i = (step / sps) as usize;
             let r = f((step % sps) as f64);
-            let lerp = |c: R| -> [Blk<R>; EXCITATION_CHANNELS] {
+            let lerp = |c: R| -> [Blk<R, N>; EXCITATION_CHANNELS] {
                 let u = (r + c) * inv_sps;
                 let (e0, e1) = (&block.excitation[i], &block.excitation[i + 1]);
                 let mut out = [splat(R::zero()); EXCITATION_CHANNELS];
                 for ch in 0..EXCITATION_CHANNELS {
-                    for l in 0..BLOCK {
+                    for l in 0..N {
                         out[ch][l] = e0[ch][l] + u * (e1[ch][l] - e0[ch][l]);
                     }
                 }
@@ -641,56 +541,70 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             rk4_combine(&mut block.x, sixth_dt, [&k1, &k2, &k3, &k4]);
             // Phases stay wrapped in [0, 2 pi) so that f32 keeps their digits.
             for s in lay.wrapped_angles() {
-                for l in 0..BLOCK {
+                for l in 0..N {
                     let p = block.x[s][l];
                     block.x[s][l] = p - two_pi * (p * inv_two_pi).floor();
                 }
             }
 
             // Reductions of the values at t_n (recorded in the first stage).
-            let mut sum = splat(R::zero());
+            let mut sum: Blk<R, N> = splat(R::zero());
             for (c, ch) in k.channels.iter().enumerate() {
                 values[c] = k.laws.channel(ch, &rec, &block.held);
-                for l in 0..BLOCK {
+                for l in 0..N {
                     sum[l] += values[c][l];
                 }
             }
-            // A non-finite value anywhere makes the sum non-finite: one test per lane and step.
-            for l in 0..BLOCK {
-                if block.diverged[l].is_none() && !sum[l].is_finite() {
-                    block.diverged[l] = Some(step);
-                    block.alive -= 1;
+            // A non-finite value anywhere makes the sum non-finite: one test of the block per
+            // step, branch-free, and lane by lane only where it fails.
+            let mut non_finite = false;
+            for l in 0..N {
+                non_finite |= !sum[l].is_finite();
+            }
+            if non_finite {
+                for l in 0..N {
+                    if block.diverged[l].is_none() && !sum[l].is_finite() {
+                        block.diverged[l] = Some(step);
+                        block.alive -= 1;
+                    }
                 }
             }
             if step >= plan.stats_from_step {
-                let mut inv = splat(R::zero());
-                for l in 0..BLOCK {
-                    if block.diverged[l].is_none() {
+                let mut inv: Blk<R, N> = splat(R::zero());
+                if block.alive == N {
+                    // Every lane has counted every step of the chunk: one count, one division.
+                    for l in 0..N {
                         acc.count[l] += 1;
                     }
                     // In the lanes' precision, as the GPU kernel computes it.
-                    inv[l] = f(1.0) / f(acc.count[l].max(1) as f64);
-                }
-                if block.alive == BLOCK {
-                    for c in 0..nc {
-                        let (mean, m2, lo, hi, v) = (
-                            &mut acc.mean[c],
-                            &mut acc.m2[c],
-                            &mut acc.min[c],
-                            &mut acc.max[c],
-                            &values[c],
-                        );
-                        for l in 0..BLOCK {
-                            let d = v[l] - mean[l];
-                            mean[l] += d * inv[l];
-                            m2[l] += d * (v[l] - mean[l]);
-                            lo[l] = lo[l].min(v[l]);
-                            hi[l] = hi[l].max(v[l]);
+                    inv = splat(f(1.0) / f(acc.count[0] as f64));
+                } else {
+                    for l in 0..N {
+                        if block.diverged[l].is_none() {
+                            acc.count[l] += 1;
                         }
+                        inv[l] = f(1.0) / f(acc.count[l].max(1) as f64);
                     }
+                }
+                if block.alive == N {
+                    // Whole blocks by value, as the laws are written: the same operations in
+                    // the same order as lane by lane, and the compiler sees no aliasing.
+                    for c in 0..nc {
+                        let v = values[c];
+                        let d = v - acc.mean[c];
+                        let mean = acc.mean[c] + d * inv;
+                        acc.m2[c] = acc.m2[c] + d * (v - mean);
+                        acc.mean[c] = mean;
+                        // Into the other buffer: written in place, the select that keeps the old
+                        // value becomes a masked store, which is slow.
+                        acc.min_next[c] = acc.min[c].min(v);
+                        acc.max_next[c] = acc.max[c].max(v);
+                    }
+                    std::mem::swap(&mut acc.min, &mut acc.min_next);
+                    std::mem::swap(&mut acc.max, &mut acc.max_next);
                 } else {
                     for c in 0..nc {
-                        for l in 0..BLOCK {
+                        for l in 0..N {
                             if block.diverged[l].is_some() {
                                 continue;
                             }
@@ -703,28 +617,39 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                         }
                     }
                 }
-                for (li, ldd) in k.ldds.iter().enumerate() {
-                    let v = &values[ldd.channel as usize];
-                    let (lo, inv_w, top) =
-                        (f(ldd.lo), f(1.0 / ldd.width), f(ldd.n_bins as f64 + 1.0));
-                    let (w0, w1) = (
-                        &rec.omega[ldd.speed_dofs[0] as usize],
-                        &rec.omega[ldd.speed_dofs[1] as usize],
+                for b in &k.ldd_bins {
+                    // Bin 0 holds what lies below the range, the last bin what lies above.
+                    let pos = ((values[b.channel] - b.lo) * b.inv_width + one).floor();
+                    let revs = (b.coef[0] * rec.omega[b.speed_dofs[0]]
+                        + b.coef[1] * rec.omega[b.speed_dofs[1]])
+                        .abs()
+                        * rev_per_rad_step;
+                    let (steps, revolutions) = (
+                        &mut acc.ldd_steps[b.offset..][..b.len],
+                        &mut acc.ldd_revs[b.offset..][..b.len],
                     );
-                    let (c0, c1) = (f(ldd.speed_coef[0]), f(ldd.speed_coef[1]));
-                    let mut pos = splat(R::zero());
-                    let mut revs = splat(R::zero());
-                    for l in 0..BLOCK {
-                        pos[l] = ((v[l] - lo) * inv_w + f(1.0))
-                            .floor()
-                            .clamp_to(R::zero(), top);
-                        revs[l] = (c0 * w0[l] + c1 * w1[l]).abs() * rev_per_rad_step;
+                    // Clamped to those bins as integers: the conversion saturates and takes NaN
+                    // to 0, so this is the float clamp `pos.max(0).min(top)` the GPU computes,
+                    // and it stays in vector registers, where the float selects before an
+                    // extraction become a branch per lane.
+                    let mut at = [0i32; N];
+                    for l in 0..N {
+                        at[l] = (pos[l].to_f64() as i32).clamp(0, b.top);
                     }
-                    for l in 0..BLOCK {
-                        if block.diverged[l].is_none() {
-                            let at = k.ldd_offsets[li] + pos[l].to_f64() as usize;
-                            acc.ldd_steps[at][l] += 1;
-                            acc.ldd_revs[at][l] += revs[l];
+                    let bin = |l: usize| at[l] as usize;
+                    if block.alive == N {
+                        for l in 0..N {
+                            let at = bin(l);
+                            steps[at][l] += 1;
+                            revolutions[at][l] += revs[l];
+                        }
+                    } else {
+                        for l in 0..N {
+                            if block.diverged[l].is_none() {
+                                let at = bin(l);
+                                steps[at][l] += 1;
+                                revolutions[at][l] += revs[l];
+                            }
                         }
                     }
                 }
@@ -736,11 +661,11 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             for (gi, &(c, lo, hi)) in k.guards.iter().enumerate() {
                 let v = &values[c];
                 let mut outside = false;
-                for l in 0..BLOCK {
+                for l in 0..N {
                     outside |= !(v[l] >= lo) | !(v[l] <= hi);
                 }
                 if outside {
-                    for l in 0..BLOCK {
+                    for l in 0..N {
                         if !(v[l] >= lo && v[l] <= hi) {
                             acc.guard_first[gi][l].get_or_insert(step);
                         }
@@ -748,29 +673,41 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                 }
             }
             // Counter-flank contact, over every step: start-ups and stops matter from t = 0.
+            // Counted branch-free; the first contact's step lane by lane where one starts.
             for (mi, over) in rec.over.iter().enumerate() {
-                for l in 0..BLOCK {
+                let (steps, events, inside) = (
+                    &mut acc.contact_steps[mi],
+                    &mut acc.contact_events[mi],
+                    &mut block.in_contact[mi],
+                );
+                let mut starts = [false; N];
+                let mut any_start = false;
+                for l in 0..N {
                     let contact = over[l] < R::zero();
-                    if contact {
-                        acc.contact_steps[mi][l] += 1;
-                        if !block.in_contact[mi][l] {
-                            acc.contact_events[mi][l] += 1;
+                    starts[l] = contact & !inside[l];
+                    any_start |= starts[l];
+                    steps[l] += contact as u64;
+                    events[l] += starts[l] as u64;
+                    inside[l] = contact;
+                }
+                if any_start {
+                    for l in 0..N {
+                        if starts[l] {
                             acc.contact_first[mi][l].get_or_insert(step);
                         }
                     }
-                    block.in_contact[mi][l] = contact;
                 }
             }
             if step >= plan.stats_from_step && !plan.rainflow_channels.is_empty() {
                 // Every lane, diverged ones included: the reducer drops a lane's count at its
                 // first non-finite block.
                 for (j, &c) in plan.rainflow_channels.iter().enumerate() {
-                    for l in 0..BLOCK {
+                    for l in 0..N {
                         acc.rainflow_sum[j][l] += values[c as usize][l];
                     }
                 }
                 if (step + 1 - plan.stats_from_step).is_multiple_of(rf_every) {
-                    for l in 0..BLOCK {
+                    for l in 0..N {
                         for j in 0..plan.rainflow_channels.len() {
                             acc.rainflow[l].push(acc.rainflow_sum[j][l] * inv_rf_every);
                         }
@@ -781,7 +718,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                 }
             }
             if step >= plan.series_from_step && step < plan.series_to_step {
-                for l in 0..BLOCK {
+                for l in 0..N {
                     if !block.series[l] {
                         continue;
                     }
@@ -791,7 +728,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
                 }
                 if (step + 1).is_multiple_of(every) {
                     let inv = f(1.0 / every as f64);
-                    for l in 0..BLOCK {
+                    for l in 0..N {
                         if block.series[l] {
                             for c in 0..nc {
                                 acc.series[l].push(acc.series_sum[c][l] * inv);
@@ -805,7 +742,7 @@ fn run_block<R: Real>(k: &Kernel<R>, block: &mut Block<R>, plan: &Plan, sink: &d
             }
             step += 1;
         }
-        for l in 0..BLOCK {
+        for l in 0..N {
             block.rotor_speed[l] = block.held.rotor_speed_base[l].to_f64()
                 + block.x[lay.reference_speed()][l].to_f64();
             block.x[lay.reference_speed()][l] = R::zero();

@@ -570,23 +570,13 @@ fn run_block<R: Real, const N: usize>(
                 }
             }
             if step >= plan.stats_from_step {
-                let mut inv: Blk<R, N> = splat(R::zero());
                 if block.alive == N {
-                    // Every lane has counted every step of the chunk: one count, one division.
+                    // Every lane has counted every step of the chunk: one count, one division,
+                    // in the lanes' precision as the GPU kernel computes it.
                     for l in 0..N {
                         acc.count[l] += 1;
                     }
-                    // In the lanes' precision, as the GPU kernel computes it.
-                    inv = splat(f(1.0) / f(acc.count[0] as f64));
-                } else {
-                    for l in 0..N {
-                        if block.diverged[l].is_none() {
-                            acc.count[l] += 1;
-                        }
-                        inv[l] = f(1.0) / f(acc.count[l].max(1) as f64);
-                    }
-                }
-                if block.alive == N {
+                    let inv: Blk<R, N> = splat(f(1.0) / f(acc.count[0] as f64));
                     // Whole blocks by value, as the laws are written: the same operations in
                     // the same order as lane by lane, and the compiler sees no aliasing.
                     for c in 0..nc {
@@ -603,6 +593,13 @@ fn run_block<R: Real, const N: usize>(
                     std::mem::swap(&mut acc.min, &mut acc.min_next);
                     std::mem::swap(&mut acc.max, &mut acc.max_next);
                 } else {
+                    let mut inv = [R::zero(); N];
+                    for l in 0..N {
+                        if block.diverged[l].is_none() {
+                            acc.count[l] += 1;
+                        }
+                        inv[l] = f(1.0) / f(acc.count[l].max(1) as f64);
+                    }
                     for c in 0..nc {
                         for l in 0..N {
                             if block.diverged[l].is_some() {
@@ -630,26 +627,17 @@ fn run_block<R: Real, const N: usize>(
                     );
                     // Clamped to those bins as integers: the conversion saturates and takes NaN
                     // to 0, so this is the float clamp `pos.max(0).min(top)` the GPU computes,
-                    // and it stays in vector registers, where the float selects before an
-                    // extraction become a branch per lane.
+                    // without the branch per lane that float selects before an extraction
+                    // compile to.
                     let mut at = [0i32; N];
                     for l in 0..N {
                         at[l] = (pos[l].to_f64() as i32).clamp(0, b.top);
                     }
-                    let bin = |l: usize| at[l] as usize;
-                    if block.alive == N {
-                        for l in 0..N {
-                            let at = bin(l);
-                            steps[at][l] += 1;
-                            revolutions[at][l] += revs[l];
-                        }
-                    } else {
-                        for l in 0..N {
-                            if block.diverged[l].is_none() {
-                                let at = bin(l);
-                                steps[at][l] += 1;
-                                revolutions[at][l] += revs[l];
-                            }
+                    for l in 0..N {
+                        if block.alive == N || block.diverged[l].is_none() {
+                            let bin = at[l] as usize;
+                            steps[bin][l] += 1;
+                            revolutions[bin][l] += revs[l];
                         }
                     }
                 }

@@ -6,7 +6,7 @@ use crate::fatigue::assess::DamageRow;
 use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeSettings, LifetimeTables};
 use crate::output::layout::{self, RunFolder};
 use crate::output::manifest;
-use crate::output::read::{number, read_table, text};
+use crate::output::read::{number, optional_number, read_table, text};
 use crate::output::tables;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -150,8 +150,11 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
             design: text(r, "design", cases_path, i)?,
             variant: text(r, "variant", cases_path, i)?,
             wind_speed_mps: number(r, "wind_speed_mps", cases_path, i)?.unwrap_or(0.0),
+            // Tables written before the turbulence axis have no such columns.
+            turbulence_intensity: optional_number(r, "turbulence_intensity", cases_path, i)?,
             seed: number(r, "seed", cases_path, i)?.unwrap_or(0.0) as u64,
             probability: number(r, "wind_bin_probability", cases_path, i)?,
+            turbulence_probability: optional_number(r, "turbulence_probability", cases_path, i)?,
             fault: text(r, "fault", cases_path, i)?,
         };
         let rows = by_case.remove(&id);

@@ -8,13 +8,15 @@ use crate::scenario::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The IEC turbulence of a mean wind speed as the synthesis needs it.
+/// The IEC turbulence of a mean wind speed as the synthesis needs it: sigma_1 from the normal
+/// turbulence model, or `intensity` V where the case has a turbulence intensity.
 pub fn turbulence_spec(
     iec: &IecTurbulence,
     spectrum: SpectrumKind,
     random_amplitudes: bool,
     rotor_radius_m: f64,
     mean: f64,
+    intensity: Option<f64>,
 ) -> TurbulenceSpec {
     let i_ref =
         turbulence::reference_intensity(&iec.turbulence_category).expect("validated category");
@@ -25,7 +27,7 @@ pub fn turbulence_spec(
     };
     TurbulenceSpec {
         mean_mps: mean,
-        sigma_mps: turbulence::ntm_sigma(i_ref, mean),
+        sigma_mps: intensity.map_or(turbulence::ntm_sigma(i_ref, mean), |ti| ti * mean),
         length_m: spectrum.length_scale(lambda1),
         coherence_length_m: 8.1 * lambda1,
         spectrum,
@@ -43,9 +45,15 @@ pub fn turbulence_spec(
     }
 }
 
-/// `n` samples at the study's wind rate from t = 0, for mean speed `mean` and the realisation's
-/// stream seed.
-pub fn wind_series(study: &Study, mean: f64, stream: u64, n: usize) -> Vec<f64> {
+/// `n` samples at the study's wind rate from t = 0, for mean speed `mean`, the case's turbulence
+/// intensity (none: the normal turbulence model) and the realisation's stream seed.
+pub fn wind_series(
+    study: &Study,
+    mean: f64,
+    intensity: Option<f64>,
+    stream: u64,
+    n: usize,
+) -> Vec<f64> {
     let wind = &study.wind;
     let dt = 1.0 / wind.sample_rate_hz;
     let radius = study.turbine.rotor_radius_m;
@@ -93,6 +101,7 @@ pub fn wind_series(study: &Study, mean: f64, stream: u64, n: usize) -> Vec<f64> 
                 *random_amplitudes,
                 radius,
                 mean,
+                intensity,
             );
             turbulence::synthesise(&spec, n, dt, stream)
         }
@@ -107,6 +116,7 @@ pub fn wind_series(study: &Study, mean: f64, stream: u64, n: usize) -> Vec<f64> 
                 false,
                 radius,
                 mean,
+                intensity,
             );
             let model = fitted_ar(&spec, *order, *sample_period_s);
             ar_series(&spec, &model, n, dt, stream)
@@ -120,6 +130,7 @@ pub fn wind_series(study: &Study, mean: f64, stream: u64, n: usize) -> Vec<f64> 
                 false,
                 radius,
                 mean,
+                intensity,
             );
             let model = ArModel::first_order(spec.sigma_mps, spec.length_m, mean, *sample_period_s);
             ar_series(&spec, &model, n, dt, stream)

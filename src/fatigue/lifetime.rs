@@ -3,7 +3,9 @@
 //!
 //! Seed s is one realisation of the whole wind climate: its lifetime damage is
 //! D_s = sum over wind bins b of w_b (T_life A / T_record) D(b, s), with w_b the bin's
-//! probability (or equal weights when the study lists wind speeds without bins), T_life the
+//! probability (or equal weights when the study lists wind speeds without bins; with
+//! turbulence intensities, times the intensity bin's probability given the wind speed, so that
+//! a bin b is a pair of wind speed and intensity), T_life the
 //! design life and A the availability. The estimate is the mean of D_s over the seeds and its
 //! 95 % confidence interval is Student's t interval of that mean, mean +- t(0.975, n - 1) s / sqrt(n),
 //! which needs two seeds at least (one seed reports none, not a zero-width interval).
@@ -25,9 +27,13 @@ pub struct CaseWeight {
     pub design: String,
     pub variant: String,
     pub wind_speed_mps: f64,
+    /// The case's turbulence intensity, where the matrix has that axis.
+    pub turbulence_intensity: Option<f64>,
     pub seed: u64,
     /// The wind bin's probability; None when the study gives wind speeds without bins.
     pub probability: Option<f64>,
+    /// P(the intensity bin | the wind speed), where the matrix has turbulence intensities.
+    pub turbulence_probability: Option<f64>,
     /// `none` for normal production; fault and manoeuvre cases are rated per case only.
     pub fault: String,
 }
@@ -246,8 +252,11 @@ struct Seed {
 struct Group {
     /// The smallest case id of the group: groups are reported in that order.
     first_case: String,
-    /// (wind speed, weight) per bin, in ascending wind speed: the bins' probabilities, or equal.
-    bins: Vec<(f64, f64)>,
+    /// (wind speed, turbulence intensity, weight) per bin, ascending: the wind bins'
+    /// probabilities (or equal weights) times the intensity bins' given the wind speed.
+    bins: Vec<(f64, Option<f64>, f64)>,
+    /// While the bins are collected: each one's intensity probability given its speed.
+    turbulence: Vec<f64>,
     keys: Option<Vec<Key>>,
     /// The seeds whose bins are still coming in (in case order, those of the batch in flight).
     seeds: BTreeMap<u64, Seed>,
@@ -291,6 +300,7 @@ impl Lifetime {
                 .or_insert_with(|| Group {
                     first_case: c.case_id.clone(),
                     bins: vec![],
+                    turbulence: vec![],
                     keys: None,
                     seeds: BTreeMap::new(),
                     store: None,
@@ -302,20 +312,29 @@ impl Lifetime {
             if c.case_id < g.first_case {
                 g.first_case = c.case_id.clone();
             }
-            if !g.bins.iter().any(|(w, _)| *w == c.wind_speed_mps) {
-                // The probability for now; equal weights are set below once the bins are known.
+            let bin = (c.wind_speed_mps, c.turbulence_intensity);
+            if !g.bins.iter().any(|b| (b.0, b.1) == bin) {
+                // The wind bin's probability for now (NaN without bins: equal weights are set
+                // below once the speeds are known); `turbulence` is conditional on the speed.
                 g.bins
-                    .push((c.wind_speed_mps, c.probability.unwrap_or(f64::NAN)));
+                    .push((bin.0, bin.1, c.probability.unwrap_or(f64::NAN)));
+                g.turbulence.push(c.turbulence_probability.unwrap_or(1.0));
             }
         }
         for g in groups.values_mut() {
-            let n = g.bins.len() as f64;
-            for b in g.bins.iter_mut() {
-                if b.1.is_nan() {
-                    b.1 = 1.0 / n;
+            let speeds: std::collections::BTreeSet<u64> =
+                g.bins.iter().map(|b| b.0.to_bits()).collect();
+            let n = speeds.len() as f64;
+            for (b, t) in g.bins.iter_mut().zip(std::mem::take(&mut g.turbulence)) {
+                if b.2.is_nan() {
+                    b.2 = 1.0 / n;
                 }
+                b.2 *= t;
             }
-            g.bins.sort_by(|a, b| a.0.total_cmp(&b.0));
+            g.bins.sort_by(|a, b| {
+                a.0.total_cmp(&b.0)
+                    .then(a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0)))
+            });
         }
         Lifetime { settings, groups }
     }
@@ -341,7 +360,7 @@ impl Lifetime {
         let bin = g
             .bins
             .iter()
-            .position(|(w, _)| *w == case.wind_speed_mps)
+            .position(|b| (b.0, b.1) == (case.wind_speed_mps, case.turbulence_intensity))
             .expect("an expected case has an expected bin");
         let cells: Option<Box<[Cell]>> = damage.and_then(|rows| {
             let keys = g.keys.get_or_insert_with(|| {
@@ -386,7 +405,7 @@ impl Lifetime {
         seed.waiting.insert(bin, cells);
         // Fold in every bin that is now next in line.
         while let Some(cells) = seed.waiting.remove(&seed.next_bin) {
-            let wb = g.bins[seed.next_bin].1;
+            let wb = g.bins[seed.next_bin].2;
             seed.next_bin += 1;
             let (Some(cells), Some(keys)) = (cells, &g.keys) else {
                 seed.broken = true;
@@ -612,8 +631,10 @@ mod tests {
             design: design.into(),
             variant: "DT1".into(),
             wind_speed_mps: ws,
+            turbulence_intensity: None,
             seed,
             probability: p,
+            turbulence_probability: None,
             fault: "none".into(),
         }
     }
@@ -646,6 +667,40 @@ mod tests {
             .unwrap()
             .contains("no interval: 1 seed"));
         assert_eq!(out[0].load_change.unwrap().change_pct, 0.0);
+    }
+
+    /// Listed wind speeds weigh equally and their intensity bins by their conditional
+    /// probabilities: D = T sum_v (1/2) sum_j P(j | v) d(v, j), whatever order the cases come in.
+    #[test]
+    fn intensity_bins_weigh_by_their_probability_given_the_wind_speed() {
+        let mut cases = vec![];
+        let mut damage = vec![];
+        let mut want = 0.0;
+        let mut order = vec![];
+        for (ws, p) in [(8.0, [0.25, 0.75]), (12.0, [0.6, 0.4])] {
+            for (j, (ti, pj)) in [0.08, 0.16].into_iter().zip(p).enumerate() {
+                let d = (1.0 + ws + 10.0 * j as f64) * 1e-9;
+                want += 0.5 * pj * d;
+                let mut c = case("LC0", ws, 1, None);
+                c.case_id = format!("LC0-ws{ws}-ti{ti}-s1");
+                c.turbulence_intensity = Some(ti);
+                c.turbulence_probability = Some(pj);
+                order.push((c, Some(vec![row("hs_a", "bearing", d)])));
+            }
+        }
+        order.reverse();
+        for (c, d) in order {
+            cases.push(c);
+            damage.push(d);
+        }
+        let s = LifetimeSettings {
+            design_life_years: 1.0,
+            availability: 1.0,
+            record_s: 365.25 * 86400.0,
+        };
+        let out = lifetime(&cases, &damage, &s, "LC0");
+        // 1e-12: four products summed in another order.
+        assert!((out[0].damage.unwrap() / want - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -89,3 +89,17 @@ pub fn number(
         ))),
     }
 }
+
+/// A number field that older tables may not have: None where the column is absent.
+pub fn optional_number(
+    row: &BTreeMap<String, Field>,
+    key: &str,
+    path: &Path,
+    i: usize,
+) -> Result<Option<f64>> {
+    if row.contains_key(key) {
+        number(row, key, path, i)
+    } else {
+        Ok(None)
+    }
+}

@@ -8,10 +8,12 @@ pub const CASES: &[(&str, Kind)] = &[
     ("design", Kind::Str),
     ("variant", Kind::Str),
     ("wind_speed_mps", Kind::F64),
+    ("turbulence_intensity", Kind::OptF64),
     ("seed", Kind::I64),
     ("fault", Kind::Str),
     ("wind_bin_probability", Kind::OptF64),
     ("wind_bin_width_mps", Kind::OptF64),
+    ("turbulence_probability", Kind::OptF64),
     ("duration_s", Kind::F64),
     ("status", Kind::Str),
     ("diverged_at_s", Kind::OptF64),
@@ -318,6 +320,8 @@ pub fn unit_of(table: &str, column: &str) -> Option<(&'static str, &'static str)
             column,
             "damping_ratio"
                 | "wind_bin_probability"
+                | "turbulence_intensity"
+                | "turbulence_probability"
                 | "kinetic_energy_fraction"
                 | "exponent"
                 | "cycles"

@@ -75,6 +75,7 @@ pub fn lane_setup(
             let wind = wind::wind_series(
                 &v.study,
                 case.wind_speed_mps,
+                case.turbulence_intensity,
                 case.wind_stream,
                 prep.wind_samples,
             );

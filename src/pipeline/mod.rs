@@ -563,8 +563,10 @@ fn weight_of(case: &Case) -> CaseWeight {
         design: case.design.to_string(),
         variant: case.variant.to_string(),
         wind_speed_mps: case.wind_speed_mps,
+        turbulence_intensity: case.turbulence_intensity,
         seed: case.seed,
         probability: case.wind_bin_probability,
+        turbulence_probability: case.turbulence_probability,
         fault: case.fault.to_string(),
     }
 }

@@ -23,10 +23,12 @@ impl BatchRows {
         self.c_design.push(case.design.to_string());
         self.c_variant.push(case.variant.to_string());
         self.c_ws.push(case.wind_speed_mps);
+        self.c_ti.push(case.turbulence_intensity);
         self.c_seed.push(case.seed as i64);
         self.c_fault.push(case.fault.to_string());
         self.c_bin_p.push(case.wind_bin_probability);
         self.c_bin_w.push(case.wind_bin_width_mps);
+        self.c_ti_p.push(case.turbulence_probability);
         self.c_duration.push(prep.study.base.study.duration_s);
         self.c_status.push(status.to_string());
         self.c_div.push(diverged_at_s);

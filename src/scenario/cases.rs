@@ -3,117 +3,35 @@
 //! (`--cases`), and a shard of that, are described by their axes and index arithmetic, never by
 //! a list of cases.
 
+use super::axes::{SeedAxis, TurbulenceAxis, WindAxis};
 use super::matrix::{bin_probability, site_distribution, stream_seed, Case};
 use super::{LoadedStudy, Seeds, WindDistribution};
 use std::ops::Range;
 use std::sync::Arc;
 
-/// The five axes in case order, outermost first. A variant is a program, so its cases are one
+/// The six axes in case order, outermost first. A variant is a program, so its cases are one
 /// contiguous block of indices and a batch shares as few programs as can be. The seed is outside
-/// the wind speed, so that a seed's bins come one after another: the lifetime folds a seed as
-/// soon as its last bin is in, and holds sums only for the seeds of the batch in flight.
-pub const CASE_AXES: [&str; 5] = ["variant", "design", "seed", "wind_speed_mps", "fault"];
+/// the wind speed and the turbulence intensity, so that a seed's bins come one after another:
+/// the lifetime folds a seed as soon as its last bin is in, and holds sums only for the seeds of
+/// the batch in flight. Without `matrix.turbulence_intensities` that axis has one position.
+pub const CASE_AXES: [&str; AXIS_COUNT] = [
+    "variant",
+    "design",
+    "seed",
+    "wind_speed_mps",
+    "turbulence_intensity",
+    "fault",
+];
+pub const AXIS_COUNT: usize = 6;
 const VARIANT: usize = 0;
 const DESIGN: usize = 1;
 const SEED: usize = 2;
 const WIND: usize = 3;
-const FAULT: usize = 4;
-
-/// The wind-speed axis: listed speeds, or the centres of equal bins.
-#[derive(Debug, Clone)]
-enum WindAxis {
-    Listed(Vec<f64>),
-    Bins {
-        cut_in_mps: f64,
-        width_mps: f64,
-        count: u64,
-    },
-}
-
-impl WindAxis {
-    fn len(&self) -> u64 {
-        match self {
-            WindAxis::Listed(v) => v.len() as u64,
-            WindAxis::Bins { count, .. } => *count,
-        }
-    }
-    /// The same arithmetic as `WindBins::centres`, so that ids and weights agree with it.
-    fn at(&self, i: u64) -> f64 {
-        match self {
-            WindAxis::Listed(v) => v[i as usize],
-            WindAxis::Bins {
-                cut_in_mps,
-                width_mps,
-                ..
-            } => cut_in_mps + (i as f64 + 0.5) * width_mps,
-        }
-    }
-    /// The position of the speed a case id writes as `text`.
-    fn position_of(&self, text: &str) -> Option<u64> {
-        let v: f64 = text.parse().ok()?;
-        let guess = match self {
-            WindAxis::Listed(list) => list.iter().position(|w| w.to_string() == text)? as u64,
-            WindAxis::Bins {
-                cut_in_mps,
-                width_mps,
-                ..
-            } => ((v - cut_in_mps) / width_mps - 0.5).round().max(0.0) as u64,
-        };
-        (guess < self.len() && self.at(guess).to_string() == text).then_some(guess)
-    }
-    /// The positions whose speed equals `v` within 1e-9 m/s (how `--cases wind=V` compares).
-    fn positions_near(&self, v: f64) -> Vec<u64> {
-        let near = |i: u64| (self.at(i) - v).abs() < 1e-9;
-        match self {
-            WindAxis::Listed(list) => (0..list.len() as u64).filter(|&i| near(i)).collect(),
-            WindAxis::Bins {
-                cut_in_mps,
-                width_mps,
-                ..
-            } => {
-                let g = ((v - cut_in_mps) / width_mps - 0.5).round();
-                if !(g >= 0.0) {
-                    return vec![];
-                }
-                let g = g as u64;
-                (g.saturating_sub(1)..=g + 1)
-                    .filter(|&i| i < self.len() && near(i))
-                    .collect()
-            }
-        }
-    }
-}
-
-/// The seed axis: 1 to n, or the listed seeds.
-#[derive(Debug, Clone)]
-enum SeedAxis {
-    Count(u64),
-    Listed(Vec<u64>),
-}
-
-impl SeedAxis {
-    fn len(&self) -> u64 {
-        match self {
-            SeedAxis::Count(n) => *n,
-            SeedAxis::Listed(v) => v.len() as u64,
-        }
-    }
-    fn at(&self, i: u64) -> u64 {
-        match self {
-            SeedAxis::Count(_) => i + 1,
-            SeedAxis::Listed(v) => v[i as usize],
-        }
-    }
-    fn position_of(&self, seed: u64) -> Option<u64> {
-        match self {
-            SeedAxis::Count(n) => (1..=*n).contains(&seed).then(|| seed - 1),
-            SeedAxis::Listed(v) => v.iter().position(|&s| s == seed).map(|p| p as u64),
-        }
-    }
-}
+const TURBULENCE: usize = 4;
+const FAULT: usize = 5;
 
 /// A case's position on each axis.
-pub type Coordinates = [u64; 5];
+pub type Coordinates = [u64; AXIS_COUNT];
 
 /// Every case of a study, as index arithmetic over its axes.
 #[derive(Debug)]
@@ -123,6 +41,7 @@ pub struct CaseMatrix {
     designs: Vec<Arc<str>>,
     winds: WindAxis,
     seeds: SeedAxis,
+    turbulence: TurbulenceAxis,
     faults: Vec<Arc<str>>,
     /// The bin width and the lifetime distribution, when the matrix has `wind_bins`.
     bins: Option<(f64, WindDistribution)>,
@@ -151,6 +70,16 @@ impl CaseMatrix {
             designs: shared(&m.designs),
             winds,
             seeds,
+            turbulence: TurbulenceAxis {
+                intensities: m.turbulence_intensities.clone(),
+                reference_intensity: study
+                    .base
+                    .wind
+                    .model
+                    .iec()
+                    .and_then(|i| super::iec::reference_intensity(&i.turbulence_category))
+                    .unwrap_or(f64::NAN),
+            },
             faults: shared(&m.faults),
             bins: m.wind_bins.map(|b| {
                 (
@@ -168,12 +97,13 @@ impl CaseMatrix {
             DESIGN => self.designs.len() as u64,
             WIND => self.winds.len(),
             SEED => self.seeds.len(),
+            TURBULENCE => self.turbulence.len(),
             _ => self.faults.len() as u64,
         }
     }
 
     pub fn len(&self) -> u64 {
-        (0..5).map(|a| self.axis_len(a)).product()
+        (0..AXIS_COUNT).map(|a| self.axis_len(a)).product()
     }
 
     pub fn is_empty(&self) -> bool {
@@ -181,8 +111,8 @@ impl CaseMatrix {
     }
 
     pub fn coordinates(&self, mut index: u64) -> Coordinates {
-        let mut c = [0; 5];
-        for axis in (0..5).rev() {
+        let mut c = [0; AXIS_COUNT];
+        for axis in (0..AXIS_COUNT).rev() {
             let n = self.axis_len(axis);
             c[axis] = index % n;
             index /= n;
@@ -191,7 +121,7 @@ impl CaseMatrix {
     }
 
     pub fn index(&self, c: &Coordinates) -> u64 {
-        (0..5).fold(0, |acc, axis| acc * self.axis_len(axis) + c[axis])
+        (0..AXIS_COUNT).fold(0, |acc, axis| acc * self.axis_len(axis) + c[axis])
     }
 
     /// The seed a case index runs.
@@ -211,28 +141,46 @@ impl CaseMatrix {
     /// The case of an index: its id, axis values and random streams.
     pub fn case(&self, index: u64) -> Case {
         let c = self.coordinates(index);
-        let variant = self.variants[c[VARIANT] as usize].clone();
-        let design = self.designs[c[DESIGN] as usize].clone();
-        let fault = self.faults[c[FAULT] as usize].clone();
         let ws = self.winds.at(c[WIND]);
         let seed = self.seeds.at(c[SEED]);
-        let mut id = format!("{design}-{variant}-ws{ws}-s{seed}");
-        if &*fault != "none" {
-            id.push_str(&format!("-{fault}"));
-        }
+        let id = self.id_at(&c);
         Case {
+            // Without the intensity in it: the cases of one seed and wind speed at different
+            // intensities are one realisation scaled, so that a change of turbulence is paired
+            // too.
             wind_stream: stream_seed(self.study_seed, &format!("wind/ws{ws}/s{seed}")),
             case_stream: stream_seed(self.study_seed, &format!("case/{id}")),
             id,
             index,
-            design,
-            variant,
+            design: self.designs[c[DESIGN] as usize].clone(),
+            variant: self.variants[c[VARIANT] as usize].clone(),
             wind_speed_mps: ws,
+            turbulence_intensity: self.turbulence.at(c[TURBULENCE]),
             seed,
-            fault,
+            fault: self.faults[c[FAULT] as usize].clone(),
             wind_bin_probability: self.bins.as_ref().map(|(w, d)| bin_probability(d, ws, *w)),
             wind_bin_width_mps: self.bins.as_ref().map(|(w, _)| *w),
+            turbulence_probability: self.turbulence.probability(c[TURBULENCE], ws),
         }
+    }
+
+    /// `DESIGN-VARIANT-wsSPEED[-tiINTENSITY]-sSEED[-FAULT]`.
+    fn id_at(&self, c: &Coordinates) -> String {
+        let mut id = format!(
+            "{}-{}-ws{}",
+            self.designs[c[DESIGN] as usize],
+            self.variants[c[VARIANT] as usize],
+            self.winds.at(c[WIND]),
+        );
+        if let Some(ti) = self.turbulence.at(c[TURBULENCE]) {
+            id.push_str(&format!("-ti{ti}"));
+        }
+        id.push_str(&format!("-s{}", self.seeds.at(c[SEED])));
+        let fault = &self.faults[c[FAULT] as usize];
+        if &**fault != "none" {
+            id.push_str(&format!("-{fault}"));
+        }
+        id
     }
 
     /// The index of the case with this id, found from the id's parts (never by listing cases).
@@ -249,12 +197,22 @@ impl CaseMatrix {
                     } else {
                         rest.strip_suffix(&format!("-{fault}"))
                     };
-                    // `WS-sSEED`: the speed has no `-s` in it (a number), so the last one splits.
-                    let Some((ws, seed)) = middle.and_then(|m| m.rsplit_once("-s")) else {
+                    // `WS[-tiTI]-sSEED`: numbers have no `-s` or `-ti` in them, so the last one
+                    // splits.
+                    let Some((speed, seed)) = middle.and_then(|m| m.rsplit_once("-s")) else {
                         continue;
                     };
-                    let (Some(w), Some(s)) = (
+                    let (ws, t) = if self.turbulence.intensities.is_empty() {
+                        (speed, Some(0))
+                    } else {
+                        match speed.rsplit_once("-ti") {
+                            Some((ws, ti)) => (ws, self.turbulence.position_of(ti)),
+                            None => continue,
+                        }
+                    };
+                    let (Some(w), Some(t), Some(s)) = (
                         self.winds.position_of(ws),
+                        t,
                         seed.parse::<u64>()
                             .ok()
                             .filter(|s| s.to_string() == seed)
@@ -262,9 +220,15 @@ impl CaseMatrix {
                     ) else {
                         continue;
                     };
-                    let mut c = [0; 5];
-                    (c[VARIANT], c[DESIGN], c[WIND], c[SEED], c[FAULT]) =
-                        (v as u64, d as u64, w, s, f as u64);
+                    let mut c = [0; AXIS_COUNT];
+                    (
+                        c[VARIANT],
+                        c[DESIGN],
+                        c[WIND],
+                        c[TURBULENCE],
+                        c[SEED],
+                        c[FAULT],
+                    ) = (v as u64, d as u64, w, t, s, f as u64);
                     let index = self.index(&c);
                     if self.case_id(index) == id {
                         return Some(index);
@@ -277,19 +241,7 @@ impl CaseMatrix {
 
     /// A case's id alone (no random streams).
     pub fn case_id(&self, index: u64) -> String {
-        let c = self.coordinates(index);
-        let fault = &self.faults[c[FAULT] as usize];
-        let mut id = format!(
-            "{}-{}-ws{}-s{}",
-            self.designs[c[DESIGN] as usize],
-            self.variants[c[VARIANT] as usize],
-            self.winds.at(c[WIND]),
-            self.seeds.at(c[SEED])
-        );
-        if &**fault != "none" {
-            id.push_str(&format!("-{fault}"));
-        }
-        id
+        self.id_at(&self.coordinates(index))
     }
 
     /// The positions on `axis` whose value is `value` as `--cases` writes it.
@@ -313,6 +265,10 @@ impl CaseMatrix {
                 .parse::<f64>()
                 .map(|w| self.winds.positions_near(w))
                 .unwrap_or_default(),
+            "turbulence_intensity" => value
+                .parse::<f64>()
+                .map(|t| self.turbulence.positions_near(t))
+                .unwrap_or_default(),
             _ => vec![],
         }
     }
@@ -326,6 +282,10 @@ impl CaseMatrix {
                 DESIGN => self.designs[i as usize].to_string(),
                 WIND => self.winds.at(i).to_string(),
                 SEED => self.seeds.at(i).to_string(),
+                TURBULENCE => self
+                    .turbulence
+                    .at(i)
+                    .map_or("none".into(), |t| t.to_string()),
                 _ => self.faults[i as usize].to_string(),
             })
             .collect()
@@ -392,7 +352,7 @@ impl Pick {
 /// `axis=value` terms) and single cases (its ids). It matches a case by its index.
 #[derive(Debug, Clone)]
 pub struct Selector {
-    product: Option<[Pick; 5]>,
+    product: Option<[Pick; AXIS_COUNT]>,
     /// Indices of the cases named by id, sorted.
     ids: Vec<u64>,
 }
@@ -410,7 +370,7 @@ impl Selector {
             ids: vec![],
         }
     }
-    pub fn new(product: Option<[Pick; 5]>, mut ids: Vec<u64>) -> Self {
+    pub fn new(product: Option<[Pick; AXIS_COUNT]>, mut ids: Vec<u64>) -> Self {
         ids.sort_unstable();
         ids.dedup();
         Selector { product, ids }
@@ -419,7 +379,7 @@ impl Selector {
     fn in_product(&self, matrix: &CaseMatrix, index: u64) -> bool {
         self.product.as_ref().is_some_and(|p| {
             let c = matrix.coordinates(index);
-            (0..5).all(|a| p[a].contains(c[a]))
+            (0..AXIS_COUNT).all(|a| p[a].contains(c[a]))
         })
     }
 
@@ -436,7 +396,7 @@ impl Selector {
 #[derive(Debug, Clone)]
 pub struct CaseSet {
     matrix: Arc<CaseMatrix>,
-    product: Option<[Pick; 5]>,
+    product: Option<[Pick; AXIS_COUNT]>,
     /// Cases named by id that the product does not hold, sorted by index, each with its
     /// position in the selection.
     extra: Vec<(u64, u64)>,
@@ -487,7 +447,7 @@ impl CaseSet {
     fn in_product(&self, index: u64) -> bool {
         self.product.as_ref().is_some_and(|p| {
             let c = self.matrix.coordinates(index);
-            (0..5).all(|a| p[a].contains(c[a]))
+            (0..AXIS_COUNT).all(|a| p[a].contains(c[a]))
         })
     }
 
@@ -499,7 +459,7 @@ impl CaseSet {
         }
         let c = self.matrix.coordinates(index);
         let mut below = 0;
-        for a in 0..5 {
+        for a in 0..AXIS_COUNT {
             let inner: u64 = p[a + 1..].iter().map(Pick::len).product();
             below += p[a].below(c[a]) * inner;
             if !p[a].contains(c[a]) {
@@ -525,8 +485,8 @@ impl CaseSet {
             .as_ref()
             .expect("a position outside the ids is the product's");
         let mut rest = k - before;
-        let mut c = [0; 5];
-        for a in (0..5).rev() {
+        let mut c = [0; AXIS_COUNT];
+        for a in (0..AXIS_COUNT).rev() {
             let n = p[a].len();
             c[a] = p[a].nth(rest % n);
             rest /= n;
@@ -596,7 +556,7 @@ impl CaseSet {
             return self.indices().any(|i| sel.matches_index(&self.matrix, i));
         }
         let products_meet = match (&self.product, &sel.product) {
-            (Some(a), Some(b)) => (0..5).all(|k| a[k].meets(&b[k])),
+            (Some(a), Some(b)) => (0..AXIS_COUNT).all(|k| a[k].meets(&b[k])),
             _ => false,
         };
         products_meet
@@ -720,29 +680,59 @@ mod tests {
             for design in &m.designs {
                 for &seed in &seeds {
                     for ws in m.wind_speeds() {
-                        for fault in &m.faults {
-                            let mut id = format!("{design}-{variant}-ws{ws}-s{seed}");
-                            if fault != "none" {
-                                id.push_str(&format!("-{fault}"));
+                        let tis: Vec<Option<f64>> = if m.turbulence_intensities.is_empty() {
+                            vec![None]
+                        } else {
+                            m.turbulence_intensities.iter().map(|&t| Some(t)).collect()
+                        };
+                        for (j, &ti) in tis.iter().enumerate() {
+                            for fault in &m.faults {
+                                let mut id = format!("{design}-{variant}-ws{ws}");
+                                if let Some(ti) = ti {
+                                    id.push_str(&format!("-ti{ti}"));
+                                }
+                                id.push_str(&format!("-s{seed}"));
+                                if fault != "none" {
+                                    id.push_str(&format!("-{fault}"));
+                                }
+                                out.push(Case {
+                                    index: out.len() as u64,
+                                    wind_stream: stream_seed(
+                                        s.base.study.seed,
+                                        &format!("wind/ws{ws}/s{seed}"),
+                                    ),
+                                    case_stream: stream_seed(
+                                        s.base.study.seed,
+                                        &format!("case/{id}"),
+                                    ),
+                                    id,
+                                    design: design.as_str().into(),
+                                    variant: variant.as_str().into(),
+                                    wind_speed_mps: ws,
+                                    turbulence_intensity: ti,
+                                    seed,
+                                    fault: fault.as_str().into(),
+                                    wind_bin_probability: m.wind_bins.map(|b| {
+                                        bin_probability(dist.as_ref().unwrap(), ws, b.width_mps)
+                                    }),
+                                    wind_bin_width_mps: m.wind_bins.map(|b| b.width_mps),
+                                    turbulence_probability: ti.map(|_| {
+                                        let i_ref = crate::scenario::iec::reference_intensity(
+                                            &s.base.wind.model.iec().unwrap().turbulence_category,
+                                        )
+                                        .unwrap();
+                                        let t = &m.turbulence_intensities;
+                                        let lo = if j == 0 { 0.0 } else { 0.5 * (t[j - 1] + t[j]) };
+                                        let hi = if j + 1 == t.len() {
+                                            f64::INFINITY
+                                        } else {
+                                            0.5 * (t[j] + t[j + 1])
+                                        };
+                                        crate::scenario::iec::sigma_cdf(i_ref, ws, hi * ws)
+                                            - crate::scenario::iec::sigma_cdf(i_ref, ws, lo * ws)
+                                    }),
+                                });
                             }
-                            out.push(Case {
-                                index: out.len() as u64,
-                                wind_stream: stream_seed(
-                                    s.base.study.seed,
-                                    &format!("wind/ws{ws}/s{seed}"),
-                                ),
-                                case_stream: stream_seed(s.base.study.seed, &format!("case/{id}")),
-                                id,
-                                design: design.as_str().into(),
-                                variant: variant.as_str().into(),
-                                wind_speed_mps: ws,
-                                seed,
-                                fault: fault.as_str().into(),
-                                wind_bin_probability: m.wind_bins.map(|b| {
-                                    bin_probability(dist.as_ref().unwrap(), ws, b.width_mps)
-                                }),
-                                wind_bin_width_mps: m.wind_bins.map(|b| b.width_mps),
-                            });
                         }
                     }
                 }
@@ -761,18 +751,19 @@ mod tests {
             "variant" => &*c.variant == v,
             "fault" => &*c.fault == v,
             "seed" => v.parse::<u64>().is_ok_and(|s| s == c.seed),
+            "turbulence_intensity" => v.parse::<f64>().is_ok_and(|t| {
+                c.turbulence_intensity
+                    .is_some_and(|ti| (t - ti).abs() < 1e-9)
+            }),
             _ => v
                 .parse::<f64>()
                 .is_ok_and(|w| (w - c.wind_speed_mps).abs() < 1e-9),
         };
         let by_axes = !axes.is_empty()
-            && ["design", "variant", "fault", "seed", "wind_speed_mps"]
-                .iter()
-                .all(|axis| {
-                    let wanted: Vec<&str> =
-                        axes.iter().filter(|t| t.0 == *axis).map(|t| t.1).collect();
-                    wanted.is_empty() || wanted.iter().any(|v| holds(axis, v))
-                });
+            && CASE_AXES.iter().all(|axis| {
+                let wanted: Vec<&str> = axes.iter().filter(|t| t.0 == *axis).map(|t| t.1).collect();
+                wanted.is_empty() || wanted.iter().any(|v| holds(axis, v))
+            });
         by_id || by_axes
     }
 
@@ -780,6 +771,13 @@ mod tests {
         vec![
             study("grid-dip", &[("matrix.seeds", "[4, 1, 9]")]),
             study("nrel5mw-turbulent", &[("matrix.seeds", "2")]),
+            study(
+                "nrel5mw-turbulent",
+                &[
+                    ("matrix.seeds", "2"),
+                    ("matrix.turbulence_intensities", "[0.08, 0.12, 0.2]"),
+                ],
+            ),
             study(
                 "nrel5mw-ripple",
                 &[("matrix.target_ci_pct", "5"), ("matrix.max_seeds", "5")],

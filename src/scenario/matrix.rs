@@ -1,6 +1,6 @@
 //! The case matrix: axes crossed into cases with stable ids and their own random streams.
 
-use super::cases::{CaseMatrix, CaseSet, Pick, Selector, CASE_AXES};
+use super::cases::{CaseMatrix, CaseSet, Pick, Selector, AXIS_COUNT, CASE_AXES};
 use super::{Seeds, WindDistribution};
 use crate::error::{nearest, InputError, Result};
 use sha2::{Digest, Sha256};
@@ -17,12 +17,17 @@ pub struct Case {
     pub design: Arc<str>,
     pub variant: Arc<str>,
     pub wind_speed_mps: f64,
+    /// sigma_1 / V of the case's wind; none: the wind model's normal turbulence model.
+    pub turbulence_intensity: Option<f64>,
     pub seed: u64,
     pub fault: Arc<str>,
     /// Probability of the case's mean-wind bin over the turbine's life, and the bin's width
     /// (only when the matrix has `wind_bins`).
     pub wind_bin_probability: Option<f64>,
     pub wind_bin_width_mps: Option<f64>,
+    /// P(the case's turbulence-intensity bin | its mean wind), from IEC 61400-1's log-normal
+    /// sigma_1 (`iec::sigma_cdf`); only when the matrix has `turbulence_intensities`.
+    pub turbulence_probability: Option<f64>,
     /// Seed of the wind realisation: from (study seed, wind speed, seed) only, so that every
     /// design and variant of one realisation sees the same wind (common random numbers).
     pub wind_stream: u64,
@@ -105,6 +110,7 @@ const AXES: &[&str] = &[
     "design",
     "variant",
     "wind_speed_mps",
+    "turbulence_intensity",
     "seed",
     "fault",
     "case_id",
@@ -147,10 +153,10 @@ impl CaseFilter {
                 Some((a, v)) => (a.trim().to_string(), v.trim().to_string()),
                 None => ("case_id".to_string(), term.to_string()),
             };
-            let axis = if axis == "wind" || axis == "wind_speed" {
-                "wind_speed_mps".to_string()
-            } else {
-                axis
+            let axis = match axis.as_str() {
+                "wind" | "wind_speed" => "wind_speed_mps".to_string(),
+                "ti" | "turbulence" => "turbulence_intensity".to_string(),
+                _ => axis,
             };
             if !AXES.contains(&axis.as_str()) {
                 let mut e = InputError::new(option, format!("`{axis}` is not a case axis"));
@@ -172,7 +178,7 @@ impl CaseFilter {
             return Ok(Selector::everything(matrix));
         }
         let mut ids = vec![];
-        let mut picks: [Option<Vec<u64>>; 5] = Default::default();
+        let mut picks: [Option<Vec<u64>>; AXIS_COUNT] = Default::default();
         for (axis, value) in &self.terms {
             if axis == "case_id" {
                 match matrix.locate(value) {
@@ -181,7 +187,7 @@ impl CaseFilter {
                         let mut e =
                             InputError::new(option, format!("no case has case_id = `{value}`"));
                         e = e.help(format!(
-                            "case ids are DESIGN-VARIANT-wsSPEED-sSEED[-FAULT], for example `{}`; `drivelanes check SCENARIO` lists the axes",
+                            "case ids are DESIGN-VARIANT-wsSPEED[-tiINTENSITY]-sSEED[-FAULT], for example `{}`; `drivelanes check SCENARIO` lists the axes",
                             matrix.case_id(0)
                         ));
                         return Err(e.into());

@@ -1,6 +1,7 @@
 //! Study files: parsing with located diagnostics, `--set` overrides, variants, validation and
 //! the case matrix.
 
+mod axes;
 pub mod cases;
 mod locate;
 pub mod matrix;

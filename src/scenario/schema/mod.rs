@@ -490,6 +490,11 @@ pub struct Matrix {
     /// Bins from cut-in to cut-out of equal width: their centres become the wind speeds.
     #[serde(default)]
     pub wind_bins: Option<WindBins>,
+    /// Turbulence intensities sigma_1 / V (fractions, ascending): with a turbulent wind model,
+    /// every wind speed runs at each of them, and the lifetime weights them by IEC 61400-1's
+    /// log-normal sigma_1 given V; none: the wind model's normal turbulence model.
+    #[serde(default)]
+    pub turbulence_intensities: Vec<f64>,
     pub seeds: Seeds,
     pub designs: Vec<String>,
     pub variants: Vec<String>,

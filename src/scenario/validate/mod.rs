@@ -340,6 +340,7 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
                 .max(1.0),
             None => m.wind_speeds_mps.len().max(1) as f64,
         }
+        * m.turbulence_intensities.len().max(1) as f64
         * m.designs.len().max(1) as f64
         * m.variants.len().max(1) as f64
         * m.faults.len().max(1) as f64;

@@ -54,6 +54,7 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
             return Err(c.fail("matrix.wind_bins", "bin probabilities need a mean-wind distribution", "add [site] distribution = { kind = \"rayleigh\", mean_mps = ... } (or weibull, or iec_class), or use an IEC wind model, whose turbine_class gives V_ave"));
         }
     }
+    validate_turbulence_axis(c, s)?;
     if let Some(site) = &s.site {
         match &site.distribution {
             crate::scenario::WindDistribution::Rayleigh { mean_mps } => {
@@ -125,6 +126,43 @@ fn iec_class(c: &Checker, key: &str, class: &str) -> Result<()> {
             key,
             format!("`{class}` is not an IEC turbine class"),
             "I, II or III",
+        ));
+    }
+    Ok(())
+}
+
+fn validate_turbulence_axis(c: &Checker, s: &Study) -> Result<()> {
+    let t = &s.matrix.turbulence_intensities;
+    if t.is_empty() {
+        return Ok(());
+    }
+    let key = "matrix.turbulence_intensities";
+    if s.wind.model.iec().is_none() {
+        return Err(c.fail(
+            key,
+            "a turbulence-intensity axis needs a turbulent wind model",
+            "wind.model kind = \"iec_turbulence\", \"ar\" or \"ar1\" (its turbulence_category gives \
+             I_ref, which weights the intensities over a lifetime), or drop the key",
+        ));
+    }
+    for &ti in t {
+        if !(ti > 0.0 && ti < 1.0) {
+            return Err(c.fail(
+                key,
+                format!("{ti} is not a turbulence intensity"),
+                "fractions sigma_1 / V between 0 and 1, for example [0.08, 0.12, 0.16]",
+            ));
+        }
+    }
+    if let Some(w) = t.windows(2).find(|w| !(w[1] > w[0])) {
+        return Err(c.fail(
+            key,
+            format!(
+                "{} follows {}: the intensities must ascend without repeats",
+                w[1], w[0]
+            ),
+            "each intensity stands for the bin between the midpoints to its neighbours, so list \
+             them in ascending order",
         ));
     }
     Ok(())

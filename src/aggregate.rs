@@ -110,6 +110,8 @@ pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<RunFolder>>> {
 pub struct FolderDamage {
     pub cases: Vec<(CaseWeight, Option<Vec<DamageRow>>)>,
     pub metadata: std::collections::BTreeMap<String, String>,
+    /// The wind-bin width of the cases, where the matrix has wind bins.
+    pub wind_bin_width_mps: Option<f64>,
 }
 
 /// Reads the cases and damage tables of one run, part or batch from their files.
@@ -143,8 +145,10 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
         });
     }
     let mut out = Vec::with_capacity(cases.rows.len());
+    let mut wind_bin_width_mps = None;
     for (i, r) in cases.rows.iter().enumerate() {
         let id = text(r, "case_id", cases_path, i)?;
+        wind_bin_width_mps = wind_bin_width_mps.or(number(r, "wind_bin_width_mps", cases_path, i)?);
         let weight = CaseWeight {
             case_id: id.clone(),
             design: text(r, "design", cases_path, i)?,
@@ -163,17 +167,30 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
     Ok(FolderDamage {
         cases: out,
         metadata: dmg.metadata,
+        wind_bin_width_mps,
     })
 }
 
-/// Reads every folder (a sharded run's folder stands for its parts), checks that they come from
-/// one study, and writes the lifetime tables to run folder `out` (default: the first folder, or
-/// the run folder of the parts).
-pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
+/// Every case of one study's result folders with its damage rows, checked to come from one
+/// study, with what the lifetime tables need besides.
+pub struct RunDamage {
+    pub cases: Vec<(CaseWeight, Option<Vec<DamageRow>>)>,
+    pub settings: LifetimeSettings,
+    pub baseline: String,
+    /// The damage table's key-value metadata (of the first folder).
+    pub metadata: Vec<(String, String)>,
+    pub wind_bin_width_mps: Option<f64>,
+    /// Where the tables of all of them go by default: the run folder of the parts, or the first.
+    pub default_out: PathBuf,
+}
+
+/// Reads every folder (a sharded run's folder stands for its parts) and checks that they come
+/// from one study and give each case once. `command` names the caller in messages.
+pub fn read_runs(dirs: &[PathBuf], command: &str) -> Result<RunDamage> {
     if dirs.is_empty() {
-        return Err(Error::Usage(
-            "aggregate: give at least one result folder".into(),
-        ));
+        return Err(Error::Usage(format!(
+            "{command}: give at least one result folder"
+        )));
     }
     let mut expanded = vec![];
     let mut default_out = None;
@@ -191,6 +208,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     let mut where_from: HashMap<String, String> = HashMap::new();
     let mut first: Option<(String, String, LifetimeSettings, String, PathBuf)> = None;
     let mut meta = vec![];
+    let mut width = None;
     for run in dirs {
         // The tables' folders: a part of many batches continues over several files.
         let cases_path = run.table_dir("cases");
@@ -198,13 +216,14 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         for p in [&cases_path, &damage_path] {
             if !p.exists() {
                 return Err(Error::Usage(format!(
-                    "aggregate: {} is missing: {} is not a complete result folder",
+                    "{command}: {} is missing: {} is not a complete result folder",
                     p.display(),
                     run.describe()
                 )));
             }
         }
         let folder = read_case_damage(&cases_path, &damage_path)?;
+        width = width.or(folder.wind_bin_width_mps);
         let dir = run.describe();
         let dmg_meta = &folder.metadata;
         let hash = dmg_meta
@@ -220,7 +239,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
             .and_then(|s| serde_json::from_str(s).ok())
             .ok_or_else(|| {
                 Error::Usage(format!(
-                    "aggregate: {} has no lifetime settings (written by an older drivelanes?)",
+                    "{command}: {} has no lifetime settings (written by an older drivelanes?)",
                     damage_path.display()
                 ))
             })?;
@@ -239,7 +258,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
             }
             Some((h, s, _, _, d)) if *h != hash => {
                 return Err(Error::Usage(format!(
-                    "aggregate: {dir} (study `{study}`, scenario sha256 {}) and {} (study `{s}`, sha256 {}) come from different studies; aggregate the folders of one study",
+                    "{command}: {dir} (study `{study}`, scenario sha256 {}) and {} (study `{s}`, sha256 {}) come from different studies; aggregate the folders of one study",
                     &hash[..hash.len().min(12)],
                     d.display(),
                     &h[..h.len().min(12)]
@@ -250,7 +269,7 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         for (weight, rows) in folder.cases {
             if let Some(other) = where_from.insert(weight.case_id.clone(), dir.clone()) {
                 return Err(Error::Usage(format!(
-                    "aggregate: case {} is in both {other} and {dir}; give each part of the study once",
+                    "{command}: case {} is in both {other} and {dir}; give each part of the study once",
                     weight.case_id,
                 )));
             }
@@ -258,15 +277,34 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         }
     }
     let (_, _, settings, baseline, first_dir) = first.expect("one folder at least");
+    Ok(RunDamage {
+        cases: all,
+        settings,
+        baseline,
+        metadata: meta,
+        wind_bin_width_mps: width,
+        default_out: default_out.unwrap_or(first_dir),
+    })
+}
+
+/// Reads every folder (a sharded run's folder stands for its parts), checks that they come from
+/// one study, and writes the lifetime tables to run folder `out` (default: the first folder, or
+/// the run folder of the parts).
+pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
+    let RunDamage {
+        cases: all,
+        settings,
+        baseline,
+        metadata: meta,
+        default_out,
+        ..
+    } = read_runs(dirs, "aggregate")?;
     let mut lifetime = Lifetime::expecting(settings, all.iter().map(|(w, _)| w));
     for (w, d) in &all {
         lifetime.add(w, d.as_deref());
     }
     let tables = lifetime.tables(&baseline);
-    let out = out
-        .map(Path::to_path_buf)
-        .or(default_out)
-        .unwrap_or(first_dir);
+    let out = out.map(Path::to_path_buf).unwrap_or(default_out);
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
     tables::write_lifetime(&RunFolder::whole(&out), &tables, &meta)?;
     Ok(Aggregated {

@@ -9,6 +9,7 @@ pub mod aggregate;
 pub mod error;
 pub mod excitation;
 pub mod fatigue;
+pub mod fleet;
 pub mod modal;
 pub mod model;
 pub mod output;

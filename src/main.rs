@@ -198,6 +198,30 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Each turbine of a fleet rated from its own wind history against a finished run: damage
+    /// consumed, damage per year and years to D = 1 per component, with the seeds' interval.
+    Fleet {
+        /// The run folder whose per-case damage is weighted.
+        run: PathBuf,
+        /// CSV or Parquet, long format: `turbine` with hours per `wind_speed_mps` bin centre
+        /// (optional `turbulence_intensity`, `years`), or `weibull_a_mps`, `weibull_k`,
+        /// `availability` and `years`; optional `design` and `variant`.
+        #[arg(long)]
+        turbines: PathBuf,
+        /// Where the fleet table goes, as fleet/ (default: the run folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The Miner damage `years_to_limit` counts to (default 1, failure).
+        #[arg(long, default_value_t = 1.0)]
+        damage_limit: f64,
+        /// History hours in bins the run does not cover: `refuse` the fleet, listing them, or
+        /// `report` them as uncovered_hours and rate the rest.
+        #[arg(long, default_value = "refuse", value_parser = ["refuse", "report"])]
+        uncovered: String,
+        /// How many turbines the ranking printed at the end lists.
+        #[arg(long, default_value_t = 10)]
+        top: usize,
+    },
     /// Rate data from elsewhere with drivelanes' fatigue code.
     Rate {
         #[command(subcommand)]
@@ -631,6 +655,25 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                 "{}",
                 drivelanes::fatigue::verdict::verdict_text(&a.lifetime.rows, &a.baseline)
             );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Fleet {
+            run,
+            turbines,
+            out,
+            damage_limit,
+            uncovered,
+            top,
+        } => {
+            let opts = drivelanes::fleet::FleetOptions {
+                damage_limit,
+                uncovered: match uncovered.as_str() {
+                    "report" => drivelanes::fleet::Uncovered::Report,
+                    _ => drivelanes::fleet::Uncovered::Refuse,
+                },
+            };
+            let f = drivelanes::fleet::fleet(&run, &turbines, out.as_deref(), &opts)?;
+            print!("{}", drivelanes::fleet::summary(&f, top));
             Ok(ExitCode::SUCCESS)
         }
         Command::Modal {

@@ -291,7 +291,9 @@ pub fn unit_of(table: &str, column: &str) -> Option<(&'static str, &'static str)
         ("ldd", "bin_lo" | "bin_hi") => Some("unit"),
         ("channel_stats", "mean" | "std" | "min" | "max") => Some("unit"),
         ("series", "value") => Some("unit"),
-        ("damage" | "lifetime" | "lifetime_seeds", c) if c.starts_with("equivalent_load") => {
+        ("damage" | "lifetime" | "lifetime_seeds" | "fleet", c)
+            if c.starts_with("equivalent_load") =>
+        {
             Some("unit")
         }
         ("spectra", "amplitude") => Some("unit"),
@@ -300,6 +302,17 @@ pub fn unit_of(table: &str, column: &str) -> Option<(&'static str, &'static str)
     };
     if let Some(c) = per_row {
         return Some(("unit_column", c));
+    }
+    if table == "fleet" {
+        let unit = match column {
+            "hours" | "uncovered_hours" => Some("h"),
+            "damage_per_year" => Some("1/year"),
+            c if c.contains("years") => Some("year"),
+            _ => None,
+        };
+        if let Some(u) = unit {
+            return Some(("unit", u));
+        }
     }
     const SUFFIXES: &[(&str, &str)] = &[
         ("_hz_per_rotor_rpm", "Hz/rpm"),
@@ -331,4 +344,77 @@ pub fn unit_of(table: &str, column: &str) -> Option<(&'static str, &'static str)
                 | "amplitude"
         );
     number.then_some(("unit", "1"))
+}
+
+/// fleet.parquet: per turbine, design and variant, component and failure mode, the damage its
+/// wind history consumed and the years it has left (`fatigue::fleet`).
+pub const FLEET: &[(&str, Kind)] = &[
+    ("turbine", Kind::Str),
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("unit", Kind::Str),
+    ("hours", Kind::F64),
+    ("uncovered_hours", Kind::F64),
+    ("history_years", Kind::F64),
+    ("damage", Kind::OptF64),
+    ("damage_ci_low", Kind::OptF64),
+    ("damage_ci_high", Kind::OptF64),
+    ("damage_per_year", Kind::OptF64),
+    ("life_years", Kind::OptF64),
+    ("years_to_failure", Kind::OptF64),
+    ("years_to_failure_ci_low", Kind::OptF64),
+    ("years_to_failure_ci_high", Kind::OptF64),
+    ("damage_limit", Kind::F64),
+    ("years_to_limit", Kind::OptF64),
+    ("equivalent_load", Kind::F64),
+    ("equivalent_load_ci_low", Kind::OptF64),
+    ("equivalent_load_ci_high", Kind::OptF64),
+    ("seeds", Kind::I64),
+    ("note", Kind::OptStr),
+];
+
+/// fleet.parquet columns.
+pub fn fleet_columns(rows: &[crate::fatigue::fleet::FleetRow]) -> Vec<super::Column> {
+    use super::Column;
+    let text = |f: &dyn Fn(&crate::fatigue::fleet::FleetRow) -> &str| {
+        let mut l = super::table::Labels::default();
+        for r in rows {
+            l.push(f(r));
+        }
+        Column::Labels(l)
+    };
+    let opt = |f: &dyn Fn(&crate::fatigue::fleet::FleetRow) -> Option<f64>| {
+        Column::OptF64(rows.iter().map(f).collect())
+    };
+    let num = |f: &dyn Fn(&crate::fatigue::fleet::FleetRow) -> f64| {
+        Column::F64(rows.iter().map(f).collect())
+    };
+    vec![
+        text(&|r| &r.turbine),
+        text(&|r| &r.design),
+        text(&|r| &r.variant),
+        text(&|r| &r.component),
+        text(&|r| &r.mode),
+        text(&|r| &r.unit),
+        num(&|r| r.hours),
+        num(&|r| r.uncovered_hours),
+        num(&|r| r.history_years),
+        opt(&|r| r.damage),
+        opt(&|r| r.damage_ci.map(|c| c.0)),
+        opt(&|r| r.damage_ci.map(|c| c.1)),
+        opt(&|r| r.damage_per_year),
+        opt(&|r| r.life_years),
+        opt(&|r| r.years_to_failure),
+        opt(&|r| r.years_to_failure_ci.map(|c| c.0)),
+        opt(&|r| r.years_to_failure_ci.map(|c| c.1)),
+        num(&|r| r.damage_limit),
+        opt(&|r| r.years_to_limit),
+        num(&|r| r.equivalent_load),
+        opt(&|r| r.equivalent_load_ci.map(|c| c.0)),
+        opt(&|r| r.equivalent_load_ci.map(|c| c.1)),
+        Column::I64(rows.iter().map(|r| r.seeds as i64).collect()),
+        Column::OptStr(rows.iter().map(|r| r.note.clone()).collect()),
+    ]
 }

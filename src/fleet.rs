@@ -31,7 +31,11 @@ pub struct FleetOptions {
 pub struct FleetOutcome {
     pub out: PathBuf,
     pub turbines: usize,
-    pub rows: Vec<FleetRow>,
+    /// Rows written.
+    pub rows: usize,
+    /// Each turbine's row of least remaining life, least first (see [`ranked`]).
+    pub least: Vec<FleetRow>,
+    pub damage_limit: f64,
     /// Turbines with hours the run does not cover, and those hours (with `--uncovered report`).
     pub uncovered: Vec<(String, f64)>,
 }
@@ -334,16 +338,18 @@ pub fn fleet(
             run.display()
         )));
     }
-    let mut rows = vec![];
+    // Every turbine's hours on every bin first, so that a refusal writes nothing.
+    let mut rated: Vec<(usize, usize, crate::fatigue::fleet::Coverage)> = vec![];
     let mut uncovered_bins: Vec<String> = vec![];
     let mut uncovered = vec![];
-    let mut seen = std::collections::HashSet::new();
-    for t in &turbines {
-        let groups: Vec<_> = fr
-            .groups
-            .iter()
-            .filter(|g| t.design.as_ref().is_none_or(|d| *d == g.design))
-            .filter(|g| t.variant.as_ref().is_none_or(|v| *v == g.variant))
+    for (ti, t) in turbines.iter().enumerate() {
+        let groups: Vec<usize> = (0..fr.groups.len())
+            .filter(|&i| t.design.as_ref().is_none_or(|d| *d == fr.groups[i].design))
+            .filter(|&i| {
+                t.variant
+                    .as_ref()
+                    .is_none_or(|v| *v == fr.groups[i].variant)
+            })
             .collect();
         if groups.is_empty() {
             return Err(Error::Usage(format!(
@@ -356,23 +362,21 @@ pub fn fleet(
                 fr.variants().join(", ")
             )));
         }
-        for g in groups {
-            let cov = coverage(g, &t.history, fr.wind_bin_width_mps)
+        for (n, gi) in groups.into_iter().enumerate() {
+            let cov = coverage(&fr.groups[gi], &t.history, fr.wind_bin_width_mps)
                 .map_err(|e| Error::Usage(format!("fleet: {p}: turbine `{}`: {e}", t.name)))?;
-            if !cov.uncovered.is_empty() {
-                // Once per turbine: its other designs and variants share its history.
-                if seen.insert(t.name.clone()) {
-                    for (v, ti, h) in &cov.uncovered {
-                        let bin = match ti {
-                            Some(ti) => format!("{v} m/s, TI {ti}"),
-                            None => format!("{v} m/s"),
-                        };
-                        uncovered_bins.push(format!("`{}` {bin}: {h} h", t.name));
-                    }
-                    uncovered.push((t.name.clone(), cov.uncovered_hours()));
+            // Once per turbine: its other designs and variants share its history.
+            if n == 0 && !cov.uncovered.is_empty() {
+                for (v, ti, h) in &cov.uncovered {
+                    let bin = match ti {
+                        Some(ti) => format!("{v} m/s, TI {ti}"),
+                        None => format!("{v} m/s"),
+                    };
+                    uncovered_bins.push(format!("`{}` {bin}: {h} h", t.name));
                 }
+                uncovered.push((t.name.clone(), cov.uncovered_hours()));
             }
-            rows.extend(rate(&fr, g, &t.name, &cov, opts.damage_limit));
+            rated.push((ti, gi, cov));
         }
     }
     if !uncovered_bins.is_empty() && opts.uncovered == Uncovered::Refuse {
@@ -405,15 +409,40 @@ pub fn fleet(
         turbines_path.display().to_string(),
     ));
     let mut w = TableWriter::create(&folder.table("fleet"), "fleet", tables::FLEET, &meta)?;
-    w.write(&tables::fleet_columns(&rows))?;
+    // In slices of turbines, one row group each: a fleet's rows are never all held, only each
+    // turbine's least remaining life for the ranking.
+    let mut least = vec![];
+    let mut written = 0;
+    for slice in rated.chunks(SLICE_TURBINES) {
+        let rows: Vec<FleetRow> = slice
+            .iter()
+            .flat_map(|(ti, gi, cov)| {
+                rate(
+                    &fr,
+                    &fr.groups[*gi],
+                    &turbines[*ti].name,
+                    cov,
+                    opts.damage_limit,
+                )
+            })
+            .collect();
+        w.write(&tables::fleet_columns(&rows))?;
+        written += rows.len();
+        least.extend(ranked(&rows).into_iter().cloned());
+    }
     w.finish()?;
     Ok(FleetOutcome {
         out,
         turbines: turbines.len(),
-        rows,
+        rows: written,
+        least: ranked(&least).into_iter().cloned().collect(),
+        damage_limit: opts.damage_limit,
         uncovered,
     })
 }
+
+/// Turbine-groups rated and written per row group.
+const SLICE_TURBINES: usize = 2048;
 
 /// The turbines ranked by their least remaining life (the component with the fewest years to
 /// the damage limit), for the terminal and the report: (turbine, design, variant, component,
@@ -453,7 +482,7 @@ pub fn summary(f: &FleetOutcome, top: usize) -> String {
         s,
         "fleet table in {}: {} rows for {} turbine(s)",
         f.out.join("fleet").display(),
-        f.rows.len(),
+        f.rows,
         f.turbines
     );
     for (t, h) in &f.uncovered {
@@ -462,14 +491,13 @@ pub fn summary(f: &FleetOutcome, top: usize) -> String {
             "turbine {t}: {h} h of its history in bins the run does not cover, left out (uncovered_hours)"
         );
     }
-    let ranked = ranked(&f.rows);
-    if ranked.is_empty() {
+    if f.least.is_empty() {
         return s;
     }
     let _ = writeln!(
         s,
         "\nLeast remaining life first (to D = {}; 95 % interval over the run's seeds):",
-        f.rows[0].damage_limit
+        f.damage_limit
     );
     let _ = writeln!(
         s,
@@ -491,7 +519,7 @@ pub fn summary(f: &FleetOutcome, top: usize) -> String {
             "inf".to_string()
         }
     };
-    for r in ranked.iter().take(top) {
+    for r in f.least.iter().take(top) {
         let ci = r
             .years_to_failure_ci
             .filter(|_| r.damage_limit == 1.0)

@@ -321,3 +321,68 @@ fn a_parquet_history_gives_the_numbers_of_its_csv() {
         assert_eq!(opt(x, "damage"), opt(y, "damage"));
     }
 }
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn the_fleet_table_goes_into_the_run_and_the_report_ranks_its_turbines() {
+    let copy = temp_path("fleet-report");
+    copy_dir(run(), &copy);
+    let dir = temp_path("fleet-report-file");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("t.csv");
+    // Three turbines of one design with growing hours: the most hours, the least life left.
+    std::fs::write(
+        &file,
+        "turbine,design,variant,wind_speed_mps,hours,years\n\
+         few,LC0,DT1,9,100,1\nsome,LC0,DT1,9,1000,1\nmany,LC0,DT1,13,9000,1\n",
+    )
+    .unwrap();
+    let o = drivelanes(&[
+        "fleet",
+        copy.to_str().unwrap(),
+        "--turbines",
+        file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let fleet = fleet_rows(&copy);
+    // The least years to D = 1 per turbine, from the table.
+    let least = |t: &str| {
+        fleet
+            .iter()
+            .filter(|r| s(r, "turbine") == t)
+            .filter_map(|r| opt(r, "years_to_limit"))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut order = ["few", "some", "many"];
+    order.sort_by(|a, b| least(a).total_cmp(&least(b)));
+    assert_eq!(order[0], "many", "{:?}", order.map(least));
+    let o = drivelanes(&["report", copy.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let html = std::fs::read_to_string(copy.join("report.html")).unwrap();
+    let page = &html[html.find("<section id=\"fleet\">").expect("a fleet page")..];
+    let at = |t: &str| page.find(&format!("<td>{t}</td>")).unwrap();
+    assert!(at(order[0]) < at(order[1]) && at(order[1]) < at(order[2]));
+    // A run without a fleet table has no fleet page.
+    let o = drivelanes(&[
+        "report",
+        run().to_str().unwrap(),
+        "--out",
+        dir.join("r.html").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!std::fs::read_to_string(dir.join("r.html"))
+        .unwrap()
+        .contains("id=\"fleet\""));
+}

@@ -6,6 +6,7 @@
 
 pub mod chart;
 pub mod data;
+mod fleet;
 pub mod plots;
 mod series;
 
@@ -21,6 +22,7 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ("damage", "Lifetime damage"),
     ("summary", "Run details"),
     ("damage-table", "Lifetime damage table"),
+    ("fleet", "Fleet"),
     ("ldd", "Load-duration distributions"),
     ("series", "Time series"),
     ("spectra", "Spectra"),
@@ -64,6 +66,7 @@ pub fn report(run: &Path, out: Option<&Path>) -> Result<Report> {
     series::series(&data, &mut page)?;
     campbell(&data, &mut page)?;
     wind(&data, &mut page)?;
+    fleet::fleet(run, &mut page)?;
     let html = page.html(&data);
     let path = out
         .map(Path::to_path_buf)
@@ -113,11 +116,17 @@ impl Page {
             esc(study),
             esc(study)
         );
-        for (id, title) in SECTIONS {
+        // The fleet page only where the run has a fleet table.
+        let sections = || {
+            SECTIONS
+                .iter()
+                .filter(|(id, _)| *id != "fleet" || self.sections.contains_key(id))
+        };
+        for (id, title) in sections() {
             let _ = write!(h, "<a href=\"#{id}\">{}</a> ", esc(title));
         }
         h.push_str("</nav>\n");
-        for (id, title) in SECTIONS {
+        for (id, title) in sections() {
             let _ = write!(
                 h,
                 "<section id=\"{id}\">\n<h2>{}</h2>\n{}</section>\n",

@@ -100,6 +100,7 @@ fn every_command_of_the_guide_runs_as_written() {
         "runs/decoupled/lifetime/data.parquet",
         "runs/sharded/lifetime/data.parquet",
         "runs/sharded/drivelanes-slurm.sh",
+        "runs/lifetime/fleet/data.parquet",
     ] {
         assert!(dir.join(made).exists(), "the guide's {made} is missing");
     }

@@ -96,10 +96,12 @@ fn tables_have_the_documented_columns() {
                 "design",
                 "variant",
                 "wind_speed_mps",
+                "turbulence_intensity",
                 "seed",
                 "fault",
                 "wind_bin_probability",
                 "wind_bin_width_mps",
+                "turbulence_probability",
                 "duration_s",
                 "status",
                 "diverged_at_s",
@@ -205,7 +207,7 @@ fn pyarrow_pandas_polars_and_duckdb_read_every_table_in_one_call() {
 import sys, pyarrow as pa, pyarrow.dataset as ds, pyarrow.parquet as pq, pandas as pd, polars, duckdb
 d, sharded = sys.argv[1], sys.argv[2] == "sharded"
 want = {
- "cases": ["case_id","design","variant","wind_speed_mps","seed","fault","wind_bin_probability","wind_bin_width_mps","duration_s","status","diverged_at_s","nonphysical_at_s","backend","precision","wall_s"],
+ "cases": ["case_id","design","variant","wind_speed_mps","turbulence_intensity","seed","fault","wind_bin_probability","wind_bin_width_mps","turbulence_probability","duration_s","status","diverged_at_s","nonphysical_at_s","backend","precision","wall_s"],
  "channel_stats": ["case_id","channel","unit","mean","std","min","max"],
  "ldd": ["case_id","component","quantity","unit","bin_lo","bin_hi","time_s","revolutions","shaft"],
  "series": ["case_id","channel","unit","t_s","value"],

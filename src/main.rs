@@ -153,6 +153,10 @@ enum Command {
         /// List as JSON: [{"name", "summary"}].
         #[arg(long, conflicts_with = "export")]
         json: bool,
+        /// Print the reference of every study key (type, unit, default, allowed values,
+        /// meaning) as Markdown: docs/reference.md is this output.
+        #[arg(long, conflicts_with_all = ["export", "json"])]
+        reference: bool,
     },
     /// List the GPU adapters wgpu finds (name, kind, API, driver, f64 support).
     Adapters,
@@ -602,6 +606,12 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             } else {
                 print!("{}", report.to_text());
             }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Scenarios {
+            reference: true, ..
+        } => {
+            print!("{}", drivelanes::scenario::keys::reference_markdown());
             Ok(ExitCode::SUCCESS)
         }
         Command::Scenarios {

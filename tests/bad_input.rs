@@ -120,7 +120,7 @@ fn negative_inertia_and_stiffness_are_refused() {
     assert!(
         t.contains("key `turbine.rotor_inertia_kgm2`")
             && t.contains("must be a positive number")
-            && t.contains("help: a value > 0"),
+            && t.contains("help: allowed: > 0 (kg m^2)"),
         "{t}"
     );
     let t = refused(

@@ -3,6 +3,7 @@
 
 mod axes;
 pub mod cases;
+pub mod keys;
 mod locate;
 pub mod matrix;
 mod patch;
@@ -414,15 +415,22 @@ fn explain_serde(path: &str, msg: &str) -> (String, Option<String>) {
     if msg.starts_with("missing field") {
         let q = quoted(&msg);
         let word = q.first().map(String::as_str).unwrap_or("");
-        return (
-            join(word),
-            Some("this key is required; see scenarios/README.md".into()),
-        );
+        let key = join(word);
+        let help = match keys::find(&key) {
+            Some(k) => format!(
+                "this key is required: {} {}; see docs/reference.md",
+                k.kind,
+                k.allowed_text()
+            ),
+            None => "this key is required; see docs/reference.md".into(),
+        };
+        return (key, Some(help));
     }
-    (
-        path,
-        Some("see scenarios/README.md for the key's type and allowed values".into()),
-    )
+    let help = match keys::find(&path) {
+        Some(k) => format!("{}: {}; see docs/reference.md", k.kind, k.allowed_text()),
+        None => "see docs/reference.md for the key's type and allowed values".into(),
+    };
+    (path, Some(help))
 }
 
 /// Deserialization helper used by tests and tools that want a study from a string.

@@ -1,4 +1,5 @@
-//! The study file's schema. Every key is documented in scenarios/README.md; defaults that come
+//! The study file's schema. Every key is declared with its unit, default and allowed values in
+//! `scenario::keys` (docs/reference.md is printed from it); defaults that come
 //! from a published source say so where they are defined.
 //!
 //! This file holds the study's top level, the wind, faults, matrix, site and output sections;

@@ -37,12 +37,21 @@ impl Checker<'_> {
         }
         e.into()
     }
+    /// What a message says is allowed: the key's declaration (`scenario::keys`, the source of
+    /// docs/reference.md), so that a key's range and unit are written once; `fallback` for a
+    /// key the declaration does not name the same way.
+    fn allowed(key: &str, fallback: String) -> String {
+        match crate::scenario::keys::find(key) {
+            Some(k) => format!("allowed: {}", k.allowed_text()),
+            None => fallback,
+        }
+    }
     fn positive(&self, key: &str, v: f64) -> Result<()> {
         if !(v.is_finite() && v > 0.0) {
             return Err(self.fail(
                 key,
                 format!("must be a positive number, got {v}"),
-                "a value > 0",
+                Self::allowed(key, "a value > 0".into()),
             ));
         }
         Ok(())
@@ -52,7 +61,7 @@ impl Checker<'_> {
             return Err(self.fail(
                 key,
                 format!("must not be negative, got {v}"),
-                "a value >= 0",
+                Self::allowed(key, "a value >= 0".into()),
             ));
         }
         Ok(())
@@ -62,7 +71,7 @@ impl Checker<'_> {
             return Err(self.fail(
                 key,
                 format!("{v} is out of range"),
-                format!("allowed: {lo} to {hi}"),
+                Self::allowed(key, format!("allowed: {lo} to {hi}")),
             ));
         }
         Ok(())

@@ -658,3 +658,41 @@ fn help_gives_exit_codes_examples_and_a_line_for_every_option() {
         }
     }
 }
+
+/// Keys whose range the reference declares and validation once let through: each is refused
+/// with the key and what is allowed.
+#[test]
+fn values_outside_the_declared_ranges_are_refused() {
+    let study = shipped("nrel5mw-steady");
+    for (tag, edit, want) in [(
+        "dup-stage",
+        ("name = \"stage2\"", "name = \"stage1\""),
+        "a second stage named `stage1`",
+    )] {
+        assert!(
+            study.contains(edit.0),
+            "{tag}: the steady study has changed"
+        );
+        let t = refused(tag, |s| s.replacen(edit.0, edit.1, 1), &[]);
+        assert!(t.contains(want), "{tag}: {t}");
+    }
+    for (set, want) in [
+        ("series.end_s=3", "the series window ends at 3 s"),
+        (
+            "controller.region25_slip_percent=-1",
+            "key `controller.region25_slip_percent`: must be a positive number",
+        ),
+        (
+            "controller.cut_in_speed_radps=-1",
+            "key `controller.cut_in_speed_radps`: must be a positive number",
+        ),
+        (
+            "drivetrain.generator.inertia_kgm2=0",
+            "key `drivetrain.generator.inertia_kgm2`",
+        ),
+    ] {
+        let o = drivelanes(&["check", "nrel5mw-steady", "--set", set]);
+        assert_eq!(o.status.code(), Some(2), "{set}: {}", text(&o));
+        assert!(text(&o).contains(want), "{set}: {}", text(&o));
+    }
+}

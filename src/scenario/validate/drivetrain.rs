@@ -38,6 +38,14 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     }
     for (i, stage) in d.stages.iter().enumerate() {
         let k = |f: &str| format!("drivetrain.stages[{i}].{f}");
+        // Stages are addressed by name in --set, variants and channel names.
+        if d.stages[..i].iter().any(|o| o.name() == stage.name()) {
+            return Err(c.fail(
+                &k("name"),
+                format!("a second stage named `{}`", stage.name()),
+                "a name no other stage has",
+            ));
+        }
         let [sun, ring] = stage.stiffness_harmonics(&d.stiffness_harmonics);
         stiffness_harmonics(c, &k("stiffness_harmonics"), sun)?;
         stiffness_harmonics(c, &k("ring_planet_stiffness_harmonics"), ring)?;
@@ -316,11 +324,11 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
             0.0,
             1.0,
         )?;
-        c.positive(
-            "drivetrain.generator.inertia_kgm2",
-            d.generator.inertia_kgm2,
-        )?;
     }
+    c.positive(
+        "drivetrain.generator.inertia_kgm2",
+        d.generator.inertia_kgm2,
+    )?;
     if d.generator.pole_pairs == 0 {
         return Err(c.fail(
             "drivetrain.generator.pole_pairs",

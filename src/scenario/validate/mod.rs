@@ -255,6 +255,13 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             "controller.region2_gain_nm_per_radps2",
             ctl.region2_gain_nm_per_radps2,
         ),
+        ("controller.cut_in_speed_radps", ctl.cut_in_speed_radps),
+        ("controller.region2_start_radps", ctl.region2_start_radps),
+        ("controller.rated_speed_radps", ctl.rated_speed_radps),
+        (
+            "controller.region25_slip_percent",
+            ctl.region25_slip_percent,
+        ),
     ] {
         c.positive(k, v)?;
     }
@@ -486,6 +493,18 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
     ] {
         if let Some(v) = v {
             c.range(k, v, 0.0, st.duration_s)?;
+        }
+    }
+    let window_start = s.series.start_s.unwrap_or(st.transient_s);
+    if let Some(end) = s.series.end_s {
+        if end <= window_start {
+            return Err(c.fail(
+                "series.end_s",
+                format!(
+                    "the series window ends at {end} s, not after its start at {window_start} s"
+                ),
+                "an end after series.start_s (default: the transient's end)",
+            ));
         }
     }
     if s.run.batch_lanes == 0 {

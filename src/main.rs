@@ -64,7 +64,7 @@ enum Command {
         /// see `drivelanes adapters`.
         #[arg(long)]
         adapter: Option<String>,
-        /// Default: f64 on the CPU, f32 on a GPU (f64 there needs SHADER_F64).
+        /// Default: f64 on the CPU and on data-centre GPUs with full-rate SHADER_F64, otherwise f32.
         #[arg(long, value_enum)]
         precision: Option<PrecisionArg>,
         /// Worker threads (default: all cores).

@@ -41,8 +41,9 @@ struct LddBins<R, const N: usize> {
     channel: usize,
     lo: Blk<R, N>,
     inv_width: Blk<R, N>,
-    /// The overflow bin's index: underflow is bin 0, the LDD's own bins 1 to n_bins.
-    top: i32,
+    /// The overflow bin's index, in the lanes' precision: underflow is bin 0, the LDD's own
+    /// bins 1 to n_bins.
+    top: Blk<R, N>,
     speed_dofs: [usize; 2],
     coef: [Blk<R, N>; 2],
     /// Where its bins start among all LDDs' bins, and how many there are.
@@ -64,7 +65,7 @@ impl<R: Real, const N: usize> Kernel<R, N> {
                     channel: l.channel as usize,
                     lo: f(l.lo),
                     inv_width: f(1.0 / l.width),
-                    top: l.n_bins as i32 + 1,
+                    top: f(l.n_bins as f64 + 1.0),
                     speed_dofs: l.speed_dofs.map(|d| d as usize),
                     coef: l.speed_coef.map(f),
                     offset: n_ldd_bins - len,
@@ -625,13 +626,14 @@ fn run_block<R: Real, const N: usize>(
                         &mut acc.ldd_steps[b.offset..][..b.len],
                         &mut acc.ldd_revs[b.offset..][..b.len],
                     );
-                    // Clamped to those bins as integers: the conversion saturates and takes NaN
-                    // to 0, so this is the float clamp `pos.max(0).min(top)` the GPU computes,
-                    // without the branch per lane that float selects before an extraction
-                    // compile to.
+                    // Clamped to those bins as the GPU does, `pos.max(0).min(top)` with the
+                    // select's NaN to 0, on the whole block; the clamped value is a whole number
+                    // in [0, top], so its conversion needs no saturation and vectorises.
+                    let clamped = pos.max(zero).min(b.top);
                     let mut at = [0i32; N];
                     for l in 0..N {
-                        at[l] = (pos[l].to_f64() as i32).clamp(0, b.top);
+                        // SAFETY: `clamped[l]` is finite and within [0, top], inside i32.
+                        at[l] = unsafe { clamped[l].to_f64().to_int_unchecked::<i32>() };
                     }
                     for l in 0..N {
                         if block.alive == N || block.diverged[l].is_none() {

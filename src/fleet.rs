@@ -64,8 +64,10 @@ enum Cell {
     Empty,
 }
 
+type Rows = (Vec<String>, Vec<BTreeMap<String, Cell>>);
+
 /// The file's rows as cells by column name, with its column names.
-fn read_rows(path: &Path) -> Result<(Vec<String>, Vec<BTreeMap<String, Cell>>)> {
+fn read_rows(path: &Path) -> Result<Rows> {
     let is_csv = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));

@@ -664,18 +664,10 @@ fn help_gives_exit_codes_examples_and_a_line_for_every_option() {
 #[test]
 fn values_outside_the_declared_ranges_are_refused() {
     let study = shipped("nrel5mw-steady");
-    for (tag, edit, want) in [(
-        "dup-stage",
-        ("name = \"stage2\"", "name = \"stage1\""),
-        "a second stage named `stage1`",
-    )] {
-        assert!(
-            study.contains(edit.0),
-            "{tag}: the steady study has changed"
-        );
-        let t = refused(tag, |s| s.replacen(edit.0, edit.1, 1), &[]);
-        assert!(t.contains(want), "{tag}: {t}");
-    }
+    let (from, to) = ("name = \"stage2\"", "name = \"stage1\"");
+    assert!(study.contains(from), "the steady study has changed");
+    let t = refused("dup-stage", |s| s.replacen(from, to, 1), &[]);
+    assert!(t.contains("a second stage named `stage1`"), "{t}");
     for (set, want) in [
         ("series.end_s=3", "the series window ends at 3 s"),
         (

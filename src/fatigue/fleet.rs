@@ -183,7 +183,10 @@ fn group(
                 .all(|(r, k)| r.component == k.component && r.mode == k.mode)
     };
     let (nb, nk) = (bins.len(), keys.len());
-    let mut per_seed: BTreeMap<u64, (Vec<Option<Vec<[f64; 3]>>>, bool)> = BTreeMap::new();
+    // Per seed: each bin's `cell`s (damage, L^m N, N) per key where the bin has a usable case
+    // of that seed, and whether a case of the seed was unusable (no rows, or other keys).
+    type SeedBins = (Vec<Option<Vec<[f64; 3]>>>, bool);
+    let mut per_seed: BTreeMap<u64, SeedBins> = BTreeMap::new();
     for (w, rows) in cases.iter().map(|c| (&c.0, &c.1)) {
         let b = bins
             .iter()

@@ -339,9 +339,6 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     Ok(())
 }
 
-/// The wind-speed axis (listed speeds or lifetime bins), the site distribution, and the IEC
-/// turbulence parameters.
-
 fn mesh_friction(c: &Checker, k: &dyn Fn(&str) -> String, fr: &MeshFriction) -> Result<()> {
     c.range(&k("friction.coefficient"), fr.coefficient, 0.0, 1.0)?;
     c.positive(&k("friction.smoothing_speed_mps"), fr.smoothing_speed_mps)

@@ -687,4 +687,18 @@ fn values_outside_the_declared_ranges_are_refused() {
         assert_eq!(o.status.code(), Some(2), "{set}: {}", text(&o));
         assert!(text(&o).contains(want), "{set}: {}", text(&o));
     }
+    let decoupled =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/openfast-decoupled.toml");
+    let o = drivelanes(&[
+        "check",
+        decoupled.to_str().unwrap(),
+        "--set",
+        "wind.model.start_s=-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("key `wind.model.start_s`: must not be negative"),
+        "{}",
+        text(&o)
+    );
 }

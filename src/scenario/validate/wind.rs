@@ -83,6 +83,19 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
         }
         c.positive("wind.model.hub_height_m", iec.hub_height_m)?;
     }
+    if let WindModel::File {
+        speed_tracking: st,
+        start_s,
+        ..
+    } = &s.wind.model
+    {
+        let tracking = "wind.model.speed_tracking";
+        c.non_negative(&format!("{tracking}.kp_nms_per_rad"), st.kp_nms_per_rad)?;
+        c.non_negative(&format!("{tracking}.ki_nm_per_rad"), st.ki_nm_per_rad)?;
+        c.non_negative(&format!("{tracking}.kd_nms2_per_rad"), st.kd_nms2_per_rad)?;
+        c.positive(&format!("{tracking}.filter_corner_hz"), st.filter_corner_hz)?;
+        c.non_negative("wind.model.start_s", *start_s)?;
+    }
     match &s.wind.model {
         WindModel::Ar {
             order,
@@ -93,31 +106,6 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
                 return Err(c.fail("wind.model.order", format!("order {order}"), "1 to 2000 (p dt of 5-10 integral time scales fits Kaimal; 50 at 1 s is the default)"));
             }
             c.positive("wind.model.sample_period_s", *sample_period_s)?;
-        }
-        WindModel::File {
-            speed_tracking: st,
-            start_s,
-            ..
-        } if !(st.kp_nms_per_rad >= 0.0
-            && st.ki_nm_per_rad >= 0.0
-            && st.kd_nms2_per_rad >= 0.0
-            && st.filter_corner_hz > 0.0
-            && *start_s >= 0.0) =>
-        {
-            c.non_negative(
-                "wind.model.speed_tracking.kp_nms_per_rad",
-                st.kp_nms_per_rad,
-            )?;
-            c.non_negative("wind.model.speed_tracking.ki_nm_per_rad", st.ki_nm_per_rad)?;
-            c.non_negative(
-                "wind.model.speed_tracking.kd_nms2_per_rad",
-                st.kd_nms2_per_rad,
-            )?;
-            c.positive(
-                "wind.model.speed_tracking.filter_corner_hz",
-                st.filter_corner_hz,
-            )?;
-            c.non_negative("wind.model.start_s", *start_s)?;
         }
         WindModel::File {
             drive: crate::scenario::FileDrive::Wind,

@@ -18,6 +18,8 @@
 use super::assess::DamageRow;
 use super::lifetime::CaseWeight;
 use super::verdict::positive_mean_interval;
+use crate::scenario::matrix::bin_probability;
+use crate::scenario::WindDistribution;
 use std::collections::BTreeMap;
 
 /// Hours in the year of the lifetime table (365.25 days).
@@ -274,11 +276,6 @@ impl Coverage {
     }
 }
 
-/// A Weibull P(V < v).
-fn weibull_cdf(scale: f64, shape: f64, v: f64) -> f64 {
-    1.0 - (-(v.max(0.0) / scale).powf(shape)).exp()
-}
-
 /// The turbine's hours on each of `g`'s bins. Errs (with the reason) where the history cannot
 /// be put on the run's bins at all: a Weibull turbine on a run without wind bins.
 pub fn coverage(
@@ -343,10 +340,13 @@ pub fn coverage(
                 return Err("a Weibull turbine needs a run whose matrix has wind_bins (listed wind speeds have no bin edges to integrate the distribution over); give its history as hours per wind speed instead".into());
             };
             let scale = HOURS_PER_YEAR * years * availability;
+            // The bin probability the lifetime table's site distribution takes.
+            let site = WindDistribution::Weibull {
+                scale_mps: *scale_mps,
+                shape: *shape,
+            };
             for (j, b) in g.bins.iter().enumerate() {
-                let v = b.wind_speed_mps;
-                let p = weibull_cdf(*scale_mps, *shape, v + 0.5 * width)
-                    - weibull_cdf(*scale_mps, *shape, v - 0.5 * width);
+                let p = bin_probability(&site, b.wind_speed_mps, width);
                 hours[j] = scale * p * b.turbulence_probability.unwrap_or(1.0);
             }
             Ok(Coverage {

@@ -127,8 +127,11 @@ impl TurbulenceAxis {
         if self.intensities.is_empty() {
             return None;
         }
-        let p =
-            super::iec::intensity_bin_probabilities(self.reference_intensity, v, &self.intensities);
-        Some(p[i as usize])
+        Some(super::iec::intensity_bin_probability(
+            self.reference_intensity,
+            v,
+            &self.intensities,
+            i as usize,
+        ))
     }
 }

@@ -47,10 +47,10 @@ fn sigma_log_moments(i_ref: f64, v_hub: f64) -> (f64, f64) {
     (mean.ln() - 0.5 * s2, s2.sqrt())
 }
 
-/// The probability of each turbulence-intensity bin given V_hub: intensity `intensities[j]`
+/// The probability of turbulence-intensity bin `j` given V_hub: intensity `intensities[j]`
 /// stands for the bin between the midpoints to its neighbours, the first open down to zero and
 /// the last up to infinity, so that the bins' probabilities sum to one at every wind speed.
-pub fn intensity_bin_probabilities(i_ref: f64, v_hub: f64, intensities: &[f64]) -> Vec<f64> {
+pub fn intensity_bin_probability(i_ref: f64, v_hub: f64, intensities: &[f64], j: usize) -> f64 {
     let n = intensities.len();
     let edge = |j: usize| -> f64 {
         match j {
@@ -59,11 +59,7 @@ pub fn intensity_bin_probabilities(i_ref: f64, v_hub: f64, intensities: &[f64]) 
             j => 0.5 * (intensities[j - 1] + intensities[j]),
         }
     };
-    (0..n)
-        .map(|j| {
-            sigma_cdf(i_ref, v_hub, edge(j + 1) * v_hub) - sigma_cdf(i_ref, v_hub, edge(j) * v_hub)
-        })
-        .collect()
+    sigma_cdf(i_ref, v_hub, edge(j + 1) * v_hub) - sigma_cdf(i_ref, v_hub, edge(j) * v_hub)
 }
 
 #[cfg(test)]
@@ -97,9 +93,12 @@ mod tests {
     /// Bins that cover (0, inf) sum to one; a single intensity is the whole distribution.
     #[test]
     fn intensity_bins_cover_the_distribution() {
-        let p = intensity_bin_probabilities(0.14, 11.4, &[0.08, 0.12, 0.16, 0.2]);
+        let intensities = [0.08, 0.12, 0.16, 0.2];
+        let p: Vec<f64> = (0..intensities.len())
+            .map(|j| intensity_bin_probability(0.14, 11.4, &intensities, j))
+            .collect();
         assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-14);
         assert!(p.iter().all(|&x| x > 0.0));
-        assert_eq!(intensity_bin_probabilities(0.14, 11.4, &[0.1]), vec![1.0]);
+        assert_eq!(intensity_bin_probability(0.14, 11.4, &[0.1], 0), 1.0);
     }
 }

@@ -103,8 +103,8 @@ fn every_block_width_gives_the_same_bits() {
     let program = &variant.model.program;
     for precision in [Precision::F64, Precision::F32] {
         let mut contacts = vec![];
-        // The widths run_batch can pick (two vector registers of 16, 32 or 64 bytes), each on
-        // the portable build, and run_batch itself: the width and the instruction set of this
+        // The widths run_batch can pick (cpu::block_width: 4, 8 or 16 f64, 8, 16 or 32 f32),
+        // each on the portable build, and run_batch itself: the width and the instruction set of this
         // CPU, so that AVX2 or AVX-512 code is compared with the portable code too.
         let widths: &[usize] = match precision {
             Precision::F64 => &[4, 8, 16],

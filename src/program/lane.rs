@@ -25,6 +25,9 @@ pub trait Lane:
     type Scalar: Copy + Send + Sync;
     /// A table the lanes gather from (the Cq surface).
     type Table: ?Sized + Send + Sync;
+    /// What a target keeps of its last `gather_cell` to reuse while its lanes stay in the same
+    /// cells (`gather_cell_cached`); `()` where it keeps nothing.
+    type CellCache: Default + Clone + Send;
     fn constant(x: f64) -> Self::Scalar;
     /// Every lane the same constant.
     fn splat(s: Self::Scalar) -> Self;
@@ -59,6 +62,18 @@ pub trait Lane:
     #[inline(always)]
     fn gather_cell(table: &Self::Table, row: Self, col: Self, cols: usize) -> [Self; 4] {
         [(0, 0), (0, 1), (1, 0), (1, 1)].map(|at| Self::gather(table, row, col, cols, at))
+    }
+    /// `gather_cell`, for a target that may hand back the corners it gathered last when every
+    /// lane's cell is the one it gathered them for: the same values, so the same bits.
+    #[inline(always)]
+    fn gather_cell_cached(
+        table: &Self::Table,
+        row: Self,
+        col: Self,
+        cols: usize,
+        _cache: &mut Self::CellCache,
+    ) -> [Self; 4] {
+        Self::gather_cell(table, row, col, cols)
     }
 
     #[inline(always)]
@@ -109,6 +124,7 @@ impl<R: Real> Lane for R {
     type Mask = bool;
     type Scalar = R;
     type Table = [R];
+    type CellCache = ();
     #[inline(always)]
     fn constant(x: f64) -> R {
         R::from_f64(x)

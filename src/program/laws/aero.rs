@@ -12,12 +12,20 @@ use super::super::{Header, AERO_HEIER};
 /// feathered data).
 #[inline(always)]
 pub fn cq_table<L: Lane>(h: &Header, table: &L::Table, tsr: L, pitch_rad: L) -> L {
-    cq_table_in_pitch_range(h, table, tsr, pitch_rad) * cq_feather_taper(h, pitch_rad)
+    let cache = &mut L::CellCache::default();
+    cq_table_in_pitch_range(h, table, tsr, pitch_rad, cache) * cq_feather_taper(h, pitch_rad)
 }
 
-/// The bilinear interpolation of `cq_table` without its taper to feather.
+/// The bilinear interpolation of `cq_table` without its taper to feather, its cell's corners
+/// through `cache` (`Lane::gather_cell_cached`).
 #[inline(always)]
-fn cq_table_in_pitch_range<L: Lane>(h: &Header, table: &L::Table, tsr: L, pitch_rad: L) -> L {
+fn cq_table_in_pitch_range<L: Lane>(
+    h: &Header,
+    table: &L::Table,
+    tsr: L,
+    pitch_rad: L,
+    cache: &mut L::CellCache,
+) -> L {
     let f = L::lit;
     let nt = h.cq_n_tsr as usize;
     let np = h.cq_n_pitch as usize;
@@ -27,7 +35,7 @@ fn cq_table_in_pitch_range<L: Lane>(h: &Header, table: &L::Table, tsr: L, pitch_
     let it = ft.floor().clamp_to(L::zero(), f((nt - 2) as f64));
     let ip = fp.floor().clamp_to(L::zero(), f((np - 2) as f64));
     let (u, v) = (ft - it, fp - ip);
-    let [c00, c01, c10, c11] = L::gather_cell(table, it, ip, np);
+    let [c00, c01, c10, c11] = L::gather_cell_cached(table, it, ip, np, cache);
     let one = L::one();
     let (nu, nv) = (one - u, one - v);
     nu * (nv * c00 + v * c01) + u * (nv * c10 + v * c11)
@@ -94,10 +102,12 @@ pub fn aero_torque<L: Lane>(
         wind,
         pitch_rad,
         cq_feather_taper(h, pitch_rad),
+        &mut L::CellCache::default(),
     )
 }
 
-/// `aero_torque` with the table's taper to feather at this pitch given (`cq_feather_taper`).
+/// `aero_torque` with the table's taper to feather at this pitch given (`cq_feather_taper`),
+/// and the table's cell kept in `cache` between calls.
 #[inline(always)]
 pub fn aero_torque_tapered<L: Lane>(
     h: &Header,
@@ -106,6 +116,7 @@ pub fn aero_torque_tapered<L: Lane>(
     wind: L,
     pitch_rad: L,
     cq_taper: L,
+    cache: &mut L::CellCache,
 ) -> L {
     let f = L::lit;
     let v = wind.max(f(1e-3));
@@ -113,7 +124,7 @@ pub fn aero_torque_tapered<L: Lane>(
     let cq = if h.aero_model == AERO_HEIER {
         cq_heier(f(h.heier_tsr_scale), tsr, pitch_rad)
     } else {
-        cq_table_in_pitch_range(h, table, tsr, pitch_rad) * cq_taper
+        cq_table_in_pitch_range(h, table, tsr, pitch_rad, cache) * cq_taper
     };
     f(0.5 * h.air_density_kgpm3 * std::f64::consts::PI * h.rotor_radius_m.powi(3)) * cq * v * v
 }

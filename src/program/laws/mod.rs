@@ -22,7 +22,10 @@ pub use controller::{
     controller_sample, controller_step, torque_region, torque_schedule, tracking_sample, Command,
     ControllerState,
 };
-pub use events::{connect_step_at_speed, event_factors, stopped, EventFactors, EventWindows};
+pub use events::{
+    connect_step_at_speed, event_factors, event_factors_fixed_until, stopped, EventFactors,
+    EventWindows,
+};
 pub use generator::dfig_rotor_current_reference;
 
 use super::lane::Lane;
@@ -88,11 +91,13 @@ pub struct Record<L> {
 }
 
 /// Scratch space of one right-hand-side evaluation.
-pub struct Scratch<L> {
+pub struct Scratch<L: Lane> {
     omega: Vec<L>,
     q: Vec<L>,
     harm_sin: Vec<[L; MAX_STIFFNESS_HARMONICS]>,
     harm_cos: Vec<[L; MAX_STIFFNESS_HARMONICS]>,
+    /// The Cq table's last cell, kept over stages and steps.
+    cq_cell: L::CellCache,
 }
 
 impl<L: Lane> Laws<L> {
@@ -171,6 +176,7 @@ impl<L: Lane> Laws<L> {
             q: vec![z; self.n_dof()],
             harm_sin: vec![[z; MAX_STIFFNESS_HARMONICS]; g],
             harm_cos: vec![[z; MAX_STIFFNESS_HARMONICS]; g],
+            cq_cell: L::CellCache::default(),
         }
     }
 
@@ -260,7 +266,15 @@ impl<L: Lane> Laws<L> {
         let aero = if self.h.aero_model == AERO_INPUT {
             ex[1]
         } else {
-            aero_torque_tapered(&self.h, &*self.cq, wref, wind, held.pitch, held.cq_taper)
+            aero_torque_tapered(
+                &self.h,
+                &*self.cq,
+                wref,
+                wind,
+                held.pitch,
+                held.cq_taper,
+                &mut s.cq_cell,
+            )
         };
         let ripple = self
             .ripple

@@ -51,18 +51,19 @@ impl Isa {
     }
 }
 
-/// Lanes per block for a precision on the running CPU: two vector registers of its widest
-/// instruction set (AVX2: 8 f64 or 16 f32; AVX-512: 16 or 32; otherwise 4 or 8), so that a
-/// block's per-operation overhead (loads of constants, indexing, the walk over a program's
-/// elements) is shared by as many lanes as an instruction pair covers, and an f32 block holds
-/// twice the lanes of an f64 one. A lane's arithmetic does not depend on the width: results are
-/// bit-identical whatever it is (tests/cpu_blocks.rs).
+/// Lanes per block for a precision on the running CPU. A block's per-operation overhead (loads
+/// of constants and indices, the walk over a program's elements, the lane-by-lane scatter of the
+/// LDDs) is shared by its lanes, and on AVX2 sixteen lanes measured best in both precisions: four
+/// registers of f64 (2.63e6 lane-steps/s against 2.12e6 for two and 2.24e6 for eight) and two of
+/// f32 (3.9e6 against 3.8e6 for four; docs/benchmarks.md). AVX-512 (not measured yet) keeps two
+/// registers, 16 f64 or 32 f32; the baseline (SSE2), 4 or 8. A lane's arithmetic does not depend
+/// on the width: results are bit-identical whatever it is (tests/cpu_blocks.rs).
 pub fn block_width(precision: Precision) -> usize {
-    let value_bytes = match precision {
-        Precision::F64 => 8,
-        Precision::F32 => 4,
-    };
-    2 * Isa::detect().vector_bytes() / value_bytes
+    match (Isa::detect(), precision) {
+        (Isa::Avx2, _) => 16,
+        (isa, Precision::F64) => 2 * isa.vector_bytes() / 8,
+        (isa, Precision::F32) => 2 * isa.vector_bytes() / 4,
+    }
 }
 
 /// One value per lane of a block. Working on whole blocks by value, rather than through
@@ -170,10 +171,33 @@ fn compare<R: Real, const N: usize>(
     BlkMask(o)
 }
 
+/// The Cq cells a block's lanes were in at the last gather, and their corners. The rotor's
+/// tip-speed ratio moves by about 1e-8 per step and the pitch only at controller samples, so the
+/// lanes stay in their cells for hundreds of steps: the gather, lane by lane, is then skipped.
+#[derive(Clone)]
+pub struct CellCache<R, const N: usize> {
+    row: Blk<R, N>,
+    col: Blk<R, N>,
+    corners: [Blk<R, N>; 4],
+}
+
+impl<R: Real, const N: usize> Default for CellCache<R, N> {
+    fn default() -> Self {
+        // No cell has a negative index: the first lookup gathers.
+        let none = splat(R::from_f64(-1.0));
+        CellCache {
+            row: none,
+            col: none,
+            corners: [none; 4],
+        }
+    }
+}
+
 impl<R: Real, const N: usize> Lane for Blk<R, N> {
     type Mask = BlkMask<N>;
     type Scalar = R;
     type Table = [R];
+    type CellCache = CellCache<R, N>;
     #[inline(always)]
     fn constant(x: f64) -> R {
         R::from_f64(x)
@@ -268,5 +292,26 @@ impl<R: Real, const N: usize> Lane for Blk<R, N> {
             (c[0].0[l], c[1].0[l], c[2].0[l], c[3].0[l]) = (c00, c01, c10, c11);
         }
         c
+    }
+    #[inline(always)]
+    fn gather_cell_cached(
+        table: &[R],
+        row: Self,
+        col: Self,
+        cols: usize,
+        cache: &mut CellCache<R, N>,
+    ) -> [Self; 4] {
+        // One branch-free test of the whole block; cell indices are whole numbers, so equality
+        // is exact.
+        let mut moved = false;
+        for l in 0..N {
+            moved |= (row.0[l] != cache.row.0[l]) | (col.0[l] != cache.col.0[l]);
+        }
+        if moved {
+            cache.corners = Self::gather_cell(table, row, col, cols);
+            cache.row = row;
+            cache.col = col;
+        }
+        cache.corners
     }
 }

@@ -15,8 +15,8 @@ pub use blk::{block_width, Blk, BlkMask, Isa};
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
 use crate::program::lane::Lane;
 use crate::program::laws::{
-    connect_step_at_speed, controller_step, cq_feather_taper, event_factors, stopped, Command,
-    ControllerState, EventWindows, Held, Laws,
+    connect_step_at_speed, controller_step, cq_feather_taper, event_factors,
+    event_factors_fixed_until, stopped, Command, ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::real::Real;
 use crate::program::*;
@@ -142,6 +142,8 @@ struct Block<R: Real, const N: usize> {
     /// Each lane's event windows and feathering rate (padding lanes repeat the last lane's).
     events: [EventWindows<R>; N],
     feather_rate: [R; N],
+    /// The step from which the held event factors may change (`event_factors_fixed_until`).
+    factors_until: u64,
     /// Per mesh and lane: in counter-flank contact at the last step.
     in_contact: Vec<[bool; N]>,
 }
@@ -150,7 +152,8 @@ struct Block<R: Real, const N: usize> {
 type BlockRunner<R, const N: usize> = unsafe fn(&Kernel<R, N>, &mut Block<R, N>, &Plan, &dyn Sink);
 
 /// Runs a batch on the CPU with the widest instruction set the CPU has and blocks of
-/// `block_width` lanes, on the current rayon pool.
+/// `block_width` lanes (fewer for a batch that would leave threads without a block), on the
+/// current rayon pool.
 pub fn run_batch(
     program: &LaneProgram,
     lanes: &Lanes,
@@ -158,8 +161,8 @@ pub fn run_batch(
     precision: Precision,
     sink: &dyn Sink,
 ) {
-    // Each arm pairs a width with the instruction set it is sized for, so that only these six
-    // copies of the step loop are compiled.
+    // Each arm pairs a width with the instruction set it is sized for (`block_width`), so that
+    // only these seven copies of the step loop are compiled.
     #[cfg(target_arch = "x86_64")]
     match (precision, Isa::detect()) {
         (Precision::F64, Isa::Avx512) => {
@@ -169,7 +172,13 @@ pub fn run_batch(
             return run_blocks::<f32, 32>(program, lanes, plan, sink, run_block_avx512)
         }
         (Precision::F64, Isa::Avx2) => {
-            return run_blocks::<f64, 8>(program, lanes, plan, sink, run_block_avx2)
+            // A batch too small to give every thread a block of the wide width runs in blocks
+            // of two registers instead: the same bits (tests/cpu_blocks.rs), more blocks.
+            return if lanes.len() >= 16 * rayon::current_num_threads() {
+                run_blocks::<f64, 16>(program, lanes, plan, sink, run_block_avx2)
+            } else {
+                run_blocks::<f64, 8>(program, lanes, plan, sink, run_block_avx2)
+            };
         }
         (Precision::F32, Isa::Avx2) => {
             return run_blocks::<f32, 16>(program, lanes, plan, sink, run_block_avx2)
@@ -300,6 +309,7 @@ fn make_block<R: Real, const N: usize>(
         rotor_speed,
         events,
         feather_rate,
+        factors_until: 0,
         in_contact: vec![[false; N]; k.laws.n_mesh()],
     }
 }
@@ -365,6 +375,11 @@ struct ChunkAcc<R, const N: usize> {
     max_next: Vec<Blk<R, N>>,
     ldd_steps: Vec<[u32; N]>,
     ldd_revs: Vec<Blk<R, N>>,
+    /// Per LDD, each lane's current bin (-1: none yet) with that bin's count and revolutions
+    /// held here instead of in `ldd_steps` and `ldd_revs` until the lane leaves it.
+    ldd_bin: Vec<Blk<R, N>>,
+    ldd_bin_steps: Vec<[u32; N]>,
+    ldd_bin_revs: Vec<Blk<R, N>>,
     series_sum: Vec<Blk<R, N>>,
     series: Vec<Vec<R>>,
     rainflow_sum: Vec<Blk<R, N>>,
@@ -421,6 +436,9 @@ fn run_block<R: Real, const N: usize>(
         max_next: vec![zero; nc],
         ldd_steps: vec![[0; N]; n_ldd_bins],
         ldd_revs: vec![zero; n_ldd_bins],
+        ldd_bin: vec![zero; k.ldd_bins.len()],
+        ldd_bin_steps: vec![[0; N]; k.ldd_bins.len()],
+        ldd_bin_revs: vec![zero; k.ldd_bins.len()],
         series_sum: vec![zero; nc],
         series: vec![Vec::new(); N],
         rainflow_sum: vec![zero; plan.rainflow_channels.len()],
@@ -450,6 +468,9 @@ fn run_block<R: Real, const N: usize>(
         }
         for r in acc.ldd_revs.iter_mut() {
             *r = zero;
+        }
+        for b in acc.ldd_bin.iter_mut() {
+            *b = splat(f(-1.0));
         }
         for s in acc.series.iter_mut() {
             s.clear();
@@ -510,11 +531,20 @@ fn run_block<R: Real, const N: usize>(
                     block.events[l].connect = connect_step_at_speed(&block.events[l], step, speed);
                 }
             }
-            for l in 0..N {
-                let e = event_factors(&block.events[l], step);
-                block.held.connection[l] = e.connection;
-                block.held.voltage[l] = e.voltage;
-                block.held.brake[l] = e.brake;
+            if step >= block.factors_until {
+                let mut until = u64::MAX;
+                for l in 0..N {
+                    let e = event_factors(&block.events[l], step);
+                    block.held.connection[l] = e.connection;
+                    block.held.voltage[l] = e.voltage;
+                    block.held.brake[l] = e.brake;
+                    until = until.min(event_factors_fixed_until(&block.events[l], step));
+                }
+                block.factors_until = if k.laws.h.connect_on_speed == 1 {
+                    step + 1
+                } else {
+                    until
+                };
             }
             // Excitation at the stage times t_n, t_n + dt/2 and t_n + dt, from the integer step count.
             let i = (step / sps) as usize;
@@ -615,32 +645,59 @@ fn run_block<R: Real, const N: usize>(
                         }
                     }
                 }
-                for b in &k.ldd_bins {
+                for (j, b) in k.ldd_bins.iter().enumerate() {
                     // Bin 0 holds what lies below the range, the last bin what lies above.
                     let pos = ((values[b.channel] - b.lo) * b.inv_width + one).floor();
                     let revs = (b.coef[0] * rec.omega[b.speed_dofs[0]]
                         + b.coef[1] * rec.omega[b.speed_dofs[1]])
                         .abs()
                         * rev_per_rad_step;
+                    // Clamped to those bins as the GPU does, `pos.max(0).min(top)` with the
+                    // select's NaN to 0, on the whole block.
+                    let bin = pos.max(zero).min(b.top);
+                    let (held_bin, held_steps, held_revs) = (
+                        &mut acc.ldd_bin[j],
+                        &mut acc.ldd_bin_steps[j],
+                        &mut acc.ldd_bin_revs[j],
+                    );
+                    // A channel moves little in one step: every lane is usually in the bin it
+                    // was in, and the step is counted on the whole block. The held count and
+                    // revolutions are the bin's own, so the additions are those of counting into
+                    // the bins directly; a lane that enters another bin hands the held values
+                    // back and takes up the new bin's first.
+                    let mut moved = false;
+                    for l in 0..N {
+                        moved |= bin[l] != held_bin[l];
+                    }
+                    if !moved && block.alive == N {
+                        for l in 0..N {
+                            held_steps[l] += 1;
+                            held_revs[l] += revs[l];
+                        }
+                        continue;
+                    }
                     let (steps, revolutions) = (
                         &mut acc.ldd_steps[b.offset..][..b.len],
                         &mut acc.ldd_revs[b.offset..][..b.len],
                     );
-                    // Clamped to those bins as the GPU does, `pos.max(0).min(top)` with the
-                    // select's NaN to 0, on the whole block; the clamped value is a whole number
-                    // in [0, top], so its conversion needs no saturation and vectorises.
-                    let clamped = pos.max(zero).min(b.top);
-                    let mut at = [0i32; N];
                     for l in 0..N {
-                        // SAFETY: `clamped[l]` is finite and within [0, top], inside i32.
-                        at[l] = unsafe { clamped[l].to_f64().to_int_unchecked::<i32>() };
-                    }
-                    for l in 0..N {
-                        if block.alive == N || block.diverged[l].is_none() {
-                            let bin = at[l] as usize;
-                            steps[bin][l] += 1;
-                            revolutions[bin][l] += revs[l];
+                        if block.diverged[l].is_some() {
+                            continue;
                         }
+                        if bin[l] != held_bin[l] {
+                            if held_bin[l] >= R::zero() {
+                                let old = held_bin[l].to_f64() as usize;
+                                steps[old][l] = held_steps[l];
+                                revolutions[old][l] = held_revs[l];
+                            }
+                            // `bin[l]` is a whole number within [0, top].
+                            let new = bin[l].to_f64() as usize;
+                            held_bin[l] = bin[l];
+                            held_steps[l] = steps[new][l];
+                            held_revs[l] = revolutions[new][l];
+                        }
+                        held_steps[l] += 1;
+                        held_revs[l] += revs[l];
                     }
                 }
             }
@@ -741,6 +798,16 @@ fn run_block<R: Real, const N: usize>(
             let old_ref = ratio_gen * block.held.rotor_speed_base[l];
             let new_ref = ratio_gen * f(block.rotor_speed[l]);
             block.ctl[l].speed_filtered_dev -= new_ref - old_ref;
+        }
+        // The held bins back into the bins.
+        for (j, b) in k.ldd_bins.iter().enumerate() {
+            for l in 0..N {
+                if acc.ldd_bin[j][l] >= R::zero() {
+                    let at = b.offset + acc.ldd_bin[j][l].to_f64() as usize;
+                    acc.ldd_steps[at][l] = acc.ldd_bin_steps[j][l];
+                    acc.ldd_revs[at][l] = acc.ldd_bin_revs[j][l];
+                }
+            }
         }
         for (l, &lane) in block.lanes.iter().enumerate() {
             partial.first_step = chunk_first;

@@ -197,6 +197,7 @@ impl Lane for Tr {
     type Mask = TrMask;
     type Scalar = f64;
     type Table = ();
+    type CellCache = ();
     fn constant(x: f64) -> f64 {
         x
     }

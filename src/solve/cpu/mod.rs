@@ -375,8 +375,8 @@ struct ChunkAcc<R, const N: usize> {
     max_next: Vec<Blk<R, N>>,
     ldd_steps: Vec<[u32; N]>,
     ldd_revs: Vec<Blk<R, N>>,
-    /// Per LDD, each lane's current bin (-1: none yet) with that bin's count and revolutions
-    /// held here instead of in `ldd_steps` and `ldd_revs` until the lane leaves it.
+    /// Per LDD, each lane's current bin (bin 0 at a chunk's start) with that bin's count and
+    /// revolutions held here instead of in `ldd_steps` and `ldd_revs` until the lane leaves it.
     ldd_bin: Vec<Blk<R, N>>,
     ldd_bin_steps: Vec<[u32; N]>,
     ldd_bin_revs: Vec<Blk<R, N>>,
@@ -469,8 +469,10 @@ fn run_block<R: Real, const N: usize>(
         for r in acc.ldd_revs.iter_mut() {
             *r = zero;
         }
-        for b in acc.ldd_bin.iter_mut() {
-            *b = splat(f(-1.0));
+        for j in 0..k.ldd_bins.len() {
+            acc.ldd_bin[j] = zero;
+            acc.ldd_bin_steps[j] = [0; N];
+            acc.ldd_bin_revs[j] = zero;
         }
         for s in acc.series.iter_mut() {
             s.clear();
@@ -680,21 +682,38 @@ fn run_block<R: Real, const N: usize>(
                         &mut acc.ldd_steps[b.offset..][..b.len],
                         &mut acc.ldd_revs[b.offset..][..b.len],
                     );
+                    if block.alive == N {
+                        // Every lane hands its held values back and takes up its bin's, moved or
+                        // not (a lane that stayed reads back what it wrote): no branch per lane.
+                        let (mut from, mut to) = ([0i32; N], [0i32; N]);
+                        for l in 0..N {
+                            // SAFETY: both are whole numbers within [0, top], inside i32.
+                            from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
+                            to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
+                        }
+                        for l in 0..N {
+                            let (from, to) = (from[l] as usize, to[l] as usize);
+                            steps[from][l] = held_steps[l];
+                            revolutions[from][l] = held_revs[l];
+                            held_steps[l] = steps[to][l] + 1;
+                            held_revs[l] = revolutions[to][l] + revs[l];
+                        }
+                        *held_bin = bin;
+                        continue;
+                    }
                     for l in 0..N {
                         if block.diverged[l].is_some() {
                             continue;
                         }
                         if bin[l] != held_bin[l] {
-                            if held_bin[l] >= R::zero() {
-                                let old = held_bin[l].to_f64() as usize;
-                                steps[old][l] = held_steps[l];
-                                revolutions[old][l] = held_revs[l];
-                            }
+                            let from = held_bin[l].to_f64() as usize;
+                            steps[from][l] = held_steps[l];
+                            revolutions[from][l] = held_revs[l];
                             // `bin[l]` is a whole number within [0, top].
-                            let new = bin[l].to_f64() as usize;
+                            let to = bin[l].to_f64() as usize;
                             held_bin[l] = bin[l];
-                            held_steps[l] = steps[new][l];
-                            held_revs[l] = revolutions[new][l];
+                            held_steps[l] = steps[to][l];
+                            held_revs[l] = revolutions[to][l];
                         }
                         held_steps[l] += 1;
                         held_revs[l] += revs[l];
@@ -802,11 +821,9 @@ fn run_block<R: Real, const N: usize>(
         // The held bins back into the bins.
         for (j, b) in k.ldd_bins.iter().enumerate() {
             for l in 0..N {
-                if acc.ldd_bin[j][l] >= R::zero() {
-                    let at = b.offset + acc.ldd_bin[j][l].to_f64() as usize;
-                    acc.ldd_steps[at][l] = acc.ldd_bin_steps[j][l];
-                    acc.ldd_revs[at][l] = acc.ldd_bin_revs[j][l];
-                }
+                let at = b.offset + acc.ldd_bin[j][l].to_f64() as usize;
+                acc.ldd_steps[at][l] = acc.ldd_bin_steps[j][l];
+                acc.ldd_revs[at][l] = acc.ldd_bin_revs[j][l];
             }
         }
         for (l, &lane) in block.lanes.iter().enumerate() {

@@ -35,6 +35,9 @@ struct Batch {
     series: Vec<bool>,
 }
 
+/// Not a width: run_batch in a pool of 8 threads.
+const IN_A_POOL_OF_8: usize = 0;
+
 #[test]
 fn every_block_width_gives_the_same_bits() {
     // The emergency stop: event windows, a brake, a stopping rotor and counter-flank contact.
@@ -110,14 +113,22 @@ fn every_block_width_gives_the_same_bits() {
             Precision::F64 => &[4, 8, 16],
             Precision::F32 => &[8, 16, 32],
         };
+        // run_batch also in a pool of 8 threads, where 37 lanes are fewer than 16 per thread and
+        // an f64 batch on AVX2 takes the narrower blocks.
+        let wide_pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(8)
+            .build()
+            .unwrap();
         let by_width: Vec<(String, BTreeMap<(usize, u64), String>)> = widths
             .iter()
             .map(|&w| Some(w))
-            .chain([None])
+            .chain([None, Some(IN_A_POOL_OF_8)])
             .map(|width| {
                 let sink = Record::default();
                 match (precision, width) {
                     (_, None) => cpu::run_batch(program, &lanes, &plan, precision, &sink),
+                    (_, Some(IN_A_POOL_OF_8)) => wide_pool
+                        .install(|| cpu::run_batch(program, &lanes, &plan, precision, &sink)),
                     (Precision::F64, Some(4)) => {
                         cpu::run_width::<f64, 4>(program, &lanes, &plan, &sink)
                     }
@@ -135,6 +146,7 @@ fn every_block_width_gives_the_same_bits() {
                 }
                 contacts.push(sink.1.load(Ordering::Relaxed));
                 let what = match width {
+                    Some(IN_A_POOL_OF_8) => "run_batch in a pool of 8 threads".to_string(),
                     Some(w) => format!("width {w}, portable"),
                     None => format!(
                         "run_batch: width {}, {}",

@@ -51,6 +51,9 @@ impl Isa {
     }
 }
 
+/// Lanes per AVX2 block in both precisions (`block_width`).
+pub(super) const AVX2_LANES: usize = 16;
+
 /// Lanes per block for a precision on the running CPU. A block's per-operation overhead (loads
 /// of constants and indices, the walk over a program's elements, the lane-by-lane scatter of the
 /// LDDs) is shared by its lanes, and on AVX2 sixteen lanes measured best in both precisions: four
@@ -60,7 +63,7 @@ impl Isa {
 /// on the width: results are bit-identical whatever it is (tests/cpu_blocks.rs).
 pub fn block_width(precision: Precision) -> usize {
     match (Isa::detect(), precision) {
-        (Isa::Avx2, _) => 16,
+        (Isa::Avx2, _) => AVX2_LANES,
         (isa, Precision::F64) => 2 * isa.vector_bytes() / 8,
         (isa, Precision::F32) => 2 * isa.vector_bytes() / 4,
     }

@@ -10,6 +10,7 @@
 
 mod blk;
 
+use blk::AVX2_LANES;
 pub use blk::{block_width, Blk, BlkMask, Isa};
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
@@ -174,14 +175,14 @@ pub fn run_batch(
         (Precision::F64, Isa::Avx2) => {
             // A batch too small to give every thread a block of the wide width runs in blocks
             // of two registers instead: the same bits (tests/cpu_blocks.rs), more blocks.
-            return if lanes.len() >= 16 * rayon::current_num_threads() {
-                run_blocks::<f64, 16>(program, lanes, plan, sink, run_block_avx2)
+            return if lanes.len() >= AVX2_LANES * rayon::current_num_threads() {
+                run_blocks::<f64, AVX2_LANES>(program, lanes, plan, sink, run_block_avx2)
             } else {
                 run_blocks::<f64, 8>(program, lanes, plan, sink, run_block_avx2)
             };
         }
         (Precision::F32, Isa::Avx2) => {
-            return run_blocks::<f32, 16>(program, lanes, plan, sink, run_block_avx2)
+            return run_blocks::<f32, AVX2_LANES>(program, lanes, plan, sink, run_block_avx2)
         }
         (_, Isa::Portable) => {}
     }
@@ -682,42 +683,27 @@ fn run_block<R: Real, const N: usize>(
                         &mut acc.ldd_steps[b.offset..][..b.len],
                         &mut acc.ldd_revs[b.offset..][..b.len],
                     );
-                    if block.alive == N {
-                        // Every lane hands its held values back and takes up its bin's, moved or
-                        // not (a lane that stayed reads back what it wrote): no branch per lane.
-                        let (mut from, mut to) = ([0i32; N], [0i32; N]);
-                        for l in 0..N {
-                            // SAFETY: both are whole numbers within [0, top], inside i32.
-                            from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
-                            to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
-                        }
-                        for l in 0..N {
-                            let (from, to) = (from[l] as usize, to[l] as usize);
-                            steps[from][l] = held_steps[l];
-                            revolutions[from][l] = held_revs[l];
-                            held_steps[l] = steps[to][l] + 1;
-                            held_revs[l] = revolutions[to][l] + revs[l];
-                        }
-                        *held_bin = bin;
-                        continue;
+                    // Every lane hands its held values back and takes up its bin's, moved or
+                    // not (a lane that stayed reads back what it wrote): no branch per lane. A
+                    // diverged lane's bin may move, but it counts nothing more.
+                    let (mut from, mut to) = ([0i32; N], [0i32; N]);
+                    for l in 0..N {
+                        // SAFETY: both are whole numbers within [0, top], inside i32.
+                        from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
+                        to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
                     }
                     for l in 0..N {
-                        if block.diverged[l].is_some() {
-                            continue;
+                        let (from, to) = (from[l] as usize, to[l] as usize);
+                        steps[from][l] = held_steps[l];
+                        revolutions[from][l] = held_revs[l];
+                        held_steps[l] = steps[to][l];
+                        held_revs[l] = revolutions[to][l];
+                        if block.alive == N || block.diverged[l].is_none() {
+                            held_steps[l] += 1;
+                            held_revs[l] += revs[l];
                         }
-                        if bin[l] != held_bin[l] {
-                            let from = held_bin[l].to_f64() as usize;
-                            steps[from][l] = held_steps[l];
-                            revolutions[from][l] = held_revs[l];
-                            // `bin[l]` is a whole number within [0, top].
-                            let to = bin[l].to_f64() as usize;
-                            held_bin[l] = bin[l];
-                            held_steps[l] = steps[to][l];
-                            held_revs[l] = revolutions[to][l];
-                        }
-                        held_steps[l] += 1;
-                        held_revs[l] += revs[l];
                     }
+                    *held_bin = bin;
                 }
             }
             // Physical bounds, over every step: a stop or a start-up leaves them as readily as

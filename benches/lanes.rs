@@ -189,6 +189,10 @@ impl MulAssign for Counted {
 }
 impl Real for Counted {
     const NAME: &'static str = "counted";
+    type Count = u64;
+    fn count(c: bool) -> u64 {
+        c as u64
+    }
     fn from_f64(x: f64) -> Self {
         Counted(x)
     }

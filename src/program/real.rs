@@ -3,7 +3,9 @@
 
 use super::lane::Lane;
 use std::fmt::Debug;
-use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+use std::ops::{
+    Add, AddAssign, BitAnd, BitOr, BitOrAssign, Div, Mul, MulAssign, Neg, Not, Sub, SubAssign,
+};
 
 pub trait Real:
     Copy
@@ -23,6 +25,25 @@ pub trait Real:
     + 'static
 {
     const NAME: &'static str;
+    /// An unsigned integer as wide as the type: per-lane counts and flags kept beside a block's
+    /// values, so that a test of every lane compiles to vector compares of the same width (a
+    /// `bool` per lane packs each mask down to bytes first).
+    type Count: Copy
+        + Send
+        + Sync
+        + Debug
+        + Default
+        + Eq
+        + Add<Output = Self::Count>
+        + AddAssign
+        + BitAnd<Output = Self::Count>
+        + BitOr<Output = Self::Count>
+        + BitOrAssign
+        + Not<Output = Self::Count>
+        + Into<u64>
+        + 'static;
+    /// 1 where `c` holds, else 0.
+    fn count(c: bool) -> Self::Count;
     fn from_f64(x: f64) -> Self;
     fn to_f64(self) -> f64;
     fn floor(self) -> Self;
@@ -43,9 +64,14 @@ pub trait Real:
 }
 
 macro_rules! impl_real {
-    ($t:ty, $name:literal) => {
+    ($t:ty, $count:ty, $name:literal) => {
         impl Real for $t {
             const NAME: &'static str = $name;
+            type Count = $count;
+            #[inline(always)]
+            fn count(c: bool) -> $count {
+                c as $count
+            }
             #[inline(always)]
             fn from_f64(x: f64) -> Self {
                 x as $t
@@ -95,8 +121,8 @@ macro_rules! impl_real {
         }
     };
 }
-impl_real!(f64, "f64");
-impl_real!(f32, "f32");
+impl_real!(f64, u64, "f64");
+impl_real!(f32, u32, "f32");
 
 /// Coefficients 1/(2k+1)! with alternating signs of the sine's Taylor series to degree 17, the
 /// polynomial both kernels evaluate (the GPU kernel's generator inlines these).

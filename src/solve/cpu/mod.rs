@@ -145,8 +145,8 @@ struct Block<R: Real, const N: usize> {
     feather_rate: [R; N],
     /// The step from which the held event factors may change (`event_factors_fixed_until`).
     factors_until: u64,
-    /// Per mesh and lane: in counter-flank contact at the last step.
-    in_contact: Vec<[bool; N]>,
+    /// Per mesh and lane: 1 where in counter-flank contact at the last step.
+    in_contact: Vec<[R::Count; N]>,
 }
 
 /// A block's step loop compiled for one instruction set.
@@ -311,7 +311,7 @@ fn make_block<R: Real, const N: usize>(
         events,
         feather_rate,
         factors_until: 0,
-        in_contact: vec![[false; N]; k.laws.n_mesh()],
+        in_contact: vec![[R::count(false); N]; k.laws.n_mesh()],
     }
 }
 
@@ -365,7 +365,7 @@ unsafe fn run_block_avx2<R: Real, const N: usize>(
 }
 
 /// Per-block accumulators of one chunk, in the lanes' precision (chunk-local, merged in f64 by the sink).
-struct ChunkAcc<R, const N: usize> {
+struct ChunkAcc<R: Real, const N: usize> {
     count: [u64; N],
     mean: Vec<Blk<R, N>>,
     m2: Vec<Blk<R, N>>,
@@ -385,8 +385,8 @@ struct ChunkAcc<R, const N: usize> {
     series: Vec<Vec<R>>,
     rainflow_sum: Vec<Blk<R, N>>,
     rainflow: Vec<Vec<R>>,
-    contact_steps: Vec<[u64; N]>,
-    contact_events: Vec<[u64; N]>,
+    contact_steps: Vec<[R::Count; N]>,
+    contact_events: Vec<[R::Count; N]>,
     contact_first: Vec<[Option<u64>; N]>,
     guard_first: Vec<[Option<u64>; N]>,
 }
@@ -444,8 +444,8 @@ fn run_block<R: Real, const N: usize>(
         series: vec![Vec::new(); N],
         rainflow_sum: vec![zero; plan.rainflow_channels.len()],
         rainflow: vec![Vec::new(); N],
-        contact_steps: vec![[0; N]; n_mesh],
-        contact_events: vec![[0; N]; n_mesh],
+        contact_steps: vec![[R::count(false); N]; n_mesh],
+        contact_events: vec![[R::count(false); N]; n_mesh],
         contact_first: vec![[None; N]; n_mesh],
         guard_first: vec![[None; N]; k.guards.len()],
     };
@@ -482,8 +482,8 @@ fn run_block<R: Real, const N: usize>(
             s.clear();
         }
         for m in 0..n_mesh {
-            acc.contact_steps[m] = [0; N];
-            acc.contact_events[m] = [0; N];
+            acc.contact_steps[m] = [R::count(false); N];
+            acc.contact_events[m] = [R::count(false); N];
             acc.contact_first[m] = [None; N];
         }
         for g in acc.guard_first.iter_mut() {
@@ -673,10 +673,14 @@ fn run_block<R: Real, const N: usize>(
                         moved |= bin[l] != held_bin[l];
                     }
                     if !moved && block.alive == N {
-                        for l in 0..N {
-                            held_steps[l] += 1;
-                            held_revs[l] += revs[l];
+                        // By value: through the references the compiler cannot rule out that
+                        // the two overlap, and adds lane by lane in memory.
+                        let mut counted = *held_steps;
+                        for c in counted.iter_mut() {
+                            *c += 1;
                         }
+                        *held_steps = counted;
+                        *held_revs = *held_revs + revs;
                         continue;
                     }
                     let (steps, revolutions) = (
@@ -708,15 +712,24 @@ fn run_block<R: Real, const N: usize>(
             }
             // Physical bounds, over every step: a stop or a start-up leaves them as readily as
             // the window does. `!(inside)` also catches NaN.
-            // A branch-free test of the block first (it vectorises); the rare lane outside
-            // is recorded after.
-            for (gi, &(c, lo, hi)) in k.guards.iter().enumerate() {
-                let v = &values[c];
-                let mut outside = false;
-                for l in 0..N {
-                    outside |= !(v[l] >= lo) | !(v[l] <= hi);
-                }
-                if outside {
+            // One branch-free test of every guard on the block first: the least margin to a
+            // bound over the guards, in the lanes' precision (a rounded difference of two floats
+            // has the sign of the exact one, so it is negative exactly where a bound is passed;
+            // comparisons to a `bool` per lane compile to packs down to bytes), and the values'
+            // finite test for NaN and infinities. The rare lane outside is recorded after,
+            // guard by guard.
+            let mut margin: Blk<R, N> = splat(f(f64::INFINITY));
+            for &(c, lo, hi) in k.guards.iter() {
+                let v = values[c];
+                margin = margin.min(v - splat(lo)).min(splat(hi) - v);
+            }
+            let mut outside = non_finite;
+            for l in 0..N {
+                outside |= margin[l] < R::zero();
+            }
+            if outside {
+                for (gi, &(c, lo, hi)) in k.guards.iter().enumerate() {
+                    let v = &values[c];
                     for l in 0..N {
                         if !(v[l] >= lo && v[l] <= hi) {
                             acc.guard_first[gi][l].get_or_insert(step);
@@ -725,26 +738,27 @@ fn run_block<R: Real, const N: usize>(
                 }
             }
             // Counter-flank contact, over every step: start-ups and stops matter from t = 0.
-            // Counted branch-free; the first contact's step lane by lane where one starts.
+            // Counted branch-free in lane-width integers; the first contact's step lane by lane
+            // where one starts.
             for (mi, over) in rec.over.iter().enumerate() {
                 let (steps, events, inside) = (
                     &mut acc.contact_steps[mi],
                     &mut acc.contact_events[mi],
                     &mut block.in_contact[mi],
                 );
-                let mut starts = [false; N];
-                let mut any_start = false;
+                let mut starts = [R::count(false); N];
+                let mut any_start = R::count(false);
                 for l in 0..N {
-                    let contact = over[l] < R::zero();
+                    let contact = R::count(over[l] < R::zero());
                     starts[l] = contact & !inside[l];
                     any_start |= starts[l];
-                    steps[l] += contact as u64;
-                    events[l] += starts[l] as u64;
+                    steps[l] += contact;
+                    events[l] += starts[l];
                     inside[l] = contact;
                 }
-                if any_start {
+                if any_start != R::count(false) {
                     for l in 0..N {
-                        if starts[l] {
+                        if starts[l] != R::count(false) {
                             acc.contact_first[mi][l].get_or_insert(step);
                         }
                     }
@@ -847,8 +861,8 @@ fn run_block<R: Real, const N: usize>(
             partial.contact_events.clear();
             partial.contact_first_step.clear();
             for m in 0..n_mesh {
-                partial.contact_steps.push(acc.contact_steps[m][l]);
-                partial.contact_events.push(acc.contact_events[m][l]);
+                partial.contact_steps.push(acc.contact_steps[m][l].into());
+                partial.contact_events.push(acc.contact_events[m][l].into());
                 partial.contact_first_step.push(acc.contact_first[m][l]);
             }
             partial.guard_first_step.clear();

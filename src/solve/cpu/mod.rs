@@ -427,6 +427,7 @@ fn run_block<R: Real, const N: usize>(
         vec![zero; ns],
     );
     let mut values = vec![zero; nc];
+    let mut contact_starts = vec![[R::count(false); N]; n_mesh];
     let mut acc = ChunkAcc {
         count: [0; N],
         mean: vec![zero; nc],
@@ -696,17 +697,33 @@ fn run_block<R: Real, const N: usize>(
                         from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
                         to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
                     }
+                    // In registers, not through the references: the compiler cannot rule out
+                    // that those overlap the bins, and would add lane by lane in memory.
+                    let (mut counted, mut turned) = (*held_steps, *held_revs);
                     for l in 0..N {
                         let (from, to) = (from[l] as usize, to[l] as usize);
-                        steps[from][l] = held_steps[l];
-                        revolutions[from][l] = held_revs[l];
-                        held_steps[l] = steps[to][l];
-                        held_revs[l] = revolutions[to][l];
-                        if block.alive == N || block.diverged[l].is_none() {
-                            held_steps[l] += 1;
-                            held_revs[l] += revs[l];
+                        // SAFETY: both bins are clamped to [0, top], and top = len - 1.
+                        unsafe {
+                            steps.get_unchecked_mut(from)[l] = counted[l];
+                            revolutions.get_unchecked_mut(from)[l] = turned[l];
+                            counted[l] = steps.get_unchecked(to)[l];
+                            turned[l] = revolutions.get_unchecked(to)[l];
                         }
                     }
+                    if block.alive == N {
+                        for c in counted.iter_mut() {
+                            *c += 1;
+                        }
+                        turned = turned + revs;
+                    } else {
+                        for l in 0..N {
+                            if block.diverged[l].is_none() {
+                                counted[l] += 1;
+                                turned[l] += revs[l];
+                            }
+                        }
+                    }
+                    (*held_steps, *held_revs) = (counted, turned);
                     *held_bin = bin;
                 }
             }
@@ -738,25 +755,27 @@ fn run_block<R: Real, const N: usize>(
                 }
             }
             // Counter-flank contact, over every step: start-ups and stops matter from t = 0.
-            // Counted branch-free in lane-width integers; the first contact's step lane by lane
-            // where one starts.
+            // Counted branch-free in lane-width integers, with one test of the block for a
+            // start over every mesh; the first contact's step lane by lane where one starts.
+            let mut any_start = [R::count(false); N];
             for (mi, over) in rec.over.iter().enumerate() {
-                let (steps, events, inside) = (
+                let (steps, events, inside, starts) = (
                     &mut acc.contact_steps[mi],
                     &mut acc.contact_events[mi],
                     &mut block.in_contact[mi],
+                    &mut contact_starts[mi],
                 );
-                let mut starts = [R::count(false); N];
-                let mut any_start = R::count(false);
                 for l in 0..N {
                     let contact = R::count(over[l] < R::zero());
                     starts[l] = contact & !inside[l];
-                    any_start |= starts[l];
+                    any_start[l] |= starts[l];
                     steps[l] += contact;
                     events[l] += starts[l];
                     inside[l] = contact;
                 }
-                if any_start != R::count(false) {
+            }
+            if any_start.iter().fold(R::count(false), |a, &s| a | s) != R::count(false) {
+                for (mi, starts) in contact_starts.iter().enumerate() {
                     for l in 0..N {
                         if starts[l] != R::count(false) {
                             acc.contact_first[mi][l].get_or_insert(step);

@@ -3,7 +3,10 @@
 # a git worktree beside this checkout (its own target folder), then runs the two benchmarks in
 # alternation, ROUNDS times each, and prints each one's best and median throughput. A shared
 # virtual machine drifts by tens of percent within minutes, so only figures taken in
-# alternation are compared; the best of the rounds is the least disturbed.
+# alternation are compared; the best of the rounds is the least disturbed. It also pools every
+# sample criterion took (each a timed run of several iterations) over the rounds and prints the
+# rate that the fastest 10 % and 25 % of them reach: where neighbours slow the machine for
+# seconds at a time, those quantiles move least between calls.
 #
 #   bash benches/lanes_before_after.sh 800640d            # DT1, 5 rounds
 #   FILTER='cpu_DT2/' ROUNDS=3 THREADS=1 bash benches/lanes_before_after.sh 800640d
@@ -31,17 +34,27 @@ for l in sys.stdin:
 before="$(bench_binary "$base" "$here/target/before-after/target")"
 after="$(bench_binary "$here" "$here/target")"
 raw="$(mktemp)"
-trap 'rm -f "$raw"' EXIT
+samples="$(mktemp)"
+home="$(mktemp -d)"
+trap 'rm -rf "$raw" "$samples" "$home"' EXIT
 threads=()
 if [ -n "${THREADS:-}" ]; then threads=(env "RAYON_NUM_THREADS=$THREADS"); fi
 for _ in $(seq "$rounds"); do
     for which in before after; do
         if [ "$which" = before ]; then bin="$before" dir="$base"; else bin="$after" dir="$here"; fi
-        (cd "$dir" && "${threads[@]}" "$bin" --bench "$filter" --measurement-time 3 --warm-up-time 1 --noplot 2>&1) |
+        rm -rf "$home"/*
+        (cd "$dir" && CRITERION_HOME="$home" "${threads[@]}" "$bin" --bench "$filter" --measurement-time 3 --warm-up-time 1 --noplot 2>&1) |
             awk -v w="$which" '/^cpu_/{name=$1} /thrpt:/ && !/%/{print w, name, $4 * ($5 == "Melem/s" ? 1e6 : 1e3)}' >> "$raw"
+        python3 - "$home" "$which" >> "$samples" <<'PY'
+import json, pathlib, sys
+for b in pathlib.Path(sys.argv[1]).rglob("new/benchmark.json"):
+    meta, s = json.loads(b.read_text()), json.loads((b.parent / "sample.json").read_text())
+    for t, n in zip(s["times"], s["iters"]):
+        print(sys.argv[2], meta["full_id"], meta["throughput"]["Elements"] / (t / n) * 1e9)
+PY
     done
 done
-python3 - "$raw" "$rev" <<'PY'
+python3 - "$raw" "$rev" "$samples" <<'PY'
 import collections, platform, statistics, sys
 runs = collections.defaultdict(list)
 for line in open(sys.argv[1]):
@@ -54,4 +67,17 @@ for name in sorted({n for n, _ in runs}):
     print(f"{name:24s} before best {max(b):.3g} median {statistics.median(b):.3g}   "
           f"after best {max(a):.3g} median {statistics.median(a):.3g}   "
           f"ratio best {max(a) / max(b):.2f} median {statistics.median(a) / statistics.median(b):.2f}")
+pooled = collections.defaultdict(list)
+for line in open(sys.argv[3]):
+    which, name, rate = line.split()
+    pooled[(name, which)].append(float(rate))
+def fastest(v, share):
+    v = sorted(v, reverse=True)
+    return v[int(share * (len(v) - 1))]
+print("criterion's samples pooled over the rounds: the rate the fastest 10 % / 25 % reach")
+for name in sorted({n for n, _ in pooled}):
+    b, a = pooled[(name, "before")], pooled[(name, "after")]
+    q = [(fastest(b, s), fastest(a, s)) for s in (0.10, 0.25)]
+    print(f"{name:24s} before {q[0][0]:.3g} / {q[1][0]:.3g}   after {q[0][1]:.3g} / {q[1][1]:.3g}   "
+          f"ratio {q[0][1] / q[0][0]:.2f} / {q[1][1] / q[1][0]:.2f}   ({len(b)} and {len(a)} samples)")
 PY

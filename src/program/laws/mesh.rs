@@ -22,9 +22,6 @@ pub struct Mesh<L: Lane> {
     cos_coef: [L::Scalar; MAX_STIFFNESS_HARMONICS],
     half_backlash: L::Scalar,
     damping: L::Scalar,
-    /// One more than the largest DOF index of the terms and the friction terms: `load` checks
-    /// its slices against it once, not at every index.
-    dofs: usize,
 }
 
 /// What a mesh hands the channels: its force and its deflection beyond the backlash (negative:
@@ -39,23 +36,13 @@ impl<L: Lane> Mesh<L> {
     pub fn new(p: &LaneProgram, i: usize) -> Self {
         let f = L::constant;
         let m = &p.meshes[i];
-        let terms: Vec<(usize, L::Scalar)> = m.terms().map(|(d, g)| (d, f(g))).collect();
-        let friction: Vec<(usize, L::Scalar, L::Scalar)> = m
-            .friction_terms()
-            .into_iter()
-            .map(|(d, h0, h1)| (d, f(h0), f(h1)))
-            .collect();
-        let friction_dofs = friction.iter().map(|&(d, _, _)| d);
-        let dofs = terms
-            .iter()
-            .map(|&(d, _)| d)
-            .chain(friction_dofs)
-            .max()
-            .map_or(0, |d| d + 1);
         Mesh {
-            dofs,
-            terms,
-            friction,
+            terms: m.terms().map(|(d, g)| (d, f(g))).collect(),
+            friction: m
+                .friction_terms()
+                .into_iter()
+                .map(|(d, h0, h1)| (d, f(h0), f(h1)))
+                .collect(),
             mu: f(m.friction_coefficient),
             inv_slide: f(if m.friction_speed_mps > 0.0 {
                 1.0 / m.friction_speed_mps
@@ -94,19 +81,8 @@ impl<L: Lane> Mesh<L> {
         q: &mut [L],
     ) -> MeshLoad<L> {
         let s = L::splat;
-        // Once here, so that the indices below need no checks of their own (the hot loop's
-        // bounds checks were a tenth of its instructions).
-        assert!(
-            psi.len() >= self.dofs
-                && psid.len() >= self.dofs
-                && omega.len() >= self.dofs
-                && q.len() >= self.dofs
-                && n_harm <= MAX_STIFFNESS_HARMONICS
-        );
-        // SAFETY (every `at` and `at_mut` below): the terms' and friction terms' DOFs are below
-        // `self.dofs`, which every slice reaches (asserted above).
-        let mut delta = sum_from_first(&self.terms, |(d, gj)| s(gj) * unsafe { at(psi, d) });
-        let rate = sum_from_first(&self.terms, |(d, gj)| s(gj) * unsafe { at(psid, d) });
+        let mut delta = sum_from_first(&self.terms, |(d, gj)| s(gj) * psi[d]);
+        let rate = sum_from_first(&self.terms, |(d, gj)| s(gj) * psid[d]);
         if !self.ste.is_empty() {
             // The teeth deflect by delta less the transmission error on the mesh phase.
             let e = sum_from_first(&self.ste, |(h, a, b)| {
@@ -123,8 +99,7 @@ impl<L: Lane> Mesh<L> {
         let damp = L::select(over.ne(L::zero()), c * rate, L::zero());
         let force = k * kf * over + damp;
         for &(d, gj) in &self.terms {
-            let qd = unsafe { at_mut(q, d) };
-            *qd = *qd - s(gj) * force;
+            q[d] = q[d] - s(gj) * force;
         }
         if !self.friction.is_empty() {
             // The contact point's distance from the pitch point, a sawtooth over one base
@@ -132,36 +107,14 @@ impl<L: Lane> Mesh<L> {
             let u = phase * L::lit(1.0 / std::f64::consts::TAU) + s(self.offset_turns);
             let sc = s(self.base_pitch) * (u - u.floor() - L::lit(0.5));
             let vs = sum_from_first(&self.friction, |(d, h0, h1)| {
-                let w = unsafe { at(omega, d) };
-                w * (s(h0) + sc * s(h1))
+                omega[d] * (s(h0) + sc * s(h1))
             });
             let x = vs * s(self.inv_slide);
             let ff = s(self.mu) * force.abs() * (x / (L::one() + x.abs()));
             for &(d, h0, h1) in &self.friction {
-                let qd = unsafe { at_mut(q, d) };
-                *qd = *qd - ff * (s(h0) + sc * s(h1));
+                q[d] = q[d] - ff * (s(h0) + sc * s(h1));
             }
         }
         MeshLoad { force, over }
     }
-}
-
-/// `v[d]`, unchecked.
-///
-/// # Safety
-/// `d < v.len()`.
-#[inline(always)]
-unsafe fn at<L: Copy>(v: &[L], d: usize) -> L {
-    debug_assert!(d < v.len());
-    unsafe { *v.get_unchecked(d) }
-}
-
-/// `&mut v[d]`, unchecked.
-///
-/// # Safety
-/// `d < v.len()`.
-#[inline(always)]
-unsafe fn at_mut<L>(v: &mut [L], d: usize) -> &mut L {
-    debug_assert!(d < v.len());
-    unsafe { v.get_unchecked_mut(d) }
 }

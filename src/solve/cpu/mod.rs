@@ -673,43 +673,37 @@ fn run_block<R: Real, const N: usize>(
                     for l in 0..N {
                         moved |= bin[l] != held_bin[l];
                     }
-                    if !moved && block.alive == N {
-                        // By value: through the references the compiler cannot rule out that
-                        // the two overlap, and adds lane by lane in memory.
-                        let mut counted = *held_steps;
-                        for c in counted.iter_mut() {
-                            *c += 1;
-                        }
-                        *held_steps = counted;
-                        *held_revs = *held_revs + revs;
-                        continue;
-                    }
-                    let (steps, revolutions) = (
-                        &mut acc.ldd_steps[b.offset..][..b.len],
-                        &mut acc.ldd_revs[b.offset..][..b.len],
-                    );
-                    // Every lane hands its held values back and takes up its bin's, moved or
-                    // not (a lane that stayed reads back what it wrote): no branch per lane. A
-                    // diverged lane's bin may move, but it counts nothing more.
-                    let (mut from, mut to) = ([0i32; N], [0i32; N]);
-                    for l in 0..N {
-                        // SAFETY: both are whole numbers within [0, top], inside i32.
-                        from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
-                        to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
-                    }
                     // In registers, not through the references: the compiler cannot rule out
-                    // that those overlap the bins, and would add lane by lane in memory.
+                    // that those overlap each other or the bins, and would add lane by lane in
+                    // memory.
                     let (mut counted, mut turned) = (*held_steps, *held_revs);
-                    for l in 0..N {
-                        let (from, to) = (from[l] as usize, to[l] as usize);
-                        // SAFETY: both bins are clamped to [0, top], and top = len - 1.
-                        unsafe {
-                            steps.get_unchecked_mut(from)[l] = counted[l];
-                            revolutions.get_unchecked_mut(from)[l] = turned[l];
-                            counted[l] = steps.get_unchecked(to)[l];
-                            turned[l] = revolutions.get_unchecked(to)[l];
+                    if moved {
+                        // Every lane hands its held values back and takes up its bin's, moved
+                        // or not (a lane that stayed reads back what it wrote): no branch per
+                        // lane. A diverged lane's bin may move, but it counts nothing more.
+                        let (steps, revolutions) = (
+                            &mut acc.ldd_steps[b.offset..][..b.len],
+                            &mut acc.ldd_revs[b.offset..][..b.len],
+                        );
+                        let (mut from, mut to) = ([0i32; N], [0i32; N]);
+                        for l in 0..N {
+                            // SAFETY: both are whole numbers within [0, top], inside i32.
+                            from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
+                            to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
                         }
+                        for l in 0..N {
+                            let (from, to) = (from[l] as usize, to[l] as usize);
+                            // SAFETY: both bins are clamped to [0, top], and top = len - 1.
+                            unsafe {
+                                steps.get_unchecked_mut(from)[l] = counted[l];
+                                revolutions.get_unchecked_mut(from)[l] = turned[l];
+                                counted[l] = steps.get_unchecked(to)[l];
+                                turned[l] = revolutions.get_unchecked(to)[l];
+                            }
+                        }
+                        *held_bin = bin;
                     }
+                    // The step counted in the bin each lane now holds.
                     if block.alive == N {
                         for c in counted.iter_mut() {
                             *c += 1;
@@ -724,7 +718,6 @@ fn run_block<R: Real, const N: usize>(
                         }
                     }
                     (*held_steps, *held_revs) = (counted, turned);
-                    *held_bin = bin;
                 }
             }
             // Physical bounds, over every step: a stop or a start-up leaves them as readily as

@@ -8,7 +8,7 @@
 //! translational DOFs cost.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use drivelanes::pipeline::{lane_setup, prepare, LaneSetup, Prepared, VariantModel};
+use drivelanes::pipeline::{gather_lanes, lane_setup, prepare, LaneSetup, Prepared, VariantModel};
 use drivelanes::program::real::Real;
 use drivelanes::solve::{cpu, ChunkPartial, Lanes, Plan, Precision, Sink};
 use std::cell::Cell;
@@ -56,9 +56,7 @@ fn plan(prep: &Prepared) -> Plan {
 
 /// The batch's lanes as the backends take them.
 fn with_lanes(prep: &Prepared, setups: &[LaneSetup], run: impl FnOnce(&Lanes)) {
-    let inputs: Vec<_> = setups.iter().map(|s| s.input).collect();
-    let psi: Vec<f64> = setups.iter().flat_map(|s| s.psi.clone()).collect();
-    let wind: Vec<f64> = setups.iter().flat_map(|s| s.excitation.clone()).collect();
+    let (inputs, psi, wind) = gather_lanes(setups);
     let series = vec![false; setups.len()];
     run(&Lanes {
         inputs: &inputs,

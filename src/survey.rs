@@ -57,10 +57,14 @@ impl SurveyBatch {
             .filter_map(|c| lane_setup(prep, v, &c).ok())
             .collect();
         let pick = |i: usize| &setups[i % setups.len()];
+        // Slice by slice, as pipeline::gather_lanes copies a run's lanes.
+        let concat = |part: fn(&LaneSetup) -> &[f64]| {
+            (0..n).map(|i| part(pick(i))).collect::<Vec<_>>().concat()
+        };
         SurveyBatch {
             inputs: (0..n).map(|i| pick(i).input).collect(),
-            psi: (0..n).flat_map(|i| pick(i).psi.clone()).collect(),
-            excitation: (0..n).flat_map(|i| pick(i).excitation.clone()).collect(),
+            psi: concat(|s| &s.psi),
+            excitation: concat(|s| &s.excitation),
             series: vec![false; n],
             wind_samples: prep.wind_samples,
         }

@@ -303,6 +303,24 @@ impl Engine<'_> {
     }
 }
 
+/// The lanes' inputs, initial angles and excitation, each in one buffer as the backends take
+/// them. Copied slice by slice: the excitation is every lane's wind series, megabytes for a
+/// batch, and copied element by element it took 2 % of a DT1 batch's time on one thread.
+pub fn gather_lanes(setups: &[LaneSetup]) -> (Vec<LaneInput>, Vec<f64>, Vec<f64>) {
+    let inputs = setups.iter().map(|s| s.input).collect();
+    let psi = setups
+        .iter()
+        .map(|s| s.psi.as_slice())
+        .collect::<Vec<_>>()
+        .concat();
+    let excitation = setups
+        .iter()
+        .map(|s| s.excitation.as_slice())
+        .collect::<Vec<_>>()
+        .concat();
+    (inputs, psi, excitation)
+}
+
 /// Solves lanes of one variant on the CPU and returns their merged results.
 pub fn solve_lanes(
     prep: &Prepared,
@@ -328,13 +346,8 @@ pub fn solve_lanes_on(
     engine: Engine,
 ) -> std::result::Result<Vec<LaneResult>, String> {
     let n_dof = v.model.program.dofs.len();
-    let inputs: Vec<LaneInput> = setups.iter().map(|s| s.input).collect();
-    let psi: Vec<f64> = setups.iter().flat_map(|s| s.psi.iter().copied()).collect();
+    let (inputs, psi, excitation) = gather_lanes(setups);
     debug_assert_eq!(psi.len(), n_dof * setups.len());
-    let excitation: Vec<f64> = setups
-        .iter()
-        .flat_map(|s| s.excitation.iter().copied())
-        .collect();
     let lanes = Lanes {
         inputs: &inputs,
         initial_psi: &psi,

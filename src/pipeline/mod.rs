@@ -50,8 +50,8 @@ mod todo;
 
 pub use check::{check, CheckReport};
 pub use lanes::{
-    lane_setup, solve_cases, solve_cases_on, solve_lanes, solve_lanes_on, Engine, LaneSetup,
-    Progress,
+    gather_lanes, lane_setup, solve_cases, solve_cases_on, solve_lanes, solve_lanes_on, Engine,
+    LaneSetup, Progress,
 };
 pub use prepare::{
     lifetime_settings, prepare, prepare_loaded, shard_cases, Prepared, VariantModel,

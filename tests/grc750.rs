@@ -3,9 +3,6 @@
 //! and its cases as the paper runs them (production at the slip law's operating point, an
 //! emergency stop, a start-up that connects at a speed), without workarounds.
 
-mod common;
-
-use common::*;
 use drivelanes::model::{campbell, modal};
 use drivelanes::pipeline::{prepare, solve_cases, Prepared};
 use drivelanes::reduce::LaneResult;

@@ -305,7 +305,8 @@ impl Engine<'_> {
 
 /// The lanes' inputs, initial angles and excitation, each in one buffer as the backends take
 /// them. Copied slice by slice: the excitation is every lane's wind series, megabytes for a
-/// batch, and copied element by element it took 2 % of a DT1 batch's time on one thread.
+/// batch, and cloned and copied element by element (as the lanes bench did) it took 2 % of a
+/// DT1 batch's time on one thread, on the thread that waits for the batch.
 pub fn gather_lanes(setups: &[LaneSetup]) -> (Vec<LaneInput>, Vec<f64>, Vec<f64>) {
     let inputs = setups.iter().map(|s| s.input).collect();
     let psi = setups

@@ -56,15 +56,12 @@ impl SurveyBatch {
             .iter()
             .filter_map(|c| lane_setup(prep, v, &c).ok())
             .collect();
-        let pick = |i: usize| &setups[i % setups.len()];
-        // Slice by slice, as pipeline::gather_lanes copies a run's lanes.
-        let concat = |part: fn(&LaneSetup) -> &[f64]| {
-            (0..n).map(|i| part(pick(i))).collect::<Vec<_>>().concat()
-        };
+        let (inputs, psi, excitation) =
+            pipeline::gather_lanes((0..n).map(|i| &setups[i % setups.len()]));
         SurveyBatch {
-            inputs: (0..n).map(|i| pick(i).input).collect(),
-            psi: concat(|s| &s.psi),
-            excitation: concat(|s| &s.excitation),
+            inputs,
+            psi,
+            excitation,
             series: vec![false; n],
             wind_samples: prep.wind_samples,
         }

@@ -307,19 +307,15 @@ impl Engine<'_> {
 /// them. Copied slice by slice: the excitation is every lane's wind series, megabytes for a
 /// batch, and cloned and copied element by element (as the lanes bench did) it took 2 % of a
 /// DT1 batch's time on one thread, on the thread that waits for the batch.
-pub fn gather_lanes(setups: &[LaneSetup]) -> (Vec<LaneInput>, Vec<f64>, Vec<f64>) {
+pub fn gather_lanes<'a>(
+    setups: impl IntoIterator<Item = &'a LaneSetup>,
+) -> (Vec<LaneInput>, Vec<f64>, Vec<f64>) {
+    let setups: Vec<&LaneSetup> = setups.into_iter().collect();
+    let concat = |part: fn(&LaneSetup) -> &[f64]| {
+        setups.iter().map(|s| part(s)).collect::<Vec<_>>().concat()
+    };
     let inputs = setups.iter().map(|s| s.input).collect();
-    let psi = setups
-        .iter()
-        .map(|s| s.psi.as_slice())
-        .collect::<Vec<_>>()
-        .concat();
-    let excitation = setups
-        .iter()
-        .map(|s| s.excitation.as_slice())
-        .collect::<Vec<_>>()
-        .concat();
-    (inputs, psi, excitation)
+    (inputs, concat(|s| &s.psi), concat(|s| &s.excitation))
 }
 
 /// Solves lanes of one variant on the CPU and returns their merged results.

@@ -147,6 +147,8 @@ struct Block<R: Real, const N: usize> {
     factors_until: u64,
     /// Per mesh and lane: 1 where in counter-flank contact at the last step.
     in_contact: Vec<[R::Count; N]>,
+    /// Whether any lane of the block was in counter-flank contact at the last step.
+    any_in_contact: bool,
 }
 
 /// A block's step loop compiled for one instruction set.
@@ -312,6 +314,7 @@ fn make_block<R: Real, const N: usize>(
         feather_rate,
         factors_until: 0,
         in_contact: vec![[R::count(false); N]; k.laws.n_mesh()],
+        any_in_contact: false,
     }
 }
 
@@ -379,6 +382,9 @@ struct ChunkAcc<R: Real, const N: usize> {
     /// Per LDD, each lane's current bin (bin 0 at a chunk's start) with that bin's count and
     /// revolutions held here instead of in `ldd_steps` and `ldd_revs` until the lane leaves it.
     ldd_bin: Vec<Blk<R, N>>,
+    /// The held count less the chunk's steps so far (wrapping): the count after the chunk's
+    /// first t steps is this plus t, so a step where every lane lives and stays in its bin
+    /// costs nothing to count. A diverged lane's falls by one at each step it does not count.
     ldd_bin_steps: Vec<[u32; N]>,
     ldd_bin_revs: Vec<Blk<R, N>>,
     series_sum: Vec<Blk<R, N>>,
@@ -471,9 +477,11 @@ fn run_block<R: Real, const N: usize>(
         for r in acc.ldd_revs.iter_mut() {
             *r = zero;
         }
+        // The chunk's steps before the first that counts (all of them where none does).
+        let uncounted = (plan.stats_from_step.clamp(chunk_first, chunk_end) - chunk_first) as u32;
         for j in 0..k.ldd_bins.len() {
             acc.ldd_bin[j] = zero;
-            acc.ldd_bin_steps[j] = [0; N];
+            acc.ldd_bin_steps[j] = [0u32.wrapping_sub(uncounted); N];
             acc.ldd_bin_revs[j] = zero;
         }
         for s in acc.series.iter_mut() {
@@ -665,10 +673,11 @@ fn run_block<R: Real, const N: usize>(
                         &mut acc.ldd_bin_revs[j],
                     );
                     // A channel moves little in one step: every lane is usually in the bin it
-                    // was in, and the step is counted on the whole block. The held count and
-                    // revolutions are the bin's own, so the additions are those of counting into
-                    // the bins directly; a lane that enters another bin hands the held values
-                    // back and takes up the new bin's first.
+                    // was in, and the step's revolutions are added on the whole block while its
+                    // count is implied by the chunk's step. The held count and revolutions are
+                    // the bin's own, so the additions are those of counting into the bins
+                    // directly; a lane that enters another bin hands the held values back and
+                    // takes up the new bin's first.
                     let mut moved = false;
                     for l in 0..N {
                         moved |= bin[l] != held_bin[l];
@@ -676,7 +685,7 @@ fn run_block<R: Real, const N: usize>(
                     // In registers, not through the references: the compiler cannot rule out
                     // that those overlap each other or the bins, and would add lane by lane in
                     // memory.
-                    let (mut counted, mut turned) = (*held_steps, *held_revs);
+                    let mut turned = *held_revs;
                     if moved {
                         // Every lane hands its held values back and takes up its bin's, moved
                         // or not (a lane that stayed reads back what it wrote): no branch per
@@ -691,33 +700,34 @@ fn run_block<R: Real, const N: usize>(
                             from[l] = unsafe { held_bin[l].to_f64().to_int_unchecked::<i32>() };
                             to[l] = unsafe { bin[l].to_f64().to_int_unchecked::<i32>() };
                         }
+                        let t = (step - chunk_first) as u32;
+                        let mut counted = *held_steps;
                         for l in 0..N {
                             let (from, to) = (from[l] as usize, to[l] as usize);
                             // SAFETY: both bins are clamped to [0, top], and top = len - 1.
                             unsafe {
-                                steps.get_unchecked_mut(from)[l] = counted[l];
+                                steps.get_unchecked_mut(from)[l] = counted[l].wrapping_add(t);
                                 revolutions.get_unchecked_mut(from)[l] = turned[l];
-                                counted[l] = steps.get_unchecked(to)[l];
+                                counted[l] = steps.get_unchecked(to)[l].wrapping_sub(t);
                                 turned[l] = revolutions.get_unchecked(to)[l];
                             }
                         }
+                        *held_steps = counted;
                         *held_bin = bin;
                     }
                     // The step counted in the bin each lane now holds.
                     if block.alive == N {
-                        for c in counted.iter_mut() {
-                            *c += 1;
-                        }
                         turned = turned + revs;
                     } else {
                         for l in 0..N {
                             if block.diverged[l].is_none() {
-                                counted[l] += 1;
                                 turned[l] += revs[l];
+                            } else {
+                                held_steps[l] = held_steps[l].wrapping_sub(1);
                             }
                         }
                     }
-                    (*held_steps, *held_revs) = (counted, turned);
+                    *held_revs = turned;
                 }
             }
             // Physical bounds, over every step: a stop or a start-up leaves them as readily as
@@ -748,30 +758,48 @@ fn run_block<R: Real, const N: usize>(
                 }
             }
             // Counter-flank contact, over every step: start-ups and stops matter from t = 0.
-            // Counted branch-free in lane-width integers, with one test of the block for a
+            // Where no lane was in contact at the last step and none is now, which is nearly
+            // every step, nothing is counted: one test of the block over every mesh. Otherwise
+            // counted branch-free in lane-width integers, with one test of the block for a
             // start over every mesh; the first contact's step lane by lane where one starts.
-            let mut any_start = [R::count(false); N];
-            for (mi, over) in rec.over.iter().enumerate() {
-                let (steps, events, inside, starts) = (
-                    &mut acc.contact_steps[mi],
-                    &mut acc.contact_events[mi],
-                    &mut block.in_contact[mi],
-                    &mut contact_starts[mi],
-                );
-                for l in 0..N {
-                    let contact = R::count(over[l] < R::zero());
-                    starts[l] = contact & !inside[l];
-                    any_start[l] |= starts[l];
-                    steps[l] += contact;
-                    events[l] += starts[l];
-                    inside[l] = contact;
-                }
-            }
-            if any_start.iter().fold(R::count(false), |a, &s| a | s) != R::count(false) {
-                for (mi, starts) in contact_starts.iter().enumerate() {
+            let mut touching = block.any_in_contact;
+            if !touching {
+                let mut contact = [R::count(false); N];
+                for over in rec.over.iter() {
                     for l in 0..N {
-                        if starts[l] != R::count(false) {
-                            acc.contact_first[mi][l].get_or_insert(step);
+                        contact[l] |= R::count(over[l] < R::zero());
+                    }
+                }
+                touching = contact.iter().fold(R::count(false), |a, &c| a | c) != R::count(false);
+            }
+            if touching {
+                let mut any_start = [R::count(false); N];
+                let mut any_inside = [R::count(false); N];
+                for (mi, over) in rec.over.iter().enumerate() {
+                    let (steps, events, inside, starts) = (
+                        &mut acc.contact_steps[mi],
+                        &mut acc.contact_events[mi],
+                        &mut block.in_contact[mi],
+                        &mut contact_starts[mi],
+                    );
+                    for l in 0..N {
+                        let contact = R::count(over[l] < R::zero());
+                        starts[l] = contact & !inside[l];
+                        any_start[l] |= starts[l];
+                        any_inside[l] |= contact;
+                        steps[l] += contact;
+                        events[l] += starts[l];
+                        inside[l] = contact;
+                    }
+                }
+                block.any_in_contact =
+                    any_inside.iter().fold(R::count(false), |a, &c| a | c) != R::count(false);
+                if any_start.iter().fold(R::count(false), |a, &s| a | s) != R::count(false) {
+                    for (mi, starts) in contact_starts.iter().enumerate() {
+                        for l in 0..N {
+                            if starts[l] != R::count(false) {
+                                acc.contact_first[mi][l].get_or_insert(step);
+                            }
                         }
                     }
                 }
@@ -831,16 +859,17 @@ fn run_block<R: Real, const N: usize>(
             block.ctl[l].speed_filtered_dev -= new_ref - old_ref;
         }
         // The held bins back into the bins.
+        let chunk_steps = (chunk_end - chunk_first) as u32;
         for (j, b) in k.ldd_bins.iter().enumerate() {
             for l in 0..N {
                 let at = b.offset + acc.ldd_bin[j][l].to_f64() as usize;
-                acc.ldd_steps[at][l] = acc.ldd_bin_steps[j][l];
+                acc.ldd_steps[at][l] = acc.ldd_bin_steps[j][l].wrapping_add(chunk_steps);
                 acc.ldd_revs[at][l] = acc.ldd_bin_revs[j][l];
             }
         }
         for (l, &lane) in block.lanes.iter().enumerate() {
             partial.first_step = chunk_first;
-            partial.steps = (chunk_end - chunk_first) as u32;
+            partial.steps = chunk_steps;
             partial.count = acc.count[l];
             partial.mean.clear();
             partial.m2.clear();

@@ -125,6 +125,24 @@ fn rk4_combine<R: Real, const N: usize>(x: &mut [Blk<R, N>], sixth_h: R, k: [&[B
     }
 }
 
+/// The excitation a share `u` of the way from one wind sample to the next. A function, not a
+/// closure: a closure is compiled apart from the step loop, without its instruction set, and
+/// hands its result back through memory.
+#[inline(always)]
+fn lerp<R: Real, const N: usize>(
+    e0: &[Blk<R, N>; EXCITATION_CHANNELS],
+    e1: &[Blk<R, N>; EXCITATION_CHANNELS],
+    u: R,
+) -> [Blk<R, N>; EXCITATION_CHANNELS] {
+    let mut out = *e0;
+    for ch in 0..EXCITATION_CHANNELS {
+        for l in 0..N {
+            out[ch][l] = e0[ch][l] + u * (e1[ch][l] - e0[ch][l]);
+        }
+    }
+    out
+}
+
 /// One block's lanes and everything they accumulate.
 struct Block<R: Real, const N: usize> {
     lanes: Vec<usize>,
@@ -561,18 +579,12 @@ fn run_block<R: Real, const N: usize>(
             // Excitation at the stage times t_n, t_n + dt/2 and t_n + dt, from the integer step count.
             let i = (step / sps) as usize;
             let r = f((step % sps) as f64);
-            let lerp = |c: R| -> [Blk<R, N>; EXCITATION_CHANNELS] {
-                let u = (r + c) * inv_sps;
-                let (e0, e1) = (&block.excitation[i], &block.excitation[i + 1]);
-                let mut out = [splat(R::zero()); EXCITATION_CHANNELS];
-                for ch in 0..EXCITATION_CHANNELS {
-                    for l in 0..N {
-                        out[ch][l] = e0[ch][l] + u * (e1[ch][l] - e0[ch][l]);
-                    }
-                }
-                out
-            };
-            let (wa, wb, wc) = (lerp(R::zero()), lerp(f(0.5)), lerp(f(1.0)));
+            let (e0, e1) = (&block.excitation[i], &block.excitation[i + 1]);
+            let (wa, wb, wc) = (
+                lerp(e0, e1, r * inv_sps),
+                lerp(e0, e1, (r + f(0.5)) * inv_sps),
+                lerp(e0, e1, (r + f(1.0)) * inv_sps),
+            );
             let laws = &k.laws;
             laws.rhs::<true>(&block.x, &mut k1, &wa, &block.held, &mut scratch, &mut rec);
             axpy(&mut tmp, &block.x, half_dt, &k1);

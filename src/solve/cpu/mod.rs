@@ -126,8 +126,8 @@ fn rk4_combine<R: Real, const N: usize>(x: &mut [Blk<R, N>], sixth_h: R, k: [&[B
 }
 
 /// The excitation a share `u` of the way from one wind sample to the next. A function, not a
-/// closure: a closure is compiled apart from the step loop, without its instruction set, and
-/// hands its result back through memory.
+/// closure: called three times a step, the closure was compiled apart from the step loop,
+/// without its instruction set, and handed its results back through memory.
 #[inline(always)]
 fn lerp<R: Real, const N: usize>(
     e0: &[Blk<R, N>; EXCITATION_CHANNELS],

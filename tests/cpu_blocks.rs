@@ -4,7 +4,7 @@
 //! rainflow channels in the batch. The width and instruction set the running CPU picks are
 //! among those compared.
 
-use drivelanes::pipeline::{lane_setup, prepare, LaneSetup};
+use drivelanes::pipeline::{gather_lanes, lane_setup, prepare, LaneSetup};
 use drivelanes::solve::{cpu, ChunkPartial, Lanes, Plan, Precision, Sink};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -29,12 +29,6 @@ impl Sink for Record {
     }
 }
 
-struct Batch {
-    setups: Vec<LaneSetup>,
-    psi: Vec<f64>,
-    series: Vec<bool>,
-}
-
 /// Not a width: run_batch in a pool of 8 threads.
 const IN_A_POOL_OF_8: usize = 0;
 
@@ -55,14 +49,10 @@ fn every_block_width_gives_the_same_bits() {
         .map(|i| lane_setup(&prep, variant, &cases[i % cases.len()]).unwrap())
         .collect();
     let n_dof = variant.model.program.dofs.len();
-    let mut psi: Vec<f64> = setups.iter().flat_map(|s| s.psi.clone()).collect();
+    let (mut inputs, mut psi, excitation) = gather_lanes(&setups);
     // Lane 9 diverges from its first step, so its blocks take the per-lane paths.
     psi[9 * n_dof + 1] = f64::NAN;
-    let batch = Batch {
-        series: (0..setups.len()).map(|i| i % 5 == 2).collect(),
-        setups,
-        psi,
-    };
+    let series: Vec<bool> = (0..setups.len()).map(|i| i % 5 == 2).collect();
     let plan = Plan {
         steps: 3000,
         chunk_steps: 1000,
@@ -78,30 +68,18 @@ fn every_block_width_gives_the_same_bits() {
     // Every third lane stops and disconnects inside the window: the brake reverses the gear
     // torques, so the meshes enter counter-flank contact and the events' selects differ
     // from lane to lane within a block.
-    let inputs: Vec<_> = batch
-        .setups
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let mut input = s.input;
-            if i % 3 == 0 {
-                input.estop_step = 600 + i as u32;
-                input.disconnect_step = 600 + i as u32;
-            }
-            input
-        })
-        .collect();
-    let excitation: Vec<f64> = batch
-        .setups
-        .iter()
-        .flat_map(|s| s.excitation.clone())
-        .collect();
+    for (i, input) in inputs.iter_mut().enumerate() {
+        if i % 3 == 0 {
+            input.estop_step = 600 + i as u32;
+            input.disconnect_step = 600 + i as u32;
+        }
+    }
     let lanes = Lanes {
         inputs: &inputs,
-        initial_psi: &batch.psi,
+        initial_psi: &psi,
         excitation: &excitation,
         wind_samples: prep.wind_samples,
-        series: &batch.series,
+        series: &series,
     };
     let program = &variant.model.program;
     for precision in [Precision::F64, Precision::F32] {

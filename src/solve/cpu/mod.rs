@@ -143,6 +143,12 @@ fn lerp<R: Real, const N: usize>(
     out
 }
 
+/// Whether a flag is set in any lane of a block: one branch-free test of the whole block.
+#[inline(always)]
+fn any_lane<R: Real, const N: usize>(flags: &[R::Count; N]) -> bool {
+    flags.iter().fold(R::count(false), |a, &f| a | f) != R::count(false)
+}
+
 /// One block's lanes and everything they accumulate.
 struct Block<R: Real, const N: usize> {
     lanes: Vec<usize>,
@@ -782,7 +788,7 @@ fn run_block<R: Real, const N: usize>(
                         contact[l] |= R::count(over[l] < R::zero());
                     }
                 }
-                touching = contact.iter().fold(R::count(false), |a, &c| a | c) != R::count(false);
+                touching = any_lane::<R, N>(&contact);
             }
             if touching {
                 let mut any_start = [R::count(false); N];
@@ -804,9 +810,8 @@ fn run_block<R: Real, const N: usize>(
                         inside[l] = contact;
                     }
                 }
-                block.any_in_contact =
-                    any_inside.iter().fold(R::count(false), |a, &c| a | c) != R::count(false);
-                if any_start.iter().fold(R::count(false), |a, &s| a | s) != R::count(false) {
+                block.any_in_contact = any_lane::<R, N>(&any_inside);
+                if any_lane::<R, N>(&any_start) {
                     for (mi, starts) in contact_starts.iter().enumerate() {
                         for l in 0..N {
                             if starts[l] != R::count(false) {

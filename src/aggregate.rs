@@ -28,7 +28,11 @@ impl Aggregated {
             "cases": self.cases,
             "folders": folders,
             "baseline": self.baseline,
-            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime.rows, &self.baseline),
+            "verdict": crate::fatigue::verdict::verdict_json(
+                &self.lifetime.rows,
+                &self.baseline,
+                self.lifetime.weighting.as_ref(),
+            ),
         })
     }
 }
@@ -299,11 +303,11 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         default_out,
         ..
     } = read_runs(dirs, "aggregate")?;
-    let mut lifetime = Lifetime::expecting(settings, all.iter().map(|(w, _)| w));
+    let mut lifetime = Lifetime::expecting(settings, &baseline, all.iter().map(|(w, _)| w));
     for (w, d) in &all {
         lifetime.add(w, d.as_deref());
     }
-    let tables = lifetime.tables(&baseline);
+    let tables = lifetime.tables();
     let out = out.map(Path::to_path_buf).unwrap_or(default_out);
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
     tables::write_lifetime(&RunFolder::whole(&out), &tables, &meta)?;

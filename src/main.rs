@@ -84,7 +84,7 @@ enum Command {
         quiet: bool,
         /// Off a terminal (piped, or in a batch system's log), a progress line to stderr at
         /// most every SECONDS: cases done, lane-steps/s and the time left. 0: at every update.
-        #[arg(long, value_name = "SECONDS", default_value_t = 30.0)]
+        #[arg(long, value_name = "SECONDS", default_value_t = 10.0, allow_negative_numbers = true, value_parser = seconds_or_zero)]
         progress_every: f64,
         /// Run part I of N (1 <= I <= N) of the case matrix into the run folder (--out, or
         /// results/<study>/sharded-<hash>-of-N/), as `part=I/` in each table's folder;
@@ -216,7 +216,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// The Miner damage `years_to_limit` counts to (default 1, failure).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = positive_number)]
         damage_limit: f64,
         /// History hours in bins the run does not cover: `refuse` the fleet, listing them, or
         /// `report` them as uncovered_hours and rate the rest.
@@ -295,10 +295,10 @@ enum RateWhat {
         #[arg(long)]
         case: Option<String>,
         /// Basic dynamic load rating C, in the unit of the loads (N).
-        #[arg(long = "c-n")]
+        #[arg(long = "c-n", allow_negative_numbers = true, value_parser = positive_number)]
         c_n: f64,
         /// Life exponent: 3 (ball) or 3.333 (roller).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = positive_number)]
         p: f64,
         /// Print the result as JSON.
         #[arg(long)]
@@ -342,19 +342,39 @@ enum RateWhat {
         #[arg(long, visible_alias = "channel")]
         column: String,
         /// Wöhler exponent.
-        #[arg(short = 'm', long = "m")]
+        #[arg(short = 'm', long = "m", allow_negative_numbers = true, value_parser = positive_number)]
         m: f64,
         /// How the residue (the half cycles left at the end of the count) counts: as half cycles
         /// (ASTM), as full cycles, or repeated (the series appended to itself).
         #[arg(long, value_enum, default_value = "half")]
         residue: ResidueArg,
         /// Equivalent frequency: N_eq = duration x f_eq.
-        #[arg(long = "f-eq", default_value_t = 1.0)]
+        #[arg(long = "f-eq", default_value_t = 1.0, allow_negative_numbers = true, value_parser = positive_number)]
         f_eq: f64,
         /// Print the result as JSON.
         #[arg(long)]
         json: bool,
     },
+}
+
+/// A finite number above zero: an exponent, a rating, a frequency, a damage.
+fn positive_number(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        Ok(x) => Err(format!(
+            "{x} is not allowed: give a finite number above 0 (below 1e300)"
+        )),
+        Err(_) => Err(format!("`{s}` is not a number: give a finite number above 0")),
+    }
+}
+
+/// Seconds, zero or more and finite.
+fn seconds_or_zero(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Ok(x) => Err(format!("{x} is not allowed: give seconds, 0 or more (finite)")),
+        Err(_) => Err(format!("`{s}` is not a number of seconds: give 0 or more")),
+    }
 }
 
 /// `I/N` with 1 <= I <= N.
@@ -372,19 +392,26 @@ fn parse_shard(s: &str) -> Result<(u32, u32), String> {
 }
 
 fn print_rating(r: &drivelanes::rate::Rating, json: bool) {
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
     if json {
         println!("{}", serde_json::to_string(r).unwrap_or_default());
         return;
     }
-    println!("equivalent load   {:.6e}", r.equivalent_load);
+    println!("equivalent load   {:.6e} {}", r.equivalent_load, r.unit);
     if let Some(d) = r.damage {
-        println!("damage            {d:.6e}");
+        println!("damage            {d:.6e} (Miner's sum, dimensionless)");
     }
     if let Some(l) = r.life_revolutions {
         println!("life              {l:.6e} revolutions");
     }
     if let Some(c) = &r.cycles {
-        println!("cycles            {} (range, mean, count) classes", c.len());
+        println!(
+            "cycles            {} (range {u}, mean {u}, count) classes",
+            c.len(),
+            u = r.unit
+        );
     }
 }
 
@@ -403,15 +430,20 @@ fn print_run_summary(s: &pipeline::RunSummary) {
         s.lane_steps as f64 / s.wall_s.max(1e-9)
     );
     println!();
-    println!(
-        "HSS mesh force (hss_mesh_force_n), mean over cases, change against {}:",
-        s.baseline
-    );
-    println!(
-        "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
-        "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
-    );
-    // Without the baseline's cases (filtered out by --cases) there is no change to show.
+    let shard = s.out.part_index().is_some();
+    if shard {
+        // A shard's designs ran different subsets of the study: `aggregate` compares them.
+        println!(
+            "HSS mesh force (hss_mesh_force_n), mean over this shard's cases (no comparison: `drivelanes aggregate` of every part gives it):"
+        );
+    } else {
+        println!(
+            "HSS mesh force (hss_mesh_force_n), mean over cases, change against {} over the same cells:",
+            s.baseline
+        );
+    }
+    // Without the baseline's cases at the same cells there is no change to show; a shard shows
+    // none at all.
     let pct = |x: f64, decimals: usize| {
         if x.is_finite() {
             format!("{x:.decimals$}%")
@@ -419,7 +451,25 @@ fn print_run_summary(s: &pipeline::RunSummary) {
             "-".into()
         }
     };
+    if shard {
+        println!(
+            "{:<8} {:<8} {:>5} {:>14} {:>12}",
+            "variant", "design", "cases", "mean [N]", "std [N]"
+        );
+    } else {
+        println!(
+            "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
+            "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
+        );
+    }
     for r in &s.rows {
+        if shard {
+            println!(
+                "{:<8} {:<8} {:>5} {:>14.1} {:>12.2}",
+                r.variant, r.design, r.cases, r.mean_n, r.std_n
+            );
+            continue;
+        }
         println!(
             "{:<8} {:<8} {:>5} {:>14.1} {:>10} {:>12.2} {:>10}",
             r.variant,
@@ -431,15 +481,19 @@ fn print_run_summary(s: &pipeline::RunSummary) {
             pct(r.std_change_pct, 2)
         );
     }
-    if s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
+    if !shard && s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
         println!(
-            "(-: the run has no {} case of that variant to compare with)",
+            "(-: the run has no {} case of that variant at the same winds, seeds and faults, or one of them failed)",
             s.baseline
         );
     }
     print!(
         "{}",
-        drivelanes::fatigue::verdict::verdict_text(&s.lifetime.rows, &s.baseline)
+        drivelanes::fatigue::verdict::verdict_text(
+            &s.lifetime.rows,
+            &s.baseline,
+            s.lifetime.weighting.as_ref(),
+        )
     );
 }
 
@@ -663,7 +717,11 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             );
             print!(
                 "{}",
-                drivelanes::fatigue::verdict::verdict_text(&a.lifetime.rows, &a.baseline)
+                drivelanes::fatigue::verdict::verdict_text(
+                    &a.lifetime.rows,
+                    &a.baseline,
+                    a.lifetime.weighting.as_ref(),
+                )
             );
             Ok(ExitCode::SUCCESS)
         }

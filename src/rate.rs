@@ -176,6 +176,12 @@ pub fn read_ldd(path: &Path, pick: &LddPick) -> Result<Vec<(f64, f64)>> {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Rating {
     pub equivalent_load: f64,
+    /// The equivalent load's unit: the series channel's own (kN-m from OpenFAST, N m from
+    /// drivelanes), N for bearings, N m for gears.
+    pub unit: String,
+    /// What limits the number, said where it is printed: a series of block means, say.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub damage: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -190,6 +196,8 @@ pub fn rate_bearing(path: &Path, pick: &LddPick, c: f64, exponent: f64) -> Resul
     let p_eq = iso281::equivalent_load(&bins, exponent);
     Ok(Rating {
         equivalent_load: p_eq,
+        unit: "N".into(),
+        warnings: vec![],
         damage: Some(iso281::miner_damage(&bins, c, exponent)),
         life_revolutions: Some(iso281::rating_life_revolutions(c, p_eq, exponent)),
         cycles: None,
@@ -210,11 +218,18 @@ pub fn rate_shaft(
     f_eq_hz: f64,
 ) -> Result<Rating> {
     let s = crate::excitation::files::read_series_of(path, case)?;
-    let x = &s.channel(channel)?.values;
+    let ch = s.channel(channel)?;
+    let x = &ch.values;
     let n_eq = x.len() as f64 * s.dt_s() * f_eq_hz;
     let cycles = rainflow(x, residue);
+    let warnings = recorded_sampling(path)
+        .and_then(|note| block_mean_warning(&note, &path.display().to_string()))
+        .into_iter()
+        .collect();
     Ok(Rating {
         equivalent_load: damage_equivalent_load(&cycles, m, n_eq),
+        unit: ch.unit.clone(),
+        warnings,
         damage: None,
         life_revolutions: None,
         cycles: Some(
@@ -224,6 +239,77 @@ pub fn rate_shaft(
                 .collect(),
         ),
     })
+}
+
+/// How drivelanes wrote a series file, where it says so: the `series: ...; shaft DELs of the
+/// run: ...` note of `Prepared::series_sampling`, from an OpenFAST file's description or a
+/// Parquet table's `drivelanes.series_sampling` metadata. None for files from elsewhere.
+fn recorded_sampling(path: &Path) -> Option<String> {
+    const MARK: &str = "series: ";
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    let from_text = |text: &str| {
+        let at = text.find(MARK)?;
+        let line = text[at..].lines().next()?;
+        Some(line.trim_end_matches(['\0', ' ']).to_string())
+    };
+    match ext.as_str() {
+        // The description sits in the header, before the first sample.
+        "out" | "outb" => {
+            let bytes = std::fs::read(path).ok()?;
+            let head = &bytes[..bytes.len().min(8192)];
+            from_text(&String::from_utf8_lossy(head))
+        }
+        _ => {
+            let file = if path.is_dir() {
+                first_parquet(path)?
+            } else {
+                path.to_path_buf()
+            };
+            use parquet::file::reader::{FileReader, SerializedFileReader};
+            let reader = SerializedFileReader::new(std::fs::File::open(file).ok()?).ok()?;
+            let kv = reader.metadata().file_metadata().key_value_metadata()?.clone();
+            kv.into_iter()
+                .find(|k| k.key == "drivelanes.series_sampling")
+                .and_then(|k| k.value)
+        }
+    }
+}
+
+/// The first Parquet file of a dataset folder, its parts searched in name order.
+fn first_parquet(dir: &Path) -> Option<std::path::PathBuf> {
+    let mut entries: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .collect();
+    entries.sort();
+    entries.iter().find_map(|p| {
+        if p.is_dir() {
+            first_parquet(p)
+        } else {
+            p.extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+                .then(|| p.clone())
+        }
+    })
+}
+
+/// The warning for a series of block means: its DEL is below a count at the kernel's rate,
+/// which is how the run's own shaft DELs count unless the note says otherwise.
+fn block_mean_warning(note: &str, src: &str) -> Option<String> {
+    let rest = note.strip_prefix("series: block means of ")?;
+    let mut words = rest.split_whitespace();
+    let steps: f64 = words.next()?.parse().ok()?;
+    let dt: f64 = words.nth(2)?.parse().ok()?;
+    let rate = 1.0 / (steps * dt);
+    let run = note.split("; ").nth(1).unwrap_or("");
+    Some(format!(
+        "{src} holds block means of {steps} kernel steps ({rate:.0} Hz): the cycles above about {:.0} Hz are averaged out, so this DEL is below a count of every step ({run}); write the series with `--set series.sample_rate_hz=0` to rate them at the kernel's rate",
+        rate / 2.0
+    ))
 }
 
 /// A gear to rate with `rate gear`, as GEAR.toml gives it.
@@ -276,6 +362,20 @@ pub fn rate_gear(ldd: &Path, pick: &LddPick, gear: &Path) -> Result<GearRating> 
         InputError::new(&src, e.message().to_string())
             .line(e.span().map(|s| text[..s.start].lines().count().max(1)))
     })?;
+    // A helix or pressure angle of 45 deg or more is no gear a standard rates (ISO 6336-1's
+    // factors cover about 15 to 25 deg pressure and 0 to 45 deg helix angles).
+    for (k, v, hi) in [
+        ("pressure_angle_deg", spec.pressure_angle_deg, 45.0),
+        ("helix_angle_deg", spec.helix_angle_deg, 45.0),
+    ] {
+        if !(v.is_finite() && (0.0..hi).contains(&v)) {
+            return Err(InputError::new(
+                &src,
+                format!("key `{k}` must be at least 0 and below {hi} deg, got {v}"),
+            )
+            .into());
+        }
+    }
     for (k, v) in [
         ("normal_module_m", spec.normal_module_m),
         ("pressure_angle_deg", spec.pressure_angle_deg),
@@ -329,6 +429,8 @@ pub fn rate_gear(ldd: &Path, pick: &LddPick, gear: &Path) -> Result<GearRating> 
     let revolutions: f64 = bins.iter().map(|(_, n)| n).sum();
     // Life: the revolutions of this spectrum at which Miner's sum reaches 1.
     let rating = |m: usize| Rating {
+        unit: "N m".into(),
+        warnings: vec![],
         equivalent_load: if out[m].2 > 0.0 {
             (out[m].1 / out[m].2).powf(1.0 / exponent[m])
         } else {

@@ -496,3 +496,86 @@ fn an_induction_generators_slip_law_damps_the_drivetrain_mode_as_the_closed_form
     let (none, said) = modal::generator_damping(&p);
     assert!(none.is_none() && said.starts_with("not included"), "{said}");
 }
+
+#[test]
+fn the_hss_section_torque_is_the_coupling_springs_law() {
+    // DT2's `hss_torque_nm` is the coupling-side section of the high-speed shaft: the first
+    // coupling element between the pinion and the first coupling body. Released from a twist with
+    // no excitation, the kernel's channel must follow k (theta_a - theta_b) + c (omega_a - omega_b)
+    // with theta from the two ends' speeds integrated by the test, not the mesh torque on the
+    // pinion (which differs by the pinion's inertia torque).
+    let prep = default_study();
+    let a = &prep.variants[1].model;
+    let mut p = a.program.clone();
+    let osc = oscillator(1.0, 1.0, 1.0, 1e-6);
+    p.controller = osc.controller;
+    p.cq_table = vec![0.0; p.cq_table.len()];
+    p.header.air_density_kgpm3 = 0.0;
+    for m in p.meshes.iter_mut() {
+        m.half_backlash = 0.0;
+        m.sin_coef = [0.0; MAX_STIFFNESS_HARMONICS];
+        m.cos_coef = [0.0; MAX_STIFFNESS_HARMONICS];
+    }
+    let section = a
+        .channels
+        .iter()
+        .position(|c| c.name == "hss_torque_nm")
+        .expect("DT2 has an HSS section torque");
+    let ch = p.channels[section];
+    assert_eq!(ch.kind, CH_SPRING_LOAD, "DT2's HSS torque is a spring's");
+    let spring = p.springs[ch.index as usize];
+    let name = |i: u32| a.dof_names[i as usize].as_str();
+    assert_eq!((name(spring.a), name(spring.b)), ("hss", "coupling_body1"));
+    // Both ends turn at the generator's ratio, so the deviation coordinates' difference is the
+    // angles' difference.
+    assert_eq!(
+        p.dofs[spring.a as usize].ratio,
+        p.dofs[spring.b as usize].ratio
+    );
+    p.channels = vec![
+        ch,
+        Channel {
+            kind: CH_DOF_SPEED,
+            index: spring.a,
+            scale: 1.0,
+        },
+        Channel {
+            kind: CH_DOF_SPEED,
+            index: spring.b,
+            scale: 1.0,
+        },
+    ];
+    p.header.n_channel = 3;
+    p.ldds.clear();
+    p.header.n_ldd = 0;
+    p.guards.clear();
+    // A 1 us step keeps the trapezoidal integral of the test below (error (w h)^2 / 12 of the
+    // fastest mode, w h = 0.011 at 1.8 kHz) near 1e-5 of the twist.
+    p.header.time_step_s = 1e-6;
+    p.controller.sample_period_s = 1e-6;
+    let n = p.dofs.len();
+    let mut psi = vec![0.0; n];
+    psi[spring.a as usize] = 2e-3;
+    psi[spring.b as usize] = -1e-3;
+    let mut input = LaneInput::no_events();
+    input.rotor_speed_radps = 0.0;
+    let steps = 20_000u64; // 20 ms: several periods of the coupling's modes
+    let r = &run_program(&p, &[input], &psi, steps, Precision::F64)[0];
+    let dt = p.header.time_step_s;
+    let mut twist = psi[spring.a as usize] - psi[spring.b as usize];
+    let mut last_rate = 0.0;
+    let mut worst: f64 = 0.0;
+    let scale = spring.stiffness * 3e-3;
+    for (i, s) in r.series.chunks(3).enumerate() {
+        let rate = s[1] - s[2];
+        if i > 0 {
+            twist += 0.5 * dt * (rate + last_rate);
+        }
+        last_rate = rate;
+        let law = spring.stiffness * twist + spring.damping * rate;
+        worst = worst.max((s[0] - law).abs() / scale);
+    }
+    // 1e-4 of the initial twist torque: the test's trapezoidal integral over 20,000 steps.
+    assert!(worst < 1e-4, "section torque off the spring law by {worst:e} of k x twist");
+    assert!(r.series.len() >= 3 * steps as usize);
+}

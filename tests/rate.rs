@@ -277,3 +277,110 @@ fn shaft_del_from_every_reader_equals_an_independent_count() {
         );
     }
 }
+
+#[test]
+fn a_full_rate_export_rates_as_the_run_and_block_means_warn() {
+    // DT2 at 16 m/s, 0.5 s of record: its HSS section torque (the coupling side) written at every
+    // kernel step and, in a second run, as the study's 2 kHz block means, both as Parquet and as
+    // an OpenFAST .out.
+    let case = "LC0-DT2-ws16-s1";
+    let base = [
+        "--series",
+        "all",
+        "--cases",
+        case,
+        "--set",
+        "matrix.variants=[\"DT2\"]",
+        "--set",
+        "study.duration_s=4.5",
+        "--set",
+        "study.transient_s=4",
+        "--set",
+        "series.openfast=true",
+    ];
+    let mut full = base.to_vec();
+    full.extend(["--set", "series.sample_rate_hz=0"]);
+    let every = run_study("rate-full-rate", "nrel5mw-steady", &full);
+    let blocks = run_study("rate-block-means", "nrel5mw-steady", &base);
+    let run_del = rows(&every.join("damage/data.parquet"))
+        .into_iter()
+        .find(|r| s(r, "case_id") == case && s(r, "component") == "hss" && s(r, "mode") == "shaft_del")
+        .map(|r| f(&r, "equivalent_load"))
+        .expect("the run rates the HSS shaft");
+    let rate = |run: &std::path::Path, json_out: bool| {
+        let series = run.join("series");
+        let mut args = vec![
+            "rate",
+            "shaft",
+            "--series",
+            series.to_str().unwrap(),
+            "--case",
+            case,
+            "--channel",
+            "hss_torque_nm",
+            "-m",
+            "4",
+        ];
+        if json_out {
+            args.push("--json");
+        }
+        drivelanes(&args)
+    };
+    let o = rate(&every, true);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let del = j["equivalent_load"].as_f64().unwrap();
+    // 1e-6: the same samples counted by the same rainflow, once streamed chunk by chunk in the
+    // run and once from the file; only the order of the DEL's sums differs.
+    assert!(
+        (del / run_del - 1.0).abs() < 1e-6,
+        "full-rate export {del} against the run's {run_del}"
+    );
+    assert_eq!(j["unit"], "N m");
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
+    // The block means give less, and say so, in text and JSON alike; the text carries the unit.
+    for json_out in [false, true] {
+        let o = rate(&blocks, json_out);
+        let t = text(&o);
+        assert!(o.status.success(), "{t}");
+        assert!(
+            t.contains("warning:") && t.contains("block means of 10 kernel steps"),
+            "{t}"
+        );
+        if !json_out {
+            assert!(t.contains(" N m\n"), "{t}");
+        }
+    }
+    let o = drivelanes(&[
+        "rate",
+        "shaft",
+        "--series",
+        blocks
+            .join(format!("openfast/{case}.out"))
+            .to_str()
+            .unwrap(),
+        "--channel",
+        "HSShftTq",
+        "-m",
+        "4",
+    ]);
+    let t = text(&o);
+    assert!(o.status.success() && t.contains("warning:") && t.contains(" kN-m\n"), "{t}");
+    // Exponents outside (0, inf) are refused with the range, never parsed as a flag or a panic.
+    for bad in ["inf", "-4", "0", "nan"] {
+        let o = drivelanes(&[
+            "rate",
+            "shaft",
+            "--series",
+            blocks.join("series").to_str().unwrap(),
+            "--case",
+            case,
+            "--channel",
+            "hss_torque_nm",
+            "-m",
+            bad,
+        ]);
+        assert_eq!(o.status.code(), Some(2), "-m {bad}: {}", text(&o));
+        assert!(text(&o).contains("above 0"), "-m {bad}: {}", text(&o));
+    }
+}

@@ -307,3 +307,88 @@ fn target_ci_refuses_a_start_without_an_interval_and_a_shard() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("without --shard"), "{}", text(&o));
 }
+
+/// The verdict's lines of a run, as `run --json` prints them.
+fn verdict_of(tag: &str, cases: &str) -> serde_json::Value {
+    let out = temp_path(tag);
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-ripple",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--json",
+        "--cases",
+        cases,
+        "--set",
+        "study.duration_s=3",
+        "--set",
+        "study.transient_s=1",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    serde_json::json!({"out": out, "verdict": j["verdict"], "hss": j["hss_mesh_force_n"]})
+}
+
+fn ids(cells: &[(&str, &str)]) -> String {
+    let mut v = vec![];
+    for s in 1..=3 {
+        for (design, ws) in cells {
+            v.push(format!("{design}-DT1-ws{ws}-s{s}"));
+        }
+    }
+    v.join(",")
+}
+
+#[test]
+fn a_verdict_pairs_only_the_cells_both_designs_have() {
+    // LC1 at 16 m/s against LC0 at 8 m/s: no cell in common, so no line and the reason; the
+    // closing HSS table gives no change either.
+    let apart = verdict_of("pairs-apart", "LC0-DT1-ws8-s1,LC1-DT1-ws16-s1");
+    let v = &apart["verdict"];
+    assert_eq!(v["lines"].as_array().unwrap().len(), 0, "{v}");
+    let why = v["pairing"][0]["pairing"].as_str().unwrap();
+    assert!(why.contains("no wind bin in common") && why.contains("16"), "{why}");
+    assert!(apart["hss"][1]["mean_change_pct"].is_null(), "{}", apart["hss"]);
+    // LC0 at 8 and 11.4 m/s, LC1 at 8 m/s only: the change is formed over 8 m/s, so it equals
+    // the balanced run's (both at 8 m/s), and the partial overlap is said.
+    let partial = verdict_of("pairs-partial", &ids(&[("LC0", "8"), ("LC0", "11.4"), ("LC1", "8")]));
+    let balanced = verdict_of("pairs-balanced", &ids(&[("LC0", "8"), ("LC1", "8")]));
+    let line = |j: &serde_json::Value, group: &str| {
+        j["verdict"]["lines"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|l| l["group"] == group)
+            .cloned()
+            .unwrap_or_else(|| panic!("no {group} line in {j}"))
+    };
+    let note = partial["verdict"]["pairing"][0]["pairing"].as_str().unwrap();
+    assert!(note.starts_with("paired over the wind bins") && note.contains("8 m/s"), "{note}");
+    for group in ["HSS pinion root", "bearing (limiting)", "shaft DEL"] {
+        let (p, b) = (line(&partial, group), line(&balanced, group));
+        // The same per-seed sums over the same bins: bit for bit.
+        assert_eq!(p["change_pct"], b["change_pct"], "{group}");
+        assert_eq!(p["interval_pct"], b["interval_pct"], "{group}");
+        assert_eq!(p["seeds"], 3);
+    }
+    if python_with("pyarrow, pandas, scipy").is_none() {
+        return;
+    }
+    // pandas on the balanced run's seed rows gives that change.
+    let out = balanced["out"].as_str().unwrap();
+    let lines = python(PAIRED_FROM_SEEDS, &[out]);
+    let pandas: Vec<f64> = lines
+        .lines()
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let root = line(&partial, "HSS pinion root");
+    // 1e-9 percent: the same log-ratios summed in another order.
+    assert!(
+        (pandas[0] - root["change_pct"].as_f64().unwrap()).abs() < 1e-9,
+        "pandas {pandas:?} against {root}"
+    );
+}

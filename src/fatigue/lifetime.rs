@@ -191,6 +191,63 @@ pub struct LifetimeTables {
     pub rows: Vec<LifetimeRow>,
     /// lifetime_seeds, one block per design and variant in the order of `rows`.
     pub seeds: Vec<std::sync::Arc<SeedBlock>>,
+    /// What the rows are weighted by; none for tables that were not weighted (a shard's).
+    pub weighting: Option<Weighting>,
+}
+
+/// The weighting of the lifetime: design life, availability and each design and variant's
+/// bins with their weights, written under the verdict and in the lifetime table's metadata.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Weighting {
+    pub design_life_years: f64,
+    pub availability: f64,
+    /// The statistics window of every case, s.
+    pub record_s: f64,
+    /// Whether the bins' weights are the site's probabilities (false: equal weights over the
+    /// wind speeds, the study giving speeds without bins).
+    pub site_probabilities: bool,
+    pub groups: Vec<WeightedBins>,
+}
+
+/// One design and variant's bins: (wind speed m/s, turbulence intensity, weight).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WeightedBins {
+    pub design: String,
+    pub variant: String,
+    pub bins: Vec<(f64, Option<f64>, f64)>,
+}
+
+impl Weighting {
+    /// The weighting in one or two lines: life, availability and the bins once where every
+    /// design and variant has the same, else per design and variant.
+    pub fn describe(&self) -> String {
+        let bins = |b: &[(f64, Option<f64>, f64)]| {
+            let w: Vec<String> = b.iter().map(|x| format!("{:.4}", x.2)).collect();
+            format!("{} weighted {}", describe_bins(b), w.join(", "))
+        };
+        let source = if self.site_probabilities {
+            "the site's bin probabilities"
+        } else {
+            "equal weights: the study lists wind speeds without bins"
+        };
+        let mut o = format!(
+            "Weighting: design life {} years, availability {}, each case's {} s record scaled to its share of the life; ",
+            self.design_life_years, self.availability, self.record_s
+        );
+        let first = self.groups.first().map(|g| &g.bins);
+        if self.groups.iter().all(|g| Some(&g.bins) == first) {
+            o.push_str(&format!(
+                "wind bins {} ({source}).",
+                first.map_or("none".into(), |b| bins(b))
+            ));
+        } else {
+            o.push_str(&format!("per design ({source}):"));
+            for g in &self.groups {
+                o.push_str(&format!("\n  {} {}: {}", g.variant, g.design, bins(&g.bins)));
+            }
+        }
+        o
+    }
 }
 
 impl LifetimeTables {
@@ -255,8 +312,6 @@ struct Group {
     /// (wind speed, turbulence intensity, weight) per bin, ascending: the wind bins'
     /// probabilities (or equal weights) times the intensity bins' given the wind speed.
     bins: Vec<(f64, Option<f64>, f64)>,
-    /// While the bins are collected: each one's intensity probability given its speed.
-    turbulence: Vec<f64>,
     keys: Option<Vec<Key>>,
     /// The seeds whose bins are still coming in (in case order, those of the batch in flight).
     seeds: BTreeMap<u64, Seed>,
@@ -277,16 +332,102 @@ struct Group {
 /// `SeedStore`, on disk beyond a megabyte: its memory does not grow with the seeds.
 pub struct Lifetime {
     settings: LifetimeSettings,
-    groups: BTreeMap<(String, String), Group>,
+    baseline: String,
+    /// The cases carry their wind bins' probabilities.
+    site_probabilities: bool,
+    groups: BTreeMap<GroupKey, Group>,
+}
+
+/// (design, variant, scope): scope None is the design's own climate, every bin it has; scope
+/// Some(d) holds only the bins that design d and the baseline both have, kept for d and for the
+/// baseline where their bins differ, so that d's paired change compares like with like.
+type GroupKey = (String, String, Option<String>);
+
+/// A wind bin as the cases give it, before its weight is known.
+struct RawBin {
+    wind_speed_mps: f64,
+    turbulence_intensity: Option<f64>,
+    /// The wind bin's probability; None without bins (equal weights over the speeds present).
+    probability: Option<f64>,
+    /// P(the intensity bin | the wind speed); 1 without intensities.
+    turbulence_probability: f64,
+    cases: usize,
+}
+
+impl RawBin {
+    fn cell(&self) -> (u64, Option<u64>) {
+        (
+            self.wind_speed_mps.to_bits(),
+            self.turbulence_intensity.map(f64::to_bits),
+        )
+    }
+}
+
+/// (wind speed, intensity, weight) of the given bins, ascending: each bin's probability (or an
+/// equal share of the speeds among them) times its intensity's probability given the speed.
+fn weighted_bins<'a>(raw: impl Iterator<Item = &'a RawBin>) -> Vec<(f64, Option<f64>, f64)> {
+    let raw: Vec<&RawBin> = raw.collect();
+    let speeds: std::collections::BTreeSet<u64> =
+        raw.iter().map(|b| b.wind_speed_mps.to_bits()).collect();
+    let n = speeds.len() as f64;
+    let mut bins: Vec<(f64, Option<f64>, f64)> = raw
+        .iter()
+        .map(|b| {
+            let p = b.probability.unwrap_or(1.0 / n);
+            (b.wind_speed_mps, b.turbulence_intensity, p * b.turbulence_probability)
+        })
+        .collect();
+    bins.sort_by(|a, b| {
+        a.0.total_cmp(&b.0)
+            .then(a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0)))
+    });
+    bins
+}
+
+/// Wind bins as a reader writes them: "8, 11.4 m/s", with intensities where there are some.
+fn describe_bins(bins: &[(f64, Option<f64>, f64)]) -> String {
+    if bins.is_empty() {
+        return "none".into();
+    }
+    let words: Vec<String> = bins
+        .iter()
+        .map(|b| match b.1 {
+            Some(ti) => format!("{} m/s at TI {ti}", b.0),
+            None => format!("{}", b.0),
+        })
+        .collect();
+    if bins.iter().any(|b| b.1.is_some()) {
+        words.join(", ")
+    } else {
+        format!("{} m/s", words.join(", "))
+    }
+}
+
+/// How a design's paired change against the baseline is formed.
+enum Pairing {
+    /// The same bins on both sides: the design's and the baseline's own seed values.
+    Balanced,
+    /// Bins differ but some are common: both sides' seed values over those bins only.
+    Common {
+        design: std::sync::Arc<SeedBlock>,
+        baseline: std::sync::Arc<SeedBlock>,
+        note: String,
+    },
+    /// No change can be formed; why.
+    Unpaired(String),
 }
 
 impl Lifetime {
-    /// For exactly these cases, each to be added once.
+    /// For exactly these cases, each to be added once, with paired changes against design
+    /// `baseline`.
     pub fn expecting<C: std::borrow::Borrow<CaseWeight>>(
         settings: LifetimeSettings,
+        baseline: &str,
         cases: impl IntoIterator<Item = C>,
     ) -> Self {
-        let mut groups: BTreeMap<(String, String), Group> = BTreeMap::new();
+        // (design, variant) -> (smallest case id, bins).
+        let mut raw: BTreeMap<(String, String), (String, Vec<RawBin>)> = BTreeMap::new();
+        let mut site_probabilities = false;
         // The climate is normal production: how often a fault or manoeuvre happens over a life
         // is not in the study, so their cases stay out of the weighting (damage.parquet rates
         // them).
@@ -295,48 +436,59 @@ impl Lifetime {
             if c.fault != "none" {
                 continue;
             }
-            let g = groups
+            let (first, bins) = raw
                 .entry((c.design.clone(), c.variant.clone()))
-                .or_insert_with(|| Group {
-                    first_case: c.case_id.clone(),
-                    bins: vec![],
-                    turbulence: vec![],
-                    keys: None,
-                    seeds: BTreeMap::new(),
-                    store: None,
-                    expected: 0,
-                    added: 0,
-                    folded: None,
-                });
-            g.expected += 1;
-            if c.case_id < g.first_case {
-                g.first_case = c.case_id.clone();
+                .or_insert_with(|| (c.case_id.clone(), vec![]));
+            if c.case_id < *first {
+                *first = c.case_id.clone();
             }
-            let bin = (c.wind_speed_mps, c.turbulence_intensity);
-            if !g.bins.iter().any(|b| (b.0, b.1) == bin) {
-                // The wind bin's probability for now (NaN without bins: equal weights are set
-                // below once the speeds are known); `turbulence` is conditional on the speed.
-                g.bins
-                    .push((bin.0, bin.1, c.probability.unwrap_or(f64::NAN)));
-                g.turbulence.push(c.turbulence_probability.unwrap_or(1.0));
-            }
-        }
-        for g in groups.values_mut() {
-            let speeds: std::collections::BTreeSet<u64> =
-                g.bins.iter().map(|b| b.0.to_bits()).collect();
-            let n = speeds.len() as f64;
-            for (b, t) in g.bins.iter_mut().zip(std::mem::take(&mut g.turbulence)) {
-                if b.2.is_nan() {
-                    b.2 = 1.0 / n;
-                }
-                b.2 *= t;
-            }
-            g.bins.sort_by(|a, b| {
-                a.0.total_cmp(&b.0)
-                    .then(a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0)))
+            site_probabilities |= c.probability.is_some();
+            let at = bins.iter_mut().find(|b| {
+                (b.wind_speed_mps, b.turbulence_intensity)
+                    == (c.wind_speed_mps, c.turbulence_intensity)
             });
+            match at {
+                Some(b) => b.cases += 1,
+                None => bins.push(RawBin {
+                    wind_speed_mps: c.wind_speed_mps,
+                    turbulence_intensity: c.turbulence_intensity,
+                    probability: c.probability,
+                    turbulence_probability: c.turbulence_probability.unwrap_or(1.0),
+                    cases: 1,
+                }),
+            }
         }
-        Lifetime { settings, groups }
+        let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
+        for ((design, variant), (first, bins)) in &raw {
+            let own = Group::new(first, weighted_bins(bins.iter()), bins.iter().map(|b| b.cases).sum());
+            groups.insert((design.clone(), variant.clone(), None), own);
+            let Some((_, base)) = raw.get(&(baseline.to_string(), variant.clone())) else {
+                continue;
+            };
+            let cells = |b: &[RawBin]| -> std::collections::BTreeSet<(u64, Option<u64>)> {
+                b.iter().map(RawBin::cell).collect()
+            };
+            let (mine, theirs) = (cells(bins), cells(base));
+            if design == baseline || mine == theirs || mine.is_disjoint(&theirs) {
+                continue;
+            }
+            for (side, of) in [(design.as_str(), bins), (baseline, base)] {
+                let common: Vec<&RawBin> =
+                    of.iter().filter(|b| mine.contains(&b.cell()) && theirs.contains(&b.cell())).collect();
+                let g = Group::new(
+                    first,
+                    weighted_bins(common.iter().copied()),
+                    common.iter().map(|b| b.cases).sum(),
+                );
+                groups.insert((side.to_string(), variant.clone(), Some(design.clone())), g);
+            }
+        }
+        Lifetime {
+            settings,
+            baseline: baseline.to_string(),
+            site_probabilities,
+            groups,
+        }
     }
 
     /// Adds one of the expected cases; `damage` is absent for a case that failed or diverged,
@@ -346,22 +498,127 @@ impl Lifetime {
             return;
         }
         let factor = self.settings.time_factor();
-        let key = (case.design.clone(), case.variant.clone());
-        let g = self
-            .groups
-            .get_mut(&key)
-            .unwrap_or_else(|| panic!("case {} was not expected", case.case_id));
+        let own = (case.design.clone(), case.variant.clone(), None);
         assert!(
-            g.folded.is_none(),
+            self.groups.contains_key(&own),
+            "case {} was not expected",
+            case.case_id
+        );
+        let bin = (case.wind_speed_mps, case.turbulence_intensity);
+        for (key, g) in self.groups.iter_mut() {
+            if key.0 == case.design && key.1 == case.variant {
+                if let Some(at) = g.bins.iter().position(|b| (b.0, b.1) == bin) {
+                    g.add(key, case, at, damage, factor);
+                }
+            }
+        }
+    }
+
+    /// The lifetime rows of every design and variant, with the paired changes against the
+    /// baseline, and the per-seed rows they come from.
+    pub fn tables(&self) -> LifetimeTables {
+        let baseline = self.baseline.as_str();
+        let folded = |key: &GroupKey, g: &Group| match &g.folded {
+            Some(t) => t.clone(),
+            None => group_rows(&key.0, &key.1, g),
+        };
+        let mut own: Vec<(&GroupKey, &Group)> =
+            self.groups.iter().filter(|(k, _)| k.2.is_none()).collect();
+        own.sort_by(|a, b| a.1.first_case.cmp(&b.1.first_case));
+        let mut out = LifetimeTables {
+            weighting: Some(Weighting {
+                design_life_years: self.settings.design_life_years,
+                availability: self.settings.availability,
+                record_s: self.settings.record_s,
+                site_probabilities: self.site_probabilities,
+                groups: own
+                    .iter()
+                    .map(|(k, g)| WeightedBins {
+                        design: k.0.clone(),
+                        variant: k.1.clone(),
+                        bins: g.bins.clone(),
+                    })
+                    .collect(),
+            }),
+            ..Default::default()
+        };
+        let mut pairing: BTreeMap<(String, String), Pairing> = BTreeMap::new();
+        for (key, g) in own {
+            let (rows, seeds) = folded(key, g);
+            out.rows.extend(rows);
+            out.seeds.push(seeds);
+            let (design, variant) = (key.0.clone(), key.1.clone());
+            if design == baseline {
+                continue;
+            }
+            let base_key = (baseline.to_string(), variant.clone(), None);
+            let p = match self.groups.get(&base_key) {
+                None => Pairing::Unpaired(format!(
+                    "no paired change: the run has no {baseline} case of variant {variant}"
+                )),
+                Some(b) if b.bins == g.bins => Pairing::Balanced,
+                Some(b) => {
+                    let scoped = |d: &str| {
+                        let k = (d.to_string(), variant.clone(), Some(design.clone()));
+                        self.groups.get(&k).map(|g| (k.clone(), g))
+                    };
+                    match (scoped(&design), scoped(baseline)) {
+                        (Some((kd, gd)), Some((kb, gb))) => Pairing::Common {
+                            design: folded(&kd, gd).1,
+                            baseline: folded(&kb, gb).1,
+                            note: format!(
+                                "paired over the wind bins {design} and {baseline} share ({}: {} of {design}'s {} and {baseline}'s {}); the lifetime values are each over its own bins",
+                                describe_bins(&gd.bins),
+                                gd.bins.len(),
+                                g.bins.len(),
+                                b.bins.len()
+                            ),
+                        },
+                        _ => Pairing::Unpaired(format!(
+                            "no paired change: no wind bin in common with {baseline} ({design} has {}, {baseline} {})",
+                            describe_bins(&g.bins),
+                            describe_bins(&b.bins)
+                        )),
+                    }
+                }
+            };
+            pairing.insert((design, variant), p);
+        }
+        compare_with_baseline(&mut out, baseline, &pairing);
+        out
+    }
+}
+
+impl Group {
+    fn new(first_case: &str, bins: Vec<(f64, Option<f64>, f64)>, expected: usize) -> Self {
+        Group {
+            first_case: first_case.to_string(),
+            bins,
+            keys: None,
+            seeds: BTreeMap::new(),
+            store: None,
+            expected,
+            added: 0,
+            folded: None,
+        }
+    }
+
+    /// Adds a case of bin `bin` of this group.
+    fn add(
+        &mut self,
+        key: &GroupKey,
+        case: &CaseWeight,
+        bin: usize,
+        damage: Option<&[DamageRow]>,
+        factor: f64,
+    ) {
+        assert!(
+            self.folded.is_none(),
             "case {} came after its group was complete",
             case.case_id
         );
+        let g = self;
         g.added += 1;
-        let bin = g
-            .bins
-            .iter()
-            .position(|b| (b.0, b.1) == (case.wind_speed_mps, case.turbulence_intensity))
-            .expect("an expected case has an expected bin");
         let cells: Option<Box<[Cell]>> = damage.and_then(|rows| {
             let keys = g.keys.get_or_insert_with(|| {
                 rows.iter()
@@ -451,33 +708,14 @@ impl Lifetime {
             g.folded = Some(tables);
         }
     }
-
-    /// The lifetime rows of every design and variant, with the paired changes against
-    /// `baseline`, and the per-seed rows they come from.
-    pub fn tables(&self, baseline: &str) -> LifetimeTables {
-        let mut groups: Vec<(&(String, String), &Group)> = self.groups.iter().collect();
-        groups.sort_by(|a, b| a.1.first_case.cmp(&b.1.first_case));
-        let mut out = LifetimeTables::default();
-        for ((design, variant), g) in groups {
-            match &g.folded {
-                Some((rows, seeds)) => {
-                    out.rows.extend(rows.iter().cloned());
-                    out.seeds.push(seeds.clone());
-                }
-                None => {
-                    let (rows, seeds) = group_rows(design, variant, g);
-                    out.rows.extend(rows);
-                    out.seeds.push(seeds);
-                }
-            }
-        }
-        compare_with_baseline(&mut out, baseline);
-        out
-    }
 }
 
 /// Sets every row's paired changes against the baseline design of its variant, and its notes.
-fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
+fn compare_with_baseline(
+    t: &mut LifetimeTables,
+    baseline: &str,
+    pairing: &BTreeMap<(String, String), Pairing>,
+) {
     let block = |design: &str, variant: &str| {
         t.seeds
             .iter()
@@ -497,8 +735,27 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
         .collect();
     for r in t.rows.iter_mut() {
         let mut notes: Vec<String> = vec![];
-        let mine = block(&r.design, &r.variant).and_then(|b| b.column(&r.component, &r.mode));
-        let base = block(baseline, &r.variant).and_then(|b| b.column(&r.component, &r.mode));
+        let (mine, base) = match pairing.get(&(r.design.clone(), r.variant.clone())) {
+            Some(Pairing::Unpaired(why)) => {
+                notes.push(why.clone());
+                (None, None)
+            }
+            Some(Pairing::Common {
+                design,
+                baseline,
+                note,
+            }) => {
+                notes.push(note.clone());
+                (
+                    design.column(&r.component, &r.mode),
+                    baseline.column(&r.component, &r.mode),
+                )
+            }
+            Some(Pairing::Balanced) | None => (
+                block(&r.design, &r.variant).and_then(|b| b.column(&r.component, &r.mode)),
+                block(baseline, &r.variant).and_then(|b| b.column(&r.component, &r.mode)),
+            ),
+        };
         if r.seeds > 0 && r.seeds < MIN_SEEDS_FOR_INTERVAL {
             notes.push(format!(
                 "no interval: {} seed{} ({MIN_SEEDS_FOR_INTERVAL} needed)",
@@ -526,6 +783,11 @@ fn compare_with_baseline(t: &mut LifetimeTables, baseline: &str) {
         };
         let (mine, base) = (&mine[..], &base[..]);
         r.load_change = paired_change(&pick(mine, true), &pick(base, true));
+        if r.load_change.is_none() && r.design != baseline {
+            notes.push(format!(
+                "no paired change: no seed complete in both this design and {baseline}"
+            ));
+        }
         let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
         let base_validated = baseline_validated.get(&key).copied().unwrap_or(false);
         if r.damage.is_some() && (!gear || (mine_validated && base_validated)) {
@@ -604,11 +866,11 @@ mod tests {
         settings: &LifetimeSettings,
         baseline: &str,
     ) -> Vec<LifetimeRow> {
-        let mut l = Lifetime::expecting(*settings, cases);
+        let mut l = Lifetime::expecting(*settings, baseline, cases);
         for (c, d) in cases.iter().zip(damage) {
             l.add(c, d.as_deref());
         }
-        l.tables(baseline).rows
+        l.tables().rows
     }
 
     fn row(component: &str, mode: &'static str, damage: f64) -> DamageRow {
@@ -898,11 +1160,11 @@ mod tests {
             availability: 1.0,
             record_s: 600.0,
         };
-        let mut l = Lifetime::expecting(s, &cases);
+        let mut l = Lifetime::expecting(s, "LC0", &cases);
         for (c, d) in cases.iter().zip(&damage) {
             l.add(c, d.as_deref());
         }
-        let t = l.tables("LC0");
+        let t = l.tables();
         let lc1 = &t.rows[1];
         let mean = e.iter().sum::<f64>() / 3.0;
         let sd = (e.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0).sqrt();

@@ -17,7 +17,7 @@
 //! degree of freedom and t = 12.7, an interval too wide to decide on and too easily mistaken for
 //! a measurement.
 
-use super::lifetime::{t975, LifetimeRow};
+use super::lifetime::{t975, LifetimeRow, Weighting};
 
 /// Seeds a 95 % interval needs here (two degrees of freedom, t = 4.30).
 pub const MIN_SEEDS_FOR_INTERVAL: usize = 3;
@@ -130,9 +130,9 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
             }
         }
         for (group, mode) in [
-            ("gear roots (max)", "gear_root"),
-            ("gear flanks (max)", "gear_flank"),
-            ("bearings (max)", "bearing"),
+            ("gear roots (max change)", "gear_root"),
+            ("gear flanks (max change)", "gear_flank"),
+            ("bearings (max change)", "bearing"),
         ] {
             if let Some(row) = of
                 .iter()
@@ -141,6 +141,22 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
             {
                 out.push(Headline {
                     group: group.into(),
+                    row,
+                });
+            }
+        }
+        // The change where the life is decided: the baseline's most damaged bearing, which a
+        // largest change need not be.
+        let limiting_bearing = limiting(rows).into_iter().find(|l| {
+            l.kind == "bearing" && l.row.variant == variant && l.row.design == baseline
+        });
+        if let Some(l) = limiting_bearing {
+            if let Some(row) = of
+                .iter()
+                .find(|r| r.mode == "bearing" && r.component == l.row.component)
+            {
+                out.push(Headline {
+                    group: "bearing (limiting)".into(),
                     row,
                 });
             }
@@ -238,40 +254,175 @@ fn resolved_word(r: &LifetimeRow) -> &'static str {
     }
 }
 
-/// The verdict as the run and `aggregate` print it: per variant and design against the
-/// baseline, the paired change of the lifetime equivalent load of each component group (see
-/// [`headline`]), with its 95 % interval and whether the run's precision resolves it; empty
-/// without a design to compare.
-pub fn verdict_text(rows: &[LifetimeRow], baseline: &str) -> String {
-    use std::fmt::Write as _;
-    let lines = headline(rows, baseline);
-    if lines.is_empty() {
-        return String::new();
-    }
-    let seeds = lines.iter().map(|h| h.row.seeds).min().unwrap_or(0);
-    let mut o = String::from("\n");
-    let _ = writeln!(
-        o,
-        "Verdict: lifetime equivalent load against {baseline}, paired over {seeds} seed(s), 95 % interval{}:",
-        if seeds < MIN_SEEDS_FOR_INTERVAL {
-            " (none: 3 seeds needed)"
-        } else {
-            ""
+/// One life-limiting component: the most damaged of a kind for one variant and design.
+pub struct Limiting<'a> {
+    /// "gear root", "gear flank" or "bearing".
+    pub kind: &'static str,
+    pub row: &'a LifetimeRow,
+}
+
+impl Limiting<'_> {
+    /// Years until Miner's sum reaches 1 at the study's weighting: the design life over the
+    /// lifetime damage (infinite without damage).
+    pub fn life_years(&self, design_life_years: f64) -> f64 {
+        match self.row.damage {
+            Some(d) if d > 0.0 => design_life_years / d,
+            _ => f64::INFINITY,
         }
-    );
-    let _ = writeln!(
-        o,
-        "{:<7} {:<7} {:<17} {:<12} {:>10} {:>8} {:>18} {:>8} {:>10}",
-        "variant",
-        "design",
-        "group",
-        "component",
-        "eq. load",
-        "change",
-        "95 % interval",
-        "distinct",
-        "resolved"
-    );
+    }
+}
+
+/// Per variant and design in the rows' order, the most damaged component of each rated kind
+/// (gear root, gear flank, bearing): what limits the life, before any change is looked at.
+pub fn limiting(rows: &[LifetimeRow]) -> Vec<Limiting<'_>> {
+    let mut groups: Vec<(&str, &str)> = vec![];
+    for r in rows {
+        if !groups.contains(&(r.variant.as_str(), r.design.as_str())) {
+            groups.push((r.variant.as_str(), r.design.as_str()));
+        }
+    }
+    let mut out = vec![];
+    for (variant, design) in groups {
+        for (kind, mode) in [
+            ("gear root", "gear_root"),
+            ("gear flank", "gear_flank"),
+            ("bearing", "bearing"),
+        ] {
+            let worst = rows
+                .iter()
+                .filter(|r| r.variant == variant && r.design == design && r.mode == mode)
+                .filter(|r| r.damage.is_some_and(f64::is_finite))
+                .max_by(|a, b| a.damage.unwrap_or(0.0).total_cmp(&b.damage.unwrap_or(0.0)));
+            if let Some(row) = worst {
+                out.push(Limiting { kind, row });
+            }
+        }
+    }
+    out
+}
+
+/// A damage and its life in words: used up within the design life where D >= 1.
+fn life_words(d: f64, life_years: f64, design_life_years: f64) -> String {
+    if d >= 1.0 {
+        format!(
+            "D >= 1: used up after {life_years:.3} years, before the {design_life_years} year design life"
+        )
+    } else {
+        let pct = 100.0 * d;
+        if pct >= 0.1 {
+            format!("{pct:.1} % of its life used over the design life")
+        } else {
+            format!("{pct:.1e} % of its life used over the design life")
+        }
+    }
+}
+
+/// The notes that say how a row's change was paired (over common bins) or why it has none.
+fn pairing_note(r: &LifetimeRow) -> Option<&str> {
+    r.note.as_deref()?.split("; ").find(|n| {
+        n.starts_with("no paired change") || n.starts_with("paired over the wind bins")
+    })
+}
+
+/// The verdict as the run and `aggregate` print it: first what limits the life (per variant
+/// and design the most damaged gear root, gear flank and bearing, with its lifetime damage and
+/// life), then per variant and design against the baseline the paired change of the lifetime
+/// equivalent load of each component group (see [`headline`]) with its 95 % interval and
+/// whether the run's precision resolves it, then the weighting; designs without a pair are
+/// named with the reason.
+pub fn verdict_text(rows: &[LifetimeRow], baseline: &str, weighting: Option<&Weighting>) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let life_years = weighting.map_or(20.0, |w| w.design_life_years);
+    let worst = limiting(rows);
+    if !worst.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nLife-limiting components: the most damaged of each kind, lifetime Miner damage D at the weighting below, life = design life / D:"
+        );
+        let _ = writeln!(
+            o,
+            "{:<7} {:<7} {:<10} {:<12} {:>10} {:>24} {:>12}  ",
+            "variant", "design", "kind", "component", "damage", "95 % interval", "life [yr]"
+        );
+        for l in &worst {
+            let r = l.row;
+            let d = r.damage.unwrap_or(0.0);
+            let years = l.life_years(life_years);
+            let ci = r
+                .damage_ci
+                .map(|(lo, hi)| format!("[{lo:.3e}, {hi:.3e}]"))
+                .unwrap_or_else(|| "-".into());
+            let _ = writeln!(
+                o,
+                "{:<7} {:<7} {:<10} {:<12} {:>10.3e} {:>24} {:>12.4e}  {}",
+                r.variant,
+                r.design,
+                l.kind,
+                r.component,
+                d,
+                ci,
+                years,
+                life_words(d, years, life_years)
+            );
+        }
+        o.push_str("Shafts: no S-N curve in the study, so their DELs are compared below but not rated.\n");
+    }
+    let lines = headline(rows, baseline);
+    let unpaired: Vec<(&str, &str, &str)> = {
+        let mut v: Vec<(&str, &str, &str)> = vec![];
+        for r in rows.iter().filter(|r| r.design != baseline) {
+            if let Some(n) = pairing_note(r) {
+                let key = (r.variant.as_str(), r.design.as_str(), n);
+                if !v.contains(&key) {
+                    v.push(key);
+                }
+            }
+        }
+        v
+    };
+    if lines.is_empty() && unpaired.is_empty() {
+        if let Some(w) = weighting {
+            let _ = writeln!(o, "{}", w.describe());
+        }
+        return o;
+    }
+    let seeds = lines
+        .iter()
+        .filter_map(|h| h.row.load_change.map(|c| c.pairs))
+        .min()
+        .unwrap_or(0);
+    if lines.is_empty() {
+        let _ = writeln!(o, "\nVerdict: no design has a pair with {baseline}:");
+    } else {
+        let _ = writeln!(
+            o,
+            "\nVerdict: lifetime equivalent load against {baseline}, paired over {seeds} seed(s) at the same wind bins, 95 % interval{}:",
+            if seeds < MIN_SEEDS_FOR_INTERVAL {
+                " (none: 3 seeds needed)"
+            } else {
+                ""
+            }
+        );
+    }
+    for (variant, design, note) in &unpaired {
+        let _ = writeln!(o, "  {variant} {design}: {note}");
+    }
+    if !lines.is_empty() {
+        let _ = writeln!(
+            o,
+            "{:<7} {:<7} {:<24} {:<12} {:>10} {:>8} {:>18} {:>8} {:>10}",
+            "variant",
+            "design",
+            "group",
+            "component",
+            "eq. load",
+            "change",
+            "95 % interval",
+            "distinct",
+            "resolved"
+        );
+    }
     for h in &lines {
         let r = h.row;
         let c = r.load_change.expect("headline rows have a change");
@@ -286,7 +437,7 @@ pub fn verdict_text(rows: &[LifetimeRow], baseline: &str) -> String {
         };
         let _ = writeln!(
             o,
-            "{:<7} {:<7} {:<17} {:<12} {:>10.4e} {:>8} {:>18} {:>8} {:>10}",
+            "{:<7} {:<7} {:<24} {:<12} {:>10.4e} {:>8} {:>18} {:>8} {:>10}",
             r.variant,
             r.design,
             h.group,
@@ -302,11 +453,15 @@ pub fn verdict_text(rows: &[LifetimeRow], baseline: &str) -> String {
         .iter()
         .filter(|r| r.damage.is_some() && r.design != baseline && r.damage_change.is_none())
         .count();
+    o.push_str("Groups: HSS pinion root and flank: that gear; (max change): the component of that kind whose equivalent load changes most; (limiting): the baseline's most damaged of that kind; shaft DEL: every shaft.\n");
     o.push_str("eq. load: T_eq over tooth cycles (gears, N m), P_eq over revolutions (bearings, N; ISO 281 basic L10, load shares estimated), DEL over N_eq = record x f_eq (shafts, N m).\n");
     let _ = writeln!(
         o,
         "Damage changes: in the lifetime table where 99 % of the damage is within the S-N curve's validated range; {withheld} withheld there with the reason in `note`."
     );
+    if let Some(w) = weighting {
+        let _ = writeln!(o, "{}", w.describe());
+    }
     o.push_str("Per-seed values: RUN/lifetime_seeds; every component: RUN/lifetime.\n");
     o
 }
@@ -316,7 +471,11 @@ pub fn verdict_text(rows: &[LifetimeRow], baseline: &str) -> String {
 /// `change_pct`, `interval_pct` ([low, high] or null below three seeds), `distinguishable`
 /// (the interval excludes 0; null without one), `precision_noise_pct` (null in f64) and
 /// `resolved` ("f64", "yes" or "not in f32").
-pub fn verdict_json(rows: &[LifetimeRow], baseline: &str) -> serde_json::Value {
+pub fn verdict_json(
+    rows: &[LifetimeRow],
+    baseline: &str,
+    weighting: Option<&Weighting>,
+) -> serde_json::Value {
     let lines: Vec<serde_json::Value> = headline(rows, baseline)
         .iter()
         .map(|h| {
@@ -339,7 +498,43 @@ pub fn verdict_json(rows: &[LifetimeRow], baseline: &str) -> serde_json::Value {
             })
         })
         .collect();
-    serde_json::json!({ "baseline": baseline, "lines": lines })
+    let life = weighting.map_or(20.0, |w| w.design_life_years);
+    let limiting: Vec<serde_json::Value> = limiting(rows)
+        .iter()
+        .map(|l| {
+            serde_json::json!({
+                "variant": l.row.variant,
+                "design": l.row.design,
+                "kind": l.kind,
+                "component": l.row.component,
+                "mode": l.row.mode,
+                "damage": l.row.damage,
+                "damage_interval": l.row.damage_ci.map(|(lo, hi)| [lo, hi]),
+                "life_years": l.life_years(life).is_finite().then(|| l.life_years(life)),
+            })
+        })
+        .collect();
+    let unpaired: Vec<serde_json::Value> = {
+        let mut seen: Vec<(String, String, String)> = vec![];
+        for r in rows.iter().filter(|r| r.design != baseline) {
+            if let Some(n) = pairing_note(r) {
+                let k = (r.variant.clone(), r.design.clone(), n.to_string());
+                if !seen.contains(&k) {
+                    seen.push(k);
+                }
+            }
+        }
+        seen.into_iter()
+            .map(|(v, d, n)| serde_json::json!({"variant": v, "design": d, "pairing": n}))
+            .collect()
+    };
+    serde_json::json!({
+        "baseline": baseline,
+        "limiting": limiting,
+        "lines": lines,
+        "pairing": unpaired,
+        "weighting": weighting,
+    })
 }
 
 #[cfg(test)]

@@ -108,8 +108,16 @@ pub(super) fn channels(
     if let (Some(Stage::Parallel { .. }), Some(&(_, mesh, _, _, _, _, rbp))) =
         (d.stages.last(), parallel.last())
     {
-        // The high-speed shaft's torque as the mesh puts it on the pinion.
-        push!("hss_torque_nm", "N m", CH_MESH_FORCE, mesh as u32, rbp);
+        // The torque the last mesh puts on the pinion: a mesh quantity (the pinion's duty
+        // cycle), with the mesh stiffness's harmonics in it.
+        push!("hss_pinion_torque_nm", "N m", CH_MESH_FORCE, mesh as u32, rbp);
+        // The high-speed shaft's own section torque, on the generator side of the pinion: the
+        // first coupling element where there is a coupling, else what the generator and its
+        // brake hold the rigid shaft with. Its DEL is the shaft's, not the mesh's.
+        match b.spring_names.iter().position(|n| n == "coupling1") {
+            Some(spring) => push!("hss_torque_nm", "N m", CH_SPRING_LOAD, spring as u32, 1.0),
+            None => push!("hss_torque_nm", "N m", CH_GENERATOR_SHAFT_TORQUE, 0, 1.0),
+        }
     }
     let bearing_loads = loads::bearing_loads(&study.fatigue.bearings, parallel, &b.supports)?;
     let first_bearing_channel = channels.len();

@@ -128,7 +128,7 @@ pub(super) fn ldd_layout(
     }
     // The high-speed shaft's torque as the mesh puts it on the pinion, over the pinion's
     // revolutions: the HSS pinion's own duty cycle in N m.
-    if let Some(channel) = infos.iter().position(|c| c.name == "hss_torque_nm") {
+    if let Some(channel) = infos.iter().position(|c| c.name == "hss_pinion_torque_nm") {
         let ch = &program.channels[channel];
         let mesh = ch.index as usize;
         let (sd, sc, shaft) = &b.mesh_shafts[mesh];

@@ -7,7 +7,7 @@ use super::inject::injected_gpu_loss;
 use super::lanes::{gpu_batch_lanes, solve_batch, Outcome};
 use super::rounds::Rounds;
 use super::shadow::shadow_cases;
-use super::summary::HssForce;
+use super::summary::{Cells, HssForce};
 use super::todo::Todo;
 use super::{weight_of, Backend, Engine, Prepared, Progress, RunOptions, TableMeta};
 use crate::aggregate::read_case_damage;
@@ -34,6 +34,7 @@ pub(super) struct Tally {
     pub(super) shadow: Vec<Case>,
     pub(super) shadow_rows: HashMap<String, Vec<DamageRow>>,
     pub(super) hss: HssForce,
+    pub(super) cells: Cells,
     pub(super) excitation_s: f64,
     pub(super) backends_used: Vec<String>,
 }
@@ -42,15 +43,26 @@ impl Tally {
     pub(super) fn new(
         prep: &Prepared,
         settings: LifetimeSettings,
+        baseline: &str,
         precision: Precision,
         whole: bool,
     ) -> Self {
+        let mut cells = Cells::default();
+        let life = Lifetime::expecting(
+            settings,
+            baseline,
+            prep.cases.iter().map(|c| {
+                cells.add(&c);
+                weight_of(&c)
+            }),
+        );
         Tally {
             counts: CaseCounts {
                 total: prep.cases.len(),
                 ..Default::default()
             },
-            life: Lifetime::expecting(settings, prep.cases.iter().map(|c| weight_of(&c))),
+            life,
+            cells,
             shadow: match precision {
                 Precision::F32 if whole => shadow_cases(prep),
                 _ => vec![],
@@ -394,8 +406,11 @@ impl SolvedBatch {
         let formats = &prep.study.base.series;
         if (formats.openfast || formats.openfast_binary) && series_failure.is_none() {
             let desc = format!(
-                "drivelanes study {} case {} (scenario sha256 {})",
-                prep.study.base.study.name, case.id, prep.study.hash
+                "drivelanes study {} case {} (scenario sha256 {}); {}",
+                prep.study.base.study.name,
+                case.id,
+                prep.study.hash,
+                prep.series_sampling()
             );
             let sampling = SeriesSampling {
                 series_every: prep.plan.series_every,

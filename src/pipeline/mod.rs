@@ -178,7 +178,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     }
     kill_point("start");
 
-    let mut tally = Tally::new(&prep, settings, precision, opts.shard.is_none());
+    let mut tally = Tally::new(&prep, settings, &baseline, precision, opts.shard.is_none());
     let mut damaged = vec![];
     let done = tally.replay(&journal, &out, &prep.cases, &mut damaged)?;
     for n in damaged {
@@ -258,6 +258,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     let Tally {
         counts,
         hss,
+        cells,
         excitation_s,
         backends_used,
         ..
@@ -313,7 +314,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         counts,
         wall_s,
         lane_steps: done_steps,
-        rows: summarise(&hss, &baseline, &prep),
+        rows: summarise(&hss, &cells, &baseline, &prep, opts.shard.is_none()),
         baseline,
         notices,
         lifetime,
@@ -376,6 +377,8 @@ impl TableMeta {
                 "drivelanes.scenario_sha256".to_string(),
                 prep.study.hash.clone(),
             ),
+            // `rate shaft` reads it to say when a series' DEL cannot equal the run's.
+            ("drivelanes.series_sampling".to_string(), prep.series_sampling()),
         ];
         // What `aggregate` needs to recompute the lifetime tables from damage.parquet alone.
         let mut fatigue = all.clone();
@@ -469,7 +472,7 @@ fn lifetime_tables(
     notices: &mut Vec<String>,
 ) -> Result<LifetimeTables> {
     let mut lifetime = if complete && ctx.opts.shard.is_none() {
-        tally.life.tables(ctx.baseline)
+        tally.life.tables()
     } else {
         LifetimeTables::default()
     };

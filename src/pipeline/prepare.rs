@@ -384,6 +384,22 @@ fn decoupled_files(study: &LoadedStudy, wind_samples: usize) -> Result<Vec<std::
 }
 
 impl Prepared {
+    /// How the written series sample the kernel, in the words `rate shaft` reads back from a
+    /// series file's description or metadata: block means of N steps, or every step; and how
+    /// the run's own shaft DELs count (every step unless fatigue.rainflow_sample_rate_hz).
+    pub fn series_sampling(&self) -> String {
+        let dt = self.study.base.study.time_step_s;
+        let written = match self.plan.series_every {
+            1 => format!("every kernel step of {dt} s"),
+            n => format!("block means of {n} steps of {dt} s"),
+        };
+        let rainflow = match self.plan.rainflow_every {
+            1 => "every step".to_string(),
+            n => format!("block means of {n} steps"),
+        };
+        format!("series: {written}; shaft DELs of the run: rainflow of {rainflow}")
+    }
+
     /// One note per variant whose mesh or ripple lines at the rated rotor speed lie above the
     /// series' Nyquist frequency (`written_only`: only where this run writes series): each
     /// line folds onto a lower frequency in the series and its spectra, which mark it

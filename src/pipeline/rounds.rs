@@ -31,7 +31,7 @@ impl Rounds {
     /// Checks the verdict of the seeds folded in so far; true (and stopped) when every
     /// headline interval is narrower than the target.
     pub fn target_reached(&mut self, life: &Lifetime, baseline: &str) -> bool {
-        self.widest = widest_headline_interval(&life.tables(baseline).rows, baseline);
+        self.widest = widest_headline_interval(&life.tables().rows, baseline);
         let reached = self.widest.as_ref().is_some_and(|w| w.0 < self.target);
         if reached {
             self.stopped = Some("target reached");

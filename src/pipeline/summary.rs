@@ -78,7 +78,11 @@ impl RunSummary {
             "lane_steps": self.lane_steps,
             "lane_steps_per_s": self.lane_steps as f64 / self.wall_s.max(1e-9),
             "hss_mesh_force_n": hss,
-            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime.rows, &self.baseline),
+            "verdict": crate::fatigue::verdict::verdict_json(
+                &self.lifetime.rows,
+                &self.baseline,
+                self.lifetime.weighting.as_ref(),
+            ),
             "notices": self.notices,
         })
     }
@@ -106,9 +110,51 @@ impl HssForce {
     }
 }
 
+/// Per (variant, design): the planned cases and an order-free fingerprint of their cells (wind
+/// realisation, turbulence intensity, fault), so that the closing table compares a design with
+/// the baseline only where both ran the same cells: a mean over other winds is no change.
+#[derive(Default)]
+pub(super) struct Cells(std::collections::BTreeMap<(String, String), (usize, u64)>);
+
+impl Cells {
+    pub(super) fn add(&mut self, c: &crate::scenario::Case) {
+        // splitmix64's finaliser: a sum of well-mixed words is a fingerprint of the multiset,
+        // whatever the order the cases come in.
+        let mix = |mut z: u64| {
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        };
+        let fault = c
+            .fault
+            .bytes()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
+        let ti = c.turbulence_intensity.map_or(0, f64::to_bits);
+        let word = mix(c.wind_stream ^ mix(ti ^ mix(fault)));
+        let e = self
+            .0
+            .entry((c.variant.to_string(), c.design.to_string()))
+            .or_default();
+        e.0 += 1;
+        e.1 = e.1.wrapping_add(word);
+    }
+
+    fn same(&self, variant: &str, a: &str, b: &str) -> bool {
+        let of = |d: &str| self.0.get(&(variant.to_string(), d.to_string()));
+        of(a).is_some() && of(a) == of(b)
+    }
+}
+
 /// Per variant and design: the mean over cases of the HSS mesh force's mean and standard
-/// deviation, and their change against the baseline design over the same cases.
-pub(super) fn summarise(hss: &HssForce, baseline: &str, prep: &Prepared) -> Vec<SummaryRow> {
+/// deviation, and their change against the baseline design where both have the same cells and
+/// solved all of them (NaN otherwise, and always in a shard, which holds part of the study).
+pub(super) fn summarise(
+    hss: &HssForce,
+    cells: &Cells,
+    baseline: &str,
+    prep: &Prepared,
+    whole: bool,
+) -> Vec<SummaryRow> {
     let mut rows = Vec::new();
     for v in &prep.variants {
         for d in &prep.study.base.matrix.designs {
@@ -117,6 +163,7 @@ pub(super) fn summarise(hss: &HssForce, baseline: &str, prep: &Prepared) -> Vec<
             };
             let (bm, bs) = hss
                 .average(&v.name, baseline)
+                .filter(|b| whole && cells.same(&v.name, d, baseline) && b.0 == cases)
                 .map_or((f64::NAN, f64::NAN), |(_, m, s)| (m, s));
             rows.push(SummaryRow {
                 variant: v.name.clone(),

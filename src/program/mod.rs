@@ -233,6 +233,9 @@ pub const CH_BEARING_LOAD: u32 = 10;
 /// A torque limiter's slip angle (rad) and the energy its slipping has dissipated (J).
 pub const CH_SLIP_ANGLE: u32 = 11;
 pub const CH_SLIP_ENERGY: u32 = 12;
+/// The generator's and its brake's torque together: what a rigid high-speed shaft carries
+/// between the pinion and a generator on the same DOF.
+pub const CH_GENERATOR_SHAFT_TORQUE: u32 = 13;
 
 /// Generator models.
 pub const GEN_PMSG: u32 = 0;

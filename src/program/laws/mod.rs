@@ -343,6 +343,7 @@ impl<L: Lane> Laws<L> {
             CH_WIND_SPEED => rec.wind,
             CH_PITCH => held.pitch,
             CH_BRAKE_TORQUE => rec.brake,
+            CH_GENERATOR_SHAFT_TORQUE => rec.gen + rec.brake,
             CH_GRID_VOLTAGE => held.voltage,
             CH_SLIP_ANGLE => rec.slip_angle[i],
             CH_SLIP_ENERGY => rec.slip_energy[i],

@@ -82,8 +82,8 @@ enum Command {
         /// No progress bar, no progress lines and no notices.
         #[arg(long, short)]
         quiet: bool,
-        /// Off a terminal (piped, or in a batch system's log), a progress line to stderr at
-        /// most every SECONDS: cases done, lane-steps/s and the time left. 0: at every update.
+        /// Off a terminal (piped, or in a batch system's log), a progress line to stderr every
+        /// SECONDS from the start: cases done, lane-steps/s and the time left. 0: at every update.
         #[arg(long, value_name = "SECONDS", default_value_t = 10.0, allow_negative_numbers = true, value_parser = seconds_or_zero)]
         progress_every: f64,
         /// Run part I of N (1 <= I <= N) of the case matrix into the run folder (--out, or

@@ -335,11 +335,11 @@ pub struct SlurmCommand {
     /// (repeatable).
     #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
     pub sbatch: Vec<String>,
-    /// A progress line in each task's log at most every SECONDS.
+    /// A progress line in each task's log every SECONDS.
     #[arg(
         long = "progress-every",
         value_name = "SECONDS",
-        default_value_t = 60.0
+        default_value_t = 10.0
     )]
     pub progress_every_s: f64,
     /// Override a study key, e.g. --set study.duration_s=10 (repeatable).

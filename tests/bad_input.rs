@@ -200,11 +200,43 @@ fn time_step_must_divide_the_wind_sample_period() {
 }
 
 #[test]
-fn time_step_above_the_stability_limit_names_the_largest_allowed() {
+fn a_type_error_inside_an_array_of_tables_points_at_the_key() {
+    // The HSS stage is the third `[[drivetrain.stages]]`; serde reads a stage whole before it
+    // picks its kind, yet the message names the key and its own line, not the table header.
+    let t = refused(
+        "stage-type",
+        |s| s.replace("face_width_m = 0.360 ", "face_width_m = \"wide\""),
+        &[],
+    );
+    let line = line_of(&t, "face_width_m = 0.360");
+    assert!(
+        t.contains(&format!(
+            "study.toml:{line}:1: key `drivetrain.stages[2].face_width_m`: `face_width_m` is string \"wide\"; it takes a number"
+        )),
+        "{t}"
+    );
+    assert!(t.contains("> 0 (m)"), "{t}");
+}
+
+#[test]
+fn a_step_longer_than_the_controller_period_is_the_steps_fault() {
+    // Stable (below 2.5e-4 s) but longer than a 1e-4 s controller period: the step is named.
     let edit = |s: String| {
-        s.replace("time_step_s = 5.0e-5", "time_step_s = 5.0e-4")
-            .replace("sample_period_s = 2.5e-4", "sample_period_s = 5.0e-4")
+        s.replace("time_step_s = 5.0e-5", "time_step_s = 2.0e-4")
+            .replace("sample_period_s = 2.5e-4", "sample_period_s = 1.0e-4")
     };
+    let t = refused("step-period", edit, &["--set", "series.sample_rate_hz=0"]);
+    assert!(
+        t.contains("key `study.time_step_s`") && t.contains("longer than the controller's sample period"),
+        "{t}"
+    );
+}
+
+#[test]
+fn time_step_above_the_stability_limit_names_the_largest_allowed() {
+    // The step alone: it is then also longer than the controller's 2.5e-4 s period, and the
+    // stability limit is what the message names, at the step's key.
+    let edit = |s: String| s.replace("time_step_s = 5.0e-5", "time_step_s = 5.0e-4");
     let t = refused("stability", edit, &[]);
     assert!(
         t.contains("above the RK4 stability limit") && t.contains("the largest stable step is 2.5"),

@@ -494,7 +494,31 @@ fn a_run_off_a_terminal_logs_progress_lines() {
             .all(|l| l.contains("lane-steps/s") && l.contains("eta ")),
         "{err}"
     );
-    // --quiet silences them; the default interval (30 s) prints none in a run this short.
+    // Lines come on a clock, not only when a chunk ends: one chunk per case, 0.2 s apart, and a
+    // line before any step is solved says so (no time left to tell yet).
+    let out = temp_path("progress-clock");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-steady",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "study.duration_s=30",
+        "--set",
+        "study.transient_s=29",
+        "--set",
+        "run.chunk_steps=600000",
+        "--progress-every",
+        "0.2",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("progress: 0/2 cases, 0.0 % of lane-steps") && l.ends_with("eta -")),
+        "{err}"
+    );
+    // --quiet silences them; the default interval (10 s) prints none in a run this short.
     for flags in [&["--quiet", "--progress-every", "0"][..], &[][..]] {
         let out = temp_path("progress-quiet");
         let mut args = vec![

@@ -195,7 +195,15 @@ pub fn write_lifetime(
     let [rows, seeds] = LIFETIME_TABLES else {
         unreachable!("two lifetime tables")
     };
-    let mut t = super::TableWriter::create(&run.table(rows), rows, LIFETIME, metadata)?;
+    // The weighting the rows come from, for whoever reads the table without the run's output.
+    let mut lifetime_meta = metadata.to_vec();
+    if let Some(w) = &l.weighting {
+        lifetime_meta.push((
+            "drivelanes.lifetime_weighting".into(),
+            serde_json::to_string(w).unwrap_or_default(),
+        ));
+    }
+    let mut t = super::TableWriter::create(&run.table(rows), rows, LIFETIME, &lifetime_meta)?;
     t.write(&lifetime_columns(&l.rows))?;
     t.finish()?;
     let mut t = super::TableWriter::create(&run.table(seeds), seeds, LIFETIME_SEEDS, metadata)?;

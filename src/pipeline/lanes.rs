@@ -230,6 +230,23 @@ impl Progress {
         ));
     }
 
+    /// The line's interval, where lines are printed at all.
+    pub(super) fn line_every(&self) -> Option<std::time::Duration> {
+        self.line_every.filter(|e| !e.is_zero())
+    }
+
+    /// A line if one is due, whether or not a chunk has finished: a timer calls it, so that a
+    /// long chunk, batch or set-up never leaves a log silent for longer than the interval.
+    pub(super) fn tick(&self) {
+        if let Some(every) = self.line_every() {
+            self.maybe_line(
+                every,
+                self.lane_steps(),
+                self.cases_done.load(Ordering::Relaxed),
+            );
+        }
+    }
+
     /// One line to stderr when `every` has passed since the last: cases, lane-steps done, their
     /// rate and the time left at that rate.
     fn maybe_line(&self, every: std::time::Duration, done: u64, cases: u64) {
@@ -249,7 +266,12 @@ impl Progress {
         }
         let el = (now_us as f64 * 1e-6).max(1e-9);
         let rate = done as f64 / el;
-        let left = self.total_lane_steps.saturating_sub(done) as f64 / rate.max(1e-30);
+        // Nothing solved yet: no rate to tell the time left from.
+        let left = if done == 0 {
+            f64::NAN
+        } else {
+            self.total_lane_steps.saturating_sub(done) as f64 / rate
+        };
         eprintln!(
             "progress: {cases}/{} cases, {:.1} % of lane-steps, {rate:.3e} lane-steps/s, \
              elapsed {}, eta {}",

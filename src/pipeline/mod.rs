@@ -226,14 +226,30 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         baseline: &baseline,
         progress: &progress,
     };
-    let failure = run_batches(
-        &ctx,
-        &mut todo,
-        &mut rounds,
-        &mut tally,
-        &mut device,
-        &mut notices,
-    );
+    let (stop_ticks, ticks_stopped) = std::sync::mpsc::channel::<()>();
+    let failure = std::thread::scope(|scope| {
+        if let Some(every) = progress.line_every() {
+            let progress = &progress;
+            // Lines on a clock, not only as chunks finish (a slow GPU batch finishes none).
+            scope.spawn(move || {
+                while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                    ticks_stopped.recv_timeout(every / 4)
+                {
+                    progress.tick();
+                }
+            });
+        }
+        let failure = run_batches(
+            &ctx,
+            &mut todo,
+            &mut rounds,
+            &mut tally,
+            &mut device,
+            &mut notices,
+        );
+        drop(stop_ticks);
+        failure
+    });
     progress.bar.finish_and_clear();
     if let Some(r) = rounds.as_mut().filter(|_| failure.is_none()) {
         // Cases of the seeds the run did not need are not part of it.

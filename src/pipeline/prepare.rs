@@ -107,7 +107,17 @@ fn assemble_variant(study: &LoadedStudy, name: &str, s: &Study) -> Result<Varian
     if dt > max_step_s {
         return Err(study
             .error_at("study.time_step_s", format!("{dt} s is above the RK4 stability limit of variant `{name}`, whose highest natural frequency is {max_frequency_hz:.1} Hz"))
-            .help(format!("the largest stable step is {max_step_s:.4e} s; choose one that also divides the wind sample period"))
+            .help(format!("the largest stable step is {max_step_s:.4e} s; choose one that also divides the wind sample period and controller.sample_period_s"))
+            .into());
+    }
+    let period = s.controller.sample_period_s;
+    if dt > period {
+        return Err(study
+            .error_at(
+                "study.time_step_s",
+                format!("{dt} s is longer than the controller's sample period, controller.sample_period_s = {period} s"),
+            )
+            .help(format!("a step that divides {period} s and stays below the stability limit {max_step_s:.4e} s"))
             .into());
     }
     for t in &model.program.torque_limiters {

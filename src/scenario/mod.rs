@@ -315,6 +315,7 @@ fn deserialize(
     serde_path_to_error::deserialize::<_, Study>(value).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.inner().to_string();
+        let path = refine_tagged(table, &path, &inner).unwrap_or(path);
         let (key, help) = explain_serde(&path, &inner);
         let mut err = locate::at_key(
             InputError::new(label, in_domain_words(&key, &first_sentence(&inner))).key(&key),
@@ -337,6 +338,67 @@ fn deserialize(
         }
         err.into()
     })
+}
+
+/// The key under `path` that a type error is about. serde reads a table of an internally
+/// tagged enum (a stage's `kind`, a fault's, a wind model's) whole before it picks the variant,
+/// so its path ends at that table; the value serde names (`string "wide"`) tells which of the
+/// table's keys it was. None where the path is already a leaf or no key holds that value.
+fn refine_tagged(table: &toml::Table, path: &str, msg: &str) -> Option<String> {
+    let found = first_sentence(msg)
+        .strip_prefix("invalid type: ")?
+        .split_once(", expected ")?
+        .0
+        .to_string();
+    let mut at: &toml::Table = table;
+    let mut value: Option<&toml::Value> = None;
+    for segment in path.split('.').filter(|s| !s.is_empty()) {
+        let (name, indices) = match segment.find('[') {
+            Some(i) => (&segment[..i], &segment[i..]),
+            None => (segment, ""),
+        };
+        let mut v = at.get(name)?;
+        for index in indices.split(['[', ']']).filter(|s| !s.is_empty()) {
+            v = v.as_array()?.get(index.parse::<usize>().ok()?)?;
+        }
+        value = Some(v);
+        if let toml::Value::Table(inner) = v {
+            at = inner;
+        }
+    }
+    let Some(toml::Value::Table(t)) = value else {
+        return None;
+    };
+    fn unexpected(v: &toml::Value) -> String {
+        match v {
+            toml::Value::String(s) => format!("string {s:?}"),
+            toml::Value::Integer(i) => format!("integer `{i}`"),
+            toml::Value::Float(x) => format!("floating point `{x}`"),
+            toml::Value::Boolean(b) => format!("boolean `{b}`"),
+            toml::Value::Array(_) => "sequence".into(),
+            toml::Value::Table(_) => "map".into(),
+            toml::Value::Datetime(d) => format!("string \"{d}\""),
+        }
+    }
+    fn leaves(t: &toml::Table, prefix: &str, out: &mut Vec<(String, String)>) {
+        for (k, v) in t {
+            let key = format!("{prefix}.{k}");
+            match v {
+                toml::Value::Table(inner) => leaves(inner, &key, out),
+                toml::Value::Array(items) if items.iter().all(toml::Value::is_table) => {
+                    for (i, item) in items.iter().enumerate() {
+                        if let toml::Value::Table(inner) = item {
+                            leaves(inner, &format!("{key}[{i}]"), out);
+                        }
+                    }
+                }
+                _ => out.push((key, unexpected(v))),
+            }
+        }
+    }
+    let mut all = vec![];
+    leaves(t, path, &mut all);
+    all.into_iter().find(|(_, shown)| *shown == found).map(|(k, _)| k)
 }
 
 /// serde's message in the words of a study file: what the value is, what the key takes.

@@ -227,7 +227,11 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
     }
     let ctl = &s.controller;
     c.positive("controller.sample_period_s", ctl.sample_period_s)?;
-    if whole_steps(ctl.sample_period_s, st.time_step_s).is_none_or(|n| n == 0) {
+    // A step longer than the period is the step's fault, and may be above the stability limit
+    // as well: the assembly, which knows the limit, says which (pipeline::prepare).
+    if st.time_step_s <= ctl.sample_period_s
+        && whole_steps(ctl.sample_period_s, st.time_step_s).is_none_or(|n| n == 0)
+    {
         return Err(c.fail(
             "controller.sample_period_s",
             format!(

@@ -23,7 +23,7 @@ fn run() -> &'static PathBuf {
                 "--backend",
                 "cpu",
                 "--set",
-                "matrix.seeds=2",
+                "matrix.seeds=3",
                 "--set",
                 "study.duration_s=14",
                 "--series",
@@ -83,18 +83,19 @@ fn every_section_and_a_drawn_svg_per_figure() {
     let figures = between(&h, "<figure>", "</figure>");
     for (i, fig) in figures.iter().enumerate() {
         let svg = between(fig, "<svg", "</svg>");
-        assert_eq!(svg.len(), 1, "figure {i} holds one SVG");
-        // A chart: its plot area with its axis ranges, and data drawn in it.
-        assert_eq!(
-            svg[0].matches("class=\"plot-area\"").count(),
-            1,
-            "figure {i}"
-        );
-        assert!(
-            svg[0].contains("class=\"data\""),
-            "figure {i} draws no data"
-        );
-        assert!(svg[0].contains("<text"), "figure {i} has labels");
+        // One SVG, or one per verdict panel, each wrapped and named by its line.
+        let panels = fig.matches("class=\"verdict-panel\"").count();
+        assert_eq!(svg.len(), panels.max(1), "figure {i}: one SVG per chart");
+        for svg in &svg {
+            // A chart: its plot area with its axis ranges, and data drawn in it.
+            assert_eq!(
+                svg.matches("class=\"plot-area\"").count(),
+                1,
+                "figure {i}"
+            );
+            assert!(svg.contains("class=\"data\""), "figure {i} draws no data");
+            assert!(svg.contains("<text"), "figure {i} has labels");
+        }
         let caption = between(fig, "<figcaption>", "</figcaption>");
         assert!(
             caption.len() == 1 && caption[0].len() > 20,
@@ -112,7 +113,18 @@ fn every_section_and_a_drawn_svg_per_figure() {
     // Of the 6 + 6 + 1 gear meshes and 6 bearings with load-duration distributions, the 9 whose
     // designs differ most, the others named.
     assert_eq!(in_section("ldd"), 9);
-    assert!(h.contains("the 9 of 19 components whose designs differ most"));
+    // The life-limiting bearing (hs_a) and the HSS mesh (of the most damaged root, hss_pinion)
+    // are drawn whatever their designs' spread.
+    assert!(
+        h.contains("the 9 of 19 components, first the baseline's most damaged (")
+            && h.contains("then those whose designs differ most"),
+        "{}",
+        between(&h, "<section id=\"ldd\">", "</p>")[0]
+    );
+    let ldd = between(&h, "<section id=\"ldd\">", "</section>")[0];
+    for pinned in ["hs_a", "hss_mesh"] {
+        assert!(ldd.contains(&format!(">{pinned}</text>")), "no {pinned} panel");
+    }
     // Three series cases; per case the channels that vary (wind, speed, torques, mesh force,
     // and pitch at 16 m/s).
     assert!(in_section("series") >= 15, "{}", in_section("series"));
@@ -121,7 +133,7 @@ fn every_section_and_a_drawn_svg_per_figure() {
     assert_eq!(in_section("spectra"), 3);
     assert_eq!(in_section("wind"), 2);
     // The summary's case count.
-    assert!(h.contains("36 in all: 36 ok"));
+    assert!(h.contains("54 in all: 54 ok"));
     assert!(!run().join("report.html.partial").exists());
 }
 
@@ -348,12 +360,30 @@ fn every_datum_is_inside_its_axes_and_clear_of_the_legends() {
     let h = html();
     let dom = dom_check(chromium, &h);
     let figures = between(&h, "<figure>", "</figure>").len() as u64;
-    // One chart per figure, and the LDD grid's shared legend strip.
-    assert_eq!(dom["charts"], figures, "{dom}");
+    // A chart per figure at least (the verdict's figures hold a panel per line), and the LDD
+    // grid's shared legend strip.
+    assert!(dom["charts"].as_u64().unwrap() >= figures, "{dom}");
     assert!(dom["data"].as_u64().unwrap() >= figures, "{dom}");
     assert!(dom["legends"].as_u64().unwrap() >= 10, "{dom}");
     assert_eq!(dom["problem_count"], 0, "{dom}");
     assert!(dom["min_font_px"].as_f64().unwrap() >= 12.0, "{dom}");
+    // DT1 LC1's +0.93 % root change has an interval of 0.007 percentage points: on its own
+    // panel's scale it spans at least 20 px (on one axis from 0 to +35 % it was under 1 px).
+    let root = dom["verdict_intervals_px"]["DT1 LC1 HSS pinion root (hss_pinion)"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("no DT1 LC1 root panel: {}", dom["verdict_intervals_px"]));
+    assert!(root >= 20.0, "the root change's interval spans {root} px");
+    // Speeds, frequencies and wind bins are never negative, nor their axes.
+    for a in dom["axes"].as_array().unwrap() {
+        let t = a["text"].as_str().unwrap();
+        let (x0, y0) = (a["x0"].as_f64().unwrap(), a["y0"].as_f64().unwrap());
+        if t.contains("rotor speed (rpm)") {
+            assert!(x0 >= 0.0 && y0 >= 0.0, "Campbell axes from {x0}, {y0}: {t}");
+        }
+        if t.contains("wind-speed bin (m/s)") {
+            assert!(x0 >= 0.0, "wind-speed axis from {x0}: {t}");
+        }
+    }
 
     // The check itself, on the same page with one legend moved onto its plot: it says so.
     let planted = h.replacen(

@@ -126,7 +126,9 @@ impl Axis {
         let v: Vec<f64> = values.collect();
         let (lo, hi) = finite_bounds(v.iter().copied(), false).unwrap_or((0.0, 1.0));
         let pad = 0.03 * (hi - lo).max(1e-12 * hi.abs().max(1.0));
-        Axis::linear(title, [lo - pad, hi + pad].into_iter())
+        // A quantity that is never negative (a speed, a frequency, a wind) gets no negative axis.
+        let floor = if lo >= 0.0 { 0.0 } else { f64::NEG_INFINITY };
+        Axis::linear(title, [(lo - pad).max(floor), hi + pad].into_iter())
     }
 
     /// A log axis over the whole decades that hold the positive values.

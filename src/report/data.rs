@@ -134,6 +134,9 @@ pub struct RunData {
     pub cases: Vec<CaseInfo>,
     pub lifetime: Vec<LifetimeEntry>,
     pub baseline: String,
+    /// The lifetime table's weighting (its `drivelanes.lifetime_weighting` metadata); none in
+    /// tables written before it was recorded.
+    pub weighting: Option<crate::fatigue::lifetime::Weighting>,
     pub ldd: Vec<LddRow>,
     /// Per case and channel: (mean, std) from channel_stats.parquet.
     pub stats: HashMap<(String, String), (f64, f64)>,
@@ -182,7 +185,7 @@ pub fn load(dir: &Path) -> Result<RunData> {
             dir.display()
         )));
     }
-    let (lifetime, baseline) = read_lifetime(&lifetime_path)?;
+    let (lifetime, baseline, weighting) = read_lifetime(&lifetime_path)?;
     let mut data = RunData {
         dir: dir.to_path_buf(),
         folders: folders.clone(),
@@ -190,6 +193,7 @@ pub fn load(dir: &Path) -> Result<RunData> {
         cases: vec![],
         lifetime,
         baseline,
+        weighting,
         ldd: vec![],
         stats: HashMap::new(),
         spectra: BTreeMap::new(),
@@ -216,8 +220,18 @@ pub fn load(dir: &Path) -> Result<RunData> {
     Ok(data)
 }
 
-fn read_lifetime(path: &Path) -> Result<(Vec<LifetimeEntry>, String)> {
+type LifetimeRead = (
+    Vec<LifetimeEntry>,
+    String,
+    Option<crate::fatigue::lifetime::Weighting>,
+);
+
+fn read_lifetime(path: &Path) -> Result<LifetimeRead> {
     let t = read_table(path)?;
+    let weighting = t
+        .metadata
+        .get("drivelanes.lifetime_weighting")
+        .and_then(|s| serde_json::from_str(s).ok());
     let baseline = t
         .metadata
         .get("drivelanes.lifetime")
@@ -259,7 +273,7 @@ fn read_lifetime(path: &Path) -> Result<(Vec<LifetimeEntry>, String)> {
             },
         });
     }
-    Ok((out, baseline))
+    Ok((out, baseline, weighting))
 }
 
 fn read_cases(path: &Path, out: &mut Vec<CaseInfo>) -> Result<()> {

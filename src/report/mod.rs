@@ -293,6 +293,7 @@ fn verdict(d: &RunData, page: &mut Page) {
             &format!("{seeds} seed(s): no intervals; {MIN_SEEDS_FOR_INTERVAL} seeds give the first 95 % interval of a change, and only an interval that excludes 0 says the change is real."),
         );
     }
+    limiting_components(d, &rows, page);
     let mut h = String::from(
         "<div class=\"scroll\"><table id=\"verdict-table\">\n<thead><tr><th>variant</th><th>design</th><th>group</th><th>component</th><th>equivalent load</th><th>change</th><th>95 % interval</th><th>distinct from 0</th><th>resolved</th></tr></thead>\n<tbody>\n",
     );
@@ -329,59 +330,106 @@ fn verdict(d: &RunData, page: &mut Page) {
     h.push_str("</tbody>\n</table></div>\n");
     let mut variants: Vec<&str> = lines.iter().map(|l| l.row.variant.as_str()).collect();
     variants.dedup();
+    let designs = designs_in_order(d);
     for v in variants {
-        let of: Vec<&crate::fatigue::verdict::Headline> =
-            lines.iter().filter(|l| l.row.variant == v).collect();
-        let mut labels: Vec<String> = vec![];
-        let mut designs: Vec<String> = vec![];
-        let mut points = vec![];
-        for l in &of {
-            let label = format!("{} ({})", l.group, l.row.component);
-            let row = labels.iter().position(|x| *x == label).unwrap_or_else(|| {
-                labels.push(label.clone());
-                labels.len() - 1
-            });
-            let series = designs
-                .iter()
-                .position(|x| *x == l.row.design)
-                .unwrap_or_else(|| {
-                    designs.push(l.row.design.clone());
-                    designs.len() - 1
+        let panels: Vec<plots::ChangePanel> = lines
+            .iter()
+            .filter(|l| l.row.variant == v)
+            .map(|l| {
+                let c = l.row.load_change.expect("headline rows have a change");
+                let k = designs.iter().position(|x| *x == l.row.design).unwrap_or(0);
+                let label = format!(
+                    "{} {} {} ({})",
+                    v, l.row.design, l.group, l.row.component
+                );
+                let interval = c.interval_pct.map_or(String::new(), |(lo, hi)| {
+                    format!(", 95 % interval [{} %, {} %]", percent(lo), percent(hi))
                 });
-            let c = l.row.load_change.expect("headline rows have a change");
-            points.push(plots::ChangePoint {
-                row,
-                series,
-                change_pct: c.change_pct,
-                interval_pct: c.interval_pct,
-                title: format!(
-                    "{} {}: {label} {} %{}",
-                    l.row.design,
-                    v,
-                    percent(c.change_pct),
-                    c.interval_pct.map_or(String::new(), |(lo, hi)| format!(
-                        ", 95 % interval [{} %, {} %]",
-                        percent(lo),
-                        percent(hi)
-                    ))
-                ),
-            });
-        }
-        // A group label names its component: one row per (group, component).
-        let svg = plots::verdict(
-            &format!("Verdict, variant {v}: change against {}", d.baseline),
-            &labels,
-            &designs,
-            &points,
-        );
+                let distinct = c.distinguishable();
+                plots::ChangePanel {
+                    title: format!(
+                        "{label}: {} %{interval}{}",
+                        percent(c.change_pct),
+                        if distinct == Some(false) {
+                            " (not distinguishable from 0)"
+                        } else {
+                            ""
+                        }
+                    ),
+                    label,
+                    colour: chart::colour(k),
+                    change_pct: c.change_pct,
+                    interval_pct: c.interval_pct,
+                    distinct,
+                }
+            })
+            .collect();
+        let svg: String = plots::verdict_panels(&panels)
+            .into_iter()
+            .zip(&panels)
+            .map(|(svg, p)| {
+                format!(
+                    "<div class=\"verdict-panel\" data-line=\"{}\">{svg}</div>",
+                    esc(&p.label)
+                )
+            })
+            .collect();
         page.figure(
             "verdict",
             &svg,
-            &format!("Paired change of the lifetime equivalent load of each component group of variant {v} against the baseline design {}, one point per design; a bar spans the 95 % interval over seeds where there are three or more, and a change whose interval crosses the zero line is not distinguishable from none. Hover a point for its numbers.", d.baseline),
+            &format!("Paired change of the lifetime equivalent load of each component group of variant {v} against the baseline design {}, one panel per line of the table, each on its own scale (its axis says where 0 is when it is off the scale): a bar spans the 95 % interval over seeds where there are three or more; grey: the interval includes 0, so the change is not distinguishable from none. Compare sizes by the numbers, not by the panels' lengths. Hover a point for its numbers.", d.baseline),
         );
     }
     // The charts answer at a glance; the table gives the numbers (bold: distinct from none).
     page.push("verdict", &h);
+}
+
+/// What limits the life before what changes it: per variant and design the most damaged gear
+/// root, flank and bearing, its damage and its life at the study's weighting, which is stated.
+fn limiting_components(
+    d: &RunData,
+    rows: &[crate::fatigue::lifetime::LifetimeRow],
+    page: &mut Page,
+) {
+    use crate::fatigue::verdict::limiting;
+    let life = d.weighting.as_ref().map_or(20.0, |w| w.design_life_years);
+    let worst = limiting(rows);
+    if worst.is_empty() {
+        return;
+    }
+    let mut h = String::from(
+        "<div class=\"scroll\"><table id=\"limiting-table\">\n<thead><tr><th>variant</th><th>design</th><th>kind</th><th>life-limiting component</th><th>lifetime damage</th><th>95 % interval</th><th>life (years)</th><th></th></tr></thead>\n<tbody>\n",
+    );
+    for l in &worst {
+        let r = l.row;
+        let dmg = r.damage.unwrap_or(0.0);
+        let years = l.life_years(life);
+        let ci = r
+            .damage_ci
+            .map_or("–".to_string(), |(lo, hi)| format!("[{lo:.3e}, {hi:.3e}]"));
+        let words = if dmg >= 1.0 {
+            format!("<b>D &ge; 1: used up before the {life} year design life</b>")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"n\" data-value=\"{dmg}\">{dmg:.3e}</td><td class=\"n\">{ci}</td><td class=\"n\" data-value=\"{years}\">{years:.4e}</td><td>{words}</td></tr>",
+            esc(&r.variant),
+            esc(&r.design),
+            l.kind,
+            esc(&r.component),
+        );
+    }
+    h.push_str("</tbody>\n</table></div>\n");
+    page.push(
+        "verdict",
+        "<p>What limits the life: the most damaged component of each kind per design, its lifetime Miner damage and its life (design life / damage). Shafts have no S-N curve in the study and are compared by their DELs only.</p>\n",
+    );
+    page.push("verdict", &h);
+    if let Some(w) = &d.weighting {
+        page.note("verdict", &esc(&w.describe()));
+    }
 }
 
 fn damage(d: &RunData, page: &mut Page) -> Result<()> {
@@ -590,7 +638,36 @@ fn load_duration(d: &RunData, page: &mut Page) -> Result<()> {
     let mut ranked: Vec<(&(String, String), f64)> =
         acc.iter().map(|(k, g)| (k, spread(g))).collect();
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(b.0)));
-    let shown = ranked.len().min(MAX_LDD_PANELS);
+    // What limits the life comes first whatever its designs do: the most damaged bearing and
+    // the mesh of the most damaged gear, of the baseline of each variant.
+    let rows: Vec<crate::fatigue::lifetime::LifetimeRow> = d
+        .lifetime
+        .iter()
+        .filter(|e| e.design == d.baseline)
+        .map(|e| e.as_row())
+        .collect();
+    let mut limiting: Vec<String> = vec![];
+    for l in crate::fatigue::verdict::limiting(&rows) {
+        let name = if l.kind == "bearing" {
+            Some(l.row.component.clone())
+        } else {
+            // A gear's LDD is its mesh's: `hss_pinion` meshes in `hss_mesh`.
+            let stage = l.row.component.split('_').next().unwrap_or("");
+            acc.keys()
+                .map(|k| &k.0)
+                .find(|c| c.starts_with(&format!("{stage}_")) && c.ends_with("_mesh"))
+                .cloned()
+        };
+        if let Some(n) = name.filter(|n| !limiting.contains(n)) {
+            limiting.push(n);
+        }
+    }
+    ranked.sort_by_key(|r| !limiting.contains(&r.0 .0));
+    let pinned = ranked
+        .iter()
+        .filter(|r| limiting.contains(&r.0 .0))
+        .count();
+    let shown = ranked.len().min(MAX_LDD_PANELS.max(pinned));
     let legend: Vec<(chart::Key, String)> = groups
         .iter()
         .enumerate()
@@ -599,8 +676,9 @@ fn load_duration(d: &RunData, page: &mut Page) -> Result<()> {
     page.push(
         "ldd",
         &format!(
-            "<p>Load against the shaft revolutions at or above it, per hour of operation, cases weighted by their wind bin; one line per design. Drawn: the {shown} of {} components whose designs differ most (by the spread of their cubic-mean load); empty load bins are not drawn.</p>\n<div class=\"legend-strip\">{}</div>\n<div class=\"grid\">\n",
+            "<p>Load against the shaft revolutions at or above it, per hour of operation, cases weighted by their wind bin; one line per design. Drawn: the {shown} of {} components, first the baseline's most damaged ({}), then those whose designs differ most (by the spread of their cubic-mean load); empty load bins are not drawn.</p>\n<div class=\"legend-strip\">{}</div>\n<div class=\"grid\">\n",
             ranked.len(),
+            esc(&limiting.join(", ")),
             chart::legend_strip(&legend)
         ),
     );

@@ -29,73 +29,81 @@ fn row_height(rows: usize, per_row: usize) -> f64 {
     90.0 + rows.max(1) as f64 * (per_row.max(1) as f64 * ROW_ITEM_PX + 10.0)
 }
 
-/// One design's paired change of one row's equivalent load.
-pub struct ChangePoint {
-    pub row: usize,
-    pub series: usize,
+/// One headline change of the verdict, drawn in a panel of its own.
+pub struct ChangePanel {
+    /// "DT1 LC1 HSS pinion root (hss_pinion)": what the panel is, for its title and the page.
+    pub label: String,
+    pub colour: &'static str,
     pub change_pct: f64,
     pub interval_pct: Option<(f64, f64)>,
+    pub distinct: Option<bool>,
     pub title: String,
 }
 
-/// The verdict as a picture: per row (a component group), each design's paired change of the
-/// lifetime equivalent load against the baseline with its 95 % interval, and the zero line.
-pub fn verdict(title: &str, rows: &[String], designs: &[String], points: &[ChangePoint]) -> String {
-    let x = Axis::linear_padded(
-        "change of the lifetime equivalent load against the baseline (%)",
-        points
-            .iter()
-            .flat_map(|p| {
-                let (lo, hi) = p.interval_pct.unwrap_or((p.change_pct, p.change_pct));
-                [p.change_pct, lo, hi]
-            })
-            .chain(std::iter::once(0.0)),
-    );
-    let n = rows.len();
-    let mut c = Chart::new(title, (900.0, row_height(n, designs.len())), x, row_axis(n));
-    c.rows = Some(rows.to_vec());
-    c.marks.push(Mark::Rule {
-        vertical: true,
-        at: 0.0,
-        colour: "#444".into(),
-        dashed: false,
-        label: "no change".into(),
-        written: false,
-    });
-    for p in points {
-        if let Some((lo, hi)) = p.interval_pct {
-            let y = row_y(n, p.row, p.series, designs.len());
-            c.marks.push(Mark::Whisker {
-                from: (lo, y),
-                to: (hi, y),
-                title: p.title.clone(),
+/// The panel's x-range: the change and its interval with room either side, and zero where
+/// taking it in leaves the interval at least an eighth of the axis (else zero is off-scale, and
+/// the axis title says on which side).
+fn panel_axis(p: &ChangePanel) -> (Axis, Option<&'static str>) {
+    let (lo, hi) = p.interval_pct.unwrap_or((p.change_pct, p.change_pct));
+    let (lo, hi) = (lo.min(p.change_pct), hi.max(p.change_pct));
+    let width = (hi - lo).max(1e-3 * p.change_pct.abs()).max(1e-9);
+    let with_zero = (hi.max(0.0) - lo.min(0.0)) <= 8.0 * width;
+    let (a, b) = if with_zero {
+        (lo.min(0.0), hi.max(0.0))
+    } else {
+        (lo - width, hi + width)
+    };
+    let off = (!with_zero).then(|| if lo > 0.0 { "left" } else { "right" });
+    let title = match off {
+        None => "change against the baseline (%)".to_string(),
+        Some(side) => format!("change against the baseline (%); 0 is off the scale to the {side}"),
+    };
+    (Axis::linear_padded(&title, [a, b].into_iter()), off)
+}
+
+/// The verdict as small multiples: one panel per headline change, each on its own scale so
+/// that its change and interval are readable however small (a 0.007-point interval at +0.93 %
+/// and a 5e-4 % change alike), zero drawn where it is on the scale, and changes whose interval
+/// includes zero in grey. Returns one SVG per panel, in the order given.
+pub fn verdict_panels(panels: &[ChangePanel]) -> Vec<String> {
+    panels
+        .iter()
+        .map(|p| {
+            let (x, _) = panel_axis(p);
+            let mut c = Chart::new(&p.label, (900.0, 104.0), x, row_axis(1));
+            c.rows = Some(vec![String::new()]);
+            if c.x.lo <= 0.0 && c.x.hi >= 0.0 {
+                c.marks.push(Mark::Rule {
+                    vertical: true,
+                    at: 0.0,
+                    colour: "#444".into(),
+                    dashed: false,
+                    label: "no change".into(),
+                    written: false,
+                });
+            }
+            if let Some((lo, hi)) = p.interval_pct {
+                c.marks.push(Mark::Whisker {
+                    from: (lo, 0.5),
+                    to: (hi, 0.5),
+                    title: p.title.clone(),
+                });
+            }
+            let colour = if p.distinct == Some(true) {
+                p.colour
+            } else {
+                "#9a9a9a"
+            };
+            c.marks.push(Mark::Dots {
+                colour: colour.into(),
+                radius: 4.5,
+                hollow: false,
+                points: vec![(p.change_pct, 0.5)],
+                titles: vec![p.title.clone()],
             });
-        }
-    }
-    for (k, d) in designs.iter().enumerate() {
-        let mine: Vec<&ChangePoint> = points.iter().filter(|p| p.series == k).collect();
-        if mine.is_empty() {
-            continue;
-        }
-        c.marks.push(Mark::Dots {
-            colour: colour(k + 1).into(),
-            radius: 4.5,
-            hollow: false,
-            points: mine
-                .iter()
-                .map(|p| (p.change_pct, row_y(n, p.row, k, designs.len())))
-                .collect(),
-            titles: mine.iter().map(|p| p.title.clone()).collect(),
-        });
-        c.legend.push((Key::Dot(colour(k + 1).into()), d.clone()));
-    }
-    if points.iter().any(|p| p.interval_pct.is_some()) {
-        c.legend.push((
-            Key::Line("#222".into()),
-            "95 % interval, paired over seeds".into(),
-        ));
-    }
-    c.svg()
+            c.svg()
+        })
+        .collect()
 }
 
 pub struct DamageBar {

@@ -33,7 +33,9 @@
     svg.querySelectorAll('.data').forEach(function (d) {
       data++;
       var b = d.getBoundingClientRect();
-      var slack = tol + (d.tagName === 'circle' ? 0 : 0);
+      // A dot is drawn at its value: one on the axis line (a zero of a quantity that is never
+      // negative) reaches past it by its radius.
+      var slack = tol + (d.tagName === 'circle' ? parseFloat(d.getAttribute('r') || 0) * scale : 0);
       if (!within(b, a, slack)) problems.push('svg ' + i + ': a ' + d.tagName + ' lies outside the plot area (' + [b.x, b.y, b.width, b.height].map(Math.round) + ' not in ' + [a.x, a.y, a.width, a.height].map(Math.round) + ')');
       if (lb && overlap(lb, b)) problems.push('svg ' + i + ': the legend covers a ' + d.tagName);
       if (d.tagName !== 'rect' && !d.querySelector('title')) problems.push('svg ' + i + ': a ' + d.tagName + ' without a hover title');
@@ -47,6 +49,22 @@
     minFont = Math.min(minFont, px);
     if (px < 12) problems.push(e.tagName + ' "' + e.textContent.slice(0, 30) + '" at ' + px + ' px');
   });
+  // Each verdict panel's interval as drawn, px: a change must be readable on its own scale.
+  var intervals = {};
+  document.querySelectorAll('.verdict-panel').forEach(function (p) {
+    var w = p.querySelector('path.data');
+    if (w) intervals[p.getAttribute('data-line')] = w.getBoundingClientRect().width;
+  });
+  // Every chart's axis ranges with its text, to tell a positive quantity's axis by its title.
+  var axes = [];
+  svgs.forEach(function (svg) {
+    var area = svg.querySelector('.plot-area');
+    if (!area) return;
+    axes.push({
+      x0: parseFloat(area.getAttribute('data-x0')), y0: parseFloat(area.getAttribute('data-y0')),
+      text: Array.prototype.map.call(svg.querySelectorAll('text'), function (t) { return t.textContent; }).join(' | ')
+    });
+  });
   var sections = Array.prototype.map.call(document.querySelectorAll('section'), function (s) { return s.id; });
   var firstFigure = document.querySelector('figure');
   var out = document.createElement('pre');
@@ -55,7 +73,8 @@
     sections: sections,
     first_figure_in: firstFigure ? firstFigure.closest('section').id : null,
     svgs: svgs.length, charts: charts, data: data, legends: legends, texts: texts,
-    min_font_px: minFont, problems: problems.slice(0, 50), problem_count: problems.length
+    min_font_px: minFont, problems: problems.slice(0, 50), problem_count: problems.length,
+    verdict_intervals_px: intervals, axes: axes
   });
   document.body.appendChild(out);
 })();

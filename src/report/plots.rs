@@ -70,7 +70,7 @@ pub fn verdict_panels(panels: &[ChangePanel]) -> Vec<String> {
         .iter()
         .map(|p| {
             let (x, _) = panel_axis(p);
-            let mut c = Chart::new(&p.label, (900.0, 104.0), x, row_axis(1));
+            let mut c = Chart::new(&p.label, (900.0, 132.0), x, row_axis(1));
             c.rows = Some(vec![String::new()]);
             if c.x.lo <= 0.0 && c.x.hi >= 0.0 {
                 c.marks.push(Mark::Rule {

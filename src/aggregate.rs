@@ -28,11 +28,7 @@ impl Aggregated {
             "cases": self.cases,
             "folders": folders,
             "baseline": self.baseline,
-            "verdict": crate::fatigue::verdict::verdict_json(
-                &self.lifetime.rows,
-                &self.baseline,
-                self.lifetime.weighting.as_ref(),
-            ),
+            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime, &self.baseline),
         })
     }
 }

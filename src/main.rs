@@ -489,11 +489,7 @@ fn print_run_summary(s: &pipeline::RunSummary) {
     }
     print!(
         "{}",
-        drivelanes::fatigue::verdict::verdict_text(
-            &s.lifetime.rows,
-            &s.baseline,
-            s.lifetime.weighting.as_ref(),
-        )
+        drivelanes::fatigue::verdict::verdict_text(&s.lifetime, &s.baseline)
     );
 }
 
@@ -717,11 +713,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
             );
             print!(
                 "{}",
-                drivelanes::fatigue::verdict::verdict_text(
-                    &a.lifetime.rows,
-                    &a.baseline,
-                    a.lifetime.weighting.as_ref(),
-                )
+                drivelanes::fatigue::verdict::verdict_text(&a.lifetime, &a.baseline)
             );
             Ok(ExitCode::SUCCESS)
         }

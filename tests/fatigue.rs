@@ -444,3 +444,144 @@ fn rate_gear_reads_the_hss_torque_ldd_of_a_run_and_rates_it_as_the_run_did() {
         assert!((d / f(run, "damage") - 1.0).abs() < 1e-9, "{mode}: {d}");
     }
 }
+
+/// ISO 6336 by hand, from the standard's formulas (reference/fatigue_methods.md 2.1 to 2.4) and
+/// the study's inputs, not from the library's stress functions: the HSS pinion's (S_F, S_H) at
+/// root and flank equivalent torques over `n_l` tooth cycles.
+fn hss_pinion_safety(prep: &Prepared, t_root: f64, t_flank: f64, n_l: f64) -> (f64, f64) {
+    use drivelanes::scenario::Stage;
+    let Some(Stage::Parallel {
+        teeth_wheel,
+        teeth_pinion,
+        normal_module_m,
+        pressure_angle_deg,
+        helix_angle_deg,
+        face_width_m: Some(b),
+        ..
+    }) = prep.study.base.drivetrain.stages.last()
+    else {
+        panic!("the default study's last stage is the rated parallel HSS stage")
+    };
+    let k = &prep.study.base.fatigue.gear;
+    let (z1, z2, mn) = (*teeth_pinion as f64, *teeth_wheel as f64, *normal_module_m);
+    let beta = helix_angle_deg.to_radians();
+    let alpha_t = (pressure_angle_deg.to_radians().tan() / beta.cos()).atan();
+    let r_b = z1 * mn / (2.0 * beta.cos()) * alpha_t.cos();
+    // ISO 6336-3 method B; F_t at the reference circle from the force on the line of action.
+    let f_t = |torque: f64| torque / r_b * alpha_t.cos();
+    let eps_beta = (b * beta.sin() / (std::f64::consts::PI * mn)).min(1.0);
+    let y_beta = 1.0 - eps_beta * helix_angle_deg.min(30.0) / 120.0;
+    let sigma_f = f_t(t_root) / (b * 1e3 * mn * 1e3)
+        * k.form_factor_y_f
+        * k.stress_correction_y_s
+        * y_beta
+        * k.rim_y_b
+        * k.deep_tooth_y_dt
+        * k.k_f_beta
+        * k.k_f_alpha;
+    // ISO 6336-2: Z_H without profile shift, Z_beta = cos(beta)^-1/2.
+    let beta_b = (beta.tan() * alpha_t.cos()).atan();
+    let z_h = k
+        .zone_factor_z_h
+        .unwrap_or_else(|| (2.0 * beta_b.cos() / (alpha_t.cos() * alpha_t.sin())).sqrt());
+    let (u, d1) = (z2 / z1, z1 * mn / beta.cos() * 1e3);
+    let sigma_h = k.single_contact_z_b
+        * z_h
+        * k.elasticity_z_e
+        * k.contact_ratio_z_epsilon
+        / beta.cos().sqrt()
+        * (f_t(t_flank) * (u + 1.0) / (d1 * b * 1e3 * u)).sqrt()
+        * (k.k_h_beta * k.k_h_alpha).sqrt();
+    // Life factors of case-hardened steel as ISO 6336-3 and -2 tabulate them
+    // (reference/fatigue_methods.md 2.3): Y_NT 2.5 to 1e3 cycles, (3e6/N)^0.115 to the knee at
+    // 3e6, (3e6/N)^0.02 beyond; Z_NT 1.6 to 1e5, (5e7/N)^0.0756, (5e7/N)^0.0306 beyond.
+    let curve = |n: f64, s: f64, n_s: f64, n_k: f64, finite: f64, beyond: f64| {
+        if n <= n_s {
+            s
+        } else if n <= n_k {
+            (n_k / n).powf(finite).min(s)
+        } else {
+            (n_k / n).powf(beyond)
+        }
+    };
+    let y_nt = curve(n_l, 2.5, 1e3, 3e6, 0.115, 0.02);
+    let z_nt = curve(n_l, 1.6, 1e5, 5e7, 0.0756, 0.0306);
+    (
+        k.sigma_flim_mpa * k.y_st * y_nt * k.root_life_factors / sigma_f,
+        k.sigma_hlim_mpa * z_nt * k.flank_life_factors / sigma_h,
+    )
+}
+
+#[test]
+fn the_verdict_gives_the_hss_pinions_iso6336_safety_factors() {
+    // One seed of LC0 on DT1 at the three wind speeds, 4 s of record: the safety factors at the
+    // most loaded bin, against the hand computation from that bin's damage row.
+    let out = temp_path("safety-factors");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-ripple",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--json",
+        "--cases",
+        "design=LC0,variant=DT1,seed=1",
+        "--set",
+        "study.duration_s=14",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let safety = j["verdict"]["safety"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["gear"] == "hss_pinion")
+        .cloned()
+        .unwrap_or_else(|| panic!("no HSS pinion safety factors: {}", j["verdict"]));
+    let ws = safety["wind_speed_mps"].as_f64().unwrap();
+    let prep = prepare(Some("nrel5mw-ripple"), &[], None, None).unwrap();
+    let damage = rows(&out.join("damage/data.parquet"));
+    let case = format!("LC0-DT1-ws{ws}-s1");
+    let of = |mode: &str| {
+        damage
+            .iter()
+            .find(|r| s(r, "case_id") == case && s(r, "component") == "hss_pinion" && s(r, "mode") == mode)
+            .map(|r| (f(r, "equivalent_load"), f(r, "cycles")))
+            .unwrap_or_else(|| panic!("no {mode} row of {case}"))
+    };
+    let ((t_root, n), (t_flank, _)) = (of("gear_root"), of("gear_flank"));
+    // 20 years at availability 1 over the 4 s record.
+    let n_l = n * 20.0 * 365.25 * 86_400.0 / 4.0;
+    let (s_f, s_h) = hss_pinion_safety(&prep, t_root, t_flank, n_l);
+    // 1e-9: the same formulas in another order of multiplication.
+    for (got, want, name) in [(safety["s_f"].as_f64().unwrap(), s_f, "S_F"), (safety["s_h"].as_f64().unwrap(), s_h, "S_H")] {
+        assert!((got / want - 1.0).abs() < 1e-9, "{name}: {got} against {want}");
+    }
+    // The most loaded bin: no other bin gives a smaller S_F.
+    for other in [8.0, 11.4, 16.0] {
+        let case = format!("LC0-DT1-ws{other}-s1");
+        let r = damage
+            .iter()
+            .find(|r| s(r, "case_id") == case && s(r, "component") == "hss_pinion" && s(r, "mode") == "gear_root")
+            .unwrap();
+        let (t, n) = (f(r, "equivalent_load"), f(r, "cycles"));
+        let (sf, _) = hss_pinion_safety(&prep, t, t, n * 20.0 * 365.25 * 86_400.0 / 4.0);
+        assert!(sf >= s_f * (1.0 - 1e-12), "{other} m/s: S_F {sf} below {s_f} at {ws} m/s");
+    }
+    // And the run's text prints them under the life-limiting components.
+    let again = temp_path("safety-factors-text");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-ripple",
+        "--out",
+        again.to_str().unwrap(),
+        "-q",
+        "--cases",
+        "design=LC0,variant=DT1,seed=1",
+        "--set",
+        "study.duration_s=14",
+    ]);
+    let t = text(&o);
+    let line = format!("DT1     LC0     hss_pinion     {ws:>10} {:>8.3} {:>8.3}", s_f, s_h);
+    assert!(t.contains("ISO 6336 safety factors") && t.contains(&line), "{line}\n{t}");
+}

@@ -193,6 +193,9 @@ pub struct LifetimeTables {
     pub seeds: Vec<std::sync::Arc<SeedBlock>>,
     /// What the rows are weighted by; none for tables that were not weighted (a shard's).
     pub weighting: Option<Weighting>,
+    /// The gears' ISO 6336 safety factors at their most loaded wind bin, where the run knows
+    /// the gears' geometry (a run; not `aggregate`, which reads only the damage tables).
+    pub safety: Vec<super::safety::GearSafety>,
 }
 
 /// The weighting of the lifetime: design life, availability and each design and variant's

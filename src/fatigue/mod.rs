@@ -11,5 +11,6 @@ pub mod iso6336;
 pub mod ldd;
 pub mod lifetime;
 pub mod rainflow;
+pub mod safety;
 pub mod seed_store;
 pub mod verdict;

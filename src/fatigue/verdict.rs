@@ -17,7 +17,8 @@
 //! degree of freedom and t = 12.7, an interval too wide to decide on and too easily mistaken for
 //! a measurement.
 
-use super::lifetime::{t975, LifetimeRow, Weighting};
+use super::lifetime::{t975, LifetimeRow, LifetimeTables};
+use super::safety::GearSafety;
 
 /// Seeds a 95 % interval needs here (two degrees of freedom, t = 4.30).
 pub const MIN_SEEDS_FOR_INTERVAL: usize = 3;
@@ -317,6 +318,25 @@ fn life_words(d: f64, life_years: f64, design_life_years: f64) -> String {
     }
 }
 
+/// The safety factors the verdict prints: of the HSS pinion and of each design's life-limiting
+/// gears (root and flank), in the order of the life-limiting table.
+pub fn safety_lines(t: &LifetimeTables) -> Vec<&GearSafety> {
+    let mut out: Vec<&GearSafety> = vec![];
+    for l in limiting(&t.rows).iter().filter(|l| l.kind != "bearing") {
+        for gear in ["hss_pinion", l.row.component.as_str()] {
+            let found = t.safety.iter().find(|s| {
+                s.variant == l.row.variant && s.design == l.row.design && s.gear == gear
+            });
+            if let Some(s) = found {
+                if !out.contains(&s) {
+                    out.push(s);
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The notes that say how a row's change was paired (over common bins) or why it has none.
 fn pairing_note(r: &LifetimeRow) -> Option<&str> {
     r.note.as_deref()?.split("; ").find(|n| {
@@ -330,8 +350,9 @@ fn pairing_note(r: &LifetimeRow) -> Option<&str> {
 /// equivalent load of each component group (see [`headline`]) with its 95 % interval and
 /// whether the run's precision resolves it, then the weighting; designs without a pair are
 /// named with the reason.
-pub fn verdict_text(rows: &[LifetimeRow], baseline: &str, weighting: Option<&Weighting>) -> String {
+pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
     use std::fmt::Write as _;
+    let (rows, weighting) = (&t.rows[..], t.weighting.as_ref());
     let mut o = String::new();
     let life_years = weighting.map_or(20.0, |w| w.design_life_years);
     let worst = limiting(rows);
@@ -367,6 +388,25 @@ pub fn verdict_text(rows: &[LifetimeRow], baseline: &str, weighting: Option<&Wei
             );
         }
         o.push_str("Shafts: no S-N curve in the study, so their DELs are compared below but not rated.\n");
+    }
+    let safety = safety_lines(t);
+    if !safety.is_empty() {
+        let _ = writeln!(
+            o,
+            "ISO 6336 safety factors at the most loaded wind bin (T_eq of its record, life factors at the tooth cycles of a design life there):"
+        );
+        let _ = writeln!(
+            o,
+            "{:<7} {:<7} {:<14} {:>10} {:>8} {:>8}",
+            "variant", "design", "gear", "bin [m/s]", "S_F", "S_H"
+        );
+        for s in safety {
+            let _ = writeln!(
+                o,
+                "{:<7} {:<7} {:<14} {:>10} {:>8.3} {:>8.3}",
+                s.variant, s.design, s.gear, s.wind_speed_mps, s.s_f, s.s_h
+            );
+        }
     }
     let lines = headline(rows, baseline);
     let unpaired: Vec<(&str, &str, &str)> = {
@@ -471,11 +511,8 @@ pub fn verdict_text(rows: &[LifetimeRow], baseline: &str, weighting: Option<&Wei
 /// `change_pct`, `interval_pct` ([low, high] or null below three seeds), `distinguishable`
 /// (the interval excludes 0; null without one), `precision_noise_pct` (null in f64) and
 /// `resolved` ("f64", "yes" or "not in f32").
-pub fn verdict_json(
-    rows: &[LifetimeRow],
-    baseline: &str,
-    weighting: Option<&Weighting>,
-) -> serde_json::Value {
+pub fn verdict_json(t: &LifetimeTables, baseline: &str) -> serde_json::Value {
+    let (rows, weighting) = (&t.rows[..], t.weighting.as_ref());
     let lines: Vec<serde_json::Value> = headline(rows, baseline)
         .iter()
         .map(|h| {
@@ -534,6 +571,7 @@ pub fn verdict_json(
         "lines": lines,
         "pairing": unpaired,
         "weighting": weighting,
+        "safety": safety_lines(t),
     })
 }
 

@@ -35,6 +35,7 @@ pub(super) struct Tally {
     pub(super) shadow_rows: HashMap<String, Vec<DamageRow>>,
     pub(super) hss: HssForce,
     pub(super) cells: Cells,
+    pub(super) safety: crate::fatigue::safety::SafetyFactors,
     pub(super) excitation_s: f64,
     pub(super) backends_used: Vec<String>,
 }
@@ -63,6 +64,12 @@ impl Tally {
             },
             life,
             cells,
+            safety: crate::fatigue::safety::SafetyFactors::new(
+                prep.variants
+                    .iter()
+                    .map(|v| (v.name.as_str(), &v.model, &v.study.fatigue)),
+                settings.time_factor(),
+            ),
             shadow: match precision {
                 Precision::F32 if whole => shadow_cases(prep),
                 _ => vec![],
@@ -93,6 +100,9 @@ impl Tally {
     pub(super) fn add_damage(&mut self, w: &CaseWeight, d: Option<&Vec<DamageRow>>) {
         if let Some(d) = d.filter(|_| self.shadow.iter().any(|c| c.id == w.case_id)) {
             self.shadow_rows.insert(w.case_id.clone(), d.clone());
+        }
+        if let Some(d) = d {
+            self.safety.add(w, d);
         }
         self.life.add(w, d.map(|d| d.as_slice()));
     }

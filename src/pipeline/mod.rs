@@ -488,7 +488,9 @@ fn lifetime_tables(
     notices: &mut Vec<String>,
 ) -> Result<LifetimeTables> {
     let mut lifetime = if complete && ctx.opts.shard.is_none() {
-        tally.life.tables()
+        let mut t = tally.life.tables();
+        t.safety = tally.safety.rows();
+        t
     } else {
         LifetimeTables::default()
     };

@@ -78,11 +78,7 @@ impl RunSummary {
             "lane_steps": self.lane_steps,
             "lane_steps_per_s": self.lane_steps as f64 / self.wall_s.max(1e-9),
             "hss_mesh_force_n": hss,
-            "verdict": crate::fatigue::verdict::verdict_json(
-                &self.lifetime.rows,
-                &self.baseline,
-                self.lifetime.weighting.as_ref(),
-            ),
+            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime, &self.baseline),
             "notices": self.notices,
         })
     }

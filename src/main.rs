@@ -84,7 +84,7 @@ enum Command {
         quiet: bool,
         /// Off a terminal (piped, or in a batch system's log), a progress line to stderr every
         /// SECONDS from the start: cases done, lane-steps/s and the time left. 0: at every update.
-        #[arg(long, value_name = "SECONDS", default_value_t = 10.0, allow_negative_numbers = true, value_parser = seconds_or_zero)]
+        #[arg(long, value_name = "SECONDS", default_value_t = 10.0, allow_negative_numbers = true, value_parser = zero_or_more)]
         progress_every: f64,
         /// Run part I of N (1 <= I <= N) of the case matrix into the run folder (--out, or
         /// results/<study>/sharded-<hash>-of-N/), as `part=I/` in each table's folder;
@@ -104,7 +104,7 @@ enum Command {
         /// paired 95 % interval of every headline change of the verdict spans less than PCT
         /// percentage points, or --max-seeds are run (the same as --set
         /// matrix.target_ci_pct=PCT). The manifest records how it stopped.
-        #[arg(long, value_name = "PCT", conflicts_with = "shard")]
+        #[arg(long, value_name = "PCT", conflicts_with = "shard", allow_negative_numbers = true, value_parser = positive_number)]
         target_ci: Option<f64>,
         /// The most seeds --target-ci may run (default four times `matrix.seeds`; the same as
         /// --set matrix.max_seeds=N).
@@ -247,7 +247,7 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// A crossing within this many percent of rated speed is flagged.
-        #[arg(long, default_value_t = 5.0)]
+        #[arg(long, default_value_t = 5.0, allow_negative_numbers = true, value_parser = zero_or_more)]
         margin: f64,
         /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE", value_parser = scenario::parse_override)]
@@ -368,12 +368,12 @@ fn positive_number(s: &str) -> Result<f64, String> {
     }
 }
 
-/// Seconds, zero or more and finite.
-fn seconds_or_zero(s: &str) -> Result<f64, String> {
+/// A finite number, zero or more: seconds, a margin in percent.
+fn zero_or_more(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        Ok(x) => Err(format!("{x} is not allowed: give seconds, 0 or more (finite)")),
-        Err(_) => Err(format!("`{s}` is not a number of seconds: give 0 or more")),
+        Ok(x) => Err(format!("{x} is not allowed: give a finite number, 0 or more")),
+        Err(_) => Err(format!("`{s}` is not a number: give a finite number, 0 or more")),
     }
 }
 

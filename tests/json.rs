@@ -130,6 +130,11 @@ fn run_and_aggregate_json_give_the_lifetime_tables_verdict() {
         "--json",
     ]));
     assert_eq!(agg["cases"], 36);
-    assert_eq!(agg["verdict"], v["verdict"]);
+    // The safety factors need the gears' geometry, which the run has and `aggregate`, reading
+    // only the damage tables, has not: every other part of the verdict is the same.
+    let mut run_verdict = v["verdict"].clone();
+    assert!(!run_verdict["safety"].as_array().unwrap().is_empty());
+    run_verdict["safety"] = serde_json::json!([]);
+    assert_eq!(agg["verdict"], run_verdict);
     assert_eq!(agg["lifetime_rows"].as_u64().unwrap() as usize, life.len());
 }

@@ -19,6 +19,19 @@ pub struct PairGeometry {
 }
 
 impl PairGeometry {
+    /// The geometry of one of the model's meshes.
+    pub fn of(g: &crate::model::MeshGearing) -> Self {
+        PairGeometry {
+            normal_module_m: g.normal_module_m,
+            pressure_angle_deg: g.pressure_angle_deg,
+            helix_angle_deg: g.helix_angle_deg,
+            face_width_m: g.face_width_m,
+            pinion_teeth: g.gears[0].teeth,
+            wheel_teeth: g.gears[1].teeth,
+            internal: g.internal,
+        }
+    }
+
     fn beta(&self) -> f64 {
         self.helix_angle_deg.to_radians()
     }

@@ -76,15 +76,7 @@ impl SafetyFactors {
         let mut gears = BTreeMap::new();
         for (variant, model, fatigue) in variants {
             for g in &model.gearings {
-                let geometry = PairGeometry {
-                    normal_module_m: g.normal_module_m,
-                    pressure_angle_deg: g.pressure_angle_deg,
-                    helix_angle_deg: g.helix_angle_deg,
-                    face_width_m: g.face_width_m,
-                    pinion_teeth: g.gears[0].teeth,
-                    wheel_teeth: g.gears[1].teeth,
-                    internal: g.internal,
-                };
+                let geometry = PairGeometry::of(g);
                 for gear in &g.gears {
                     let factors = match fatigue.gears.get(&gear.name) {
                         Some(o) => fatigue.gear.with(o),

@@ -337,6 +337,21 @@ pub fn safety_lines(t: &LifetimeTables) -> Vec<&GearSafety> {
     out
 }
 
+/// Per variant and design other than the baseline, once: how its changes were paired where
+/// its bins differ from the baseline's, or why it has none.
+fn pairing_notes<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<(&'a str, &'a str, &'a str)> {
+    let mut v: Vec<(&str, &str, &str)> = vec![];
+    for r in rows.iter().filter(|r| r.design != baseline) {
+        if let Some(n) = pairing_note(r) {
+            let key = (r.variant.as_str(), r.design.as_str(), n);
+            if !v.contains(&key) {
+                v.push(key);
+            }
+        }
+    }
+    v
+}
+
 /// The notes that say how a row's change was paired (over common bins) or why it has none.
 fn pairing_note(r: &LifetimeRow) -> Option<&str> {
     r.note.as_deref()?.split("; ").find(|n| {
@@ -409,18 +424,7 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
         }
     }
     let lines = headline(rows, baseline);
-    let unpaired: Vec<(&str, &str, &str)> = {
-        let mut v: Vec<(&str, &str, &str)> = vec![];
-        for r in rows.iter().filter(|r| r.design != baseline) {
-            if let Some(n) = pairing_note(r) {
-                let key = (r.variant.as_str(), r.design.as_str(), n);
-                if !v.contains(&key) {
-                    v.push(key);
-                }
-            }
-        }
-        v
-    };
+    let unpaired = pairing_notes(rows, baseline);
     if lines.is_empty() && unpaired.is_empty() {
         if let Some(w) = weighting {
             let _ = writeln!(o, "{}", w.describe());
@@ -551,20 +555,10 @@ pub fn verdict_json(t: &LifetimeTables, baseline: &str) -> serde_json::Value {
             })
         })
         .collect();
-    let unpaired: Vec<serde_json::Value> = {
-        let mut seen: Vec<(String, String, String)> = vec![];
-        for r in rows.iter().filter(|r| r.design != baseline) {
-            if let Some(n) = pairing_note(r) {
-                let k = (r.variant.clone(), r.design.clone(), n.to_string());
-                if !seen.contains(&k) {
-                    seen.push(k);
-                }
-            }
-        }
-        seen.into_iter()
-            .map(|(v, d, n)| serde_json::json!({"variant": v, "design": d, "pairing": n}))
-            .collect()
-    };
+    let unpaired: Vec<serde_json::Value> = pairing_notes(rows, baseline)
+        .into_iter()
+        .map(|(v, d, n)| serde_json::json!({"variant": v, "design": d, "pairing": n}))
+        .collect();
     serde_json::json!({
         "baseline": baseline,
         "limiting": limiting,

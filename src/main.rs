@@ -364,7 +364,9 @@ fn positive_number(s: &str) -> Result<f64, String> {
         Ok(x) => Err(format!(
             "{x} is not allowed: give a finite number above 0 (below 1e300)"
         )),
-        Err(_) => Err(format!("`{s}` is not a number: give a finite number above 0")),
+        Err(_) => Err(format!(
+            "`{s}` is not a number: give a finite number above 0"
+        )),
     }
 }
 
@@ -372,8 +374,12 @@ fn positive_number(s: &str) -> Result<f64, String> {
 fn zero_or_more(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-        Ok(x) => Err(format!("{x} is not allowed: give a finite number, 0 or more")),
-        Err(_) => Err(format!("`{s}` is not a number: give a finite number, 0 or more")),
+        Ok(x) => Err(format!(
+            "{x} is not allowed: give a finite number, 0 or more"
+        )),
+        Err(_) => Err(format!(
+            "`{s}` is not a number: give a finite number, 0 or more"
+        )),
     }
 }
 
@@ -413,84 +419,6 @@ fn print_rating(r: &drivelanes::rate::Rating, json: bool) {
             u = r.unit
         );
     }
-}
-
-/// The closing summary of `drivelanes run`: where, how many, how fast, the HSS mesh force per
-/// variant and design, and the verdict.
-fn print_run_summary(s: &pipeline::RunSummary) {
-    println!("results in {}", s.out.describe());
-    println!(
-        "cases: {} ok, {} diverged, {} nonphysical, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",
-        s.counts.ok,
-        s.counts.diverged,
-        s.counts.nonphysical,
-        s.counts.failed,
-        s.counts.total,
-        s.wall_s,
-        s.lane_steps as f64 / s.wall_s.max(1e-9)
-    );
-    println!();
-    let shard = s.out.part_index().is_some();
-    if shard {
-        // A shard's designs ran different subsets of the study: `aggregate` compares them.
-        println!(
-            "HSS mesh force (hss_mesh_force_n), mean over this shard's cases (no comparison: `drivelanes aggregate` of every part gives it):"
-        );
-    } else {
-        println!(
-            "HSS mesh force (hss_mesh_force_n), mean over cases, change against {} over the same cells:",
-            s.baseline
-        );
-    }
-    // Without the baseline's cases at the same cells there is no change to show; a shard shows
-    // none at all.
-    let pct = |x: f64, decimals: usize| {
-        if x.is_finite() {
-            format!("{x:.decimals$}%")
-        } else {
-            "-".into()
-        }
-    };
-    if shard {
-        println!(
-            "{:<8} {:<8} {:>5} {:>14} {:>12}",
-            "variant", "design", "cases", "mean [N]", "std [N]"
-        );
-    } else {
-        println!(
-            "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
-            "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
-        );
-    }
-    for r in &s.rows {
-        if shard {
-            println!(
-                "{:<8} {:<8} {:>5} {:>14.1} {:>12.2}",
-                r.variant, r.design, r.cases, r.mean_n, r.std_n
-            );
-            continue;
-        }
-        println!(
-            "{:<8} {:<8} {:>5} {:>14.1} {:>10} {:>12.2} {:>10}",
-            r.variant,
-            r.design,
-            r.cases,
-            r.mean_n,
-            pct(r.mean_change_pct, 3),
-            r.std_n,
-            pct(r.std_change_pct, 2)
-        );
-    }
-    if !shard && s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
-        println!(
-            "(-: the run has no {} case of that variant at the same winds, seeds and faults, or one of them failed)",
-            s.baseline
-        );
-    }
-    print!(
-        "{}",
-        drivelanes::fatigue::verdict::verdict_text(&s.lifetime, &s.baseline)
-    );
 }
 
 /// The modal analysis into RUN/modal/ (cheap next to the run; the report draws its Campbell
@@ -982,7 +910,7 @@ fn dispatch(cli: Cli) -> drivelanes::Result<ExitCode> {
                     );
                     return Ok(ExitCode::SUCCESS);
                 }
-                print_run_summary(&s);
+                print!("{}", s.text());
                 if report {
                     let r = write_report(&opts, &s)?;
                     println!();

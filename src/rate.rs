@@ -271,7 +271,11 @@ fn recorded_sampling(path: &Path) -> Option<String> {
             };
             use parquet::file::reader::{FileReader, SerializedFileReader};
             let reader = SerializedFileReader::new(std::fs::File::open(file).ok()?).ok()?;
-            let kv = reader.metadata().file_metadata().key_value_metadata()?.clone();
+            let kv = reader
+                .metadata()
+                .file_metadata()
+                .key_value_metadata()?
+                .clone();
             kv.into_iter()
                 .find(|k| k.key == "drivelanes.series_sampling")
                 .and_then(|k| k.value)

@@ -227,7 +227,8 @@ fn a_step_longer_than_the_controller_period_is_the_steps_fault() {
     };
     let t = refused("step-period", edit, &["--set", "series.sample_rate_hz=0"]);
     assert!(
-        t.contains("key `study.time_step_s`") && t.contains("longer than the controller's sample period"),
+        t.contains("key `study.time_step_s`")
+            && t.contains("longer than the controller's sample period"),
         "{t}"
     );
 }

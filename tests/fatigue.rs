@@ -485,10 +485,7 @@ fn hss_pinion_safety(prep: &Prepared, t_root: f64, t_flank: f64, n_l: f64) -> (f
         .zone_factor_z_h
         .unwrap_or_else(|| (2.0 * beta_b.cos() / (alpha_t.cos() * alpha_t.sin())).sqrt());
     let (u, d1) = (z2 / z1, z1 * mn / beta.cos() * 1e3);
-    let sigma_h = k.single_contact_z_b
-        * z_h
-        * k.elasticity_z_e
-        * k.contact_ratio_z_epsilon
+    let sigma_h = k.single_contact_z_b * z_h * k.elasticity_z_e * k.contact_ratio_z_epsilon
         / beta.cos().sqrt()
         * (f_t(t_flank) * (u + 1.0) / (d1 * b * 1e3 * u)).sqrt()
         * (k.k_h_beta * k.k_h_alpha).sqrt();
@@ -545,7 +542,9 @@ fn the_verdict_gives_the_hss_pinions_iso6336_safety_factors() {
     let of = |mode: &str| {
         damage
             .iter()
-            .find(|r| s(r, "case_id") == case && s(r, "component") == "hss_pinion" && s(r, "mode") == mode)
+            .find(|r| {
+                s(r, "case_id") == case && s(r, "component") == "hss_pinion" && s(r, "mode") == mode
+            })
             .map(|r| (f(r, "equivalent_load"), f(r, "cycles")))
             .unwrap_or_else(|| panic!("no {mode} row of {case}"))
     };
@@ -554,19 +553,32 @@ fn the_verdict_gives_the_hss_pinions_iso6336_safety_factors() {
     let n_l = n * 20.0 * 365.25 * 86_400.0 / 4.0;
     let (s_f, s_h) = hss_pinion_safety(&prep, t_root, t_flank, n_l);
     // 1e-9: the same formulas in another order of multiplication.
-    for (got, want, name) in [(safety["s_f"].as_f64().unwrap(), s_f, "S_F"), (safety["s_h"].as_f64().unwrap(), s_h, "S_H")] {
-        assert!((got / want - 1.0).abs() < 1e-9, "{name}: {got} against {want}");
+    for (got, want, name) in [
+        (safety["s_f"].as_f64().unwrap(), s_f, "S_F"),
+        (safety["s_h"].as_f64().unwrap(), s_h, "S_H"),
+    ] {
+        assert!(
+            (got / want - 1.0).abs() < 1e-9,
+            "{name}: {got} against {want}"
+        );
     }
     // The most loaded bin: no other bin gives a smaller S_F.
     for other in [8.0, 11.4, 16.0] {
         let case = format!("LC0-DT1-ws{other}-s1");
         let r = damage
             .iter()
-            .find(|r| s(r, "case_id") == case && s(r, "component") == "hss_pinion" && s(r, "mode") == "gear_root")
+            .find(|r| {
+                s(r, "case_id") == case
+                    && s(r, "component") == "hss_pinion"
+                    && s(r, "mode") == "gear_root"
+            })
             .unwrap();
         let (t, n) = (f(r, "equivalent_load"), f(r, "cycles"));
         let (sf, _) = hss_pinion_safety(&prep, t, t, n * 20.0 * 365.25 * 86_400.0 / 4.0);
-        assert!(sf >= s_f * (1.0 - 1e-12), "{other} m/s: S_F {sf} below {s_f} at {ws} m/s");
+        assert!(
+            sf >= s_f * (1.0 - 1e-12),
+            "{other} m/s: S_F {sf} below {s_f} at {ws} m/s"
+        );
     }
     // And the run's text prints them under the life-limiting components.
     let again = temp_path("safety-factors-text");
@@ -582,6 +594,12 @@ fn the_verdict_gives_the_hss_pinions_iso6336_safety_factors() {
         "study.duration_s=14",
     ]);
     let t = text(&o);
-    let line = format!("DT1     LC0     hss_pinion     {ws:>10} {:>8.3} {:>8.3}", s_f, s_h);
-    assert!(t.contains("ISO 6336 safety factors") && t.contains(&line), "{line}\n{t}");
+    let line = format!(
+        "DT1     LC0     hss_pinion     {ws:>10} {:>8.3} {:>8.3}",
+        s_f, s_h
+    );
+    assert!(
+        t.contains("ISO 6336 safety factors") && t.contains(&line),
+        "{line}\n{t}"
+    );
 }

@@ -576,6 +576,9 @@ fn the_hss_section_torque_is_the_coupling_springs_law() {
         worst = worst.max((s[0] - law).abs() / scale);
     }
     // 1e-4 of the initial twist torque: the test's trapezoidal integral over 20,000 steps.
-    assert!(worst < 1e-4, "section torque off the spring law by {worst:e} of k x twist");
+    assert!(
+        worst < 1e-4,
+        "section torque off the spring law by {worst:e} of k x twist"
+    );
     assert!(r.series.len() >= 3 * steps as usize);
 }

@@ -304,7 +304,9 @@ fn a_full_rate_export_rates_as_the_run_and_block_means_warn() {
     let blocks = run_study("rate-block-means", "nrel5mw-steady", &base);
     let run_del = rows(&every.join("damage/data.parquet"))
         .into_iter()
-        .find(|r| s(r, "case_id") == case && s(r, "component") == "hss" && s(r, "mode") == "shaft_del")
+        .find(|r| {
+            s(r, "case_id") == case && s(r, "component") == "hss" && s(r, "mode") == "shaft_del"
+        })
         .map(|r| f(&r, "equivalent_load"))
         .expect("the run rates the HSS shaft");
     let rate = |run: &std::path::Path, json_out: bool| {
@@ -365,7 +367,10 @@ fn a_full_rate_export_rates_as_the_run_and_block_means_warn() {
         "4",
     ]);
     let t = text(&o);
-    assert!(o.status.success() && t.contains("warning:") && t.contains(" kN-m\n"), "{t}");
+    assert!(
+        o.status.success() && t.contains("warning:") && t.contains(" kN-m\n"),
+        "{t}"
+    );
     // Exponents outside (0, inf) are refused with the range, never parsed as a flag or a panic.
     for bad in ["inf", "-4", "0", "nan"] {
         let o = drivelanes(&[

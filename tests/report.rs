@@ -88,11 +88,7 @@ fn every_section_and_a_drawn_svg_per_figure() {
         assert_eq!(svg.len(), panels.max(1), "figure {i}: one SVG per chart");
         for svg in &svg {
             // A chart: its plot area with its axis ranges, and data drawn in it.
-            assert_eq!(
-                svg.matches("class=\"plot-area\"").count(),
-                1,
-                "figure {i}"
-            );
+            assert_eq!(svg.matches("class=\"plot-area\"").count(), 1, "figure {i}");
             assert!(svg.contains("class=\"data\""), "figure {i} draws no data");
             assert!(svg.contains("<text"), "figure {i} has labels");
         }
@@ -123,7 +119,10 @@ fn every_section_and_a_drawn_svg_per_figure() {
     );
     let ldd = between(&h, "<section id=\"ldd\">", "</section>")[0];
     for pinned in ["hs_a", "hss_mesh"] {
-        assert!(ldd.contains(&format!(">{pinned}</text>")), "no {pinned} panel");
+        assert!(
+            ldd.contains(&format!(">{pinned}</text>")),
+            "no {pinned} panel"
+        );
     }
     // Three series cases; per case the channels that vary (wind, speed, torques, mesh force,
     // and pitch at 16 m/s).

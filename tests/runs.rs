@@ -514,8 +514,9 @@ fn a_run_off_a_terminal_logs_progress_lines() {
     assert!(o.status.success(), "{}", text(&o));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.lines()
-            .any(|l| l.starts_with("progress: 0/2 cases, 0.0 % of lane-steps") && l.ends_with("eta -")),
+        err.lines().any(
+            |l| l.starts_with("progress: 0/2 cases, 0.0 % of lane-steps") && l.ends_with("eta -")
+        ),
         "{err}"
     );
     // --quiet silences them; the default interval (10 s) prints none in a run this short.

@@ -348,11 +348,21 @@ fn a_verdict_pairs_only_the_cells_both_designs_have() {
     let v = &apart["verdict"];
     assert_eq!(v["lines"].as_array().unwrap().len(), 0, "{v}");
     let why = v["pairing"][0]["pairing"].as_str().unwrap();
-    assert!(why.contains("no wind bin in common") && why.contains("16"), "{why}");
-    assert!(apart["hss"][1]["mean_change_pct"].is_null(), "{}", apart["hss"]);
+    assert!(
+        why.contains("no wind bin in common") && why.contains("16"),
+        "{why}"
+    );
+    assert!(
+        apart["hss"][1]["mean_change_pct"].is_null(),
+        "{}",
+        apart["hss"]
+    );
     // LC0 at 8 and 11.4 m/s, LC1 at 8 m/s only: the change is formed over 8 m/s, so it equals
     // the balanced run's (both at 8 m/s), and the partial overlap is said.
-    let partial = verdict_of("pairs-partial", &ids(&[("LC0", "8"), ("LC0", "11.4"), ("LC1", "8")]));
+    let partial = verdict_of(
+        "pairs-partial",
+        &ids(&[("LC0", "8"), ("LC0", "11.4"), ("LC1", "8")]),
+    );
     let balanced = verdict_of("pairs-balanced", &ids(&[("LC0", "8"), ("LC1", "8")]));
     let line = |j: &serde_json::Value, group: &str| {
         j["verdict"]["lines"]
@@ -363,8 +373,13 @@ fn a_verdict_pairs_only_the_cells_both_designs_have() {
             .cloned()
             .unwrap_or_else(|| panic!("no {group} line in {j}"))
     };
-    let note = partial["verdict"]["pairing"][0]["pairing"].as_str().unwrap();
-    assert!(note.starts_with("paired over the wind bins") && note.contains("8 m/s"), "{note}");
+    let note = partial["verdict"]["pairing"][0]["pairing"]
+        .as_str()
+        .unwrap();
+    assert!(
+        note.starts_with("paired over the wind bins") && note.contains("8 m/s"),
+        "{note}"
+    );
     for group in ["HSS pinion root", "bearing (limiting)", "shaft DEL"] {
         let (p, b) = (line(&partial, group), line(&balanced, group));
         // The same per-seed sums over the same bins: bit for bit.

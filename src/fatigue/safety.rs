@@ -35,8 +35,7 @@ impl RatedGear {
         let k = &self.factors;
         let (pitting, root) = self.curves;
         let sigma_f = iso6336::root_stress_mpa(t_root / self.base_radius_m, &self.geometry, k);
-        let sigma_h =
-            iso6336::contact_stress_mpa(t_flank / self.base_radius_m, &self.geometry, k);
+        let sigma_h = iso6336::contact_stress_mpa(t_flank / self.base_radius_m, &self.geometry, k);
         let sigma_fg = k.sigma_flim_mpa * k.y_st * root.factor(n_l) * k.root_life_factors;
         let sigma_hg = k.sigma_hlim_mpa * pitting.factor(n_l) * k.flank_life_factors;
         (sigma_fg / sigma_f, sigma_hg / sigma_h)

@@ -148,9 +148,9 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
         }
         // The change where the life is decided: the baseline's most damaged bearing, which a
         // largest change need not be.
-        let limiting_bearing = limiting(rows).into_iter().find(|l| {
-            l.kind == "bearing" && l.row.variant == variant && l.row.design == baseline
-        });
+        let limiting_bearing = limiting(rows)
+            .into_iter()
+            .find(|l| l.kind == "bearing" && l.row.variant == variant && l.row.design == baseline);
         if let Some(l) = limiting_bearing {
             if let Some(row) = of
                 .iter()
@@ -324,9 +324,10 @@ pub fn safety_lines(t: &LifetimeTables) -> Vec<&GearSafety> {
     let mut out: Vec<&GearSafety> = vec![];
     for l in limiting(&t.rows).iter().filter(|l| l.kind != "bearing") {
         for gear in ["hss_pinion", l.row.component.as_str()] {
-            let found = t.safety.iter().find(|s| {
-                s.variant == l.row.variant && s.design == l.row.design && s.gear == gear
-            });
+            let found = t
+                .safety
+                .iter()
+                .find(|s| s.variant == l.row.variant && s.design == l.row.design && s.gear == gear);
             if let Some(s) = found {
                 if !out.contains(&s) {
                     out.push(s);
@@ -354,9 +355,10 @@ fn pairing_notes<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<(&'a str, &
 
 /// The notes that say how a row's change was paired (over common bins) or why it has none.
 fn pairing_note(r: &LifetimeRow) -> Option<&str> {
-    r.note.as_deref()?.split("; ").find(|n| {
-        n.starts_with("no paired change") || n.starts_with("paired over the wind bins")
-    })
+    r.note
+        .as_deref()?
+        .split("; ")
+        .find(|n| n.starts_with("no paired change") || n.starts_with("paired over the wind bins"))
 }
 
 /// The verdict as the run and `aggregate` print it: first what limits the life (per variant
@@ -402,7 +404,9 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
                 life_words(d, years, life_years)
             );
         }
-        o.push_str("Shafts: no S-N curve in the study, so their DELs are compared below but not rated.\n");
+        o.push_str(
+            "Shafts: no S-N curve in the study, so their DELs are compared below but not rated.\n",
+        );
     }
     let safety = safety_lines(t);
     if !safety.is_empty() {

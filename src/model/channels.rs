@@ -110,7 +110,13 @@ pub(super) fn channels(
     {
         // The torque the last mesh puts on the pinion: a mesh quantity (the pinion's duty
         // cycle), with the mesh stiffness's harmonics in it.
-        push!("hss_pinion_torque_nm", "N m", CH_MESH_FORCE, mesh as u32, rbp);
+        push!(
+            "hss_pinion_torque_nm",
+            "N m",
+            CH_MESH_FORCE,
+            mesh as u32,
+            rbp
+        );
         // The high-speed shaft's own section torque, on the generator side of the pinion: the
         // first coupling element where there is a coupling, else what the generator and its
         // brake hold the rigid shaft with. Its DEL is the shaft's, not the mesh's.

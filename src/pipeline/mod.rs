@@ -394,7 +394,10 @@ impl TableMeta {
                 prep.study.hash.clone(),
             ),
             // `rate shaft` reads it to say when a series' DEL cannot equal the run's.
-            ("drivelanes.series_sampling".to_string(), prep.series_sampling()),
+            (
+                "drivelanes.series_sampling".to_string(),
+                prep.series_sampling(),
+            ),
         ];
         // What `aggregate` needs to recompute the lifetime tables from damage.parquet alone.
         let mut fatigue = all.clone();

@@ -50,6 +50,96 @@ impl RunSummary {
         }
     }
 
+    /// The closing summary of `drivelanes run`: where, how many, how fast, the HSS mesh force
+    /// per variant and design, and the verdict.
+    pub fn text(&self) -> String {
+        use std::fmt::Write as _;
+        let s = self;
+        let mut o = String::new();
+        let _ = writeln!(o, "results in {}", s.out.describe());
+        let _ = writeln!(
+            o,
+        "cases: {} ok, {} diverged, {} nonphysical, {} failed of {}; {:.1} s wall, {:.3e} lane-steps/s",
+        s.counts.ok,
+        s.counts.diverged,
+        s.counts.nonphysical,
+        s.counts.failed,
+        s.counts.total,
+        s.wall_s,
+        s.lane_steps as f64 / s.wall_s.max(1e-9)
+    );
+        let _ = writeln!(o);
+        let shard = s.out.part_index().is_some();
+        if shard {
+            // A shard's designs ran different subsets of the study: `aggregate` compares them.
+            let _ = writeln!(
+            o,
+            "HSS mesh force (hss_mesh_force_n), mean over this shard's cases (no comparison: `drivelanes aggregate` of every part gives it):"
+        );
+        } else {
+            let _ = writeln!(
+            o,
+            "HSS mesh force (hss_mesh_force_n), mean over cases, change against {} over the same cells:",
+            s.baseline
+        );
+        }
+        // Without the baseline's cases at the same cells there is no change to show; a shard shows
+        // none at all.
+        let pct = |x: f64, decimals: usize| {
+            if x.is_finite() {
+                format!("{x:.decimals$}%")
+            } else {
+                "-".into()
+            }
+        };
+        if shard {
+            let _ = writeln!(
+                o,
+                "{:<8} {:<8} {:>5} {:>14} {:>12}",
+                "variant", "design", "cases", "mean [N]", "std [N]"
+            );
+        } else {
+            let _ = writeln!(
+                o,
+                "{:<8} {:<8} {:>5} {:>14} {:>10} {:>12} {:>10}",
+                "variant", "design", "cases", "mean [N]", "d mean", "std [N]", "d std"
+            );
+        }
+        for r in &s.rows {
+            if shard {
+                let _ = writeln!(
+                    o,
+                    "{:<8} {:<8} {:>5} {:>14.1} {:>12.2}",
+                    r.variant, r.design, r.cases, r.mean_n, r.std_n
+                );
+                continue;
+            }
+            let _ = writeln!(
+                o,
+                "{:<8} {:<8} {:>5} {:>14.1} {:>10} {:>12.2} {:>10}",
+                r.variant,
+                r.design,
+                r.cases,
+                r.mean_n,
+                pct(r.mean_change_pct, 3),
+                r.std_n,
+                pct(r.std_change_pct, 2)
+            );
+        }
+        if !shard && s.rows.iter().any(|r| !r.mean_change_pct.is_finite()) {
+            let _ = writeln!(
+            o,
+            "(-: the run has no {} case of that variant at the same winds, seeds and faults, or one of them failed)",
+            s.baseline
+        );
+        }
+        o.push_str(&crate::fatigue::verdict::verdict_text(
+            &s.lifetime,
+            &s.baseline,
+        ));
+        o
+    }
+
     /// What `drivelanes run --json` prints: the counts, the rate, the HSS table (a change is
     /// null where the run has no baseline case to compare with) and the verdict.
     pub fn to_json(&self) -> serde_json::Value {
@@ -121,10 +211,9 @@ impl Cells {
             z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
             z ^ (z >> 31)
         };
-        let fault = c
-            .fault
-            .bytes()
-            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
+        let fault = c.fault.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
+        });
         let ti = c.turbulence_intensity.map_or(0, f64::to_bits);
         let word = mix(c.wind_stream ^ mix(ti ^ mix(fault)));
         let e = self

@@ -338,10 +338,7 @@ fn verdict(d: &RunData, page: &mut Page) {
             .map(|l| {
                 let c = l.row.load_change.expect("headline rows have a change");
                 let k = designs.iter().position(|x| *x == l.row.design).unwrap_or(0);
-                let label = format!(
-                    "{} {} {} ({})",
-                    v, l.row.design, l.group, l.row.component
-                );
+                let label = format!("{} {} {} ({})", v, l.row.design, l.group, l.row.component);
                 let interval = c.interval_pct.map_or(String::new(), |(lo, hi)| {
                     format!(", 95 % interval [{} %, {} %]", percent(lo), percent(hi))
                 });
@@ -404,9 +401,9 @@ fn limiting_components(
         let r = l.row;
         let dmg = r.damage.unwrap_or(0.0);
         let years = l.life_years(life);
-        let ci = r
-            .damage_ci
-            .map_or("–".to_string(), |(lo, hi)| format!("[{lo:.3e}, {hi:.3e}]"));
+        let ci = r.damage_ci.map_or("–".to_string(), |(lo, hi)| {
+            format!("[{lo:.3e}, {hi:.3e}]")
+        });
         let words = if dmg >= 1.0 {
             format!("<b>D &ge; 1: used up before the {life} year design life</b>")
         } else {
@@ -663,10 +660,7 @@ fn load_duration(d: &RunData, page: &mut Page) -> Result<()> {
         }
     }
     ranked.sort_by_key(|r| !limiting.contains(&r.0 .0));
-    let pinned = ranked
-        .iter()
-        .filter(|r| limiting.contains(&r.0 .0))
-        .count();
+    let pinned = ranked.iter().filter(|r| limiting.contains(&r.0 .0)).count();
     let shown = ranked.len().min(MAX_LDD_PANELS.max(pinned));
     let legend: Vec<(chart::Key, String)> = groups
         .iter()

@@ -398,7 +398,9 @@ fn refine_tagged(table: &toml::Table, path: &str, msg: &str) -> Option<String> {
     }
     let mut all = vec![];
     leaves(t, path, &mut all);
-    all.into_iter().find(|(_, shown)| *shown == found).map(|(k, _)| k)
+    all.into_iter()
+        .find(|(_, shown)| *shown == found)
+        .map(|(k, _)| k)
 }
 
 /// serde's message in the words of a study file: what the value is, what the key takes.

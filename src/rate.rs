@@ -190,9 +190,27 @@ pub struct Rating {
     pub cycles: Option<Vec<[f64; 3]>>,
 }
 
+/// The LDD's bins, refused where no bin holds revolutions: a rating of nothing would print an
+/// infinite life and a damage of -0 as if they were results.
+fn loaded_bins(path: &Path, pick: &LddPick) -> Result<Vec<(f64, f64)>> {
+    let bins = read_ldd(path, pick)?;
+    if !bins.iter().any(|&(_, n)| n > 0.0) {
+        return Err(InputError::new(
+            &path.display().to_string(),
+            format!(
+                "has no load bin with revolutions ({} bins, none loaded): there is nothing to rate",
+                bins.len()
+            ),
+        )
+        .help("an LDD needs at least one row with revolutions > 0")
+        .into());
+    }
+    Ok(bins)
+}
+
 /// ISO 281 rating of an LDD: P_eq over revolutions, L10 at P_eq, Miner damage bin by bin.
 pub fn rate_bearing(path: &Path, pick: &LddPick, c: f64, exponent: f64) -> Result<Rating> {
-    let bins = read_ldd(path, pick)?;
+    let bins = loaded_bins(path, pick)?;
     let p_eq = iso281::equivalent_load(&bins, exponent);
     Ok(Rating {
         equivalent_load: p_eq,
@@ -410,7 +428,7 @@ pub fn rate_gear(ldd: &Path, pick: &LddPick, gear: &Path) -> Result<GearRating> 
     let beta = spec.helix_angle_deg.to_radians();
     let base_radius =
         spec.normal_module_m * spec.teeth as f64 / (2.0 * beta.cos()) * g.alpha_t().cos();
-    let bins = read_ldd(ldd, pick)?;
+    let bins = loaded_bins(ldd, pick)?;
     let k = &spec.factors;
     let (pitting, root) = iso6336::life_curves(k.material, spec.sn_beyond_knee);
     let mut out = [(0.0, 0.0, 0.0); 2]; // damage, sum n T^p, cycles

@@ -735,3 +735,23 @@ fn values_outside_the_declared_ranges_are_refused() {
         text(&o)
     );
 }
+
+#[test]
+fn a_mean_wind_no_turbine_meets_is_refused() {
+    // 1e308 m/s passed `check` as a positive number; 70 m/s is the bound, with room above
+    // IEC 61400-1 class I's 50 m/s reference wind.
+    for (set, key) in [
+        ("matrix.wind_speeds_mps=[1e308]", "matrix.wind_speeds_mps"),
+        ("matrix.wind_speeds_mps=[8.0, 80.0]", "matrix.wind_speeds_mps"),
+    ] {
+        let o = drivelanes(&["check", "nrel5mw-steady", "--set", set]);
+        assert_eq!(o.status.code(), Some(2), "{set}: {}", text(&o));
+        assert!(
+            text(&o).contains(&format!("key `{key}`")) && text(&o).contains("at most 70 m/s"),
+            "{set}: {}",
+            text(&o)
+        );
+    }
+    let o = drivelanes(&["check", "nrel5mw-steady", "--set", "matrix.wind_speeds_mps=[8.0, 70.0]"]);
+    assert!(o.status.success(), "70 m/s is allowed: {}", text(&o));
+}

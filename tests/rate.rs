@@ -389,3 +389,45 @@ fn a_full_rate_export_rates_as_the_run_and_block_means_warn() {
         assert!(text(&o).contains("above 0"), "-m {bad}: {}", text(&o));
     }
 }
+
+#[test]
+fn nothing_to_rate_and_impossible_gears_are_refused() {
+    let dir = temp_path("rate-refused");
+    std::fs::create_dir_all(&dir).unwrap();
+    // An LDD with its header only, and one whose bins hold no revolutions: no life, no damage.
+    for (name, csv) in [
+        ("header.csv", "load,revolutions\n"),
+        ("empty.csv", "load,revolutions\n1000,0\n2000,0\n"),
+    ] {
+        let ldd = dir.join(name);
+        std::fs::write(&ldd, csv).unwrap();
+        let o = drivelanes(&[
+            "rate", "bearing", "--ldd", ldd.to_str().unwrap(), "--c-n", "1e5", "--p", "3",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", text(&o));
+        assert!(!text(&o).contains("inf") && !text(&o).contains("panicked"), "{}", text(&o));
+    }
+    // A 90 deg helix or pressure angle is no gear: refused by key with the range.
+    let ldd = dir.join("duty.csv");
+    std::fs::write(&ldd, "load,revolutions\n1000,5\n").unwrap();
+    for (key, value) in [("helix_angle_deg", "90.0"), ("pressure_angle_deg", "90.0")] {
+        let mut gear = String::from(
+            "teeth = 24\nmating_teeth = 95\nnormal_module_m = 0.014\nface_width_m = 0.36\n",
+        );
+        gear.push_str(&format!("{key} = {value}\n"));
+        if key == "helix_angle_deg" {
+            gear.push_str("pressure_angle_deg = 20.0\n");
+        }
+        let g = dir.join(format!("{key}.toml"));
+        std::fs::write(&g, gear).unwrap();
+        let o = drivelanes(&[
+            "rate", "gear", "--ldd", ldd.to_str().unwrap(), "--gear", g.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{key}: {}", text(&o));
+        assert!(
+            text(&o).contains(&format!("key `{key}`")) && text(&o).contains("below 45 deg"),
+            "{key}: {}",
+            text(&o)
+        );
+    }
+}

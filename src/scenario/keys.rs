@@ -212,9 +212,9 @@ pub const KEYS: &[Key] = &[
     // [variants.NAME]
     k("variants.NAME", "", "table", "", "{} (the base study)", "any key of the study", "a partial study merged over the base (tables merge key by key, values replace); a table over a list of named tables patches the elements it names (`[variants.W.drivetrain.stages.hss]`)"),
     // [matrix]
-    k("matrix.wind_speeds_mps", "", NUMS, "m/s", "[] (then `wind_bins`)", "values > 0; not with `wind_bins`", "mean wind speeds"),
+    k("matrix.wind_speeds_mps", "", NUMS, "m/s", "[] (then `wind_bins`)", "values > 0 and at most 70; not with `wind_bins`", "mean wind speeds"),
     k("matrix.wind_bins.cut_in_mps", "", NUM, "m/s", "no bins", POS, "bins of equal width from cut-in to cut-out, whose centres replace `wind_speeds_mps`, each weighted by its probability under `[site]`"),
-    k("matrix.wind_bins.cut_out_mps", "", NUM, "m/s", REQ, "> `cut_in_mps`", "the bins' upper end"),
+    k("matrix.wind_bins.cut_out_mps", "", NUM, "m/s", REQ, "> `cut_in_mps`, at most 70", "the bins' upper end"),
     k("matrix.wind_bins.width_mps", "", NUM, "m/s", REQ, "> 0, dividing cut_out_mps - cut_in_mps", "the bins' width"),
     k("matrix.turbulence_intensities", "", NUMS, "1", "[] (no such axis)", "fractions in (0, 1), ascending; an `iec_turbulence`, `ar` or `ar1` wind model", "every wind speed runs at each intensity (sigma_1 = TI V), weighted over a lifetime by its bin's probability given V under IEC 61400-1's log-normal sigma_1 (each value stands for the bin between the midpoints to its neighbours)"),
     k("matrix.seeds", "", "integer or list of integers", "", REQ, "a count n >= 1 (seeds 1..n), or the seed numbers", "the wind realisations; designs and variants of one seed share its wind"),

@@ -27,8 +27,29 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
         }
         _ => {}
     }
+    /// The most a study's mean wind may be: above IEC class I's 50 m/s reference, with room for
+    /// a parked case beyond it.
+    const MAX_MEAN_WIND_MPS: f64 = 70.0;
     for ws in &m.wind_speeds_mps {
         c.positive("matrix.wind_speeds_mps", *ws)?;
+        // A 10-minute mean above any turbine's survival wind (IEC 61400-1 class I: V_ref 50 m/s)
+        // is a typing error, not a load case.
+        if *ws > MAX_MEAN_WIND_MPS {
+            return Err(c.fail(
+                "matrix.wind_speeds_mps",
+                format!("{ws:e} m/s is no mean wind speed a turbine meets"),
+                format!("values > 0 and at most {MAX_MEAN_WIND_MPS} m/s"),
+            ));
+        }
+    }
+    if let Some(b) = &m.wind_bins {
+        if b.cut_out_mps > MAX_MEAN_WIND_MPS {
+            return Err(c.fail(
+                "matrix.wind_bins.cut_out_mps",
+                format!("{:e} m/s is no mean wind speed a turbine meets", b.cut_out_mps),
+                format!("> `cut_in_mps` and at most {MAX_MEAN_WIND_MPS} m/s"),
+            ));
+        }
     }
     if let Some(b) = &m.wind_bins {
         c.positive("matrix.wind_bins.cut_in_mps", b.cut_in_mps)?;

@@ -200,7 +200,22 @@ pub fn read_runs(dirs: &[PathBuf], command: &str) -> Result<RunDamage> {
                 default_out.get_or_insert_with(|| d.clone());
                 expanded.extend(parts);
             }
-            None => expanded.push(RunFolder::whole(d)),
+            None => {
+                // A whole run's tables hold what it had done when it stopped: weighting them
+                // would give a lifetime and a verdict of part of the climate.
+                let m = manifest::read(d).map_err(|e| Error::Usage(format!("{command}: {e}")))?;
+                if let Some(m) = m.filter(|m| !m.status.starts_with("complete")) {
+                    return Err(Error::Usage(format!(
+                        "{command}: {} is not complete ({} of {} cases done; status: {}); resume it first with `drivelanes run ... --resume {}`",
+                        d.display(),
+                        m.cases.done(),
+                        m.cases.total,
+                        m.status,
+                        d.display()
+                    )));
+                }
+                expanded.push(RunFolder::whole(d))
+            }
         }
     }
     let dirs = &expanded[..];

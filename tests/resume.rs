@@ -295,6 +295,16 @@ fn sigint_and_sigterm_stop_between_batches_and_say_how_to_resume() {
         let kept = committed_batches(&dir);
         assert!((1..36).contains(&kept), "{kept}");
         assert_eq!(rows(&dir.join("cases/data.parquet")).len(), kept);
+        // `aggregate` weights no part of a climate: it refuses the stopped run and says how to
+        // finish it.
+        let o = drivelanes(&["aggregate", dir.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(
+            text(&o).contains("is not complete") && text(&o).contains("--resume"),
+            "{}",
+            text(&o)
+        );
+        assert!(!dir.join("lifetime").exists());
         let o = resume_slow(&dir);
         assert!(o.status.success(), "{}", text(&o));
         assert_same_results(&reference, &dir);

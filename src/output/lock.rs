@@ -3,6 +3,10 @@
 //! or `--overwrite` of a folder in use is refused with the holder named instead of tearing the
 //! journal under it. A lock whose process is gone (same host, no such PID) is stale and taken
 //! over; one from another host cannot be checked and is left to the user.
+//!
+//! The lock appears whole or not at all: its text is written to a file of this process's own
+//! and hard-linked to `.lock`, which fails if `.lock` exists, so no reader ever finds it empty
+//! (an empty lock, read between another writer's create and write, would pass for stale).
 
 use crate::error::{Error, Result};
 use std::io::Write as _;
@@ -54,21 +58,22 @@ impl RunLock {
             super::utc_now().1
         );
         let mut took_over = None;
+        // Its own draft per call: two takes of one process (a test's threads) must not share it.
+        static TAKES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let take = TAKES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let draft = dir.join(format!("{FILE}.{}-{take}.draft", std::process::id()));
+        std::fs::write(&draft, mine.as_bytes()).map_err(|e| Error::output(&draft, e))?;
         for _ in 0..2 {
-            match std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&path)
-            {
-                Ok(mut f) => {
-                    f.write_all(mine.as_bytes())
-                        .map_err(|e| Error::output(&path, e))?;
+            match publish(&draft, &path, &mine) {
+                Ok(()) => {
+                    let _ = std::fs::remove_file(&draft);
                     return Ok((RunLock { path, mine }, took_over));
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let text = std::fs::read_to_string(&path).unwrap_or_default();
                     match holder(&text) {
                         Some((pid, h, started)) if h != host() || alive(pid) => {
+                            let _ = std::fs::remove_file(&draft);
                             return Err(Error::Usage(format!(
                                 "{describe} is being written by process {pid} on host {h} (since {started}); wait for it to end, or, if it is gone, remove {}",
                                 path.display()
@@ -86,13 +91,34 @@ impl RunLock {
                         }
                     }
                 }
-                Err(e) => return Err(Error::output(&path, e)),
+                Err(e) => {
+                    let _ = std::fs::remove_file(&draft);
+                    return Err(Error::output(&path, e));
+                }
             }
         }
+        let _ = std::fs::remove_file(&draft);
         Err(Error::Usage(format!(
             "{describe}: another process took its lock ({}) as this one took over a stale one; try again",
             path.display()
         )))
+    }
+}
+
+/// Puts the lock in place whole: a hard link of the written draft, which fails with
+/// `AlreadyExists` where a lock is. A file system without hard links gets an exclusive create
+/// and one write instead.
+fn publish(draft: &Path, path: &Path, text: &str) -> std::io::Result<()> {
+    match std::fs::hard_link(draft, path) {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(e),
+        Err(_) => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(path)?;
+            f.write_all(text.as_bytes())
+        }
+        ok => ok,
     }
 }
 
@@ -130,6 +156,35 @@ mod tests {
         .unwrap();
         let (_lock, stale) = RunLock::take(&dir, "R").unwrap();
         assert!(stale.unwrap().contains("process 99999999"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn writers_racing_for_a_free_folder_get_one_lock() {
+        // Eight writers at once, two hundred times: a lock read while another writer had
+        // created it but not yet written it passed for stale, and two writers held the folder.
+        let dir = std::env::temp_dir().join(format!("drivelanes-race-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for round in 0..200 {
+            let barrier = std::sync::Barrier::new(8);
+            let held: Vec<Option<RunLock>> = std::thread::scope(|s| {
+                let handles: Vec<_> = (0..8)
+                    .map(|_| {
+                        s.spawn(|| {
+                            barrier.wait();
+                            RunLock::take(&dir, "R").ok().map(|(l, _)| l)
+                        })
+                    })
+                    .collect();
+                handles.into_iter().map(|h| h.join().unwrap()).collect()
+            });
+            let winners = held.iter().filter(|l| l.is_some()).count();
+            assert_eq!(winners, 1, "round {round}: {winners} writers hold the lock");
+            drop(held);
+            assert!(!dir.join(FILE).exists(), "round {round}");
+        }
+        // No draft is left behind.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -755,3 +755,92 @@ fn a_mean_wind_no_turbine_meets_is_refused() {
     let o = drivelanes(&["check", "nrel5mw-steady", "--set", "matrix.wind_speeds_mps=[8.0, 70.0]"]);
     assert!(o.status.success(), "70 m/s is allowed: {}", text(&o));
 }
+
+/// `dir` copied to `to`, files and folders.
+fn copy_tree(dir: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_tree(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn damaged_tables_give_exit_2_never_a_panic() {
+    // One byte changed at a time, 30 places per table (a seeded draw), in the tables `inspect`,
+    // `rate`, `aggregate` and `report` read: the parquet crate's decoder panicked on some (an
+    // index out of bounds in its RLE decoder), which must come out as exit 2 naming the file.
+    let run = temp_path("damaged-tables");
+    let o = drivelanes(&[
+        "run",
+        "nrel5mw-steady",
+        "--out",
+        run.to_str().unwrap(),
+        "-q",
+        "--series",
+        "all",
+        "--set",
+        "study.duration_s=5",
+        "--set",
+        "study.transient_s=4",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let case = "LC0-DT1-ws8-s1";
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut draw = |n: usize| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) as usize % n
+    };
+    let mut damaged_seen = 0;
+    for (table, what) in [
+        ("series", "inspect"),
+        ("series", "rate shaft"),
+        ("ldd", "rate bearing"),
+        ("damage", "aggregate"),
+        ("lifetime", "report"),
+    ] {
+        let copy = temp_path(&format!("damaged-{table}"));
+        copy_tree(&run, &copy);
+        let file = copy.join(table).join("data.parquet");
+        let clean = std::fs::read(&file).unwrap();
+        for _ in 0..30 {
+            let mut bytes = clean.clone();
+            let at = draw(bytes.len());
+            bytes[at] ^= 0xa5;
+            std::fs::write(&file, &bytes).unwrap();
+            let f = file.to_str().unwrap();
+            let c = copy.to_str().unwrap();
+            let args: Vec<&str> = match what {
+                "inspect" => vec!["inspect", f, "--case", case],
+                "rate shaft" => vec![
+                    "rate", "shaft", "--series", f, "--case", case, "--channel", "hss_torque_nm",
+                    "-m", "4",
+                ],
+                "rate bearing" => vec![
+                    "rate", "bearing", "--ldd", f, "--case", case, "--component", "hs_a",
+                    "--c-n", "1e5", "--p", "3",
+                ],
+                "aggregate" => vec!["aggregate", c],
+                _ => vec!["report", c],
+            };
+            let o = drivelanes(&args);
+            let t = text(&o);
+            assert!(
+                !t.contains("panicked") && matches!(o.status.code(), Some(0) | Some(2)),
+                "{what} with byte {at} of {table} changed: exit {:?}\n{t}",
+                o.status.code()
+            );
+            if o.status.code() == Some(2) {
+                damaged_seen += 1;
+                assert!(t.contains("data.parquet"), "{what}: the file is not named\n{t}");
+            }
+        }
+    }
+    // Most changes land in compressed pages or the footer and are found.
+    assert!(damaged_seen > 50, "{damaged_seen} of 150 refused");
+}

@@ -397,7 +397,9 @@ pub fn read_series(
     let mut out: HashMap<(String, String), Trace> = HashMap::new();
     for f in folders {
         for path in series_files(f)? {
-            read_series_file(&path, cases, channels, &mut out)?;
+            crate::output::read::decoding(&path, || {
+                read_series_file(&path, cases, channels, &mut out)
+            })?;
         }
     }
     Ok(out)
@@ -531,44 +533,47 @@ pub fn series_cases(folders: &[RunFolder]) -> Result<BTreeSet<String>> {
         .collect::<Result<Vec<_>>>()?
         .concat()
     {
-        let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
-        let file =
-            std::fs::File::open(&path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
-        let reader = SerializedFileReader::new(file)
-            .map_err(|e| fail(format!("is not a readable Parquet file: {e}")))?;
-        let schema = reader.metadata().file_metadata().schema_descr_ptr();
-        let Some(col) = (0..schema.num_columns()).find(|&i| schema.column(i).name() == "case_id")
-        else {
-            return Err(fail("has no column `case_id`".into()));
-        };
-        for g in 0..reader.num_row_groups() {
-            let rg = reader
-                .get_row_group(g)
-                .map_err(|e| fail(format!("row group {g}: {e}")))?;
-            let ColumnReader::ByteArrayColumnReader(mut r) = rg
-                .get_column_reader(col)
-                .map_err(|e| fail(format!("row group {g}: {e}")))?
+        crate::output::read::decoding(&path, || {
+            let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
+            let file =
+                std::fs::File::open(&path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+            let reader = SerializedFileReader::new(file)
+                .map_err(|e| fail(format!("is not a readable Parquet file: {e}")))?;
+            let schema = reader.metadata().file_metadata().schema_descr_ptr();
+            let Some(col) = (0..schema.num_columns()).find(|&i| schema.column(i).name() == "case_id")
             else {
-                return Err(fail("column case_id is not text".into()));
+                return Err(fail("has no column `case_id`".into()));
             };
-            let mut values: Vec<ByteArray> = vec![];
-            loop {
-                values.clear();
-                let (n, _, _) = r
-                    .read_records(1 << 16, None, None, &mut values)
+            for g in 0..reader.num_row_groups() {
+                let rg = reader
+                    .get_row_group(g)
                     .map_err(|e| fail(format!("row group {g}: {e}")))?;
-                if n == 0 {
-                    break;
-                }
-                let mut last: Option<&ByteArray> = None;
-                for v in &values {
-                    if last != Some(v) {
-                        out.insert(String::from_utf8_lossy(v.data()).into_owned());
-                        last = Some(v);
+                let ColumnReader::ByteArrayColumnReader(mut r) = rg
+                    .get_column_reader(col)
+                    .map_err(|e| fail(format!("row group {g}: {e}")))?
+                else {
+                    return Err(fail("column case_id is not text".into()));
+                };
+                let mut values: Vec<ByteArray> = vec![];
+                loop {
+                    values.clear();
+                    let (n, _, _) = r
+                        .read_records(1 << 16, None, None, &mut values)
+                        .map_err(|e| fail(format!("row group {g}: {e}")))?;
+                    if n == 0 {
+                        break;
+                    }
+                    let mut last: Option<&ByteArray> = None;
+                    for v in &values {
+                        if last != Some(v) {
+                            out.insert(String::from_utf8_lossy(v.data()).into_owned());
+                            last = Some(v);
+                        }
                     }
                 }
             }
-        }
+            Ok(())
+        })?;
     }
     Ok(out)
 }

@@ -221,7 +221,7 @@ pub fn parquet_table(src: &str, path: &Path) -> Result<Vec<(String, ParquetColum
         } else {
             src.to_string()
         };
-        let next = parquet_file_table(&part_src, f)?;
+        let next = crate::output::read::decoding(f, || parquet_file_table(&part_src, f))?;
         let Some(t) = table.as_mut() else {
             table = Some(next);
             continue;

@@ -8,43 +8,6 @@ use parquet::record::Field;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-thread_local! {
-    /// Set while this thread decodes a Parquet file under [`decoding`].
-    static DECODING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Decodes Parquet file `path` with `f`, a panic inside the decoder turned into an error that
-/// names the file: the parquet crate indexes some buffers by values it read from the file, so a
-/// damaged page can panic it where a user should get exit 2 and the file's name. The panic's
-/// own message is kept off stderr.
-pub fn decoding<T>(path: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
-    static QUIET: std::sync::Once = std::sync::Once::new();
-    QUIET.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if !DECODING.with(|d| d.get()) {
-                previous(info);
-            }
-        }));
-    });
-    let was = DECODING.with(|d| d.replace(true));
-    let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
-    DECODING.with(|d| d.set(was));
-    out.unwrap_or_else(|panic| {
-        let why = panic
-            .downcast_ref::<&str>()
-            .map(|s| s.to_string())
-            .or_else(|| panic.downcast_ref::<String>().cloned())
-            .unwrap_or_default();
-        Err(crate::error::InputError::new(
-            &path.display().to_string(),
-            format!("is damaged: its Parquet pages cannot be decoded ({why})"),
-        )
-        .help("a file a run wrote: `drivelanes run --resume` recomputes damaged batches; a merged table: run the study again")
-        .into())
-    })
-}
-
 pub struct Table {
     pub rows: Vec<BTreeMap<String, Field>>,
     pub metadata: BTreeMap<String, String>,
@@ -57,7 +20,7 @@ pub fn read_table(path: &Path) -> Result<Table> {
         metadata: BTreeMap::new(),
     };
     for f in &files {
-        let t = decoding(f, || read_file_table(f))?;
+        let t = crate::excitation::files::parquet::decoding(f, || read_file_table(f))?;
         if all.metadata.is_empty() {
             all.metadata = t.metadata;
         }

@@ -397,7 +397,7 @@ pub fn read_series(
     let mut out: HashMap<(String, String), Trace> = HashMap::new();
     for f in folders {
         for path in series_files(f)? {
-            crate::output::read::decoding(&path, || {
+            crate::excitation::files::parquet::decoding(&path, || {
                 read_series_file(&path, cases, channels, &mut out)
             })?;
         }
@@ -533,7 +533,7 @@ pub fn series_cases(folders: &[RunFolder]) -> Result<BTreeSet<String>> {
         .collect::<Result<Vec<_>>>()?
         .concat()
     {
-        crate::output::read::decoding(&path, || {
+        crate::excitation::files::parquet::decoding(&path, || {
             let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
             let file =
                 std::fs::File::open(&path).map_err(|e| fail(format!("cannot read the file: {e}")))?;

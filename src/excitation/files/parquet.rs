@@ -209,6 +209,43 @@ fn long_series(
     })
 }
 
+thread_local! {
+    /// Set while this thread decodes a Parquet file under [`decoding`].
+    static DECODING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Decodes Parquet file `path` with `f`, a panic inside the decoder turned into an error that
+/// names the file: the parquet crate indexes some buffers by values it read from the file, so a
+/// damaged page can panic it where a user should get exit 2 and the file's name. The panic's
+/// own message is kept off stderr.
+pub fn decoding<T>(path: &Path, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    static QUIET: std::sync::Once = std::sync::Once::new();
+    QUIET.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !DECODING.with(|d| d.get()) {
+                previous(info);
+            }
+        }));
+    });
+    let was = DECODING.with(|d| d.replace(true));
+    let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    DECODING.with(|d| d.set(was));
+    out.unwrap_or_else(|panic| {
+        let why = panic
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| panic.downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        Err(crate::error::InputError::new(
+            &path.display().to_string(),
+            format!("is damaged: its Parquet pages cannot be decoded ({why})"),
+        )
+        .help("a file a run wrote: `drivelanes run --resume` recomputes damaged batches; a merged table: run the study again")
+        .into())
+    })
+}
+
 /// Every column of a Parquet file, or of a table's dataset folder (its parts one after the
 /// other), by name: numbers as finite f64, text as strings. A null, a non-finite number or
 /// another type is refused with its column and row.
@@ -221,7 +258,7 @@ pub fn parquet_table(src: &str, path: &Path) -> Result<Vec<(String, ParquetColum
         } else {
             src.to_string()
         };
-        let next = crate::output::read::decoding(f, || parquet_file_table(&part_src, f))?;
+        let next = decoding(f, || parquet_file_table(&part_src, f))?;
         let Some(t) = table.as_mut() else {
             table = Some(next);
             continue;

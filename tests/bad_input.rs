@@ -756,20 +756,6 @@ fn a_mean_wind_no_turbine_meets_is_refused() {
     assert!(o.status.success(), "70 m/s is allowed: {}", text(&o));
 }
 
-/// `dir` copied to `to`, files and folders.
-fn copy_tree(dir: &std::path::Path, to: &std::path::Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(dir).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_tree(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), &target).unwrap();
-        }
-    }
-}
-
 #[test]
 fn damaged_tables_give_exit_2_never_a_panic() {
     // One byte changed at a time, 30 places per table (a seeded draw), in the tables `inspect`,
@@ -805,7 +791,7 @@ fn damaged_tables_give_exit_2_never_a_panic() {
         ("lifetime", "report"),
     ] {
         let copy = temp_path(&format!("damaged-{table}"));
-        copy_tree(&run, &copy);
+        copy_dir(&run, &copy);
         let file = copy.join(table).join("data.parquet");
         let clean = std::fs::read(&file).unwrap();
         for _ in 0..30 {

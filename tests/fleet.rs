@@ -322,19 +322,6 @@ fn a_parquet_history_gives_the_numbers_of_its_csv() {
     }
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            std::fs::copy(e.path(), &target).unwrap();
-        }
-    }
-}
-
 #[test]
 fn the_fleet_table_goes_into_the_run_and_the_report_ranks_its_turbines() {
     let copy = temp_path("fleet-report");

@@ -277,16 +277,20 @@ fn recorded_sampling(path: &Path) -> Option<String> {
     match ext.as_str() {
         // The description sits in the header, before the first sample.
         "out" | "outb" => {
-            let bytes = std::fs::read(path).ok()?;
-            let head = &bytes[..bytes.len().min(8192)];
-            from_text(&String::from_utf8_lossy(head))
+            use std::io::Read as _;
+            let mut head = vec![];
+            std::fs::File::open(path)
+                .ok()?
+                .take(8192)
+                .read_to_end(&mut head)
+                .ok()?;
+            from_text(&String::from_utf8_lossy(&head))
         }
         _ => {
-            let file = if path.is_dir() {
-                first_parquet(path)?
-            } else {
-                path.to_path_buf()
-            };
+            let file = crate::excitation::files::dataset::dataset_files(path)
+                .ok()?
+                .into_iter()
+                .next()?;
             use parquet::file::reader::{FileReader, SerializedFileReader};
             let reader = SerializedFileReader::new(std::fs::File::open(file).ok()?).ok()?;
             let kv = reader
@@ -299,24 +303,6 @@ fn recorded_sampling(path: &Path) -> Option<String> {
                 .and_then(|k| k.value)
         }
     }
-}
-
-/// The first Parquet file of a dataset folder, its parts searched in name order.
-fn first_parquet(dir: &Path) -> Option<std::path::PathBuf> {
-    let mut entries: Vec<std::path::PathBuf> = std::fs::read_dir(dir)
-        .ok()?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .collect();
-    entries.sort();
-    entries.iter().find_map(|p| {
-        if p.is_dir() {
-            first_parquet(p)
-        } else {
-            p.extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
-                .then(|| p.clone())
-        }
-    })
 }
 
 /// The warning for a series of block means: its DEL is below a count at the kernel's rate,

@@ -742,7 +742,10 @@ fn a_mean_wind_no_turbine_meets_is_refused() {
     // IEC 61400-1 class I's 50 m/s reference wind.
     for (set, key) in [
         ("matrix.wind_speeds_mps=[1e308]", "matrix.wind_speeds_mps"),
-        ("matrix.wind_speeds_mps=[8.0, 80.0]", "matrix.wind_speeds_mps"),
+        (
+            "matrix.wind_speeds_mps=[8.0, 80.0]",
+            "matrix.wind_speeds_mps",
+        ),
     ] {
         let o = drivelanes(&["check", "nrel5mw-steady", "--set", set]);
         assert_eq!(o.status.code(), Some(2), "{set}: {}", text(&o));
@@ -752,7 +755,12 @@ fn a_mean_wind_no_turbine_meets_is_refused() {
             text(&o)
         );
     }
-    let o = drivelanes(&["check", "nrel5mw-steady", "--set", "matrix.wind_speeds_mps=[8.0, 70.0]"]);
+    let o = drivelanes(&[
+        "check",
+        "nrel5mw-steady",
+        "--set",
+        "matrix.wind_speeds_mps=[8.0, 70.0]",
+    ]);
     assert!(o.status.success(), "70 m/s is allowed: {}", text(&o));
 }
 
@@ -779,7 +787,9 @@ fn damaged_tables_give_exit_2_never_a_panic() {
     let case = "LC0-DT1-ws8-s1";
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut draw = |n: usize| {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 33) as usize % n
     };
     let mut damaged_seen = 0;
@@ -804,12 +814,30 @@ fn damaged_tables_give_exit_2_never_a_panic() {
             let args: Vec<&str> = match what {
                 "inspect" => vec!["inspect", f, "--case", case],
                 "rate shaft" => vec![
-                    "rate", "shaft", "--series", f, "--case", case, "--channel", "hss_torque_nm",
-                    "-m", "4",
+                    "rate",
+                    "shaft",
+                    "--series",
+                    f,
+                    "--case",
+                    case,
+                    "--channel",
+                    "hss_torque_nm",
+                    "-m",
+                    "4",
                 ],
                 "rate bearing" => vec![
-                    "rate", "bearing", "--ldd", f, "--case", case, "--component", "hs_a",
-                    "--c-n", "1e5", "--p", "3",
+                    "rate",
+                    "bearing",
+                    "--ldd",
+                    f,
+                    "--case",
+                    case,
+                    "--component",
+                    "hs_a",
+                    "--c-n",
+                    "1e5",
+                    "--p",
+                    "3",
                 ],
                 "aggregate" => vec!["aggregate", c],
                 _ => vec!["report", c],
@@ -823,7 +851,10 @@ fn damaged_tables_give_exit_2_never_a_panic() {
             );
             if o.status.code() == Some(2) {
                 damaged_seen += 1;
-                assert!(t.contains("data.parquet"), "{what}: the file is not named\n{t}");
+                assert!(
+                    t.contains("data.parquet"),
+                    "{what}: the file is not named\n{t}"
+                );
             }
         }
     }

@@ -402,10 +402,21 @@ fn nothing_to_rate_and_impossible_gears_are_refused() {
         let ldd = dir.join(name);
         std::fs::write(&ldd, csv).unwrap();
         let o = drivelanes(&[
-            "rate", "bearing", "--ldd", ldd.to_str().unwrap(), "--c-n", "1e5", "--p", "3",
+            "rate",
+            "bearing",
+            "--ldd",
+            ldd.to_str().unwrap(),
+            "--c-n",
+            "1e5",
+            "--p",
+            "3",
         ]);
         assert_eq!(o.status.code(), Some(2), "{name}: {}", text(&o));
-        assert!(!text(&o).contains("inf") && !text(&o).contains("panicked"), "{}", text(&o));
+        assert!(
+            !text(&o).contains("inf") && !text(&o).contains("panicked"),
+            "{}",
+            text(&o)
+        );
     }
     // A 90 deg helix or pressure angle is no gear: refused by key with the range.
     let ldd = dir.join("duty.csv");
@@ -421,7 +432,12 @@ fn nothing_to_rate_and_impossible_gears_are_refused() {
         let g = dir.join(format!("{key}.toml"));
         std::fs::write(&g, gear).unwrap();
         let o = drivelanes(&[
-            "rate", "gear", "--ldd", ldd.to_str().unwrap(), "--gear", g.to_str().unwrap(),
+            "rate",
+            "gear",
+            "--ldd",
+            ldd.to_str().unwrap(),
+            "--gear",
+            g.to_str().unwrap(),
         ]);
         assert_eq!(o.status.code(), Some(2), "{key}: {}", text(&o));
         assert!(

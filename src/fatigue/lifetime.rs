@@ -87,6 +87,9 @@ pub struct LifetimeRow {
     pub precision_noise_pct: Option<f64>,
     /// Why a number is not given, or what limits it; none when nothing does.
     pub note: Option<String>,
+    /// How the change against the baseline was paired where that needs saying (over the bins
+    /// both have), or why there is none; also one of `note`'s parts. Not a column.
+    pub pairing: Option<String>,
 }
 
 impl LifetimeRow {
@@ -523,11 +526,14 @@ impl Lifetime {
             case.case_id
         );
         let bin = (case.wind_speed_mps, case.turbulence_intensity);
-        for (key, g) in self.groups.iter_mut() {
-            if key.0 == case.design && key.1 == case.variant {
-                if let Some(at) = g.bins.iter().position(|b| (b.0, b.1) == bin) {
-                    g.add(key, case, at, damage, factor);
-                }
+        // Its own group first (None orders before any scope), then the scoped ones after it.
+        let of_case = self
+            .groups
+            .range_mut(own..)
+            .take_while(|(k, _)| k.0 == case.design && k.1 == case.variant);
+        for (key, g) in of_case {
+            if let Some(at) = g.bins.iter().position(|b| (b.0, b.1) == bin) {
+                g.add(key, case, at, damage, factor);
             }
         }
     }
@@ -752,10 +758,9 @@ fn compare_with_baseline(
         })
         .collect();
     for r in t.rows.iter_mut() {
-        let mut notes: Vec<String> = vec![];
         let (mine, base) = match pairing.get(&(r.design.clone(), r.variant.clone())) {
             Some(Pairing::Unpaired(why)) => {
-                notes.push(why.clone());
+                r.pairing = Some(why.clone());
                 (None, None)
             }
             Some(Pairing::Common {
@@ -763,7 +768,7 @@ fn compare_with_baseline(
                 baseline,
                 note,
             }) => {
-                notes.push(note.clone());
+                r.pairing = Some(note.clone());
                 (
                     design.column(&r.component, &r.mode),
                     baseline.column(&r.component, &r.mode),
@@ -774,6 +779,7 @@ fn compare_with_baseline(
                 block(baseline, &r.variant).and_then(|b| b.column(&r.component, &r.mode)),
             ),
         };
+        let mut notes: Vec<String> = r.pairing.iter().cloned().collect();
         if r.seeds > 0 && r.seeds < MIN_SEEDS_FOR_INTERVAL {
             notes.push(format!(
                 "no interval: {} seed{} ({MIN_SEEDS_FOR_INTERVAL} needed)",
@@ -802,9 +808,10 @@ fn compare_with_baseline(
         let (mine, base) = (&mine[..], &base[..]);
         r.load_change = paired_change(&pick(mine, true), &pick(base, true));
         if r.load_change.is_none() && r.design != baseline {
-            notes.push(format!(
-                "no paired change: no seed complete in both this design and {baseline}"
-            ));
+            let why =
+                format!("no paired change: no seed complete in both this design and {baseline}");
+            notes.push(why.clone());
+            r.pairing = Some(why);
         }
         let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
         let base_validated = baseline_validated.get(&key).copied().unwrap_or(false);
@@ -868,6 +875,7 @@ fn group_rows(
             damage_change: None,
             precision_noise_pct: None,
             note: None,
+            pairing: None,
         });
     }
     (rows, std::sync::Arc::new(block))

@@ -109,6 +109,7 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
     pairs.sort();
     pairs.dedup();
     let size = |r: &LifetimeRow| r.load_change.map_or(0.0, |c| c.change_pct.abs());
+    let worst = limiting(rows);
     let mut out = vec![];
     for (variant, design) in pairs {
         let of: Vec<&LifetimeRow> = compared
@@ -148,8 +149,8 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
         }
         // The change where the life is decided: the baseline's most damaged bearing, which a
         // largest change need not be.
-        let limiting_bearing = limiting(rows)
-            .into_iter()
+        let limiting_bearing = worst
+            .iter()
             .find(|l| l.kind == "bearing" && l.row.variant == variant && l.row.design == baseline);
         if let Some(l) = limiting_bearing {
             if let Some(row) = of
@@ -264,12 +265,14 @@ pub struct Limiting<'a> {
 
 impl Limiting<'_> {
     /// Years until Miner's sum reaches 1 at the study's weighting: the design life over the
-    /// lifetime damage (infinite without damage).
-    pub fn life_years(&self, design_life_years: f64) -> f64 {
-        match self.row.damage {
-            Some(d) if d > 0.0 => design_life_years / d,
+    /// lifetime damage (infinite without damage); none where the design life is not known
+    /// (lifetime tables written before the weighting was recorded).
+    pub fn life_years(&self, design_life_years: Option<f64>) -> Option<f64> {
+        let life = design_life_years?;
+        Some(match self.row.damage {
+            Some(d) if d > 0.0 => life / d,
             _ => f64::INFINITY,
-        }
+        })
     }
 }
 
@@ -303,11 +306,14 @@ pub fn limiting(rows: &[LifetimeRow]) -> Vec<Limiting<'_>> {
 }
 
 /// A damage and its life in words: used up within the design life where D >= 1.
-fn life_words(d: f64, life_years: f64, design_life_years: f64) -> String {
+pub fn life_words(d: f64, life_years: Option<f64>, design_life_years: Option<f64>) -> String {
     if d >= 1.0 {
-        format!(
-            "D >= 1: used up after {life_years:.3} years, before the {design_life_years} year design life"
-        )
+        match (life_years, design_life_years) {
+            (Some(years), Some(life)) => format!(
+                "D >= 1: used up after {years:.3} years, before the {life} year design life"
+            ),
+            _ => "D >= 1: used up within the design life".to_string(),
+        }
     } else {
         let pct = 100.0 * d;
         if pct >= 0.1 {
@@ -343,7 +349,7 @@ pub fn safety_lines(t: &LifetimeTables) -> Vec<&GearSafety> {
 fn pairing_notes<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<(&'a str, &'a str, &'a str)> {
     let mut v: Vec<(&str, &str, &str)> = vec![];
     for r in rows.iter().filter(|r| r.design != baseline) {
-        if let Some(n) = pairing_note(r) {
+        if let Some(n) = r.pairing.as_deref() {
             let key = (r.variant.as_str(), r.design.as_str(), n);
             if !v.contains(&key) {
                 v.push(key);
@@ -351,14 +357,6 @@ fn pairing_notes<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<(&'a str, &
         }
     }
     v
-}
-
-/// The notes that say how a row's change was paired (over common bins) or why it has none.
-fn pairing_note(r: &LifetimeRow) -> Option<&str> {
-    r.note
-        .as_deref()?
-        .split("; ")
-        .find(|n| n.starts_with("no paired change") || n.starts_with("paired over the wind bins"))
 }
 
 /// The verdict as the run and `aggregate` print it: first what limits the life (per variant
@@ -371,7 +369,7 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
     use std::fmt::Write as _;
     let (rows, weighting) = (&t.rows[..], t.weighting.as_ref());
     let mut o = String::new();
-    let life_years = weighting.map_or(20.0, |w| w.design_life_years);
+    let life_years = weighting.map(|w| w.design_life_years);
     let worst = limiting(rows);
     if !worst.is_empty() {
         let _ = writeln!(
@@ -391,16 +389,17 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
                 .damage_ci
                 .map(|(lo, hi)| format!("[{lo:.3e}, {hi:.3e}]"))
                 .unwrap_or_else(|| "-".into());
+            let shown = years.map_or("-".to_string(), |y| format!("{y:.4e}"));
             let _ = writeln!(
                 o,
-                "{:<7} {:<7} {:<10} {:<12} {:>10.3e} {:>24} {:>12.4e}  {}",
+                "{:<7} {:<7} {:<10} {:<12} {:>10.3e} {:>24} {:>12}  {}",
                 r.variant,
                 r.design,
                 l.kind,
                 r.component,
                 d,
                 ci,
-                years,
+                shown,
                 life_words(d, years, life_years)
             );
         }
@@ -543,7 +542,7 @@ pub fn verdict_json(t: &LifetimeTables, baseline: &str) -> serde_json::Value {
             })
         })
         .collect();
-    let life = weighting.map_or(20.0, |w| w.design_life_years);
+    let life = weighting.map(|w| w.design_life_years);
     let limiting: Vec<serde_json::Value> = limiting(rows)
         .iter()
         .map(|l| {
@@ -555,7 +554,7 @@ pub fn verdict_json(t: &LifetimeTables, baseline: &str) -> serde_json::Value {
                 "mode": l.row.mode,
                 "damage": l.row.damage,
                 "damage_interval": l.row.damage_ci.map(|(lo, hi)| [lo, hi]),
-                "life_years": l.life_years(life).is_finite().then(|| l.life_years(life)),
+                "life_years": l.life_years(life).filter(|y| y.is_finite()),
             })
         })
         .collect();

@@ -90,6 +90,7 @@ impl LifetimeEntry {
             ),
             precision_noise_pct: self.precision_noise_pct,
             note: self.note.clone(),
+            pairing: None,
         }
     }
 }
@@ -535,12 +536,13 @@ pub fn series_cases(folders: &[RunFolder]) -> Result<BTreeSet<String>> {
     {
         crate::excitation::files::parquet::decoding(&path, || {
             let fail = |m: String| Error::Usage(format!("{}: {m}", path.display()));
-            let file =
-                std::fs::File::open(&path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
+            let file = std::fs::File::open(&path)
+                .map_err(|e| fail(format!("cannot read the file: {e}")))?;
             let reader = SerializedFileReader::new(file)
                 .map_err(|e| fail(format!("is not a readable Parquet file: {e}")))?;
             let schema = reader.metadata().file_metadata().schema_descr_ptr();
-            let Some(col) = (0..schema.num_columns()).find(|&i| schema.column(i).name() == "case_id")
+            let Some(col) =
+                (0..schema.num_columns()).find(|&i| schema.column(i).name() == "case_id")
             else {
                 return Err(fail("has no column `case_id`".into()));
             };

@@ -388,8 +388,8 @@ fn limiting_components(
     rows: &[crate::fatigue::lifetime::LifetimeRow],
     page: &mut Page,
 ) {
-    use crate::fatigue::verdict::limiting;
-    let life = d.weighting.as_ref().map_or(20.0, |w| w.design_life_years);
+    use crate::fatigue::verdict::{life_words, limiting};
+    let life = d.weighting.as_ref().map(|w| w.design_life_years);
     let worst = limiting(rows);
     if worst.is_empty() {
         return;
@@ -405,13 +405,17 @@ fn limiting_components(
             format!("[{lo:.3e}, {hi:.3e}]")
         });
         let words = if dmg >= 1.0 {
-            format!("<b>D &ge; 1: used up before the {life} year design life</b>")
+            format!("<b>{}</b>", esc(&life_words(dmg, years, life)))
         } else {
             String::new()
         };
+        let (years_value, years) = match years {
+            Some(y) => (y.to_string(), format!("{y:.4e}")),
+            None => (String::new(), "–".to_string()),
+        };
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"n\" data-value=\"{dmg}\">{dmg:.3e}</td><td class=\"n\">{ci}</td><td class=\"n\" data-value=\"{years}\">{years:.4e}</td><td>{words}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"n\" data-value=\"{dmg}\">{dmg:.3e}</td><td class=\"n\">{ci}</td><td class=\"n\" data-value=\"{years_value}\">{years}</td><td>{words}</td></tr>",
             esc(&r.variant),
             esc(&r.design),
             l.kind,

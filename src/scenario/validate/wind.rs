@@ -46,7 +46,10 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
         if b.cut_out_mps > MAX_MEAN_WIND_MPS {
             return Err(c.fail(
                 "matrix.wind_bins.cut_out_mps",
-                format!("{:e} m/s is no mean wind speed a turbine meets", b.cut_out_mps),
+                format!(
+                    "{:e} m/s is no mean wind speed a turbine meets",
+                    b.cut_out_mps
+                ),
                 format!("> `cut_in_mps` and at most {MAX_MEAN_WIND_MPS} m/s"),
             ));
         }

@@ -111,6 +111,30 @@ fn compare(
                     let mesh = format!("{stage}_sun_planet1_mesh_force_n");
                     v.model.channels.iter().position(|o| o.name == mesh)
                 });
+            // A floating platform's crosswind motion (sway, roll, yaw, the bearings' lateral
+            // loads) is driven only through the gyroscopic coupling of its downwind motion, and
+            // its dampers' forces are masses times small velocities (6 N m of roll restoring
+            // beside MN m of pitch in grc750-floating): each is measured on the scale of the
+            // downwind quantity of its kind, whose round-off it inherits.
+            let balanced = balanced.or_else(|| {
+                let n = ch.name.as_str();
+                let sibling = if n.starts_with("platform_") && n.ends_with("_torque_nm") {
+                    "platform_pitch_restoring_torque_nm".to_string()
+                } else if n.starts_with("platform_") && n.ends_with("_force_n") {
+                    "platform_mooring_surge_force_n".to_string()
+                } else if n == "platform_roll_rad" || n == "platform_yaw_rad" {
+                    "platform_pitch_rad".to_string()
+                } else if n == "platform_sway_m" || n == "platform_heave_m" {
+                    "platform_surge_m".to_string()
+                } else if n == "rotor_gyroscopic_moment_lateral_nm" {
+                    "rotor_gyroscopic_moment_normal_nm".to_string()
+                } else if let Some(bearing) = n.strip_suffix("_lateral_force_n") {
+                    format!("{bearing}_normal_force_n")
+                } else {
+                    return None;
+                };
+                v.model.channels.iter().position(|o| o.name == sibling)
+            });
             let floor = balanced.map_or(1e-9, |m| x.stats[m].mean.abs());
             let scale = s.mean.abs().max(s.std()).max(floor);
             let d = [
@@ -989,6 +1013,95 @@ fn guards_and_a_start_up_at_a_speed_run_alike_on_both_backends() {
     );
     eprintln!(
         "{}: guards and start-up at a speed, worst {}",
+        g.record.name,
+        e4(w)
+    );
+}
+
+#[test]
+fn a_floating_platform_and_the_main_shaft_run_alike_on_both_backends() {
+    let Some(g) = adapter() else { return };
+    // grc750-floating's spar, cut to 2 s, with its emergency stop moved to 1 s: the rotor body
+    // on its bearings with its coordinates following the platform, the platform's six DOFs and
+    // mooring table, the thrust from momentum theory and the gyroscopic moment in both kernels:
+    // in f32 with the torsional tolerances, and in f64 (where the adapter has it) with f64's.
+    // The stop alone: the start-up's counter-flank contacts on the planets carry f32
+    // trigonometry's rounding into their meshes' extremes (5.3e-3 of the sun-planet force's
+    // minimum), which is the gear model's, not the platform's.
+    let prep = prepare(
+        Some("grc750-floating"),
+        &sets(&[
+            ("study.duration_s", "2.0"),
+            ("study.transient_s", "0.5"),
+            ("matrix.variants", "[\"floating\"]"),
+            ("matrix.faults", "[\"estop\"]"),
+            ("faults.estop.disconnect_s", "1.0"),
+            ("faults.estop.brake_start_s", "1.1"),
+            ("faults.estop.brake_full_s", "1.6"),
+        ]),
+        None,
+        None,
+    )
+    .unwrap();
+    let p = &prep.variants[0].model.program;
+    assert_eq!(
+        (p.moorings.len(), p.follows.len(), p.gyroscopics.len()),
+        (2, 5, 1)
+    );
+    let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
+    let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, false);
+    let w = compare(
+        &prep,
+        &gpu,
+        &cpu,
+        &F32_VS_F32,
+        "floating platform, GPU f32 vs CPU f32",
+    );
+    eprintln!(
+        "{}: floating platform, worst vs CPU f32 {}",
+        g.record.name,
+        e4(w)
+    );
+    if !g.has_f64() {
+        eprintln!("skipped f64: {} has no SHADER_F64", g.record.describe());
+        return;
+    }
+    // f64 on the stop alone: the start-up's counter-flank contacts carry f32 trigonometry's
+    // rounding into its meshes' extremes (2e-2 of the IMS mesh force's minimum) in f64 too.
+    let stop: Vec<_> = prep.cases.iter().filter(|c| &*c.fault == "estop").collect();
+    let named = |r: Vec<LaneResult>| -> Vec<(String, LaneResult)> {
+        stop.iter().map(|c| c.id.clone()).zip(r).collect()
+    };
+    let gpu = named(
+        solve_cases_on(
+            &prep,
+            "floating",
+            &stop,
+            false,
+            Precision::F64,
+            Engine::Gpu(&g),
+        )
+        .unwrap(),
+    );
+    let cpu = named(solve_cases(&prep, "floating", &stop, false, Precision::F64).unwrap());
+    // Heier's exp() runs in f32 on the GPU in f64 mode, as its sin does (DESIGN.md), 2e-7 of the
+    // aerodynamic torque, which the stop's counter-flank contacts carry to 1e-6 of a channel;
+    // 1e-5 allowed, below the 6e-4 by which an f32 leak moves the extremes (the f32 run above).
+    let tol = Tol {
+        mean: 1e-5,
+        std: 1e-5,
+        extreme: 1e-5,
+        ldd_cdf: 1e-4,
+    };
+    let w = compare(
+        &prep,
+        &gpu,
+        &cpu,
+        &tol,
+        "floating platform, GPU f64 vs CPU f64",
+    );
+    eprintln!(
+        "{}: floating platform f64, worst vs CPU f64 {}",
         g.record.name,
         e4(w)
     );

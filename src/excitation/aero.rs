@@ -15,6 +15,9 @@ pub struct AeroSurface {
     pub pitch0_rad: f64,
     pub dpitch_rad: f64,
     pub cq: Vec<f64>,
+    /// Ct on the same grid where the file gives it (ROSCO's "Thrust coefficient" rows), else
+    /// empty: the thrust then comes from momentum theory on Cp.
+    pub ct: Vec<f64>,
     pub heier_tsr_scale: f64,
 }
 
@@ -29,6 +32,7 @@ impl AeroSurface {
             pitch0_rad: 0.0,
             dpitch_rad: 1.0,
             cq: vec![0.0; 4],
+            ct: vec![],
             heier_tsr_scale: tsr_scale,
         }
     }
@@ -95,6 +99,24 @@ impl AeroSurface {
             }
             cq.extend(row);
         }
+        // Ct rows, where the file has them, read as the Cq rows are.
+        let mut ct = vec![];
+        if let Some(ct_at) = find("Thrust coefficient") {
+            for r in 0..tsr.len() {
+                let row = numbers(ct_at + 2 + r)?;
+                if row.len() != pitch_deg.len() || row.iter().any(|v| !v.is_finite()) {
+                    return Err(err(
+                        Some(ct_at + 3 + r),
+                        format!(
+                            "Ct row has {} finite values, the pitch vector {}",
+                            row.iter().filter(|v| v.is_finite()).count(),
+                            pitch_deg.len()
+                        ),
+                    ));
+                }
+                ct.extend(row);
+            }
+        }
         let uniform = |v: &[f64], what: &str, line: usize| -> Result<f64> {
             uniform_step(v).ok_or_else(|| {
                 err(
@@ -114,6 +136,7 @@ impl AeroSurface {
             pitch0_rad: pitch_deg[0].to_radians(),
             dpitch_rad: dpitch.to_radians(),
             cq,
+            ct,
             heier_tsr_scale: 1.0,
         })
     }
@@ -234,6 +257,7 @@ impl AeroSurface {
             pitch0_rad: p0.to_radians(),
             dpitch_rad: dp.to_radians(),
             cq,
+            ct: vec![],
             heier_tsr_scale: 1.0,
         })
     }

@@ -19,8 +19,8 @@ pub(super) struct Builder {
     pub(super) groups: Vec<PhaseGroup>,
     pub(super) harmonics: Vec<f64>,
     pub(super) mesh_damping_ratio: f64,
-    /// Per spring: a translational support (force, N) rather than a torsional shaft (N m).
-    pub(super) spring_is_force: Vec<bool>,
+    /// Per spring: what it is, which sets its channel's unit and whether it has an LDD.
+    pub(super) spring_kinds: Vec<SpringKind>,
     /// The current stage's static transmission error per mesh harmonic, m.
     pub(super) transmission_error: Vec<f64>,
     pub(super) unbalances: Vec<Unbalance>,
@@ -29,7 +29,35 @@ pub(super) struct Builder {
     pub(super) supports: Vec<(u32, [u32; 3])>,
 }
 
+/// What a spring stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum SpringKind {
+    /// A torsional shaft: its torque (N m) has an LDD over the shaft's revolutions.
+    Shaft,
+    /// A bearing's support of a translating body: a force, N.
+    Support,
+    /// A floating platform's restoring stiffness and damping: a force (N) or moment (N m), no LDD.
+    Restoring { force: bool },
+}
+
+impl SpringKind {
+    pub(super) fn is_force(self) -> bool {
+        matches!(
+            self,
+            SpringKind::Support | SpringKind::Restoring { force: true }
+        )
+    }
+}
+
 impl Builder {
+    /// A spring of `kind` named `name`; returns its index.
+    pub(super) fn spring(&mut self, name: String, spring: Spring, kind: SpringKind) -> u32 {
+        self.springs.push(spring);
+        self.spring_names.push(name);
+        self.spring_kinds.push(kind);
+        (self.springs.len() - 1) as u32
+    }
+
     pub(super) fn dof(&mut self, name: String, inertia: f64, ratio: f64) -> u32 {
         self.dofs.push(Dof { inertia, ratio });
         self.dof_names.push(name);
@@ -53,7 +81,7 @@ impl Builder {
             damping,
         ));
         self.spring_names.push(name);
-        self.spring_is_force.push(false);
+        self.spring_kinds.push(SpringKind::Shaft);
     }
 
     /// A mass-centre offset on gear `rot` translating in `x`, `y`: a phase group of its own
@@ -106,7 +134,7 @@ impl Builder {
             support.damping_nspm[axis],
         ));
         self.spring_names.push(name);
-        self.spring_is_force.push(true);
+        self.spring_kinds.push(SpringKind::Support);
         (self.springs.len() - 1) as u32
     }
 

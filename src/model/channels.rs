@@ -32,6 +32,7 @@ pub(super) fn channels(
     extra_channels: &[(String, u32, u32)],
     n_torque_limiters: usize,
     parallel: &[(String, usize, u32, u32, f64, f64, f64)],
+    supported: &super::support::Supported,
 ) -> Result<Channels> {
     let d = &study.drivetrain;
     let [rotor, generator] = speeds;
@@ -82,7 +83,7 @@ pub(super) fn channels(
     }
     for (i, name) in b.spring_names.iter().enumerate() {
         // A bearing support's force on its gear centre is the spring's load, N.
-        let (suffix, unit) = if b.spring_is_force[i] {
+        let (suffix, unit) = if b.spring_kinds[i].is_force() {
             ("force_n", "N")
         } else {
             ("torque_nm", "N m")
@@ -125,9 +126,36 @@ pub(super) fn channels(
             None => push!("hss_torque_nm", "N m", CH_GENERATOR_SHAFT_TORQUE, 0, 1.0),
         }
     }
-    let bearing_loads = loads::bearing_loads(&study.fatigue.bearings, parallel, &b.supports)?;
-    let first_bearing_channel = channels.len();
+    for (name, unit, kind, index, scale) in &supported.channels {
+        push!(name.as_str(), *unit, *kind, *index, *scale);
+    }
     let mut dynamic_bearings = vec![];
+    for (name, [normal, lateral, _]) in &supported.bearings {
+        // The shaft bearing's radial force, |(F_n, F_l)|: an equivalent load with X = 1, Y = 0.
+        push!(
+            &format!("{name}_radial_force_n"),
+            "N",
+            CH_BEARING_LOAD,
+            dynamic_bearings.len() as u32,
+            1.0
+        );
+        dynamic_bearings.push(BearingLoad {
+            springs: [*normal, *lateral, GROUND],
+            _pad: 0,
+            radial_share: 1.0,
+            axial_share: 0.0,
+            e: 0.0,
+            x: 1.0,
+            y: 0.0,
+        });
+    }
+    let bearing_loads = loads::bearing_loads(
+        &study.fatigue.bearings,
+        parallel,
+        &b.supports,
+        &supported.bearings,
+    )?;
+    let first_bearing_channel = channels.len();
     for bl in &bearing_loads {
         let name = format!("{}_load_n", bl.name);
         match bl.dynamic {
@@ -146,7 +174,9 @@ pub(super) fn channels(
                 &name,
                 "N",
                 CH_MESH_FORCE,
-                bl.mesh as u32,
+                bl.mesh
+                    .expect("a bearing without springs is loaded by its mesh")
+                    as u32,
                 bl.load_per_mesh_force,
             ),
         }

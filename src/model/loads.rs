@@ -10,7 +10,7 @@ pub(super) struct Names<'a> {
     pub dofs: &'a [String],
     pub springs: &'a [String],
     /// A spring is a bearing support (a force, N) rather than a shaft (a torque, N m).
-    pub spring_is_force: &'a [bool],
+    pub spring_kinds: &'a [super::builder::SpringKind],
     pub meshes: &'a [String],
     pub mesh_shafts: &'a [([u32; 2], [f64; 2], String)],
 }
@@ -94,10 +94,28 @@ pub(super) fn ldd_layout(
             life_exponent: bl.life_exponent,
             load_per_mesh_force: bl.load_per_mesh_force,
         });
+        let at_rest = match (bl.mesh, &bl.dynamic) {
+            (Some(mesh), _) => {
+                bl.load_per_mesh_force * modal::mesh_force_static(&program.meshes[mesh], psi)
+            }
+            // A main-shaft bearing: its springs' static loads under the rotor's weight and the
+            // thrust the static deflection carries.
+            (None, Some(load)) => {
+                let [fx, fy, fz] = load.springs.map(|s| {
+                    if s == crate::program::GROUND {
+                        0.0
+                    } else {
+                        modal::spring_load(&program.springs[s as usize], psi)
+                    }
+                });
+                crate::program::laws::bearing_equivalent_load(load, fx, fy, fz)
+            }
+            (None, None) => unreachable!("a bearing without a mesh has its own springs"),
+        };
         push_ldd(
             first_bearing_channel + i,
             ([bl.shaft_dof, bl.shaft_dof], [1.0, 0.0]),
-            bl.load_per_mesh_force * modal::mesh_force_static(&program.meshes[bl.mesh], psi),
+            at_rest,
             &bl.name,
             "force",
             "N",
@@ -109,7 +127,7 @@ pub(super) fn ldd_layout(
     // shaft (the stage output shafts, the coupling's elements), the load gear-rating tools and
     // `drivelanes rate gear` take; a shaft turns with its input end.
     for (i, spring) in program.springs.iter().enumerate().skip(1) {
-        if b.spring_is_force[i] {
+        if b.spring_kinds[i] != super::builder::SpringKind::Shaft {
             continue;
         }
         let channel = infos
@@ -147,7 +165,8 @@ pub(super) fn ldd_layout(
 
 pub(super) struct RatedBearing {
     pub(super) name: String,
-    pub(super) mesh: usize,
+    /// The mesh whose force loads it; None for a main-shaft bearing, loaded by its own springs.
+    pub(super) mesh: Option<usize>,
     pub(super) shaft_dof: u32,
     pub(super) load_per_mesh_force: f64,
     pub(super) dynamic_rating_n: f64,
@@ -171,10 +190,52 @@ pub(super) fn bearing_loads(
     specs: &[crate::scenario::BearingSpec],
     parallel: &[(String, usize, u32, u32, f64, f64, f64)],
     supports: &[(u32, [u32; 3])],
+    shaft_bearings: &[(String, [u32; 3])],
 ) -> Result<Vec<RatedBearing>> {
     use crate::scenario::{BearingType, MeshGear};
+    let life_exponent = |kind: BearingType| match kind {
+        BearingType::Ball => 3.0,
+        BearingType::Roller => 10.0 / 3.0,
+    };
     let mut out = vec![];
     for (i, spec) in specs.iter().enumerate() {
+        if spec.stage == "rotor_support" {
+            let Some((_, springs)) = shaft_bearings.iter().find(|(n, _)| *n == spec.name) else {
+                return Err(Error::Model(format!(
+                    "fatigue.bearings[{i}].name: no main-shaft bearing `{}` in rotor_support.bearings",
+                    spec.name
+                )));
+            };
+            // Its own springs' forces: radial |(F_n, F_l)|, axial where it locates the shaft.
+            out.push(RatedBearing {
+                name: spec.name.clone(),
+                mesh: None,
+                shaft_dof: 0,
+                dynamic: Some(BearingLoad {
+                    springs: *springs,
+                    _pad: 0,
+                    radial_share: 1.0,
+                    axial_share: if springs[2] == crate::program::GROUND {
+                        0.0
+                    } else {
+                        1.0
+                    },
+                    e: spec.e,
+                    x: spec.x,
+                    y: spec.y,
+                }),
+                load_per_mesh_force: 0.0,
+                dynamic_rating_n: spec.dynamic_rating_n,
+                life_exponent: life_exponent(spec.kind),
+            });
+            continue;
+        }
+        let (Some(gear), Some(position_m)) = (spec.gear, spec.position_m) else {
+            return Err(Error::Model(format!(
+                "fatigue.bearings[{i}]: bearing `{}` on stage `{}` needs `gear` and `position_m`",
+                spec.name, spec.stage
+            )));
+        };
         let Some(&(_, mesh, pinion, wheel, alpha, beta, _)) =
             parallel.iter().find(|p| p.0 == spec.stage)
         else {
@@ -185,22 +246,22 @@ pub(super) fn bearing_loads(
         };
         let shaft: Vec<&crate::scenario::BearingSpec> = specs
             .iter()
-            .filter(|o| o.stage == spec.stage && o.gear == spec.gear)
+            .filter(|o| o.stage == spec.stage && o.gear == Some(gear))
             .collect();
         let side = |s: f64| -> Vec<f64> {
             shaft
                 .iter()
-                .map(|o| o.position_m)
+                .filter_map(|o| o.position_m)
                 .filter(|x| x.signum() == s)
                 .collect()
         };
         let (left, right) = (side(-1.0), side(1.0));
         if left.is_empty() || right.is_empty() {
-            return Err(Error::Model(format!("fatigue.bearings[{i}].position_m: bearing `{}`: the {:?} shaft of stage `{}` needs bearings on both sides of its gear (positions of either sign)", spec.name, spec.gear, spec.stage)));
+            return Err(Error::Model(format!("fatigue.bearings[{i}].position_m: bearing `{}`: the {:?} shaft of stage `{}` needs bearings on both sides of its gear (positions of either sign)", spec.name, gear, spec.stage)));
         }
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let (xl, xr) = (mean(&left), mean(&right));
-        let fr = if spec.position_m < 0.0 {
+        let fr = if position_m < 0.0 {
             xr / (xr - xl) / left.len() as f64
         } else {
             -xl / (xr - xl) / right.len() as f64
@@ -220,7 +281,7 @@ pub(super) fn bearing_loads(
             (1.0, 0.0),
             (spec.x, spec.y),
         );
-        let shaft_dof = match spec.gear {
+        let shaft_dof = match gear {
             MeshGear::Pinion => pinion,
             MeshGear::Wheel => wheel,
         };
@@ -238,15 +299,12 @@ pub(super) fn bearing_loads(
             });
         out.push(RatedBearing {
             name: spec.name.clone(),
-            mesh,
+            mesh: Some(mesh),
             shaft_dof,
             dynamic,
             load_per_mesh_force: p,
             dynamic_rating_n: spec.dynamic_rating_n,
-            life_exponent: match spec.kind {
-                BearingType::Ball => 3.0,
-                BearingType::Roller => 10.0 / 3.0,
-            },
+            life_exponent: life_exponent(spec.kind),
         });
     }
     Ok(out)

@@ -15,8 +15,10 @@ pub mod guards;
 mod loads;
 pub mod modal;
 mod stages;
+mod support;
 
 pub use electrical::dfig_steady_state;
+pub use support::steady_thrust;
 
 use crate::error::{Error, Result};
 use crate::excitation::aero::AeroSurface;
@@ -140,7 +142,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         groups: vec![],
         harmonics: d.stiffness_harmonics.clone(),
         mesh_damping_ratio: d.mesh_damping_ratio,
-        spring_is_force: vec![],
+        spring_kinds: vec![],
         transmission_error: vec![],
         unbalances: vec![],
         ball_bearings: vec![],
@@ -167,6 +169,17 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         )?],
     };
 
+    let thrust_source = match aero.model {
+        AERO_CQ_TABLE if !aero.ct.is_empty() => THRUST_TABLE,
+        _ => THRUST_MOMENTUM,
+    };
+    let supported = support::supports(&mut b, study, Some(thrust_source))?;
+    let mut cq_table = aero.cq.clone();
+    if supported.thrusts.iter().any(|t| t.source == THRUST_TABLE) {
+        // The Ct rows follow the Cq rows in the one table both kernels gather from.
+        cq_table.extend_from_slice(&aero.ct);
+    }
+
     let ctl = controller_program(&study.controller);
     let dt = study.study.time_step_s;
     let mut orders = [0u32; MAX_RIPPLE_HARMONICS];
@@ -187,6 +200,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         &extra_channels,
         torque_limiters.len(),
         &parallel,
+        &supported,
     )?;
 
     let header = Header {
@@ -232,13 +246,18 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         phase_groups: b.groups,
         channels,
         ldds: vec![],
-        cq_table: aero.cq.clone(),
+        cq_table,
         electrical: electrical(study, &ctl),
         unbalances: std::mem::take(&mut b.unbalances),
         bearing_loads: dynamic_bearings,
         ball_bearings: std::mem::take(&mut b.ball_bearings),
         torque_limiters,
         guards: vec![],
+        body_forces: supported.body_forces,
+        thrusts: supported.thrusts,
+        gyroscopics: supported.gyroscopics,
+        moorings: supported.moorings,
+        follows: supported.follows,
     };
     check_kinematics(&program, &b.dof_names, &b.spring_names, &b.mesh_names)?;
     let (guard_program, guard_infos) = guards::guards(
@@ -253,11 +272,27 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
 
     // LDD bins span multiples of each component's load at rated generator torque.
     let rated_gen = program.controller.rated_power_w / program.controller.pitch_ref_speed_radps;
-    let psi = modal::static_deflection(&program, ratio * rated_gen, rated_gen);
+    // The main bearings' bins span their load under the largest steady thrust of the study's
+    // wind speeds as well as the rotor's weight.
+    let thrust = if program.thrusts.is_empty() {
+        0.0
+    } else {
+        study
+            .matrix
+            .wind_speeds()
+            .iter()
+            .filter_map(|&v| {
+                let op = crate::excitation::controller::operating_point_of(&program, ratio, v);
+                op.ok()
+                    .map(|op| steady_thrust(&program, op.rotor_speed_radps, v, op.pitch_rad))
+            })
+            .fold(0.0, f64::max)
+    };
+    let psi = modal::static_deflection_with_thrust(&program, ratio * rated_gen, rated_gen, thrust);
     let names = loads::Names {
         dofs: &b.dof_names,
         springs: &b.spring_names,
-        spring_is_force: &b.spring_is_force,
+        spring_kinds: &b.spring_kinds,
         meshes: &b.mesh_names,
         mesh_shafts: &b.mesh_shafts,
     };

@@ -2,7 +2,7 @@
 //! static deflection, natural frequencies, the two-inertia reduction and the largest stable
 //! RK4 step.
 
-use crate::program::{Dof, LaneProgram, Mesh, Spring, GEN_DFIG, GEN_INDUCTION};
+use crate::program::{Dof, LaneProgram, Mesh, Spring, GEN_DFIG, GEN_INDUCTION, GROUND};
 use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector};
 
@@ -29,7 +29,8 @@ fn mesh_k(m: &Mesh, which: MeshStiffness) -> f64 {
     }
 }
 
-/// Stiffness and damping matrices over the absolute coordinates, every mesh in contact.
+/// Stiffness and damping matrices over the absolute coordinates, every mesh in contact (a
+/// following DOF's absolute coordinate: LaneProgram::absolute).
 pub fn matrices(p: &LaneProgram, which: MeshStiffness) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = p.dofs.len();
     let mut k = DMatrix::zeros(n, n);
@@ -42,13 +43,22 @@ pub fn matrices(p: &LaneProgram, which: MeshStiffness) -> (DMatrix<f64>, DMatrix
             }
         }
     };
-    for s in &p.springs {
-        let terms: Vec<(u32, f64)> = s.terms().into_iter().map(|(d, g)| (d as u32, g)).collect();
+    // In absolute coordinates: a shaft that follows a platform is held by it (Follow).
+    for (si, s) in p.springs.iter().enumerate() {
+        let terms: Vec<(u32, f64)> = p
+            .absolute_terms(si)
+            .into_iter()
+            .map(|(d, g)| (d as u32, g))
+            .collect();
         add(&terms, s.stiffness, s.damping);
     }
     for m in &p.meshes {
         let terms: Vec<(u32, f64)> = m.terms().map(|(d, g)| (d as u32, g)).collect();
         add(&terms, mesh_k(m, which), m.damping);
+    }
+    for m in &p.moorings {
+        // The mooring's tangent at the platform's rest position.
+        add(&[(m.dof, 1.0)], m.stiffness_at(0.0), 0.0);
     }
     (k, c)
 }
@@ -70,12 +80,34 @@ pub fn mesh_force_static(m: &Mesh, psi: &[f64]) -> f64 {
 
 /// Deviations at rest under rotor torque `t_rotor` and generator torque `t_gen` (which balance
 /// through the gear ratio), every mesh pressed on its drive flank. psi_0 = 0 fixes the rigid mode.
+/// The program's constant loads (the rotor's weight) act too; the thrust is zero.
 pub fn static_deflection(p: &LaneProgram, t_rotor: f64, t_gen: f64) -> Vec<f64> {
+    static_deflection_with_thrust(p, t_rotor, t_gen, 0.0)
+}
+
+/// `static_deflection` with the rotor's thrust `thrust` (N) as well; a mooring's table is
+/// followed by Newton's method from its tangent at rest.
+pub fn static_deflection_with_thrust(
+    p: &LaneProgram,
+    t_rotor: f64,
+    t_gen: f64,
+    thrust: f64,
+) -> Vec<f64> {
     let n = p.dofs.len();
     let (k, _) = matrices(p, MeshStiffness::Mean);
     let mut f = DVector::zeros(n);
     f[0] += t_rotor;
     f[p.header.generator_dof as usize] -= t_gen;
+    for b in &p.body_forces {
+        f[b.dof as usize] += b.force;
+    }
+    for t in &p.thrusts {
+        for (d, c) in t.dofs.iter().zip(&t.coef) {
+            if *d != GROUND {
+                f[*d as usize] += c * thrust;
+            }
+        }
+    }
     // A mesh on its drive flank pushes as k (delta - b/2): the offset k b/2 g acts as a load.
     let loaded = t_gen > 0.0;
     for m in &p.meshes {
@@ -86,10 +118,38 @@ pub fn static_deflection(p: &LaneProgram, t_rotor: f64, t_gen: f64) -> Vec<f64> 
     }
     let kr = k.view((1, 1), (n - 1, n - 1)).into_owned();
     let fr = f.rows(1, n - 1).into_owned();
-    let x = kr.lu().solve(&fr).unwrap_or_else(|| DVector::zeros(n - 1));
+    let mut x = kr
+        .clone()
+        .lu()
+        .solve(&fr)
+        .unwrap_or_else(|| DVector::zeros(n - 1));
+    if !p.moorings.is_empty() {
+        // Newton on K x + (F_m(x) - k_m(0) x) = f: the linear part holds the tangent at rest.
+        for _ in 0..50 {
+            let mut residual = &fr - &kr * &x;
+            let mut jacobian = kr.clone();
+            for m in &p.moorings {
+                let i = m.dof as usize - 1;
+                let k0 = m.stiffness_at(0.0);
+                residual[i] -= m.force_at(x[i]) - k0 * x[i];
+                jacobian[(i, i)] += m.stiffness_at(x[i]) - k0;
+            }
+            let Some(dx) = jacobian.lu().solve(&residual) else {
+                break;
+            };
+            x += &dx;
+            if dx.amax() <= 1e-12 * x.amax().max(1e-9) {
+                break;
+            }
+        }
+    }
     let mut psi = vec![0.0; n];
     psi[1..].copy_from_slice(x.as_slice());
-    psi
+    if p.follows.is_empty() {
+        psi
+    } else {
+        p.stored(&psi)
+    }
 }
 
 /// Undamped natural frequencies in Hz, ascending, rigid-body mode included (at ~0 Hz).

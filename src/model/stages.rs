@@ -216,8 +216,8 @@ fn planetary_stage(
                     } else {
                         [-psi.sin(), psi.cos()]
                     };
-                    b.springs[spring].c = cxy;
-                    b.springs[spring].s_c = along;
+                    b.springs[spring].c[..2].copy_from_slice(&cxy);
+                    b.springs[spring].s_c[..2].copy_from_slice(&along);
                 }
                 dofs.push(d);
             }

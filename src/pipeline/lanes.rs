@@ -35,7 +35,9 @@ pub fn lane_setup(
 ) -> std::result::Result<LaneSetup, String> {
     let p = &v.model.program;
     let op = operating_point_of(p, v.model.gear_ratio, case.wind_speed_mps)?;
-    let mut psi = modal::static_deflection(p, op.aero_torque_nm, op.generator_torque_nm);
+    let thrust = model::steady_thrust(p, op.rotor_speed_radps, case.wind_speed_mps, op.pitch_rad);
+    let mut psi =
+        modal::static_deflection_with_thrust(p, op.aero_torque_nm, op.generator_torque_nm, thrust);
     let mut input = LaneInput::no_events();
     input.rotor_speed_radps = op.rotor_speed_radps;
     input.pitch_rad = op.pitch_rad;
@@ -158,7 +160,13 @@ fn apply_fault(
             input.generator_torque_nm = 0.0;
             input.pitch_rad = v.model.program.controller.pitch_min_rad;
             input.pitch_integral = 0.0;
-            psi.iter_mut().for_each(|x| *x = 0.0);
+            // Nothing loaded but the rotor's weight on its bearings, where the model has it.
+            let p = &v.model.program;
+            if p.body_forces.is_empty() {
+                psi.iter_mut().for_each(|x| *x = 0.0);
+            } else {
+                psi.copy_from_slice(&modal::static_deflection(p, 0.0, 0.0));
+            }
         }
     }
 }

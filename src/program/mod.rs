@@ -25,6 +25,11 @@ pub const MAX_STIFFNESS_HARMONICS: usize = 3;
 pub const MAX_RIPPLE_HARMONICS: usize = 8;
 /// Highest ripple order the kernel's angle recurrence supports.
 pub const MAX_RIPPLE_ORDER: u32 = 96;
+/// DOFs a spring's stretch takes beyond its two ends: a main bearing's on a floating platform
+/// reads the platform's two translations and a rotation besides the shaft's own two terms.
+pub const MAX_SPRING_EXTRA_DOFS: usize = 4;
+/// Points of a mooring's force-displacement table (paper 002 table 2 has three).
+pub const MAX_MOORING_POINTS: usize = 8;
 /// A DOF index meaning "ground" (a fixed body such as the ring gear).
 pub const GROUND: u32 = u32::MAX;
 
@@ -86,18 +91,19 @@ pub struct Dof {
     pub ratio: f64,
 }
 
-/// Linear spring-damper on the stretch `s_a psi_a - s_b psi_b - s_c[0] psi_c[0] - s_c[1]
-/// psi_c[1]` (b may be GROUND; a zero s_c leaves its DOF out). The further DOFs carry a planet's
-/// pin on a carrier that translates as well as turns.
+/// Linear spring-damper on the stretch `s_a psi_a - s_b psi_b - sum_j s_c[j] psi_c[j]` (b may be
+/// GROUND; a zero s_c leaves its DOF out). The further DOFs carry a planet's pin on a carrier
+/// that translates as well as turns, and a main bearing between the rotor's shaft and a
+/// floating platform that both translate and tilt.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct Spring {
     pub a: u32,
     pub b: u32,
-    pub c: [u32; 2],
+    pub c: [u32; MAX_SPRING_EXTRA_DOFS],
     pub s_a: f64,
     pub s_b: f64,
-    pub s_c: [f64; 2],
+    pub s_c: [f64; MAX_SPRING_EXTRA_DOFS],
     pub stiffness: f64,
     pub damping: f64,
 }
@@ -108,10 +114,10 @@ impl Spring {
         Spring {
             a,
             b,
-            c: [GROUND; 2],
+            c: [GROUND; MAX_SPRING_EXTRA_DOFS],
             s_a,
             s_b,
-            s_c: [0.0; 2],
+            s_c: [0.0; MAX_SPRING_EXTRA_DOFS],
             stiffness,
             damping,
         }
@@ -236,6 +242,22 @@ pub const CH_SLIP_ENERGY: u32 = 12;
 /// The generator's and its brake's torque together: what a rigid high-speed shaft carries
 /// between the pinion and a generator on the same DOF.
 pub const CH_GENERATOR_SHAFT_TORQUE: u32 = 13;
+
+/// The rotor's thrust along its shaft (N).
+pub const CH_THRUST: u32 = 14;
+/// The rotor's gyroscopic moment on its shaft (N m): index 0 about the shaft's normal (the yaw
+/// axis for an untilted shaft), 1 about its lateral axis (tilt).
+pub const CH_GYROSCOPIC_MOMENT: u32 = 15;
+/// A DOF's position (m or rad: a translation or a rotation that does not follow the rotor).
+pub const CH_DOF_POSITION: u32 = 16;
+/// A mooring's restoring force (N).
+pub const CH_MOORING_FORCE: u32 = 17;
+
+/// Thrust from the Ct rows that follow the Cq rows of `LaneProgram::cq_table`.
+pub const THRUST_TABLE: u32 = 0;
+/// Thrust from momentum theory on the rotor's own Cp (no Ct given, Heier's formula):
+/// Ct = 4 a (1 - a) with a from Cp = 4 a (1 - a)^2.
+pub const THRUST_MOMENTUM: u32 = 1;
 
 /// Generator models.
 pub const GEN_PMSG: u32 = 0;
@@ -411,6 +433,134 @@ pub struct LaneProgram {
     /// Physical bounds on channels, tested at every step: the first step outside marks the lane
     /// non-physical (its numbers are finite but describe no machine).
     pub guards: Vec<Guard>,
+    /// Constant generalised forces: the weight of the rotor on its shaft and the buoyancy that
+    /// carries it on a floating platform.
+    pub body_forces: Vec<BodyForce>,
+    /// The rotor's thrust (none: a torque-only drivetrain).
+    pub thrusts: Vec<Thrust>,
+    /// The spinning rotor's gyroscopic moment on the body that carries it.
+    pub gyroscopics: Vec<Gyroscopic>,
+    /// Non-linear restoring forces of a floating platform's mooring lines.
+    pub moorings: Vec<Mooring>,
+    /// DOFs whose coordinates follow a floating platform's rigid motion.
+    pub follows: Vec<Follow>,
+}
+
+/// A constant generalised force on one DOF (N or N m).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct BodyForce {
+    pub dof: u32,
+    pub _pad: u32,
+    pub force: f64,
+}
+
+/// The rotor's thrust T = 1/2 rho pi R^2 Ct(lambda, beta) V^2 along its shaft, acting as
+/// `coef[j] T` on `dofs[j]` (GROUND: unused): the shaft's axial translation, or without a main
+/// shaft the platform's surge, heave and pitch through the hub's lever.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Thrust {
+    pub dofs: [u32; 3],
+    /// THRUST_TABLE or THRUST_MOMENTUM.
+    pub source: u32,
+    pub coef: [f64; 3],
+}
+
+/// The gyroscopic moment of a rotor of polar inertia J spinning at Omega (the reference speed)
+/// in a body that turns at omega across its axis: -omega x H with H = J Omega e_a. omega's
+/// components about the shaft's lateral axis e_l and normal e_n are sum_j lateral[j] q'_j and
+/// sum_j normal[j] q'_j over `dofs` (the shaft's own rates and, where its coordinates follow a
+/// platform, the platform's), and the moment J Omega omega_n about e_l acts on DOF `on[0]`,
+/// -J Omega omega_l about e_n on `on[1]`: on a rigid body it does no work.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Gyroscopic {
+    pub dofs: [u32; 6],
+    pub on: [u32; 2],
+    pub lateral: [f64; 6],
+    pub normal: [f64; 6],
+    pub polar_inertia_kgm2: f64,
+}
+
+/// A DOF stored as its deviation from the rigid motion of a floating platform, as the gear
+/// rotations are stored as deviations from the rotor's: the body's absolute coordinate is
+/// psi + sum_j coef[j] psi_platform[j] (GROUND: unused), so that a bearing's stretch never
+/// subtracts the platform's metres of surge from the shaft's. Its acceleration is its absolute
+/// one less sum_j coef[j] times the platform DOFs' (`Laws::rhs`), and the forces that springs
+/// put on it reach the platform as -coef[j] times them (the bearings' reactions).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Follow {
+    pub dof: u32,
+    pub platform: [u32; 3],
+    pub coef: [f64; 3],
+}
+
+impl Follow {
+    /// The platform DOFs it follows, with their coefficients.
+    pub fn terms(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.platform
+            .iter()
+            .zip(&self.coef)
+            .filter(|(d, c)| **d != GROUND && **c != 0.0)
+            .map(|(d, c)| (*d as usize, *c))
+    }
+}
+
+/// A piecewise-linear restoring force F(x) on DOF `dof` through `n_points` points of its
+/// force-displacement table (x ascending), extended linearly beyond its ends, written as the
+/// hinge sum F(x) = f0 + k0 (x - x0) + sum_i dk_i max(x - x_i, 0) so that it is branch-free.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Mooring {
+    pub dof: u32,
+    pub n_hinges: u32,
+    pub x0_m: f64,
+    pub f0_n: f64,
+    pub k0_npm: f64,
+    pub hinge_m: [f64; MAX_MOORING_POINTS],
+    pub hinge_dk_npm: [f64; MAX_MOORING_POINTS],
+}
+
+impl Mooring {
+    /// The hinge sum through the table's points (x ascending, at least two).
+    pub fn through(dof: u32, x: &[f64], f: &[f64]) -> Self {
+        let slope = |i: usize| (f[i + 1] - f[i]) / (x[i + 1] - x[i]);
+        let mut m = Mooring {
+            dof,
+            n_hinges: (x.len() - 2) as u32,
+            x0_m: x[0],
+            f0_n: f[0],
+            k0_npm: slope(0),
+            ..Zeroable::zeroed()
+        };
+        for i in 1..x.len() - 1 {
+            m.hinge_m[i - 1] = x[i];
+            m.hinge_dk_npm[i - 1] = slope(i) - slope(i - 1);
+        }
+        m
+    }
+
+    /// The force at x, in f64 (the law's own form is in program/laws/mooring.rs).
+    pub fn force_at(&self, x: f64) -> f64 {
+        let mut f = self.f0_n + self.k0_npm * (x - self.x0_m);
+        for i in 0..self.n_hinges as usize {
+            f += self.hinge_dk_npm[i] * (x - self.hinge_m[i]).max(0.0);
+        }
+        f
+    }
+
+    /// The slope dF/dx at x: the linearised stiffness the modal analysis takes.
+    pub fn stiffness_at(&self, x: f64) -> f64 {
+        let mut k = self.k0_npm;
+        for i in 0..self.n_hinges as usize {
+            if x > self.hinge_m[i] {
+                k += self.hinge_dk_npm[i];
+            }
+        }
+        k
+    }
 }
 
 /// Channel `channel` must stay within [lo, hi] (its scaled value, as written); a lane records the
@@ -533,6 +683,37 @@ impl LaneProgram {
             .position(|t| t.spring as usize == si)
     }
 
+    /// Spring `si`'s stretch in absolute coordinates, where its DOFs' stored ones follow the
+    /// platform (`Follow`): each following term g psi_i brings -g coef_j on platform DOF j, so
+    /// that the linear analysis sees the platform's stiffness against the shaft; else its terms.
+    pub fn absolute_terms(&self, si: usize) -> Vec<(usize, f64)> {
+        let mut terms = self.springs[si].terms();
+        for (d, g) in self.springs[si].terms() {
+            if let Some(f) = self.follows.iter().find(|f| f.dof as usize == d) {
+                terms.extend(f.terms().map(|(p, c)| (p, -g * c)));
+            }
+        }
+        terms
+    }
+
+    /// Absolute coordinates from stored ones (the following DOFs' platform part added).
+    pub fn absolute(&self, psi: &[f64]) -> Vec<f64> {
+        let mut abs = psi.to_vec();
+        for f in &self.follows {
+            abs[f.dof as usize] += f.terms().map(|(p, c)| c * psi[p]).sum::<f64>();
+        }
+        abs
+    }
+
+    /// Stored coordinates from absolute ones.
+    pub fn stored(&self, abs: &[f64]) -> Vec<f64> {
+        let mut psi = abs.to_vec();
+        for f in &self.follows {
+            psi[f.dof as usize] -= f.terms().map(|(p, c)| c * abs[p]).sum::<f64>();
+        }
+        psi
+    }
+
     /// Total LDD bins, underflow and overflow included.
     pub fn n_ldd_bins(&self) -> usize {
         self.ldds.iter().map(|l| l.n_bins as usize + 2).sum()
@@ -548,7 +729,11 @@ mod tests {
     #[test]
     fn struct_sizes_are_padding_free() {
         assert_eq!(std::mem::size_of::<Dof>(), 16);
-        assert_eq!(std::mem::size_of::<Spring>(), 16 + 6 * 8);
+        assert_eq!(std::mem::size_of::<Spring>(), 24 + 8 * 8);
+        assert_eq!(std::mem::size_of::<Thrust>(), 16 + 3 * 8);
+        assert_eq!(std::mem::size_of::<Gyroscopic>(), 32 + 13 * 8);
+        assert_eq!(std::mem::size_of::<Follow>(), 16 + 3 * 8);
+        assert_eq!(std::mem::size_of::<Mooring>(), 8 + 19 * 8);
         assert_eq!(
             std::mem::size_of::<Mesh>(),
             10 * 4 + 8 * 8 + 8 + 6 * 8 + 16 + 4 * 8 + 2 * 8 * 8 + 6 * 8

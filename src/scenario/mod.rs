@@ -60,6 +60,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         include_str!("../../scenarios/hss-stage-friction.toml"),
     ),
     ("grc750", include_str!("../../scenarios/grc750.toml")),
+    (
+        "grc750-floating",
+        include_str!("../../scenarios/grc750-floating.toml"),
+    ),
 ];
 
 /// Data files the embedded scenarios refer to, by their path relative to scenarios/.

@@ -61,6 +61,11 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         ball_bearings: vec![],
         torque_limiters: vec![],
         guards: vec![],
+        body_forces: vec![],
+        thrusts: vec![],
+        gyroscopics: vec![],
+        moorings: vec![],
+        follows: vec![],
     }
 }
 

@@ -1,7 +1,7 @@
 //! The rotor's aerodynamic torque: a tabulated Cq(TSR, pitch) surface or Heier's Cp formula.
 
 use super::super::lane::Lane;
-use super::super::{Header, AERO_HEIER};
+use super::super::{Header, AERO_HEIER, THRUST_TABLE};
 
 /// Bilinear Cq(TSR, pitch) on the uniform grid of the header. Above the table's TSR range the
 /// last cell is extended linearly, so that a rotor spinning faster than the table still meets
@@ -26,6 +26,20 @@ fn cq_table_in_pitch_range<L: Lane>(
     pitch_rad: L,
     cache: &mut L::CellCache,
 ) -> L {
+    table_in_pitch_range(h, table, tsr, pitch_rad, cache, 0)
+}
+
+/// The bilinear interpolation of the table whose rows start at row `row0` of `table` (0: Cq;
+/// the TSR count: the Ct rows that follow them).
+#[inline(always)]
+fn table_in_pitch_range<L: Lane>(
+    h: &Header,
+    table: &L::Table,
+    tsr: L,
+    pitch_rad: L,
+    cache: &mut L::CellCache,
+    row0: usize,
+) -> L {
     let f = L::lit;
     let nt = h.cq_n_tsr as usize;
     let np = h.cq_n_pitch as usize;
@@ -35,7 +49,9 @@ fn cq_table_in_pitch_range<L: Lane>(
     let it = ft.floor().clamp_to(L::zero(), f((nt - 2) as f64));
     let ip = fp.floor().clamp_to(L::zero(), f((np - 2) as f64));
     let (u, v) = (ft - it, fp - ip);
-    let [c00, c01, c10, c11] = L::gather_cell_cached(table, it, ip, np, cache);
+    // Cq's own rows index as they always have: no addition of a zero offset.
+    let row = if row0 == 0 { it } else { it + f(row0 as f64) };
+    let [c00, c01, c10, c11] = L::gather_cell_cached(table, row, ip, np, cache);
     let one = L::one();
     let (nu, nv) = (one - u, one - v);
     nu * (nv * c00 + v * c01) + u * (nv * c10 + v * c11)
@@ -119,6 +135,22 @@ pub fn aero_torque_tapered<L: Lane>(
     cache: &mut L::CellCache,
 ) -> L {
     let f = L::lit;
+    let (cq, _, v) = rotor_cq(h, table, rotor_speed, wind, pitch_rad, cq_taper, cache);
+    f(0.5 * h.air_density_kgpm3 * std::f64::consts::PI * h.rotor_radius_m.powi(3)) * cq * v * v
+}
+
+/// Cq at the rotor's tip-speed ratio and pitch, with the TSR and the wind speed it used.
+#[inline(always)]
+fn rotor_cq<L: Lane>(
+    h: &Header,
+    table: &L::Table,
+    rotor_speed: L,
+    wind: L,
+    pitch_rad: L,
+    cq_taper: L,
+    cache: &mut L::CellCache,
+) -> (L, L, L) {
+    let f = L::lit;
     let v = wind.max(f(1e-3));
     let tsr = rotor_speed * f(h.rotor_radius_m) / v;
     let cq = if h.aero_model == AERO_HEIER {
@@ -126,7 +158,37 @@ pub fn aero_torque_tapered<L: Lane>(
     } else {
         cq_table_in_pitch_range(h, table, tsr, pitch_rad, cache) * cq_taper
     };
-    f(0.5 * h.air_density_kgpm3 * std::f64::consts::PI * h.rotor_radius_m.powi(3)) * cq * v * v
+    (cq, tsr, v)
+}
+
+/// The rotor's torque and its thrust T = 1/2 rho pi R^2 Ct V^2 (AeroDyn's RtAeroFxh), Ct from
+/// the table's Ct rows at the same TSR and pitch (tapered to feather as Cq is), or from
+/// momentum theory on Cp = Cq lambda (`source`: program::THRUST_TABLE, THRUST_MOMENTUM).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn aero_torque_and_thrust<L: Lane>(
+    h: &Header,
+    table: &L::Table,
+    rotor_speed: L,
+    wind: L,
+    pitch_rad: L,
+    cq_taper: L,
+    cache: &mut L::CellCache,
+    ct_cache: &mut L::CellCache,
+    source: u32,
+) -> (L, L) {
+    let f = L::lit;
+    let (cq, tsr, v) = rotor_cq(h, table, rotor_speed, wind, pitch_rad, cq_taper, cache);
+    let pi = std::f64::consts::PI;
+    let torque = f(0.5 * h.air_density_kgpm3 * pi * h.rotor_radius_m.powi(3)) * cq * v * v;
+    let ct = if source == THRUST_TABLE {
+        let rows = h.cq_n_tsr as usize;
+        table_in_pitch_range(h, table, tsr, pitch_rad, ct_cache, rows) * cq_taper
+    } else {
+        super::hub::momentum_thrust_coefficient(cq * tsr)
+    };
+    let thrust = f(0.5 * h.air_density_kgpm3 * pi * h.rotor_radius_m.powi(2)) * ct * v * v;
+    (torque, thrust)
 }
 
 #[cfg(test)]

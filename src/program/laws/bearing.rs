@@ -10,7 +10,13 @@ use super::super::BearingLoad;
 pub fn bearing_equivalent_load<L: Lane>(b: &BearingLoad, fx: L, fy: L, fz: L) -> L {
     let f = L::lit;
     let radial = f(b.radial_share) * (fx * fx + fy * fy).sqrt();
-    let axial = f(b.axial_share) * fz.abs();
+    // A bearing that takes no axial load has no axial term at all: its F_z may be no force
+    // (a literal zero, whose abs() WGSL refuses in f64).
+    let axial = if b.axial_share == 0.0 {
+        L::zero()
+    } else {
+        f(b.axial_share) * fz.abs()
+    };
     let pure_radial = axial.eq(L::zero()) | (radial.gt(L::zero()) & axial.le(f(b.e) * radial));
     L::select(pure_radial, radial, f(b.x) * radial + f(b.y) * axial)
 }

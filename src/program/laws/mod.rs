@@ -10,12 +10,16 @@ pub mod bearing;
 pub mod controller;
 pub mod events;
 pub mod generator;
+pub mod hub;
 pub mod mesh;
+pub mod mooring;
 pub mod spring;
 pub mod torque_limiter;
 pub mod unbalance;
 
-pub use aero::{aero_torque, aero_torque_tapered, cq_feather_taper, cq_heier, cq_table};
+pub use aero::{
+    aero_torque, aero_torque_and_thrust, aero_torque_tapered, cq_feather_taper, cq_heier, cq_table,
+};
 pub use ball::ball_contacts;
 pub use bearing::bearing_equivalent_load;
 pub use controller::{
@@ -46,6 +50,14 @@ pub struct Laws<L: Lane> {
     balls: Vec<ball::Ball<L>>,
     limiters: Vec<torque_limiter::TorqueLimiter<L>>,
     bearing_loads: Vec<BearingLoad>,
+    body_forces: Vec<(usize, L::Scalar)>,
+    thrust: Option<hub::Thrust<L>>,
+    gyroscopics: Vec<hub::Gyroscopic<L>>,
+    moorings: Vec<mooring::Mooring<L>>,
+    /// DOFs whose position a channel reads (CH_DOF_POSITION).
+    position_dofs: Vec<usize>,
+    /// DOFs stored relative to a platform's rigid motion, with the platform DOFs they follow.
+    follows: Vec<(usize, Vec<(usize, L::Scalar)>)>,
     groups: Vec<([usize; 2], [L::Scalar; 2])>,
     cq: Box<L::Table>,
     ripple: generator::Ripple,
@@ -88,6 +100,12 @@ pub struct Record<L> {
     /// Each torque limiter's slip angle and dissipated energy.
     pub slip_angle: Vec<L>,
     pub slip_energy: Vec<L>,
+    pub thrust: L,
+    /// The gyroscopic moment about the shaft's normal and lateral axes.
+    pub gyroscopic: [L; 2],
+    /// Positions of the DOFs a channel reads (the others stay zero).
+    pub position: Vec<L>,
+    pub mooring: Vec<L>,
 }
 
 /// Scratch space of one right-hand-side evaluation.
@@ -96,8 +114,9 @@ pub struct Scratch<L: Lane> {
     q: Vec<L>,
     harm_sin: Vec<[L; MAX_STIFFNESS_HARMONICS]>,
     harm_cos: Vec<[L; MAX_STIFFNESS_HARMONICS]>,
-    /// The Cq table's last cell, kept over stages and steps.
+    /// The Cq table's last cell, kept over stages and steps, and the Ct table's.
     cq_cell: L::CellCache,
+    ct_cell: L::CellCache,
 }
 
 impl<L: Lane> Laws<L> {
@@ -123,6 +142,34 @@ impl<L: Lane> Laws<L> {
                 .map(|i| torque_limiter::TorqueLimiter::new(p, i))
                 .collect(),
             bearing_loads: p.bearing_loads.clone(),
+            body_forces: p
+                .body_forces
+                .iter()
+                .map(|b| (b.dof as usize, f(b.force)))
+                .collect(),
+            thrust: (!p.thrusts.is_empty()).then(|| hub::Thrust::new(p, 0)),
+            gyroscopics: (0..p.gyroscopics.len())
+                .map(|i| hub::Gyroscopic::new(p, i))
+                .collect(),
+            moorings: (0..p.moorings.len())
+                .map(|i| mooring::Mooring::new(p, i))
+                .collect(),
+            follows: p
+                .follows
+                .iter()
+                .map(|fl| {
+                    (
+                        fl.dof as usize,
+                        fl.terms().map(|(d, c)| (d, f(c))).collect(),
+                    )
+                })
+                .collect(),
+            position_dofs: p
+                .channels
+                .iter()
+                .filter(|c| c.kind == CH_DOF_POSITION)
+                .map(|c| c.index as usize)
+                .collect(),
             groups: p
                 .phase_groups
                 .iter()
@@ -165,6 +212,10 @@ impl<L: Lane> Laws<L> {
             over: vec![z; self.meshes.len()],
             slip_angle: vec![z; self.limiters.len()],
             slip_energy: vec![z; self.limiters.len()],
+            thrust: z,
+            gyroscopic: [z; 2],
+            position: vec![z; self.n_dof()],
+            mooring: vec![z; self.moorings.len()],
         }
     }
 
@@ -177,6 +228,7 @@ impl<L: Lane> Laws<L> {
             harm_sin: vec![[z; MAX_STIFFNESS_HARMONICS]; g],
             harm_cos: vec![[z; MAX_STIFFNESS_HARMONICS]; g],
             cq_cell: L::CellCache::default(),
+            ct_cell: L::CellCache::default(),
         }
     }
 
@@ -206,6 +258,14 @@ impl<L: Lane> Laws<L> {
             let load = spring.load(psi, psid, &mut s.q);
             if RECORD {
                 rec.spring[si] = load;
+            }
+        }
+        // A following body's bearings push the platform back: -coef times what they put on the
+        // body, here where its generalised force holds only the springs' (the weight, thrust and
+        // gyroscopic moment come after and stay on the body).
+        for (d, platform) in &self.follows {
+            for &(p, c) in platform {
+                s.q[p] = s.q[p] - L::splat(c) * s.q[*d];
             }
         }
         for (i, t) in self.limiters.iter().enumerate() {
@@ -261,12 +321,28 @@ impl<L: Lane> Laws<L> {
             let angle = (s.harm_cos[u.group][0], s.harm_sin[u.group][0]);
             u.apply(s.omega[u.rotation], angle, &mut s.q);
         }
+        for &(d, force) in &self.body_forces {
+            s.q[d] = s.q[d] + L::splat(force);
+        }
+        for (i, m) in self.moorings.iter().enumerate() {
+            let force = m.force(psi[m.dof]);
+            s.q[m.dof] = s.q[m.dof] - force;
+            if RECORD {
+                rec.mooring[i] = force;
+            }
+        }
+        for g in &self.gyroscopics {
+            // The body's DOFs do not follow the rotor: their deviation rates are their rates.
+            let moment = g.apply(wref, psid, &mut s.q);
+            if RECORD {
+                rec.gyroscopic = [moment.about_normal, moment.about_lateral];
+            }
+        }
         let gen = self.h.generator_dof as usize;
         let wind = ex[0];
-        let aero = if self.h.aero_model == AERO_INPUT {
-            ex[1]
-        } else {
-            aero_torque_tapered(
+        let aero = match (&self.thrust, self.h.aero_model == AERO_INPUT) {
+            (_, true) => ex[1],
+            (None, false) => aero_torque_tapered(
                 &self.h,
                 &*self.cq,
                 wref,
@@ -274,7 +350,25 @@ impl<L: Lane> Laws<L> {
                 held.pitch,
                 held.cq_taper,
                 &mut s.cq_cell,
-            )
+            ),
+            (Some(thrust), false) => {
+                let (torque, t) = aero_torque_and_thrust(
+                    &self.h,
+                    &*self.cq,
+                    wref,
+                    wind,
+                    held.pitch,
+                    held.cq_taper,
+                    &mut s.cq_cell,
+                    &mut s.ct_cell,
+                    thrust.source,
+                );
+                thrust.apply(t, &mut s.q);
+                if RECORD {
+                    rec.thrust = t;
+                }
+                torque
+            }
         };
         let ripple = self
             .ripple
@@ -306,6 +400,12 @@ impl<L: Lane> Laws<L> {
             let (inv_j, r) = (L::splat(self.inv_inertia[i]), L::splat(self.ratio[i]));
             dx[lay.psi_rate(i)] = s.q[i] * inv_j - r * alpha;
         }
+        for (d, platform) in &self.follows {
+            let a = lay.psi_rate(*d);
+            for &(p, c) in platform {
+                dx[a] = dx[a] - L::splat(c) * (s.q[p] * L::splat(self.inv_inertia[p]));
+            }
+        }
         for (gi, (dofs, rate)) in self.groups.iter().enumerate() {
             let (r0, r1) = (L::splat(rate[0]), L::splat(rate[1]));
             dx[lay.phase(gi)] = r0 * s.omega[dofs[0]] + r1 * s.omega[dofs[1]];
@@ -317,6 +417,9 @@ impl<L: Lane> Laws<L> {
             rec.gen = gen_torque;
             rec.brake = brake;
             rec.wind = wind;
+            for &d in &self.position_dofs {
+                rec.position[d] = psi[d];
+            }
         }
     }
 
@@ -347,6 +450,10 @@ impl<L: Lane> Laws<L> {
             CH_GRID_VOLTAGE => held.voltage,
             CH_SLIP_ANGLE => rec.slip_angle[i],
             CH_SLIP_ENERGY => rec.slip_energy[i],
+            CH_THRUST => rec.thrust,
+            CH_GYROSCOPIC_MOMENT => rec.gyroscopic[i],
+            CH_DOF_POSITION => rec.position[i],
+            CH_MOORING_FORCE => rec.mooring[i],
             CH_GENERATOR_POWER => {
                 return scale * rec.gen * rec.omega[self.h.generator_dof as usize];
             }

@@ -31,7 +31,7 @@ impl<L: Lane> Spring<L> {
         let limited = p.torque_limiter_of_spring(i).is_some();
         let k = f(if balls || limited { 0.0 } else { s.stiffness });
         let c = f(if limited { 0.0 } else { s.damping });
-        if s.s_c == [0.0; 2] {
+        if s.s_c.iter().all(|c| *c == 0.0) {
             let b = (s.b != GROUND).then_some(s.b as usize);
             Spring::Two {
                 a: s.a as usize,

@@ -212,17 +212,21 @@ pub enum MeshGear {
 }
 
 /// A bearing of a parallel stage's shaft, loaded by that stage's mesh through the shaft's static
-/// reactions.
+/// reactions, or a main-shaft bearing of `rotor_support` (stage "rotor_support"), loaded by the
+/// rotor's weight, thrust and moments through its own springs.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BearingSpec {
     pub name: String,
-    /// The parallel stage whose gear the shaft carries.
+    /// The parallel stage whose gear the shaft carries, or "rotor_support".
     pub stage: String,
-    pub gear: MeshGear,
-    /// Axial position along the shaft from the gear's centre plane, m (either sign; a shaft needs
-    /// bearings on both sides).
-    pub position_m: f64,
+    /// Parallel stages only.
+    #[serde(default)]
+    pub gear: Option<MeshGear>,
+    /// Parallel stages only: axial position along the shaft from the gear's centre plane, m
+    /// (either sign; a shaft needs bearings on both sides).
+    #[serde(default)]
+    pub position_m: Option<f64>,
     #[serde(rename = "type")]
     pub kind: BearingType,
     /// Basic dynamic load rating C, N.
@@ -246,8 +250,8 @@ pub fn default_bearings() -> Vec<BearingSpec> {
     let b = |name: &str, gear, position_m, kind, c_kn: f64, axial, e, x, y| BearingSpec {
         name: name.into(),
         stage: "hss".into(),
-        gear,
-        position_m,
+        gear: Some(gear),
+        position_m: Some(position_m),
         kind,
         dynamic_rating_n: c_kn * 1e3,
         axial,

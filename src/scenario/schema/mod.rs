@@ -8,9 +8,11 @@
 
 mod drivetrain;
 mod fatigue;
+mod support;
 
 pub use drivetrain::*;
 pub use fatigue::*;
+pub use support::*;
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -46,6 +48,12 @@ pub struct Study {
     /// Bounds outside which a case describes no machine and is marked `nonphysical`.
     #[serde(default)]
     pub guards: GuardSection,
+    /// The rotor's mass, thrust and gyroscopic moment on its main shaft's bearings.
+    #[serde(default)]
+    pub rotor_support: Option<RotorSupport>,
+    /// A floating platform under the tower.
+    #[serde(default)]
+    pub platform: Option<Platform>,
 }
 
 /// Physical bounds on every step of every case, as multiples of the rated point the controller

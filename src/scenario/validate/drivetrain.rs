@@ -12,6 +12,7 @@ use crate::scenario::{Aero, BearingSupport, MeshFriction, ShaftSpring, Stage, St
 
 pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     validate_fatigue(c, s)?;
+    super::support::validate_supports(c, s)?;
     let t = &s.turbine;
     c.positive("turbine.rotor_radius_m", t.rotor_radius_m)?;
     c.positive("turbine.air_density_kgpm3", t.air_density_kgpm3)?;

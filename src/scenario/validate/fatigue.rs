@@ -6,7 +6,7 @@
 
 use super::Checker;
 use crate::error::Result;
-use crate::scenario::{GearFactors, Stage, Study};
+use crate::scenario::{BearingSpec, FatigueSection, GearFactors, Stage, Study};
 
 pub(super) fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
     let f = &s.fatigue;
@@ -69,33 +69,7 @@ pub(super) fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
     }
     for (i, b) in f.bearings.iter().enumerate() {
         let k = |field: &str| format!("fatigue.bearings[{i}].{field}");
-        let parallel = s
-            .drivetrain
-            .stages
-            .iter()
-            .any(|st| matches!(st, Stage::Parallel { name, .. } if *name == b.stage));
-        if !parallel {
-            let names: Vec<&str> = s
-                .drivetrain
-                .stages
-                .iter()
-                .filter(|st| matches!(st, Stage::Parallel { .. }))
-                .map(|st| st.name())
-                .collect();
-            return Err(c.fail(
-                &k("stage"),
-                format!("no parallel stage `{}`", b.stage),
-                format!("the name of a parallel stage: {}", names.join(", ")),
-            ));
-        }
         c.positive(&k("dynamic_rating_n"), b.dynamic_rating_n)?;
-        if !(b.position_m.is_finite() && b.position_m != 0.0) {
-            return Err(c.fail(
-                &k("position_m"),
-                format!("{} is not beside the gear", b.position_m),
-                "a distance from the gear's centre plane, negative on one side, positive on the other",
-            ));
-        }
         for (field, v) in [("e", b.e), ("x", b.x), ("y", b.y)] {
             c.non_negative(&k(field), v)?;
         }
@@ -106,18 +80,108 @@ pub(super) fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
                 "a name per bearing",
             ));
         }
-        let side = |sign: f64| {
-            f.bearings
-                .iter()
-                .any(|o| o.stage == b.stage && o.gear == b.gear && o.position_m.signum() == sign)
-        };
-        if !(side(-1.0) && side(1.0)) {
+        if b.stage == "rotor_support" {
+            main_bearing(s, c, b, &k)?;
+        } else {
+            gearbox_bearing(s, c, f, b, &k)?;
+        }
+    }
+    Ok(())
+}
+
+/// A main-shaft bearing names one of `rotor_support.bearings` and nothing of a gear.
+fn main_bearing(s: &Study, c: &Checker, b: &BearingSpec, k: &dyn Fn(&str) -> String) -> Result<()> {
+    let names: Vec<&str> = s
+        .rotor_support
+        .iter()
+        .flat_map(|r| r.bearings.iter().map(|b| b.name.as_str()))
+        .collect();
+    if !names.contains(&b.name.as_str()) {
+        return Err(c.fail(
+            &k("name"),
+            format!("no bearing `{}` in rotor_support.bearings", b.name),
+            if names.is_empty() {
+                "a [rotor_support] section whose bearings name it".to_string()
+            } else {
+                format!("one of {}", names.join(", "))
+            },
+        ));
+    }
+    for (field, given) in [
+        ("gear", b.gear.is_some()),
+        ("position_m", b.position_m.is_some()),
+    ] {
+        if given {
             return Err(c.fail(
-                &k("position_m"),
-                format!("the {:?} shaft of stage `{}` has bearings on one side of its gear only", b.gear, b.stage),
-                "bearings at negative and at positive positions, so that the shaft's reactions are defined",
+                &k(field),
+                "a main-shaft bearing has no gear: its position is rotor_support's".to_string(),
+                "leave it out for stage \"rotor_support\"",
             ));
         }
+    }
+    Ok(())
+}
+
+/// A gearbox bearing sits on a parallel stage's pinion or wheel shaft, with bearings on both
+/// sides of the gear.
+fn gearbox_bearing(
+    s: &Study,
+    c: &Checker,
+    f: &FatigueSection,
+    b: &BearingSpec,
+    k: &dyn Fn(&str) -> String,
+) -> Result<()> {
+    let parallel = s
+        .drivetrain
+        .stages
+        .iter()
+        .any(|st| matches!(st, Stage::Parallel { name, .. } if *name == b.stage));
+    if !parallel {
+        let names: Vec<&str> = s
+            .drivetrain
+            .stages
+            .iter()
+            .filter(|st| matches!(st, Stage::Parallel { .. }))
+            .map(|st| st.name())
+            .chain(s.rotor_support.iter().map(|_| "rotor_support"))
+            .collect();
+        return Err(c.fail(
+            &k("stage"),
+            format!("no parallel stage `{}`", b.stage),
+            format!(
+                "the name of a parallel stage or \"rotor_support\": {}",
+                names.join(", ")
+            ),
+        ));
+    }
+    let Some(gear) = b.gear else {
+        return Err(c.fail(
+            &k("gear"),
+            "a gearbox bearing needs its shaft".to_string(),
+            "`pinion` or `wheel`",
+        ));
+    };
+    let position = b.position_m.unwrap_or(f64::NAN);
+    if !(position.is_finite() && position != 0.0) {
+        return Err(c.fail(
+            &k("position_m"),
+            format!("{} is not beside the gear", position),
+            "a distance from the gear's centre plane, negative on one side, positive on the other",
+        ));
+    }
+    let side = |sign: f64| {
+        f.bearings.iter().any(|o| {
+            o.stage == b.stage
+                && o.gear == Some(gear)
+                && o.position_m.is_some_and(|x| x.signum() == sign)
+        })
+    };
+    if !(side(-1.0) && side(1.0)) {
+        return Err(c.fail(
+            &k("position_m"),
+            format!("the {:?} shaft of stage `{}` has bearings on one side of its gear only", gear, b.stage),
+            "bearings at negative and at positive positions, so that the shaft's reactions are defined",
+        ));
     }
     Ok(())
 }

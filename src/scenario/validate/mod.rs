@@ -11,6 +11,7 @@
 
 mod drivetrain;
 mod fatigue;
+mod support;
 mod wind;
 
 use super::{LoadedStudy, Study, WindModel};

@@ -1,0 +1,418 @@
+//! What carries the rotor beyond its torque: the rotor and main shaft as one rigid body on its
+//! bearings, and a floating platform under the tower. Both are DOFs and springs like the
+//! gearbox's, with the loads that only they feel: weight, thrust, the gyroscopic moment and the
+//! mooring.
+//!
+//! Frames. The platform's DOFs are the global surge X (downwind), heave Y (up), sway Z = X x Y,
+//! and rotations about X (roll), Z (pitch) and Y (yaw), about its centre of mass; a rotation
+//! about Z turns a point (X, Y) by theta (-Y, X). The rotor body's DOFs are its centre of mass's
+//! translations along the shaft's axis e_a = (cos tau, -sin tau) (downwind, the hub raised by
+//! the tilt tau), its normal e_n = (sin tau, cos tau) and its lateral e_l = Z, and its rotations
+//! about e_l (tilt) and e_n (yaw). A point s along e_a from the body's centre moves by
+//! (u_a, u_n + s beta, u_l - s gamma). The bearings' stretches are those of the shaft's point
+//! less the platform's point under it, projected on the shaft's axes, so that any rigid motion
+//! of both together leaves every bearing unloaded (tests/support.rs).
+
+use super::builder::{Builder, SpringKind};
+use crate::error::{Error, Result};
+use crate::program::*;
+use crate::scenario::{Platform, RotorSupport, Study};
+
+/// What the supports add to the program, and the channels that read them.
+#[derive(Default)]
+pub(super) struct Supported {
+    pub(super) body_forces: Vec<BodyForce>,
+    pub(super) thrusts: Vec<Thrust>,
+    pub(super) gyroscopics: Vec<Gyroscopic>,
+    pub(super) moorings: Vec<Mooring>,
+    pub(super) follows: Vec<Follow>,
+    /// (name, unit, kind, index, scale) beyond the springs' own channels.
+    pub(super) channels: Vec<(String, &'static str, u32, u32, f64)>,
+    /// Each shaft bearing's name and its normal, lateral and axial springs (GROUND: no axial).
+    pub(super) bearings: Vec<(String, [u32; 3])>,
+}
+
+/// The rotor body's DOFs.
+struct RotorBody {
+    axial: u32,
+    normal: u32,
+    lateral: u32,
+    tilt: u32,
+    yaw: u32,
+    mass_kg: f64,
+    /// Its centre of mass downwind of the hub along the shaft, m.
+    centre_m: f64,
+}
+
+/// The platform's DOFs: surge, sway, heave, roll, pitch, yaw.
+struct PlatformBody {
+    dofs: [u32; 6],
+}
+
+const SURGE: usize = 0;
+const SWAY: usize = 1;
+const HEAVE: usize = 2;
+const ROLL: usize = 3;
+const PITCH: usize = 4;
+const YAW: usize = 5;
+
+/// Adds the rotor support and the platform the study has, with their loads. `thrust_source` is
+/// the aerodynamics' (None: the rotor torque comes from a file, which gives no thrust).
+pub(super) fn supports(
+    b: &mut Builder,
+    study: &Study,
+    thrust_source: Option<u32>,
+) -> Result<Supported> {
+    let mut out = Supported::default();
+    let polar = study.turbine.rotor_inertia_kgm2;
+    let rotor = study
+        .rotor_support
+        .as_ref()
+        .map(|r| rotor_body(b, r, polar));
+    let platform = study.platform.as_ref().map(|p| platform_body(b, p));
+    if let (Some(p), Some(spec)) = (&platform, &study.platform) {
+        platform_loads(b, p, spec, &mut out);
+    }
+    let tilt = study
+        .rotor_support
+        .as_ref()
+        .map_or(0.0, |r| r.tilt_deg.to_radians());
+    let (st, ct) = tilt.sin_cos();
+    let hub = study
+        .platform
+        .as_ref()
+        .map_or((0.0, 0.0), |p| (p.hub_downwind_m, p.hub_height_m));
+    let thrust_on = study.rotor_support.as_ref().is_none_or(|r| r.thrust);
+    let source = match (thrust_source, thrust_on, rotor.is_some() || platform.is_some()) {
+        (_, false, _) | (_, _, false) => None,
+        (Some(s), true, true) => Some(s),
+        (None, true, true) => {
+            return Err(Error::Model(
+                "rotor_support.thrust: the decoupled method reads the rotor's torque only, so there is no thrust to apply; set `rotor_support.thrust = false`".into(),
+            ))
+        }
+    };
+    if let (Some(r), Some(spec)) = (&rotor, &study.rotor_support) {
+        let weight = r.mass_kg * spec.gravity_mps2;
+        out.body_forces.push(BodyForce {
+            dof: r.axial,
+            _pad: 0,
+            force: weight * st,
+        });
+        out.body_forces.push(BodyForce {
+            dof: r.normal,
+            _pad: 0,
+            force: -weight * ct,
+        });
+        if let Some(p) = &platform {
+            // The platform's buoyancy carries the rotor too: its zero is the whole turbine's
+            // equilibrium, so the rotor's weight through the bearings meets its share here.
+            let centre = (hub.0 + r.centre_m * ct, hub.1 - r.centre_m * st);
+            out.body_forces.push(BodyForce {
+                dof: p.dofs[HEAVE],
+                _pad: 0,
+                force: weight,
+            });
+            out.body_forces.push(BodyForce {
+                dof: p.dofs[PITCH],
+                _pad: 0,
+                force: weight * centre.0,
+            });
+        }
+        shaft_bearings(b, r, spec, &mut out)?;
+        if let Some(source) = source {
+            out.thrusts.push(Thrust {
+                dofs: [r.axial, GROUND, GROUND],
+                source,
+                coef: [1.0, 0.0, 0.0],
+            });
+        }
+        let mut gyroscopic = Gyroscopic {
+            dofs: [r.tilt, r.yaw, GROUND, GROUND, GROUND, GROUND],
+            on: [r.tilt, r.yaw],
+            lateral: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            normal: [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+            polar_inertia_kgm2: polar,
+        };
+        if let Some(p) = &platform {
+            let centre = (hub.0 + r.centre_m * ct, hub.1 - r.centre_m * st);
+            out.follows = follows(r, p, (st, ct), centre);
+            // The shaft's absolute rates: its own and the platform's pitch, roll and yaw.
+            let d = p.dofs;
+            gyroscopic.dofs[2..5].copy_from_slice(&[d[PITCH], d[ROLL], d[YAW]]);
+            gyroscopic.lateral[2] = 1.0;
+            gyroscopic.normal[3] = st;
+            gyroscopic.normal[4] = ct;
+        }
+        out.gyroscopics.push(gyroscopic);
+    } else if let Some(p) = &platform {
+        // No main shaft: the rotor sits rigidly in the nacelle, on an untilted axis at the hub.
+        if let Some(source) = source {
+            out.thrusts.push(Thrust {
+                dofs: [p.dofs[SURGE], p.dofs[PITCH], GROUND],
+                source,
+                coef: [1.0, -hub.1, 0.0],
+            });
+        }
+        out.gyroscopics.push(Gyroscopic {
+            dofs: [p.dofs[PITCH], p.dofs[YAW], GROUND, GROUND, GROUND, GROUND],
+            on: [p.dofs[PITCH], p.dofs[YAW]],
+            lateral: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            normal: [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
+            polar_inertia_kgm2: polar,
+        });
+    }
+    if !out.thrusts.is_empty() {
+        out.channels
+            .push(("rotor_thrust_n".into(), "N", CH_THRUST, 0, 1.0));
+    }
+    if !out.gyroscopics.is_empty() {
+        out.channels.push((
+            "rotor_gyroscopic_moment_normal_nm".into(),
+            "N m",
+            CH_GYROSCOPIC_MOMENT,
+            0,
+            1.0,
+        ));
+        out.channels.push((
+            "rotor_gyroscopic_moment_lateral_nm".into(),
+            "N m",
+            CH_GYROSCOPIC_MOMENT,
+            1,
+            1.0,
+        ));
+    }
+    Ok(out)
+}
+
+fn rotor_body(b: &mut Builder, r: &RotorSupport, polar: f64) -> RotorBody {
+    let mass_kg = r.rotor_mass_kg + r.shaft_mass_kg;
+    let half = 0.5 * r.shaft_length_m;
+    let centre_m = r.shaft_mass_kg * half / mass_kg;
+    let diametral = r.rotor_diametral_inertia_kgm2.unwrap_or(0.5 * polar)
+        + r.rotor_mass_kg * centre_m * centre_m
+        + r.shaft_mass_kg * (r.shaft_length_m.powi(2) / 12.0 + (half - centre_m).powi(2));
+    RotorBody {
+        axial: b.dof("rotor_axial".into(), mass_kg, 0.0),
+        normal: b.dof("rotor_normal".into(), mass_kg, 0.0),
+        lateral: b.dof("rotor_lateral".into(), mass_kg, 0.0),
+        tilt: b.dof("rotor_tilt".into(), diametral, 0.0),
+        yaw: b.dof("rotor_yaw".into(), diametral, 0.0),
+        mass_kg,
+        centre_m,
+    }
+}
+
+fn platform_body(b: &mut Builder, p: &Platform) -> PlatformBody {
+    let names = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+    let inertia = [
+        p.mass_kg + p.added_mass_kg[0],
+        p.mass_kg + p.added_mass_kg[1],
+        p.mass_kg + p.added_mass_kg[2],
+        p.inertia_kgm2[0] + p.added_inertia_kgm2[0],
+        p.inertia_kgm2[1] + p.added_inertia_kgm2[1],
+        p.inertia_kgm2[2] + p.added_inertia_kgm2[2],
+    ];
+    PlatformBody {
+        dofs: std::array::from_fn(|i| b.dof(format!("platform_{}", names[i]), inertia[i], 0.0)),
+    }
+}
+
+/// Hydrostatic restoring and damping as springs to ground, the mooring in surge and sway, and
+/// the platform's positions as channels in OpenFAST's signs (PtfmSurge ... PtfmYaw: y to port,
+/// so sway and pitch read with the opposite sign of this frame's Z).
+fn platform_loads(b: &mut Builder, p: &PlatformBody, spec: &Platform, out: &mut Supported) {
+    let d = p.dofs;
+    let restoring = [
+        (SURGE, 0.0, spec.translation_damping_ns_per_m[0], true),
+        (SWAY, 0.0, spec.translation_damping_ns_per_m[1], true),
+        (
+            HEAVE,
+            spec.heave_stiffness_npm,
+            spec.translation_damping_ns_per_m[2],
+            true,
+        ),
+        (
+            ROLL,
+            spec.rotation_stiffness_nm_per_rad[0],
+            spec.rotation_damping_nms_per_rad[0],
+            false,
+        ),
+        (
+            PITCH,
+            spec.rotation_stiffness_nm_per_rad[1],
+            spec.rotation_damping_nms_per_rad[1],
+            false,
+        ),
+        (
+            YAW,
+            spec.rotation_stiffness_nm_per_rad[2],
+            spec.rotation_damping_nms_per_rad[2],
+            false,
+        ),
+    ];
+    let names = ["surge", "sway", "heave", "roll", "pitch", "yaw"];
+    for (axis, k, c, force) in restoring {
+        if k == 0.0 && c == 0.0 {
+            continue;
+        }
+        b.spring(
+            format!("platform_{}_restoring", names[axis]),
+            Spring::between(d[axis], GROUND, 1.0, 1.0, k, c),
+            SpringKind::Restoring { force },
+        );
+    }
+    for (axis, name) in [(SURGE, "surge"), (SWAY, "sway")] {
+        out.channels.push((
+            format!("platform_mooring_{name}_force_n"),
+            "N",
+            CH_MOORING_FORCE,
+            out.moorings.len() as u32,
+            1.0,
+        ));
+        out.moorings.push(Mooring::through(
+            d[axis],
+            &spec.mooring_displacement_m,
+            &spec.mooring_force_n,
+        ));
+    }
+    for (axis, name, unit, sign) in [
+        (SURGE, "surge_m", "m", 1.0),
+        (SWAY, "sway_m", "m", -1.0),
+        (HEAVE, "heave_m", "m", 1.0),
+        (ROLL, "roll_rad", "rad", 1.0),
+        (PITCH, "pitch_rad", "rad", -1.0),
+        (YAW, "yaw_rad", "rad", 1.0),
+    ] {
+        out.channels.push((
+            format!("platform_{name}"),
+            unit,
+            CH_DOF_POSITION,
+            d[axis],
+            sign,
+        ));
+    }
+}
+
+/// The rotor body's coordinates as deviations from the platform's rigid motion: for the
+/// platform's translation t and rotation Omega = (roll, yaw, pitch) about (X, Y, Z), the body's
+/// centre at R moves by D = t + Omega x R = (surge - pitch R_Y, heave + pitch R_X,
+/// sway + roll R_Y - yaw R_X), which projected on e_a, e_n and e_l, with the body turning by
+/// pitch about e_l and by Omega . e_n about e_n, is what each DOF follows.
+fn follows(
+    r: &RotorBody,
+    p: &PlatformBody,
+    (st, ct): (f64, f64),
+    centre: (f64, f64),
+) -> Vec<Follow> {
+    let d = p.dofs;
+    let (x, y) = centre;
+    let follow = |dof: u32, terms: &[(usize, f64)]| {
+        let mut f = Follow {
+            dof,
+            platform: [GROUND; 3],
+            coef: [0.0; 3],
+        };
+        for (j, &(axis, c)) in terms.iter().enumerate() {
+            f.platform[j] = d[axis];
+            f.coef[j] = c;
+        }
+        f
+    };
+    vec![
+        follow(
+            r.axial,
+            &[(SURGE, ct), (HEAVE, -st), (PITCH, -ct * y - st * x)],
+        ),
+        follow(
+            r.normal,
+            &[(SURGE, st), (HEAVE, ct), (PITCH, -st * y + ct * x)],
+        ),
+        follow(r.lateral, &[(SWAY, 1.0), (ROLL, y), (YAW, -x)]),
+        follow(r.tilt, &[(PITCH, 1.0)]),
+        follow(r.yaw, &[(ROLL, st), (YAW, ct)]),
+    ]
+}
+
+/// The shaft's bearings as springs from the shaft's point to ground: on a platform the shaft's
+/// coordinates follow it (`follows`), so the same springs stretch by the shaft's motion relative
+/// to the platform's point under it. Each has its radial force as a channel.
+fn shaft_bearings(
+    b: &mut Builder,
+    r: &RotorBody,
+    spec: &RotorSupport,
+    out: &mut Supported,
+) -> Result<()> {
+    for (i, bearing) in spec.bearings.iter().enumerate() {
+        if !bearing.position_m.is_finite() {
+            return Err(Error::Model(format!(
+                "rotor_support.bearings[{i}].position_m: not a finite number"
+            )));
+        }
+        let s = bearing.position_m - r.centre_m;
+        let damping = |given: Option<f64>, k: f64| {
+            given.unwrap_or(2.0 * bearing.damping_ratio * (k * r.mass_kg).sqrt())
+        };
+        let kr = bearing.radial_stiffness_npm;
+        let cr = damping(bearing.radial_damping_nspm, kr);
+        let name = &bearing.name;
+        let n = b.spring(
+            format!("{name}_normal"),
+            stretch_spring(&[(r.normal, 1.0), (r.tilt, s)], kr, cr),
+            SpringKind::Support,
+        );
+        let l = b.spring(
+            format!("{name}_lateral"),
+            stretch_spring(&[(r.lateral, 1.0), (r.yaw, -s)], kr, cr),
+            SpringKind::Support,
+        );
+        let ka = bearing.axial_stiffness_npm;
+        let a = if ka > 0.0 {
+            let ca = damping(bearing.axial_damping_nspm, ka);
+            b.spring(
+                format!("{name}_axial"),
+                stretch_spring(&[(r.axial, 1.0)], ka, ca),
+                SpringKind::Support,
+            )
+        } else {
+            GROUND
+        };
+        out.bearings.push((name.clone(), [n, l, a]));
+    }
+    Ok(())
+}
+
+/// A spring on stretch sum_j g_j q_j: the first term is its `a`, the rest its further DOFs.
+fn stretch_spring(terms: &[(u32, f64)], k: f64, c: f64) -> Spring {
+    let mut s = Spring::between(terms[0].0, GROUND, terms[0].1, 1.0, k, c);
+    for (j, &(d, g)) in terms[1..].iter().enumerate() {
+        s.c[j] = d;
+        s.s_c[j] = -g;
+    }
+    s
+}
+
+/// The rotor's thrust at a steady operating point, from the program's own law in f64.
+pub fn steady_thrust(
+    p: &LaneProgram,
+    rotor_speed_radps: f64,
+    wind_mps: f64,
+    pitch_rad: f64,
+) -> f64 {
+    let Some(t) = p.thrusts.first() else {
+        return 0.0;
+    };
+    let taper = laws::cq_feather_taper(&p.header, pitch_rad);
+    let (_, thrust) = laws::aero_torque_and_thrust::<f64>(
+        &p.header,
+        &p.cq_table,
+        rotor_speed_radps,
+        wind_mps,
+        pitch_rad,
+        taper,
+        &mut (),
+        &mut (),
+        t.source,
+    );
+    thrust
+}

@@ -1,0 +1,99 @@
+//! The schema of what carries the rotor beyond its torque: the rotor's mass on its main shaft
+//! and that shaft's bearings (`[rotor_support]`), and a floating platform under the tower
+//! (`[platform]`). Both absent: the torsional drivetrain alone, as before either existed.
+
+use serde::Deserialize;
+
+/// The rotor and its main shaft as one rigid body on its bearings (or a main bearing and the
+/// gearbox's torque arms): its weight at the hub, the rotor's thrust along the shaft and the
+/// spinning rotor's gyroscopic moment, with the bearings' radial and axial loads as channels.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorSupport {
+    /// Blades and hub, at the hub centre.
+    pub rotor_mass_kg: f64,
+    /// The rotor's inertia about a diameter through the hub; absent: half its polar inertia
+    /// (`turbine.rotor_inertia_kgm2`), a thin disc's.
+    #[serde(default)]
+    pub rotor_diametral_inertia_kgm2: Option<f64>,
+    /// The main shaft's own mass, a uniform bar from the hub to `shaft_length_m`.
+    #[serde(default)]
+    pub shaft_mass_kg: f64,
+    #[serde(default)]
+    pub shaft_length_m: f64,
+    /// The shaft's tilt, the hub raised, degrees.
+    #[serde(default)]
+    pub tilt_deg: f64,
+    /// The rotor's thrust from the aerodynamics (the Ct rows of a Cp/Ct/Cq file, or momentum
+    /// theory on Heier's Cp); false: no thrust.
+    #[serde(default = "yes")]
+    pub thrust: bool,
+    #[serde(default = "standard_gravity")]
+    pub gravity_mps2: f64,
+    pub bearings: Vec<ShaftBearing>,
+}
+
+/// One support of the main shaft, at `position_m` downwind of the hub along the shaft.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftBearing {
+    pub name: String,
+    pub position_m: f64,
+    pub radial_stiffness_npm: f64,
+    /// 0: a floating bearing or a torque arm, which takes no axial load.
+    #[serde(default)]
+    pub axial_stiffness_npm: f64,
+    /// Absent: `damping_ratio` of critical on the rotor and shaft's mass.
+    #[serde(default)]
+    pub radial_damping_nspm: Option<f64>,
+    #[serde(default)]
+    pub axial_damping_nspm: Option<f64>,
+    #[serde(default = "default_support_damping_ratio")]
+    pub damping_ratio: f64,
+}
+
+/// A rigid floating platform (spar buoy) with the tower and nacelle, in six DOFs about its
+/// centre of mass: linear hydrostatic restoring in heave, roll, pitch and yaw, a mooring's
+/// force-displacement table in surge and sway, added mass and linear damping per DOF.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Platform {
+    /// Platform, tower and nacelle: everything but the rotor and its shaft.
+    pub mass_kg: f64,
+    /// About the centre of mass: roll, pitch, yaw.
+    pub inertia_kgm2: [f64; 3],
+    /// Surge, sway, heave.
+    #[serde(default)]
+    pub added_mass_kg: [f64; 3],
+    /// Roll, pitch, yaw.
+    #[serde(default)]
+    pub added_inertia_kgm2: [f64; 3],
+    pub heave_stiffness_npm: f64,
+    /// Roll, pitch, yaw.
+    pub rotation_stiffness_nm_per_rad: [f64; 3],
+    /// Surge, sway, heave.
+    #[serde(default)]
+    pub translation_damping_ns_per_m: [f64; 3],
+    /// Roll, pitch, yaw.
+    #[serde(default)]
+    pub rotation_damping_nms_per_rad: [f64; 3],
+    /// The mooring lines' horizontal restoring force against the platform's horizontal
+    /// displacement, in surge and in sway alike: points ascending in displacement.
+    pub mooring_displacement_m: Vec<f64>,
+    pub mooring_force_n: Vec<f64>,
+    /// The hub centre from the platform's centre of mass: downwind (negative upwind) and up.
+    pub hub_downwind_m: f64,
+    pub hub_height_m: f64,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn standard_gravity() -> f64 {
+    9.80665
+}
+
+fn default_support_damping_ratio() -> f64 {
+    0.02
+}

@@ -1,0 +1,190 @@
+//! Checks of what carries the rotor: `[rotor_support]` and `[platform]`.
+
+// `!(x < y)` is deliberate throughout: it also refuses NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::{is_label, Checker, LABEL_RULE};
+use crate::error::Result;
+use crate::scenario::{FileDrive, Platform, RotorSupport, Study, WindModel};
+
+pub(super) fn validate_supports(c: &Checker, s: &Study) -> Result<()> {
+    if let Some(r) = &s.rotor_support {
+        rotor_support(c, s, r)?;
+    }
+    if let Some(p) = &s.platform {
+        platform(c, p)?;
+    }
+    Ok(())
+}
+
+fn rotor_support(c: &Checker, s: &Study, r: &RotorSupport) -> Result<()> {
+    c.positive("rotor_support.rotor_mass_kg", r.rotor_mass_kg)?;
+    if let Some(i) = r.rotor_diametral_inertia_kgm2 {
+        c.positive("rotor_support.rotor_diametral_inertia_kgm2", i)?;
+    }
+    c.non_negative("rotor_support.shaft_mass_kg", r.shaft_mass_kg)?;
+    c.non_negative("rotor_support.shaft_length_m", r.shaft_length_m)?;
+    if r.shaft_mass_kg > 0.0 && r.shaft_length_m == 0.0 {
+        return Err(c.fail(
+            "rotor_support.shaft_length_m",
+            "a shaft with mass needs a length, to place its centre of mass",
+            "the shaft's length from the hub, m (> 0)",
+        ));
+    }
+    c.range("rotor_support.tilt_deg", r.tilt_deg, -30.0, 30.0)?;
+    c.non_negative("rotor_support.gravity_mps2", r.gravity_mps2)?;
+    if let WindModel::File {
+        drive: FileDrive::Torque,
+        ..
+    } = &s.wind.model
+    {
+        if r.thrust {
+            return Err(c.fail(
+                "rotor_support.thrust",
+                "the decoupled method reads the rotor's torque from its file, not its thrust",
+                "`thrust = false` with `wind.model.drive = \"torque\"`",
+            ));
+        }
+    }
+    if r.bearings.len() < 2 {
+        return Err(c.fail(
+            "rotor_support.bearings",
+            format!(
+                "{} support(s): the shaft's tilt needs two, at different positions",
+                r.bearings.len()
+            ),
+            "two main bearings, or a main bearing and the gearbox's torque arms",
+        ));
+    }
+    for (i, b) in r.bearings.iter().enumerate() {
+        let k = |field: &str| format!("rotor_support.bearings[{i}].{field}");
+        if !is_label(&b.name) {
+            return Err(c.fail(
+                &k("name"),
+                format!("`{}` is not a usable name", b.name),
+                LABEL_RULE,
+            ));
+        }
+        if r.bearings[..i].iter().any(|o| o.name == b.name) {
+            return Err(c.fail(
+                &k("name"),
+                format!("`{}` is named twice", b.name),
+                "a name per support",
+            ));
+        }
+        if !b.position_m.is_finite() {
+            return Err(c.fail(
+                &k("position_m"),
+                format!("must be a number, got {}", b.position_m),
+                "the distance downwind of the hub along the shaft, m",
+            ));
+        }
+        c.positive(&k("radial_stiffness_npm"), b.radial_stiffness_npm)?;
+        c.non_negative(&k("axial_stiffness_npm"), b.axial_stiffness_npm)?;
+        if let Some(d) = b.radial_damping_nspm {
+            c.non_negative(&k("radial_damping_nspm"), d)?;
+        }
+        if let Some(d) = b.axial_damping_nspm {
+            c.non_negative(&k("axial_damping_nspm"), d)?;
+        }
+        c.range(&k("damping_ratio"), b.damping_ratio, 0.0, 1.0)?;
+    }
+    let first = r.bearings[0].position_m;
+    if r.bearings.iter().all(|b| b.position_m == first) {
+        return Err(c.fail(
+            "rotor_support.bearings[1].position_m",
+            format!("every support sits at {first} m: the shaft could tilt freely"),
+            "supports at two different positions along the shaft",
+        ));
+    }
+    if r.bearings.iter().all(|b| b.axial_stiffness_npm == 0.0) {
+        return Err(c.fail(
+            "rotor_support.bearings[0].axial_stiffness_npm",
+            "no support takes the thrust: every axial stiffness is 0",
+            "an axial stiffness > 0 on the locating main bearing",
+        ));
+    }
+    Ok(())
+}
+
+fn platform(c: &Checker, p: &Platform) -> Result<()> {
+    c.positive("platform.mass_kg", p.mass_kg)?;
+    for (i, v) in p.inertia_kgm2.iter().enumerate() {
+        c.positive(&format!("platform.inertia_kgm2[{i}]"), *v)?;
+    }
+    for (key, values) in [
+        ("platform.added_mass_kg", p.added_mass_kg),
+        ("platform.added_inertia_kgm2", p.added_inertia_kgm2),
+        (
+            "platform.translation_damping_ns_per_m",
+            p.translation_damping_ns_per_m,
+        ),
+        (
+            "platform.rotation_damping_nms_per_rad",
+            p.rotation_damping_nms_per_rad,
+        ),
+    ] {
+        for (i, v) in values.iter().enumerate() {
+            c.non_negative(&format!("{key}[{i}]"), *v)?;
+        }
+    }
+    c.positive("platform.heave_stiffness_npm", p.heave_stiffness_npm)?;
+    for (i, v) in p.rotation_stiffness_nm_per_rad.iter().enumerate() {
+        c.positive(&format!("platform.rotation_stiffness_nm_per_rad[{i}]"), *v)?;
+    }
+    let (x, f) = (&p.mooring_displacement_m, &p.mooring_force_n);
+    let most = crate::program::MAX_MOORING_POINTS + 1;
+    if x.len() < 2 || x.len() > most {
+        return Err(c.fail(
+            "platform.mooring_displacement_m",
+            format!("{} points", x.len()),
+            format!("2 to {most} displacements, ascending"),
+        ));
+    }
+    if f.len() != x.len() {
+        return Err(c.fail(
+            "platform.mooring_force_n",
+            format!("{} forces for {} displacements", f.len(), x.len()),
+            "one force per displacement",
+        ));
+    }
+    if let Some(i) = (1..x.len()).find(|&i| !(x[i] > x[i - 1]) || !x[i].is_finite()) {
+        return Err(c.fail(
+            "platform.mooring_displacement_m",
+            format!("point {i} ({} m) does not follow {} m", x[i], x[i - 1]),
+            "displacements strictly ascending",
+        ));
+    }
+    if let Some(i) = (0..f.len()).find(|&i| !f[i].is_finite()) {
+        return Err(c.fail(
+            "platform.mooring_force_n",
+            format!("point {i} is {}", f[i]),
+            "finite forces, N",
+        ));
+    }
+    // The table's slope at rest is the platform's horizontal stiffness in `modal` and the start
+    // of the static solution: it must hold the platform.
+    let m = crate::program::Mooring::through(0, x, f);
+    if !(m.stiffness_at(0.0) > 0.0) {
+        return Err(c.fail(
+            "platform.mooring_force_n",
+            format!("the table's slope at rest is {} N/m", m.stiffness_at(0.0)),
+            "forces that rise with displacement through 0 m",
+        ));
+    }
+    for key in ["platform.hub_downwind_m", "platform.hub_height_m"] {
+        let v = if key.ends_with("downwind_m") {
+            p.hub_downwind_m
+        } else {
+            p.hub_height_m
+        };
+        if !v.is_finite() {
+            return Err(c.fail(
+                key,
+                format!("must be a number, got {v}"),
+                "metres from the platform's centre of mass",
+            ));
+        }
+    }
+    Ok(())
+}

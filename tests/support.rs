@@ -1,0 +1,329 @@
+//! Loads beyond torque: the rotor and main shaft on their bearings, the rotor's thrust and
+//! gyroscopic moment, and a floating platform, each against a closed form or a model of its own.
+
+mod common;
+
+use common::*;
+use drivelanes::model::{modal, steady_thrust, Assembled};
+use drivelanes::pipeline::{prepare, solve_cases, Prepared};
+use drivelanes::program::laws::hub::Gyroscopic;
+use drivelanes::solve::Precision;
+
+const G: f64 = 9.80665;
+
+/// nrel5mw-steady with `extra` appended (a [rotor_support] or [platform] section).
+fn steady_with(tag: &str, extra: &str, sets: &[(&str, &str)]) -> Prepared {
+    let path = scenario_file(tag, &format!("{}\n{extra}", shipped("nrel5mw-steady")));
+    let sets: Vec<(String, String)> = sets
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    prepare(Some(path.to_str().unwrap()), &sets, None, None).unwrap()
+}
+
+fn support(shaft_mass_kg: f64, thrust: bool) -> String {
+    format!(
+        r#"
+[rotor_support]
+rotor_mass_kg = 110000.0
+shaft_mass_kg = {shaft_mass_kg}
+shaft_length_m = 4.0
+tilt_deg = 5.0
+thrust = {thrust}
+
+[[rotor_support.bearings]]
+name = "front"
+position_m = 1.0
+radial_stiffness_npm = 1.5e10
+axial_stiffness_npm = 4.06e8
+
+[[rotor_support.bearings]]
+name = "rear"
+position_m = 3.0
+radial_stiffness_npm = 1.54e10
+"#
+    )
+}
+
+const PLATFORM: &str = r#"
+[platform]
+mass_kg = 7.466e6
+inertia_kgm2 = [4.229e9, 4.229e9, 1.642e8]
+added_mass_kg = [8.0e6, 8.0e6, 0.3e6]
+added_inertia_kgm2 = [4.0e9, 4.0e9, 0.0]
+heave_stiffness_npm = 3.324e5
+rotation_stiffness_nm_per_rad = [1.9e9, 1.9e9, 9.8e7]
+translation_damping_ns_per_m = [1.0e5, 1.0e5, 1.3e5]
+rotation_damping_nms_per_rad = [1.0e7, 1.0e7, 1.0e7]
+mooring_displacement_m = [-20.0, 0.0, 10.0, 20.0]
+mooring_force_n = [-1.2e6, 0.0, 0.45e6, 1.2e6]
+hub_downwind_m = -5.0
+hub_height_m = 168.0
+"#;
+
+fn dof(m: &Assembled, name: &str) -> usize {
+    m.dof_names.iter().position(|n| n == name).unwrap()
+}
+
+fn spring(m: &Assembled, name: &str) -> usize {
+    m.spring_names.iter().position(|n| n == name).unwrap()
+}
+
+#[test]
+fn the_main_bearings_carry_the_rotors_weight_as_a_beam_on_two_supports() {
+    // A rigid shaft on two supports is statically determinate: whatever the bearings'
+    // stiffnesses, the normal reactions are W cos(tilt) (a2 - x_cm) / (a2 - a1) and
+    // W cos(tilt) (x_cm - a1) / (a2 - a1) (the rear one holding the overhang down), and the
+    // locating bearing takes W sin(tilt) axially. 1e-9 of W: the static solution's round-off
+    // on stiffnesses of 1e10 N/m.
+    for shaft_mass in [0.0, 20.0e3] {
+        let prep = steady_with("support-statics", &support(shaft_mass, false), &[]);
+        let m = &prep.variants[0].model;
+        let p = &m.program;
+        let psi = modal::static_deflection(p, 0.0, 0.0);
+        let load = |name: &str| modal::spring_load(&p.springs[spring(m, name)], &psi);
+        let mass = 110.0e3 + shaft_mass;
+        let w = mass * G;
+        let tilt = 5.0f64.to_radians();
+        let x_cm = shaft_mass * 2.0 / mass;
+        let (a1, a2) = (1.0, 3.0);
+        // A spring's load pushes its shaft back: the support's force on the shaft is -load.
+        let front = w * tilt.cos() * (a2 - x_cm) / (a2 - a1);
+        let rear = w * tilt.cos() * (x_cm - a1) / (a2 - a1);
+        for (name, want) in [
+            ("front_normal", -front),
+            ("rear_normal", -rear),
+            ("front_axial", w * tilt.sin()),
+            ("front_lateral", 0.0),
+            ("rear_lateral", 0.0),
+        ] {
+            let got = load(name);
+            assert!(
+                (got - want).abs() < 1e-9 * w,
+                "shaft {shaft_mass} kg, {name}: {got} N against {want} N"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_thrust_at_a_steady_operating_point_is_the_tables() {
+    // At 8 m/s the controller holds the rotor at its region-2 point; the thrust there is
+    // 1/2 rho pi R^2 Ct(lambda, beta) V^2 with Ct read from the ROSCO file by this test's own
+    // bilinear interpolation (1e-9: the same table, two implementations). The time domain under
+    // the study's constant wind then holds that thrust (1e-6 of it: the lane's stages round in
+    // f64 around an equilibrium that the host solves to 1e-12).
+    let prep = steady_with(
+        "support-thrust",
+        &support(0.0, true),
+        &[
+            ("matrix.wind_speeds_mps", "[8.0]"),
+            ("study.duration_s", "2.0"),
+            ("study.transient_s", "1.0"),
+        ],
+    );
+    let v = &prep.variants[0];
+    let p = &v.model.program;
+    let op =
+        drivelanes::excitation::controller::operating_point_of(p, v.model.gear_ratio, 8.0).unwrap();
+    let thrust = steady_thrust(p, op.rotor_speed_radps, 8.0, op.pitch_rad);
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/data/Cp_Ct_Cq.NREL5MW.txt"
+    ))
+    .unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let after = |needle: &str| lines.iter().position(|l| l.contains(needle)).unwrap();
+    let numbers = |i: usize| -> Vec<f64> {
+        lines[i]
+            .split_whitespace()
+            .map(|w| w.parse().unwrap())
+            .collect()
+    };
+    let pitch = numbers(after("Pitch angle vector") + 1);
+    let tsr = numbers(after("TSR vector") + 1);
+    let ct_at = after("Thrust coefficient") + 2;
+    let ct: Vec<Vec<f64>> = (0..tsr.len()).map(|r| numbers(ct_at + r)).collect();
+    let lambda = op.rotor_speed_radps * 63.0 / 8.0;
+    let beta = op.pitch_rad.to_degrees();
+    let cell = |axis: &[f64], x: f64| {
+        let i = axis
+            .windows(2)
+            .position(|w| x >= w[0] && x <= w[1])
+            .unwrap();
+        (i, (x - axis[i]) / (axis[i + 1] - axis[i]))
+    };
+    let ((i, u), (j, w)) = (cell(&tsr, lambda), cell(&pitch, beta));
+    let c = (1.0 - u) * ((1.0 - w) * ct[i][j] + w * ct[i][j + 1])
+        + u * ((1.0 - w) * ct[i + 1][j] + w * ct[i + 1][j + 1]);
+    let want = 0.5 * 1.225 * std::f64::consts::PI * 63.0f64.powi(2) * c * 64.0;
+    assert!(
+        (thrust - want).abs() < 1e-9 * want,
+        "{thrust} N against {want} N (Ct {c})"
+    );
+    assert!(
+        want > 3.0e5 && want < 5.0e5,
+        "the 5 MW's thrust at 8 m/s: {want} N"
+    );
+
+    let cases: Vec<_> = prep.cases.iter().collect();
+    let r = solve_cases(&prep, &v.name, &cases, false, Precision::F64).unwrap();
+    let ch = v.model.channel_index("rotor_thrust_n").unwrap();
+    let mean = r[0].stats[ch].mean;
+    assert!(
+        (mean - thrust).abs() < 1e-6 * thrust,
+        "{mean} N against {thrust} N"
+    );
+    // The locating bearing carries the thrust and the weight's share along the tilted shaft.
+    let axial = v.model.channel_index("front_axial_force_n").unwrap();
+    let want_axial = thrust + 110.0e3 * G * 5.0f64.to_radians().sin();
+    assert!(
+        (r[0].stats[axial].mean - want_axial).abs() < 1e-6 * want_axial,
+        "axial {} N against {want_axial} N",
+        r[0].stats[axial].mean
+    );
+}
+
+#[test]
+fn the_shaft_follows_a_rigid_motion_of_the_platform_and_no_bearing_stretches() {
+    // On a platform the shaft's coordinates are stored relative to the platform's rigid motion
+    // (program::Follow). Computed here from first principles: the shaft's centre at R moves by
+    // D = t + Omega x R for the platform's translation t and rotation vector Omega, projected on
+    // the tilted shaft's axes, and turns by beta = Omega_Z and gamma = Omega . e_n. The program's
+    // follow terms must give that motion (1e-12 m), and the bearings' stretches in absolute
+    // coordinates (what `modal` assembles) must vanish under it (1e-12 of k x 1 m).
+    let prep = steady_with(
+        "support-rigid",
+        &format!("{}{PLATFORM}", support(20.0e3, true)),
+        &[],
+    );
+    let m = &prep.variants[0].model;
+    let p = &m.program;
+    let tilt = 5.0f64.to_radians();
+    let (st, ct) = tilt.sin_cos();
+    let e_a = [ct, -st, 0.0];
+    let e_n = [st, ct, 0.0];
+    let x_cm = 20.0e3 * 2.0 / 130.0e3;
+    let r_c = [-5.0 + x_cm * ct, 168.0 - x_cm * st, 0.0];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    for (t, omega) in [
+        ([0.7, -0.2, 0.3], [0.0, 0.0, 0.0]),
+        ([0.0, 0.0, 0.0], [0.0, 0.0, 0.05]),
+        ([0.0, 0.0, 0.0], [0.03, 0.0, 0.0]),
+        ([0.0, 0.0, 0.0], [0.0, 0.02, 0.0]),
+        ([1.1, 0.4, -0.6], [0.01, -0.02, 0.04]),
+    ] {
+        let mut stored = vec![0.0; p.dofs.len()];
+        // (X, Y, Z) = (surge, heave, sway); Omega = (roll, yaw, pitch) about X, Y, Z.
+        stored[dof(m, "platform_surge")] = t[0];
+        stored[dof(m, "platform_heave")] = t[1];
+        stored[dof(m, "platform_sway")] = t[2];
+        stored[dof(m, "platform_roll")] = omega[0];
+        stored[dof(m, "platform_yaw")] = omega[1];
+        stored[dof(m, "platform_pitch")] = omega[2];
+        let abs = p.absolute(&stored);
+        let turn = cross(omega, r_c);
+        let d = [t[0] + turn[0], t[1] + turn[1], t[2] + turn[2]];
+        for (name, want) in [
+            ("rotor_axial", dot(d, e_a)),
+            ("rotor_normal", dot(d, e_n)),
+            ("rotor_lateral", d[2]),
+            ("rotor_tilt", omega[2]),
+            ("rotor_yaw", dot(omega, e_n)),
+        ] {
+            let got = abs[dof(m, name)];
+            assert!(
+                (got - want).abs() < 1e-12,
+                "{name} under t {t:?}, Omega {omega:?}: {got} against {want}"
+            );
+        }
+        for name in [
+            "front_normal",
+            "front_lateral",
+            "front_axial",
+            "rear_normal",
+            "rear_lateral",
+        ] {
+            let si = spring(m, name);
+            let stretch: f64 = p.absolute_terms(si).iter().map(|(d, g)| g * abs[*d]).sum();
+            let load = p.springs[si].stiffness * stretch;
+            assert!(
+                load.abs() < 1e-12 * p.springs[si].stiffness,
+                "{name} under t {t:?}, Omega {omega:?}: {load} N"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_gyroscopic_moment_is_j_omega_times_the_pitch_rate() {
+    // A prescribed harmonic platform pitch theta = A sin(w t), the shaft following it rigidly
+    // (its own tilt rate relative to the platform zero): the rotor spinning at Omega about its
+    // axis pushes the shaft about its normal with -J Omega theta' and nothing about its lateral
+    // axis, and nothing of it on the platform's own DOFs. 1e-6 relative, as asked; the law
+    // computes the same product, so round-off is all that separates them.
+    let prep = steady_with(
+        "support-gyro",
+        &format!("{}{PLATFORM}", support(0.0, true)),
+        &[],
+    );
+    let m = &prep.variants[0].model;
+    let p = &m.program;
+    let gyro = Gyroscopic::<f64>::new(p, 0);
+    let j = 38759236.0;
+    let (tilt, yaw) = (dof(m, "rotor_tilt"), dof(m, "rotor_yaw"));
+    let pitch = dof(m, "platform_pitch");
+    let (a, w, spin) = (10.64f64.to_radians(), std::f64::consts::TAU / 25.0, 1.26711);
+    for k in 0..50 {
+        let t = k as f64 * 0.5;
+        let rate_of_pitch = a * w * (w * t).cos();
+        let mut rate = vec![0.0; p.dofs.len()];
+        rate[pitch] = rate_of_pitch;
+        let mut q = vec![0.0; p.dofs.len()];
+        let moment = gyro.apply(spin, &rate, &mut q);
+        let want = -j * spin * rate_of_pitch;
+        assert!(
+            (moment.about_normal - want).abs() <= 1e-6 * want.abs().max(1.0),
+            "t {t}: {} against {want} N m",
+            moment.about_normal
+        );
+        assert_eq!(moment.about_lateral, 0.0);
+        assert!((q[yaw] - want).abs() <= 1e-6 * want.abs().max(1.0));
+        assert_eq!(q[tilt], 0.0);
+        assert_eq!(q[pitch], 0.0);
+    }
+}
+
+#[test]
+fn modal_gives_the_platforms_heave_and_pitch_periods() {
+    // Without a main shaft the rotor sits in the nacelle; the platform's heave and pitch are
+    // then on their own hydrostatic springs: T = 2 pi sqrt((m + m_a) / k) and
+    // 2 pi sqrt((I + I_a) / K) among `modal`'s modes, to 1e-6 (the eigen-solver's round-off on a
+    // matrix whose other entries reach 1e10 N/m).
+    let prep = steady_with("support-modal", PLATFORM, &[]);
+    let p = &prep.variants[0].model.program;
+    let f = modal::natural_frequencies_hz(p, modal::MeshStiffness::Mean);
+    let tau = std::f64::consts::TAU;
+    for (what, period) in [
+        ("heave", tau * ((7.466e6 + 0.3e6) / 3.324e5f64).sqrt()),
+        ("pitch", tau * ((4.229e9 + 4.0e9) / 1.9e9f64).sqrt()),
+    ] {
+        let want = 1.0 / period;
+        let nearest = f
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - want).abs().total_cmp(&(b - want).abs()))
+            .unwrap();
+        assert!(
+            (nearest - want).abs() < 1e-6 * want,
+            "{what}: {nearest} Hz against {want} Hz (T {period} s)"
+        );
+    }
+}

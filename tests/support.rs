@@ -327,3 +327,60 @@ fn modal_gives_the_platforms_heave_and_pitch_periods() {
         );
     }
 }
+
+#[test]
+fn main_bearings_are_rated_beside_the_gearbox_bearings() {
+    // nrel5mw-main-bearings cut to 3 s at rated wind, 2 seeds: the main bearings have their rows
+    // in damage/ and lifetime/ beside the HSS and IMS bearings. INP-A floats axially and its
+    // radial load is the beam reaction W cos(tilt) (a2 - x_cm) / (a2 - a1) alone (no
+    // aerodynamic moments yet), so its equivalent load P_eq over the LDD is that reaction to
+    // within half an LDD bin (the bins' centres stand for their loads).
+    let run = run_study(
+        "support-rated",
+        "nrel5mw-main-bearings",
+        &[
+            "--set",
+            "study.duration_s=3.0",
+            "--set",
+            "study.transient_s=1.0",
+            "--set",
+            "matrix.seeds=2",
+            "--set",
+            "matrix.wind_speeds_mps=[11.4]",
+        ],
+    );
+    let table = |name: &str| -> Vec<_> {
+        table_files(&run, name)
+            .iter()
+            .flat_map(|file| rows(file))
+            .collect()
+    };
+    let (lifetime, damage) = (table("lifetime"), table("damage"));
+    let (m, m_shaft, length) = (110.0e3, 6040.0, 3.0);
+    let x_cm = m_shaft * length / 2.0 / (m + m_shaft);
+    let (a1, a2) = (1.333, 2.166);
+    let reaction = (m + m_shaft) * G * 5.0f64.to_radians().cos() * (a2 - x_cm) / (a2 - a1);
+    for bearing in ["inp_a", "inp_b", "hs_a", "ims_b"] {
+        assert!(
+            damage.iter().any(|r| s(r, "component") == bearing),
+            "{bearing} has damage rows"
+        );
+        let row = lifetime
+            .iter()
+            .find(|r| s(r, "component") == bearing && s(r, "design") == "LC0")
+            .unwrap_or_else(|| panic!("{bearing} has a lifetime row"));
+        assert!(
+            f(row, "damage") > 0.0,
+            "{bearing}: damage {}",
+            f(row, "damage")
+        );
+        if bearing == "inp_a" {
+            // LDD bins over [-0.25, 2.0] x the static load in 64 bins: half a bin is 1.76 %.
+            let p_eq = f(row, "equivalent_load");
+            assert!(
+                (p_eq - reaction).abs() <= 0.5 * 2.25 / 64.0 * reaction + 1.0,
+                "INP-A P_eq {p_eq} N against the beam reaction {reaction} N"
+            );
+        }
+    }
+}

@@ -64,6 +64,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "grc750-floating",
         include_str!("../../scenarios/grc750-floating.toml"),
     ),
+    (
+        "nrel5mw-main-bearings",
+        include_str!("../../scenarios/nrel5mw-main-bearings.toml"),
+    ),
 ];
 
 /// Data files the embedded scenarios refer to, by their path relative to scenarios/.

@@ -384,3 +384,86 @@ fn main_bearings_are_rated_beside_the_gearbox_bearings() {
         }
     }
 }
+
+#[test]
+fn carrier_and_planet_bearings_are_rated_on_their_own_supports() {
+    // nrel5mw-bending's stage 1 (carrier and planets on their bearings), its carrier bearing and
+    // planet 1's pin rated. At rest under rated torque the carrier's torque balance is exact:
+    // the main shaft's torque equals the planets' tangential pin forces times the centre
+    // distance, so each pin carries T / (N r_c) tangentially (the three planets alike, 1e-6 of
+    // it: the carrier's translation breaks the symmetry only at round-off), and the planet
+    // bearing's channel is the pin force's length. Both have rows in damage/ and lifetime/.
+    let bearings = r#"fatigue.bearings=[{name = "plc_a", stage = "stage1", gear = "carrier", type = "roller", dynamic_rating_n = 11.164e6}, {name = "pl_a", stage = "stage1", gear = "planet", type = "roller", dynamic_rating_n = 5.5e6}]"#;
+    let sets = vec![
+        ("study.duration_s".to_string(), "2.0".to_string()),
+        ("study.transient_s".to_string(), "0.5".to_string()),
+        ("matrix.seeds".to_string(), "2".to_string()),
+        ("matrix.wind_speeds_mps".to_string(), "[11.4]".to_string()),
+        ("matrix.variants".to_string(), "[\"DT1\"]".to_string()),
+        bearings
+            .split_once('=')
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .unwrap(),
+    ];
+    let prep = prepare(Some("nrel5mw-bending"), &sets, None, None).unwrap();
+    let m = &prep.variants[0].model;
+    let p = &m.program;
+    let rated_gen = p.controller.rated_power_w / p.controller.pitch_ref_speed_radps;
+    let psi = modal::static_deflection(p, m.gear_ratio * rated_gen, rated_gen);
+    let load = |name: &str| modal::spring_load(&p.springs[spring(m, name)], &psi);
+    let torque = load("lss");
+    // The centre distance: the pin spring's coefficient on the carrier's rotation.
+    let rc = p.springs[spring(m, "stage1_planet1_bearing_t")].s_b;
+    let tangential: Vec<f64> = (1..=3)
+        .map(|k| load(&format!("stage1_planet{k}_bearing_t")))
+        .collect();
+    let balance: f64 = tangential.iter().map(|f| f * rc).sum();
+    assert!(
+        (balance.abs() - torque.abs()).abs() < 1e-9 * torque.abs(),
+        "carrier: pins {balance} N m against the main shaft's {torque} N m"
+    );
+    for f in &tangential {
+        assert!(
+            (f.abs() - torque.abs() / (3.0 * rc)).abs() < 1e-6 * f.abs(),
+            "{f} N"
+        );
+    }
+    let radial = load("stage1_planet1_bearing_r");
+    let want = radial.hypot(tangential[0]);
+    let b = m.bearings.iter().find(|b| b.name == "pl_a").unwrap();
+    let ch = &p.channels[b.channel];
+    let bl = &p.bearing_loads[ch.index as usize];
+    let [fx, fy, fz] = bl.springs.map(|s| {
+        if s == drivelanes::program::GROUND {
+            0.0
+        } else {
+            modal::spring_load(&p.springs[s as usize], &psi)
+        }
+    });
+    let got = drivelanes::program::laws::bearing_equivalent_load(bl, fx, fy, fz);
+    assert!(
+        (got - want).abs() < 1e-9 * want,
+        "pin bearing {got} N against {want} N"
+    );
+
+    let mut args = vec![];
+    for (k, v) in &sets {
+        args.push("--set".to_string());
+        args.push(format!("{k}={v}"));
+    }
+    let args: Vec<&str> = args.iter().map(|a| a.as_str()).collect();
+    let run = run_study("support-planetary", "nrel5mw-bending", &args);
+    for table in ["damage", "lifetime"] {
+        let rows: Vec<_> = table_files(&run, table)
+            .iter()
+            .flat_map(|file| rows(file))
+            .collect();
+        for name in ["plc_a", "pl_a"] {
+            let row = rows
+                .iter()
+                .find(|r| s(r, "component") == name)
+                .unwrap_or_else(|| panic!("{name} has a row in {table}/"));
+            assert!(f(row, "damage") > 0.0, "{name} in {table}/: no damage");
+        }
+    }
+}

@@ -154,6 +154,7 @@ pub(super) fn channels(
         parallel,
         &b.supports,
         &supported.bearings,
+        (&b.spring_names, &b.springs),
     )?;
     let first_bearing_channel = channels.len();
     for bl in &bearing_loads {

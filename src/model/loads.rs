@@ -114,7 +114,7 @@ pub(super) fn ldd_layout(
         };
         push_ldd(
             first_bearing_channel + i,
-            ([bl.shaft_dof, bl.shaft_dof], [1.0, 0.0]),
+            bl.speed,
             at_rest,
             &bl.name,
             "force",
@@ -168,6 +168,9 @@ pub(super) struct RatedBearing {
     /// The mesh whose force loads it; None for a main-shaft bearing, loaded by its own springs.
     pub(super) mesh: Option<usize>,
     pub(super) shaft_dof: u32,
+    /// The speed its LDD counts revolutions of: sum of coef x omega over the two DOFs (a planet
+    /// relative to its carrier).
+    pub(super) speed: ([u32; 2], [f64; 2]),
     pub(super) load_per_mesh_force: f64,
     pub(super) dynamic_rating_n: f64,
     pub(super) life_exponent: f64,
@@ -191,6 +194,7 @@ pub(super) fn bearing_loads(
     parallel: &[(String, usize, u32, u32, f64, f64, f64)],
     supports: &[(u32, [u32; 3])],
     shaft_bearings: &[(String, [u32; 3])],
+    springs: (&[String], &[crate::program::Spring]),
 ) -> Result<Vec<RatedBearing>> {
     use crate::scenario::{BearingType, MeshGear};
     let life_exponent = |kind: BearingType| match kind {
@@ -211,6 +215,7 @@ pub(super) fn bearing_loads(
                 name: spec.name.clone(),
                 mesh: None,
                 shaft_dof: 0,
+                speed: ([0, 0], [1.0, 0.0]),
                 dynamic: Some(BearingLoad {
                     springs: *springs,
                     _pad: 0,
@@ -228,6 +233,17 @@ pub(super) fn bearing_loads(
                 dynamic_rating_n: spec.dynamic_rating_n,
                 life_exponent: life_exponent(spec.kind),
             });
+            continue;
+        }
+        if let Some(gear @ (MeshGear::Carrier | MeshGear::Planet)) = spec.gear {
+            out.push(planetary_bearing(
+                i,
+                spec,
+                gear,
+                supports,
+                springs,
+                life_exponent(spec.kind),
+            )?);
             continue;
         }
         let (Some(gear), Some(position_m)) = (spec.gear, spec.position_m) else {
@@ -283,7 +299,7 @@ pub(super) fn bearing_loads(
         );
         let shaft_dof = match gear {
             MeshGear::Pinion => pinion,
-            MeshGear::Wheel => wheel,
+            _ => wheel,
         };
         let dynamic = supports
             .iter()
@@ -301,6 +317,7 @@ pub(super) fn bearing_loads(
             name: spec.name.clone(),
             mesh: Some(mesh),
             shaft_dof,
+            speed: ([shaft_dof, shaft_dof], [1.0, 0.0]),
             dynamic,
             load_per_mesh_force: p,
             dynamic_rating_n: spec.dynamic_rating_n,
@@ -308,4 +325,56 @@ pub(super) fn bearing_loads(
         });
     }
     Ok(out)
+}
+
+/// A bending-torsional planetary stage's carrier bearing or planet 1's pin bearing, loaded by
+/// its own support springs: radial |(F_x, F_y)| (the carrier) or |(F_r, F_t)| (the planet, in
+/// the carrier's frame), axial where the planet has its axial spring; its LDD over the
+/// carrier's revolutions, or the planet's relative to its carrier.
+fn planetary_bearing(
+    i: usize,
+    spec: &crate::scenario::BearingSpec,
+    gear: crate::scenario::MeshGear,
+    supports: &[(u32, [u32; 3])],
+    (names, springs): (&[String], &[crate::program::Spring]),
+    life_exponent: f64,
+) -> Result<RatedBearing> {
+    use crate::program::GROUND;
+    use crate::scenario::MeshGear;
+    let first = match gear {
+        MeshGear::Carrier => format!("{}_carrier_bearing_x", spec.stage),
+        _ => format!("{}_planet1_bearing_r", spec.stage),
+    };
+    let Some(&(rot, support)) = supports
+        .iter()
+        .find(|(_, s)| s[0] != GROUND && names[s[0] as usize] == first)
+    else {
+        return Err(Error::Model(format!(
+            "fatigue.bearings[{i}].gear: bearing `{}`: stage `{}` has no {:?} bearing (a bending-torsional planetary stage with `carrier_bearing` and a carrier mass, or `planet_bearing`)",
+            spec.name, spec.stage, gear
+        )));
+    };
+    let speed = match gear {
+        // The tangential pin spring runs to the carrier's rotation.
+        MeshGear::Planet => ([rot, springs[support[1] as usize].b], [1.0, -1.0]),
+        _ => ([rot, rot], [1.0, 0.0]),
+    };
+    Ok(RatedBearing {
+        name: spec.name.clone(),
+        mesh: None,
+        shaft_dof: rot,
+        speed,
+        dynamic: Some(BearingLoad {
+            springs: support,
+            _pad: 0,
+            radial_share: 1.0,
+            axial_share: if support[2] == GROUND { 0.0 } else { 1.0 },
+            e: spec.e,
+            x: spec.x,
+            y: spec.y,
+        }),
+        load_per_mesh_force: 0.0,
+        dynamic_rating_n: spec.dynamic_rating_n,
+        life_exponent,
+    })
 }

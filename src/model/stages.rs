@@ -153,9 +153,10 @@ fn planetary_stage(
     let carrier_xy: Option<[u32; 2]> = bt.and_then(|bt| {
         let (mass, support) = (bt.carrier_mass_kg?, bt.carrier_bearing.as_ref()?);
         let mut dofs = [GROUND; 2];
+        let mut springs = [GROUND; 3];
         for (axis, label) in ["x", "y"].iter().enumerate() {
             dofs[axis] = b.dof(format!("{name}_carrier_{label}"), mass, 0.0);
-            b.support(
+            springs[axis] = b.support(
                 format!("{name}_carrier_bearing_{label}"),
                 dofs[axis],
                 GROUND,
@@ -164,6 +165,7 @@ fn planetary_stage(
                 axis,
             );
         }
+        b.supports.push((carrier, springs));
         Some(dofs)
     });
     // Operating pressure angles of the two meshes, from the centre distance.
@@ -188,6 +190,7 @@ fn planetary_stage(
         let planet_rtz: Option<Vec<u32>> = bt.map(|bt| {
             let axes = if beta_b == 0.0 { 2 } else { 3 };
             let mut dofs = vec![];
+            let mut springs = [GROUND; 3];
             for (axis, label) in ["r", "t", "z"].iter().enumerate().take(axes) {
                 let (ratio_d, to, s_b) = if axis == 1 {
                     (rc * chain.ratio, carrier, *rc)
@@ -219,8 +222,10 @@ fn planetary_stage(
                     b.springs[spring].c[..2].copy_from_slice(&cxy);
                     b.springs[spring].s_c[..2].copy_from_slice(&along);
                 }
+                springs[axis] = spring as u32;
                 dofs.push(d);
             }
+            b.supports.push((planet, springs));
             if bt.planet_eccentricity_m != 0.0 {
                 // In the planet's radial and tangential frame, turned by psi from
                 // the carrier's x and y.

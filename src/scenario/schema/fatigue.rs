@@ -209,6 +209,11 @@ pub enum BearingType {
 pub enum MeshGear {
     Pinion,
     Wheel,
+    /// A bending-torsional planetary stage's carrier, on its carrier bearings.
+    Carrier,
+    /// Planet 1 of a bending-torsional planetary stage, on its pin (the planets share their load
+    /// alike in this model, so planet 1 stands for each).
+    Planet,
 }
 
 /// A bearing of a parallel stage's shaft, loaded by that stage's mesh through the shaft's static

@@ -6,7 +6,7 @@
 
 use super::Checker;
 use crate::error::Result;
-use crate::scenario::{BearingSpec, FatigueSection, GearFactors, Stage, Study};
+use crate::scenario::{BearingSpec, FatigueSection, GearFactors, MeshGear, Stage, Study};
 
 pub(super) fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
     let f = &s.fatigue;
@@ -131,6 +131,31 @@ fn gearbox_bearing(
     b: &BearingSpec,
     k: &dyn Fn(&str) -> String,
 ) -> Result<()> {
+    if let Some(MeshGear::Carrier | MeshGear::Planet) = b.gear {
+        let planetary = s
+            .drivetrain
+            .stages
+            .iter()
+            .any(|st| matches!(st, Stage::Planetary { name, .. } if *name == b.stage));
+        if !planetary {
+            return Err(c.fail(
+                &k("stage"),
+                format!(
+                    "no planetary stage `{}` for a carrier or planet bearing",
+                    b.stage
+                ),
+                "the name of a bending-torsional planetary stage",
+            ));
+        }
+        if b.position_m.is_some() {
+            return Err(c.fail(
+                &k("position_m"),
+                "a carrier or planet bearing has no position: its loads are its own support springs'",
+                "leave it out for `gear = \"carrier\"` or `\"planet\"`",
+            ));
+        }
+        return Ok(());
+    }
     let parallel = s
         .drivetrain
         .stages

@@ -173,7 +173,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         AERO_CQ_TABLE if !aero.ct.is_empty() => THRUST_TABLE,
         _ => THRUST_MOMENTUM,
     };
-    let supported = support::supports(&mut b, study, Some(thrust_source))?;
+    let supported = support::supports(&mut b, study, thrust_source);
     let mut cq_table = aero.cq.clone();
     if supported.thrusts.iter().any(|t| t.source == THRUST_TABLE) {
         // The Ct rows follow the Cq rows in the one table both kernels gather from.

@@ -14,7 +14,6 @@
 //! of both together leaves every bearing unloaded (tests/support.rs).
 
 use super::builder::{Builder, SpringKind};
-use crate::error::{Error, Result};
 use crate::program::*;
 use crate::scenario::{Platform, RotorSupport, Study};
 
@@ -57,12 +56,8 @@ const PITCH: usize = 4;
 const YAW: usize = 5;
 
 /// Adds the rotor support and the platform the study has, with their loads. `thrust_source` is
-/// the aerodynamics' (None: the rotor torque comes from a file, which gives no thrust).
-pub(super) fn supports(
-    b: &mut Builder,
-    study: &Study,
-    thrust_source: Option<u32>,
-) -> Result<Supported> {
+/// the aerodynamics' (validation refuses a thrust for a decoupled torque drive).
+pub(super) fn supports(b: &mut Builder, study: &Study, thrust_source: u32) -> Supported {
     let mut out = Supported::default();
     let polar = study.turbine.rotor_inertia_kgm2;
     let rotor = study
@@ -83,17 +78,11 @@ pub(super) fn supports(
         .as_ref()
         .map_or((0.0, 0.0), |p| (p.hub_downwind_m, p.hub_height_m));
     let thrust_on = study.rotor_support.as_ref().is_none_or(|r| r.thrust);
-    let source = match (thrust_source, thrust_on, rotor.is_some() || platform.is_some()) {
-        (_, false, _) | (_, _, false) => None,
-        (Some(s), true, true) => Some(s),
-        (None, true, true) => {
-            return Err(Error::Model(
-                "rotor_support.thrust: the decoupled method reads the rotor's torque only, so there is no thrust to apply; set `rotor_support.thrust = false`".into(),
-            ))
-        }
-    };
+    let source = thrust_on.then_some(thrust_source);
     if let (Some(r), Some(spec)) = (&rotor, &study.rotor_support) {
         let weight = r.mass_kg * spec.gravity_mps2;
+        // The body's centre of mass from the platform's.
+        let centre = (hub.0 + r.centre_m * ct, hub.1 - r.centre_m * st);
         out.body_forces.push(BodyForce {
             dof: r.axial,
             _pad: 0,
@@ -107,7 +96,6 @@ pub(super) fn supports(
         if let Some(p) = &platform {
             // The platform's buoyancy carries the rotor too: its zero is the whole turbine's
             // equilibrium, so the rotor's weight through the bearings meets its share here.
-            let centre = (hub.0 + r.centre_m * ct, hub.1 - r.centre_m * st);
             out.body_forces.push(BodyForce {
                 dof: p.dofs[HEAVE],
                 _pad: 0,
@@ -119,7 +107,7 @@ pub(super) fn supports(
                 force: weight * centre.0,
             });
         }
-        shaft_bearings(b, r, spec, &mut out)?;
+        shaft_bearings(b, r, spec, &mut out);
         if let Some(source) = source {
             out.thrusts.push(Thrust {
                 dofs: [r.axial, GROUND, GROUND],
@@ -135,7 +123,6 @@ pub(super) fn supports(
             polar_inertia_kgm2: polar,
         };
         if let Some(p) = &platform {
-            let centre = (hub.0 + r.centre_m * ct, hub.1 - r.centre_m * st);
             out.follows = follows(r, p, (st, ct), centre);
             // The shaft's absolute rates: its own and the platform's pitch, roll and yaw.
             let d = p.dofs;
@@ -182,7 +169,7 @@ pub(super) fn supports(
             1.0,
         ));
     }
-    Ok(out)
+    out
 }
 
 fn rotor_body(b: &mut Builder, r: &RotorSupport, polar: f64) -> RotorBody {
@@ -337,18 +324,8 @@ fn follows(
 /// The shaft's bearings as springs from the shaft's point to ground: on a platform the shaft's
 /// coordinates follow it (`follows`), so the same springs stretch by the shaft's motion relative
 /// to the platform's point under it. Each has its radial force as a channel.
-fn shaft_bearings(
-    b: &mut Builder,
-    r: &RotorBody,
-    spec: &RotorSupport,
-    out: &mut Supported,
-) -> Result<()> {
-    for (i, bearing) in spec.bearings.iter().enumerate() {
-        if !bearing.position_m.is_finite() {
-            return Err(Error::Model(format!(
-                "rotor_support.bearings[{i}].position_m: not a finite number"
-            )));
-        }
+fn shaft_bearings(b: &mut Builder, r: &RotorBody, spec: &RotorSupport, out: &mut Supported) {
+    for bearing in &spec.bearings {
         let s = bearing.position_m - r.centre_m;
         let damping = |given: Option<f64>, k: f64| {
             given.unwrap_or(2.0 * bearing.damping_ratio * (k * r.mass_kg).sqrt())
@@ -379,7 +356,6 @@ fn shaft_bearings(
         };
         out.bearings.push((name.clone(), [n, l, a]));
     }
-    Ok(())
 }
 
 /// A spring on stretch sum_j g_j q_j: the first term is its `a`, the rest its further DOFs.

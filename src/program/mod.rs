@@ -542,13 +542,9 @@ impl Mooring {
         m
     }
 
-    /// The force at x, in f64 (the law's own form is in program/laws/mooring.rs).
+    /// The force at x, in f64: the law itself (program/laws/mooring.rs).
     pub fn force_at(&self, x: f64) -> f64 {
-        let mut f = self.f0_n + self.k0_npm * (x - self.x0_m);
-        for i in 0..self.n_hinges as usize {
-            f += self.hinge_dk_npm[i] * (x - self.hinge_m[i]).max(0.0);
-        }
-        f
+        laws::mooring::Mooring::<f64>::of(self).force(x)
     }
 
     /// The slope dF/dx at x: the linearised stiffness the modal analysis takes.

@@ -13,24 +13,12 @@ use super::super::{Header, AERO_HEIER, THRUST_TABLE};
 #[inline(always)]
 pub fn cq_table<L: Lane>(h: &Header, table: &L::Table, tsr: L, pitch_rad: L) -> L {
     let cache = &mut L::CellCache::default();
-    cq_table_in_pitch_range(h, table, tsr, pitch_rad, cache) * cq_feather_taper(h, pitch_rad)
-}
-
-/// The bilinear interpolation of `cq_table` without its taper to feather, its cell's corners
-/// through `cache` (`Lane::gather_cell_cached`).
-#[inline(always)]
-fn cq_table_in_pitch_range<L: Lane>(
-    h: &Header,
-    table: &L::Table,
-    tsr: L,
-    pitch_rad: L,
-    cache: &mut L::CellCache,
-) -> L {
-    table_in_pitch_range(h, table, tsr, pitch_rad, cache, 0)
+    table_in_pitch_range(h, table, tsr, pitch_rad, cache, 0) * cq_feather_taper(h, pitch_rad)
 }
 
 /// The bilinear interpolation of the table whose rows start at row `row0` of `table` (0: Cq;
-/// the TSR count: the Ct rows that follow them).
+/// the TSR count: the Ct rows that follow them) without its taper to feather, its cell's
+/// corners through `cache` (`Lane::gather_cell_cached`).
 #[inline(always)]
 fn table_in_pitch_range<L: Lane>(
     h: &Header,
@@ -134,9 +122,14 @@ pub fn aero_torque_tapered<L: Lane>(
     cq_taper: L,
     cache: &mut L::CellCache,
 ) -> L {
-    let f = L::lit;
     let (cq, _, v) = rotor_cq(h, table, rotor_speed, wind, pitch_rad, cq_taper, cache);
-    f(0.5 * h.air_density_kgpm3 * std::f64::consts::PI * h.rotor_radius_m.powi(3)) * cq * v * v
+    torque_of(h, cq, v)
+}
+
+/// T = 1/2 rho pi R^3 Cq V^2.
+#[inline(always)]
+fn torque_of<L: Lane>(h: &Header, cq: L, v: L) -> L {
+    L::lit(0.5 * h.air_density_kgpm3 * std::f64::consts::PI * h.rotor_radius_m.powi(3)) * cq * v * v
 }
 
 /// Cq at the rotor's tip-speed ratio and pitch, with the TSR and the wind speed it used.
@@ -156,7 +149,7 @@ fn rotor_cq<L: Lane>(
     let cq = if h.aero_model == AERO_HEIER {
         cq_heier(f(h.heier_tsr_scale), tsr, pitch_rad)
     } else {
-        cq_table_in_pitch_range(h, table, tsr, pitch_rad, cache) * cq_taper
+        table_in_pitch_range(h, table, tsr, pitch_rad, cache, 0) * cq_taper
     };
     (cq, tsr, v)
 }
@@ -179,14 +172,14 @@ pub fn aero_torque_and_thrust<L: Lane>(
 ) -> (L, L) {
     let f = L::lit;
     let (cq, tsr, v) = rotor_cq(h, table, rotor_speed, wind, pitch_rad, cq_taper, cache);
-    let pi = std::f64::consts::PI;
-    let torque = f(0.5 * h.air_density_kgpm3 * pi * h.rotor_radius_m.powi(3)) * cq * v * v;
+    let torque = torque_of(h, cq, v);
     let ct = if source == THRUST_TABLE {
         let rows = h.cq_n_tsr as usize;
         table_in_pitch_range(h, table, tsr, pitch_rad, ct_cache, rows) * cq_taper
     } else {
         super::hub::momentum_thrust_coefficient(cq * tsr)
     };
+    let pi = std::f64::consts::PI;
     let thrust = f(0.5 * h.air_density_kgpm3 * pi * h.rotor_radius_m.powi(2)) * ct * v * v;
     (torque, thrust)
 }

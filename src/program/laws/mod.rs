@@ -332,7 +332,8 @@ impl<L: Lane> Laws<L> {
             }
         }
         for g in &self.gyroscopics {
-            // The body's DOFs do not follow the rotor: their deviation rates are their rates.
+            // The body's DOFs do not follow the rotor: their stored rates, with the platform's
+            // where they follow it, make its absolute rates (program::Gyroscopic).
             let moment = g.apply(wref, psid, &mut s.q);
             if RECORD {
                 rec.gyroscopic = [moment.about_normal, moment.about_lateral];

@@ -15,7 +15,10 @@ pub struct Mooring<L: Lane> {
 
 impl<L: Lane> Mooring<L> {
     pub fn new(p: &LaneProgram, i: usize) -> Self {
-        let m = &p.moorings[i];
+        Self::of(&p.moorings[i])
+    }
+
+    pub fn of(m: &super::super::Mooring) -> Self {
         let f = L::constant;
         Mooring {
             dof: m.dof as usize,

@@ -53,9 +53,11 @@ const COLUMNS: &[&str] = &[
     "weibull_a_mps",
     "weibull_k",
     "availability",
+    "event",
+    "count",
 ];
 
-const FORMATS: &str = "a fleet file has `turbine` and either a histogram (`wind_speed_mps` as the bin centre, optional `turbulence_intensity`, `hours`, optional `years`: the calendar time the records span) or Weibull parameters (`weibull_a_mps`, `weibull_k`, `availability`, `years`), with optional `design` and `variant` per turbine";
+const FORMATS: &str = "a fleet file has `turbine` and either a histogram (`wind_speed_mps` as the bin centre, optional `turbulence_intensity`, `hours`, optional `years`: the calendar time the records span) or Weibull parameters (`weibull_a_mps`, `weibull_k`, `availability`, `years`), with optional `design` and `variant` per turbine; rows with `event` (a class of the run's [lifetime.events]) and `count` (its occurrences, or hours for an hours class) add a turbine's event counts";
 
 #[derive(Debug, Clone, PartialEq)]
 enum Cell {
@@ -183,6 +185,8 @@ pub fn read_turbines(path: &Path) -> Result<Vec<Turbine>> {
     }
     let mut order: Vec<String> = vec![];
     let mut turbines: BTreeMap<String, Turbine> = BTreeMap::new();
+    type EventRow = (String, String, f64, Option<String>, Option<String>);
+    let mut events: BTreeMap<String, Vec<EventRow>> = BTreeMap::new();
     for (i, row) in rows.iter().enumerate() {
         // Row numbers as a spreadsheet shows them: the header is row 1.
         let at = format!("{p} row {}", i + 2);
@@ -212,6 +216,29 @@ pub fn read_turbines(path: &Path) -> Result<Vec<Turbine>> {
             text("turbine")?.ok_or_else(|| Error::Usage(format!("{at}: `turbine` is empty")))?;
         let design = text("design")?;
         let variant = text("variant")?;
+        let count = number("count", "0 or more", &|x| x.is_finite() && x >= 0.0)?;
+        if let Some(class) = text("event")? {
+            let n = need("count", count)?;
+            let filled: Vec<&&str> = COLUMNS[3..10]
+                .iter()
+                .filter(|c| !matches!(row.get(**c), None | Some(Cell::Empty)))
+                .collect();
+            if let Some(c) = filled.first() {
+                return Err(Error::Usage(format!(
+                    "{at}: an event row (`event` = {class}) also gives `{c}`; an event row gives `turbine`, `event` and `count` only (with the turbine's `design` and `variant`)"
+                )));
+            }
+            events
+                .entry(name.clone())
+                .or_default()
+                .push((at.clone(), class, n, design, variant));
+            continue;
+        }
+        if count.is_some() {
+            return Err(Error::Usage(format!(
+                "{at}: `count` without `event`; a count belongs to an event row"
+            )));
+        }
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let history = if histogram {
             let v = need(
@@ -259,6 +286,7 @@ pub fn read_turbines(path: &Path) -> Result<Vec<Turbine>> {
                         design,
                         variant,
                         history,
+                        events: vec![],
                     },
                 );
             }
@@ -296,6 +324,28 @@ pub fn read_turbines(path: &Path) -> Result<Vec<Turbine>> {
     if order.is_empty() {
         return Err(Error::Usage(format!("{p}: no turbine in it")));
     }
+    for (name, rows) in events {
+        let Some(t) = turbines.get_mut(&name) else {
+            return Err(Error::Usage(format!(
+                "{}: turbine `{name}` has event counts but no wind history; give its hours or Weibull parameters too",
+                rows[0].0
+            )));
+        };
+        for (at, class, n, design, variant) in rows {
+            if (design.is_some() && design != t.design)
+                || (variant.is_some() && variant != t.variant)
+            {
+                return Err(Error::Usage(format!(
+                    "{at}: turbine `{name}` is design {design:?} variant {variant:?} here and {:?} {:?} on its history rows; a turbine is one design and variant",
+                    t.design, t.variant
+                )));
+            }
+            match t.events.iter_mut().find(|e| e.0 == class) {
+                Some(e) => e.1 += n,
+                None => t.events.push((class, n)),
+            }
+        }
+    }
     Ok(order
         .into_iter()
         .map(|n| turbines.remove(&n).expect("listed"))
@@ -322,6 +372,7 @@ pub fn fleet(
         &damage.cases,
         damage.settings.record_s,
         damage.wind_bin_width_mps,
+        &damage.settings.events,
     );
     if fr.groups.is_empty() {
         return Err(Error::Usage(format!(
@@ -339,6 +390,27 @@ pub fn fleet(
             "fleet: {p} gives turbulence intensities but {} has no turbulence axis; run the study with matrix.turbulence_intensities, or leave the column empty to weight every record at the run's normal turbulence",
             run.display()
         )));
+    }
+    // Every turbine's event classes, named as the run names them.
+    let mut counts: Vec<Vec<(usize, f64)>> = vec![];
+    for t in &turbines {
+        let mut of = vec![];
+        for (class, n) in &t.events {
+            let Some(i) = fr.class_index(class) else {
+                let names: Vec<&str> = fr.events.iter().map(|e| e.name.as_str()).collect();
+                let hint = crate::error::nearest(class, names.iter().copied())
+                    .map(|n| format!(" (did you mean `{n}`?)"))
+                    .unwrap_or_default();
+                return Err(Error::Usage(format!(
+                    "fleet: {p}: turbine `{}` counts event class `{class}`, which {} does not have{hint}; its classes: {}",
+                    t.name,
+                    run.display(),
+                    if names.is_empty() { "none (the study has no [lifetime.events])".to_string() } else { names.join(", ") }
+                )));
+            };
+            of.push((i, *n));
+        }
+        counts.push(of);
     }
     // Every turbine's hours on every bin first, so that a refusal writes nothing.
     let mut rated: Vec<(usize, usize, crate::fatigue::fleet::Coverage)> = vec![];
@@ -377,6 +449,19 @@ pub fn fleet(
                     uncovered_bins.push(format!("`{}` {bin}: {h} h", t.name));
                 }
                 uncovered.push((t.name.clone(), cov.uncovered_hours()));
+            }
+            if let Some(&(class, _)) = counts[ti]
+                .iter()
+                .find(|(class, _)| fr.groups[gi].event_cases[*class] == 0)
+            {
+                return Err(Error::Usage(format!(
+                    "fleet: {p}: turbine `{}` counts event class `{}`, but {} has no case of it for design {} variant {}",
+                    t.name,
+                    fr.events[class].name,
+                    run.display(),
+                    fr.groups[gi].design,
+                    fr.groups[gi].variant
+                )));
             }
             rated.push((ti, gi, cov));
         }
@@ -424,6 +509,7 @@ pub fn fleet(
                     &fr.groups[*gi],
                     &turbines[*ti].name,
                     cov,
+                    &counts[*ti],
                     opts.damage_limit,
                 )
             })

@@ -11,11 +11,17 @@
 //! and variant are rated on the same seeds, so a difference between them is paired: the seed's
 //! wind is common to both.
 //!
+//! A turbine's event counts (start-ups, stops, grid events by the run's class names) add
+//! sum over classes n_class sum_c q_c D(c, s): each occurrence costs the class's damage per
+//! occurrence as the lifetime weights it (`events`); an hours class's count is hours, weighted
+//! as production's.
+//!
 //! A Weibull turbine's hours in a wind bin are P(bin) x 8766 h/year x years x availability,
 //! so that a turbine with the site's distribution, the design life and the study's availability
 //! has the lifetime table's damage (the year is 365.25 days in both).
 
 use super::assess::DamageRow;
+use super::events::{cell_shares, Count, EventClass, RawCell};
 use super::lifetime::CaseWeight;
 use super::verdict::positive_mean_interval;
 use crate::scenario::matrix::bin_probability;
@@ -64,6 +70,11 @@ pub struct Group {
     pub keys: Vec<Key>,
     /// [damage, L^m N, N] at [(seed * bins + bin) * keys + key]; damage 0 for a shaft.
     cells: Vec<[f64; 3]>,
+    /// Per event class of the run, its cases per seed in this group (0: none here).
+    pub event_cases: Vec<usize>,
+    /// Per seed and class, one occurrence's cell (an hours class: one record's), sum_c q_c
+    /// [damage, L^m N, N], at [(seed * classes + class) * keys + key].
+    event_cells: Vec<[f64; 3]>,
 }
 
 /// The production cases of a run, grouped by design and variant, ready to weight.
@@ -74,6 +85,8 @@ pub struct FleetRun {
     pub record_s: f64,
     /// The run's wind-bin width, when its matrix has `wind_bins`.
     pub wind_bin_width_mps: Option<f64>,
+    /// The run's event classes (`[lifetime.events]`).
+    pub events: Vec<EventClass>,
 }
 
 fn cell(r: &DamageRow) -> [f64; 3] {
@@ -91,16 +104,23 @@ fn cell(r: &DamageRow) -> [f64; 3] {
 
 impl FleetRun {
     /// From the run's cases and their damage rows (none for a case that failed or diverged).
-    /// Fault and manoeuvre cases stay out: a turbine's history says how long it ran in each
-    /// wind, not how often it met a grid fault.
+    /// A turbine's history says how long it ran in each wind; the cases of its event classes
+    /// price its event counts; a fault no class counts stays out.
     pub fn new(
         cases: &[(CaseWeight, Option<Vec<DamageRow>>)],
         record_s: f64,
         wind_bin_width_mps: Option<f64>,
+        events: &[EventClass],
     ) -> Self {
         type Cases<'a> = Vec<&'a (CaseWeight, Option<Vec<DamageRow>>)>;
         let mut by_group: BTreeMap<(String, String), Cases> = BTreeMap::new();
-        for c in cases.iter().filter(|c| c.0.fault == "none") {
+        let counted = |w: &CaseWeight| {
+            w.fault == "none"
+                || events
+                    .iter()
+                    .any(|e| e.represents(&w.fault, w.wind_speed_mps))
+        };
+        for c in cases.iter().filter(|c| counted(&c.0)) {
             by_group
                 .entry((c.0.design.clone(), c.0.variant.clone()))
                 .or_default()
@@ -108,13 +128,20 @@ impl FleetRun {
         }
         let groups = by_group
             .into_iter()
-            .map(|((design, variant), cases)| group(design, variant, &cases))
+            .map(|((design, variant), cases)| group(design, variant, &cases, events))
+            .filter(|g| !g.bins.is_empty())
             .collect();
         FleetRun {
             groups,
             record_s,
             wind_bin_width_mps,
+            events: events.to_vec(),
         }
+    }
+
+    /// The index of the run's event class `name`.
+    pub fn class_index(&self, name: &str) -> Option<usize> {
+        self.events.iter().position(|e| e.name == name)
     }
 
     pub fn designs(&self) -> Vec<&str> {
@@ -140,8 +167,19 @@ impl FleetRun {
 fn group(
     design: String,
     variant: String,
-    cases: &[&(CaseWeight, Option<Vec<DamageRow>>)],
+    all: &[&(CaseWeight, Option<Vec<DamageRow>>)],
+    events: &[EventClass],
 ) -> Group {
+    let class_of = |w: &CaseWeight| {
+        events
+            .iter()
+            .position(|e| e.represents(&w.fault, w.wind_speed_mps))
+    };
+    let cases: Vec<&(CaseWeight, Option<Vec<DamageRow>>)> = all
+        .iter()
+        .copied()
+        .filter(|c| c.0.fault == "none")
+        .collect();
     let mut bins: Vec<Bin> = vec![];
     for (w, _) in cases.iter().map(|c| (&c.0, &c.1)) {
         if !bins.iter().any(|b| {
@@ -163,7 +201,7 @@ fn group(
         )
     });
     // The keys of the first rated case; a case that rates other components is not comparable.
-    let keys: Vec<Key> = cases
+    let keys: Vec<Key> = all
         .iter()
         .find_map(|c| c.1.as_ref())
         .map(|rows| {
@@ -205,11 +243,70 @@ fn group(
             None => entry.1 = true,
         }
     }
+    // Each class's cells (wind, intensity) with their shares q_c, and per seed their cells.
+    let ne = events.len();
+    let mut class_cells: Vec<Vec<RawCell>> = vec![vec![]; ne];
+    for (w, _) in all.iter().map(|c| (&c.0, &c.1)) {
+        let Some(i) = class_of(w).filter(|_| w.fault != "none") else {
+            continue;
+        };
+        if !class_cells[i]
+            .iter()
+            .any(|c| (c.0, c.1) == (w.wind_speed_mps, w.turbulence_intensity))
+        {
+            class_cells[i].push((
+                w.wind_speed_mps,
+                w.turbulence_intensity,
+                w.probability,
+                w.turbulence_probability.unwrap_or(1.0),
+            ));
+        }
+    }
+    let shares: Vec<Vec<f64>> = events
+        .iter()
+        .zip(&class_cells)
+        .map(|(e, c)| cell_shares(e.wind, c))
+        .collect();
+    // Per seed: each class's cells summed with their shares, and the cells still missing.
+    let mut per_seed_events: BTreeMap<u64, (Vec<[f64; 3]>, usize, bool)> = BTreeMap::new();
+    let expected: usize = class_cells.iter().map(Vec::len).sum();
+    for (w, rows) in all.iter().map(|c| (&c.0, &c.1)) {
+        let Some(i) = class_of(w).filter(|_| w.fault != "none") else {
+            continue;
+        };
+        let at = class_cells[i]
+            .iter()
+            .position(|c| (c.0, c.1) == (w.wind_speed_mps, w.turbulence_intensity))
+            .expect("every event cell was collected");
+        let entry = per_seed_events
+            .entry(w.seed)
+            .or_insert_with(|| (vec![[0.0; 3]; ne * nk], 0, false));
+        match rows.as_deref().filter(|r| same(r)) {
+            Some(rows) => {
+                let q = shares[i][at];
+                for (k, r) in rows.iter().enumerate() {
+                    let c = cell(r);
+                    let acc = &mut entry.0[i * nk + k];
+                    acc[0] += q * c[0];
+                    acc[1] += q * c[1];
+                    acc[2] += q * c[2];
+                }
+                entry.1 += 1;
+            }
+            None => entry.2 = true,
+        }
+    }
     let mut seeds = vec![];
     let mut cells = vec![];
+    let mut event_cells = vec![];
     let mut incomplete_seeds = 0;
     for (seed, (by_bin, broken)) in per_seed {
-        if broken || by_bin.iter().any(Option::is_none) {
+        let events_of_seed = per_seed_events.remove(&seed);
+        let events_complete = match &events_of_seed {
+            None => expected == 0,
+            Some((_, n, broken)) => !broken && *n == expected,
+        };
+        if broken || by_bin.iter().any(Option::is_none) || !events_complete {
             incomplete_seeds += 1;
             continue;
         }
@@ -218,6 +315,7 @@ fn group(
             debug_assert_eq!(b.len(), nk);
             cells.extend(b);
         }
+        event_cells.extend(events_of_seed.map_or(vec![], |e| e.0));
     }
     Group {
         design,
@@ -227,6 +325,8 @@ fn group(
         incomplete_seeds,
         keys,
         cells,
+        event_cases: class_cells.iter().map(Vec::len).collect(),
+        event_cells,
     }
 }
 
@@ -256,6 +356,8 @@ pub struct Turbine {
     pub design: Option<String>,
     pub variant: Option<String>,
     pub history: History,
+    /// Its event counts by the run's class name: occurrences, or hours for an hours class.
+    pub events: Vec<(String, f64)>,
 }
 
 /// A turbine's hours on a group's bins, and the hours the run does not cover.
@@ -404,12 +506,14 @@ fn years_to(limit: f64, damage: f64, years: f64) -> f64 {
     (limit - damage) * years / damage
 }
 
-/// The rows of one turbine as one group, from its coverage.
+/// The rows of one turbine as one group, from its coverage and its event counts (class index,
+/// count).
 pub fn rate(
     run: &FleetRun,
     g: &Group,
     turbine: &str,
     cov: &Coverage,
+    events: &[(usize, f64)],
     damage_limit: f64,
 ) -> Vec<FleetRow> {
     let (nb, nk, ns) = (g.bins.len(), g.keys.len(), g.seeds.len());
@@ -427,6 +531,21 @@ pub fn rate(
                 a[0] += h * c[0];
                 a[1] += h * c[1];
                 a[2] += h * c[2];
+            }
+        }
+        // An occurrence is one record's worth of its cells, T_record / 3600 s of the sums'
+        // hours; an hours class's count is hours already.
+        let ne = run.events.len();
+        for &(class, n) in events {
+            let hours = match run.events[class].count {
+                Count::HoursPerYear(_) => n,
+                _ => n * run.record_s / 3600.0,
+            };
+            let cells = &g.event_cells[(s * ne + class) * nk..(s * ne + class + 1) * nk];
+            for (a, c) in acc.iter_mut().zip(cells) {
+                a[0] += hours * c[0];
+                a[1] += hours * c[1];
+                a[2] += hours * c[2];
             }
         }
     }
@@ -528,7 +647,7 @@ mod tests {
                 cases.push((weight("LC0", ws, seed), Some(vec![gear(d, 1e4 * ws)])));
             }
         }
-        FleetRun::new(&cases, 600.0, None)
+        FleetRun::new(&cases, 600.0, None, &[])
     }
 
     #[test]
@@ -541,7 +660,7 @@ mod tests {
             years: Some(2.0),
         };
         let cov = coverage(g, &history, None).unwrap();
-        let row = &rate(&r, g, "T1", &cov, 1.0)[0];
+        let row = &rate(&r, g, "T1", &cov, &[], 1.0)[0];
         let want: f64 = (1..=3)
             .map(|s| 4e-7 * (1.0 + 0.1 * s as f64) * h * 3600.0 / 600.0)
             .sum::<f64>()
@@ -565,8 +684,8 @@ mod tests {
             bins: vec![(8.0, None, 2e4), (12.0, None, 6e3)],
             years: Some(3.0),
         };
-        let a = &rate(&r, g, "A", &coverage(g, &one, None).unwrap(), 1.0)[0];
-        let b = &rate(&r, g, "B", &coverage(g, &two, None).unwrap(), 1.0)[0];
+        let a = &rate(&r, g, "A", &coverage(g, &one, None).unwrap(), &[], 1.0)[0];
+        let b = &rate(&r, g, "B", &coverage(g, &two, None).unwrap(), &[], 1.0)[0];
         // 1e-12: sums of the same products, each doubled.
         assert!((b.damage.unwrap() / a.damage.unwrap() - 2.0).abs() < 1e-12);
         assert!((b.life_years.unwrap() / a.life_years.unwrap() - 0.5).abs() < 1e-12);

@@ -15,9 +15,14 @@
 //! common to numerator and denominator and cancels.
 
 use super::assess::DamageRow;
-use super::seed_store::{SeedStore, SeedValues};
+use super::events::{cell_shares, ClassRow, EventClass, RawCell};
+use super::seed_store::{Key, SeedStore, SeedValues};
+pub use super::seed_store::{SeedBlock, SeedRow};
 use super::verdict::{paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL};
 use std::collections::BTreeMap;
+
+use super::weighting::describe_bins;
+pub use super::weighting::{t975, ClassWeighting, WeightedBins, Weighting};
 
 /// What lifetime weighting needs of a case.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,16 +39,22 @@ pub struct CaseWeight {
     pub probability: Option<f64>,
     /// P(the intensity bin | the wind speed), where the matrix has turbulence intensities.
     pub turbulence_probability: Option<f64>,
-    /// `none` for normal production; fault and manoeuvre cases are rated per case only.
+    /// `none` for normal production; a fault or manoeuvre counts where an event class of the
+    /// settings represents it, else it is rated per case only.
     pub fault: String,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LifetimeSettings {
     pub design_life_years: f64,
     pub availability: f64,
     /// The statistics window of every case, s.
     pub record_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub production_dlc: Option<String>,
+    /// The event classes counted besides production, in name order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<EventClass>,
 }
 
 impl LifetimeSettings {
@@ -51,7 +62,33 @@ impl LifetimeSettings {
     pub fn time_factor(&self) -> f64 {
         self.design_life_years * 365.25 * 86_400.0 * self.availability / self.record_s
     }
+
+    /// The class a case counts in: Some(None) production, Some(Some(i)) event class i, None not
+    /// in the lifetime (a fault no class counts).
+    pub fn class_of(&self, fault: &str, wind_speed_mps: f64) -> Option<Option<usize>> {
+        if fault == "none" {
+            return Some(None);
+        }
+        self.events
+            .iter()
+            .position(|e| e.represents(fault, wind_speed_mps))
+            .map(Some)
+    }
+
+    /// The classes' names, production first; empty without events (the tables then have no
+    /// class rows).
+    pub fn class_names(&self) -> Vec<String> {
+        if self.events.is_empty() {
+            return vec![];
+        }
+        std::iter::once(PRODUCTION.to_string())
+            .chain(self.events.iter().map(|e| e.name.clone()))
+            .collect()
+    }
 }
+
+/// The class name of normal production in the class tables.
+pub const PRODUCTION: &str = "production";
 
 /// One row of lifetime.parquet: a design and variant's lifetime quantity of one component and
 /// failure mode, over its seeds, and its paired change against the baseline design (see
@@ -112,82 +149,6 @@ pub const PRECISION_MARGIN: f64 = 3.0;
 /// the S-N curve, on both sides of the comparison.
 pub const VALIDATED_SHARE_FOR_DAMAGE: f64 = 0.99;
 
-/// One row of lifetime_seeds.parquet: one seed's lifetime quantity, from which every interval
-/// of lifetime.parquet can be recomputed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SeedRow {
-    pub design: String,
-    pub variant: String,
-    pub component: String,
-    pub mode: String,
-    pub unit: String,
-    pub seed: u64,
-    pub damage: Option<f64>,
-    pub damage_beyond_curve: Option<f64>,
-    pub equivalent_load: f64,
-}
-
-/// One design and variant's seed values (see `seed_store`): lifetime_seeds' rows are made from
-/// them as they are written, so that a study of many seeds never holds them as rows.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SeedBlock {
-    design: String,
-    variant: String,
-    keys: Vec<Key>,
-    store: SeedStore,
-}
-
-impl SeedBlock {
-    /// Its number of rows (seeds times components).
-    pub fn len(&self) -> usize {
-        self.store.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.store.is_empty()
-    }
-
-    /// Its rows, component by component, each component's seeds ascending; one component's
-    /// values are read at a time.
-    pub fn rows(&self) -> impl Iterator<Item = SeedRow> + '_ {
-        let seeds = self.store.seeds();
-        (0..self.keys.len()).flat_map(move |k| {
-            let t = &self.keys[k];
-            let shaft = t.mode == "shaft_del";
-            let gear = t.mode == "gear_root" || t.mode == "gear_flank";
-            let column = self.store.column(k);
-            let seeds = seeds.clone();
-            column.into_iter().zip(seeds).map(move |(v, seed)| SeedRow {
-                design: self.design.clone(),
-                variant: self.variant.clone(),
-                component: t.component.clone(),
-                mode: t.mode.to_string(),
-                unit: t.unit.clone(),
-                seed,
-                damage: (!shaft).then_some(v[0]),
-                damage_beyond_curve: gear.then_some(v[2]),
-                equivalent_load: v[1],
-            })
-        })
-    }
-
-    /// One component's (seed, damage, equivalent load), seeds ascending; damage 0 for a shaft.
-    fn column(&self, component: &str, mode: &str) -> Option<Vec<(u64, f64, f64)>> {
-        let k = self
-            .keys
-            .iter()
-            .position(|t| t.component == component && t.mode == mode)?;
-        Some(
-            self.store
-                .seeds()
-                .into_iter()
-                .zip(self.store.column(k))
-                .map(|(s, v)| (s, if mode == "shaft_del" { 0.0 } else { v[0] }, v[1]))
-                .collect(),
-        )
-    }
-}
-
 /// The two lifetime tables of a run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LifetimeTables {
@@ -199,66 +160,8 @@ pub struct LifetimeTables {
     /// The gears' ISO 6336 safety factors at their most loaded wind bin, where the run knows
     /// the gears' geometry (a run; not `aggregate`, which reads only the damage tables).
     pub safety: Vec<super::safety::GearSafety>,
-}
-
-/// The weighting of the lifetime: design life, availability and each design and variant's
-/// bins with their weights, written under the verdict and in the lifetime table's metadata.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Weighting {
-    pub design_life_years: f64,
-    pub availability: f64,
-    /// The statistics window of every case, s.
-    pub record_s: f64,
-    /// Whether the bins' weights are the site's probabilities (false: equal weights over the
-    /// wind speeds, the study giving speeds without bins).
-    pub site_probabilities: bool,
-    pub groups: Vec<WeightedBins>,
-}
-
-/// One design and variant's bins: (wind speed m/s, turbulence intensity, weight).
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct WeightedBins {
-    pub design: String,
-    pub variant: String,
-    pub bins: Vec<(f64, Option<f64>, f64)>,
-}
-
-impl Weighting {
-    /// The weighting in one or two lines: life, availability and the bins once where every
-    /// design and variant has the same, else per design and variant.
-    pub fn describe(&self) -> String {
-        let bins = |b: &[(f64, Option<f64>, f64)]| {
-            let w: Vec<String> = b.iter().map(|x| format!("{:.4}", x.2)).collect();
-            format!("{} weighted {}", describe_bins(b), w.join(", "))
-        };
-        let source = if self.site_probabilities {
-            "the site's bin probabilities"
-        } else {
-            "equal weights: the study lists wind speeds without bins"
-        };
-        let mut o = format!(
-            "Weighting: design life {} years, availability {}, each case's {} s record scaled to its share of the life; ",
-            self.design_life_years, self.availability, self.record_s
-        );
-        let first = self.groups.first().map(|g| &g.bins);
-        if self.groups.iter().all(|g| Some(&g.bins) == first) {
-            o.push_str(&format!(
-                "wind bins {} ({source}).",
-                first.map_or("none".into(), |b| bins(b))
-            ));
-        } else {
-            o.push_str(&format!("per design ({source}):"));
-            for g in &self.groups {
-                o.push_str(&format!(
-                    "\n  {} {}: {}",
-                    g.variant,
-                    g.design,
-                    bins(&g.bins)
-                ));
-            }
-        }
-        o
-    }
+    /// Each class's contribution (lifetime_classes), where the study has event classes.
+    pub classes: Vec<ClassRow>,
 }
 
 impl LifetimeTables {
@@ -270,37 +173,18 @@ impl LifetimeTables {
     pub fn seed_row_count(&self) -> usize {
         self.seeds.iter().map(|b| b.len()).sum()
     }
-}
 
-/// Student's t quantile t(0.975, dof), from tables to 4 digits; 1.96 beyond 120.
-pub fn t975(dof: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match dof {
-        0 => f64::NAN,
-        d if d <= 30 => T[d - 1],
-        d if d <= 40 => 2.042 + (2.021 - 2.042) * (d - 30) as f64 / 10.0,
-        d if d <= 60 => 2.021 + (2.000 - 2.021) * (d - 40) as f64 / 20.0,
-        d if d <= 120 => 2.000 + (1.980 - 2.000) * (d - 60) as f64 / 60.0,
-        _ => 1.960,
+    /// lifetime_class_seeds' rows, made as they are asked for; none without event classes.
+    pub fn class_seed_rows(&self) -> impl Iterator<Item = super::events::ClassSeedRow> + '_ {
+        self.seeds
+            .iter()
+            .flat_map(|b| super::events::class_seed_rows(b))
     }
 }
 
 /// What lifetime weighting takes of a component's damage row: its equivalent load, its cycles
 /// (N_eq for shaft DELs), its damage and the part of it beyond the S-N curve's end.
 type Cell = [f64; 4];
-
-/// The (component, mode) rows of one design and variant, in the order every case gives them.
-#[derive(Debug, Clone, PartialEq)]
-struct Key {
-    component: String,
-    mode: &'static str,
-    exponent: f64,
-    unit: String,
-}
 
 /// One seed's climate sums while its bins come in, bin by bin in ascending wind speed, per
 /// component: Miner damage sum_b w_b T D, the numerator and denominator of its equivalent load,
@@ -313,6 +197,8 @@ struct Seed {
     broken: bool,
     /// Per component, once the seed has a bin.
     sums: Vec<[f64; 4]>,
+    /// Per class and component where the study has events: the same sums of that class alone.
+    class_sums: Vec<[f64; 4]>,
     /// Cells that came before an earlier bin of their seed, until it comes.
     waiting: BTreeMap<usize, Option<Box<[Cell]>>>,
 }
@@ -323,6 +209,10 @@ struct Group {
     /// (wind speed, turbulence intensity, weight) per bin, ascending: the wind bins'
     /// probabilities (or equal weights) times the intensity bins' given the wind speed.
     bins: Vec<(f64, Option<f64>, f64)>,
+    /// The event classes' cells, after the production bins in a seed's fold order.
+    events: Vec<EventSlot>,
+    /// The study's classes, production first; none without events.
+    class_names: Vec<String>,
     keys: Option<Vec<Key>>,
     /// The seeds whose bins are still coming in (in case order, those of the batch in flight).
     seeds: BTreeMap<u64, Seed>,
@@ -346,7 +236,20 @@ pub struct Lifetime {
     baseline: String,
     /// The cases carry their wind bins' probabilities.
     site_probabilities: bool,
+    /// The run's faults that no class counts.
+    per_case_only: Vec<String>,
     groups: BTreeMap<GroupKey, Group>,
+}
+
+/// One cell of an event class in a group: its case's damage counts `weight` D, and its cycles
+/// `load_weight` = weight over production's time factor in the equivalent load's sums.
+#[derive(Debug, Clone, PartialEq)]
+struct EventSlot {
+    class: usize,
+    wind_speed_mps: f64,
+    turbulence_intensity: Option<f64>,
+    weight: f64,
+    load_weight: f64,
 }
 
 /// (design, variant, scope): scope None is the design's own climate, every bin it has; scope
@@ -356,6 +259,8 @@ type GroupKey = (String, String, Option<String>);
 
 /// A wind bin as the cases give it, before its weight is known.
 struct RawBin {
+    /// None: production; Some(i): event class i.
+    class: Option<usize>,
     wind_speed_mps: f64,
     turbulence_intensity: Option<f64>,
     /// The wind bin's probability; None without bins (equal weights over the speeds present).
@@ -366,12 +271,58 @@ struct RawBin {
 }
 
 impl RawBin {
-    fn cell(&self) -> (u64, Option<u64>) {
+    fn cell(&self) -> (Option<usize>, u64, Option<u64>) {
         (
+            self.class,
             self.wind_speed_mps.to_bits(),
             self.turbulence_intensity.map(f64::to_bits),
         )
     }
+}
+
+/// The event cells of the given bins with their weights (see `events`), ordered by class,
+/// wind speed and intensity.
+fn event_slots<'a>(
+    raw: impl Iterator<Item = &'a RawBin>,
+    settings: &LifetimeSettings,
+) -> Vec<EventSlot> {
+    let raw: Vec<&RawBin> = raw.collect();
+    let factor = settings.time_factor();
+    let mut out = vec![];
+    for (i, class) in settings.events.iter().enumerate() {
+        let mut of: Vec<&&RawBin> = raw.iter().filter(|b| b.class == Some(i)).collect();
+        of.sort_by(|a, b| {
+            a.wind_speed_mps.total_cmp(&b.wind_speed_mps).then(
+                a.turbulence_intensity
+                    .unwrap_or(0.0)
+                    .total_cmp(&b.turbulence_intensity.unwrap_or(0.0)),
+            )
+        });
+        let cells: Vec<RawCell> = of
+            .iter()
+            .map(|b| {
+                (
+                    b.wind_speed_mps,
+                    b.turbulence_intensity,
+                    b.probability,
+                    b.turbulence_probability,
+                )
+            })
+            .collect();
+        let n = class.multiplier(settings.design_life_years, settings.record_s);
+        for (b, q) in of.iter().zip(cell_shares(class.wind, &cells)) {
+            // One case of the cell per seed: the seed's fold gives it the cell's whole share.
+            let weight = n * q;
+            out.push(EventSlot {
+                class: i,
+                wind_speed_mps: b.wind_speed_mps,
+                turbulence_intensity: b.turbulence_intensity,
+                weight,
+                load_weight: weight / factor,
+            });
+        }
+    }
+    out
 }
 
 /// (wind speed, intensity, weight) of the given bins, ascending: each bin's probability (or an
@@ -399,25 +350,6 @@ fn weighted_bins<'a>(raw: impl Iterator<Item = &'a RawBin>) -> Vec<(f64, Option<
     bins
 }
 
-/// Wind bins as a reader writes them: "8, 11.4 m/s", with intensities where there are some.
-fn describe_bins(bins: &[(f64, Option<f64>, f64)]) -> String {
-    if bins.is_empty() {
-        return "none".into();
-    }
-    let words: Vec<String> = bins
-        .iter()
-        .map(|b| match b.1 {
-            Some(ti) => format!("{} m/s at TI {ti}", b.0),
-            None => format!("{}", b.0),
-        })
-        .collect();
-    if bins.iter().any(|b| b.1.is_some()) {
-        words.join(", ")
-    } else {
-        format!("{} m/s", words.join(", "))
-    }
-}
-
 /// How a design's paired change against the baseline is formed.
 enum Pairing {
     /// The same bins on both sides: the design's and the baseline's own seed values.
@@ -443,14 +375,17 @@ impl Lifetime {
         // (design, variant) -> (smallest case id, bins).
         let mut raw: BTreeMap<(String, String), (String, Vec<RawBin>)> = BTreeMap::new();
         let mut site_probabilities = false;
-        // The climate is normal production: how often a fault or manoeuvre happens over a life
-        // is not in the study, so their cases stay out of the weighting (damage.parquet rates
-        // them).
+        let mut per_case_only: Vec<String> = vec![];
+        // Production and the event classes; a fault that no class counts stays out of the
+        // weighting (damage.parquet rates it per case).
         for c in cases {
             let c = c.borrow();
-            if c.fault != "none" {
+            let Some(class) = settings.class_of(&c.fault, c.wind_speed_mps) else {
+                if !per_case_only.contains(&c.fault) {
+                    per_case_only.push(c.fault.clone());
+                }
                 continue;
-            }
+            };
             let (first, bins) = raw
                 .entry((c.design.clone(), c.variant.clone()))
                 .or_insert_with(|| (c.case_id.clone(), vec![]));
@@ -459,12 +394,13 @@ impl Lifetime {
             }
             site_probabilities |= c.probability.is_some();
             let at = bins.iter_mut().find(|b| {
-                (b.wind_speed_mps, b.turbulence_intensity)
-                    == (c.wind_speed_mps, c.turbulence_intensity)
+                (b.class, b.wind_speed_mps, b.turbulence_intensity)
+                    == (class, c.wind_speed_mps, c.turbulence_intensity)
             });
             match at {
                 Some(b) => b.cases += 1,
                 None => bins.push(RawBin {
+                    class,
                     wind_speed_mps: c.wind_speed_mps,
                     turbulence_intensity: c.turbulence_intensity,
                     probability: c.probability,
@@ -475,16 +411,20 @@ impl Lifetime {
         }
         let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
         for ((design, variant), (first, bins)) in &raw {
+            let production = |b: &&RawBin| b.class.is_none();
             let own = Group::new(
                 first,
-                weighted_bins(bins.iter()),
+                weighted_bins(bins.iter().filter(production)),
+                event_slots(bins.iter(), &settings),
+                settings.class_names(),
                 bins.iter().map(|b| b.cases).sum(),
             );
             groups.insert((design.clone(), variant.clone(), None), own);
             let Some((_, base)) = raw.get(&(baseline.to_string(), variant.clone())) else {
                 continue;
             };
-            let cells = |b: &[RawBin]| -> std::collections::BTreeSet<(u64, Option<u64>)> {
+            type Cell = (Option<usize>, u64, Option<u64>);
+            let cells = |b: &[RawBin]| -> std::collections::BTreeSet<Cell> {
                 b.iter().map(RawBin::cell).collect()
             };
             let (mine, theirs) = (cells(bins), cells(base));
@@ -498,7 +438,9 @@ impl Lifetime {
                     .collect();
                 let g = Group::new(
                     first,
-                    weighted_bins(common.iter().copied()),
+                    weighted_bins(common.iter().copied().filter(production)),
+                    event_slots(common.iter().copied(), &settings),
+                    settings.class_names(),
                     common.iter().map(|b| b.cases).sum(),
                 );
                 groups.insert((side.to_string(), variant.clone(), Some(design.clone())), g);
@@ -508,6 +450,7 @@ impl Lifetime {
             settings,
             baseline: baseline.to_string(),
             site_probabilities,
+            per_case_only,
             groups,
         }
     }
@@ -515,9 +458,9 @@ impl Lifetime {
     /// Adds one of the expected cases; `damage` is absent for a case that failed or diverged,
     /// which leaves its seed incomplete.
     pub fn add(&mut self, case: &CaseWeight, damage: Option<&[DamageRow]>) {
-        if case.fault != "none" {
+        let Some(class) = self.settings.class_of(&case.fault, case.wind_speed_mps) else {
             return;
-        }
+        };
         let factor = self.settings.time_factor();
         let own = (case.design.clone(), case.variant.clone(), None);
         assert!(
@@ -532,7 +475,7 @@ impl Lifetime {
             .range_mut(own..)
             .take_while(|(k, _)| k.0 == case.design && k.1 == case.variant);
         for (key, g) in of_case {
-            if let Some(at) = g.bins.iter().position(|b| (b.0, b.1) == bin) {
+            if let Some(at) = g.slot(class, bin) {
                 g.add(key, case, at, damage, factor);
             }
         }
@@ -563,6 +506,27 @@ impl Lifetime {
                         bins: g.bins.clone(),
                     })
                     .collect(),
+                production_dlc: self.settings.production_dlc.clone(),
+                classes: self
+                    .settings
+                    .events
+                    .iter()
+                    .enumerate()
+                    .map(|(i, e)| ClassWeighting {
+                        name: e.name.clone(),
+                        fault: e.fault.clone(),
+                        dlc: e.dlc.clone(),
+                        count: e.count,
+                        over_life: e
+                            .occurrences(self.settings.design_life_years)
+                            .or(e.hours(self.settings.design_life_years))
+                            .unwrap_or(0.0),
+                        cases_per_seed: own
+                            .first()
+                            .map_or(0, |(_, g)| g.events.iter().filter(|s| s.class == i).count()),
+                    })
+                    .collect(),
+                per_case_only: self.per_case_only.clone(),
             }),
             ..Default::default()
         };
@@ -580,7 +544,7 @@ impl Lifetime {
                 None => Pairing::Unpaired(format!(
                     "no paired change: the run has no {baseline} case of variant {variant}"
                 )),
-                Some(b) if b.bins == g.bins => Pairing::Balanced,
+                Some(b) if b.bins == g.bins && b.events == g.events => Pairing::Balanced,
                 Some(b) => {
                     let scoped = |d: &str| {
                         let k = (d.to_string(), variant.clone(), Some(design.clone()));
@@ -609,15 +573,41 @@ impl Lifetime {
             pairing.insert((design, variant), p);
         }
         compare_with_baseline(&mut out, baseline, &pairing);
+        if !self.settings.events.is_empty() {
+            let balanced: Vec<(String, String)> = pairing
+                .iter()
+                .filter(|(_, p)| matches!(p, Pairing::Balanced))
+                .map(|(k, _)| k.clone())
+                .collect();
+            let cases = |design: &str, variant: &str| -> Vec<usize> {
+                let g = &self.groups[&(design.to_string(), variant.to_string(), None)];
+                std::iter::once(g.bins.len())
+                    .chain(
+                        (0..self.settings.events.len())
+                            .map(|i| g.events.iter().filter(|s| s.class == i).count()),
+                    )
+                    .collect()
+            };
+            out.classes =
+                super::events::class_rows(&out, &self.settings, baseline, &balanced, cases);
+        }
         out
     }
 }
 
 impl Group {
-    fn new(first_case: &str, bins: Vec<(f64, Option<f64>, f64)>, expected: usize) -> Self {
+    fn new(
+        first_case: &str,
+        bins: Vec<(f64, Option<f64>, f64)>,
+        events: Vec<EventSlot>,
+        class_names: Vec<String>,
+        expected: usize,
+    ) -> Self {
         Group {
             first_case: first_case.to_string(),
             bins,
+            events,
+            class_names,
             keys: None,
             seeds: BTreeMap::new(),
             store: None,
@@ -627,7 +617,19 @@ impl Group {
         }
     }
 
-    /// Adds a case of bin `bin` of this group.
+    /// A case's place in its seed's fold: production's bins, then the event cells.
+    fn slot(&self, class: Option<usize>, bin: (f64, Option<f64>)) -> Option<usize> {
+        match class {
+            None => self.bins.iter().position(|b| (b.0, b.1) == bin),
+            Some(i) => self
+                .events
+                .iter()
+                .position(|e| e.class == i && (e.wind_speed_mps, e.turbulence_intensity) == bin)
+                .map(|at| self.bins.len() + at),
+        }
+    }
+
+    /// Adds a case of slot `bin` of this group (see `slot`).
     fn add(
         &mut self,
         key: &GroupKey,
@@ -686,28 +688,48 @@ impl Group {
         seed.waiting.insert(bin, cells);
         // Fold in every bin that is now next in line.
         while let Some(cells) = seed.waiting.remove(&seed.next_bin) {
-            let wb = g.bins[seed.next_bin].2;
+            let at = seed.next_bin;
             seed.next_bin += 1;
+            // Damage and cycle weights and the class: production's bins scale by the time
+            // factor (the equivalent load's sums stay unscaled), an event cell by its count.
+            let (dw, lw, class) = match at.checked_sub(g.bins.len()) {
+                None => (g.bins[at].2 * factor, g.bins[at].2, 0),
+                Some(e) => (
+                    g.events[e].weight,
+                    g.events[e].load_weight,
+                    1 + g.events[e].class,
+                ),
+            };
             let (Some(cells), Some(keys)) = (cells, &g.keys) else {
                 seed.broken = true;
                 continue;
             };
             if seed.sums.is_empty() {
                 seed.sums = vec![[0.0; 4]; keys.len()];
+                seed.class_sums = vec![[0.0; 4]; keys.len() * g.class_names.len()];
             }
             for ((sum, c), k) in seed.sums.iter_mut().zip(cells.iter()).zip(keys) {
                 let p = k.exponent;
-                sum[0] += wb * factor * c[2];
-                sum[1] += wb * c[0].powf(p) * c[1];
-                sum[2] += wb * c[1];
-                sum[3] += wb * factor * c[3];
+                sum[0] += dw * c[2];
+                sum[1] += lw * c[0].powf(p) * c[1];
+                sum[2] += lw * c[1];
+                sum[3] += dw * c[3];
+            }
+            if !g.class_names.is_empty() {
+                let of = &mut seed.class_sums[class * keys.len()..(class + 1) * keys.len()];
+                for ((sum, c), k) in of.iter_mut().zip(cells.iter()).zip(keys) {
+                    sum[0] += dw * c[2];
+                    sum[1] += lw * c[0].powf(k.exponent) * c[1];
+                    sum[2] += lw * c[1];
+                    sum[3] += dw * c[3];
+                }
             }
         }
-        if seed.next_bin == g.bins.len() {
+        if seed.next_bin == g.bins.len() + g.events.len() {
             // The seed is complete: its values go to the store, its sums go.
             let seed = g.seeds.remove(&case.seed).expect("the seed just folded");
             if let (false, false, Some(keys)) = (seed.broken, seed.sums.is_empty(), &g.keys) {
-                let values: Vec<SeedValues> = seed
+                let mut values: Vec<SeedValues> = seed
                     .sums
                     .iter()
                     .zip(keys)
@@ -720,8 +742,9 @@ impl Group {
                         [d, load, b]
                     })
                     .collect();
+                values.extend(seed.class_sums.iter().map(|&[d, num, _, b]| [d, num, b]));
                 g.store
-                    .get_or_insert_with(|| SeedStore::new(keys.len()))
+                    .get_or_insert_with(|| SeedStore::new(keys.len() * (1 + g.class_names.len())))
                     .push(case.seed, &values);
             }
         }
@@ -840,8 +863,9 @@ fn group_rows(
         store: g
             .store
             .clone()
-            .unwrap_or_else(|| SeedStore::new(keys.len())),
+            .unwrap_or_else(|| SeedStore::new(keys.len() * (1 + g.class_names.len()))),
         keys,
+        classes: g.class_names.clone(),
     };
     let mut rows = vec![];
     for (k, t) in block.keys.iter().enumerate() {

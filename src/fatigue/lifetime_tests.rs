@@ -1,5 +1,6 @@
 //! Tests of the lifetime weighting (`super`): weights, intervals, pairing, order independence.
 use super::*;
+use crate::fatigue::events::ClassRow;
 
 /// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]`.
 fn lifetime(
@@ -8,7 +9,7 @@ fn lifetime(
     settings: &LifetimeSettings,
     baseline: &str,
 ) -> Vec<LifetimeRow> {
-    let mut l = Lifetime::expecting(*settings, baseline, cases);
+    let mut l = Lifetime::expecting(settings.clone(), baseline, cases);
     for (c, d) in cases.iter().zip(damage) {
         l.add(c, d.as_deref());
     }
@@ -58,6 +59,8 @@ fn the_weights_are_the_bin_probabilities() {
         design_life_years: 20.0,
         availability: 0.95,
         record_s: 600.0,
+        production_dlc: None,
+        events: vec![],
     };
     let out = lifetime(&cases, &damage, &s, "LC0");
     let t = 20.0 * 365.25 * 86400.0 * 0.95 / 600.0;
@@ -101,6 +104,8 @@ fn intensity_bins_weigh_by_their_probability_given_the_wind_speed() {
         design_life_years: 1.0,
         availability: 1.0,
         record_s: 365.25 * 86400.0,
+        production_dlc: None,
+        events: vec![],
     };
     let out = lifetime(&cases, &damage, &s, "LC0");
     // 1e-12: four products summed in another order.
@@ -122,6 +127,8 @@ fn seeds_give_a_student_t_interval_and_the_baseline_a_change() {
         design_life_years: 1.0,
         availability: 1.0,
         record_s: 365.25 * 86400.0,
+        production_dlc: None,
+        events: vec![],
     };
     let out = lifetime(&cases, &damage, &s, "LC0");
     let lc0 = &out[0];
@@ -153,6 +160,8 @@ fn fault_cases_stay_out_of_the_lifetime() {
         design_life_years: 1.0,
         availability: 1.0,
         record_s: 365.25 * 86400.0,
+        production_dlc: None,
+        events: vec![],
     };
     let out = lifetime(&cases, &damage, &s, "LC0");
     assert_eq!(out.len(), 1);
@@ -177,6 +186,8 @@ fn a_missing_case_drops_its_seed_only() {
         design_life_years: 1.0,
         availability: 1.0,
         record_s: 365.25 * 86400.0,
+        production_dlc: None,
+        events: vec![],
     };
     let out = lifetime(&cases, &damage, &s, "LC0");
     assert_eq!(out[0].seeds, 1);
@@ -200,6 +211,8 @@ fn any_order_of_the_cases_gives_the_same_bits() {
         design_life_years: 20.0,
         availability: 0.97,
         record_s: 600.0,
+        production_dlc: None,
+        events: vec![],
     };
     let forward = lifetime(&cases, &damage, &s, "LC0");
     let rev_cases: Vec<CaseWeight> = cases.iter().rev().cloned().collect();
@@ -262,6 +275,8 @@ fn the_lifetime_del_is_damage_consistent() {
         design_life_years: 20.0,
         availability: 1.0,
         record_s: 600.0,
+        production_dlc: None,
+        events: vec![],
     };
     let out = lifetime(&cases, &damage, &s, "LC0");
     assert!((out[0].equivalent_load - 8.5f64.powf(0.25)).abs() < 1e-12);
@@ -301,6 +316,8 @@ fn paired_equivalent_load_changes_are_the_closed_form_of_the_per_seed_factors() 
         design_life_years: 20.0,
         availability: 1.0,
         record_s: 600.0,
+        production_dlc: None,
+        events: vec![],
     };
     let mut l = Lifetime::expecting(s, "LC0", &cases);
     for (c, d) in cases.iter().zip(&damage) {
@@ -332,4 +349,175 @@ fn paired_equivalent_load_changes_are_the_closed_form_of_the_per_seed_factors() 
     let seed_ratio = seeds[4].equivalent_load / seeds[1].equivalent_load;
     assert_eq!((seeds[1].seed, seeds[4].seed), (2, 2));
     assert!((seed_ratio - e[1].exp()).abs() < 1e-12);
+}
+
+/// Production at 8 and 12 m/s (p = 0.3, 0.7) with start-ups at both (500 a year, uniform) and
+/// dips at 12 m/s only (40 over the life), two designs of three seeds; each case's damage and
+/// equivalent load differ by design, seed, wind and fault.
+fn event_study(
+    start_ups_per_year: f64,
+) -> (
+    Vec<CaseWeight>,
+    Vec<Option<Vec<DamageRow>>>,
+    LifetimeSettings,
+) {
+    let mut cases = vec![];
+    let mut damage = vec![];
+    for design in ["LC0", "LC1"] {
+        for seed in 1..=3u64 {
+            for (ws, p) in [(8.0, 0.3), (12.0, 0.7)] {
+                for fault in ["none", "startup", "dip"] {
+                    let mut c = case(design, ws, seed, Some(p));
+                    c.fault = fault.into();
+                    c.case_id = format!("{design}-ws{ws}-s{seed}-{fault}");
+                    let f = match fault {
+                        "none" => 1.0,
+                        "startup" => 40.0,
+                        _ => 300.0,
+                    };
+                    let d = f
+                        * 1e-12
+                        * (1.0 + 0.1 * seed as f64)
+                        * ws
+                        * if design == "LC1" { 1.02 } else { 1.0 };
+                    let mut r = row("hs_a", "bearing", d);
+                    r.equivalent_load = 1e5 * (1.0 + 0.01 * f.ln()) * (1.0 + 0.03 * seed as f64);
+                    r.cycles = 100.0 * ws;
+                    cases.push(c);
+                    damage.push(Some(vec![r]));
+                }
+            }
+        }
+    }
+    let class = |name: &str, count, wind, speeds: Option<Vec<f64>>| EventClass {
+        name: name.into(),
+        fault: name.into(),
+        dlc: None,
+        count,
+        wind,
+        wind_speeds_mps: speeds,
+    };
+    let s = LifetimeSettings {
+        design_life_years: 20.0,
+        availability: 0.95,
+        record_s: 600.0,
+        production_dlc: Some("1.2".into()),
+        events: vec![
+            class(
+                "dip",
+                super::super::events::Count::PerLife(40.0),
+                crate::scenario::EventWind::Site,
+                Some(vec![12.0]),
+            ),
+            class(
+                "startup",
+                super::super::events::Count::PerYear(start_ups_per_year),
+                crate::scenario::EventWind::Uniform,
+                None,
+            ),
+        ],
+    };
+    (cases, damage, s)
+}
+
+fn tables_of(
+    cases: &[CaseWeight],
+    damage: &[Option<Vec<DamageRow>>],
+    s: &LifetimeSettings,
+) -> LifetimeTables {
+    let mut l = Lifetime::expecting(s.clone(), "LC0", cases);
+    for (c, d) in cases.iter().zip(damage) {
+        l.add(c, d.as_deref());
+    }
+    l.tables()
+}
+
+#[test]
+fn events_add_their_occurrences_times_their_share_of_the_cases() {
+    let (cases, damage, s) = event_study(500.0);
+    let t = tables_of(&cases, &damage, &s);
+    let factor = s.time_factor();
+    // The independent sum, seed by seed, written out from the declared counts: production
+    // w_b T_life A / T_record D, start-ups 500 x 20 x 1/2 at each speed, dips 40 at 12 m/s.
+    for (g, design) in ["LC0", "LC1"].iter().enumerate() {
+        let mut per_seed = vec![];
+        let (mut num, mut den) = (vec![], vec![]);
+        for seed in 1..=3u64 {
+            let (mut d, mut n, mut m) = (0.0, 0.0, 0.0);
+            for (c, r) in cases.iter().zip(&damage) {
+                if c.design != *design || c.seed != seed {
+                    continue;
+                }
+                let r = &r.as_ref().unwrap()[0];
+                let w = match c.fault.as_str() {
+                    "none" => c.probability.unwrap() * factor,
+                    "startup" => 500.0 * 20.0 * 0.5,
+                    _ if c.wind_speed_mps == 12.0 => 40.0,
+                    _ => 0.0,
+                };
+                d += w * r.damage.unwrap();
+                n += w * r.equivalent_load.powi(3) * r.cycles;
+                m += w * r.cycles;
+            }
+            per_seed.push(d);
+            num.push(n);
+            den.push(m);
+        }
+        let row = &t.rows[g];
+        assert_eq!(row.design, *design);
+        let mean = per_seed.iter().sum::<f64>() / 3.0;
+        // 1e-12 relative: sums of a dozen products in another order.
+        assert!(
+            (row.damage.unwrap() / mean - 1.0).abs() < 1e-12,
+            "{} against {mean}",
+            row.damage.unwrap()
+        );
+        let load = (0..3).map(|i| (num[i] / den[i]).cbrt()).sum::<f64>() / 3.0;
+        assert!((row.equivalent_load / load - 1.0).abs() < 1e-12);
+        // The classes' damages add up to the total, and their shares to one.
+        let of: Vec<&ClassRow> = t.classes.iter().filter(|c| c.design == *design).collect();
+        assert_eq!(
+            of.iter().map(|c| c.class.as_str()).collect::<Vec<_>>(),
+            ["production", "dip", "startup"]
+        );
+        let sum: f64 = of.iter().map(|c| c.damage.unwrap()).sum();
+        assert!((sum / row.damage.unwrap() - 1.0).abs() < 1e-12);
+        let shares: f64 = of.iter().map(|c| c.damage_share).sum();
+        assert!((shares - 1.0).abs() < 1e-12);
+        assert_eq!((of[1].cases_per_seed, of[2].cases_per_seed), (1, 2));
+        assert_eq!(
+            (of[1].occurrences, of[2].occurrences),
+            (Some(40.0), Some(10_000.0))
+        );
+    }
+}
+
+#[test]
+fn doubling_a_class_count_doubles_its_contribution_and_no_other() {
+    let (cases, damage, s) = event_study(500.0);
+    let (_, _, s2) = event_study(1000.0);
+    let (a, b) = (
+        tables_of(&cases, &damage, &s),
+        tables_of(&cases, &damage, &s2),
+    );
+    for (x, y) in a.classes.iter().zip(&b.classes) {
+        let ratio = y.damage.unwrap() / x.damage.unwrap();
+        let want = if x.class == "startup" { 2.0 } else { 1.0 };
+        // One multiplication by a power of two: exact but for the seeds' mean.
+        assert!((ratio - want).abs() < 1e-12, "{} {ratio}", x.class);
+    }
+}
+
+#[test]
+fn events_of_zero_count_leave_the_lifetime_bit_for_bit() {
+    let (cases, damage, mut s) = event_study(0.0);
+    s.events.retain(|e| e.name == "startup");
+    let with = tables_of(&cases, &damage, &s);
+    s.events.clear();
+    let without = tables_of(&cases, &damage, &s);
+    assert_eq!(with.rows, without.rows);
+    assert!(without.classes.is_empty() && !with.classes.is_empty());
+    let (a, b): (Vec<SeedRow>, Vec<SeedRow>) =
+        (with.seed_rows().collect(), without.seed_rows().collect());
+    assert_eq!(a, b);
 }

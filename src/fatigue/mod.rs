@@ -5,6 +5,7 @@
 //! (`fleet`), and `rate` for data from elsewhere.
 
 pub mod assess;
+pub mod events;
 pub mod fleet;
 pub mod iso281;
 pub mod iso6336;
@@ -14,3 +15,4 @@ pub mod rainflow;
 pub mod safety;
 pub mod seed_store;
 pub mod verdict;
+pub mod weighting;

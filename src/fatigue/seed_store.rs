@@ -191,6 +191,123 @@ fn scan(
     Ok(())
 }
 
+/// The (component, mode) rows of one design and variant, in the order every case gives them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Key {
+    pub component: String,
+    pub mode: &'static str,
+    pub exponent: f64,
+    pub unit: String,
+}
+
+/// One row of lifetime_seeds.parquet: one seed's lifetime quantity, from which every interval
+/// of lifetime.parquet can be recomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedRow {
+    pub design: String,
+    pub variant: String,
+    pub component: String,
+    pub mode: String,
+    pub unit: String,
+    pub seed: u64,
+    pub damage: Option<f64>,
+    pub damage_beyond_curve: Option<f64>,
+    pub equivalent_load: f64,
+}
+
+/// One design and variant's seed values (see `seed_store`): lifetime_seeds' rows are made from
+/// them as they are written, so that a study of many seeds never holds them as rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedBlock {
+    pub(super) design: String,
+    pub(super) variant: String,
+    pub(super) keys: Vec<Key>,
+    /// The classes' names, production first, where the study has events: the store then holds
+    /// after the totals each class's [damage, sum w L^m N, damage beyond the curve] per key.
+    pub(super) classes: Vec<String>,
+    pub(super) store: SeedStore,
+}
+
+impl SeedBlock {
+    /// Its number of rows (seeds times components).
+    pub fn len(&self) -> usize {
+        self.store.len() / (1 + self.classes.len())
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.store.is_empty()
+    }
+
+    pub fn design(&self) -> &str {
+        &self.design
+    }
+
+    pub fn variant(&self) -> &str {
+        &self.variant
+    }
+
+    pub fn classes(&self) -> &[String] {
+        &self.classes
+    }
+
+    /// (component, mode, unit) of each key.
+    pub fn keys(&self) -> impl Iterator<Item = (&str, &'static str, &str)> + '_ {
+        self.keys
+            .iter()
+            .map(|k| (k.component.as_str(), k.mode, k.unit.as_str()))
+    }
+
+    /// Class `class`'s (seed, [damage, sum w L^m N, beyond]) of key `k`, seeds ascending.
+    pub fn class_column(&self, k: usize, class: usize) -> Vec<(u64, SeedValues)> {
+        let at = (1 + class) * self.keys.len() + k;
+        self.store
+            .seeds()
+            .into_iter()
+            .zip(self.store.column(at))
+            .collect()
+    }
+
+    /// Its rows, component by component, each component's seeds ascending; one component's
+    /// values are read at a time.
+    pub fn rows(&self) -> impl Iterator<Item = SeedRow> + '_ {
+        let seeds = self.store.seeds();
+        (0..self.keys.len()).flat_map(move |k| {
+            let t = &self.keys[k];
+            let shaft = t.mode == "shaft_del";
+            let gear = t.mode == "gear_root" || t.mode == "gear_flank";
+            let column = self.store.column(k);
+            let seeds = seeds.clone();
+            column.into_iter().zip(seeds).map(move |(v, seed)| SeedRow {
+                design: self.design.clone(),
+                variant: self.variant.clone(),
+                component: t.component.clone(),
+                mode: t.mode.to_string(),
+                unit: t.unit.clone(),
+                seed,
+                damage: (!shaft).then_some(v[0]),
+                damage_beyond_curve: gear.then_some(v[2]),
+                equivalent_load: v[1],
+            })
+        })
+    }
+
+    /// One component's (seed, damage, equivalent load), seeds ascending; damage 0 for a shaft.
+    pub(super) fn column(&self, component: &str, mode: &str) -> Option<Vec<(u64, f64, f64)>> {
+        let k = self
+            .keys
+            .iter()
+            .position(|t| t.component == component && t.mode == mode)?;
+        Some(
+            self.store
+                .seeds()
+                .into_iter()
+                .zip(self.store.column(k))
+                .map(|(s, v)| (s, if mode == "shaft_del" { 0.0 } else { v[0] }, v[1]))
+                .collect(),
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -305,6 +305,16 @@ pub fn limiting(rows: &[LifetimeRow]) -> Vec<Limiting<'_>> {
     out
 }
 
+/// A class's share of a damage as a percentage with the digits that tell small shares apart.
+pub fn share_words(share: f64) -> String {
+    let pct = 100.0 * share;
+    if pct == 0.0 || pct >= 0.1 {
+        format!("{pct:.1} %")
+    } else {
+        format!("{pct:.1e} %")
+    }
+}
+
 /// A damage and its life in words: used up within the design life where D >= 1.
 pub fn life_words(d: f64, life_years: Option<f64>, design_life_years: Option<f64>) -> String {
     if d >= 1.0 {
@@ -402,6 +412,38 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
                 shown,
                 life_words(d, years, life_years)
             );
+        }
+        if !t.classes.is_empty() {
+            o.push_str("Their damage by class (RUN/lifetime_classes):\n");
+            for l in &worst {
+                let r = l.row;
+                let shares: Vec<String> = t
+                    .classes
+                    .iter()
+                    .filter(|c| {
+                        (
+                            c.design.as_str(),
+                            c.variant.as_str(),
+                            c.component.as_str(),
+                            c.mode.as_str(),
+                        ) == (
+                            r.design.as_str(),
+                            r.variant.as_str(),
+                            r.component.as_str(),
+                            r.mode.as_str(),
+                        )
+                    })
+                    .map(|c| format!("{} {}", c.class, share_words(c.damage_share)))
+                    .collect();
+                let _ = writeln!(
+                    o,
+                    "  {} {} {}: {}",
+                    r.variant,
+                    r.design,
+                    r.component,
+                    shares.join(", ")
+                );
+            }
         }
         o.push_str(
             "Shafts: no S-N curve in the study, so their DELs are compared below but not rated.\n",

@@ -181,9 +181,104 @@ pub fn lifetime_seed_columns(rows: &[crate::fatigue::lifetime::SeedRow]) -> Vec<
     ]
 }
 
+/// lifetime_classes.parquet: each class's share of the lifetime (studies with event classes).
+pub const LIFETIME_CLASSES: &[(&str, Kind)] = &[
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("unit", Kind::Str),
+    ("class", Kind::Str),
+    ("dlc", Kind::OptStr),
+    ("counted_by", Kind::Str),
+    ("occurrences", Kind::OptF64),
+    ("hours", Kind::OptF64),
+    ("cases_per_seed", Kind::I64),
+    ("damage", Kind::OptF64),
+    ("damage_ci_low", Kind::OptF64),
+    ("damage_ci_high", Kind::OptF64),
+    ("damage_share", Kind::F64),
+    ("seeds", Kind::I64),
+    ("damage_change_pct", Kind::OptF64),
+    ("damage_change_ci_low_pct", Kind::OptF64),
+    ("damage_change_ci_high_pct", Kind::OptF64),
+];
+
+/// lifetime_classes.parquet columns.
+pub fn lifetime_class_columns(rows: &[crate::fatigue::events::ClassRow]) -> Vec<super::Column> {
+    use super::Column;
+    let change = |f: fn(&crate::fatigue::verdict::PairedChange) -> Option<f64>| {
+        Column::OptF64(
+            rows.iter()
+                .map(|r| r.damage_change.as_ref().and_then(f))
+                .collect(),
+        )
+    };
+    vec![
+        Column::Str(rows.iter().map(|r| r.design.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.variant.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.component.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.unit.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.class.clone()).collect()),
+        Column::OptStr(rows.iter().map(|r| r.dlc.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.counted_by.to_string()).collect()),
+        Column::OptF64(rows.iter().map(|r| r.occurrences).collect()),
+        Column::OptF64(rows.iter().map(|r| r.hours).collect()),
+        Column::I64(rows.iter().map(|r| r.cases_per_seed as i64).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage_ci.map(|c| c.0)).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage_ci.map(|c| c.1)).collect()),
+        Column::F64(rows.iter().map(|r| r.damage_share).collect()),
+        Column::I64(rows.iter().map(|r| r.seeds as i64).collect()),
+        change(|c| Some(c.change_pct)),
+        change(|c| c.interval_pct.map(|i| i.0)),
+        change(|c| c.interval_pct.map(|i| i.1)),
+    ]
+}
+
+/// lifetime_class_seeds.parquet: every seed's share of every class.
+pub const LIFETIME_CLASS_SEEDS: &[(&str, Kind)] = &[
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("unit", Kind::Str),
+    ("class", Kind::Str),
+    ("seed", Kind::I64),
+    ("damage", Kind::OptF64),
+    ("damage_beyond_curve", Kind::OptF64),
+    ("damage_share", Kind::F64),
+];
+
+/// lifetime_class_seeds.parquet columns.
+pub fn lifetime_class_seed_columns(
+    rows: &[crate::fatigue::events::ClassSeedRow],
+) -> Vec<super::Column> {
+    use super::Column;
+    vec![
+        Column::Str(rows.iter().map(|r| r.design.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.variant.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.component.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.unit.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.class.clone()).collect()),
+        Column::I64(rows.iter().map(|r| r.seed as i64).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage).collect()),
+        Column::OptF64(rows.iter().map(|r| r.damage_beyond_curve).collect()),
+        Column::F64(rows.iter().map(|r| r.damage_share).collect()),
+    ]
+}
+
 /// The tables written from the lifetime accumulator at the end of a whole run (or by
-/// `aggregate`), in the order `write_lifetime` writes them.
-pub const LIFETIME_TABLES: &[&str] = &["lifetime", "lifetime_seeds"];
+/// `aggregate`), in the order `write_lifetime` writes them; the class tables only where the
+/// study has event classes.
+pub const LIFETIME_TABLES: &[&str] = &[
+    "lifetime",
+    "lifetime_seeds",
+    "lifetime_classes",
+    "lifetime_class_seeds",
+];
 
 /// Writes the lifetime and lifetime_seeds tables of run folder `run`; returns their files,
 /// relative to it.
@@ -192,8 +287,8 @@ pub fn write_lifetime(
     l: &crate::fatigue::lifetime::LifetimeTables,
     metadata: &[(String, String)],
 ) -> crate::error::Result<Vec<String>> {
-    let [rows, seeds] = LIFETIME_TABLES else {
-        unreachable!("two lifetime tables")
+    let [rows, seeds, classes, class_seeds] = LIFETIME_TABLES else {
+        unreachable!("four lifetime tables")
     };
     // The weighting the rows come from, for whoever reads the table without the run's output.
     let mut lifetime_meta = metadata.to_vec();
@@ -212,6 +307,35 @@ pub fn write_lifetime(
     loop {
         let slice: Vec<_> = rows.by_ref().take(1 << 13).collect();
         t.write(&lifetime_seed_columns(&slice))?;
+        if rows.peek().is_none() {
+            break;
+        }
+    }
+    t.finish()?;
+    if l.classes.is_empty() {
+        return Ok(LIFETIME_TABLES[..2]
+            .iter()
+            .map(|n| run.relative(n))
+            .collect());
+    }
+    let mut t = super::TableWriter::create(
+        &run.table(classes),
+        classes,
+        LIFETIME_CLASSES,
+        &lifetime_meta,
+    )?;
+    t.write(&lifetime_class_columns(&l.classes))?;
+    t.finish()?;
+    let mut t = super::TableWriter::create(
+        &run.table(class_seeds),
+        class_seeds,
+        LIFETIME_CLASS_SEEDS,
+        metadata,
+    )?;
+    let mut rows = l.class_seed_rows().peekable();
+    loop {
+        let slice: Vec<_> = rows.by_ref().take(1 << 13).collect();
+        t.write(&lifetime_class_seed_columns(&slice))?;
         if rows.peek().is_none() {
             break;
         }

@@ -49,6 +49,7 @@ impl Tally {
         whole: bool,
     ) -> Self {
         let mut cells = Cells::default();
+        let time_factor = settings.time_factor();
         let life = Lifetime::expecting(
             settings,
             baseline,
@@ -68,7 +69,7 @@ impl Tally {
                 prep.variants
                     .iter()
                     .map(|v| (v.name.as_str(), &v.model, &v.study.fatigue)),
-                settings.time_factor(),
+                time_factor,
             ),
             shadow: match precision {
                 Precision::F32 if whole => shadow_cases(prep),

@@ -169,6 +169,7 @@ pub fn check(
             {
                 notes.push(crate::excitation::decoupled::describe_hub_loads(file, h)?);
             }
+            notes.extend(crate::fatigue::events::describe_spectrum(&prep.study.base));
             notes
         },
         reference_defaults: prep.study.reference_defaults.clone(),

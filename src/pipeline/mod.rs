@@ -178,7 +178,13 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     }
     kill_point("start");
 
-    let mut tally = Tally::new(&prep, settings, &baseline, precision, opts.shard.is_none());
+    let mut tally = Tally::new(
+        &prep,
+        settings.clone(),
+        &baseline,
+        precision,
+        opts.shard.is_none(),
+    );
     let mut damaged = vec![];
     let done = tally.replay(&journal, &out, &prep.cases, &mut damaged)?;
     for n in damaged {

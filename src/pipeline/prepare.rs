@@ -248,7 +248,14 @@ fn select_cases(
         Some(f) => CaseFilter::parse(f, "--cases")?,
         None => CaseFilter::all(),
     };
-    let selected = CaseSet::select(matrix.clone(), &filter.resolve(&matrix, "--cases")?);
+    let mut sel = filter.resolve(&matrix, "--cases")?;
+    // An event class that happens at some wind speeds only runs its fault there.
+    for class in crate::fatigue::events::EventClass::of(&study.base) {
+        if class.wind_speeds_mps.is_some() {
+            sel = sel.restricted(&matrix, &class.fault, |v| class.represents(&class.fault, v));
+        }
+    }
+    let selected = CaseSet::select(matrix.clone(), &sel);
     if selected.is_empty() {
         return Err(InputError::new("--cases", "the filter selects no case")
             .help("use `drivelanes check SCENARIO` to list the case ids")
@@ -477,13 +484,16 @@ impl Prepared {
     }
 }
 
-/// The lifetime weighting of a study: its design life, availability and record length.
+/// The lifetime weighting of a study: its design life, availability, record length and event
+/// classes.
 pub fn lifetime_settings(prep: &Prepared) -> LifetimeSettings {
     let b = &prep.study.base;
     LifetimeSettings {
         design_life_years: b.fatigue.design_life_years,
         availability: b.fatigue.availability,
         record_s: b.study.duration_s - b.study.transient_s,
+        production_dlc: b.lifetime.production_dlc.clone(),
+        events: crate::fatigue::events::EventClass::of(b),
     }
 }
 

@@ -146,6 +146,21 @@ pub struct RunData {
     /// Cases with a time series (from series.parquet's row-group statistics and cases).
     pub has_series: bool,
     pub modal: Option<Modal>,
+    /// lifetime_classes' rows, where the study has event classes.
+    pub classes: Vec<ClassEntry>,
+}
+
+/// One row of lifetime_classes as the report draws it.
+#[derive(Debug, Clone)]
+pub struct ClassEntry {
+    pub design: String,
+    pub variant: String,
+    pub component: String,
+    pub mode: String,
+    pub class: String,
+    pub dlc: Option<String>,
+    pub damage: Option<f64>,
+    pub damage_share: f64,
 }
 
 fn need(v: Option<f64>, key: &str, path: &Path, i: usize) -> Result<f64> {
@@ -200,7 +215,32 @@ pub fn load(dir: &Path) -> Result<RunData> {
         spectra: BTreeMap::new(),
         has_series: false,
         modal: None,
+        classes: vec![],
     };
+    let classes = RunFolder::whole(dir).table("lifetime_classes");
+    if classes.exists() {
+        let t = read_table(&classes)?;
+        for (i, r) in t.rows.iter().enumerate() {
+            data.classes.push(ClassEntry {
+                design: text(r, "design", &classes, i)?,
+                variant: text(r, "variant", &classes, i)?,
+                component: text(r, "component", &classes, i)?,
+                mode: text(r, "mode", &classes, i)?,
+                class: text(r, "class", &classes, i)?,
+                dlc: match r.get("dlc") {
+                    Some(parquet::record::Field::Str(s)) => Some(s.clone()),
+                    _ => None,
+                },
+                damage: number(r, "damage", &classes, i)?,
+                damage_share: need(
+                    number(r, "damage_share", &classes, i)?,
+                    "damage_share",
+                    &classes,
+                    i,
+                )?,
+            });
+        }
+    }
     for f in &folders {
         // Each table's folder: a table of many batches continues over several files.
         read_cases(&f.table_dir("cases"), &mut data.cases)?;

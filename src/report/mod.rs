@@ -5,6 +5,7 @@
 //! the tables do not.
 
 pub mod chart;
+mod classes;
 pub mod data;
 mod fleet;
 pub mod plots;
@@ -434,6 +435,7 @@ fn limiting_components(
 }
 
 fn damage(d: &RunData, page: &mut Page) -> Result<()> {
+    classes::classes(d, page);
     let designs = designs_in_order(d);
     let mut variants: Vec<String> = d.lifetime.iter().map(|r| r.variant.clone()).collect();
     variants.sort();

@@ -390,6 +390,58 @@ impl Selector {
     pub fn matches(&self, matrix: &CaseMatrix, case: &Case) -> bool {
         self.matches_index(matrix, case.index)
     }
+
+    /// The same cases less those of `fault` at the wind speeds `keep` refuses: an event class
+    /// that happens only at some wind speeds runs its fault there alone. The fault's kept cases
+    /// become single cases (as many as it has), the rest stays a product.
+    pub fn restricted(self, matrix: &CaseMatrix, fault: &str, keep: impl Fn(f64) -> bool) -> Self {
+        let Some(&f) = matrix.positions("fault", fault).first() else {
+            return self;
+        };
+        let wind_ok = |c: &Coordinates| {
+            let mut at = *c;
+            at[TURBULENCE] = 0;
+            at[FAULT] = 0;
+            keep(matrix.wind_at(matrix.index(&at)))
+        };
+        let mut ids: Vec<u64> = self
+            .ids
+            .iter()
+            .copied()
+            .filter(|&i| {
+                let c = matrix.coordinates(i);
+                c[FAULT] != f || wind_ok(&c)
+            })
+            .collect();
+        let product = self.product.map(|mut p| {
+            if p[FAULT].contains(f) {
+                // The fault's kept cases of the product, listed.
+                let mut c: Coordinates = [0; AXIS_COUNT];
+                let total: u64 = (0..AXIS_COUNT)
+                    .filter(|&a| a != FAULT)
+                    .map(|a| p[a].len())
+                    .product();
+                for k in 0..total {
+                    let mut rest = k;
+                    for a in (0..AXIS_COUNT).rev().filter(|&a| a != FAULT) {
+                        let n = p[a].len();
+                        c[a] = p[a].nth(rest % n);
+                        rest /= n;
+                    }
+                    c[FAULT] = f;
+                    if wind_ok(&c) {
+                        ids.push(matrix.index(&c));
+                    }
+                }
+                let others: Vec<u64> = (0..matrix.axis_len(FAULT))
+                    .filter(|&x| x != f && p[FAULT].contains(x))
+                    .collect();
+                p[FAULT] = Pick::Some(others);
+            }
+            p
+        });
+        Selector::new(product, ids)
+    }
 }
 
 /// A run's cases in case order: a selection of the matrix, or one shard of it.

@@ -71,6 +71,7 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ("series", "Time series of the `--series` cases, their spectra and OpenFAST files."),
     ("run", "Batches and chunks: how cases are integrated together."),
     ("fatigue", "How every case is rated: ISO 6336 gears, ISO 281 bearings, rainflow DELs of shafts, and the lifetime weighting (docs/model.md has the formulas and sources)."),
+    ("lifetime", "The design load spectrum beyond production (IEC 61400-1's fatigue load cases): named event classes, each a fault of `matrix.faults` counted by occurrences (start-ups, stops, grid faults) or hours (idling), added to production's wind-bin weighting in the lifetime, its verdict and `fleet` (docs/model.md, Lifetime). Production is the `none` cases over `fatigue.design_life_years` at `fatigue.availability`; a fault no class counts is rated per case only."),
     ("rotor_support", "The rotor and its main shaft as one rigid body on its bearings (two main bearings, or a main bearing and the gearbox's torque arms): the rotor's weight at the hub, its thrust along the shaft and its gyroscopic moment load them; each support's normal, lateral, axial and radial forces are channels (docs/model.md). Absent: a drivetrain that carries torque only."),
     ("platform", "A floating platform (spar buoy) with the tower and nacelle as one rigid body in six DOFs about its centre of mass: hydrostatic restoring, added mass, linear damping and a mooring table; the thrust drives its surge and pitch and its rates make the rotor's gyroscopic moment (paper 002). Absent: a fixed base."),
 ];
@@ -273,6 +274,15 @@ pub const KEYS: &[Key] = &[
     k("run.batch_lanes", "", INT, "", "256", ">= 1", "cases integrated together on the CPU; each batch's results are written before the next starts"),
     k("run.chunk_steps", "", INT, "", "2000", ">= 1", "steps per chunk: the unit of partial reductions and progress"),
     k("run.gpu_batch_lanes", "", INT, "", "0", ">= 0", "lanes per batch on a GPU; 0 takes as many as the device and a 2 GiB host budget allow"),
+    // [lifetime]
+    k("lifetime.production_dlc", "", TEXT, "", "none", "any", "the design load case label of production (`\"1.2\"`), in lifetime_classes and the verdict"),
+    k("lifetime.events.NAME.fault", "", TEXT, "", REQ, "a fault of `matrix.faults`, not `none`, one class per fault", "the fault whose cases represent the class"),
+    k("lifetime.events.NAME.count_per_year", "", NUM, "1/year", "none", ">= 0; one of this, `count_per_life` and `hours_per_year`", "occurrences a year: N = this x `fatigue.design_life_years` over the life"),
+    k("lifetime.events.NAME.count_per_life", "", NUM, "1", "none", ">= 0; one of three", "occurrences over the design life"),
+    k("lifetime.events.NAME.hours_per_year", "", NUM, "h/year", "none", "0 to 8766; one of three", "hours a year in the class's condition (idling, parked): each hour counts 3600 s / T_record records"),
+    k("lifetime.events.NAME.wind", "", TEXT, "", "`uniform`", "`uniform`, `site` (needs `matrix.wind_bins`)", "how the occurrences spread over the wind speeds of the class's cases: equally, or by the site's bin probabilities (each times P(TI | V) with turbulence intensities)"),
+    k("lifetime.events.NAME.wind_speeds_mps", "", NUMS, "m/s", "every wind speed of the matrix", "wind speeds of the matrix", "the wind speeds whose cases of `fault` represent the class (the bins where it happens); its cases at other speeds are rated per case only"),
+    k("lifetime.events.NAME.dlc", "", TEXT, "", "none", "any", "the design load case label (`\"3.1\"`)"),
     // [fatigue]
     k("fatigue.design_life_years", "", NUM, "year", "20", POS, "T_life of the lifetime weighting"),
     k("fatigue.availability", "", NUM, "1", "1", "(0, 1]", "share of T_life spent in the cases' conditions"),

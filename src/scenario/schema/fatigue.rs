@@ -56,6 +56,52 @@ impl Default for FatigueSection {
     }
 }
 
+/// The design load spectrum beyond production (IEC 61400-1's fatigue load cases): production is
+/// the `none` cases weighted by their wind bins over `fatigue.design_life_years` at
+/// `fatigue.availability`; each event class counts a fault's cases by occurrences or hours.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LifetimeSection {
+    /// The design load case label of production (`"1.2"`), for the tables and the verdict.
+    pub production_dlc: Option<String>,
+    pub events: BTreeMap<String, EventClassSpec>,
+}
+
+/// One event class as the study declares it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventClassSpec {
+    /// The fault of `matrix.faults` whose cases represent the class.
+    pub fault: String,
+    #[serde(default)]
+    pub count_per_year: Option<f64>,
+    #[serde(default)]
+    pub count_per_life: Option<f64>,
+    /// Hours a year in the class's condition (idling, parked): weighted by time, not occurrence.
+    #[serde(default)]
+    pub hours_per_year: Option<f64>,
+    /// How the class's occurrences spread over the wind speeds of its cases.
+    #[serde(default)]
+    pub wind: EventWind,
+    /// Only the fault's cases at these wind speeds represent the class; none: every one.
+    #[serde(default)]
+    pub wind_speeds_mps: Option<Vec<f64>>,
+    /// The design load case label (`"3.1"`).
+    #[serde(default)]
+    pub dlc: Option<String>,
+}
+
+/// The wind an event class happens in.
+#[derive(Debug, Clone, Copy, Default, Deserialize, serde::Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum EventWind {
+    /// Equally often at every wind speed of its cases.
+    #[default]
+    Uniform,
+    /// As often as the site's wind is in each bin of its cases (the bins' probabilities).
+    Site,
+}
+
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ResidueName {

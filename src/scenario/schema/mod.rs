@@ -42,6 +42,9 @@ pub struct Study {
     pub run: RunSection,
     #[serde(default)]
     pub fatigue: FatigueSection,
+    /// The design load spectrum's events: faults and manoeuvres counted by occurrences or hours.
+    #[serde(default)]
+    pub lifetime: LifetimeSection,
     /// Grid faults and manoeuvres the matrix's `faults` axis names.
     #[serde(default)]
     pub faults: BTreeMap<String, Fault>,

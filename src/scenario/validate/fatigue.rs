@@ -8,6 +8,121 @@ use super::Checker;
 use crate::error::Result;
 use crate::scenario::{BearingSpec, FatigueSection, GearFactors, MeshGear, Stage, Study};
 
+/// The design load spectrum's event classes: each names a fault the matrix runs, is counted one
+/// way, and picks wind speeds the matrix has.
+pub(super) fn validate_lifetime(c: &Checker, s: &Study) -> Result<()> {
+    let speeds = s.matrix.wind_speeds();
+    let mut faults_counted: Vec<(&str, &str)> = vec![];
+    for (name, e) in &s.lifetime.events {
+        let key = |k: &str| format!("lifetime.events.{name}.{k}");
+        if !super::is_label(name) || name == crate::fatigue::lifetime::PRODUCTION {
+            return Err(c.fail(
+                &format!("lifetime.events.{name}"),
+                format!("`{name}` cannot name an event class"),
+                format!(
+                    "{} and not `production` (the class of normal production)",
+                    super::LABEL_RULE
+                ),
+            ));
+        }
+        if e.fault == "none" || !s.matrix.faults.contains(&e.fault) {
+            let runs: Vec<&str> = s
+                .matrix
+                .faults
+                .iter()
+                .map(String::as_str)
+                .filter(|f| *f != "none")
+                .collect();
+            return Err(c.fail(
+                &key("fault"),
+                if e.fault == "none" {
+                    "`none` is production, weighted by the wind bins, not an event".to_string()
+                } else {
+                    format!("fault `{}` is not on the matrix's fault axis", e.fault)
+                },
+                if runs.is_empty() {
+                    "a fault of matrix.faults; the matrix runs none: add the fault to matrix.faults"
+                        .to_string()
+                } else {
+                    format!("a fault of matrix.faults: {}", runs.join(", "))
+                },
+            ));
+        }
+        if let Some((other, _)) = faults_counted.iter().find(|f| f.1 == e.fault) {
+            return Err(c.fail(
+                &key("fault"),
+                format!("fault `{}` is already counted by class `{other}`", e.fault),
+                "one class per fault (a class's `wind = \"site\"` or `wind_speeds_mps` says where it happens)",
+            ));
+        }
+        faults_counted.push((name, &e.fault));
+        let counts = [
+            ("count_per_year", e.count_per_year),
+            ("count_per_life", e.count_per_life),
+            ("hours_per_year", e.hours_per_year),
+        ];
+        let given: Vec<&str> = counts
+            .iter()
+            .filter(|x| x.1.is_some())
+            .map(|x| x.0)
+            .collect();
+        if given.len() != 1 {
+            return Err(c.fail(
+                &format!("lifetime.events.{name}"),
+                if given.is_empty() {
+                    "the class gives no count".to_string()
+                } else {
+                    format!("the class gives {}", given.join(" and "))
+                },
+                "one of count_per_year, count_per_life (occurrences) and hours_per_year (time in the condition)",
+            ));
+        }
+        for (k, v) in counts {
+            if let Some(v) = v {
+                c.non_negative(&key(k), v)?;
+            }
+        }
+        if e.hours_per_year.is_some_and(|h| h > 8766.0) {
+            return Err(c.fail(
+                &key("hours_per_year"),
+                format!("{} h is more than a year", e.hours_per_year.unwrap_or(0.0)),
+                "at most 8766 h a year",
+            ));
+        }
+        if let Some(ws) = &e.wind_speeds_mps {
+            let listed = speeds
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(", ");
+            if ws.is_empty() {
+                return Err(c.fail(
+                    &key("wind_speeds_mps"),
+                    "no wind speed: the class would have no case",
+                    format!("wind speeds of the matrix ({listed} m/s), or leave the key out for every one"),
+                ));
+            }
+            for v in ws {
+                if !speeds.iter().any(|m| (m - v).abs() <= 1e-9) {
+                    return Err(c.fail(
+                        &key("wind_speeds_mps"),
+                        format!("{v} m/s is not a wind speed of the matrix"),
+                        format!("the matrix's wind speeds: {listed} m/s"),
+                    ));
+                }
+            }
+        }
+        if e.wind == crate::scenario::EventWind::Site && s.matrix.wind_bins.is_none() {
+            return Err(c.fail(
+                &key("wind"),
+                "`site` weights by the wind bins' probabilities, but the matrix lists wind speeds without bins",
+                "`uniform`, or matrix.wind_bins with a [site]",
+            ));
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn validate_fatigue(c: &Checker, s: &Study) -> Result<()> {
     let f = &s.fatigue;
     c.positive("fatigue.design_life_years", f.design_life_years)?;

@@ -420,6 +420,7 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         }
     }
     validate_faults(&c, s)?;
+    fatigue::validate_lifetime(&c, s)?;
     let g = &s.guards;
     for (key, v) in [
         (

@@ -446,6 +446,13 @@ pub fn unit_of(table: &str, column: &str) -> Option<(&'static str, &'static str)
             return Some(("unit", u));
         }
     }
+    if table == "lifetime_classes" {
+        match column {
+            "hours" => return Some(("unit", "h")),
+            "occurrences" => return Some(("unit", "1")),
+            _ => {}
+        }
+    }
     const SUFFIXES: &[(&str, &str)] = &[
         ("_hz_per_rotor_rpm", "Hz/rpm"),
         ("hz_per_rotor_rpm", "Hz/rpm"),

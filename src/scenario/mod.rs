@@ -68,6 +68,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
         "nrel5mw-main-bearings",
         include_str!("../../scenarios/nrel5mw-main-bearings.toml"),
     ),
+    (
+        "nrel5mw-lifetime",
+        include_str!("../../scenarios/nrel5mw-lifetime.toml"),
+    ),
 ];
 
 /// Data files the embedded scenarios refer to, by their path relative to scenarios/.

@@ -52,7 +52,7 @@ fn run() -> FleetRun {
             }
         }
     }
-    FleetRun::new(&cases, 600.0, Some(1.0))
+    FleetRun::new(&cases, 600.0, Some(1.0), &[])
 }
 
 fn fleet(c: &mut Criterion) {
@@ -83,7 +83,7 @@ fn fleet(c: &mut Criterion) {
             let mut rows = 0;
             for (t, h) in histories.iter().enumerate() {
                 let cov = coverage(g, h, fr.wind_bin_width_mps).unwrap();
-                rows += rate(&fr, g, &format!("T{t}"), &cov, 1.0).len();
+                rows += rate(&fr, g, &format!("T{t}"), &cov, &[], 1.0).len();
             }
             assert_eq!(rows, TURBINES * COMPONENTS);
             rows

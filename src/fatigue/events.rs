@@ -233,6 +233,13 @@ pub struct ClassRow {
     pub damage_change: Option<PairedChange>,
 }
 
+impl ClassRow {
+    /// (design, variant, component, mode).
+    pub fn key(&self) -> [&str; 4] {
+        [&self.design, &self.variant, &self.component, &self.mode]
+    }
+}
+
 /// One row of lifetime_class_seeds: one seed's share of one class.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClassSeedRow {

@@ -49,13 +49,7 @@ pub struct Bin {
 }
 
 /// A (component, failure mode) that every case of a group rates.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Key {
-    pub component: String,
-    pub mode: &'static str,
-    pub exponent: f64,
-    pub unit: String,
-}
+pub use super::seed_store::Key;
 
 /// One design and variant of the run: its bins, its complete seeds and their per-case values.
 #[derive(Debug, Clone)]

@@ -88,7 +88,7 @@ impl LifetimeSettings {
 }
 
 /// The class name of normal production in the class tables.
-pub const PRODUCTION: &str = "production";
+pub const PRODUCTION: &str = crate::scenario::PRODUCTION_CLASS;
 
 /// One row of lifetime.parquet: a design and variant's lifetime quantity of one component and
 /// failure mode, over its seeds, and its paired change against the baseline design (see

@@ -305,6 +305,26 @@ pub fn limiting(rows: &[LifetimeRow]) -> Vec<Limiting<'_>> {
     out
 }
 
+/// A lifetime row's classes as the verdict and the report write them ("production 54.2 %,
+/// emergency_stops 45.8 %"), from (design, variant, component, mode), class and share.
+pub fn class_shares<'a>(
+    row: &LifetimeRow,
+    classes: impl IntoIterator<Item = ([&'a str; 4], &'a str, f64)>,
+) -> String {
+    let key = [
+        row.design.as_str(),
+        row.variant.as_str(),
+        row.component.as_str(),
+        row.mode.as_str(),
+    ];
+    let words: Vec<String> = classes
+        .into_iter()
+        .filter(|c| c.0 == key)
+        .map(|c| format!("{} {}", c.1, share_words(c.2)))
+        .collect();
+    words.join(", ")
+}
+
 /// A class's share of a damage as a percentage with the digits that tell small shares apart.
 pub fn share_words(share: f64) -> String {
     let pct = 100.0 * share;
@@ -417,31 +437,16 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
             o.push_str("Their damage by class (RUN/lifetime_classes):\n");
             for l in &worst {
                 let r = l.row;
-                let shares: Vec<String> = t
-                    .classes
-                    .iter()
-                    .filter(|c| {
-                        (
-                            c.design.as_str(),
-                            c.variant.as_str(),
-                            c.component.as_str(),
-                            c.mode.as_str(),
-                        ) == (
-                            r.design.as_str(),
-                            r.variant.as_str(),
-                            r.component.as_str(),
-                            r.mode.as_str(),
-                        )
-                    })
-                    .map(|c| format!("{} {}", c.class, share_words(c.damage_share)))
-                    .collect();
+                let shares = class_shares(
+                    r,
+                    t.classes
+                        .iter()
+                        .map(|c| (c.key(), c.class.as_str(), c.damage_share)),
+                );
                 let _ = writeln!(
                     o,
                     "  {} {} {}: {}",
-                    r.variant,
-                    r.design,
-                    r.component,
-                    shares.join(", ")
+                    r.variant, r.design, r.component, shares
                 );
             }
         }

@@ -5,7 +5,7 @@
 use super::chart::{colour, Axis, Chart, Key, Mark};
 use super::data::RunData;
 use super::Page;
-use crate::fatigue::verdict::{limiting, share_words};
+use crate::fatigue::verdict::{class_shares, limiting, share_words};
 
 pub(super) fn classes(d: &RunData, page: &mut Page) {
     if d.classes.is_empty() {
@@ -53,20 +53,17 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
             let y = n as f64 - i as f64 - 0.5;
             let mut at = 0.0;
             for (k, name) in names.iter().enumerate() {
-                let Some(c) = d.classes.iter().find(|c| {
-                    c.class == *name
-                        && (
-                            c.design.as_str(),
-                            c.variant.as_str(),
-                            c.component.as_str(),
-                            c.mode.as_str(),
-                        ) == (
-                            r.design.as_str(),
-                            r.variant.as_str(),
-                            r.component.as_str(),
-                            r.mode.as_str(),
-                        )
-                }) else {
+                let key = [
+                    r.design.as_str(),
+                    r.variant.as_str(),
+                    r.component.as_str(),
+                    r.mode.as_str(),
+                ];
+                let Some(c) = d
+                    .classes
+                    .iter()
+                    .find(|c| c.class == *name && c.key() == key)
+                else {
                     continue;
                 };
                 let damage = c.damage.unwrap_or(0.0);
@@ -96,25 +93,13 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
             .iter()
             .map(|l| {
                 let r = l.row;
-                let parts: Vec<String> = d
-                    .classes
-                    .iter()
-                    .filter(|c| {
-                        (
-                            c.design.as_str(),
-                            c.variant.as_str(),
-                            c.component.as_str(),
-                            c.mode.as_str(),
-                        ) == (
-                            r.design.as_str(),
-                            r.variant.as_str(),
-                            r.component.as_str(),
-                            r.mode.as_str(),
-                        )
-                    })
-                    .map(|c| format!("{} {}", c.class, share_words(c.damage_share)))
-                    .collect();
-                format!("{} {}: {}", r.design, r.component, parts.join(", "))
+                let words = class_shares(
+                    r,
+                    d.classes
+                        .iter()
+                        .map(|c| (c.key(), c.class.as_str(), c.damage_share)),
+                );
+                format!("{} {}: {words}", r.design, r.component)
             })
             .collect();
         page.figure(

@@ -150,6 +150,13 @@ pub struct RunData {
     pub classes: Vec<ClassEntry>,
 }
 
+impl ClassEntry {
+    /// (design, variant, component, mode).
+    pub fn key(&self) -> [&str; 4] {
+        [&self.design, &self.variant, &self.component, &self.mode]
+    }
+}
+
 /// One row of lifetime_classes as the report draws it.
 #[derive(Debug, Clone)]
 pub struct ClassEntry {

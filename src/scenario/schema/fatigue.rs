@@ -67,6 +67,9 @@ pub struct LifetimeSection {
     pub events: BTreeMap<String, EventClassSpec>,
 }
 
+/// The class name of normal production in the lifetime's class tables: no event class may take it.
+pub const PRODUCTION_CLASS: &str = "production";
+
 /// One event class as the study declares it.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -15,7 +15,7 @@ pub(super) fn validate_lifetime(c: &Checker, s: &Study) -> Result<()> {
     let mut faults_counted: Vec<(&str, &str)> = vec![];
     for (name, e) in &s.lifetime.events {
         let key = |k: &str| format!("lifetime.events.{name}.{k}");
-        if !super::is_label(name) || name == crate::fatigue::lifetime::PRODUCTION {
+        if !super::is_label(name) || name == crate::scenario::PRODUCTION_CLASS {
             return Err(c.fail(
                 &format!("lifetime.events.{name}"),
                 format!("`{name}` cannot name an event class"),

@@ -1,4 +1,4 @@
-//! The life-limiting components' lifetime damage stacked by class (production and each event
+//! The life-limiting components' lifetime damage stacked by class as shares of it (production and each event
 //! class of `[lifetime.events]`), from lifetime_classes: what share of the life the start-ups,
 //! stops and grid faults use.
 
@@ -25,7 +25,13 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
         let of: Vec<_> = worst.iter().filter(|l| l.row.variant == v).collect();
         let labels: Vec<String> = of
             .iter()
-            .map(|l| format!("{} {} {}", l.row.design, l.row.component, l.row.mode))
+            .map(|l| {
+                let d = l.row.damage.unwrap_or(0.0);
+                format!(
+                    "{} {} {} (D {d:.2e})",
+                    l.row.design, l.row.component, l.row.mode
+                )
+            })
             .collect();
         let n = of.len();
         let top = of
@@ -35,7 +41,12 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
         if top <= 0.0 {
             continue;
         }
-        let x = Axis::linear("lifetime damage (Miner sum)", [0.0, top].into_iter());
+        // Shares, not damages, along the bars: the life-limiting gears and bearings differ by
+        // many decades, and what the chart answers is which class uses each one's life.
+        let x = Axis::linear(
+            "share of the component's lifetime damage (%)",
+            [0.0, 100.0].into_iter(),
+        );
         let mut chart = Chart::new(
             &format!("Lifetime damage by class, variant {v}"),
             (900.0, 90.0 + n as f64 * 34.0),
@@ -67,10 +78,11 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
                     continue;
                 };
                 let damage = c.damage.unwrap_or(0.0);
+                let width = 100.0 * c.damage_share;
                 chart.marks.push(Mark::Rect {
                     colour: colour(k).into(),
                     from: (at, y - 0.3),
-                    to: (at + damage, y + 0.3),
+                    to: (at + width, y + 0.3),
                     title: format!(
                         "{}, {}{}: D = {damage:.3e}, {} of its lifetime damage",
                         labels[i],
@@ -81,7 +93,7 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
                         share_words(c.damage_share)
                     ),
                 });
-                at += damage;
+                at += width;
             }
         }
         for (k, name) in names.iter().enumerate() {
@@ -106,7 +118,7 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
             "damage",
             &chart.svg(),
             &format!(
-                "The life-limiting components of variant {v} (the most damaged gear root, gear flank and bearing of each design), their lifetime damage stacked by class: production by its wind bins' hours, each event class by its occurrences or hours ([lifetime.events]). Shares: {}. Hover a segment for its damage.",
+                "The life-limiting components of variant {v} (the most damaged gear root, gear flank and bearing of each design, each with its lifetime damage D), their damage stacked by class as shares of it: production by its wind bins' hours, each event class by its occurrences or hours ([lifetime.events]). Shares: {}. Hover a segment for its damage.",
                 shares.join("; ")
             ),
         );

@@ -132,16 +132,16 @@ fn damage_of(r: &BTreeMap<String, parquet::record::Field>) -> Option<f64> {
     }
 }
 
-#[test]
-fn the_lifetime_is_production_plus_every_class_to_1e_12() {
-    let run = lifetime_run();
-    let (total, by_class) = independent(run, 20.0);
-    let want = means(&total);
+/// Asserts every damage row of the table at `path` equals `want` to 1e-12 relative (the same
+/// products over the same cases, summed in another order); returns how many it checked.
+fn assert_damage_matches(
+    path: &Path,
+    want: &BTreeMap<(String, String, String, String), f64>,
+) -> usize {
     let mut checked = 0;
-    for r in rows(&run.join("lifetime/data.parquet")) {
+    for r in rows(path) {
         let Some(d) = damage_of(&r) else { continue };
         let w = want[&key4(&r)];
-        // 1e-12 relative: the same products over the same cases, summed in another order.
         assert!(
             (d - w).abs() <= 1e-12 * w.abs(),
             "{:?}: {d} against {w}",
@@ -149,6 +149,15 @@ fn the_lifetime_is_production_plus_every_class_to_1e_12() {
         );
         checked += 1;
     }
+    checked
+}
+
+#[test]
+fn the_lifetime_is_production_plus_every_class_to_1e_12() {
+    let run = lifetime_run();
+    let (total, by_class) = independent(run, 20.0);
+    let want = means(&total);
+    let checked = assert_damage_matches(&run.join("lifetime/data.parquet"), &want);
     assert!(checked > 50, "{checked} damage rows");
     let mut seen = 0;
     for r in rows(&run.join("lifetime_classes/data.parquet")) {
@@ -205,12 +214,7 @@ fn doubling_a_class_count_doubles_its_contribution_and_leaves_the_others() {
     }
     // And the total is the independent sum with the doubled count.
     let want = means(&independent(&doubled, 40.0).0);
-    for r in rows(&doubled.join("lifetime/data.parquet")) {
-        if let Some(d) = damage_of(&r) {
-            let w = want[&key4(&r)];
-            assert!((d - w).abs() <= 1e-12 * w.abs());
-        }
-    }
+    assert!(assert_damage_matches(&doubled.join("lifetime/data.parquet"), &want) > 50);
 }
 
 #[test]
@@ -398,18 +402,7 @@ fn fleet_adds_each_turbines_event_counts_and_refuses_an_unknown_class() {
         }
     }
     let want = means(&per_seed);
-    let mut checked = 0;
-    for r in rows(&out.join("fleet/data.parquet")) {
-        let Some(d) = damage_of(&r) else { continue };
-        let w = want[&key4(&r)];
-        // 1e-12 relative: the same products summed in another order.
-        assert!(
-            (d - w).abs() <= 1e-12 * w.abs(),
-            "{:?}: {d} against {w}",
-            key4(&r)
-        );
-        checked += 1;
-    }
+    let checked = assert_damage_matches(&out.join("fleet/data.parquet"), &want);
     assert!(checked > 20, "{checked}");
     // A class the run does not have: refused by name, nothing written.
     std::fs::write(

@@ -294,9 +294,7 @@ pub fn class_rows(
                     && r.mode == mode
                     && r.damage_change.is_some()
             });
-            let columns: Vec<Vec<(u64, [f64; 3])>> = (0..b.classes().len())
-                .map(|c| b.class_column(k, c))
-                .collect();
+            let columns = b.class_columns(k);
             let of_all = |i: usize| -> f64 { columns.iter().flatten().map(|v| v.1[i]).sum() };
             let (damage_total, num_total) = (of_all(0), of_all(1));
             for (c, name) in b.classes().iter().enumerate() {
@@ -369,9 +367,7 @@ pub fn class_seed_rows(b: &SeedBlock) -> impl Iterator<Item = ClassSeedRow> + '_
     keys.into_iter()
         .enumerate()
         .flat_map(move |(k, (component, mode, unit))| {
-            let columns: Vec<Vec<(u64, [f64; 3])>> = (0..b.classes().len())
-                .map(|c| b.class_column(k, c))
-                .collect();
+            let columns = b.class_columns(k);
             let shaft = mode == "shaft_del";
             let gear = mode == "gear_root" || mode == "gear_flank";
             // Per seed, the sums over the classes that the shares divide by.

@@ -409,6 +409,7 @@ impl Lifetime {
                 }),
             }
         }
+        let class_names = settings.class_names();
         let mut groups: BTreeMap<GroupKey, Group> = BTreeMap::new();
         for ((design, variant), (first, bins)) in &raw {
             let production = |b: &&RawBin| b.class.is_none();
@@ -416,7 +417,7 @@ impl Lifetime {
                 first,
                 weighted_bins(bins.iter().filter(production)),
                 event_slots(bins.iter(), &settings),
-                settings.class_names(),
+                class_names.clone(),
                 bins.iter().map(|b| b.cases).sum(),
             );
             groups.insert((design.clone(), variant.clone(), None), own);
@@ -440,7 +441,7 @@ impl Lifetime {
                     first,
                     weighted_bins(common.iter().copied().filter(production)),
                     event_slots(common.iter().copied(), &settings),
-                    settings.class_names(),
+                    class_names.clone(),
                     common.iter().map(|b| b.cases).sum(),
                 );
                 groups.insert((side.to_string(), variant.clone(), Some(design.clone())), g);

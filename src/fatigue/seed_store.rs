@@ -257,6 +257,13 @@ impl SeedBlock {
             .map(|k| (k.component.as_str(), k.mode, k.unit.as_str()))
     }
 
+    /// Every class's `class_column` of key `k`, production first.
+    pub fn class_columns(&self, k: usize) -> Vec<Vec<(u64, SeedValues)>> {
+        (0..self.classes.len())
+            .map(|c| self.class_column(k, c))
+            .collect()
+    }
+
     /// Class `class`'s (seed, [damage, sum w L^m N, beyond]) of key `k`, seeds ascending.
     pub fn class_column(&self, k: usize, class: usize) -> Vec<(u64, SeedValues)> {
         let at = (1 + class) * self.keys.len() + k;

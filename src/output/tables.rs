@@ -301,17 +301,14 @@ pub fn write_lifetime(
     let mut t = super::TableWriter::create(&run.table(rows), rows, LIFETIME, &lifetime_meta)?;
     t.write(&lifetime_columns(&l.rows))?;
     t.finish()?;
-    let mut t = super::TableWriter::create(&run.table(seeds), seeds, LIFETIME_SEEDS, metadata)?;
-    // In slices: a study of many seeds never holds its seed rows all at once.
-    let mut rows = l.seed_rows().peekable();
-    loop {
-        let slice: Vec<_> = rows.by_ref().take(1 << 13).collect();
-        t.write(&lifetime_seed_columns(&slice))?;
-        if rows.peek().is_none() {
-            break;
-        }
-    }
-    t.finish()?;
+    write_sliced(
+        run,
+        seeds,
+        LIFETIME_SEEDS,
+        metadata,
+        l.seed_rows(),
+        lifetime_seed_columns,
+    )?;
     if l.classes.is_empty() {
         return Ok(LIFETIME_TABLES[..2]
             .iter()
@@ -326,22 +323,37 @@ pub fn write_lifetime(
     )?;
     t.write(&lifetime_class_columns(&l.classes))?;
     t.finish()?;
-    let mut t = super::TableWriter::create(
-        &run.table(class_seeds),
+    write_sliced(
+        run,
         class_seeds,
         LIFETIME_CLASS_SEEDS,
         metadata,
+        l.class_seed_rows(),
+        lifetime_class_seed_columns,
     )?;
-    let mut rows = l.class_seed_rows().peekable();
+    Ok(LIFETIME_TABLES.iter().map(|n| run.relative(n)).collect())
+}
+
+/// Writes `rows` as table `name` in slices of 8,192 rows, a row group each: a study of many seeds
+/// never holds its per-seed rows all at once.
+fn write_sliced<R>(
+    run: &super::layout::RunFolder,
+    name: &str,
+    schema: &[(&str, Kind)],
+    metadata: &[(String, String)],
+    rows: impl Iterator<Item = R>,
+    columns: fn(&[R]) -> Vec<super::Column>,
+) -> crate::error::Result<()> {
+    let mut t = super::TableWriter::create(&run.table(name), name, schema, metadata)?;
+    let mut rows = rows.peekable();
     loop {
-        let slice: Vec<_> = rows.by_ref().take(1 << 13).collect();
-        t.write(&lifetime_class_seed_columns(&slice))?;
+        let slice: Vec<R> = rows.by_ref().take(1 << 13).collect();
+        t.write(&columns(&slice))?;
         if rows.peek().is_none() {
             break;
         }
     }
-    t.finish()?;
-    Ok(LIFETIME_TABLES.iter().map(|n| run.relative(n)).collect())
+    t.finish().map(|_| ())
 }
 
 pub const CONTACTS: &[(&str, Kind)] = &[

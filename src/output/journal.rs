@@ -5,6 +5,11 @@
 //! with `.partial` in its name is a torn write and is removed before a resumed run goes on.
 //! The run's tables are the batches' row groups spliced in batch order, and the journal is
 //! removed once a run is complete.
+//!
+//! Every file of a committed batch is covered by a checksum written after it: the tables by
+//! the SHA-256s in `batch.json`, and `batch.json` by `batch.sha256`, the last file written
+//! before the rename. A batch whose files, record or marker do not agree (a flipped bit, an
+//! edited or truncated record, a copied folder) is named and computed again, never merged.
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -25,6 +30,8 @@ pub fn finish_removal(dir: &Path) -> Result<()> {
     Ok(())
 }
 const RECORD: &str = "batch.json";
+/// The commit marker: the SHA-256 of `batch.json`'s bytes, written last.
+const MARKER: &str = "batch.sha256";
 
 /// What a batch computed, beside its tables.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -54,16 +61,87 @@ pub struct BatchRecord {
     /// resumed run merges a batch only where every file still has it.
     #[serde(default)]
     pub sha256: Vec<(String, String)>,
+    /// The run the batch belongs to: its scenario's and selection's SHA-256 and its precision,
+    /// so that a batch of another run (a folder copied in, a journal whose manifest was lost)
+    /// is never merged into this one.
+    #[serde(default)]
+    pub scenario_sha256: String,
+    #[serde(default)]
+    pub selection_sha256: String,
+    #[serde(default)]
+    pub precision: String,
+}
+
+impl BatchRecord {
+    /// The record's case counts.
+    pub fn counts(&self) -> crate::output::manifest::CaseCounts {
+        crate::output::manifest::CaseCounts {
+            total: self.cases.len(),
+            ok: self.ok,
+            diverged: self.diverged,
+            failed: self.failed,
+            nonphysical: self.nonphysical,
+        }
+    }
+
+    /// Why the record cannot be what a batch committed, if it cannot: its counts against its
+    /// cases, and a checksum for every table it lists.
+    fn inconsistency(&self) -> Option<String> {
+        let counted = self.ok + self.diverged + self.failed + self.nonphysical;
+        if self.cases.is_empty() || counted != self.cases.len() {
+            return Some(format!(
+                "its record counts {counted} cases ({} ok, {} diverged, {} failed, {} nonphysical) for {} case ids",
+                self.ok,
+                self.diverged,
+                self.failed,
+                self.nonphysical,
+                self.cases.len()
+            ));
+        }
+        if self.hss_force_n.len() != self.ok {
+            return Some(format!(
+                "its record has {} HSS summaries for {} ok cases",
+                self.hss_force_n.len(),
+                self.ok
+            ));
+        }
+        let always = crate::output::batch::BATCH_TABLES
+            .iter()
+            .filter(|t| t.presence == crate::output::batch::Presence::Always);
+        for t in always {
+            if !self.tables.iter().any(|n| n == t.name) {
+                return Some(format!("its record lists no {} table", t.name));
+            }
+        }
+        for t in &self.tables {
+            let file = format!("{t}.parquet");
+            if !self.sha256.iter().any(|(name, _)| *name == file) {
+                return Some(format!("its record lists {file} without a checksum"));
+            }
+        }
+        if self.sha256.len() != self.tables.len() {
+            return Some(format!(
+                "its record has {} checksums for {} tables",
+                self.sha256.len(),
+                self.tables.len()
+            ));
+        }
+        None
+    }
 }
 
 /// The SHA-256 of a file's bytes, hex.
 pub fn file_sha256(path: &Path) -> Result<String> {
-    use sha2::{Digest, Sha256};
     let bytes = std::fs::read(path).map_err(|e| Error::output(path, e))?;
-    Ok(Sha256::digest(&bytes)
+    Ok(sha256_hex(&bytes))
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
-        .collect())
+        .collect()
 }
 
 /// Why a committed batch's files are not what it committed, if they are not.
@@ -121,17 +199,36 @@ impl Journal {
         Ok(Journal { dir })
     }
 
-    /// The complete batches with their records, in case order, each record read as it is
-    /// reached: a million cases' 3,907 records held at once took 150 MB.
-    pub fn batches(&self) -> Result<impl Iterator<Item = Result<(PathBuf, BatchRecord)>>> {
-        Ok(self
-            .batch_dirs()?
-            .into_iter()
-            .map(|p| read_record(&p).map(|r| (p, r))))
+    /// The journal of run state folder `run` as it is, for reading: nothing created or removed.
+    pub fn existing(run: &Path) -> Journal {
+        Journal {
+            dir: run.join(JOURNAL_DIR),
+        }
     }
 
-    /// The complete batches' folders, in case order: a folder is named by its first case.
-    fn batch_dirs(&self) -> Result<Vec<PathBuf>> {
+    /// The complete batches with their records, in case order, each record read and checked
+    /// as it is reached (a million cases' 3,907 records held at once took 150 MB): a record
+    /// that is unreadable, does not match its commit marker, names another first case than its
+    /// folder, or does not add up is the reason it cannot be merged.
+    pub fn batches(
+        &self,
+    ) -> Result<impl Iterator<Item = (PathBuf, std::result::Result<BatchRecord, String>)>> {
+        Ok(self.batch_dirs()?.into_iter().map(|(first, p)| {
+            let rec = read_record(&p).and_then(|r| match first {
+                Some(f) if f == r.first => Ok(r),
+                Some(f) => Err(format!(
+                    "its record is of the batch from case {} (a copied folder?), not {f}",
+                    r.first
+                )),
+                None => Err("its folder's name is not a batch's".into()),
+            });
+            (p, rec)
+        }))
+    }
+
+    /// The committed batches' folders, in case order, with the first case their name gives:
+    /// anything else in the journal comes last, without one.
+    fn batch_dirs(&self) -> Result<Vec<(Option<usize>, PathBuf)>> {
         let mut out = vec![];
         let entries = std::fs::read_dir(&self.dir).map_err(|e| Error::output(&self.dir, e))?;
         for e in entries.filter_map(|e| e.ok()) {
@@ -140,21 +237,21 @@ impl Journal {
             if !p.is_dir() || name.ends_with(".partial") {
                 continue;
             }
-            let first = match name.parse::<usize>() {
-                Ok(n) => n,
-                Err(_) => read_record(&p)?.first,
-            };
-            out.push((first, p));
+            out.push((name.parse::<usize>().ok(), p));
         }
-        out.sort();
-        Ok(out.into_iter().map(|(_, p)| p).collect())
+        out.sort_by_key(|(first, p)| (first.is_none(), *first, p.clone()));
+        Ok(out)
     }
 
     /// The complete batches' folders and tables, in case order: what merging needs, without
-    /// holding every batch's case list.
+    /// holding every batch's case list. A batch that does not check out is an error here: the
+    /// run's resume removed every such batch before.
     pub fn batch_tables(&self) -> Result<Vec<(PathBuf, Vec<String>)>> {
         self.batches()?
-            .map(|b| b.map(|(p, r)| (p, r.tables)))
+            .map(|(p, r)| match r {
+                Ok(r) => Ok((p, r.tables)),
+                Err(why) => Err(Error::output(&p, format!("a damaged batch: {why}"))),
+            })
             .collect()
     }
 
@@ -168,11 +265,15 @@ impl Journal {
         Ok(p)
     }
 
-    /// Writes the batch's record into its folder and renames the folder complete.
+    /// Writes the batch's record and then its commit marker into its folder, and renames the
+    /// folder complete.
     pub fn commit(&self, partial: &Path, record: &BatchRecord) -> Result<PathBuf> {
         let rec_path = partial.join(RECORD);
         let text = serde_json::to_string(record).map_err(|e| Error::output(&rec_path, e))?;
-        std::fs::write(&rec_path, text).map_err(|e| Error::output(&rec_path, e))?;
+        std::fs::write(&rec_path, &text).map_err(|e| Error::output(&rec_path, e))?;
+        let marker = partial.join(MARKER);
+        std::fs::write(&marker, sha256_hex(text.as_bytes()) + "\n")
+            .map_err(|e| Error::output(&marker, e))?;
         let done = self.dir.join(format!("{:08}", record.first));
         std::fs::rename(partial, &done).map_err(|e| Error::output(&done, e))?;
         Ok(done)
@@ -189,18 +290,22 @@ impl Journal {
     }
 }
 
-/// A committed batch's record.
-fn read_record(batch: &Path) -> Result<BatchRecord> {
-    let rec_path = batch.join(RECORD);
-    let text = std::fs::read_to_string(&rec_path).map_err(|err| {
-        Error::output(
-            &rec_path,
-            format!(
-                "a committed batch without its record ({err}); remove {} to recompute it",
-                batch.display()
-            ),
-        )
-    })?;
-    serde_json::from_str(&text)
-        .map_err(|err| Error::output(&rec_path, format!("unreadable batch record: {err}")))
+/// A committed batch's record, checked against its commit marker and for consistency; the
+/// reason where it is not one.
+fn read_record(batch: &Path) -> std::result::Result<BatchRecord, String> {
+    let bytes = std::fs::read(batch.join(RECORD))
+        .map_err(|e| format!("its record {RECORD} is missing or unreadable ({e})"))?;
+    let marker = std::fs::read_to_string(batch.join(MARKER))
+        .map_err(|e| format!("its commit marker {MARKER} is missing or unreadable ({e})"))?;
+    if marker.trim() != sha256_hex(&bytes) {
+        return Err(format!(
+            "its record {RECORD} does not match the checksum it was committed with"
+        ));
+    }
+    let rec: BatchRecord = serde_json::from_slice(&bytes)
+        .map_err(|e| format!("its record {RECORD} is unreadable ({e})"))?;
+    match rec.inconsistency() {
+        Some(why) => Err(why),
+        None => Ok(rec),
+    }
 }

@@ -7,6 +7,8 @@
 //! The lock appears whole or not at all: its text is written to a file of this process's own
 //! and hard-linked to `.lock`, which fails if `.lock` exists, so no reader ever finds it empty
 //! (an empty lock, read between another writer's create and write, would pass for stale).
+//! Where hard links are missing the lock is created and then written; an unreadable lock
+//! younger than a few seconds is then taken for one being written, and refused.
 
 use crate::error::{Error, Result};
 use std::io::Write as _;
@@ -42,6 +44,18 @@ fn holder(text: &str) -> Option<(u32, String, String)> {
     ))
 }
 
+/// Seconds an unreadable lock is taken for one being written rather than a dead writer's.
+const UNWRITTEN_GRACE_S: u64 = 10;
+
+/// Whether the file at `path` was modified less than `UNWRITTEN_GRACE_S` ago.
+fn just_created(path: &Path) -> bool {
+    std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.elapsed().ok())
+        .is_some_and(|age| age.as_secs() < UNWRITTEN_GRACE_S)
+}
+
 fn alive(pid: u32) -> bool {
     Path::new(&format!("/proc/{pid}")).exists()
 }
@@ -71,6 +85,15 @@ impl RunLock {
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let text = std::fs::read_to_string(&path).unwrap_or_default();
+                    if holder(&text).is_none() && just_created(&path) {
+                        // An unreadable lock this young is another writer's between its create
+                        // and its write (where hard links are missing): not stale.
+                        let _ = std::fs::remove_file(&draft);
+                        return Err(Error::Usage(format!(
+                            "{describe} is being taken by another process ({} was created less than {UNWRITTEN_GRACE_S} s ago and is not yet written); try again, or, if no process writes it, remove it",
+                            path.display(),
+                        )));
+                    }
                     match holder(&text) {
                         Some((pid, h, started)) if h != host() || alive(pid) => {
                             let _ = std::fs::remove_file(&draft);

@@ -23,6 +23,24 @@ impl CaseCounts {
         self.ok + self.diverged + self.failed + self.nonphysical
     }
 
+    /// Counts a case by its status in the cases table (`ok`, `diverged at ...`, `failed: ...`,
+    /// `nonphysical at ...`); false for a status no run writes.
+    pub fn count_status(&mut self, status: &str) -> bool {
+        let slot = if status == "ok" {
+            &mut self.ok
+        } else if status.starts_with("diverged") {
+            &mut self.diverged
+        } else if status.starts_with("failed") {
+            &mut self.failed
+        } else if status.starts_with("nonphysical") {
+            &mut self.nonphysical
+        } else {
+            return false;
+        };
+        *slot += 1;
+        true
+    }
+
     /// Cases that are not `ok`: a run with any ends with a non-zero exit status.
     pub fn not_ok(&self) -> usize {
         self.diverged + self.failed + self.nonphysical
@@ -124,6 +142,27 @@ pub fn write(dir: &Path, m: &Manifest) -> Result<()> {
     let text = serde_json::to_string_pretty(m).map_err(|e| Error::output(&tmp, e))?;
     std::fs::write(&tmp, text + "\n").map_err(|e| Error::output(&tmp, e))?;
     std::fs::rename(&tmp, dir.join(FILE)).map_err(|e| Error::output(dir.join(FILE), e))
+}
+
+/// [`write`], or where its temporary file cannot be written (a full disk), the manifest
+/// overwritten in place: a stopped run's manifest must say that it stopped and how to resume,
+/// and overwriting needs no more space than the manifest it replaces.
+pub fn write_even_when_full(dir: &Path, m: &Manifest) -> Result<()> {
+    use std::io::Write as _;
+    let Err(first) = write(dir, m) else {
+        return Ok(());
+    };
+    let _ = std::fs::remove_file(dir.join(format!("{FILE}.partial")));
+    let path = dir.join(FILE);
+    let text = serde_json::to_string_pretty(m).map_err(|e| Error::output(&path, e))? + "\n";
+    let in_place = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&path)
+        .and_then(|mut f| {
+            f.write_all(text.as_bytes())?;
+            f.set_len(text.len() as u64)
+        });
+    in_place.map_err(|e| Error::output(&path, format!("{first}; in place: {e}")))
 }
 
 /// The manifest of run folder `dir`: None when it has none, an error naming the file when it

@@ -2,11 +2,12 @@
 //! its tables' rows and committed to the journal before the next; and what the run counts of
 //! the batches committed, its own and those of the run it resumes.
 
-use super::folder::{count_batch, write_batch};
+use super::folder::write_batch;
 use super::inject::injected_gpu_loss;
 use super::lanes::{gpu_batch_lanes, solve_batch, Outcome};
 use super::rounds::Rounds;
 use super::shadow::shadow_cases;
+use super::signals::{caught, check, CHECK_EVERY};
 use super::summary::{Cells, HssForce};
 use super::todo::Todo;
 use super::{weight_of, Backend, Engine, Prepared, Progress, RunOptions, TableMeta};
@@ -47,18 +48,25 @@ impl Tally {
         baseline: &str,
         precision: Precision,
         whole: bool,
-    ) -> Self {
+    ) -> Result<Self> {
         let mut cells = Cells::default();
         let time_factor = settings.time_factor();
+        // Every case of the study, walked once: ten million of them take seconds, so the walk
+        // stops short at a signal (the run then stops before its first batch).
         let life = Lifetime::expecting(
             settings,
             baseline,
-            prep.cases.iter().map(|c| {
-                cells.add(&c);
-                weight_of(&c)
-            }),
+            prep.cases
+                .iter()
+                .enumerate()
+                .take_while(|(k, _)| k % CHECK_EVERY != 0 || caught().is_none())
+                .map(|(_, c)| {
+                    cells.add(&c);
+                    weight_of(&c)
+                }),
         );
-        Tally {
+        check()?;
+        Ok(Tally {
             counts: CaseCounts {
                 total: prep.cases.len(),
                 ..Default::default()
@@ -79,7 +87,7 @@ impl Tally {
             hss: HssForce::default(),
             excitation_s: 0.0,
             backends_used: Vec::new(),
-        }
+        })
     }
 
     /// Cases of committed batches.
@@ -87,14 +95,17 @@ impl Tally {
         self.counts.done()
     }
 
-    /// A committed batch's counts, backend and HSS summary.
-    pub(super) fn add_batch(&mut self, rec: &BatchRecord) {
-        count_batch(
-            rec,
-            &mut self.counts,
-            &mut self.backends_used,
-            &mut self.hss,
-        );
+    /// A committed batch's counts (from its cases table), backend and HSS summary.
+    pub(super) fn add_batch(&mut self, rec: &BatchRecord, batch: &CaseCounts) {
+        let c = &mut self.counts;
+        c.ok += batch.ok;
+        c.diverged += batch.diverged;
+        c.failed += batch.failed;
+        c.nonphysical += batch.nonphysical;
+        if !self.backends_used.contains(&rec.backend) {
+            self.backends_used.push(rec.backend.clone());
+        }
+        self.hss.add(&rec.hss_force_n);
     }
 
     /// A committed case's damage rows (none for a case that failed or diverged).
@@ -109,55 +120,158 @@ impl Tally {
     }
 
     /// The batches of the run that stopped: counted as they are, their cases not run again.
-    /// Returns their cases' matrix indices; a damaged batch is removed and said why in
-    /// `notices`.
+    /// Returns their cases' matrix indices. A batch that does not check out (its files against
+    /// their checksums, its record against its marker, this run and its cases table, its cases
+    /// against this run's and the batches before it) is removed, said why in `notices`, and its
+    /// cases computed again; the batches that check out are kept.
     pub(super) fn replay(
         &mut self,
         journal: &Journal,
-        out: &RunFolder,
+        run: &RunIdentity,
         cases: &CaseSet,
         notices: &mut Vec<String>,
     ) -> Result<HashSet<u64>> {
         let mut done = HashSet::new();
-        for batch in journal.batches()? {
-            let (dir, rec) = batch?;
-            if !rec.series_files_written {
-                // Its tables are whole but an OpenFAST series file is not: compute it again.
-                std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
-                continue;
-            }
-            if let Some(why) = crate::output::journal::damaged(&dir, &rec) {
-                // Damaged on disk since it was committed (a flipped bit, a truncated copy):
-                // never merged, computed again.
-                notices.push(format!(
-                    "batch {} ({} cases from {}) is damaged: {why}; its cases are computed again",
+        for (dir, rec) in journal.batches()? {
+            let label = match &rec {
+                Ok(r) => format!(
+                    "batch {} ({} cases from {})",
                     dir.display(),
-                    rec.cases.len(),
-                    rec.cases.first().map_or("", String::as_str)
-                ));
-                std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
-                continue;
-            }
-            for id in &rec.cases {
-                let index = cases
-                    .matrix()
-                    .locate(id)
-                    .filter(|&i| cases.contains(i))
-                    .ok_or_else(|| Error::Usage(format!("--resume: batch {} holds case {id}, which is not one of this run's cases; the journal is damaged; run again with --overwrite", dir.display())))?;
-                if !done.insert(index) {
-                    return Err(Error::Usage(format!("--resume: case {id} is in two batches of {}; the journal is damaged; run again with --overwrite", out.describe())));
+                    r.cases.len(),
+                    r.cases.first().map_or("", String::as_str)
+                ),
+                Err(_) => format!("batch {}", dir.display()),
+            };
+            let checked = rec.and_then(|rec| {
+                if !rec.series_files_written {
+                    return Ok(None);
                 }
-            }
-            self.add_batch(&rec);
-            self.excitation_s += rec.excitation_wall_s;
-            let batch_file = |t: &str| dir.join(format!("{t}.parquet"));
-            let damage = read_case_damage(&batch_file("cases"), &batch_file("damage"))?;
-            for (w, d) in damage.cases {
-                self.add_damage(&w, d.as_ref());
+                run.owns(&rec)?;
+                if let Some(why) = crate::output::journal::damaged(&dir, &rec) {
+                    return Err(why);
+                }
+                let indices = batch_indices(&rec, cases, &done)?;
+                let batch_file = |t: &str| dir.join(format!("{t}.parquet"));
+                let damage = read_case_damage(&batch_file("cases"), &batch_file("damage"))
+                    .map_err(|e| format!("its tables cannot be read ({e})"))?;
+                let counts = table_counts(&rec, &damage)?;
+                Ok(Some((rec, indices, counts, damage)))
+            });
+            match checked {
+                Ok(Some((rec, indices, counts, damage))) => {
+                    done.extend(indices);
+                    self.add_batch(&rec, &counts);
+                    self.excitation_s += rec.excitation_wall_s;
+                    for (w, d) in damage.cases {
+                        self.add_damage(&w, d.as_ref());
+                    }
+                }
+                // Its tables are whole but an OpenFAST series file is not: computed again.
+                Ok(None) => std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?,
+                Err(why) => {
+                    notices.push(format!(
+                        "{label} is damaged: {why}; its cases are computed again"
+                    ));
+                    std::fs::remove_dir_all(&dir).map_err(|e| Error::output(&dir, e))?;
+                }
             }
         }
         Ok(done)
     }
+}
+
+/// What a batch must carry to be one of this run's.
+pub(super) struct RunIdentity {
+    pub(super) scenario_sha256: String,
+    pub(super) selection_sha256: String,
+    pub(super) precision: String,
+}
+
+impl RunIdentity {
+    /// Refuses a batch of another study, selection or precision.
+    pub(super) fn owns(&self, rec: &BatchRecord) -> std::result::Result<(), String> {
+        let short = |h: &str| h[..h.len().min(12)].to_string();
+        if rec.scenario_sha256 != self.scenario_sha256 {
+            return Err(format!(
+                "it is of another study (scenario sha256 {} against {})",
+                short(&rec.scenario_sha256),
+                short(&self.scenario_sha256)
+            ));
+        }
+        if rec.selection_sha256 != self.selection_sha256 {
+            return Err(format!(
+                "it is of another selection of cases (selection sha256 {} against {})",
+                short(&rec.selection_sha256),
+                short(&self.selection_sha256)
+            ));
+        }
+        if rec.precision != self.precision {
+            return Err(format!(
+                "it ran in {}, this run in {}",
+                rec.precision, self.precision
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The matrix indices of a batch's cases: each one of this run's, and in no batch before.
+fn batch_indices(
+    rec: &BatchRecord,
+    cases: &CaseSet,
+    done: &HashSet<u64>,
+) -> std::result::Result<Vec<u64>, String> {
+    let mut indices = Vec::with_capacity(rec.cases.len());
+    let mut mine = HashSet::new();
+    for id in &rec.cases {
+        let index = cases
+            .matrix()
+            .locate(id)
+            .filter(|&i| cases.contains(i))
+            .ok_or_else(|| format!("it holds case {id}, which is not one of this run's cases"))?;
+        if done.contains(&index) || !mine.insert(index) {
+            return Err(format!("its case {id} is in another batch too"));
+        }
+        indices.push(index);
+    }
+    Ok(indices)
+}
+
+/// A batch's case counts from its cases table, which must list the record's cases in its
+/// order and agree with its counts: what the run reports is what its tables hold.
+fn table_counts(
+    rec: &BatchRecord,
+    table: &crate::aggregate::FolderDamage,
+) -> std::result::Result<CaseCounts, String> {
+    let ids = table.cases.iter().map(|(w, _)| &w.case_id);
+    if table.cases.len() != rec.cases.len() || !ids.eq(rec.cases.iter()) {
+        return Err(format!(
+            "its cases table holds {} cases, not the {} of its record",
+            table.cases.len(),
+            rec.cases.len()
+        ));
+    }
+    let mut counts = CaseCounts::default();
+    for s in &table.statuses {
+        if !counts.count_status(s) {
+            return Err(format!(
+                "its cases table has the status `{s}`, which no run writes"
+            ));
+        }
+    }
+    let recorded = (rec.ok, rec.diverged, rec.failed, rec.nonphysical);
+    let counted = (
+        counts.ok,
+        counts.diverged,
+        counts.failed,
+        counts.nonphysical,
+    );
+    if recorded != counted {
+        return Err(format!(
+            "its record counts {recorded:?} ok, diverged, failed and nonphysical cases, its cases table {counted:?}"
+        ));
+    }
+    Ok(counts)
 }
 
 /// What every batch of a run shares.
@@ -167,6 +281,7 @@ pub(super) struct RunContext<'a> {
     pub(super) out: &'a RunFolder,
     pub(super) pool: &'a rayon::ThreadPool,
     pub(super) precision: Precision,
+    pub(super) identity: &'a RunIdentity,
     pub(super) journal: &'a Journal,
     pub(super) meta: &'a TableMeta,
     /// The record length a case's damage is rated over, s.
@@ -187,11 +302,11 @@ pub(super) fn run_batches(
     notices: &mut Vec<String>,
 ) -> Option<Error> {
     let prep = ctx.prep;
-    let cpu_batch_lanes = prep.study.base.run.batch_lanes as usize;
+    let cpu_size = sized_batch_lanes(prep);
     let mut gpu_batches = 0usize;
     let mut batches_run = 0usize;
     'batches: while let Some(next_seed) = todo.next_seed() {
-        if let Some(sig) = super::signals::caught() {
+        if let Some(sig) = caught() {
             // Between batches: every batch so far is committed, none is half done.
             return Some(Error::Interrupted(sig));
         }
@@ -209,7 +324,7 @@ pub(super) fn run_batches(
             None => Engine::Cpu,
         };
         let size = match engine {
-            Engine::Cpu => cpu_batch_lanes,
+            Engine::Cpu => cpu_size,
             Engine::Gpu(g) => gpu_batch_lanes(g, prep, ctx.precision),
         };
         // A batch stays within its round.
@@ -253,10 +368,23 @@ pub(super) fn run_batches(
                 )));
             }
         };
+        if ctx.progress.take_cut() {
+            // A signal cut the batch short: nothing of it is written, its cases are computed
+            // again on resume, and the batches before it are the run's.
+            return Some(Error::Interrupted(
+                caught().unwrap_or(super::signals::SIGTERM),
+            ));
+        }
         tally.excitation_s += batch_excitation_s;
         batches_run += 1;
         let share = t0.elapsed().as_secs_f64() / batch.len() as f64;
-        let mut solved = SolvedBatch::new(first, &batch, engine.name(), batch_excitation_s);
+        let mut solved = SolvedBatch::new(
+            first,
+            &batch,
+            engine.name(),
+            batch_excitation_s,
+            ctx.identity,
+        );
         let series_failure = solved.collect(ctx, &batch, &outcomes, engine.name(), share);
         // A failed OpenFAST series file stops the run after this batch; the batch's tables are
         // kept, marked for a resumed run to compute again.
@@ -272,7 +400,8 @@ pub(super) fn run_batches(
         match written {
             Ok(()) => {
                 // Counted only once the batch is committed: what the run reports is on disk.
-                tally.add_batch(&solved.rec);
+                let counts = solved.rec.counts();
+                tally.add_batch(&solved.rec, &counts);
                 for (w, d) in &solved.damage {
                     tally.add_damage(w, d.as_ref());
                 }
@@ -288,6 +417,30 @@ pub(super) fn run_batches(
     None
 }
 
+/// The work a CPU batch holds at most, in DOF-steps (lanes x steps x the largest variant's
+/// DOFs): about a minute on two cores of the machines these figures came from (DT1, 13 DOFs,
+/// at 1e7 lane-steps/s). A signal abandons the batch in flight, and its work is what a stop
+/// loses. Counted, not timed, so that a study's batches, and its files' row groups, are the same
+/// on every run and thread count.
+pub(super) const BATCH_DOF_STEPS: f64 = 8e9;
+
+/// Lanes of a CPU batch: `run.batch_lanes`, fewer where they would hold more than
+/// `BATCH_DOF_STEPS`, in multiples of 32 lanes (the widest block) and at least 32. The
+/// batches' sizes do not change a number of the results.
+fn sized_batch_lanes(prep: &Prepared) -> usize {
+    let asked = prep.study.base.run.batch_lanes as usize;
+    let dofs = prep
+        .variants
+        .iter()
+        .map(|v| v.model.program.dofs.len())
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    let fit = BATCH_DOF_STEPS / (prep.plan.steps.max(1) as f64 * dofs as f64);
+    let fit = (fit.min(asked as f64) as usize / 32 * 32).max(32);
+    asked.min(fit)
+}
+
 /// A solved batch before it is written: its rows, its journal record, and each case's damage.
 struct SolvedBatch {
     rows: BatchRows,
@@ -296,7 +449,13 @@ struct SolvedBatch {
 }
 
 impl SolvedBatch {
-    pub(super) fn new(first: usize, batch: &[Case], backend: &str, excitation_wall_s: f64) -> Self {
+    pub(super) fn new(
+        first: usize,
+        batch: &[Case],
+        backend: &str,
+        excitation_wall_s: f64,
+        run: &RunIdentity,
+    ) -> Self {
         SolvedBatch {
             rows: BatchRows::default(),
             rec: BatchRecord {
@@ -312,6 +471,9 @@ impl SolvedBatch {
                 hss_force_n: vec![],
                 series_files_written: true,
                 sha256: vec![],
+                scenario_sha256: run.scenario_sha256.clone(),
+                selection_sha256: run.selection_sha256.clone(),
+                precision: run.precision.clone(),
             },
             damage: vec![],
         }

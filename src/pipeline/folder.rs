@@ -1,8 +1,8 @@
 //! The run folder: where a run writes, whether `--resume` may continue what is there, and the
 //! journal of batches, each written whole and committed, then merged into the run's tables.
 
-use super::inject::kill_point;
-use super::summary::HssForce;
+use super::batches::RunIdentity;
+use super::inject::{injected_write_error, kill_point};
 use super::{Prepared, RunOptions};
 use crate::error::{Error, Result};
 use crate::fatigue::lifetime::LifetimeTables;
@@ -10,10 +10,9 @@ use crate::output::batch::{run_tables, BatchRows, Metadata, Presence, BATCH_TABL
 use crate::output::journal::{self, BatchRecord, Journal};
 use crate::output::layout::{self, RunFolder};
 use crate::output::lock::RunLock;
-use crate::output::manifest::{self, CaseCounts};
+use crate::output::manifest;
 use crate::output::openfast::OPENFAST_DIR;
 use crate::output::{tables, utc_now, TableWriter};
-use crate::solve::Precision;
 use std::path::{Path, PathBuf};
 
 /// Whether `dir` exists and holds anything.
@@ -89,12 +88,11 @@ pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<R
 }
 
 /// Creates the run folder and takes its lock, clears a replaced run's results (only this
-/// part's, in a sharded run), removes the tables a killed run was writing when it died, and
-/// opens the journal. With them, a notice when the lock was a dead run's.
-pub(super) fn open_folder(
-    out: &RunFolder,
-    opts: &RunOptions,
-) -> Result<(Journal, RunLock, Option<String>)> {
+/// part's, in a sharded run) and removes the tables a killed run was writing when it died.
+/// With the lock, a notice when it was a dead run's. The journal is opened only once the
+/// first manifest is written ([`Journal::open`]), so that no stop leaves batches without a
+/// manifest.
+pub(super) fn open_folder(out: &RunFolder, opts: &RunOptions) -> Result<(RunLock, Option<String>)> {
     let state = out.state_dir();
     std::fs::create_dir_all(&state).map_err(|e| Error::output(&state, e))?;
     // Before anything is removed: a folder another process writes is not touched.
@@ -117,13 +115,18 @@ pub(super) fn open_folder(
         journal::remove_torn(&out.table_dir(t))?;
     }
     journal::remove_torn(&state)?;
-    Ok((Journal::open(&state)?, lock, took_over))
+    Ok((lock, took_over))
 }
 
-/// SHA-256 of the run's case list and series selection: a resumed run must be the same run.
-pub(super) fn selection_sha256(prep: &Prepared) -> String {
+/// What every batch of this run carries: the scenario's SHA-256, that of the run's case list
+/// and series selection, and the precision. A resumed run must be the same run.
+pub(super) fn run_identity(prep: &Prepared, precision: crate::solve::Precision) -> RunIdentity {
     let m = prep.cases.matrix();
-    prep.cases.digest(|i| prep.series.matches_index(m, i))
+    RunIdentity {
+        scenario_sha256: prep.study.hash.clone(),
+        selection_sha256: prep.cases.digest(|i| prep.series.matches_index(m, i)),
+        precision: precision.name().into(),
+    }
 }
 
 /// Peak resident memory of this process (Linux VmHWM), bytes.
@@ -140,6 +143,9 @@ pub(super) enum Previous {
     Nothing,
     /// A run of this study that stopped: its committed batches are kept.
     Stopped,
+    /// Batches of this run without a manifest (lost, or written by a drivelanes that wrote the
+    /// journal first): they are checked and kept as a stopped run's.
+    Adopted(usize),
     /// A run of this study that completed; nothing to do.
     Complete,
 }
@@ -148,15 +154,15 @@ pub(super) enum Previous {
 pub(super) fn resumable(
     run: &RunFolder,
     prep: &Prepared,
-    selection: &str,
-    precision: Precision,
+    identity: &RunIdentity,
 ) -> Result<Previous> {
+    let (selection, precision) = (&identity.selection_sha256, &identity.precision);
     let state = run.state_dir();
     let journal = state.join(journal::JOURNAL_DIR);
     let Some(m) = manifest::read(&state).map_err(|e| Error::Usage(format!("--resume: {e}")))?
     else {
         if journal.exists() {
-            return Err(Error::Usage(format!("--resume: {} has batches but no {}; it was not written by this drivelanes, or was damaged; run again with --overwrite", run.describe(), manifest::FILE)));
+            return adopt(run, identity);
         }
         return Ok(Previous::Nothing);
     };
@@ -171,7 +177,7 @@ pub(super) fn resumable(
             short(&prep.study.hash)
         )));
     }
-    if m.selection_sha256 != selection {
+    if m.selection_sha256 != *selection {
         return Err(Error::Usage(format!(
             "--resume: {} ran another selection of cases or series (selection sha256 {} against {}); resume with the same --cases, --series and --shard",
             run.describe(),
@@ -179,12 +185,11 @@ pub(super) fn resumable(
             short(selection)
         )));
     }
-    if m.precision != precision.name() {
+    if m.precision != *precision {
         return Err(Error::Usage(format!(
-            "--resume: {} ran in {}, this command in {}; pass --precision {} (and a backend that has it)",
+            "--resume: {} ran in {}, this command in {precision}; pass --precision {} (and a backend that has it)",
             run.describe(),
             m.precision,
-            precision.name(),
             m.precision
         )));
     }
@@ -196,22 +201,26 @@ pub(super) fn resumable(
     Ok(Previous::Stopped)
 }
 
-/// Adds a committed batch, of this run or of the one it resumes, to the run's counts, backends
-/// and HSS summary.
-pub(super) fn count_batch(
-    rec: &BatchRecord,
-    counts: &mut CaseCounts,
-    backends_used: &mut Vec<String>,
-    hss: &mut HssForce,
-) {
-    counts.ok += rec.ok;
-    counts.diverged += rec.diverged;
-    counts.failed += rec.failed;
-    counts.nonphysical += rec.nonphysical;
-    if !backends_used.contains(&rec.backend) {
-        backends_used.push(rec.backend.clone());
+/// A journal without a manifest, adopted where every batch whose record can be read is of this
+/// run (the rest are recomputed as damaged); refused where one is of another run, which a
+/// resume must not remove.
+fn adopt(run: &RunFolder, identity: &RunIdentity) -> Result<Previous> {
+    let journal = Journal::existing(&run.state_dir());
+    let mut n = 0;
+    for (dir, rec) in journal.batches()? {
+        if let Ok(rec) = rec {
+            if let Err(why) = identity.owns(&rec) {
+                return Err(Error::Usage(format!(
+                    "--resume: {} has no {} and its batch {} is not of this run: {why}; resume with the study that wrote it, or run again with --overwrite",
+                    run.describe(),
+                    manifest::FILE,
+                    dir.display()
+                )));
+            }
+            n += 1;
+        }
     }
-    hss.add(&rec.hss_force_n);
+    Ok(Previous::Adopted(n))
 }
 
 /// Writes one batch's tables into a fresh journal folder and commits it: every table of
@@ -236,7 +245,11 @@ pub(super) fn write_batch(
                 Metadata::Run => meta,
                 Metadata::Fatigue => fatigue_meta,
             };
-            let mut w = TableWriter::create(&dir.join(t.file_name()), t.name, t.schema, md)?;
+            let path = dir.join(t.file_name());
+            if let Some(e) = injected_write_error(&kill_after) {
+                return Err(Error::output(&path, e));
+            }
+            let mut w = TableWriter::create(&path, t.name, t.schema, md)?;
             w.write(&cols)?;
             let file = w.finish()?;
             rec.sha256
@@ -272,7 +285,8 @@ fn remove_continuations(dir: &std::path::Path) -> Result<()> {
 }
 
 /// The run's tables from its committed batches, spliced in case order, and the lifetime tables
-/// when given; returns their files, relative to the run folder.
+/// when given; returns their files, relative to the run folder. With `stop_on_signal`, a signal
+/// stops the merge (a run that is already stopping merges what it committed whatever comes).
 pub(super) fn merge_batches(
     out: &RunFolder,
     journal: &Journal,
@@ -280,6 +294,7 @@ pub(super) fn merge_batches(
     meta: &[(String, String)],
     fatigue_meta: &[(String, String)],
     lifetime: Option<&LifetimeTables>,
+    stop_on_signal: bool,
 ) -> Result<Vec<String>> {
     let batches = journal.batch_tables()?;
     let mut files = vec![];
@@ -306,6 +321,9 @@ pub(super) fn merge_batches(
         };
         // Continuation files of an earlier merge that a kill interrupted go first.
         remove_continuations(&out.table_dir(t.name))?;
+        if let Some(e) = injected_write_error("merge") {
+            return Err(Error::output(out.table_file(t.name, 0), e));
+        }
         let mut n = 0;
         let mut w = TableWriter::create(&out.table_file(t.name, n), t.name, t.schema, md)?;
         let mut in_file = 0;
@@ -317,6 +335,11 @@ pub(super) fn merge_batches(
                     n += 1;
                     w = TableWriter::create(&out.table_file(t.name, n), t.name, t.schema, md)?;
                     in_file = 0;
+                }
+                // A merge of many batches takes a while: a signal stops it here, and the resume
+                // merges again from the journal, which is kept until a merge is whole.
+                if stop_on_signal {
+                    super::signals::check()?;
                 }
                 w.append_file(&dir.join(t.file_name()))?;
                 in_file += 1;

@@ -18,9 +18,24 @@ pub(super) fn injected_gpu_loss(_batch: usize) -> bool {
     false
 }
 
+/// Test hook: `DRIVELANES_FAULT_ENOSPC=POINT` fails a write with ENOSPC, as a full disk does,
+/// where a file system cannot be filled: `write:N` (batch N's tables), `merge` (the run's
+/// tables from the batches).
+#[cfg(feature = "fault-injection")]
+pub(super) fn injected_write_error(point: &str) -> Option<std::io::Error> {
+    (std::env::var("DRIVELANES_FAULT_ENOSPC").ok().as_deref() == Some(point))
+        .then(|| std::io::Error::from_raw_os_error(28))
+}
+
+#[cfg(not(feature = "fault-injection"))]
+pub(super) fn injected_write_error(_point: &str) -> Option<std::io::Error> {
+    None
+}
+
 /// Test hook: `DRIVELANES_FAULT_KILL=POINT` kills the process with SIGKILL at that point (no
 /// destructor, no flush: what a scheduler's kill or a power cut leaves), so that tests can
-/// resume from every kind of interruption. Points: `start` (after the first manifest),
+/// resume from every kind of interruption. Points: `folder` (the run folder locked, before the
+/// first manifest), `start` (after the first manifest),
 /// `write:N` (batch N's first table written, the rest not), `finalize` (the run's first table
 /// merged, the others not); `steps:N` in `Progress` (N lane steps solved, mid-batch).
 #[cfg(feature = "fault-injection")]

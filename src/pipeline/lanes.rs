@@ -208,6 +208,8 @@ pub struct Progress {
     last_line_us: AtomicU64,
     /// Test hook (`fault-injection` only): SIGKILL once this many lane steps are solved.
     kill_at_steps: Option<u64>,
+    /// Set when a signal cut the batch in flight short: its results are incomplete.
+    cut: std::sync::atomic::AtomicBool,
 }
 
 impl Progress {
@@ -229,6 +231,7 @@ impl Progress {
             line_every,
             last_line_us: AtomicU64::new(0),
             kill_at_steps: kill_at_steps(),
+            cut: std::sync::atomic::AtomicBool::new(false),
         }
     }
     pub fn hidden() -> Self {
@@ -236,6 +239,20 @@ impl Progress {
     }
     pub fn lane_steps(&self) -> u64 {
         self.lane_steps.load(Ordering::Relaxed)
+    }
+
+    /// Whether a signal asks the batch in flight to stop; once it has, the batch is marked cut.
+    fn stopping(&self) -> bool {
+        let stop = super::signals::caught().is_some();
+        if stop {
+            self.cut.store(true, Ordering::Relaxed);
+        }
+        stop
+    }
+
+    /// Whether the last batch was cut short by a signal (and so must not be written); clears it.
+    pub(super) fn take_cut(&self) -> bool {
+        self.cut.swap(false, Ordering::Relaxed)
     }
     pub(super) fn advance(&self, steps: u64, case_finished: bool) {
         let done = self.lane_steps.fetch_add(steps, Ordering::Relaxed) + steps;
@@ -328,6 +345,9 @@ struct Collect<'a> {
 }
 
 impl Sink for Collect<'_> {
+    fn stopped(&self) -> bool {
+        self.progress.stopping()
+    }
     fn absorb(&self, lane: usize, p: &ChunkPartial) {
         self.results[lane]
             .lock()
@@ -493,7 +513,14 @@ pub(super) fn solve_batch(
         let prepared: Vec<std::result::Result<LaneSetup, String>> = pool.install(|| {
             members
                 .par_iter()
-                .map(|(_, case)| lane_setup(prep, v, case))
+                .map(|(_, case)| {
+                    // A turbulent case's wind takes a while to synthesise: none is begun once
+                    // a signal asks the batch to stop.
+                    if progress.stopping() {
+                        return Err("interrupted".to_string());
+                    }
+                    lane_setup(prep, v, case)
+                })
                 .collect()
         });
         for ((i, _), setup) in members.into_iter().zip(prepared) {

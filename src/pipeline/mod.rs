@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::fatigue::assess;
 use crate::fatigue::lifetime::{CaseWeight, LifetimeSettings, LifetimeTables, PRECISION_MARGIN};
 use crate::output::journal;
+use crate::output::journal::Journal;
 use crate::output::layout::RunFolder;
 use crate::output::manifest::{self, CaseCounts, Manifest};
 use crate::output::utc_now;
@@ -22,8 +23,7 @@ use crate::solve::gpu::AdapterRecord;
 use crate::solve::Precision;
 use batches::{run_batches, RunContext, Tally};
 use folder::{
-    merge_batches, open_folder, output_dir, peak_memory_bytes, resumable, selection_sha256,
-    Previous,
+    merge_batches, open_folder, output_dir, peak_memory_bytes, resumable, run_identity, Previous,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use inject::kill_point;
@@ -132,12 +132,13 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     if let Some((i, n)) = opts.shard {
         prep.cases = shard_cases(&prep, i, n);
     }
-    let selection = selection_sha256(&prep);
     let out = output_dir(opts, &prep.study.base.study.name, &prep.study.hash)?;
     let (mut device, precision, mut notices) = backend_choice(opts)?;
     notices.extend(prep.aliasing_notices(true));
+    let identity = run_identity(&prep, precision);
+    signals::check()?;
     let previous = if opts.resume {
-        resumable(&out, &prep, &selection, precision)?
+        resumable(&out, &prep, &identity)?
     } else {
         Previous::Nothing
     };
@@ -152,196 +153,316 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             started.elapsed().as_secs_f64(),
         ));
     }
+    if let Previous::Adopted(n) = previous {
+        notices.push(format!(
+            "{} has batches but no {}: its {n} batches of this run are checked and kept",
+            out.describe(),
+            manifest::FILE
+        ));
+    }
     let adapter: Option<AdapterRecord> = device.as_ref().map(|g| g.record.clone());
     if !opts.quiet {
         for n in &notices {
             eprintln!("note: {n}");
         }
     }
-    let (journal, lock, took_over) = open_folder(&out, opts)?;
+    let (lock, took_over) = open_folder(&out, opts)?;
+    kill_point("folder");
     if let Some(n) = took_over {
         if !opts.quiet {
             eprintln!("note: {n}");
         }
         notices.push(n);
     }
-    let settings = lifetime_settings(&prep);
-    let baseline = baseline_design(&prep);
-    let meta = TableMeta::of(&prep, &settings, &baseline);
     let mut m = first_manifest(
-        opts, &prep, &selection, &adapter, &notices, precision, threads,
+        opts,
+        &prep,
+        &identity.selection_sha256,
+        &adapter,
+        &notices,
+        precision,
+        threads,
     );
     m.started_utc = started_utc;
     if !matches!(previous, Previous::Stopped) {
-        // The first manifest says which study this folder runs, for a later --resume.
+        // The first manifest says which study this folder runs, for a later --resume; it is
+        // written before the journal exists, so that no stop leaves batches without it.
         manifest::write(&out.state_dir(), &m)?;
     }
     kill_point("start");
-
-    let mut tally = Tally::new(
-        &prep,
-        settings.clone(),
-        &baseline,
-        precision,
-        opts.shard.is_none(),
-    );
-    let mut damaged = vec![];
-    let done = tally.replay(&journal, &out, &prep.cases, &mut damaged)?;
-    for n in damaged {
-        if !opts.quiet {
-            eprintln!("note: {n}");
-        }
-        notices.push(n);
-    }
-    if !done.is_empty() {
-        let n = format!(
-            "resuming: {} of {} cases are already written; computing the other {}",
-            done.len(),
-            prep.cases.len(),
-            prep.cases.len() - done.len()
-        );
-        if !opts.quiet {
-            eprintln!("note: {n}");
-        }
-        notices.push(n);
-    }
-    // With a confidence target the seeds come in rounds, the first `seeds` of them, then one
-    // more a round: the cases run seed by seed (in case order within a seed), and every round
-    // ends with the verdict's check.
-    let mut rounds = Rounds::of(&prep.study.base.matrix);
-    let mut todo = todo::Todo::new(&prep.cases, done, rounds.is_some());
-    let on_terminal = std::io::stderr().is_terminal();
-    let progress = Progress::new(
-        progress_bar(opts, on_terminal, prep.plan.steps * todo.remaining() as u64),
-        opts.progress_every_s
-            .filter(|_| !opts.quiet && !on_terminal)
-            .map(std::time::Duration::from_secs_f64),
-        todo.remaining() as u64,
-        prep.plan.steps,
-        prep.study.base.study.time_step_s,
-    );
-    let ctx = RunContext {
+    let mut run = Running {
         opts,
         prep: &prep,
         out: &out,
         pool: &pool,
         precision,
-        journal: &journal,
-        meta: &meta,
-        record_s: settings.record_s,
-        baseline: &baseline,
-        progress: &progress,
+        identity: &identity,
+        started,
+        adapter: &adapter,
+        manifest: &mut m,
+        notices: &mut notices,
     };
-    let (stop_ticks, ticks_stopped) = std::sync::mpsc::channel::<()>();
-    let failure = std::thread::scope(|scope| {
-        if let Some(every) = progress.line_every() {
-            let progress = &progress;
-            // Lines on a clock, not only as chunks finish (a slow GPU batch finishes none).
-            scope.spawn(move || {
-                while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
-                    ticks_stopped.recv_timeout(every / 4)
-                {
-                    progress.tick();
-                }
-            });
-        }
-        let failure = run_batches(
-            &ctx,
-            &mut todo,
-            &mut rounds,
-            &mut tally,
-            &mut device,
-            &mut notices,
-        );
-        drop(stop_ticks);
-        failure
-    });
-    progress.bar.finish_and_clear();
-    if let Some(r) = rounds.as_mut().filter(|_| failure.is_none()) {
-        // Cases of the seeds the run did not need are not part of it.
-        let matrix = prep.cases.matrix();
-        tally.counts.total = prep
-            .cases
-            .indices()
-            .filter(|&i| matrix.seed_of(i) <= r.seeds)
-            .count();
-        let record = r.finish(&tally.life, &baseline);
-        let n = record.notice();
-        if !opts.quiet {
-            eprintln!("note: {n}");
-        }
-        notices.push(n);
-        m.target_ci = Some(record);
-    }
-    let c = &tally.counts;
-    let complete = failure.is_none() && c.done() == c.total;
-    let lifetime = lifetime_tables(&ctx, &mut tally, complete, &mut notices)?;
-    // The lifetime accumulator is done with: its memory goes before the merge.
-    let Tally {
-        counts,
-        hss,
-        cells,
-        excitation_s,
-        backends_used,
-        ..
-    } = tally;
-    let files = merge_batches(
-        &out,
-        &journal,
-        prep.writes_series(),
-        &meta.all,
-        &meta.fatigue,
-        complete
-            .then_some(&lifetime)
-            .filter(|_| opts.shard.is_none()),
-    )?;
-    let wall_s = started.elapsed().as_secs_f64();
-    let done_steps = prep.plan.steps * (counts.ok + counts.diverged + counts.nonphysical) as u64;
-    m.backend = if backends_used.is_empty() {
-        engine_name_of(&adapter).into()
-    } else {
-        backends_used.join(", then ")
-    };
-    m.notices = notices.clone();
-    m.cases = counts.clone();
-    m.status = run_status(opts, &out, &counts, failure.as_ref());
-    m.finished_utc = utc_now().1;
-    m.wall_s = wall_s;
-    m.excitation_wall_s = excitation_s;
-    m.lane_steps = done_steps;
-    // This process's rate: steps it solved over its own wall time.
-    let solved_now = progress.lane_steps();
-    m.lane_steps_per_s = solved_now as f64 / wall_s.max(1e-9);
-    m.files = files;
-    m.peak_memory_bytes = peak_memory_bytes();
-    manifest::write(&out.state_dir(), &m)?;
-    // Only once the manifest says complete does the journal go: a kill from here on leaves a
-    // complete run that --resume finishes tidying.
-    kill_point("manifest");
-    if complete {
-        journal.set_aside()?;
-        kill_point("remove");
-        journal::finish_removal(&out.state_dir())?;
-    }
-    drop(lock);
-    if let Some(e) = failure {
-        if matches!(e, Error::Interrupted(_)) {
+    let finished = run.batches_then_tables(&mut device);
+    let summary = match finished {
+        Ok(s) => s,
+        Err(Stop { error, counts }) => {
+            // Whatever stopped the run after its first manifest, the manifest says so and how
+            // to resume: a requeued job or a user finds a stopped run, never a `running` one.
+            m.cases = counts;
+            m.status = run_status(opts, &out, &m.cases, Some(&error));
+            m.notices = notices;
+            m.finished_utc = utc_now().1;
+            m.wall_s = started.elapsed().as_secs_f64();
+            m.peak_memory_bytes = peak_memory_bytes();
+            if let Err(e) = manifest::write_even_when_full(&out.state_dir(), &m) {
+                eprintln!("error: the stopped run's manifest could not be written either: {e}");
+            }
+            drop(lock);
             // Said where the user looks, not only in the manifest.
             eprintln!("note: {}", m.status);
+            return Err(error);
         }
-        return Err(e);
+    };
+    drop(lock);
+    if let Some(sig) = signals::caught() {
+        // The signal came as the run completed: its results are whole (a resume says so), but
+        // the scheduler that sent it is told the process was stopped.
+        eprintln!(
+            "note: {} arrived as the run completed; its results are complete in {}",
+            signals::name(sig),
+            out.describe()
+        );
+        return Err(Error::Interrupted(sig));
     }
-    Ok(RunSummary {
-        out,
-        counts,
-        wall_s,
-        lane_steps: done_steps,
-        rows: summarise(&hss, &cells, &baseline, &prep, opts.shard.is_none()),
-        baseline,
-        notices,
-        lifetime,
-        already_complete: false,
-    })
+    Ok(summary)
+}
+
+/// What stopped a run after its first manifest, with the cases its committed batches hold.
+struct Stop {
+    error: Error,
+    counts: CaseCounts,
+}
+
+/// A run between its first manifest and its last.
+struct Running<'a> {
+    opts: &'a RunOptions,
+    prep: &'a Prepared,
+    out: &'a RunFolder,
+    pool: &'a rayon::ThreadPool,
+    precision: Precision,
+    identity: &'a batches::RunIdentity,
+    started: Instant,
+    adapter: &'a Option<AdapterRecord>,
+    manifest: &'a mut Manifest,
+    notices: &'a mut Vec<String>,
+}
+
+impl Running<'_> {
+    /// Replays the journal, runs the batches still to do, merges the run's tables and writes
+    /// the closing manifest; what stops it on the way comes back with the cases counted so far.
+    fn batches_then_tables(
+        &mut self,
+        device: &mut Option<crate::solve::gpu::Gpu>,
+    ) -> std::result::Result<RunSummary, Stop> {
+        let (opts, prep, out) = (self.opts, self.prep, self.out);
+        let stop = |error: Error, counts: &CaseCounts| Stop {
+            error,
+            counts: counts.clone(),
+        };
+        let none = CaseCounts {
+            total: prep.cases.len(),
+            ..Default::default()
+        };
+        let journal = Journal::open(&out.state_dir()).map_err(|e| stop(e, &none))?;
+        let settings = lifetime_settings(prep);
+        let baseline = baseline_design(prep);
+        let meta = TableMeta::of(prep, &settings, &baseline);
+        let mut tally = Tally::new(
+            prep,
+            settings.clone(),
+            &baseline,
+            self.precision,
+            opts.shard.is_none(),
+        )
+        .map_err(|e| stop(e, &none))?;
+        let mut damaged = vec![];
+        let done = tally
+            .replay(&journal, self.identity, &prep.cases, &mut damaged)
+            .map_err(|e| stop(e, &none))?;
+        for n in damaged {
+            if !opts.quiet {
+                eprintln!("note: {n}");
+            }
+            self.notices.push(n);
+        }
+        if !done.is_empty() {
+            let n = format!(
+                "resuming: {} of {} cases are already written; computing the other {}",
+                done.len(),
+                prep.cases.len(),
+                prep.cases.len() - done.len()
+            );
+            if !opts.quiet {
+                eprintln!("note: {n}");
+            }
+            self.notices.push(n);
+        }
+        // With a confidence target the seeds come in rounds, the first `seeds` of them, then one
+        // more a round: the cases run seed by seed (in case order within a seed), and every round
+        // ends with the verdict's check.
+        let mut rounds = Rounds::of(&prep.study.base.matrix);
+        let mut todo = todo::Todo::new(&prep.cases, done, rounds.is_some())
+            .map_err(|e| stop(e, &tally.counts))?;
+        let on_terminal = std::io::stderr().is_terminal();
+        let progress = Progress::new(
+            progress_bar(opts, on_terminal, prep.plan.steps * todo.remaining() as u64),
+            opts.progress_every_s
+                .filter(|_| !opts.quiet && !on_terminal)
+                .map(std::time::Duration::from_secs_f64),
+            todo.remaining() as u64,
+            prep.plan.steps,
+            prep.study.base.study.time_step_s,
+        );
+        let ctx = RunContext {
+            opts,
+            prep,
+            out,
+            pool: self.pool,
+            precision: self.precision,
+            identity: self.identity,
+            journal: &journal,
+            meta: &meta,
+            record_s: settings.record_s,
+            baseline: &baseline,
+            progress: &progress,
+        };
+        let (stop_ticks, ticks_stopped) = std::sync::mpsc::channel::<()>();
+        let failure = std::thread::scope(|scope| {
+            if let Some(every) = progress.line_every() {
+                let progress = &progress;
+                // Lines on a clock, not only as chunks finish (a slow GPU batch finishes none).
+                scope.spawn(move || {
+                    while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                        ticks_stopped.recv_timeout(every / 4)
+                    {
+                        progress.tick();
+                    }
+                });
+            }
+            let failure = run_batches(
+                &ctx,
+                &mut todo,
+                &mut rounds,
+                &mut tally,
+                device,
+                self.notices,
+            );
+            drop(stop_ticks);
+            failure
+        });
+        progress.bar.finish_and_clear();
+        let m = &mut *self.manifest;
+        if let Some(r) = rounds.as_mut().filter(|_| failure.is_none()) {
+            // Cases of the seeds the run did not need are not part of it.
+            let matrix = prep.cases.matrix();
+            tally.counts.total = prep
+                .cases
+                .indices()
+                .filter(|&i| matrix.seed_of(i) <= r.seeds)
+                .count();
+            let record = r.finish(&tally.life, &baseline);
+            let n = record.notice();
+            if !opts.quiet {
+                eprintln!("note: {n}");
+            }
+            self.notices.push(n);
+            m.target_ci = Some(record);
+        }
+        let c = &tally.counts;
+        let complete = failure.is_none() && c.done() == c.total;
+        let lifetime = lifetime_tables(&ctx, &mut tally, complete, self.notices)
+            .map_err(|e| stop(e, &tally.counts))?;
+        // The lifetime accumulator is done with: its memory goes before the merge.
+        let Tally {
+            counts,
+            hss,
+            cells,
+            excitation_s,
+            backends_used,
+            ..
+        } = tally;
+        // What the manifest says of the run whether it completes or stops.
+        let done_steps =
+            prep.plan.steps * (counts.ok + counts.diverged + counts.nonphysical) as u64;
+        m.backend = if backends_used.is_empty() {
+            engine_name_of(self.adapter).into()
+        } else {
+            backends_used.join(", then ")
+        };
+        m.excitation_wall_s = excitation_s;
+        m.lane_steps = done_steps;
+        let merged = merge_batches(
+            out,
+            &journal,
+            prep.writes_series(),
+            &meta.all,
+            &meta.fatigue,
+            complete
+                .then_some(&lifetime)
+                .filter(|_| opts.shard.is_none()),
+            failure.is_none(),
+        );
+        let wall_s = self.started.elapsed().as_secs_f64();
+        m.wall_s = wall_s;
+        // This process's rate: steps it solved over its own wall time.
+        m.lane_steps_per_s = progress.lane_steps() as f64 / wall_s.max(1e-9);
+        m.peak_memory_bytes = peak_memory_bytes();
+        let files = match (merged, failure) {
+            (Ok(files), None) => files,
+            (Ok(files), Some(error)) => {
+                // The batches committed before the stop are the run's tables, readable now.
+                m.files = files;
+                return Err(stop(error, &counts));
+            }
+            (Err(e), None) => return Err(stop(e, &counts)),
+            (Err(e), Some(error)) => {
+                self.notices.push(format!(
+                    "the committed batches' tables could not be merged either: {e}"
+                ));
+                return Err(stop(error, &counts));
+            }
+        };
+        m.notices = self.notices.clone();
+        m.cases = counts.clone();
+        m.status = run_status(opts, out, &counts, None);
+        m.finished_utc = utc_now().1;
+        m.files = files;
+        manifest::write(&out.state_dir(), m).map_err(|e| stop(e, &counts))?;
+        // Only once the manifest says complete does the journal go: a kill from here on leaves a
+        // complete run that --resume finishes tidying. A failure to remove it is said, not a
+        // stop: the run's tables and manifest are whole.
+        kill_point("manifest");
+        if complete {
+            let removed = journal.set_aside().and_then(|()| {
+                kill_point("remove");
+                journal::finish_removal(&out.state_dir())
+            });
+            if let Err(e) = removed {
+                eprintln!("warning: the complete run's journal was not removed ({e}); `--resume` removes it");
+            }
+        }
+        Ok(RunSummary {
+            out: out.clone(),
+            counts: counts.clone(),
+            wall_s,
+            lane_steps: done_steps,
+            rows: summarise(&hss, &cells, &baseline, prep, opts.shard.is_none()),
+            baseline,
+            notices: self.notices.clone(),
+            lifetime,
+            already_complete: false,
+        })
+    }
 }
 
 /// More threads than this per core only add switching, and a slip like `--threads 100000`

@@ -1,8 +1,10 @@
 //! SIGINT, SIGTERM and SIGHUP (Ctrl-C, a scheduler's stop or requeue, a closed terminal) end a
-//! run between batches instead of at once: the handler only records the signal, the batch loop
-//! sees it before the next batch, and the run then merges what it committed and writes its
-//! manifest as interrupted, with the command that resumes it. A second signal takes the default
-//! action (the handler restores it), so an impatient user still stops the process at once.
+//! run within seconds, in a state it resumes from: the handler only records the signal; the
+//! loops that enumerate a study's cases test it every [`CHECK_EVERY`] cases, the kernels at
+//! every chunk (a batch in flight is abandoned, its lanes computed again on resume), and the
+//! batch loop before each batch. The run then merges what it committed and writes its manifest
+//! as interrupted, with the command that resumes it. A second signal takes the default action
+//! (the handler restores it), so an impatient user still stops the process at once.
 
 use std::sync::atomic::{AtomicI32, Ordering};
 
@@ -46,3 +48,15 @@ pub fn caught() -> Option<i32> {
 }
 
 pub use crate::error::signal_name as name;
+
+/// Cases a loop over a study's cases handles between two tests of [`caught`]: 10^7 cases are
+/// walked in seconds, so a test every 2^16 is well within a second.
+pub const CHECK_EVERY: usize = 1 << 16;
+
+/// `Error::Interrupted` once a signal asked the run to stop.
+pub fn check() -> crate::error::Result<()> {
+    match caught() {
+        Some(sig) => Err(crate::error::Error::Interrupted(sig)),
+        None => Ok(()),
+    }
+}

@@ -1,6 +1,7 @@
 //! The cases a run still has to compute, taken batch by batch from the case set without
 //! listing them: in case order, or seed by seed when a confidence target runs in rounds.
 
+use super::signals::{caught, check, CHECK_EVERY};
 use crate::scenario::{Case, CaseSet};
 use std::collections::HashSet;
 
@@ -18,11 +19,16 @@ pub(super) struct Todo<'a> {
 }
 
 impl<'a> Todo<'a> {
-    pub(super) fn new(cases: &'a CaseSet, done: HashSet<u64>, by_seed: bool) -> Self {
+    pub(super) fn new(
+        cases: &'a CaseSet,
+        done: HashSet<u64>,
+        by_seed: bool,
+    ) -> crate::error::Result<Self> {
         let remaining = cases.len() - done.len();
         let by_seed = by_seed.then(|| {
             let m = cases.matrix();
             let mut order: Vec<(u64, usize)> = (0..cases.len())
+                .take_while(|k| k % CHECK_EVERY != 0 || caught().is_none())
                 .map(|k| (cases.index(k), k))
                 .filter(|(i, _)| !done.contains(i))
                 .map(|(i, k)| (m.seed_of(i), k))
@@ -30,14 +36,15 @@ impl<'a> Todo<'a> {
             order.sort_unstable();
             order.into_iter().map(|(_, k)| k).collect()
         });
-        Todo {
+        check()?;
+        Ok(Todo {
             cases,
             done,
             by_seed,
             next: 0,
             remaining,
             before_take: (0, remaining),
-        }
+        })
     }
 
     /// Cases not yet taken.

@@ -111,4 +111,9 @@ pub struct ChunkPartial {
 /// Receives every lane's partials, chunk by chunk; called from worker threads.
 pub trait Sink: Sync {
     fn absorb(&self, lane: usize, partial: &ChunkPartial);
+    /// Whether the batch is to be abandoned: the kernels ask before every chunk and return
+    /// early when it is, leaving the lanes' results incomplete for the caller to discard.
+    fn stopped(&self) -> bool {
+        false
+    }
 }

@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod lanes;
+pub mod resume;
 
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;

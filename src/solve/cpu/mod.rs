@@ -495,6 +495,10 @@ fn run_block<R: Real, const N: usize>(
     let mut partial = ChunkPartial::default();
     let mut step = 0u64;
     while step < plan.steps {
+        if sink.stopped() {
+            // Abandoned at a chunk: the caller discards the batch and computes it again.
+            return;
+        }
         let chunk_end = (step + plan.chunk_steps as u64).min(plan.steps);
         let chunk_first = step;
         for c in 0..nc {

@@ -590,6 +590,10 @@ impl Gpu {
         let mut chunk_first = 0u64;
         let mut exc_window = vec![0.0f64; window * ne * n_lanes];
         while chunk_first < plan.steps {
+            if sink.stopped() {
+                // Abandoned at a chunk: the caller discards the batch and computes it again.
+                return Ok(());
+            }
             let chunk_end = (chunk_first + plan.chunk_steps as u64).min(plan.steps);
             let stage = &staging[chunk_index % 2];
             let mut first = chunk_first;
@@ -848,6 +852,9 @@ struct Offset<'a> {
 }
 
 impl Sink for Offset<'_> {
+    fn stopped(&self) -> bool {
+        self.inner.stopped()
+    }
     fn absorb(&self, lane: usize, partial: &ChunkPartial) {
         self.inner.absorb(self.offset + lane, partial);
     }

@@ -42,18 +42,29 @@ fn mode_name(m: &str) -> Option<&'static str> {
 /// A sharded run's parts (their manifests in `RUN/_part=I/`), checked complete: every part of
 /// the manifests' count present, finished, and of one count. None when `run` has no parts.
 pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<RunFolder>>> {
-    let parts: Vec<(u32, RunFolder)> = layout::parts(run)
-        .into_iter()
-        .map(|i| (i, RunFolder::part(run, i)))
-        .collect();
+    let parts = part_manifests(run)?;
     if parts.is_empty() {
         return Ok(None);
     }
-    let mut count = None;
-    let mut unfinished = vec![];
-    for (i, p) in &parts {
-        let path = p.state_dir().join(manifest::FILE);
-        let m = manifest::read(&p.state_dir())
+    complete_parts(&parts, &[run.to_path_buf()])?;
+    Ok(Some(parts.into_iter().map(|p| p.folder).collect()))
+}
+
+/// One shard's part as its manifest describes it.
+struct Part {
+    index: u32,
+    count: u32,
+    status: String,
+    folder: RunFolder,
+}
+
+/// The parts in folder `run` (`RUN/_part=I/`), each with its manifest; none for a whole run.
+fn part_manifests(run: &Path) -> Result<Vec<Part>> {
+    let mut out = vec![];
+    for i in layout::parts(run) {
+        let folder = RunFolder::part(run, i);
+        let path = folder.state_dir().join(manifest::FILE);
+        let m = manifest::read(&folder.state_dir())
             .map_err(|e| Error::Usage(format!("aggregate: {e}")))?
             .ok_or_else(|| {
                 Error::Usage(format!(
@@ -61,54 +72,81 @@ pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<RunFolder>>> {
                     path.display()
                 ))
             })?;
-        let n = m.shard.map(|s| s.count).ok_or_else(|| {
+        let count = m.shard.map(|s| s.count).ok_or_else(|| {
             Error::Usage(format!(
                 "aggregate: {} is not a shard's manifest",
                 path.display()
             ))
         })?;
-        match count {
-            None => count = Some(n),
-            Some(c) if c != n => {
-                return Err(Error::Usage(format!(
-                    "aggregate: {} holds parts of {c} and of {n} shards; one run folder takes one shard count",
-                    run.display()
-                )))
-            }
-            _ => {}
-        }
-        if !m.status.starts_with("complete") {
-            unfinished.push(format!("{i} ({})", m.status));
-        }
+        out.push(Part {
+            index: i,
+            count,
+            status: m.status,
+            folder,
+        });
     }
-    let n = count.expect("a part at least");
-    // Every part that is not there or not complete, in one message: a cluster user resubmits
-    // them together.
-    let missing: Vec<String> = (1..=n)
-        .filter(|i| !parts.iter().any(|(k, _)| k == i))
-        .map(|i| format!("{i} (not started)"))
-        .collect();
-    if !(missing.is_empty() && unfinished.is_empty()) {
-        let mut all = missing;
-        all.extend(unfinished);
-        all.sort_by_key(|p| p.split(' ').next().and_then(|i| i.parse::<u32>().ok()));
+    Ok(out)
+}
+
+/// Checks that `parts`, gathered from `dirs`, are every part of one shard count, each once
+/// and complete; the message names every part missing or unfinished, for a cluster user to
+/// resubmit them together.
+fn complete_parts(parts: &[Part], dirs: &[PathBuf]) -> Result<()> {
+    let n = parts[0].count;
+    let where_ = |p: &Part| p.folder.root().display().to_string();
+    if let Some(p) = parts.iter().find(|p| p.count != n) {
         return Err(Error::Usage(format!(
-            "aggregate: {} is not complete: part(s) {} of {n}; run or resume each with \
-             `drivelanes run ... --shard I/{n} --resume {}`, or on Slurm `drivelanes slurm \
-             --resubmit {}`",
-            run.display(),
-            all.join(", "),
-            run.display(),
-            run.display()
+            "aggregate: {} holds a part of {} shards and {} a part of {n}; aggregate the parts of one shard count",
+            where_(p),
+            p.count,
+            where_(&parts[0])
         )));
     }
-    Ok(Some(parts.into_iter().map(|(_, p)| p).collect()))
+    for (k, p) in parts.iter().enumerate() {
+        if let Some(q) = parts[..k].iter().find(|q| q.index == p.index) {
+            return Err(Error::Usage(format!(
+                "aggregate: part {} of {n} is in both {} and {}; give each part once",
+                p.index,
+                where_(q),
+                where_(p)
+            )));
+        }
+    }
+    let mut all: Vec<(u32, String)> = (1..=n)
+        .filter(|i| !parts.iter().any(|p| p.index == *i))
+        .map(|i| (i, format!("{i} (not started)")))
+        .collect();
+    all.extend(
+        parts
+            .iter()
+            .filter(|p| !p.status.starts_with("complete"))
+            .map(|p| (p.index, format!("{} ({})", p.index, p.status))),
+    );
+    if all.is_empty() {
+        return Ok(());
+    }
+    all.sort();
+    let names: Vec<String> = all.into_iter().map(|(_, s)| s).collect();
+    let run = dirs
+        .iter()
+        .map(|d| d.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" ");
+    Err(Error::Usage(format!(
+        "aggregate: {run} is not complete: part(s) {} of {n}; run or resume each with \
+         `drivelanes run ... --shard I/{n} --resume RUN` (RUN the folder it was written to), or \
+         on Slurm `drivelanes slurm --resubmit RUN`",
+        names.join(", "),
+    )))
 }
 
 /// A result folder's cases with their damage rows (none for a case that failed or diverged),
 /// and the damage table's key-value metadata.
 pub struct FolderDamage {
     pub cases: Vec<(CaseWeight, Option<Vec<DamageRow>>)>,
+    /// Each case's status as the cases table gives it (`ok`, `diverged at ...`, ...), in the
+    /// order of `cases`.
+    pub statuses: Vec<String>,
     pub metadata: std::collections::BTreeMap<String, String>,
     /// The wind-bin width of the cases, where the matrix has wind bins.
     pub wind_bin_width_mps: Option<f64>,
@@ -145,6 +183,7 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
         });
     }
     let mut out = Vec::with_capacity(cases.rows.len());
+    let mut statuses = Vec::with_capacity(cases.rows.len());
     let mut wind_bin_width_mps = None;
     for (i, r) in cases.rows.iter().enumerate() {
         let id = text(r, "case_id", cases_path, i)?;
@@ -163,9 +202,11 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
         };
         let rows = by_case.remove(&id);
         out.push((weight, rows));
+        statuses.push(text(r, "status", cases_path, i)?);
     }
     Ok(FolderDamage {
         cases: out,
+        statuses,
         metadata: dmg.metadata,
         wind_bin_width_mps,
     })
@@ -193,30 +234,38 @@ pub fn read_runs(dirs: &[PathBuf], command: &str) -> Result<RunDamage> {
         )));
     }
     let mut expanded = vec![];
+    let mut parts = vec![];
+    let mut part_dirs = vec![];
     let mut default_out = None;
     for d in dirs {
-        match parts_of(d)? {
-            Some(parts) => {
-                default_out.get_or_insert_with(|| d.clone());
-                expanded.extend(parts);
-            }
-            None => {
-                // A whole run's tables hold what it had done when it stopped: weighting them
-                // would give a lifetime and a verdict of part of the climate.
-                let m = manifest::read(d).map_err(|e| Error::Usage(format!("{command}: {e}")))?;
-                if let Some(m) = m.filter(|m| !m.status.starts_with("complete")) {
-                    return Err(Error::Usage(format!(
-                        "{command}: {} is not complete ({} of {} cases done; status: {}); resume it first with `drivelanes run ... --resume {}`",
-                        d.display(),
-                        m.cases.done(),
-                        m.cases.total,
-                        m.status,
-                        d.display()
-                    )));
-                }
-                expanded.push(RunFolder::whole(d))
-            }
+        let here = part_manifests(d)?;
+        if !here.is_empty() {
+            // The parts of one study may be in several folders (each shard run with its own
+            // --out): they are checked together, as one run's.
+            default_out.get_or_insert_with(|| d.clone());
+            parts.extend(here);
+            part_dirs.push(d.clone());
+            continue;
         }
+        // A whole run's tables hold what it had done when it stopped: weighting them would
+        // give a lifetime and a verdict of part of the climate.
+        let m = manifest::read(d).map_err(|e| Error::Usage(format!("{command}: {e}")))?;
+        if let Some(m) = m.filter(|m| !m.status.starts_with("complete")) {
+            return Err(Error::Usage(format!(
+                "{command}: {} is not complete ({} of {} cases done; status: {}); resume it first with `drivelanes run ... --resume {}`",
+                d.display(),
+                m.cases.done(),
+                m.cases.total,
+                m.status,
+                d.display()
+            )));
+        }
+        expanded.push(RunFolder::whole(d))
+    }
+    if !parts.is_empty() {
+        complete_parts(&parts, &part_dirs)?;
+        parts.sort_by_key(|p| p.index);
+        expanded.extend(parts.into_iter().map(|p| p.folder));
     }
     let dirs = &expanded[..];
     let mut all: Vec<(CaseWeight, Option<Vec<DamageRow>>)> = vec![];

@@ -124,6 +124,53 @@ fn sbatch_lines(o: &Sbatch, with_extra: bool) -> String {
     lines
 }
 
+/// Seconds before its time limit that Slurm sends a task's drivelanes SIGTERM (`--signal`):
+/// it stops within seconds of the signal, and the rest is for merging the batches it wrote and
+/// writing the manifest that `--resubmit` resumes from, on a slow shared file system.
+pub const SIGNAL_LEAD_S: u32 = 120;
+
+/// The two sbatch commands that submit the array and then the aggregation after it, for a
+/// user who submits by hand.
+pub fn by_hand(array_script: &Path, aggregate_script: &Path) -> String {
+    format!(
+        "jid=$(sbatch --parsable {}) && sbatch --dependency=afterany:${{jid%%;*}} {}",
+        quote(&array_script.display().to_string()),
+        quote(&aggregate_script.display().to_string())
+    )
+}
+
+/// Memory as sbatch's `--mem` takes it (`4G`, `500M`, `1T`, a bare number in MB), in bytes.
+fn mem_bytes(mem: &str) -> Option<u64> {
+    let (digits, unit) = match mem.find(|c: char| !c.is_ascii_digit()) {
+        Some(i) => mem.split_at(i),
+        None => (mem, "M"),
+    };
+    let n: u64 = digits.parse().ok()?;
+    let scale: u64 = match unit.to_ascii_uppercase().as_str() {
+        "K" => 1 << 10,
+        "M" => 1 << 20,
+        "G" => 1 << 30,
+        "T" => 1 << 40,
+        _ => return None,
+    };
+    n.checked_mul(scale)
+}
+
+/// Refuses a `--mem` that cannot hold a batch of the study, as `check` estimates it.
+fn check_memory(mem: &str, batch_bytes: u64) -> Result<()> {
+    let bytes = mem_bytes(mem).ok_or_else(|| {
+        Error::Usage(format!(
+            "--mem `{mem}`: give a number with K, M, G or T (e.g. 8G), as sbatch takes it"
+        ))
+    })?;
+    if bytes < batch_bytes {
+        return Err(Error::Usage(format!(
+            "--mem {mem} ({bytes} bytes) is less than one batch of this study needs ({batch_bytes} bytes, `drivelanes check`'s estimate); give more, or a smaller run.batch_lanes"
+        )));
+    }
+    Ok(())
+}
+
 /// Writes the two scripts into the run folder. `scenario` is a path (made absolute) or an
 /// embedded name; `overrides` are passed on as `--set`. Each task runs with the CPUs Slurm gives
 /// it (`$SLURM_CPUS_PER_TASK`, `cpus_per_task` where it is unset) and logs progress lines.
@@ -159,10 +206,14 @@ pub fn write_scripts(
 # drivelanes study {scenario}: {shards} shards as a Slurm job array, one part each.
 # A part resumes where it stopped (a killed, timed-out or requeued task keeps its written
 # batches); resubmit the parts that did not complete with: drivelanes slurm --resubmit {run_q}
+# By hand, the aggregation after it: {by_hand}
 #SBATCH --job-name=drivelanes
 #SBATCH --array=1-{shards}
 #SBATCH --cpus-per-task={cpus_per_task}
 #SBATCH --output={out}/slurm-%A_%a.out
+# SIGTERM {lead} s before the time limit, to the batch step that drivelanes replaces (exec):
+# it stops within seconds and writes a manifest that resumes.
+#SBATCH --signal=B:TERM@{lead}
 {sbatch}set -euo pipefail
 exec {exe} run {scenario_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --resume {run_q} --threads \"${{SLURM_CPUS_PER_TASK:-{cpus_per_task}}}\" --progress-every {every}{sets}
 ",
@@ -171,6 +222,8 @@ exec {exe} run {scenario_q} --shard \"${{SLURM_ARRAY_TASK_ID}}/{shards}\" --resu
         scenario_q = quote(&scenario),
         run_q = quote(&run),
         every = options.progress_every_s,
+        lead = SIGNAL_LEAD_S,
+        by_hand = by_hand(&run_dir.join(ARRAY_SCRIPT), &run_dir.join(AGGREGATE_SCRIPT)),
     );
     let aggregate_text = format!(
         "#!/bin/bash
@@ -419,12 +472,27 @@ pub fn command(c: SlurmCommand) -> Result<()> {
     // Refuse a bad study now, not in every array task.
     let prep = crate::pipeline::prepare(Some(&scenario), &set, None, None)?;
     let time = match time {
-        Some(t) => t,
+        Some(t) => {
+            if let Some(mem) = &mem {
+                let r = crate::pipeline::check(Some(&scenario), &set, Some(1))?;
+                check_memory(mem, r.batch_memory_bytes)?;
+            }
+            t
+        }
         None => {
-            let r = crate::pipeline::check(Some(&scenario), &set, Some(cpus_per_task as usize))?;
-            let t = time_limit(r.expected_wall_s, shards);
+            // The tasks' CPUs are the cluster's, not this machine's: the estimate is timed on
+            // as many of them as this machine has, and scaled to the task's count (lanes run
+            // in parallel blocks, so the time falls as 1 / threads while blocks fill them).
+            let here = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let timed = (cpus_per_task as usize).min(here);
+            let r = crate::pipeline::check(Some(&scenario), &set, Some(timed))?;
+            if let Some(mem) = &mem {
+                check_memory(mem, r.batch_memory_bytes)?;
+            }
+            let task_s = r.expected_wall_s * timed as f64 / f64::from(cpus_per_task);
+            let t = time_limit(task_s, shards);
             eprintln!(
-                "--time {t}: this machine's estimate of the study on {cpus_per_task} CPU(s), {:.0} s, over {shards} shards, doubled, plus 10 minutes (give --time to set it)",
+                "--time {t}: this machine's estimate of the study, {:.0} s on {timed} thread(s), taken to {cpus_per_task} CPU(s) per task ({task_s:.0} s), over {shards} shards, doubled, plus 10 minutes (give --time to set it)",
                 r.expected_wall_s
             );
             t
@@ -455,6 +523,12 @@ pub fn command(c: SlurmCommand) -> Result<()> {
         job.aggregate_script.display(),
         prep.cases.len()
     );
+    if !submit_now {
+        eprintln!(
+            "submit by hand, the aggregation after the array: {}",
+            by_hand(&job.array_script, &job.aggregate_script)
+        );
+    }
     if submit_now {
         let (array, aggregate) = submit(&job, None)?;
         eprintln!("submitted array job {array} and aggregation job {aggregate} (after it)");

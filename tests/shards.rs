@@ -71,6 +71,36 @@ fn sharded_equals_unsharded_after_aggregation() {
     .unwrap();
     assert_eq!(m["shard"], serde_json::json!({"index": 2, "count": 3}));
 
+    // The parts run into folders of their own (each shard with its own --out), aggregated
+    // together: before, each folder was refused as missing the others' parts.
+    let apart = [temp_path("apart-a"), temp_path("apart-b")];
+    run(&["--shard", "1/3", "--out", apart[0].to_str().unwrap()]);
+    for i in ["2/3", "3/3"] {
+        run(&["--shard", i, "--out", apart[1].to_str().unwrap()]);
+    }
+    let joined = temp_path("apart-lifetime");
+    let o = drivelanes(&[
+        "aggregate",
+        apart[1].to_str().unwrap(),
+        apart[0].to_str().unwrap(),
+        "--out",
+        joined.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        rows(&joined.join("lifetime/data.parquet")),
+        rows(&whole.join("lifetime/data.parquet"))
+    );
+    // A part given twice is refused, naming both folders.
+    let o = drivelanes(&[
+        "aggregate",
+        apart[0].to_str().unwrap(),
+        apart[1].to_str().unwrap(),
+        sharded.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("part 1 of 3 is in both"), "{}", text(&o));
+
     // DuckDB reads the parts as one hive-partitioned table.
     let required = std::env::var("DRIVELANES_REQUIRE_DUCKDB").is_ok_and(|v| v == "1");
     let probe = std::process::Command::new("python3")
@@ -139,6 +169,46 @@ fn the_slurm_array_script_runs_every_part_and_the_aggregation_after_them() {
         "{script}"
     );
     assert!(script.contains("--set study.duration_s=1.0"), "{script}");
+    // Slurm's SIGTERM comes 120 s before the time limit, to drivelanes itself (exec).
+    assert!(script.contains("#SBATCH --signal=B:TERM@120"), "{script}");
+    assert!(script.contains("\nexec "), "{script}");
+    // Without --submit, the two sbatch lines that submit it by hand, the aggregation after.
+    let said = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(
+        said.contains("jid=$(sbatch --parsable ")
+            && said.contains("sbatch --dependency=afterany:${jid%%;*} ")
+            && said.contains("drivelanes-aggregate.sh"),
+        "{said}"
+    );
+    // The cluster's CPUs are not this machine's: 16 per task is taken (it was refused on a
+    // login node of 2 cores), and the estimate scaled to them; a --mem below one batch's
+    // memory is refused.
+    let bigger = temp_path("slurm-16");
+    let mut args = vec![
+        "slurm",
+        "nrel5mw-ripple",
+        "--shards",
+        "4",
+        "--out",
+        bigger.to_str().unwrap(),
+        "--cpus-per-task",
+        "16",
+    ];
+    let o = drivelanes(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("taken to 16 CPU(s) per task"),
+        "{}",
+        text(&o)
+    );
+    args.extend(["--mem", "1K"]);
+    let o = drivelanes(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("--mem 1K (1024 bytes) is less than one batch of this study needs"),
+        "{}",
+        text(&o)
+    );
     // Run the array's tasks as Slurm would (the task id in the environment), in any order, then
     // the aggregation job.
     for task in ["2", "4", "1", "3"] {

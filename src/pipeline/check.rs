@@ -62,6 +62,52 @@ impl CheckReport {
     }
 }
 
+/// What a short run of one variant's lanes measured.
+struct Probe {
+    variant: String,
+    lane_steps_per_s: f64,
+    /// Steps of one block of `width` lanes on one thread, per second.
+    block_steps_per_s: f64,
+    /// Each case's excitation (its wind synthesised, its file read and resampled), set up
+    /// before its lanes run: most of a file-driven study's time.
+    setup_s_per_case: f64,
+}
+
+/// Times `cases` of variant `v` set up and then solved for `short`'s steps.
+fn probe(
+    short: &Prepared,
+    prep: &Prepared,
+    v: &super::VariantModel,
+    cases: &[Case],
+    pool: &rayon::ThreadPool,
+    width: usize,
+    threads: usize,
+) -> Probe {
+    let t_setup = Instant::now();
+    let setups: Vec<LaneSetup> = cases
+        .iter()
+        .filter_map(|c| lane_setup(prep, v, c).ok())
+        .collect();
+    let setup_s_per_case = t_setup.elapsed().as_secs_f64() / cases.len().max(1) as f64;
+    let flags = vec![false; setups.len()];
+    let t0 = Instant::now();
+    let progress = Progress::hidden();
+    if !setups.is_empty() {
+        pool.install(|| solve_lanes(short, v, &setups, &flags, Precision::F64, &progress));
+    }
+    let probe_s = t0.elapsed().as_secs_f64().max(1e-9);
+    let steps = short.plan.steps;
+    // A probe of fewer lanes than the threads' blocks hold runs partial blocks, which cost
+    // what full ones do: its rounds of one block per thread are what it timed.
+    let rounds = setups.len().div_ceil(width).div_ceil(threads).max(1);
+    Probe {
+        variant: v.name.clone(),
+        lane_steps_per_s: (steps * setups.len() as u64) as f64 / probe_s,
+        block_steps_per_s: (steps * rounds as u64) as f64 / probe_s,
+        setup_s_per_case,
+    }
+}
+
 /// Validates, then times a short run of a few lanes to estimate the whole study's wall time.
 pub fn check(
     scenario: Option<&str>,
@@ -78,18 +124,8 @@ pub fn check(
     let blocks = prep.cases.variant_blocks();
     // The probe runs in f64, and so is the estimate's block width.
     let width = solve::cpu::block_width(Precision::F64);
-    let probe: Vec<Case> = blocks
-        .iter()
-        .filter(|(name, _)| **name == *v.name)
-        .flat_map(|(_, r)| r.clone())
-        .take(width * threads)
-        .map(|k| prep.cases.get(k))
-        .collect();
-    let setups: Vec<LaneSetup> = probe
-        .iter()
-        .filter_map(|c| lane_setup(&prep, v, c).ok())
-        .collect();
-    let steps = 4000.min(prep.plan.steps);
+    // Long enough (about 0.1 s of a block) that the timer's noise is small beside it.
+    let steps = 20_000.min(prep.plan.steps);
     let mut short = Prepared {
         series_files: vec![],
         study: prep.study.clone(),
@@ -101,35 +137,48 @@ pub fn check(
     };
     short.plan.steps = steps;
     short.plan.chunk_steps = steps as u32;
-    let flags = vec![false; setups.len()];
-    let t0 = Instant::now();
-    let progress = Progress::hidden();
-    if !setups.is_empty() {
-        pool.install(|| solve_lanes(&short, v, &setups, &flags, Precision::F64, &progress));
+    // Each variant probed on its own: a study's variants differ in their state counts, and
+    // timing only the largest overestimated a study of mixed ones by 1.7x.
+    let mut probes: Vec<Probe> = vec![];
+    for (name, range) in &blocks {
+        let Some(variant) = prep.variants.iter().find(|x| *x.name == **name) else {
+            continue;
+        };
+        let cases: Vec<Case> = range
+            .clone()
+            .take(width * threads)
+            .map(|k| prep.cases.get(k))
+            .collect();
+        probes.push(probe(&short, &prep, variant, &cases, &pool, width, threads));
     }
-    let rate = (steps * setups.len() as u64) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+    let rate = probes
+        .iter()
+        .find(|p| *p.variant == *v.name)
+        .map_or(0.0, |p| p.lane_steps_per_s);
     let lane_steps = prep.plan.steps * prep.cases.len() as u64;
-    // Lanes run in blocks of `width` and a batch's blocks share the threads, so a batch costs
-    // ceil(blocks / threads) rounds of one block per thread; partial blocks cost a whole one.
-    let block_rate = rate / (width * threads) as f64; // block-steps per second per thread
-                                                      // Variants are blocks of consecutive cases, so a batch's share of each is an overlap of
-                                                      // ranges: counted batch by batch without listing the cases.
-    let mut rounds = 0u64;
+    // Lanes run in blocks of `width` and a batch's blocks share the threads: a batch costs its
+    // blocks' work over the threads, and at least its longest block; partial blocks cost a
+    // whole one. Variants are blocks of consecutive cases, so a batch's share of each is an
+    // overlap of ranges: counted batch by batch without listing the cases.
+    let mut expected_wall_s = 0.0;
     let (n, per_batch) = (prep.cases.len(), prep.study.base.run.batch_lanes as usize);
     for start in (0..n).step_by(per_batch.max(1)) {
         let end = (start + per_batch).min(n);
-        let lanes: usize = blocks
-            .iter()
-            .map(|(_, r)| {
-                r.end
-                    .min(end)
-                    .saturating_sub(r.start.max(start))
-                    .div_ceil(width)
-            })
-            .sum();
-        rounds += lanes.div_ceil(threads) as u64;
+        let (mut work_s, mut longest_s) = (0.0f64, 0.0f64);
+        for (name, r) in &blocks {
+            let Some(p) = probes.iter().find(|p| *p.variant == **name) else {
+                continue;
+            };
+            let lanes = r.end.min(end).saturating_sub(r.start.max(start));
+            if lanes == 0 {
+                continue;
+            }
+            let block_s = prep.plan.steps as f64 / p.block_steps_per_s.max(1e-9);
+            work_s += lanes.div_ceil(width) as f64 * block_s + lanes as f64 * p.setup_s_per_case;
+            longest_s = longest_s.max(block_s);
+        }
+        expected_wall_s += (work_s / threads as f64).max(longest_s);
     }
-    let expected_wall_s = rounds as f64 * prep.plan.steps as f64 / block_rate.max(1e-9);
     let batch = (prep.study.base.run.batch_lanes as usize).min(prep.cases.len()) as u64;
     let p = &v.model.program;
     let per_lane = 8

@@ -926,3 +926,41 @@ fn hub_loads_are_refused_without_a_shaft_without_an_azimuth_or_with_a_second_thr
     );
     assert!(t.contains("rotor_support.thrust"), "{t}");
 }
+
+#[test]
+fn an_oversized_study_is_refused_unparsed_and_a_vast_matrix_at_its_longest_axis() {
+    // A 5.6 M-entry wind list was parsed to 1.7 GB, then refused as `matrix.seeds`.
+    let mut study = shipped("nrel5mw-steady");
+    let pad = format!("# {}\n", "-".repeat(98));
+    while study.len() < 5 << 20 {
+        study.push_str(&pad);
+    }
+    let file = scenario_file("oversized", &study);
+    let o = drivelanes(&["check", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("the scenario is 5.0 MiB; a scenario is at most 4 MiB"),
+        "{}",
+        text(&o)
+    );
+    // 15,000 wind speeds (within one argument's 128 kB) at 10,000 seeds: the cut belongs to the
+    // wind list, the longest axis.
+    let speeds: Vec<String> = (0..15_000)
+        .map(|i| format!("{:.3}", 3.0 + i as f64 * 1e-3))
+        .collect();
+    let o = drivelanes(&[
+        "check",
+        "nrel5mw-steady",
+        "--set",
+        &format!("matrix.wind_speeds_mps=[{}]", speeds.join(",")),
+        "--set",
+        "matrix.seeds=10000",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let t = text(&o);
+    assert!(
+        t.contains("key `matrix.wind_speeds_mps`") && t.contains("15000 matrix.wind_speeds_mps"),
+        "{}",
+        &t[..t.len().min(2000)]
+    );
+}

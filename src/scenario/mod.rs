@@ -195,11 +195,29 @@ pub fn export(name: &str, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
     Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 
+/// The largest scenario file read: the shipped ones are a few kB.
+pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
+
 /// Resolves SCENARIO: an existing path, or the name of an embedded scenario.
 pub fn resolve(scenario: Option<&str>) -> Result<(Origin, String, String)> {
     let name = scenario.unwrap_or(DEFAULT_SCENARIO);
     let path = Path::new(name);
     if path.exists() {
+        // Parsed, a study's text takes some 300 bytes a value: a 5.6 M-entry list took 1.7 GB
+        // before any check could refuse it.
+        let bytes = std::fs::metadata(path).map(|m| m.len()).unwrap_or(0);
+        if bytes > MAX_SCENARIO_BYTES {
+            return Err(InputError::new(
+                name,
+                format!(
+                    "the scenario is {:.1} MiB; a scenario is at most {} MiB",
+                    bytes as f64 / (1 << 20) as f64,
+                    MAX_SCENARIO_BYTES >> 20
+                ),
+            )
+            .help("long series (wind, loads) belong in files the study names, not in its lists")
+            .into());
+        }
         let text = std::fs::read_to_string(path)
             .map_err(|e| InputError::new(name, format!("cannot read the scenario: {e}")))?;
         return Ok((Origin::File(path.to_path_buf()), name.to_string(), text));

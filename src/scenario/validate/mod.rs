@@ -352,23 +352,40 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
     }
     // The matrix is expanded in memory before anything runs: bound it, so that a slip such as a
     // seed count of 4294967296 is a message, not an exhausted machine.
-    let n_seeds = m.seed_count() as f64;
-    let n_cases = n_seeds
-        * match &m.wind_bins {
-            Some(b) => ((b.cut_out_mps - b.cut_in_mps) / b.width_mps)
-                .abs()
-                .round()
-                .max(1.0),
-            None => m.wind_speeds_mps.len().max(1) as f64,
-        }
-        * m.turbulence_intensities.len().max(1) as f64
-        * m.designs.len().max(1) as f64
-        * m.variants.len().max(1) as f64
-        * m.faults.len().max(1) as f64;
+    let axes = [
+        ("matrix.seeds", m.seed_count() as f64),
+        (
+            match m.wind_bins {
+                Some(_) => "matrix.wind_bins",
+                None => "matrix.wind_speeds_mps",
+            },
+            match &m.wind_bins {
+                Some(b) => ((b.cut_out_mps - b.cut_in_mps) / b.width_mps)
+                    .abs()
+                    .round()
+                    .max(1.0),
+                None => m.wind_speeds_mps.len().max(1) as f64,
+            },
+        ),
+        (
+            "matrix.turbulence_intensities",
+            m.turbulence_intensities.len().max(1) as f64,
+        ),
+        ("matrix.designs", m.designs.len().max(1) as f64),
+        ("matrix.variants", m.variants.len().max(1) as f64),
+        ("matrix.faults", m.faults.len().max(1) as f64),
+    ];
+    let n_cases: f64 = axes.iter().map(|(_, n)| n).product();
     if n_cases > MAX_CASES as f64 {
+        // Said at the longest axis, the one to cut.
+        let (key, _) = axes
+            .iter()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("six axes");
+        let sizes: Vec<String> = axes.iter().map(|(k, n)| format!("{n} {k}")).collect();
         return Err(c.fail(
-            "matrix.seeds",
-            format!("the matrix has {n_cases:.3e} cases"),
+            key,
+            format!("the matrix has {n_cases:.3e} cases ({})", sizes.join(" x ")),
             format!("at most {MAX_CASES} cases per study; split it, or run shards of it"),
         ));
     }

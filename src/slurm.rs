@@ -163,7 +163,8 @@ fn check_memory(mem: &str, batch_bytes: u64) -> Result<()> {
             "--mem `{mem}`: give a number with K, M, G or T (e.g. 8G), as sbatch takes it"
         ))
     })?;
-    if bytes < batch_bytes {
+    // 0 is sbatch's "all of the node's memory".
+    if bytes != 0 && bytes < batch_bytes {
         return Err(Error::Usage(format!(
             "--mem {mem} ({bytes} bytes) is less than one batch of this study needs ({batch_bytes} bytes, `drivelanes check`'s estimate); give more, or a smaller run.batch_lanes"
         )));

@@ -123,6 +123,7 @@ fn a_thousand_damaged_tables_never_panic_a_reader() {
         }
         std::fs::write(&file, &clean).unwrap();
     }
+    eprintln!("{refused} damaged copies refused with the file named, {read} read as data");
     assert_eq!(refused + read, 5 * MUTATIONS_PER_TABLE);
     // Most damage lands in compressed pages, headers or the footer, and is found.
     assert!(

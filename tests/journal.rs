@@ -153,7 +153,7 @@ fn a_copied_or_duplicated_batch_and_a_lost_manifest_recompute_only_what_is_bad()
     let t = text(&o);
     assert!(
         t.contains(
-            "has batches but no _manifest.json: its 3 batches of this run are checked and kept"
+            "has batches but no readable _manifest.json: its 3 batches whose records are of this run are checked, and those that pass are kept"
         ),
         "{t}"
     );

@@ -155,14 +155,22 @@ pub fn write_even_when_full(dir: &Path, m: &Manifest) -> Result<()> {
     let _ = std::fs::remove_file(dir.join(format!("{FILE}.partial")));
     let path = dir.join(FILE);
     let text = serde_json::to_string_pretty(m).map_err(|e| Error::output(&path, e))? + "\n";
-    let in_place = std::fs::OpenOptions::new()
-        .write(true)
-        .open(&path)
-        .and_then(|mut f| {
-            f.write_all(text.as_bytes())?;
-            f.set_len(text.len() as u64)
-        });
-    in_place.map_err(|e| Error::output(&path, format!("{first}; in place: {e}")))
+    // The old text fits where it is: put back if the new one does not, so that the manifest is
+    // never left half written.
+    let old = std::fs::read(&path).map_err(|e| Error::output(&path, format!("{first}; {e}")))?;
+    let write = |bytes: &[u8]| -> std::io::Result<()> {
+        let mut f = std::fs::OpenOptions::new().write(true).open(&path)?;
+        f.write_all(bytes)?;
+        f.set_len(bytes.len() as u64)?;
+        f.sync_all()
+    };
+    write(text.as_bytes()).map_err(|e| {
+        let restored = match write(&old) {
+            Ok(()) => "the previous manifest is kept",
+            Err(_) => "the previous manifest could not be put back",
+        };
+        Error::output(&path, format!("{first}; in place: {e}; {restored}"))
+    })
 }
 
 /// The manifest of run folder `dir`: None when it has none, an error naming the file when it

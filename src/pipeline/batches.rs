@@ -133,6 +133,8 @@ impl Tally {
     ) -> Result<HashSet<u64>> {
         let mut done = HashSet::new();
         for (dir, rec) in journal.batches()? {
+            // Hashing every batch's files takes a while on a large journal.
+            check()?;
             let label = match &rec {
                 Ok(r) => format!(
                     "batch {} ({} cases from {})",
@@ -427,7 +429,7 @@ pub(super) const BATCH_DOF_STEPS: f64 = 8e9;
 /// Lanes of a CPU batch: `run.batch_lanes`, fewer where they would hold more than
 /// `BATCH_DOF_STEPS`, in multiples of 32 lanes (the widest block) and at least 32. The
 /// batches' sizes do not change a number of the results.
-fn sized_batch_lanes(prep: &Prepared) -> usize {
+pub(super) fn sized_batch_lanes(prep: &Prepared) -> usize {
     let asked = prep.study.base.run.batch_lanes as usize;
     let dofs = prep
         .variants

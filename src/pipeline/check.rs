@@ -114,7 +114,11 @@ pub fn check(
     overrides: &[(String, String)],
     threads: Option<usize>,
 ) -> Result<CheckReport> {
+    // A run prepares the study as `check` does (its variants assembled, their operating points
+    // and static deflections solved): timed here, it is most of a small study's time.
+    let t_prepare = Instant::now();
     let prep = prepare(scenario, overrides, None, None)?;
+    let prepare_s = t_prepare.elapsed().as_secs_f64();
     let (pool, threads) = super::worker_pool(threads)?;
     let v = prep
         .variants
@@ -136,7 +140,10 @@ pub fn check(
         wind_samples: prep.wind_samples,
     };
     short.plan.steps = steps;
-    short.plan.chunk_steps = steps as u32;
+    // In the run's chunks: every chunk ends with the lanes' partial reductions handed over,
+    // which a probe of one chunk left out (it timed 20,000 steps 1.6 to 2 times faster than
+    // the runs).
+    short.plan.chunk_steps = prep.plan.chunk_steps.min(steps as u32);
     // Each variant probed on its own: a study's variants differ in their state counts, and
     // timing only the largest overestimated a study of mixed ones by 1.7x.
     let mut probes: Vec<Probe> = vec![];
@@ -160,8 +167,9 @@ pub fn check(
     // blocks' work over the threads, and at least its longest block; partial blocks cost a
     // whole one. Variants are blocks of consecutive cases, so a batch's share of each is an
     // overlap of ranges: counted batch by batch without listing the cases.
-    let mut expected_wall_s = 0.0;
-    let (n, per_batch) = (prep.cases.len(), prep.study.base.run.batch_lanes as usize);
+    let mut expected_wall_s = prepare_s;
+    // The run's batches: `run.batch_lanes`, capped by their work.
+    let (n, per_batch) = (prep.cases.len(), super::batches::sized_batch_lanes(&prep));
     for start in (0..n).step_by(per_batch.max(1)) {
         let end = (start + per_batch).min(n);
         let (mut work_s, mut longest_s) = (0.0f64, 0.0f64);
@@ -179,7 +187,7 @@ pub fn check(
         }
         expected_wall_s += (work_s / threads as f64).max(longest_s);
     }
-    let batch = (prep.study.base.run.batch_lanes as usize).min(prep.cases.len()) as u64;
+    let batch = per_batch.min(prep.cases.len()) as u64;
     let p = &v.model.program;
     let per_lane = 8
         * (6 * p.n_state()

@@ -87,16 +87,21 @@ pub(super) fn output_dir(opts: &RunOptions, study: &str, hash: &str) -> Result<R
     }
 }
 
-/// Creates the run folder and takes its lock, clears a replaced run's results (only this
-/// part's, in a sharded run) and removes the tables a killed run was writing when it died.
-/// With the lock, a notice when it was a dead run's. The journal is opened only once the
-/// first manifest is written ([`Journal::open`]), so that no stop leaves batches without a
-/// manifest.
-pub(super) fn open_folder(out: &RunFolder, opts: &RunOptions) -> Result<(RunLock, Option<String>)> {
+/// Creates the run folder's state folder and takes its lock; with it, a notice when the lock
+/// was a dead run's. Taken before `--resume` reads the folder, so that what it finds cannot
+/// change under it (a run completing between the read and the lock).
+pub(super) fn lock_folder(out: &RunFolder) -> Result<(RunLock, Option<String>)> {
     let state = out.state_dir();
     std::fs::create_dir_all(&state).map_err(|e| Error::output(&state, e))?;
-    // Before anything is removed: a folder another process writes is not touched.
-    let (lock, took_over) = RunLock::take(&state, &out.describe())?;
+    RunLock::take(&state, &out.describe())
+}
+
+/// Under the folder's lock: clears a replaced run's results (only this part's, in a sharded
+/// run) and removes the tables a killed run was writing when it died. The journal is opened
+/// only once the first manifest is written ([`Journal::open`]), so that no stop leaves batches
+/// without a manifest.
+pub(super) fn clear_folder(out: &RunFolder, opts: &RunOptions) -> Result<()> {
+    let state = out.state_dir();
     let tables: Vec<&str> = run_tables().chain([OPENFAST_DIR]).collect();
     if opts.overwrite && !opts.resume {
         for t in &tables {
@@ -115,7 +120,7 @@ pub(super) fn open_folder(out: &RunFolder, opts: &RunOptions) -> Result<(RunLock
         journal::remove_torn(&out.table_dir(t))?;
     }
     journal::remove_torn(&state)?;
-    Ok((lock, took_over))
+    Ok(())
 }
 
 /// What every batch of this run carries: the scenario's SHA-256, that of the run's case list
@@ -141,8 +146,9 @@ pub(super) fn peak_memory_bytes() -> Option<u64> {
 pub(super) enum Previous {
     /// Nothing there yet: the run starts from the beginning.
     Nothing,
-    /// A run of this study that stopped: its committed batches are kept.
-    Stopped,
+    /// A run of this study that stopped: its committed batches are kept. With the cases its
+    /// manifest counted and the files it listed, for a stop before they are counted again.
+    Stopped(manifest::CaseCounts, Vec<String>),
     /// Batches of this run without a manifest (lost, or written by a drivelanes that wrote the
     /// journal first): they are checked and kept as a stopped run's.
     Adopted(usize),
@@ -159,12 +165,12 @@ pub(super) fn resumable(
     let (selection, precision) = (&identity.selection_sha256, &identity.precision);
     let state = run.state_dir();
     let journal = state.join(journal::JOURNAL_DIR);
-    let Some(m) = manifest::read(&state).map_err(|e| Error::Usage(format!("--resume: {e}")))?
-    else {
-        if journal.exists() {
-            return adopt(run, identity);
-        }
-        return Ok(Previous::Nothing);
+    let m = match manifest::read(&state) {
+        Ok(Some(m)) => m,
+        // Lost, or cut short by a full disk: the journal is what the run holds.
+        Ok(None) | Err(_) if journal.exists() => return adopt(run, identity),
+        Ok(None) => return Ok(Previous::Nothing),
+        Err(e) => return Err(Error::Usage(format!("--resume: {e}"))),
     };
     let short = |h: &str| h[..h.len().min(12)].to_string();
     if m.scenario_sha256 != prep.study.hash {
@@ -198,7 +204,7 @@ pub(super) fn resumable(
         // removed its journal is complete (`run` removes the rest).
         return Ok(Previous::Complete);
     }
-    Ok(Previous::Stopped)
+    Ok(Previous::Stopped(m.cases, m.files))
 }
 
 /// A journal without a manifest, adopted where every batch whose record can be read is of this
@@ -285,8 +291,9 @@ fn remove_continuations(dir: &std::path::Path) -> Result<()> {
 }
 
 /// The run's tables from its committed batches, spliced in case order, and the lifetime tables
-/// when given; returns their files, relative to the run folder. With `stop_on_signal`, a signal
-/// stops the merge (a run that is already stopping merges what it committed whatever comes).
+/// when given; returns their files, relative to the run folder. A signal does not stop it: a
+/// merge cut short would leave tables of two states, and the run acts on the signal once the
+/// merge is whole.
 pub(super) fn merge_batches(
     out: &RunFolder,
     journal: &Journal,
@@ -294,7 +301,6 @@ pub(super) fn merge_batches(
     meta: &[(String, String)],
     fatigue_meta: &[(String, String)],
     lifetime: Option<&LifetimeTables>,
-    stop_on_signal: bool,
 ) -> Result<Vec<String>> {
     let batches = journal.batch_tables()?;
     let mut files = vec![];
@@ -335,11 +341,6 @@ pub(super) fn merge_batches(
                     n += 1;
                     w = TableWriter::create(&out.table_file(t.name, n), t.name, t.schema, md)?;
                     in_file = 0;
-                }
-                // A merge of many batches takes a while: a signal stops it here, and the resume
-                // merges again from the journal, which is kept until a merge is whole.
-                if stop_on_signal {
-                    super::signals::check()?;
                 }
                 w.append_file(&dir.join(t.file_name()))?;
                 in_file += 1;

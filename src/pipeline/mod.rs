@@ -23,7 +23,8 @@ use crate::solve::gpu::AdapterRecord;
 use crate::solve::Precision;
 use batches::{run_batches, RunContext, Tally};
 use folder::{
-    merge_batches, open_folder, output_dir, peak_memory_bytes, resumable, run_identity, Previous,
+    clear_folder, lock_folder, merge_batches, output_dir, peak_memory_bytes, resumable,
+    run_identity, Previous,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use inject::kill_point;
@@ -137,6 +138,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     notices.extend(prep.aliasing_notices(true));
     let identity = run_identity(&prep, precision);
     signals::check()?;
+    let (lock, took_over) = lock_folder(&out)?;
     let previous = if opts.resume {
         resumable(&out, &prep, &identity)?
     } else {
@@ -144,7 +146,6 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     };
     if let Previous::Complete = previous {
         // What a kill during the journal's removal left of it goes, under the folder's lock.
-        let (lock, _) = crate::output::lock::RunLock::take(&out.state_dir(), &out.describe())?;
         journal::finish_removal(&out.state_dir())?;
         drop(lock);
         return Ok(RunSummary::already_complete(
@@ -155,7 +156,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
     }
     if let Previous::Adopted(n) = previous {
         notices.push(format!(
-            "{} has batches but no {}: its {n} batches of this run are checked and kept",
+            "{} has batches but no readable {}: its {n} batches whose records are of this run are checked, and those that pass are kept",
             out.describe(),
             manifest::FILE
         ));
@@ -166,7 +167,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
             eprintln!("note: {n}");
         }
     }
-    let (lock, took_over) = open_folder(&out, opts)?;
+    clear_folder(&out, opts)?;
     kill_point("folder");
     if let Some(n) = took_over {
         if !opts.quiet {
@@ -184,7 +185,14 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         threads,
     );
     m.started_utc = started_utc;
-    if !matches!(previous, Previous::Stopped) {
+    let before = match &previous {
+        Previous::Stopped(counts, files) => {
+            m.files = files.clone();
+            counts.clone()
+        }
+        _ => m.cases.clone(),
+    };
+    if !matches!(previous, Previous::Stopped(..)) {
         // The first manifest says which study this folder runs, for a later --resume; it is
         // written before the journal exists, so that no stop leaves batches without it.
         manifest::write(&out.state_dir(), &m)?;
@@ -201,6 +209,7 @@ pub fn run(opts: &RunOptions) -> Result<RunSummary> {
         adapter: &adapter,
         manifest: &mut m,
         notices: &mut notices,
+        before,
     };
     let finished = run.batches_then_tables(&mut device);
     let summary = match finished {
@@ -255,6 +264,9 @@ struct Running<'a> {
     adapter: &'a Option<AdapterRecord>,
     manifest: &'a mut Manifest,
     notices: &'a mut Vec<String>,
+    /// The cases the stopped run this one resumes had counted, for a stop before the journal
+    /// is counted again.
+    before: CaseCounts,
 }
 
 impl Running<'_> {
@@ -269,10 +281,7 @@ impl Running<'_> {
             error,
             counts: counts.clone(),
         };
-        let none = CaseCounts {
-            total: prep.cases.len(),
-            ..Default::default()
-        };
+        let none = self.before.clone();
         let journal = Journal::open(&out.state_dir()).map_err(|e| stop(e, &none))?;
         let settings = lifetime_settings(prep);
         let baseline = baseline_design(prep);
@@ -410,7 +419,6 @@ impl Running<'_> {
             complete
                 .then_some(&lifetime)
                 .filter(|_| opts.shard.is_none()),
-            failure.is_none(),
         );
         let wall_s = self.started.elapsed().as_secs_f64();
         m.wall_s = wall_s;
@@ -632,6 +640,9 @@ fn lifetime_tables(
             ctx.baseline,
             &mut lifetime,
         )?;
+        // A signal cuts the shadow cases' solves short, as it does a batch's: their marks
+        // would be wrong, so the run stops before writing them.
+        signals::check()?;
         let c = &tally.shadow[0];
         notices.push(format!(
             "precision f32: {n} shadow cases (seed {}, {} m/s, every design and variant) solved again in f64 on the CPU; changes within {PRECISION_MARGIN} times what f32 made of them there are marked not resolved",

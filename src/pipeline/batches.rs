@@ -2,7 +2,7 @@
 //! its tables' rows and committed to the journal before the next; and what the run counts of
 //! the batches committed, its own and those of the run it resumes.
 
-use super::folder::write_batch;
+use super::folder::{short, write_batch};
 use super::inject::injected_gpu_loss;
 use super::lanes::{gpu_batch_lanes, solve_batch, Outcome};
 use super::rounds::Rounds;
@@ -192,7 +192,6 @@ pub(super) struct RunIdentity {
 impl RunIdentity {
     /// Refuses a batch of another study, selection or precision.
     pub(super) fn owns(&self, rec: &BatchRecord) -> std::result::Result<(), String> {
-        let short = |h: &str| h[..h.len().min(12)].to_string();
         if rec.scenario_sha256 != self.scenario_sha256 {
             return Err(format!(
                 "it is of another study (scenario sha256 {} against {})",

@@ -142,6 +142,11 @@ pub(super) fn peak_memory_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// A SHA-256's first 12 hex digits, for messages that compare two.
+pub(super) fn short(h: &str) -> &str {
+    &h[..h.len().min(12)]
+}
+
 /// What `--resume` found in the run folder.
 pub(super) enum Previous {
     /// Nothing there yet: the run starts from the beginning.
@@ -172,7 +177,6 @@ pub(super) fn resumable(
         Ok(None) => return Ok(Previous::Nothing),
         Err(e) => return Err(Error::Usage(format!("--resume: {e}"))),
     };
-    let short = |h: &str| h[..h.len().min(12)].to_string();
     if m.scenario_sha256 != prep.study.hash {
         return Err(Error::Usage(format!(
             "--resume: {} is a run of study `{}` (scenario sha256 {}), but this command gives `{}` (sha256 {}); resume with the same scenario file and --set options",

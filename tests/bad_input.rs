@@ -898,6 +898,13 @@ fn hub_loads_are_refused_without_a_shaft_without_an_azimuth_or_with_a_second_thr
             "wind.model.hub_loads",
             "names no load",
         ),
+        (
+            "hub-two-azimuths",
+            "frame = \"rotating\", moment_channels = [\"LSSGagMya\", \"LSSGagMza\"], azimuth_channel = \"Azimuth\", rotor_speed_channel = \"RotSpeed\"",
+            true,
+            "wind.model.hub_loads.rotor_speed_channel",
+            "given twice",
+        ),
     ] {
         let t = refused(
             tag,
@@ -925,6 +932,49 @@ fn hub_loads_are_refused_without_a_shaft_without_an_azimuth_or_with_a_second_thr
         &[],
     );
     assert!(t.contains("rotor_support.thrust"), "{t}");
+}
+
+#[test]
+fn the_blades_thrust_shares_are_refused_without_a_thrust_or_a_hub_height() {
+    let shaft = |extra: &str| {
+        format!(
+            "\n[rotor_support]\nrotor_mass_kg = 1.1e5\n{extra}\n\
+             [[rotor_support.bearings]]\nname = \"a\"\nposition_m = 1.0\n\
+             radial_stiffness_npm = 1e10\naxial_stiffness_npm = 1e9\n\
+             [[rotor_support.bearings]]\nname = \"b\"\nposition_m = 3.0\n\
+             radial_stiffness_npm = 1e10\n"
+        )
+    };
+    for (tag, extra, key, says) in [
+        (
+            "blades-no-thrust",
+            "thrust = false\naero_imbalance = 0.02",
+            "rotor_support.aero_imbalance",
+            "has none",
+        ),
+        (
+            "blades-no-height",
+            "wind_shear_exponent = 0.2",
+            "rotor_support.hub_height_m",
+            "needs the hub's height",
+        ),
+        (
+            // nrel5mw-steady's R = 63 m: the thrust centre at 42 m.
+            "blades-low-hub",
+            "wind_shear_exponent = 0.2\nhub_height_m = 40.0",
+            "rotor_support.hub_height_m",
+            "reach the ground",
+        ),
+        (
+            "blades-shear-range",
+            "wind_shear_exponent = 1.5\nhub_height_m = 90.0",
+            "rotor_support.wind_shear_exponent",
+            "",
+        ),
+    ] {
+        let t = refused(tag, |s| s + &shaft(extra), &[]);
+        assert!(t.contains(key) && t.contains(says), "{tag}: {t}");
+    }
 }
 
 #[test]

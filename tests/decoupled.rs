@@ -431,3 +431,193 @@ fn six_hub_load_components_load_the_main_bearings_as_a_beam_on_two_supports() {
         }
     }
 }
+
+#[test]
+fn a_real_openfast_file_gives_all_six_hub_loads_in_si_units_and_the_fixed_frame() {
+    // OpenFAST's certification test #11 (r-test, WindPACT 1.5 MW, a pitch failure; its first
+    // 2 s): RotThrust, the rotating-frame shear forces LSShftFya, LSShftFza (kN), the shaft-tip
+    // moments LSSTipMya, LSSTipMza and RotTorq (kN m), and RotSpeed (rpm), but no Azimuth
+    // column: the azimuth is the speed's integral from ElastoDyn's initial Azimuth (0 deg in the
+    // case's ElastoDyn input, AzimB1Up 0 too). The test's own reading of the text integrates
+    // the speed by the trapezoidal rule, turns the four components into the fixed frame and
+    // interpolates at each written step; the run's six channels agree to 1e-9 of the largest
+    // load at every step (f64 round-off of two interpolations in a different order).
+    let fixture = format!(
+        "{}/tests/fixtures/openfast/WP_VSP_WTurb_PitchFail.out",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let (names, units, rows) = out_columns(std::path::Path::new(&fixture));
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap();
+    for (n, u) in [
+        ("RotThrust", "kN"),
+        ("LSShftFya", "kN"),
+        ("LSShftFza", "kN"),
+        ("LSSTipMya", "kN-m"),
+        ("LSSTipMza", "kN-m"),
+        ("RotTorq", "kN-m"),
+        ("RotSpeed", "rpm"),
+    ] {
+        assert_eq!(units[col(n)], u, "{n}");
+    }
+    // At t = 0 the azimuth is 0 and the rotating frame is the fixed one: the same turbine's
+    // certification test #13 (r-test WP_VSP_WTurb, the same wind and initial state) writes the
+    // fixed-frame LSShftFys, LSShftFzs, LSSTipMys, LSSTipMzs at t = 0 as 9.542E-02, -2.298E+02,
+    // 1.141E+01 and -1.807E+01, the values this file has in its rotating channels.
+    let first = &rows[0];
+    for (n, fixed) in [
+        ("LSShftFya", 9.542e-2),
+        ("LSShftFza", -2.298e2),
+        ("LSSTipMya", 1.141e1),
+        ("LSSTipMza", -1.807e1),
+    ] {
+        assert_eq!(first[col(n)], fixed, "{n} at t = 0");
+    }
+    let model = format!(
+        "model = {{ kind = \"file\", path = \"{fixture}\", rotor_torque_channel = \"RotTorq\", hub_loads = {{ frame = \"rotating\", thrust_channel = \"RotThrust\", shear_channels = [\"LSShftFya\", \"LSShftFza\"], moment_channels = [\"LSSTipMya\", \"LSSTipMza\"], rotor_speed_channel = \"RotSpeed\", initial_azimuth_deg = 0.0 }} }}"
+    );
+    let study = on_main_bearings("hub-real-six", &model, 1.0, 20000.0);
+    let out = run_study(
+        "hub-real-six-out",
+        study.to_str().unwrap(),
+        &["--series", "all", "--set", "matrix.wind_speeds_mps=[11.4]"],
+    );
+    let dt = 0.05;
+    let (iw, it) = (col("RotSpeed"), col("Time"));
+    let mut azimuth = vec![0.0];
+    for k in 1..rows.len() {
+        let h = rows[k][it] - rows[k - 1][it];
+        let rpm = 0.5 * (rows[k][iw] + rows[k - 1][iw]);
+        azimuth.push(azimuth[k - 1] + rpm * std::f64::consts::PI / 30.0 * h);
+    }
+    let at = |t: f64, f: &dyn Fn(usize) -> f64| {
+        let pos = t / dt;
+        let j = (pos.floor() as usize).min(rows.len() - 2);
+        let u = pos - j as f64;
+        f(j) + u * (f(j + 1) - f(j))
+    };
+    let fixed = |y: &'static str, z: &'static str, which: usize| {
+        let (iy, iz) = (col(y), col(z));
+        let (rows, azimuth) = (&rows, &azimuth);
+        move |k: usize| {
+            let (sn, cs) = azimuth[k].sin_cos();
+            let (ya, za) = (rows[k][iy], rows[k][iz]);
+            1e3 * [ya * cs - za * sn, ya * sn + za * cs][which]
+        }
+    };
+    let plain = |n: &str| {
+        let i = col(n);
+        let rows = &rows;
+        move |k: usize| 1e3 * rows[k][i]
+    };
+    let wanted: Vec<(&str, Box<dyn Fn(usize) -> f64>)> = vec![
+        ("rotor_thrust_n", Box::new(plain("RotThrust"))),
+        (
+            "hub_force_y_n",
+            Box::new(fixed("LSShftFya", "LSShftFza", 0)),
+        ),
+        (
+            "hub_force_z_n",
+            Box::new(fixed("LSShftFya", "LSShftFza", 1)),
+        ),
+        (
+            "hub_moment_y_nm",
+            Box::new(fixed("LSSTipMya", "LSSTipMza", 0)),
+        ),
+        (
+            "hub_moment_z_nm",
+            Box::new(fixed("LSSTipMya", "LSSTipMza", 1)),
+        ),
+        ("aero_torque_nm", Box::new(plain("RotTorq"))),
+    ];
+    let largest = rows
+        .iter()
+        .flat_map(|r| {
+            [
+                "RotThrust",
+                "LSShftFya",
+                "LSShftFza",
+                "LSSTipMya",
+                "LSSTipMza",
+                "RotTorq",
+            ]
+            .map(|n| 1e3 * r[col(n)].abs())
+        })
+        .fold(0.0, f64::max);
+    let series = rows_of_series(&out);
+    let mut checked = 0;
+    for (channel, want) in &wanted {
+        for (t, v) in series
+            .iter()
+            .filter(|(c, _, _)| c == channel)
+            .map(|(_, t, v)| (*t, *v))
+        {
+            let w = at(t, want.as_ref());
+            assert!(
+                (v - w).abs() < 1e-9 * largest,
+                "{channel} at {t} s: {v} against {w}"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 6 * 20000, "every step of the six channels");
+    // The rotor turned about 120 deg in the second: the frames' turn was exercised.
+    assert!(azimuth[20] > 2.0 && azimuth[20] < 2.3, "{}", azimuth[20]);
+}
+
+#[test]
+fn the_speeds_integral_stands_in_for_a_missing_azimuth() {
+    // Certification test #18's file has both: its RotSpeed integrated from its first Azimuth
+    // turns LSSGagMya and LSSGagMza as its Azimuth column does, to the speed's printed digits
+    // (1.21E+01 rpm: 4e-4 of it over 0.2 s, about 0.006 deg) and the azimuth's own (0.01 deg):
+    // 5e-4 rad of the largest moment covers both.
+    let fixture = format!(
+        "{}/tests/fixtures/openfast/5MW_Land_DLL_WTurb.out",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let (names, _, rows) = out_columns(std::path::Path::new(&fixture));
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap();
+    let first = rows[0][col("Azimuth")];
+    let run = |tag: &str, azimuth: &str| {
+        let model = format!(
+            "model = {{ kind = \"file\", path = \"{fixture}\", rotor_torque_channel = \"RotTorq\", hub_loads = {{ frame = \"rotating\", moment_channels = [\"LSSGagMya\", \"LSSGagMza\"], {azimuth}, point_m = 1.912 }} }}"
+        );
+        let study = on_main_bearings(tag, &model, 0.2, 20000.0);
+        let out = run_study(
+            &format!("{tag}-out"),
+            study.to_str().unwrap(),
+            &["--series", "all", "--set", "matrix.wind_speeds_mps=[11.4]"],
+        );
+        rows_of_series(&out)
+    };
+    let by_column = run("hub-azimuth-column", "azimuth_channel = \"Azimuth\"");
+    let by_speed = run(
+        "hub-azimuth-speed",
+        &format!("rotor_speed_channel = \"RotSpeed\", initial_azimuth_deg = {first}"),
+    );
+    let largest = rows
+        .iter()
+        .flat_map(|r| [r[col("LSSGagMya")].abs(), r[col("LSSGagMza")].abs()])
+        .fold(0.0, f64::max)
+        * 1e3;
+    let moments = |series: &[(String, f64, f64)]| -> Vec<(f64, f64)> {
+        series
+            .iter()
+            .filter(|(c, _, _)| c.starts_with("hub_moment_"))
+            .map(|(_, t, v)| (*t, *v))
+            .collect()
+    };
+    let (a, b) = (moments(&by_column), moments(&by_speed));
+    assert_eq!(a.len(), 2 * 4000);
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|((ta, va), (tb, vb))| {
+            assert_eq!(ta, tb);
+            (va - vb).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < 5e-4 * largest, "worst {worst} N m of {largest}");
+    // And it is not the identity: the rotor turns 14 deg in the 0.2 s.
+    assert!(worst > 0.0);
+}

@@ -1038,6 +1038,10 @@ fn a_floating_platform_and_the_main_shaft_run_alike_on_both_backends() {
             ("faults.estop.disconnect_s", "1.0"),
             ("faults.estop.brake_start_s", "1.1"),
             ("faults.estop.brake_full_s", "1.6"),
+            // The blades' thrust shares too (the law's exp and ln run in f32 in f64 mode).
+            ("rotor_support.aero_imbalance", "0.05"),
+            ("rotor_support.wind_shear_exponent", "0.2"),
+            ("rotor_support.hub_height_m", "60.0"),
         ]),
         None,
         None,
@@ -1045,8 +1049,13 @@ fn a_floating_platform_and_the_main_shaft_run_alike_on_both_backends() {
     .unwrap();
     let p = &prep.variants[0].model.program;
     assert_eq!(
-        (p.moorings.len(), p.follows.len(), p.gyroscopics.len()),
-        (2, 5, 1)
+        (
+            p.moorings.len(),
+            p.follows.len(),
+            p.gyroscopics.len(),
+            p.blade_thrusts.len()
+        ),
+        (2, 5, 1, 1)
     );
     let gpu = solve_all(&prep, Precision::F32, Engine::Gpu(&g), false);
     let cpu = solve_all(&prep, Precision::F32, Engine::Cpu, false);

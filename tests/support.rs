@@ -649,3 +649,139 @@ carrier = "stage1"
         "carrier bearing {bearing} N, largest pin load {pins} N: the weight must reach both"
     );
 }
+
+#[test]
+fn the_blades_thrust_shares_turn_the_hub_moments_with_the_rotor() {
+    // An aerodynamic imbalance delta on blade 1 and a power-law shear alpha: blade i at azimuth
+    // psi_i = theta + 2 pi i / 3 carries T w_i / sum w, w_i = (1 + delta [i = 0])
+    // (1 + (r / H) cos psi_i)^(2 alpha), at r = 2 R / 3, making M_y = sum F_i r cos psi_i and
+    // M_z = sum F_i r sin psi_i (OpenFAST's shaft frame). The test integrates the rotor's angle
+    // theta from its own speed channel (trapezoidal, from blade 1 up at t = 0) and evaluates
+    // these sums at every written step with the step's own thrust: 1e-6 of T r (the angle's
+    // trapezoidal error over 2 s at 20 kHz is below 1e-9 rad; the rest is f64 round-off).
+    let (delta, alpha, hub_height) = (0.05, 0.2, 90.0);
+    let extra = support(0.0, true).replace(
+        "thrust = true",
+        &format!(
+            "thrust = true\naero_imbalance = {delta}\nwind_shear_exponent = {alpha}\nhub_height_m = {hub_height}"
+        ),
+    );
+    assert!(extra.contains("aero_imbalance"));
+    let path = scenario_file(
+        "support-blades",
+        &format!("{}\n{extra}", shipped("nrel5mw-steady")),
+    );
+    let run = run_study(
+        "support-blades-out",
+        path.to_str().unwrap(),
+        &[
+            "--series",
+            "all",
+            "--set",
+            "series.channels=[\"hub_moment_y_nm\", \"hub_moment_z_nm\", \"rotor_thrust_n\", \"rotor_speed_rpm\"]",
+            "--set",
+            "matrix.wind_speeds_mps=[8.0]",
+            "--set",
+            "series.sample_rate_hz=0.0",
+            "--set",
+            "study.duration_s=2.0",
+            "--set",
+            "study.transient_s=0.0",
+        ],
+    );
+    let mut by_channel: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
+    for p in table_files(&run, "series") {
+        for r in rows(&p) {
+            by_channel
+                .entry(s(&r, "channel"))
+                .or_default()
+                .push((f(&r, "t_s"), f(&r, "value")));
+        }
+    }
+    for v in by_channel.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let speed = &by_channel["rotor_speed_rpm"];
+    let (thrust, my, mz) = (
+        &by_channel["rotor_thrust_n"],
+        &by_channel["hub_moment_y_nm"],
+        &by_channel["hub_moment_z_nm"],
+    );
+    assert_eq!(speed.len(), 40000, "every step of 2 s at 20 kHz");
+    let r = 2.0 / 3.0 * 63.0;
+    let h = r / hub_height;
+    // From blade 1 up at t = 0 to the first written step.
+    let mut theta = speed[0].1 * std::f64::consts::PI / 30.0 * speed[0].0;
+    let mut worst: f64 = 0.0;
+    for k in 0..speed.len() {
+        if k > 0 {
+            let dt = speed[k].0 - speed[k - 1].0;
+            theta += 0.5 * (speed[k].1 + speed[k - 1].1) * std::f64::consts::PI / 30.0 * dt;
+        }
+        let psi = |i: usize| theta + 2.0 * std::f64::consts::PI * i as f64 / 3.0;
+        let w = |i: usize| {
+            let imbalance = if i == 0 { 1.0 + delta } else { 1.0 };
+            imbalance * (1.0 + h * psi(i).cos()).powf(2.0 * alpha)
+        };
+        let total: f64 = (0..3).map(w).sum();
+        let t = thrust[k].1;
+        let want_y: f64 = (0..3).map(|i| t * w(i) / total * r * psi(i).cos()).sum();
+        let want_z: f64 = (0..3).map(|i| t * w(i) / total * r * psi(i).sin()).sum();
+        assert_eq!((my[k].0, mz[k].0), (speed[k].0, speed[k].0));
+        worst = worst.max((my[k].1 - want_y).abs().max((mz[k].1 - want_z).abs()) / (t * r));
+    }
+    assert!(worst < 1e-6, "worst {worst} of T r");
+    // The rotor turned a sixth of a revolution and more: the 1P and 3P were exercised.
+    assert!(theta > 1.0, "theta {theta}");
+    // The mean tilt moment of the shear, alpha h T r to first order (the imbalance's 1P and the
+    // 3P over part of a revolution move the mean by their amplitudes' few per cent).
+    let mean = my.iter().map(|v| v.1).sum::<f64>() / my.len() as f64;
+    let t_mean = thrust.iter().map(|v| v.1).sum::<f64>() / thrust.len() as f64;
+    assert!(
+        mean > 0.0 && mean < 2.0 * alpha * h * t_mean * r,
+        "mean M_y {mean}"
+    );
+}
+
+#[test]
+fn the_drivetrains_torque_rolls_and_yaws_the_floating_platform() {
+    // The housing takes the main shaft's torque M about the shaft's axis e_a = (cos tilt,
+    // -sin tilt) on (X, Y), in the rotor's sense of rotation; at a steady operating point M is
+    // the aerodynamic torque, and the platform's hydrostatics hold it at roll M cos(tilt) / K_roll
+    // and yaw -M sin(tilt) / K_yaw (nothing else loads either in equilibrium). The case starts
+    // in that equilibrium; 1e-3 of each: the drivetrain's own oscillation about it in 4 s.
+    let path = scenario_file(
+        "support-reaction",
+        &format!(
+            "{}\n{}{PLATFORM}",
+            shipped("nrel5mw-steady"),
+            support(0.0, true)
+        ),
+    );
+    let run = run_study(
+        "support-reaction-out",
+        path.to_str().unwrap(),
+        &[
+            "--set",
+            "matrix.wind_speeds_mps=[8.0]",
+            "--set",
+            "study.duration_s=4.0",
+            "--set",
+            "study.transient_s=0.0",
+        ],
+    );
+    let mean = first_case_means(&run);
+    let torque = mean("aero_torque_nm");
+    assert!(torque > 1.0e6, "aerodynamic torque {torque} N m");
+    let tilt = 5.0f64.to_radians();
+    for (channel, want) in [
+        ("platform_roll_rad", torque * tilt.cos() / 1.9e9),
+        ("platform_yaw_rad", -torque * tilt.sin() / 9.8e7),
+    ] {
+        let got = mean(channel);
+        assert!(
+            (got / want - 1.0).abs() < 1e-3,
+            "{channel}: {got} against {want}"
+        );
+    }
+}

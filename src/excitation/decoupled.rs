@@ -187,11 +187,7 @@ fn nonrotating_pair(file: &SeriesFile, names: &[String; 2], h: &HubLoads) -> Res
     if h.frame == HubLoadFrame::Nonrotating {
         return Ok([y, z]);
     }
-    let azimuth = h
-        .azimuth_channel
-        .as_deref()
-        .expect("validation requires an azimuth channel for rotating hub loads");
-    let psi = angle_values(file, azimuth)?;
+    let psi = azimuth_values(file, h)?;
     let offset = h.azimuth_offset_deg.to_radians();
     let (mut ys, mut zs) = (vec![0.0; y.len()], vec![0.0; y.len()]);
     for i in 0..y.len() {
@@ -200,6 +196,29 @@ fn nonrotating_pair(file: &SeriesFile, names: &[String; 2], h: &HubLoads) -> Res
         zs[i] = y[i] * sn + z[i] * cs;
     }
     Ok([ys, zs])
+}
+
+/// The rotor's azimuth at the file's samples, radians: its own channel, or its speed integrated
+/// by the trapezoidal rule from the initial azimuth (the file's speed is printed at its output
+/// steps, so between them it is taken as linear).
+fn azimuth_values(file: &SeriesFile, h: &HubLoads) -> Result<Vec<f64>> {
+    if let Some(azimuth) = &h.azimuth_channel {
+        return angle_values(file, azimuth);
+    }
+    let speed = h
+        .rotor_speed_channel
+        .as_deref()
+        .expect("validation requires an azimuth or a speed channel for rotating hub loads");
+    let omega = si_values(file, speed)?;
+    let mut psi = Vec::with_capacity(omega.len());
+    let mut angle = h.initial_azimuth_deg.to_radians();
+    psi.push(angle);
+    for i in 1..omega.len() {
+        let dt = file.time_s[i] - file.time_s[i - 1];
+        angle += 0.5 * (omega[i - 1] + omega[i]) * dt;
+        psi.push(angle);
+    }
+    Ok(psi)
 }
 
 /// The hub loads of one file in the excitation's slots EXC_THRUST.. (0 where not given).
@@ -242,10 +261,17 @@ pub fn describe_hub_loads(path: &Path, h: &HubLoads) -> Result<String> {
             parts.push(format!("{what} y {}, z {}", unit(y)?, unit(z)?));
         }
     }
-    let frame = match (&h.frame, &h.azimuth_channel) {
-        (HubLoadFrame::Rotating, Some(a)) => format!(
+    let frame = match (&h.frame, &h.azimuth_channel, &h.rotor_speed_channel) {
+        (HubLoadFrame::Rotating, Some(a), _) => format!(
             "rotating, turned into the shaft's fixed frame by {} less {} deg",
             unit(a)?,
+            h.azimuth_offset_deg
+        ),
+        (HubLoadFrame::Rotating, None, Some(w)) => format!(
+            "rotating, turned into the shaft's fixed frame by the azimuth integrated from {} \
+             deg at the first sample with {} less {} deg",
+            h.initial_azimuth_deg,
+            unit(w)?,
             h.azimuth_offset_deg
         ),
         _ => "in the shaft's fixed frame".into(),

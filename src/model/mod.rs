@@ -259,6 +259,8 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         moorings: supported.moorings,
         follows: supported.follows,
         input_loads: supported.input_loads,
+        blade_thrusts: supported.blade_thrusts,
+        torque_reactions: supported.torque_reactions,
     };
     check_kinematics(&program, &b.dof_names, &b.spring_names, &b.mesh_names)?;
     let (guard_program, guard_infos) = guards::guards(

@@ -137,6 +137,23 @@ pub fn static_deflection_under(
         f[u.dofs[1] as usize] += force * cos;
         f[u.dofs[2] as usize] += force * sin;
     }
+    // The shaft's torque on a floating platform: the rotor's, in equilibrium.
+    for r in &p.torque_reactions {
+        for (d, c) in r.dofs.iter().zip(&r.coef) {
+            if *d != GROUND {
+                f[*d as usize] += c * t_rotor;
+            }
+        }
+    }
+    // The blades' thrust shares at blade 1's first azimuth, by the law itself.
+    for bt in &p.blade_thrusts {
+        let law = crate::program::laws::hub::BladeThrust::<f64>::of(bt);
+        let phase = p.phase_groups[bt.phase_group as usize].initial_phase_rad;
+        let m = law.moments(thrust, (phase.cos(), phase.sin()));
+        let [tilt, yaw] = law.on();
+        f[tilt] -= m.y;
+        f[yaw] += m.z;
+    }
     // A mesh on its drive flank pushes as k (delta - b/2): the offset k b/2 g acts as a load.
     let loaded = t_gen > 0.0;
     for m in &p.meshes {

@@ -26,6 +26,8 @@ pub(super) struct Supported {
     pub(super) moorings: Vec<Mooring>,
     pub(super) follows: Vec<Follow>,
     pub(super) input_loads: Vec<InputLoad>,
+    pub(super) blade_thrusts: Vec<BladeThrust>,
+    pub(super) torque_reactions: Vec<TorqueReaction>,
     /// (name, unit, kind, index, scale) beyond the springs' own channels.
     pub(super) channels: Vec<(String, &'static str, u32, u32, f64)>,
     /// Each shaft bearing's name and its normal, lateral and axial springs (GROUND: no axial).
@@ -74,6 +76,13 @@ pub(super) fn supports(b: &mut Builder, study: &Study, thrust_source: u32) -> Su
         .as_ref()
         .map_or(0.0, |r| r.tilt_deg.to_radians());
     let (st, ct) = tilt.sin_cos();
+    if let Some(p) = &platform {
+        // The shaft's axis e_a = (cos tilt, -sin tilt) on (X, Y): roll and yaw.
+        out.torque_reactions.push(TorqueReaction {
+            dofs: [p.dofs[ROLL], p.dofs[YAW]],
+            coef: [ct, -st],
+        });
+    }
     let hub = study
         .platform
         .as_ref()
@@ -133,6 +142,9 @@ pub(super) fn supports(b: &mut Builder, study: &Study, thrust_source: u32) -> Su
                 source,
                 coef: [1.0, 0.0, 0.0],
             });
+            if spec.aero_imbalance > 0.0 || spec.wind_shear_exponent > 0.0 {
+                blade_thrust(b, r, spec, study.turbine.rotor_radius_m, &mut out);
+            }
         }
         let mut gyroscopic = Gyroscopic {
             dofs: [r.tilt, r.yaw, GROUND, GROUND, GROUND, GROUND],
@@ -393,6 +405,44 @@ fn rotor_imbalance(b: &mut Builder, r: &RotorBody, mass_eccentricity_kgm: f64) {
             phase_group: group,
             mass_eccentricity_kgm: -mass_eccentricity_kgm * r.centre_m,
         });
+    }
+}
+
+/// The thrust's spread over the blades on the tilt and yaw, blade 1's azimuth the rotor's
+/// angle (as the mass imbalance's), with its hub moments as the decoupled method's channels.
+fn blade_thrust(
+    b: &mut Builder,
+    r: &RotorBody,
+    spec: &RotorSupport,
+    rotor_radius_m: f64,
+    out: &mut Supported,
+) {
+    let group = b.groups.len() as u32;
+    b.groups.push(PhaseGroup {
+        dofs: [0, 0],
+        rate: [1.0, 0.0],
+        initial_phase_rad: 0.0,
+    });
+    let radius_m = spec.thrust_radius_fraction * rotor_radius_m;
+    let sheared = spec.wind_shear_exponent > 0.0;
+    out.blade_thrusts.push(BladeThrust {
+        on: [r.tilt, r.yaw],
+        phase_group: group,
+        _pad: 0,
+        imbalance: spec.aero_imbalance,
+        shear_power: 2.0 * spec.wind_shear_exponent,
+        height_ratio: if sheared {
+            radius_m
+                / spec
+                    .hub_height_m
+                    .expect("validated: a shear has its hub height")
+        } else {
+            0.0
+        },
+        radius_m,
+    });
+    for (name, i) in [("hub_moment_y_nm", 3), ("hub_moment_z_nm", 4)] {
+        out.channels.push((name.into(), "N m", CH_HUB_LOAD, i, 1.0));
     }
 }
 

@@ -41,6 +41,7 @@ pub trait Lane:
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
     fn exp(self) -> Self;
+    fn ln(self) -> Self;
     /// `self` where `self > o`, else `o`: the select, not libm's fmax, so that NaN goes the same
     /// way on every target.
     fn max(self, o: Self) -> Self;
@@ -151,6 +152,10 @@ impl<R: Real> Lane for R {
     #[inline(always)]
     fn exp(self) -> Self {
         Real::exp(self)
+    }
+    #[inline(always)]
+    fn ln(self) -> Self {
+        Real::ln(self)
     }
     #[inline(always)]
     fn max(self, o: Self) -> Self {

@@ -461,6 +461,46 @@ pub struct LaneProgram {
     pub follows: Vec<Follow>,
     /// Generalised forces read from the lane's excitation series (the decoupled hub loads).
     pub input_loads: Vec<InputLoad>,
+    /// The thrust's spread over the blades (aerodynamic imbalance, wind shear) and the hub
+    /// moments it makes: none, or one with the rotor's thrust.
+    pub blade_thrusts: Vec<BladeThrust>,
+    /// The drivetrain's torque reaction on the floating platform that carries its housing.
+    pub torque_reactions: Vec<TorqueReaction>,
+}
+
+/// The torque the drivetrain passes to its housing, taken as the main shaft's (the torque the
+/// rotor's DOF receives from the drivetrain, negated): the gearbox's and generator's reactions
+/// cancel on one nacelle but for their own parts' changes of angular momentum, which this leaves
+/// out (for the NREL 5 MW the generator's is 1/680 of the rotor's). It acts about the shaft's
+/// axis e_a in the rotor's sense of rotation, as coef[j] times it on `dofs[j]`: the platform's
+/// roll cos(tilt) and yaw -sin(tilt).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct TorqueReaction {
+    pub dofs: [u32; 2],
+    pub coef: [f64; 2],
+}
+
+/// The rotor's thrust T spread over three blades, each blade's share acting at its thrust centre
+/// r from the hub: blade i at azimuth psi_i = theta + 2 pi i / 3 (theta: phase group
+/// `phase_group`, 0 with blade 1 up, turning from e_n towards e_l, the rotor's sense), its share
+/// T w_i / sum_j w_j with w_i = (1 + imbalance [i = 0]) (1 + height_ratio cos psi_i)^shear_power.
+/// A quasi-steady model: a blade's thrust follows the dynamic pressure of the power-law wind
+/// V (z / H)^alpha at its thrust centre's height (shear_power = 2 alpha, height_ratio = r / H),
+/// and the total stays the Ct table's at the rotor-effective wind. The hub moments in
+/// OpenFAST's nonrotating shaft frame, M_y = sum_i F_i r cos psi_i (y = -e_l) and
+/// M_z = sum_i F_i r sin psi_i (z = e_n), act as -M_y on the tilt DOF `on[0]` and M_z on the yaw
+/// DOF `on[1]`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct BladeThrust {
+    pub on: [u32; 2],
+    pub phase_group: u32,
+    pub _pad: u32,
+    pub imbalance: f64,
+    pub shear_power: f64,
+    pub height_ratio: f64,
+    pub radius_m: f64,
 }
 
 /// `coef` times excitation slot `slot` as a generalised force on `dof`: one term of a hub load
@@ -680,7 +720,12 @@ impl LaneProgram {
     pub fn n_stiffness_harmonics(&self) -> usize {
         // An unbalance needs its group's first harmonic: the gear's own sine and cosine.
         // So does a ball bearing: the cage's.
-        let unbalanced = usize::from(!self.unbalances.is_empty() || !self.ball_bearings.is_empty());
+        // And the blades' thrust: the rotor's.
+        let unbalanced = usize::from(
+            !self.unbalances.is_empty()
+                || !self.ball_bearings.is_empty()
+                || !self.blade_thrusts.is_empty(),
+        );
         self.meshes
             .iter()
             .flat_map(|m| {

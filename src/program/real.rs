@@ -48,6 +48,7 @@ pub trait Real:
     fn to_f64(self) -> f64;
     fn floor(self) -> Self;
     fn exp(self) -> Self;
+    fn ln(self) -> Self;
     fn abs(self) -> Self;
     fn sqrt(self) -> Self;
     fn is_finite(self) -> bool;
@@ -87,6 +88,10 @@ macro_rules! impl_real {
             #[inline(always)]
             fn exp(self) -> Self {
                 <$t>::exp(self)
+            }
+            #[inline(always)]
+            fn ln(self) -> Self {
+                <$t>::ln(self)
             }
             #[inline(always)]
             fn abs(self) -> Self {

@@ -67,6 +67,8 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         moorings: vec![],
         follows: vec![],
         input_loads: vec![],
+        blade_thrusts: vec![],
+        torque_reactions: vec![],
     }
 }
 

@@ -110,9 +110,134 @@ impl<L: Lane> Gyroscopic<L> {
     }
 }
 
+/// The blades' thrust shares and their hub moments (program::BladeThrust), in the lanes'
+/// precision.
+pub struct BladeThrust<L: Lane> {
+    on: [usize; 2],
+    pub group: usize,
+    imbalance: L::Scalar,
+    /// None: a uniform wind, every blade's weight 1 but blade 1's imbalance.
+    shear: Option<(L::Scalar, L::Scalar)>,
+    radius: L::Scalar,
+}
+
+/// M_y and M_z at the hub, N m, in OpenFAST's nonrotating shaft frame.
+#[derive(Clone, Copy)]
+pub struct HubMoment<L> {
+    pub y: L,
+    pub z: L,
+}
+
+impl<L: Lane> BladeThrust<L> {
+    pub fn of(b: &crate::program::BladeThrust) -> Self {
+        let f = L::constant;
+        BladeThrust {
+            on: b.on.map(|d| d as usize),
+            group: b.phase_group as usize,
+            imbalance: f(b.imbalance),
+            shear: (b.shear_power != 0.0).then(|| (f(b.shear_power), f(b.height_ratio))),
+            radius: f(b.radius_m),
+        }
+    }
+
+    pub fn new(p: &LaneProgram, i: usize) -> Self {
+        Self::of(&p.blade_thrusts[i])
+    }
+
+    /// The hub moments of thrust `t` with blade 1 at azimuth (cos, sin): blades 2 and 3 at
+    /// +120 and +240 degrees by the angle-addition identities, their weights
+    /// (1 + h cos psi)^p as exp(p ln(1 + h cos psi)) (h < 1: validation keeps the argument
+    /// positive).
+    #[inline(always)]
+    pub fn moments(&self, t: L, (cos, sin): (L, L)) -> HubMoment<L> {
+        let f = L::lit;
+        let (c120, s120) = (f(-0.5), f(0.75f64.sqrt()));
+        let c = [cos, cos * c120 - sin * s120, cos * c120 + sin * s120];
+        let s = [sin, sin * c120 + cos * s120, sin * c120 - cos * s120];
+        let mut w = [L::one(); 3];
+        if let Some((power, height)) = self.shear {
+            for i in 0..3 {
+                let arg = L::one() + L::splat(height) * c[i];
+                w[i] = (L::splat(power) * arg.ln()).exp();
+            }
+        }
+        w[0] = w[0] * (L::one() + L::splat(self.imbalance));
+        let share = t * L::splat(self.radius) / (w[0] + w[1] + w[2]);
+        HubMoment {
+            y: share * (w[0] * c[0] + w[1] * c[1] + w[2] * c[2]),
+            z: share * (w[0] * s[0] + w[1] * s[1] + w[2] * s[2]),
+        }
+    }
+
+    /// Puts the moments on the tilt and yaw DOFs.
+    #[inline(always)]
+    pub fn apply(&self, t: L, angle: (L, L), q: &mut [L]) -> HubMoment<L> {
+        let m = self.moments(t, angle);
+        q[self.on[0]] = q[self.on[0]] - m.y;
+        q[self.on[1]] = q[self.on[1]] + m.z;
+        m
+    }
+
+    /// The DOFs the moments act on: tilt, yaw.
+    pub fn on(&self) -> [usize; 2] {
+        self.on
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An imbalance delta alone: a 1P moment of amplitude T r delta / (3 + delta) turning with
+    /// blade 1 (the other two blades' shares cancel but for their common part); shear alone
+    /// to first order in h: a steady tilt moment alpha h T r, and by symmetry no mean yaw moment
+    /// (the test's own quadrature over the azimuth; 1e-12: the three shares are exact in f64).
+    #[test]
+    fn blade_thrust_moments_have_their_closed_forms() {
+        let program = |imbalance: f64, alpha: f64, h: f64| crate::program::BladeThrust {
+            on: [0, 1],
+            phase_group: 0,
+            _pad: 0,
+            imbalance,
+            shear_power: 2.0 * alpha,
+            height_ratio: h,
+            radius_m: 42.0,
+        };
+        let (t, r, delta) = (7.0e5, 42.0, 0.03);
+        let b = BladeThrust::<f64>::of(&program(delta, 0.0, 0.0));
+        for k in 0..12 {
+            let theta = k as f64 * 0.523_598_775_598_298_9;
+            let m = b.moments(t, (theta.cos(), theta.sin()));
+            let a = t * r * delta / (3.0 + delta);
+            assert!(
+                (m.y - a * theta.cos()).abs() < 1e-12 * t * r,
+                "theta {theta}: {}",
+                m.y
+            );
+            assert!(
+                (m.z - a * theta.sin()).abs() < 1e-12 * t * r,
+                "theta {theta}: {}",
+                m.z
+            );
+        }
+        // Shear: the mean over a revolution against alpha h T r, whose next terms are of
+        // relative order h^2 (the odd powers of cos average out over three blades): 1e-6 here.
+        let (alpha, h) = (0.2, 1e-3);
+        let b = BladeThrust::<f64>::of(&program(0.0, alpha, h));
+        let n = 360;
+        let (mut my, mut mz) = (0.0, 0.0);
+        for k in 0..n {
+            let theta = 2.0 * std::f64::consts::PI * k as f64 / n as f64;
+            let m = b.moments(t, (theta.cos(), theta.sin()));
+            my += m.y / n as f64;
+            mz += m.z / n as f64;
+        }
+        assert!(
+            (my / (alpha * h * t * r) - 1.0).abs() < 1e-5,
+            "mean M_y {my}"
+        );
+        assert!(mz.abs() < 1e-12 * t * r, "mean M_z {mz}");
+    }
 
     /// Momentum theory's closed forms: Cp = 4a(1-a)^2 and Ct = 4a(1-a) at a few inductions
     /// (1e-7: the bisection leaves a within 2e-8 and Ct's slope is at most 4).

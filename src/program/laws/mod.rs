@@ -52,6 +52,9 @@ pub struct Laws<L: Lane> {
     bearing_loads: Vec<BearingLoad>,
     body_forces: Vec<(usize, L::Scalar)>,
     thrust: Option<hub::Thrust<L>>,
+    blade_thrust: Option<hub::BladeThrust<L>>,
+    /// (DOF, coefficient) of the main shaft's torque on a floating platform.
+    torque_reaction: Vec<(usize, L::Scalar)>,
     gyroscopics: Vec<hub::Gyroscopic<L>>,
     moorings: Vec<mooring::Mooring<L>>,
     /// (excitation slot, DOF, coefficient): hub loads read from the lane's series.
@@ -152,6 +155,14 @@ impl<L: Lane> Laws<L> {
                 .map(|b| (b.dof as usize, f(b.force)))
                 .collect(),
             thrust: (!p.thrusts.is_empty()).then(|| hub::Thrust::new(p, 0)),
+            blade_thrust: (!p.blade_thrusts.is_empty()).then(|| hub::BladeThrust::new(p, 0)),
+            torque_reaction: p
+                .torque_reactions
+                .iter()
+                .flat_map(|r| r.dofs.into_iter().zip(r.coef))
+                .filter(|(d, c)| *d != GROUND && *c != 0.0)
+                .map(|(d, c)| (d as usize, f(c)))
+                .collect(),
             gyroscopics: (0..p.gyroscopics.len())
                 .map(|i| hub::Gyroscopic::new(p, i))
                 .collect(),
@@ -381,6 +392,14 @@ impl<L: Lane> Laws<L> {
                 if RECORD {
                     rec.thrust = t;
                 }
+                if let Some(b) = &self.blade_thrust {
+                    let angle = (s.harm_cos[b.group][0], s.harm_sin[b.group][0]);
+                    let m = b.apply(t, angle, &mut s.q);
+                    if RECORD {
+                        rec.hub[3] = m.y;
+                        rec.hub[4] = m.z;
+                    }
+                }
                 torque
             }
         };
@@ -399,6 +418,14 @@ impl<L: Lane> Laws<L> {
         let gen_torque =
             self.generator.torque(w_gen, demand, held.voltage, el, d_el) * held.connection;
         let brake = self.generator.brake(w_gen, held.brake);
+        // What the rotor's DOF has so far is the drivetrain's torque on it: its reaction goes to
+        // the housing (program::TorqueReaction).
+        if !self.torque_reaction.is_empty() {
+            let shaft = -s.q[0];
+            for &(d, c) in &self.torque_reaction {
+                s.q[d] = s.q[d] + L::splat(c) * shaft;
+            }
+        }
         s.q[0] = s.q[0] + aero;
         s.q[gen] = s.q[gen] - gen_torque;
         s.q[gen] = s.q[gen] - brake;

@@ -34,6 +34,20 @@ pub struct RotorSupport {
     /// rotor (1P). 0: a balanced rotor.
     #[serde(default)]
     pub mass_imbalance_kgm: f64,
+    /// Blade 1's thrust beyond each other blade's, as a fraction: the aerodynamic imbalance of a
+    /// pitch error or a blade's own aerofoil (1P on the hub's moments). 0: three equal blades.
+    #[serde(default)]
+    pub aero_imbalance: f64,
+    /// The power-law exponent alpha of the mean wind's rise with height across the rotor, V (z /
+    /// H)^alpha: the blades' thrust follows it (a tilt moment and its 3P). 0: a uniform wind.
+    #[serde(default)]
+    pub wind_shear_exponent: f64,
+    /// The hub's height above the ground, H in the shear's power law.
+    #[serde(default)]
+    pub hub_height_m: Option<f64>,
+    /// Where a blade's thrust acts, as a fraction of `turbine.rotor_radius_m`.
+    #[serde(default = "two_thirds")]
+    pub thrust_radius_fraction: f64,
     pub bearings: Vec<ShaftBearing>,
 }
 
@@ -118,6 +132,13 @@ pub struct HubLoads {
     /// The rotor's azimuth, degrees (OpenFAST's Azimuth or LSSTipPxa); `rotating` only.
     #[serde(default)]
     pub azimuth_channel: Option<String>,
+    /// Where the file has no azimuth: the rotor's speed (OpenFAST's RotSpeed), integrated from
+    /// `initial_azimuth_deg` at the file's samples; `rotating` only.
+    #[serde(default)]
+    pub rotor_speed_channel: Option<String>,
+    /// The azimuth at the file's first sample: ElastoDyn's initial Azimuth.
+    #[serde(default)]
+    pub initial_azimuth_deg: f64,
     /// The azimuth at which the rotating frame lines up with the nonrotating one: ElastoDyn's
     /// AzimB1Up (its Azimuth output is the rotating frame's angle plus AzimB1Up).
     #[serde(default)]
@@ -139,6 +160,12 @@ pub enum HubLoadFrame {
 
 fn yes() -> bool {
     true
+}
+
+/// An actuator disc of uniform induction: its thrust per unit radius grows as r, so it acts at
+/// 2 R / 3 (momentum theory, Burton et al., Wind Energy Handbook, 3.2-3.5).
+fn two_thirds() -> f64 {
+    2.0 / 3.0
 }
 
 fn standard_gravity() -> f64 {

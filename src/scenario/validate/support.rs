@@ -60,7 +60,8 @@ fn hub_loads(c: &Checker, s: &Study, h: &HubLoads) -> Result<()> {
         .iter()
         .chain(h.shear_channels.iter().flatten())
         .chain(h.moment_channels.iter().flatten())
-        .chain(h.azimuth_channel.iter());
+        .chain(h.azimuth_channel.iter())
+        .chain(h.rotor_speed_channel.iter());
     for name in names {
         if name.trim().is_empty() {
             return Err(c.fail(
@@ -70,23 +71,40 @@ fn hub_loads(c: &Checker, s: &Study, h: &HubLoads) -> Result<()> {
             ));
         }
     }
-    match (h.frame, &h.azimuth_channel) {
-        (HubLoadFrame::Rotating, None) => {
+    match (h.frame, &h.azimuth_channel, &h.rotor_speed_channel) {
+        (HubLoadFrame::Rotating, None, None) => {
             return Err(c.fail(
                 "wind.model.hub_loads.azimuth_channel",
                 "rotating loads need the rotor's azimuth to be turned into the shaft's fixed frame",
-                "the file's azimuth channel, such as `Azimuth` (deg)",
+                "the file's azimuth channel, such as `Azimuth` (deg), or its `rotor_speed_channel` (`RotSpeed`) with `initial_azimuth_deg`",
             ))
         }
-        (HubLoadFrame::Nonrotating, Some(_)) => {
+        (HubLoadFrame::Rotating, Some(_), Some(_)) => {
             return Err(c.fail(
-                "wind.model.hub_loads.azimuth_channel",
+                "wind.model.hub_loads.rotor_speed_channel",
+                "the azimuth is given twice: by its channel and by the speed's integral",
+                "`azimuth_channel` or `rotor_speed_channel`, not both",
+            ))
+        }
+        (HubLoadFrame::Nonrotating, a, w) if a.is_some() || w.is_some() => {
+            return Err(c.fail(
+                if a.is_some() {
+                    "wind.model.hub_loads.azimuth_channel"
+                } else {
+                    "wind.model.hub_loads.rotor_speed_channel"
+                },
                 "only rotating loads are turned by an azimuth",
-                "no `azimuth_channel`, or `frame = \"rotating\"`",
+                "no `azimuth_channel` or `rotor_speed_channel`, or `frame = \"rotating\"`",
             ))
         }
         _ => {}
     }
+    c.range(
+        "wind.model.hub_loads.initial_azimuth_deg",
+        h.initial_azimuth_deg,
+        -360.0,
+        360.0,
+    )?;
     c.range(
         "wind.model.hub_loads.azimuth_offset_deg",
         h.azimuth_offset_deg,
@@ -99,6 +117,59 @@ fn hub_loads(c: &Checker, s: &Study, h: &HubLoads) -> Result<()> {
             format!("must be a number, got {}", h.point_m),
             "the distance downwind of the hub along the shaft, m",
         ));
+    }
+    Ok(())
+}
+
+/// The blades' thrust shares need the rotor's thrust to share, and the shear a hub high enough
+/// that no blade's thrust centre reaches the ground.
+fn blade_thrust(c: &Checker, s: &Study, r: &RotorSupport) -> Result<()> {
+    c.range("rotor_support.aero_imbalance", r.aero_imbalance, 0.0, 1.0)?;
+    c.range(
+        "rotor_support.wind_shear_exponent",
+        r.wind_shear_exponent,
+        0.0,
+        1.0,
+    )?;
+    c.range(
+        "rotor_support.thrust_radius_fraction",
+        r.thrust_radius_fraction,
+        0.0,
+        1.0,
+    )?;
+    let (key, what) = if r.aero_imbalance > 0.0 {
+        ("rotor_support.aero_imbalance", "an aerodynamic imbalance")
+    } else if r.wind_shear_exponent > 0.0 {
+        ("rotor_support.wind_shear_exponent", "a wind shear")
+    } else {
+        return Ok(());
+    };
+    if !r.thrust || matches!(s.wind.model, WindModel::File { .. }) {
+        return Err(c.fail(
+            key,
+            format!("{what} spreads the rotor's thrust over its blades, and this study has none from its aerodynamics"),
+            "`rotor_support.thrust = true` with simulated wind (a decoupled file's hub moments already hold the blades' spread)",
+        ));
+    }
+    if r.wind_shear_exponent > 0.0 {
+        let radius = r.thrust_radius_fraction * s.turbine.rotor_radius_m;
+        match r.hub_height_m {
+            None => {
+                return Err(c.fail(
+                    "rotor_support.hub_height_m",
+                    "a wind shear's power law needs the hub's height",
+                    "the hub's height above the ground, m",
+                ))
+            }
+            Some(h) if !(h.is_finite() && h > radius) => {
+                return Err(c.fail(
+                    "rotor_support.hub_height_m",
+                    format!("{h} m: a blade's thrust centre at {radius} m from the hub would reach the ground"),
+                    format!("more than {radius} m (`thrust_radius_fraction` times `turbine.rotor_radius_m`)"),
+                ))
+            }
+            Some(_) => {}
+        }
     }
     Ok(())
 }
@@ -120,6 +191,7 @@ fn rotor_support(c: &Checker, s: &Study, r: &RotorSupport) -> Result<()> {
     c.range("rotor_support.tilt_deg", r.tilt_deg, -30.0, 30.0)?;
     c.non_negative("rotor_support.gravity_mps2", r.gravity_mps2)?;
     c.non_negative("rotor_support.mass_imbalance_kgm", r.mass_imbalance_kgm)?;
+    blade_thrust(c, s, r)?;
     if let WindModel::File {
         drive: FileDrive::Torque,
         ..

@@ -229,6 +229,10 @@ impl<R: Real, const N: usize> Lane for Blk<R, N> {
         map1(self, Real::exp)
     }
     #[inline(always)]
+    fn ln(self) -> Self {
+        map1(self, Real::ln)
+    }
+    #[inline(always)]
     fn max(self, o: Self) -> Self {
         let mut r = self;
         for l in 0..N {

@@ -224,6 +224,13 @@ impl Lane for Tr {
             Precision::F64 => Tr(emit("lv", format!("R(exp(f32({})))", name(self.0)), true)),
         }
     }
+    fn ln(self) -> Tr {
+        // As exp: SHADER_F64 has no log either.
+        match with(|t| t.precision) {
+            Precision::F32 => call("log", self),
+            Precision::F64 => Tr(emit("lv", format!("R(log(f32({})))", name(self.0)), true)),
+        }
+    }
     // The template's maxr and minr are selects, as Real::max and Real::min are; WGSL leaves the
     // NaN behaviour of its max and min built-ins open.
     fn max(self, o: Tr) -> Tr {

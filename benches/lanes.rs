@@ -206,6 +206,10 @@ impl Real for Counted {
         tick(1);
         Counted(self.0.exp())
     }
+    fn ln(self) -> Self {
+        tick(1);
+        Counted(self.0.ln())
+    }
     fn abs(self) -> Self {
         tick(1);
         Counted(self.0.abs())

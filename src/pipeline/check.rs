@@ -227,8 +227,33 @@ pub fn check(
                 notes.push(crate::excitation::decoupled::describe_hub_loads(file, h)?);
             }
             notes.extend(crate::fatigue::events::describe_spectrum(&prep.study.base));
+            notes.extend(blade_shares(&prep.study.base));
             notes
         },
         reference_defaults: prep.study.reference_defaults.clone(),
     })
+}
+
+/// The blades' thrust shares a study's main shaft takes, in words, where it takes any.
+fn blade_shares(study: &crate::scenario::Study) -> Option<String> {
+    let r = study.rotor_support.as_ref()?;
+    if r.aero_imbalance == 0.0 && r.wind_shear_exponent == 0.0 {
+        return None;
+    }
+    let radius = r.thrust_radius_fraction * study.turbine.rotor_radius_m;
+    let shear = match r.hub_height_m {
+        Some(h) if r.wind_shear_exponent > 0.0 => format!(
+            "a power-law shear alpha {} at hub height {h} m (a tilt moment of about {:.3} T r and its 3P)",
+            r.wind_shear_exponent,
+            r.wind_shear_exponent * radius / h
+        ),
+        _ => "a uniform wind".into(),
+    };
+    Some(format!(
+        "blades' thrust shares: blade 1 carries {} % more thrust than each other blade (a 1P of \
+         {:.4} T r), {shear}; each blade's share at {radius:.2} m from the hub, channels \
+         hub_moment_{{y,z}}_nm",
+        100.0 * r.aero_imbalance,
+        r.aero_imbalance / (3.0 + r.aero_imbalance)
+    ))
 }

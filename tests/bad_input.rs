@@ -769,21 +769,18 @@ fn damaged_tables_give_exit_2_never_a_panic() {
     // One byte changed at a time, 30 places per table (a seeded draw), in the tables `inspect`,
     // `rate`, `aggregate` and `report` read: the parquet crate's decoder panicked on some (an
     // index out of bounds in its RLE decoder), which must come out as exit 2 naming the file.
-    let run = temp_path("damaged-tables");
-    let o = drivelanes(&[
-        "run",
+    let run = run_study(
+        "damaged-tables",
         "nrel5mw-steady",
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-        "--series",
-        "all",
-        "--set",
-        "study.duration_s=5",
-        "--set",
-        "study.transient_s=4",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=5",
+            "--set",
+            "study.transient_s=4",
+        ],
+    );
     let case = "LC0-DT1-ws8-s1";
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
     let mut draw = |n: usize| {

@@ -46,21 +46,18 @@ fn damage(clean: &[u8], rng: &mut ChaCha8Rng) -> Vec<u8> {
 
 #[test]
 fn a_thousand_damaged_tables_never_panic_a_reader() {
-    let run = temp_path("fuzz-parquet");
-    let o = drivelanes(&[
-        "run",
+    let run = run_study(
+        "fuzz-parquet",
         "nrel5mw-steady",
-        "--out",
-        run.to_str().unwrap(),
-        "-q",
-        "--series",
-        "all",
-        "--set",
-        "study.duration_s=2",
-        "--set",
-        "study.transient_s=1.5",
-    ]);
-    assert!(o.status.success(), "{}", text(&o));
+        &[
+            "--series",
+            "all",
+            "--set",
+            "study.duration_s=2",
+            "--set",
+            "study.transient_s=1.5",
+        ],
+    );
     let copy = temp_path("fuzz-parquet-copy");
     copy_dir(&run, &copy);
     let case = "LC0-DT1-ws8-s1";

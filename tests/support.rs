@@ -509,18 +509,8 @@ fn a_rotor_mass_imbalance_loads_the_bearings_once_per_revolution_as_beam_statics
                 "study.transient_s=2.0",
             ],
         );
-        let series: Vec<(String, f64, f64)> = table_files(&run, "series")
-            .iter()
-            .flat_map(|p| rows(p))
-            .map(|r| (s(&r, "channel"), f(&r, "t_s"), f(&r, "value")))
-            .collect();
-        let of = |name: &str| -> Vec<(f64, f64)> {
-            series
-                .iter()
-                .filter(|(c, _, _)| c == name)
-                .map(|(_, t, v)| (*t, *v))
-                .collect()
-        };
+        let series = series_by_channel(&run);
+        let of = |name: &str| -> &[(f64, f64)] { &series[name] };
         let speeds = of("rotor_speed_rpm");
         let omega = speeds.iter().map(|(_, v)| v).sum::<f64>() / speeds.len() as f64
             * std::f64::consts::PI
@@ -528,13 +518,30 @@ fn a_rotor_mass_imbalance_loads_the_bearings_once_per_revolution_as_beam_statics
         let force = me * omega * omega;
         for (bearing, lever) in [("front", 3.0 / 2.0), ("rear", 1.0 / 2.0)] {
             let want = force * lever;
-            let got = sinusoid_amplitude(&of(&format!("{bearing}_lateral_force_n")), omega);
+            let got = sinusoid_amplitude(of(&format!("{bearing}_lateral_force_n")), omega);
             assert!(
                 (got / want - 1.0).abs() < 5e-3,
                 "shaft {shaft_mass} kg, {bearing}: lateral amplitude {got} N against {want} N"
             );
         }
     }
+}
+
+/// Each series channel's (t_s, value) samples of a one-case run, in time order.
+fn series_by_channel(run: &std::path::Path) -> std::collections::BTreeMap<String, Vec<(f64, f64)>> {
+    let mut by_channel: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
+    for p in table_files(run, "series") {
+        for r in rows(&p) {
+            by_channel
+                .entry(s(&r, "channel"))
+                .or_default()
+                .push((f(&r, "t_s"), f(&r, "value")));
+        }
+    }
+    for v in by_channel.values_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    by_channel
 }
 
 /// The amplitude of the best fit a cos(w t) + b sin(w t) + c to (t, y) samples, by the normal
@@ -689,18 +696,7 @@ fn the_blades_thrust_shares_turn_the_hub_moments_with_the_rotor() {
             "study.transient_s=0.0",
         ],
     );
-    let mut by_channel: std::collections::BTreeMap<String, Vec<(f64, f64)>> = Default::default();
-    for p in table_files(&run, "series") {
-        for r in rows(&p) {
-            by_channel
-                .entry(s(&r, "channel"))
-                .or_default()
-                .push((f(&r, "t_s"), f(&r, "value")));
-        }
-    }
-    for v in by_channel.values_mut() {
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
+    let by_channel = series_by_channel(&run);
     let speed = &by_channel["rotor_speed_rpm"];
     let (thrust, my, mz) = (
         &by_channel["rotor_thrust_n"],

@@ -7,8 +7,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use drivelanes::fatigue::assess::DamageRow;
-use drivelanes::fatigue::fleet::{coverage, rate, FleetRun, History};
 use drivelanes::fatigue::lifetime::CaseWeight;
+use drivelanes::fatigue::turbine_life::{coverage, rate, FleetRun, History};
 use std::time::Duration;
 
 const TURBINES: usize = 10_000;

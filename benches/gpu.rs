@@ -10,9 +10,9 @@
 //! upload, dispatches, read-back and the f64 merge of every chunk's partials.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use drivelanes::commands::gpu_survey::{batch_plan, dt1, Discard, SurveyBatch};
 use drivelanes::solve::gpu::{self, Gpu};
 use drivelanes::solve::{cpu, Precision};
-use drivelanes::survey::{batch_plan, dt1, Discard, SurveyBatch};
 use std::time::Duration;
 
 fn adapter() -> Option<Gpu> {

@@ -5,22 +5,17 @@
 //! statistics, load-duration distributions and series, written as Parquet. See DESIGN.md for the
 //! architecture: each module below is one stage of the data flow.
 
-pub mod aggregate;
+pub mod commands;
 pub mod error;
 pub mod excitation;
 pub mod fatigue;
-pub mod fleet;
-pub mod modal;
 pub mod model;
 pub mod output;
 pub mod pipeline;
 pub mod program;
-pub mod rate;
 pub mod reduce;
 pub mod report;
 pub mod scenario;
-pub mod slurm;
 pub mod solve;
-pub mod survey;
 
 pub use error::{Error, Result};

@@ -64,26 +64,26 @@ fn a_thousand_damaged_tables_never_panic_a_reader() {
     type Reader = fn(&Path, &Path, &str) -> Result<(), String>;
     let readers: [(&str, Reader); 5] = [
         ("series", |file, _, _| {
-            drivelanes::rate::read_columns(file)
+            drivelanes::commands::rate::read_columns(file)
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         }),
         ("ldd", |file, _, case| {
-            let pick = drivelanes::rate::LddPick {
+            let pick = drivelanes::commands::rate::LddPick {
                 case: Some(case.to_string()),
                 component: Some("hs_a".into()),
             };
-            drivelanes::rate::read_ldd(file, &pick)
+            drivelanes::commands::rate::read_ldd(file, &pick)
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         }),
         ("damage", |file, dir, _| {
-            drivelanes::aggregate::read_case_damage(&dir.join("cases"), file)
+            drivelanes::output::run_damage::read_case_damage(&dir.join("cases"), file)
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         }),
         ("cases", |file, dir, _| {
-            drivelanes::aggregate::read_case_damage(file, &dir.join("damage"))
+            drivelanes::output::run_damage::read_case_damage(file, &dir.join("damage"))
                 .map(|_| ())
                 .map_err(|e| e.to_string())
         }),

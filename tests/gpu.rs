@@ -8,8 +8,8 @@
 mod common;
 
 use common::*;
-use drivelanes::fatigue::rainflow::{damage_equivalent_load, Residue};
 use drivelanes::pipeline::{prepare, solve_cases, solve_cases_on, Engine, Prepared};
+use drivelanes::reduce::rainflow::{damage_equivalent_load, Residue};
 use drivelanes::reduce::LaneResult;
 use drivelanes::solve::gpu::{self, Gpu};
 use drivelanes::solve::Precision;
@@ -180,7 +180,7 @@ fn compare(
         assert_eq!(x.rainflow.len(), v.rainflow.len());
         assert_eq!(y.rainflow.len(), v.rainflow.len());
         for ((p, q), (c, _)) in x.rainflow.iter().zip(&y.rainflow).zip(&v.rainflow) {
-            let del = |c: &drivelanes::fatigue::rainflow::Rainflow| {
+            let del = |c: &drivelanes::reduce::rainflow::Rainflow| {
                 let cycles = c.clone().finish(Residue::Half);
                 damage_equivalent_load(&cycles, 4.0, 1.0)
             };
@@ -721,49 +721,42 @@ fn speed_tracking_runs_alike_on_both_backends() {
 #[test]
 fn a_batch_larger_than_the_device_holds_runs_in_parts() {
     let Some(g) = adapter() else { return };
-    // 4096 bins per LDD make every lane's LDD accumulators about 330 kB; with 50 seeds the 450
-    // DT1 cases need more than a 128 MiB binding (lavapipe's limit) and the backend must run
-    // the batch in parts.
+    // 36 DT1 cases with a cap of 16 lanes a part: three parts, the last short, whatever the
+    // device holds (a large GPU would take the batch whole). The parts must give the bits of
+    // the same cases run as smaller batches of their own.
     let prep = prepare(
         Some("nrel5mw-ripple"),
         &sets(&[
             ("study.duration_s", "0.02"),
             ("study.transient_s", "0.0"),
-            ("ldd.bins", "4096"),
-            ("matrix.seeds", "50"),
+            ("matrix.seeds", "4"),
         ]),
         Some("variant=DT1"),
         None,
     )
     .unwrap();
-    let cap = g.max_batch_lanes(
-        &prep.variants[0].model.program,
-        &prep.plan_for(&prep.variants[0]),
-        prep.wind_samples,
-        Precision::F32,
-    );
     let cases = prep.cases.to_vec();
-    eprintln!(
-        "{}: {cap} lanes per part, {} cases",
-        g.record.name,
-        cases.len()
+    let cap = 16;
+    assert!(cases.len() > 2 * cap, "{} cases", cases.len());
+    let g = g.with_max_batch_lanes(cap);
+    assert_eq!(
+        g.max_batch_lanes(
+            &prep.variants[0].model.program,
+            &prep.plan_for(&prep.variants[0]),
+            prep.wind_samples,
+            Precision::F32,
+        ),
+        cap
     );
-    if cap >= cases.len() {
-        eprintln!(
-            "skipped: this device holds all {} lanes at once",
-            cases.len()
-        );
-        return;
-    }
     let whole =
         solve_cases_on(&prep, "DT1", &cases, false, Precision::F32, Engine::Gpu(&g)).unwrap();
-    let mut halves = Vec::new();
-    for half in cases.chunks(cases.len().div_ceil(2).min(cap)) {
-        halves.extend(
-            solve_cases_on(&prep, "DT1", half, false, Precision::F32, Engine::Gpu(&g)).unwrap(),
+    let mut parts = Vec::new();
+    for part in cases.chunks(cap) {
+        parts.extend(
+            solve_cases_on(&prep, "DT1", part, false, Precision::F32, Engine::Gpu(&g)).unwrap(),
         );
     }
-    assert_identical(&whole, &halves, "one batch in parts vs smaller batches");
+    assert_identical(&whole, &parts, "one batch in parts vs smaller batches");
 }
 
 #[test]

@@ -351,7 +351,7 @@ mod tests {
 #[cfg(test)]
 mod parquet_tests {
     use crate::excitation::files::read_series;
-    use crate::output::table::{Column, Kind, TableWriter};
+    use crate::output::writer::{Column, Kind, TableWriter};
 
     #[test]
     fn wide_parquet_reads_with_units_from_suffixes() {

@@ -5,8 +5,8 @@
 use super::iso281;
 use super::iso6336::{self, PairGeometry};
 use super::ldd::LifeFactorCurve;
-use super::rainflow::{damage_equivalent_load, Residue};
 use crate::model::Assembled;
+use crate::reduce::rainflow::{damage_equivalent_load, Residue};
 use crate::reduce::LaneResult;
 use crate::scenario::{BearingSpec, FatigueSection, ResidueName};
 

@@ -15,172 +15,19 @@
 //! common to numerator and denominator and cancels.
 
 use super::assess::DamageRow;
-use super::events::{cell_shares, ClassRow, EventClass, RawCell};
+use super::classes::class_rows;
+use super::events::{cell_shares, RawCell};
+pub use super::interval::t975;
+use super::interval::{paired_change, positive_mean_interval, MIN_SEEDS_FOR_INTERVAL};
+pub use super::lifetime_tables::{
+    ClassRow, ClassSeedRow, LifetimeRow, LifetimeSettings, LifetimeTables, PRECISION_MARGIN,
+    PRODUCTION, VALIDATED_SHARE_FOR_DAMAGE,
+};
 use super::seed_store::{Key, SeedStore, SeedValues};
 pub use super::seed_store::{SeedBlock, SeedRow};
-use super::verdict::{paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL};
-use std::collections::BTreeMap;
-
 use super::weighting::describe_bins;
-pub use super::weighting::{t975, ClassWeighting, WeightedBins, Weighting};
-
-/// What lifetime weighting needs of a case.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CaseWeight {
-    /// Orders the lifetime table's groups (by their smallest id), whatever order the cases come in.
-    pub case_id: String,
-    pub design: String,
-    pub variant: String,
-    pub wind_speed_mps: f64,
-    /// The case's turbulence intensity, where the matrix has that axis.
-    pub turbulence_intensity: Option<f64>,
-    pub seed: u64,
-    /// The wind bin's probability; None when the study gives wind speeds without bins.
-    pub probability: Option<f64>,
-    /// P(the intensity bin | the wind speed), where the matrix has turbulence intensities.
-    pub turbulence_probability: Option<f64>,
-    /// `none` for normal production; a fault or manoeuvre counts where an event class of the
-    /// settings represents it, else it is rated per case only.
-    pub fault: String,
-}
-
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct LifetimeSettings {
-    pub design_life_years: f64,
-    pub availability: f64,
-    /// The statistics window of every case, s.
-    pub record_s: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub production_dlc: Option<String>,
-    /// The event classes counted besides production, in name order.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub events: Vec<EventClass>,
-}
-
-impl LifetimeSettings {
-    /// Design-life seconds of production per second of record.
-    pub fn time_factor(&self) -> f64 {
-        self.design_life_years * 365.25 * 86_400.0 * self.availability / self.record_s
-    }
-
-    /// The class a case counts in: Some(None) production, Some(Some(i)) event class i, None not
-    /// in the lifetime (a fault no class counts).
-    pub fn class_of(&self, fault: &str, wind_speed_mps: f64) -> Option<Option<usize>> {
-        if fault == "none" {
-            return Some(None);
-        }
-        self.events
-            .iter()
-            .position(|e| e.represents(fault, wind_speed_mps))
-            .map(Some)
-    }
-
-    /// The classes' names, production first; empty without events (the tables then have no
-    /// class rows).
-    pub fn class_names(&self) -> Vec<String> {
-        if self.events.is_empty() {
-            return vec![];
-        }
-        std::iter::once(PRODUCTION.to_string())
-            .chain(self.events.iter().map(|e| e.name.clone()))
-            .collect()
-    }
-}
-
-/// The class name of normal production in the class tables.
-pub const PRODUCTION: &str = crate::scenario::PRODUCTION_CLASS;
-
-/// One row of lifetime.parquet: a design and variant's lifetime quantity of one component and
-/// failure mode, over its seeds, and its paired change against the baseline design (see
-/// [`super::verdict`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LifetimeRow {
-    pub design: String,
-    pub variant: String,
-    pub component: String,
-    pub mode: String,
-    pub exponent: f64,
-    pub unit: String,
-    /// Mean over seeds of the lifetime damage; none for shaft DELs.
-    pub damage: Option<f64>,
-    /// Log-scale 95 % interval of `damage`; none below three seeds.
-    pub damage_ci: Option<(f64, f64)>,
-    /// The share of `damage` from load bins within the S-N curve's validated range; gears only.
-    pub damage_validated_share: Option<f64>,
-    /// Lifetime equivalent load (mean over seeds): damage-consistent T_eq / P_eq over the
-    /// lifetime cycles, or the lifetime DEL.
-    pub equivalent_load: f64,
-    /// Log-scale 95 % interval of `equivalent_load`; none below three seeds.
-    pub equivalent_load_ci: Option<(f64, f64)>,
-    /// Seeds with every wind bin of the design and variant present.
-    pub seeds: usize,
-    /// Paired change of the equivalent load against the baseline design of the same variant.
-    pub load_change: Option<PairedChange>,
-    /// Paired change of the damage; none where the damage of either side comes from beyond the
-    /// S-N curve's end (`note` says so).
-    pub damage_change: Option<PairedChange>,
-    /// The largest change of the equivalent load between the run's precision and f64 on its
-    /// shadow cases, percent; none when the run is in f64.
-    pub precision_noise_pct: Option<f64>,
-    /// Why a number is not given, or what limits it; none when nothing does.
-    pub note: Option<String>,
-    /// How the change against the baseline was paired where that needs saying (over the bins
-    /// both have), or why there is none; also one of `note`'s parts. Not a column.
-    pub pairing: Option<String>,
-}
-
-impl LifetimeRow {
-    /// The load change is larger than what the run's precision resolves (always, in f64).
-    pub fn load_change_resolved(&self) -> Option<bool> {
-        let c = self.load_change?;
-        Some(match self.precision_noise_pct {
-            Some(noise) => c.change_pct.abs() > PRECISION_MARGIN * noise,
-            None => true,
-        })
-    }
-}
-
-/// A change counts as resolved by a precision when it is this many times the largest difference
-/// that precision made to the change on the shadow cases: the shadow cases are a sample, so
-/// their largest difference is not a bound.
-pub const PRECISION_MARGIN: f64 = 3.0;
-
-/// Damage is compared only where at least this share of it comes from the validated range of
-/// the S-N curve, on both sides of the comparison.
-pub const VALIDATED_SHARE_FOR_DAMAGE: f64 = 0.99;
-
-/// The two lifetime tables of a run.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct LifetimeTables {
-    pub rows: Vec<LifetimeRow>,
-    /// lifetime_seeds, one block per design and variant in the order of `rows`.
-    pub seeds: Vec<std::sync::Arc<SeedBlock>>,
-    /// What the rows are weighted by; none for tables that were not weighted (a shard's).
-    pub weighting: Option<Weighting>,
-    /// The gears' ISO 6336 safety factors at their most loaded wind bin, where the run knows
-    /// the gears' geometry (a run; not `aggregate`, which reads only the damage tables).
-    pub safety: Vec<super::safety::GearSafety>,
-    /// Each class's contribution (lifetime_classes), where the study has event classes.
-    pub classes: Vec<ClassRow>,
-}
-
-impl LifetimeTables {
-    /// lifetime_seeds' rows, made as they are asked for.
-    pub fn seed_rows(&self) -> impl Iterator<Item = SeedRow> + '_ {
-        self.seeds.iter().flat_map(|b| b.rows())
-    }
-
-    pub fn seed_row_count(&self) -> usize {
-        self.seeds.iter().map(|b| b.len()).sum()
-    }
-
-    /// lifetime_class_seeds' rows, made as they are asked for; none without event classes.
-    pub fn class_seed_rows(&self) -> impl Iterator<Item = super::events::ClassSeedRow> + '_ {
-        self.seeds
-            .iter()
-            .flat_map(|b| super::events::class_seed_rows(b))
-    }
-}
+pub use super::weighting::{CaseWeight, ClassWeighting, WeightedBins, Weighting};
+use std::collections::BTreeMap;
 
 /// What lifetime weighting takes of a component's damage row: its equivalent load, its cycles
 /// (N_eq for shaft DELs), its damage and the part of it beyond the S-N curve's end.
@@ -589,8 +436,7 @@ impl Lifetime {
                     )
                     .collect()
             };
-            out.classes =
-                super::events::class_rows(&out, &self.settings, baseline, &balanced, cases);
+            out.classes = class_rows(&out, &self.settings, baseline, &balanced, cases);
         }
         out
     }

@@ -1,6 +1,7 @@
 //! Tests of the lifetime weighting (`super`): weights, intervals, pairing, order independence.
 use super::*;
-use crate::fatigue::events::ClassRow;
+use crate::fatigue::events::EventClass;
+use crate::fatigue::lifetime_tables::ClassRow;
 
 /// Lifetime rows from every case's damage rows; `damage[i]` belongs to `cases[i]`.
 fn lifetime(

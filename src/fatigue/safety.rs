@@ -15,7 +15,7 @@
 use super::assess::DamageRow;
 use super::iso6336::{self, PairGeometry};
 use super::ldd::LifeFactorCurve;
-use super::lifetime::CaseWeight;
+use super::weighting::CaseWeight;
 use crate::model::Assembled;
 use crate::scenario::{FatigueSection, GearFactors};
 use std::collections::BTreeMap;

@@ -4,6 +4,29 @@
 
 use super::events::Count;
 
+/// Hours in the year of the lifetime table (365.25 days).
+pub const HOURS_PER_YEAR: f64 = 8766.0;
+
+/// What lifetime weighting needs of a case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseWeight {
+    /// Orders the lifetime table's groups (by their smallest id), whatever order the cases come in.
+    pub case_id: String,
+    pub design: String,
+    pub variant: String,
+    pub wind_speed_mps: f64,
+    /// The case's turbulence intensity, where the matrix has that axis.
+    pub turbulence_intensity: Option<f64>,
+    pub seed: u64,
+    /// The wind bin's probability; None when the study gives wind speeds without bins.
+    pub probability: Option<f64>,
+    /// P(the intensity bin | the wind speed), where the matrix has turbulence intensities.
+    pub turbulence_probability: Option<f64>,
+    /// `none` for normal production; a fault or manoeuvre counts where an event class of the
+    /// settings represents it, else it is rated per case only.
+    pub fault: String,
+}
+
 /// The weighting of the lifetime: design life, availability and each design and variant's
 /// bins with their weights, written under the verdict and in the lifetime table's metadata.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -140,22 +163,5 @@ pub(super) fn describe_bins(bins: &[(f64, Option<f64>, f64)]) -> String {
         words.join(", ")
     } else {
         format!("{} m/s", words.join(", "))
-    }
-}
-
-/// Student's t quantile t(0.975, dof), from tables to 4 digits; 1.96 beyond 120.
-pub fn t975(dof: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match dof {
-        0 => f64::NAN,
-        d if d <= 30 => T[d - 1],
-        d if d <= 40 => 2.042 + (2.021 - 2.042) * (d - 30) as f64 / 10.0,
-        d if d <= 60 => 2.021 + (2.000 - 2.021) * (d - 40) as f64 / 20.0,
-        d if d <= 120 => 2.000 + (1.980 - 2.000) * (d - 60) as f64 / 60.0,
-        _ => 1.960,
     }
 }

@@ -2,8 +2,8 @@
 //! unbalances and ball bearings with their names, and the helpers that add each element with its
 //! damping, harmonics, friction and translations.
 
-use super::transverse_angles;
 use crate::program::*;
+use crate::scenario::gear::transverse_angles;
 use crate::scenario::{MeshFriction, ParallelBending, ShaftSpring};
 use std::f64::consts::PI;
 

@@ -3,8 +3,8 @@
 //! straight line through the origin, against the natural frequencies of its linearised model;
 //! every crossing inside the operating range is listed with how far it lies from rated speed.
 
+use super::assembled::Assembled;
 use super::modal::Mode;
-use super::Assembled;
 
 /// Mesh harmonics drawn and checked: the Campbell diagram's and the spectra's mesh lines.
 pub const MESH_HARMONICS: u32 = 3;

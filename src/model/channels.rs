@@ -4,7 +4,7 @@
 
 use super::builder::Builder;
 use super::loads::{self, RatedBearing};
-use super::ChannelInfo;
+use super::parts::ChannelInfo;
 use crate::error::Result;
 use crate::program::*;
 use crate::scenario::{Stage, Study};

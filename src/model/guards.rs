@@ -1,7 +1,7 @@
 //! The physical bounds a case must stay within (scenario::GuardSection), as guards on the
 //! channels the kernels already compute: no quantity is added to the step, one comparison is.
 
-use super::ChannelInfo;
+use super::parts::ChannelInfo;
 use crate::program::{Guard, LaneProgram};
 use crate::scenario::GuardSection;
 use std::f64::consts::PI;

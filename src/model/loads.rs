@@ -1,9 +1,11 @@
 //! The loads the fatigue ratings count: each bearing's share of its gear's mesh force, and the
 //! load-duration distributions (which channel, over which shaft's revolutions, in which bins).
 
-use super::{modal, transverse_angles, BearingRating, ChannelInfo, LddInfo};
+use super::modal;
+use super::parts::{BearingRating, ChannelInfo, LddInfo};
 use crate::error::{Error, Result};
 use crate::program::{BearingLoad, LaneProgram, Ldd};
+use crate::scenario::gear::transverse_angles;
 
 /// The element names the assembly gave, and each mesh's shaft (speed DOFs, coefficients, name).
 pub(super) struct Names<'a> {

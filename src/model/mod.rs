@@ -6,6 +6,7 @@
 //! and brake); then the kinematic check, the LDDs (`loads`) and the housings. `builder` holds the
 //! element store the steps fill.
 
+pub mod assembled;
 mod builder;
 pub mod campbell;
 mod channels;
@@ -14,6 +15,7 @@ mod electrical;
 pub mod guards;
 mod loads;
 pub mod modal;
+pub mod parts;
 mod stages;
 mod support;
 
@@ -28,105 +30,10 @@ use crate::scenario::Study;
 use builder::Builder;
 use electrical::electrical;
 
-/// What a channel is called and in which unit it is written.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ChannelInfo {
-    pub name: String,
-    pub unit: String,
-}
-
-/// What an LDD describes.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LddInfo {
-    pub component: String,
-    pub quantity: String,
-    pub unit: String,
-    /// The shaft whose revolutions are counted (relative to its carrier for planets).
-    pub shaft: String,
-}
-
-/// One gear of a mesh, as the ISO 6336 rating sees it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GearInMesh {
-    /// The gear's component name (`stage1_sun`, `stage1_planet2`, `hss_pinion`, ...).
-    pub name: String,
-    pub teeth: u32,
-    /// Its revolutions relative to its carrier per revolution the mesh's LDD counts.
-    pub revolutions_per_ldd_revolution: f64,
-    pub base_radius_m: f64,
-}
-
-/// What the gear rating needs of one mesh: its LDD and both gears' geometry.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MeshGearing {
-    pub mesh: String,
-    pub ldd: usize,
-    /// The pinion (the smaller gear of an external mesh, the planet of an internal one), then
-    /// the wheel.
-    pub gears: [GearInMesh; 2],
-    pub normal_module_m: f64,
-    pub pressure_angle_deg: f64,
-    pub helix_angle_deg: f64,
-    pub face_width_m: f64,
-    /// A ring gear mesh: the flank curvatures subtract, (u - 1)/u in the contact stress.
-    pub internal: bool,
-}
-
-/// A bearing whose equivalent dynamic load is a channel (static reactions of its shaft to its
-/// stage's mesh force) with an LDD over its shaft's revolutions.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BearingRating {
-    pub name: String,
-    pub channel: usize,
-    pub ldd: usize,
-    pub dynamic_rating_n: f64,
-    pub life_exponent: f64,
-    /// P over the mesh force: the static reaction and the X, Y of P = X F_r + Y F_a.
-    pub load_per_mesh_force: f64,
-}
-
-/// A LaneProgram with the names the assembly gave its parts.
-#[derive(Debug, Clone)]
-pub struct Assembled {
-    pub program: LaneProgram,
-    pub dof_names: Vec<String>,
-    pub spring_names: Vec<String>,
-    pub mesh_names: Vec<String>,
-    pub channels: Vec<ChannelInfo>,
-    pub ldds: Vec<LddInfo>,
-    /// Generator speed over rotor speed for a rigid rotation.
-    pub gear_ratio: f64,
-    /// Meshes of stages with a face width, for the ISO 6336 ratings.
-    pub gearings: Vec<MeshGearing>,
-    pub bearings: Vec<BearingRating>,
-    /// Housings of bending-torsional stages with a housing mass.
-    pub housings: Vec<Housing>,
-    /// What each of the program's guards bounds.
-    pub guards: Vec<guards::GuardInfo>,
-}
-
-/// A stage's housing as a rigid mass on which its bearings' support forces act.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Housing {
-    pub stage: String,
-    pub mass_kg: f64,
-    /// Per axis (x, y, z): the support-force channels whose sum acts on the housing.
-    pub axes: Vec<(&'static str, Vec<usize>)>,
-}
-
-impl Assembled {
-    pub fn channel_index(&self, name: &str) -> Option<usize> {
-        self.channels.iter().position(|c| c.name == name)
-    }
-}
+pub use assembled::Assembled;
+pub use parts::{BearingRating, ChannelInfo, GearInMesh, Housing, LddInfo, MeshGearing};
 
 pub use crate::scenario::gear::{base_radius, transverse_angles};
-
-/// Backlash along the transverse line of action from the normal backlash.
-fn transverse_backlash(normal_backlash: f64, pressure_angle_deg: f64, helix_angle_deg: f64) -> f64 {
-    let (_, beta_b) = transverse_angles(pressure_angle_deg, helix_angle_deg);
-    normal_backlash / beta_b.cos()
-}
 
 /// Assembles one variant's study into its program. `aero` is the parsed aerodynamic surface.
 pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {

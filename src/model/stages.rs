@@ -3,9 +3,10 @@
 //! shaft to the next stage, and what the LDDs and the bearing ratings need of it.
 
 use super::builder::Builder;
-use super::{base_radius, transverse_angles, transverse_backlash, GearInMesh, MeshGearing};
+use super::parts::{GearInMesh, MeshGearing};
 use crate::error::{Error, Result};
 use crate::program::*;
+use crate::scenario::gear::{base_radius, transverse_angles};
 use crate::scenario::{Drivetrain, ShaftSpring, Stage};
 use std::f64::consts::PI;
 
@@ -536,4 +537,10 @@ fn parallel_stage(
                     None => chain.input = Some(pinion),
                 }
     Ok(())
+}
+
+/// Backlash along the transverse line of action from the normal backlash.
+fn transverse_backlash(normal_backlash: f64, pressure_angle_deg: f64, helix_angle_deg: f64) -> f64 {
+    let (_, beta_b) = transverse_angles(pressure_angle_deg, helix_angle_deg);
+    normal_backlash / beta_b.cos()
 }

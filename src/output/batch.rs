@@ -3,7 +3,7 @@
 //! columns. The journal writes a batch by this list, the merge splices the run's tables by it,
 //! and `--overwrite` and the manifest's file list name the tables from it.
 
-use super::table::Kind;
+use super::writer::Kind;
 use super::{tables, Column, Labels};
 use crate::fatigue::assess::DamageRow;
 

@@ -69,7 +69,7 @@ impl RunLock {
             "pid={} host={} started={}\n",
             std::process::id(),
             host(),
-            super::utc_now().1
+            super::clock::utc_now().1
         );
         let mut took_over = None;
         // Its own draft per call: two takes of one process (a test's threads) must not share it.

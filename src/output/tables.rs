@@ -1,7 +1,7 @@
 //! The schemas of the tables a run writes: column names carry their units, every table has
 //! `case_id`, and the `cases` table maps it to the case's axes.
 
-use super::table::Kind;
+use super::writer::Kind;
 
 pub const CASES: &[(&str, Kind)] = &[
     ("case_id", Kind::Str),
@@ -205,7 +205,9 @@ pub const LIFETIME_CLASSES: &[(&str, Kind)] = &[
 ];
 
 /// lifetime_classes.parquet columns.
-pub fn lifetime_class_columns(rows: &[crate::fatigue::events::ClassRow]) -> Vec<super::Column> {
+pub fn lifetime_class_columns(
+    rows: &[crate::fatigue::lifetime_tables::ClassRow],
+) -> Vec<super::Column> {
     use super::Column;
     let change = |f: fn(&crate::fatigue::verdict::PairedChange) -> Option<f64>| {
         Column::OptF64(
@@ -253,7 +255,7 @@ pub const LIFETIME_CLASS_SEEDS: &[(&str, Kind)] = &[
 
 /// lifetime_class_seeds.parquet columns.
 pub fn lifetime_class_seed_columns(
-    rows: &[crate::fatigue::events::ClassSeedRow],
+    rows: &[crate::fatigue::lifetime_tables::ClassSeedRow],
 ) -> Vec<super::Column> {
     use super::Column;
     vec![
@@ -425,80 +427,8 @@ pub const VIBRATION: &[(&str, Kind)] = &[
     ("limit_mps2", Kind::F64),
 ];
 
-/// The unit of column `column` of table `table`, as the Arrow field metadata of the written
-/// file states it: `("unit", U)` where every row has unit U (SI, `1` for a pure number), or
-/// `("unit_column", C)` where each row's unit is in column C (a load-duration bin's edges are in
-/// its component's unit, newtons or newton metres). None for text and for indices (seed,
-/// mode number, harmonic order).
-pub fn unit_of(table: &str, column: &str) -> Option<(&'static str, &'static str)> {
-    let per_row = match (table, column) {
-        ("ldd", "bin_lo" | "bin_hi") => Some("unit"),
-        ("channel_stats", "mean" | "std" | "min" | "max") => Some("unit"),
-        ("series", "value") => Some("unit"),
-        ("damage" | "lifetime" | "lifetime_seeds" | "fleet", c)
-            if c.starts_with("equivalent_load") =>
-        {
-            Some("unit")
-        }
-        ("spectra", "amplitude") => Some("unit"),
-        ("spectra", "psd") => Some("psd_unit"),
-        _ => None,
-    };
-    if let Some(c) = per_row {
-        return Some(("unit_column", c));
-    }
-    if table == "fleet" {
-        let unit = match column {
-            "hours" | "uncovered_hours" => Some("h"),
-            "damage_per_year" => Some("1/year"),
-            c if c.contains("years") => Some("year"),
-            _ => None,
-        };
-        if let Some(u) = unit {
-            return Some(("unit", u));
-        }
-    }
-    if table == "lifetime_classes" {
-        match column {
-            "hours" => return Some(("unit", "h")),
-            "occurrences" => return Some(("unit", "1")),
-            _ => {}
-        }
-    }
-    const SUFFIXES: &[(&str, &str)] = &[
-        ("_hz_per_rotor_rpm", "Hz/rpm"),
-        ("hz_per_rotor_rpm", "Hz/rpm"),
-        ("_mps2", "m/s^2"),
-        ("_mps", "m/s"),
-        ("_rpm", "rpm"),
-        ("_pct", "%"),
-        ("_hz", "Hz"),
-        ("_s", "s"),
-    ];
-    if let Some((_, u)) = SUFFIXES.iter().find(|(suf, _)| column.ends_with(suf)) {
-        return Some(("unit", u));
-    }
-    // Pure numbers: Miner sums, ratios, exponents and counts.
-    let number = column.starts_with("damage")
-        || matches!(
-            column,
-            "damping_ratio"
-                | "wind_bin_probability"
-                | "turbulence_intensity"
-                | "turbulence_probability"
-                | "kinetic_energy_fraction"
-                | "exponent"
-                | "cycles"
-                | "equivalent_cycles"
-                | "revolutions"
-                | "events"
-                | "amplitude"
-        );
-    number.then_some(("unit", "1"))
-}
-
 /// fleet.parquet: per turbine, design and variant, component and failure mode, the damage its
-/// wind history consumed and the years it has left (`fatigue::fleet`).
+/// wind history consumed and the years it has left (`fatigue::turbine_life`).
 pub const FLEET: &[(&str, Kind)] = &[
     ("turbine", Kind::Str),
     ("design", Kind::Str),
@@ -527,19 +457,19 @@ pub const FLEET: &[(&str, Kind)] = &[
 ];
 
 /// fleet.parquet columns.
-pub fn fleet_columns(rows: &[crate::fatigue::fleet::FleetRow]) -> Vec<super::Column> {
+pub fn fleet_columns(rows: &[crate::fatigue::turbine_life::FleetRow]) -> Vec<super::Column> {
     use super::Column;
-    let text = |f: &dyn Fn(&crate::fatigue::fleet::FleetRow) -> &str| {
-        let mut l = super::table::Labels::default();
+    let text = |f: &dyn Fn(&crate::fatigue::turbine_life::FleetRow) -> &str| {
+        let mut l = super::writer::Labels::default();
         for r in rows {
             l.push(f(r));
         }
         Column::Labels(l)
     };
-    let opt = |f: &dyn Fn(&crate::fatigue::fleet::FleetRow) -> Option<f64>| {
+    let opt = |f: &dyn Fn(&crate::fatigue::turbine_life::FleetRow) -> Option<f64>| {
         Column::OptF64(rows.iter().map(f).collect())
     };
-    let num = |f: &dyn Fn(&crate::fatigue::fleet::FleetRow) -> f64| {
+    let num = |f: &dyn Fn(&crate::fatigue::turbine_life::FleetRow) -> f64| {
         Column::F64(rows.iter().map(f).collect())
     };
     vec![

@@ -2,16 +2,18 @@
 //! its tables' rows and committed to the journal before the next; and what the run counts of
 //! the batches committed, its own and those of the run it resumes.
 
-use super::folder::{short, write_batch};
+use super::folder::{write_batch, RunIdentity};
 use super::inject::injected_gpu_loss;
 use super::lanes::{gpu_batch_lanes, solve_batch, Outcome};
+use super::lanes::{Engine, Progress};
+use super::meta::{weight_of, TableMeta};
+use super::options::{Backend, RunOptions};
+use super::prepare::Prepared;
 use super::rounds::Rounds;
 use super::shadow::shadow_cases;
 use super::signals::{caught, check, CHECK_EVERY};
 use super::summary::{Cells, HssForce};
 use super::todo::Todo;
-use super::{weight_of, Backend, Engine, Prepared, Progress, RunOptions, TableMeta};
-use crate::aggregate::read_case_damage;
 use crate::error::{Error, Result};
 use crate::fatigue::assess;
 use crate::fatigue::assess::DamageRow;
@@ -21,6 +23,7 @@ use crate::output::journal::{BatchRecord, Journal};
 use crate::output::layout::RunFolder;
 use crate::output::manifest::CaseCounts;
 use crate::output::openfast::{write_openfast_series, SeriesSampling};
+use crate::output::run_damage::read_case_damage;
 use crate::scenario::{Case, CaseSet};
 use crate::solve::gpu::Gpu;
 use crate::solve::Precision;
@@ -182,40 +185,6 @@ impl Tally {
     }
 }
 
-/// What a batch must carry to be one of this run's.
-pub(super) struct RunIdentity {
-    pub(super) scenario_sha256: String,
-    pub(super) selection_sha256: String,
-    pub(super) precision: String,
-}
-
-impl RunIdentity {
-    /// Refuses a batch of another study, selection or precision.
-    pub(super) fn owns(&self, rec: &BatchRecord) -> std::result::Result<(), String> {
-        if rec.scenario_sha256 != self.scenario_sha256 {
-            return Err(format!(
-                "it is of another study (scenario sha256 {} against {})",
-                short(&rec.scenario_sha256),
-                short(&self.scenario_sha256)
-            ));
-        }
-        if rec.selection_sha256 != self.selection_sha256 {
-            return Err(format!(
-                "it is of another selection of cases (selection sha256 {} against {})",
-                short(&rec.selection_sha256),
-                short(&self.selection_sha256)
-            ));
-        }
-        if rec.precision != self.precision {
-            return Err(format!(
-                "it ran in {}, this run in {}",
-                rec.precision, self.precision
-            ));
-        }
-        Ok(())
-    }
-}
-
 /// The matrix indices of a batch's cases: each one of this run's, and in no batch before.
 fn batch_indices(
     rec: &BatchRecord,
@@ -242,7 +211,7 @@ fn batch_indices(
 /// order and agree with its counts: what the run reports is what its tables hold.
 fn table_counts(
     rec: &BatchRecord,
-    table: &crate::aggregate::FolderDamage,
+    table: &crate::output::run_damage::FolderDamage,
 ) -> std::result::Result<CaseCounts, String> {
     let ids = table.cases.iter().map(|(w, _)| &w.case_id);
     if table.cases.len() != rec.cases.len() || !ids.eq(rec.cases.iter()) {

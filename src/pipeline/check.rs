@@ -2,7 +2,8 @@
 //! whole study's wall time and memory.
 
 use super::lanes::{lane_setup, solve_lanes, LaneSetup, Progress};
-use super::{prepare, Prepared};
+use super::options::worker_pool;
+use super::prepare::{prepare, Prepared};
 use crate::error::Result;
 use crate::scenario::{Case, CaseSet, Selector};
 use crate::solve::{self, Precision};
@@ -77,7 +78,7 @@ struct Probe {
 fn probe(
     short: &Prepared,
     prep: &Prepared,
-    v: &super::VariantModel,
+    v: &super::prepare::VariantModel,
     cases: &[Case],
     pool: &rayon::ThreadPool,
     width: usize,
@@ -119,7 +120,7 @@ pub fn check(
     let t_prepare = Instant::now();
     let prep = prepare(scenario, overrides, None, None)?;
     let prepare_s = t_prepare.elapsed().as_secs_f64();
-    let (pool, threads) = super::worker_pool(threads)?;
+    let (pool, threads) = worker_pool(threads)?;
     let v = prep
         .variants
         .iter()

@@ -1,9 +1,9 @@
 //! The run folder: where a run writes, whether `--resume` may continue what is there, and the
 //! journal of batches, each written whole and committed, then merged into the run's tables.
 
-use super::batches::RunIdentity;
 use super::inject::{injected_write_error, kill_point};
-use super::{Prepared, RunOptions};
+use super::options::RunOptions;
+use super::prepare::Prepared;
 use crate::error::{Error, Result};
 use crate::fatigue::lifetime::LifetimeTables;
 use crate::output::batch::{run_tables, BatchRows, Metadata, Presence, BATCH_TABLES};
@@ -355,4 +355,38 @@ pub(super) fn merge_batches(
         kill_point("finalize");
     }
     Ok(files)
+}
+
+/// What a batch must carry to be one of this run's.
+pub(super) struct RunIdentity {
+    pub(super) scenario_sha256: String,
+    pub(super) selection_sha256: String,
+    pub(super) precision: String,
+}
+
+impl RunIdentity {
+    /// Refuses a batch of another study, selection or precision.
+    pub(super) fn owns(&self, rec: &BatchRecord) -> std::result::Result<(), String> {
+        if rec.scenario_sha256 != self.scenario_sha256 {
+            return Err(format!(
+                "it is of another study (scenario sha256 {} against {})",
+                short(&rec.scenario_sha256),
+                short(&self.scenario_sha256)
+            ));
+        }
+        if rec.selection_sha256 != self.selection_sha256 {
+            return Err(format!(
+                "it is of another selection of cases (selection sha256 {} against {})",
+                short(&rec.selection_sha256),
+                short(&self.selection_sha256)
+            ));
+        }
+        if rec.precision != self.precision {
+            return Err(format!(
+                "it ran in {}, this run in {}",
+                rec.precision, self.precision
+            ));
+        }
+        Ok(())
+    }
 }

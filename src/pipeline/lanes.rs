@@ -2,7 +2,8 @@
 //! the backend a run starts on, and the solving of a batch's lanes on the CPU or a GPU.
 
 use super::inject::{kill_after_steps, kill_at_steps};
-use super::{Backend, Prepared, RunOptions, VariantModel};
+use super::options::{Backend, RunOptions};
+use super::prepare::{Prepared, VariantModel};
 use crate::error::{Error, Result};
 use crate::excitation::controller::operating_point_of;
 use crate::excitation::{decoupled, ripple, wind};

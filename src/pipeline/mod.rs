@@ -11,14 +11,13 @@
 //! - `inject`: the fault-injection hooks of the tests.
 
 use crate::error::{Error, Result};
-use crate::fatigue::assess;
-use crate::fatigue::lifetime::{CaseWeight, LifetimeSettings, LifetimeTables, PRECISION_MARGIN};
+
+use crate::fatigue::lifetime::{LifetimeTables, PRECISION_MARGIN};
 use crate::output::journal;
 use crate::output::journal::Journal;
 use crate::output::layout::RunFolder;
 use crate::output::manifest::{self, CaseCounts, Manifest};
 use crate::output::utc_now;
-use crate::scenario::Case;
 use crate::solve::gpu::AdapterRecord;
 use crate::solve::Precision;
 use batches::{run_batches, RunContext, Tally};
@@ -29,10 +28,11 @@ use folder::{
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use inject::kill_point;
 use lanes::{backend_choice, engine_name_of};
+use meta::TableMeta;
+use options::worker_pool;
 use rounds::Rounds;
 use shadow::mark_precision;
 use std::io::IsTerminal;
-use std::path::PathBuf;
 use std::time::Instant;
 use summary::summarise;
 
@@ -41,6 +41,8 @@ mod check;
 mod folder;
 mod inject;
 mod lanes;
+mod meta;
+mod options;
 mod prepare;
 mod rounds;
 mod rows;
@@ -54,65 +56,11 @@ pub use lanes::{
     gather_lanes, lane_setup, solve_cases, solve_cases_on, solve_lanes, solve_lanes_on, Engine,
     LaneSetup, Progress,
 };
+pub use options::{Backend, RunOptions};
 pub use prepare::{
     lifetime_settings, prepare, prepare_loaded, shard_cases, Prepared, VariantModel,
 };
 pub use summary::{RunSummary, SummaryRow};
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    Cpu,
-    Gpu,
-    Auto,
-}
-
-pub struct RunOptions {
-    pub scenario: Option<String>,
-    pub out: Option<PathBuf>,
-    pub overwrite: bool,
-    pub backend: Backend,
-    /// A software or specific adapter, by (part of) its name, e.g. `llvmpipe`.
-    pub adapter: Option<String>,
-    /// None: f64 on the CPU, f32 on a GPU.
-    pub precision: Option<Precision>,
-    pub threads: Option<usize>,
-    pub cases: Option<String>,
-    pub series: Option<String>,
-    pub overrides: Vec<(String, String)>,
-    pub quiet: bool,
-    /// Off a terminal, a progress line at most this often (seconds; 0: at every update); None:
-    /// no lines. On a terminal the bar shows progress instead.
-    pub progress_every_s: Option<f64>,
-    pub command: Vec<String>,
-    pub results_root: PathBuf,
-    /// Run the I-th (1-based) of N parts of the case matrix, into `part=I/` of the run folder.
-    pub shard: Option<(u32, u32)>,
-    /// `out` is a run to resume: its committed batches are kept and the rest computed.
-    pub resume: bool,
-}
-
-impl Default for RunOptions {
-    fn default() -> Self {
-        RunOptions {
-            scenario: None,
-            out: None,
-            overwrite: false,
-            backend: Backend::Auto,
-            adapter: None,
-            precision: None,
-            threads: None,
-            cases: None,
-            series: None,
-            overrides: vec![],
-            quiet: true,
-            progress_every_s: None,
-            command: vec![],
-            results_root: PathBuf::from("results"),
-            shard: None,
-            resume: false,
-        }
-    }
-}
 
 /// Runs a study end to end and writes its results.
 pub fn run(opts: &RunOptions) -> Result<RunSummary> {
@@ -259,7 +207,7 @@ struct Running<'a> {
     out: &'a RunFolder,
     pool: &'a rayon::ThreadPool,
     precision: Precision,
-    identity: &'a batches::RunIdentity,
+    identity: &'a folder::RunIdentity,
     started: Instant,
     adapter: &'a Option<AdapterRecord>,
     manifest: &'a mut Manifest,
@@ -473,29 +421,6 @@ impl Running<'_> {
     }
 }
 
-/// More threads than this per core only add switching, and a slip like `--threads 100000`
-/// would start that many (tens of GB of stacks): refused.
-const MAX_THREADS_PER_CORE: usize = 4;
-
-/// The worker threads of a run or a check (all cores unless told) and their count.
-pub(super) fn worker_pool(threads: Option<usize>) -> Result<(rayon::ThreadPool, usize)> {
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
-    let threads = threads.unwrap_or(cores);
-    let most = MAX_THREADS_PER_CORE * cores;
-    if threads == 0 || threads > most {
-        return Err(Error::Usage(format!(
-            "--threads {threads}: this machine has {cores} cores; give 1 to {most} (more threads than cores only add switching)"
-        )));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Backend(format!("cannot start {threads} worker threads: {e}")))?;
-    Ok((pool, threads))
-}
-
 /// The design the others are compared against: the study's, or its first.
 fn baseline_design(prep: &Prepared) -> String {
     prep.study
@@ -504,49 +429,6 @@ fn baseline_design(prep: &Prepared) -> String {
         .baseline_design
         .clone()
         .unwrap_or_else(|| prep.study.base.matrix.designs[0].clone())
-}
-
-/// The key-value metadata of a run's tables: every table's, and the fatigue tables' (damage,
-/// lifetime), which add what `aggregate` and readers need of the lifetime weighting.
-pub(super) struct TableMeta {
-    pub(super) all: Vec<(String, String)>,
-    pub(super) fatigue: Vec<(String, String)>,
-}
-
-impl TableMeta {
-    fn of(prep: &Prepared, settings: &LifetimeSettings, baseline: &str) -> Self {
-        let all = vec![
-            (
-                "drivelanes.version".to_string(),
-                env!("CARGO_PKG_VERSION").to_string(),
-            ),
-            (
-                "drivelanes.study".to_string(),
-                prep.study.base.study.name.clone(),
-            ),
-            (
-                "drivelanes.scenario_sha256".to_string(),
-                prep.study.hash.clone(),
-            ),
-            // `rate shaft` reads it to say when a series' DEL cannot equal the run's.
-            (
-                "drivelanes.series_sampling".to_string(),
-                prep.series_sampling(),
-            ),
-        ];
-        // What `aggregate` needs to recompute the lifetime tables from damage.parquet alone.
-        let mut fatigue = all.clone();
-        fatigue.push((
-            "drivelanes.lifetime".into(),
-            serde_json::json!({"settings": settings, "baseline": baseline}).to_string(),
-        ));
-        // What the bearing rows rest on, with the table, for whoever reads it without the docs.
-        fatigue.push((
-            "drivelanes.bearing_rating".into(),
-            assess::bearing_rating_basis(&prep.study.base.fatigue.bearings),
-        ));
-        TableMeta { all, fatigue }
-    }
 }
 
 /// The manifest of a run that starts: what runs, on what, and `running`.
@@ -716,19 +598,4 @@ fn resume_command(opts: &RunOptions, out: &RunFolder) -> String {
         }
     };
     args.iter().map(quote).collect::<Vec<_>>().join(" ")
-}
-
-/// What lifetime weighting needs of a case.
-fn weight_of(case: &Case) -> CaseWeight {
-    CaseWeight {
-        case_id: case.id.clone(),
-        design: case.design.to_string(),
-        variant: case.variant.to_string(),
-        wind_speed_mps: case.wind_speed_mps,
-        turbulence_intensity: case.turbulence_intensity,
-        seed: case.seed,
-        probability: case.wind_bin_probability,
-        turbulence_probability: case.turbulence_probability,
-        fault: case.fault.to_string(),
-    }
 }

@@ -2,7 +2,7 @@
 //! `series`, `spectra`, `vibration`): its results pushed into the rows that output/batch.rs
 //! declares with their tables.
 
-use super::{Prepared, VariantModel};
+use super::prepare::{Prepared, VariantModel};
 use crate::output::batch::BatchRows;
 use crate::reduce::post::{self, WelchSampling};
 use crate::reduce::LaneResult;

@@ -1,7 +1,8 @@
 //! The f32 shadow check: a few cases of an f32 run solved again in f64, so that the verdict
 //! can mark the changes f32 does not resolve.
 
-use super::{lifetime_settings, solve_cases, Prepared};
+use super::lanes::solve_cases;
+use super::prepare::{lifetime_settings, Prepared};
 use crate::error::Result;
 use crate::fatigue::assess::{self, DamageRow};
 use crate::fatigue::lifetime::LifetimeTables;

@@ -1,7 +1,7 @@
 //! What a run reports when it ends: its counts and lifetime tables, and the closing table of the
 //! HSS mesh force per variant and design against the baseline design.
 
-use super::Prepared;
+use super::prepare::Prepared;
 use crate::fatigue::lifetime::LifetimeTables;
 use crate::output::layout::RunFolder;
 use crate::output::manifest::CaseCounts;

@@ -1,6 +1,6 @@
 //! Where each continuous state of a lane lives in its state vector: the one place that knows.
 
-use super::LaneProgram;
+use super::elements::LaneProgram;
 use std::ops::Range;
 
 /// psi[n], psi'[n], the reference speed's change within a chunk, one phase per phase group, the
@@ -69,5 +69,13 @@ impl StateLayout {
     }
     pub fn is_empty(&self) -> bool {
         false
+    }
+}
+
+impl LaneProgram {
+    /// Number of continuous states per lane: psi and psi' per DOF, the reference speed, one phase
+    /// per phase group, the generator's electrical angle, then the electrical model's states.
+    pub fn n_state(&self) -> usize {
+        StateLayout::of(self).len()
     }
 }

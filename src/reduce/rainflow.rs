@@ -1,5 +1,5 @@
 //! Rainflow cycle counting (ASTM E1049-85 §5.4.4, the three-point method), streamed as a lane's
-//! reduction; the damage-equivalent load of the cycles is fatigue::rainflow's.
+//! reduction, and the damage-equivalent load and the cycle table of the cycles.
 //!
 //! The counter streams because a case's load channel reaches the reducer chunk by chunk: only
 //! the open stack of reversals is held, so a one-hour record costs no more memory than a
@@ -260,3 +260,56 @@ pub fn rainflow(series: &[f64], residue: Residue) -> Vec<Cycle> {
     counter.push(series);
     counter.finish(residue)
 }
+
+/// Damage-equivalent load of cycles for Wöhler exponent m at n_eq equivalent cycles:
+/// (sum n_i S_i^m / n_eq)^(1/m) with S the range. For the "1-Hz DEL" of MLife and pCrunch,
+/// n_eq is the record length in seconds times 1 Hz. No cycles give 0.
+///
+/// # Panics
+/// If `m` or `n_eq` is not finite and positive: both come from the study's configuration,
+/// and any other value has no meaning for a Wöhler curve.
+pub fn damage_equivalent_load(cycles: &[Cycle], m: f64, n_eq: f64) -> f64 {
+    assert!(
+        m.is_finite() && m > 0.0,
+        "Wöhler exponent must be finite and positive, got {m}"
+    );
+    assert!(
+        n_eq.is_finite() && n_eq > 0.0,
+        "equivalent cycle count must be finite and positive, got {n_eq}"
+    );
+    let largest = cycles.iter().map(|c| c.range).fold(0.0, f64::max);
+    if largest == 0.0 {
+        return 0.0;
+    }
+    // Ranges relative to the largest, so that S^m neither overflows (MN m loads, m = 10..12)
+    // nor underflows (small stresses) before the root brings it back.
+    let damage: f64 = cycles
+        .iter()
+        .map(|c| c.count * (c.range / largest).powf(m))
+        .sum();
+    largest * (damage / n_eq).powf(1.0 / m)
+}
+
+/// Binned cycle table: (range, mean, count) aggregated for output, sorted by range descending.
+///
+/// A bin is one exact (range, mean) pair, its count the sum of the counts that fell in it, so
+/// the table adds no binning error to a DEL computed from it; equal ranges are ordered by mean
+/// ascending, so the table is the same whatever order the cycles came in.
+pub fn cycle_table(cycles: &[Cycle]) -> Vec<(f64, f64, f64)> {
+    let mut sorted = cycles.to_vec();
+    sorted.sort_by(|a, b| b.range.total_cmp(&a.range).then(a.mean.total_cmp(&b.mean)));
+    let mut table: Vec<(f64, f64, f64)> = Vec::new();
+    for cycle in sorted {
+        match table.last_mut() {
+            Some((range, mean, count)) if *range == cycle.range && *mean == cycle.mean => {
+                *count += cycle.count;
+            }
+            _ => table.push((cycle.range, cycle.mean, cycle.count)),
+        }
+    }
+    table
+}
+
+#[cfg(test)]
+#[path = "rainflow_tests.rs"]
+mod tests;

@@ -4,7 +4,7 @@
 
 use super::chart::{colour, Axis, Chart, Key, Mark};
 use super::data::RunData;
-use super::Page;
+use super::page::Page;
 use crate::fatigue::verdict::{class_shares, limiting, share_words};
 
 pub(super) fn classes(d: &RunData, page: &mut Page) {

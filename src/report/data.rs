@@ -181,7 +181,7 @@ pub fn load(dir: &Path) -> Result<RunData> {
             dir.display()
         )));
     }
-    let folders = match crate::aggregate::parts_of(dir)? {
+    let folders = match crate::output::run_damage::parts_of(dir)? {
         Some(parts) => parts,
         None => vec![RunFolder::whole(dir)],
     };

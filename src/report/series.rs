@@ -1,8 +1,10 @@
 //! The report's time series and spectra of series cases: traces around an event, Welch
 //! spectra with the excitation orders marked, and spectrograms where the speed changes.
 
+use super::chart::esc;
 use super::data::{self, RunData, Trace};
-use super::{esc, plots, Page};
+use super::page::Page;
+use super::plots;
 use crate::error::Result;
 use std::collections::BTreeSet;
 use std::fmt::Write as _;

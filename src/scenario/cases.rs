@@ -4,8 +4,9 @@
 //! a list of cases.
 
 use super::axes::{SeedAxis, TurbulenceAxis, WindAxis};
+use super::loaded::LoadedStudy;
 use super::matrix::{bin_probability, site_distribution, stream_seed, Case};
-use super::{LoadedStudy, Seeds, WindDistribution};
+use super::schema::{Seeds, WindDistribution};
 use std::ops::Range;
 use std::sync::Arc;
 

@@ -3,7 +3,10 @@
 
 mod axes;
 pub mod cases;
+mod embedded;
+mod filter;
 pub mod keys;
+mod loaded;
 mod locate;
 pub mod matrix;
 mod patch;
@@ -12,7 +15,10 @@ pub mod schema;
 mod validate;
 
 pub use cases::{CaseMatrix, CaseSet, Selector};
-pub use matrix::{stream_seed, Case, CaseFilter};
+pub use embedded::{export, summary, DEFAULT_SCENARIO, EMBEDDED};
+pub use filter::CaseFilter;
+pub use loaded::{LoadedStudy, Origin};
+pub use matrix::{stream_seed, Case};
 pub use patch::parse_override;
 use patch::{apply_override, merge};
 pub mod gear;
@@ -21,179 +27,7 @@ pub use schema::*;
 
 use crate::error::{nearest, InputError, Result};
 use sha2::{Digest, Sha256};
-use std::path::{Path, PathBuf};
-
-/// Scenarios compiled into the binary: (name, one-line summary, text).
-pub const EMBEDDED: &[(&str, &str)] = &[
-    (
-        "nrel5mw-ripple",
-        include_str!("../../scenarios/nrel5mw-ripple.toml"),
-    ),
-    (
-        "nrel5mw-steady",
-        include_str!("../../scenarios/nrel5mw-steady.toml"),
-    ),
-    (
-        "nrel5mw-turbulent",
-        include_str!("../../scenarios/nrel5mw-turbulent.toml"),
-    ),
-    ("grid-dip", include_str!("../../scenarios/grid-dip.toml")),
-    (
-        "emergency-stop",
-        include_str!("../../scenarios/emergency-stop.toml"),
-    ),
-    ("start-up", include_str!("../../scenarios/start-up.toml")),
-    (
-        "nrel5mw-turbulent-short",
-        include_str!("../../scenarios/nrel5mw-turbulent-short.toml"),
-    ),
-    (
-        "helical-redesign",
-        include_str!("../../scenarios/helical-redesign.toml"),
-    ),
-    (
-        "nrel5mw-bending",
-        include_str!("../../scenarios/nrel5mw-bending.toml"),
-    ),
-    (
-        "hss-stage-friction",
-        include_str!("../../scenarios/hss-stage-friction.toml"),
-    ),
-    ("grc750", include_str!("../../scenarios/grc750.toml")),
-    (
-        "grc750-floating",
-        include_str!("../../scenarios/grc750-floating.toml"),
-    ),
-    (
-        "nrel5mw-main-bearings",
-        include_str!("../../scenarios/nrel5mw-main-bearings.toml"),
-    ),
-    (
-        "nrel5mw-lifetime",
-        include_str!("../../scenarios/nrel5mw-lifetime.toml"),
-    ),
-];
-
-/// Data files the embedded scenarios refer to, by their path relative to scenarios/.
-const EMBEDDED_DATA: &[(&str, &str)] = &[(
-    "data/Cp_Ct_Cq.NREL5MW.txt",
-    include_str!("../../scenarios/data/Cp_Ct_Cq.NREL5MW.txt"),
-)];
-
-pub const DEFAULT_SCENARIO: &str = "nrel5mw-ripple";
-
-/// The first line of a scenario's leading comment block, for `drivelanes scenarios`.
-pub fn summary(text: &str) -> String {
-    text.lines()
-        .map(|l| l.trim_start_matches('#').trim())
-        .find(|l| !l.is_empty())
-        .unwrap_or("")
-        .to_string()
-}
-
-/// Where a study came from, so that its relative paths and its diagnostics can be resolved.
-#[derive(Debug, Clone)]
-pub enum Origin {
-    File(PathBuf),
-    Embedded(&'static str),
-}
-
-/// A study read, overridden, merged with each variant and validated.
-#[derive(Debug, Clone)]
-pub struct LoadedStudy {
-    pub origin: Origin,
-    pub label: String,
-    pub text: String,
-    pub overrides: Vec<(String, String)>,
-    /// Each override's key as the study's reader reports it, list elements by index.
-    pub override_paths: Vec<String>,
-    /// SHA-256 of the scenario text followed by the overrides, one `key=value` per line.
-    pub hash: String,
-    pub base: Study,
-    /// Each variant's complete study, in the order of `matrix.variants`.
-    pub variants: Vec<(String, Study)>,
-    /// The reference turbine's values the study takes because it does not give them (only a
-    /// study with `turbine.reference` may).
-    pub reference_defaults: Vec<reference::ReferenceDefault>,
-}
-
-impl LoadedStudy {
-    /// Reads a data file named in the study, relative to the scenario's folder.
-    pub fn read_data(&self, relative: &str, key: &str) -> Result<String> {
-        let fail = |why: String| {
-            locate::at_key(InputError::new(&self.label, why).key(key), &self.text, key)
-                .help("paths are relative to the scenario file's folder")
-        };
-        match &self.origin {
-            Origin::Embedded(_) => EMBEDDED_DATA
-                .iter()
-                .find(|(p, _)| *p == relative)
-                .map(|(_, t)| t.to_string())
-                .ok_or_else(|| fail(format!("no embedded data file `{relative}`")).into()),
-            Origin::File(path) => {
-                let dir = path.parent().unwrap_or(Path::new("."));
-                let full = dir.join(relative);
-                std::fs::read_to_string(&full)
-                    .map_err(|e| fail(format!("cannot read `{}`: {e}", full.display())).into())
-            }
-        }
-    }
-
-    /// An error about `key`, located in the file, or at the `--set` that gave the key its value.
-    pub fn error_at(&self, key: &str, message: impl Into<String>) -> InputError {
-        if let Some((k, v)) = self
-            .overrides
-            .iter()
-            .zip(&self.override_paths)
-            .find(|((k, _), path)| k == key || *path == key)
-            .map(|(kv, _)| kv)
-        {
-            return InputError::new(format!("--set {k}={v}"), message).key(key);
-        }
-        locate::at_key(
-            InputError::new(&self.label, message).key(key),
-            &self.text,
-            key,
-        )
-    }
-}
-
-/// Writes embedded scenario `name` to `dir/NAME.toml`, with the data files it reads beside it
-/// (`dir/data/...`), so that the copy runs as it is and can be edited. Nothing is overwritten:
-/// a file already there is refused before anything is written. Returns the files written.
-pub fn export(name: &str, dir: &Path) -> Result<Vec<std::path::PathBuf>> {
-    let Some((n, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) else {
-        let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
-        let mut err = InputError::new(name, "is no embedded scenario");
-        err = match nearest(name, names.iter().copied()) {
-            Some(n) => err.help(format!("did you mean `{n}`?")),
-            None => err.help(format!("embedded scenarios: {}", names.join(", "))),
-        };
-        return Err(err.into());
-    };
-    let mut files = vec![(dir.join(format!("{n}.toml")), *text)];
-    files.extend(
-        EMBEDDED_DATA
-            .iter()
-            .filter(|(p, _)| text.contains(p))
-            .map(|(p, t)| (dir.join(p), *t)),
-    );
-    if let Some((p, _)) = files.iter().find(|(p, _)| p.exists()) {
-        return Err(InputError::new(
-            p.display().to_string(),
-            "exists already; drivelanes does not overwrite it",
-        )
-        .help("give another folder with --out, or move the file")
-        .into());
-    }
-    for (p, t) in &files {
-        if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| crate::error::Error::output(parent, e))?;
-        }
-        std::fs::write(p, t).map_err(|e| crate::error::Error::output(p, e))?;
-    }
-    Ok(files.into_iter().map(|(p, _)| p).collect())
-}
+use std::path::Path;
 
 /// The largest scenario file read: the shipped ones are a few kB.
 pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;

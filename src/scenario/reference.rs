@@ -3,7 +3,7 @@
 //! leaves one of them out is refused with the key, instead of running on the 5 MW's controller,
 //! bearings or speed loop without a word; `check` lists those a reference study takes.
 
-use super::{Study, WindModel};
+use super::schema::{RippleScaling, Study, WindModel};
 use crate::error::InputError;
 
 /// Where the NREL 5 MW's controller values come from.
@@ -71,7 +71,7 @@ pub fn defaults_in_effect(table: &toml::Table, study: &Study) -> Vec<ReferenceDe
     );
     for (name, d) in &study.designs {
         // The reference torque scales torque-proportional ripple; without ripple it is unused.
-        if !d.ripple.is_empty() && d.ripple_scaling == super::RippleScaling::Torque {
+        if !d.ripple.is_empty() && d.ripple_scaling == RippleScaling::Torque {
             need(
                 format!("designs.{name}.reference_torque_nm"),
                 "the NREL 5 MW's rated HSS torque, VS_RtPwr / PC_RefSpd = 43,093.55 N m (reference/drivetrain_data.md 1.4)",

@@ -2,7 +2,7 @@
 //! step; drivelanes keeps the hub point as channels `u`, `v`, `w`.
 
 use super::binary::{count, exact_size, Cursor};
-use super::{check_time, FileChannel, SeriesFile};
+use super::series::{check_time, FileChannel, SeriesFile};
 use crate::error::{Error, InputError, Result};
 
 /// What a .bts header says, kept for the tests.

@@ -2,7 +2,7 @@
 //! fields split by the `csv` crate (so quoted fields may hold commas). A series is such a table
 //! with one time column in seconds; `rate` reads LDD tables of the same form.
 
-use super::{check_time, csv_name_unit, value, FileChannel, SeriesFile};
+use super::series::{check_time, csv_name_unit, value, FileChannel, SeriesFile};
 use crate::error::{Error, InputError, Result};
 
 /// Every column of a CSV as numbers, with the header split into name and unit.
@@ -95,7 +95,7 @@ fn csv_error(src: &str, e: ::csv::Error) -> Error {
 
 pub(super) fn parse_csv(src: &str, text: &str) -> Result<SeriesFile> {
     let mut table = parse_csv_table(src, text)?;
-    let ti = super::time_index(
+    let ti = super::series::time_index(
         src,
         &table.heads,
         Some(table.header_line),

@@ -1,7 +1,7 @@
 //! TurbSim and InflowWind hub-height wind text, `.hh`: names and units from the header
 //! comment when the file has one, else InflowWind's uniform-wind column order.
 
-use super::{bare_unit, check_time, is_bracketed, value, FileChannel, SeriesFile};
+use super::series::{bare_unit, check_time, is_bracketed, value, FileChannel, SeriesFile};
 use crate::error::{Error, InputError, Result};
 
 /// InflowWind's uniform-wind columns after time, for files without a header comment.

@@ -1,7 +1,7 @@
 //! OpenFAST text output, `.out`: header lines, a row of channel names from `Time`, a row of
 //! units in parentheses, then one row of numbers per time step.
 
-use super::{bare_unit, check_time, is_bracketed, value, FileChannel, SeriesFile};
+use super::series::{bare_unit, check_time, is_bracketed, value, FileChannel, SeriesFile};
 use crate::error::{Error, InputError, Result};
 
 /// A header row's fields: OpenFAST separates them by tabs (TabDelim) or by spaces.

@@ -2,7 +2,7 @@
 //! scales and offsets, or float64, and time either packed or from a start and an increment.
 
 use super::binary::{count, exact_size, f32s, f64s, i16s, i32s, labels, Cursor};
-use super::{bare_unit, check_time, FileChannel, SeriesFile};
+use super::series::{bare_unit, check_time, FileChannel, SeriesFile};
 use crate::error::{Error, InputError, Result};
 
 /// What an .outb header says, kept for the tests.

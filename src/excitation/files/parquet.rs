@@ -3,7 +3,7 @@
 //! (`case_id`, `channel`, `t_s`, `value`: one case picked, its channels side by side); and the
 //! column reader behind both, which `drivelanes rate` uses as well.
 
-use super::{check_time, csv_name_unit, FileChannel, SeriesFile};
+use super::series::{check_time, csv_name_unit, FileChannel, SeriesFile};
 use crate::error::{InputError, Result};
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::record::Field;
@@ -87,7 +87,7 @@ pub(super) fn parse_parquet(src: &str, path: &Path, case: Option<&str>) -> Resul
         }
     }
     let heads: Vec<(String, String)> = numeric.iter().map(|(n, _)| csv_name_unit(n)).collect();
-    let ti = super::time_index(src, &heads, None, false)?;
+    let ti = super::series::time_index(src, &heads, None, false)?;
     let mut cols: Vec<Vec<f64>> = numeric.into_iter().map(|(_, v)| v).collect();
     let time = std::mem::take(&mut cols[ti]);
     let lines: Vec<usize> = (1..=time.len()).collect();

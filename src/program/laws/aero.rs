@@ -1,7 +1,7 @@
 //! The rotor's aerodynamic torque: a tabulated Cq(TSR, pitch) surface or Heier's Cp formula.
 
+use super::super::elements::{Header, AERO_HEIER, THRUST_TABLE};
 use super::super::lane::Lane;
-use super::super::{Header, AERO_HEIER, THRUST_TABLE};
 
 /// Bilinear Cq(TSR, pitch) on the uniform grid of the header. Above the table's TSR range the
 /// last cell is extended linearly, so that a rotor spinning faster than the table still meets

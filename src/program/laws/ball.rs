@@ -1,7 +1,7 @@
 //! Hertzian ball bearings under a gear (paper 000): the balls' contacts in a turning cage.
 
+use super::super::elements::LaneProgram;
 use super::super::lane::Lane;
-use super::super::LaneProgram;
 
 /// A ball bearing: its gear's x and y DOFs and support springs, the cage's phase group, each
 /// ball's (cos, sin) of its place in the cage, contact stiffness and clearance.

@@ -1,8 +1,8 @@
 //! A bearing's ISO 281 equivalent dynamic load: from its gear's support forces in the kernels (a
 //! channel), and the host's general form that the quasi-static ratings use.
 
+use super::super::elements::BearingLoad;
 use super::super::lane::Lane;
-use super::super::BearingLoad;
 
 /// ISO 281's equivalent dynamic load P of one bearing from its gear's support forces; the
 /// switch at e is `fatigue::iso281::equivalent_dynamic_load`'s.

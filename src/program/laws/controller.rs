@@ -1,8 +1,8 @@
 //! Jonkman's NREL 5 MW baseline controller (DISCON) and the speed-tracking PID of the decoupled
 //! method, sampled every `controller_every` steps and held between samples.
 
+use super::super::elements::Controller;
 use super::super::lane::Lane;
-use super::super::Controller;
 
 /// Region of the baseline torque law a generator speed falls in (1, 1.5, 2, 2.5, 3 as 10..30).
 pub fn torque_region(c: &Controller, speed: f64, pitch_rad: f64) -> u32 {

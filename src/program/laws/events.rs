@@ -2,9 +2,9 @@
 //! (program::LaneInput): generator connection (0 to 1), grid voltage (per unit) and brake
 //! engagement (0 to 1). Integer comparisons only, so that every target switches at the same step.
 
+use super::super::elements::{CONNECT_ON_SPEED, NEVER};
 use super::super::lane::Stepped;
 use super::super::real::Real;
-use super::super::{CONNECT_ON_SPEED, NEVER};
 
 /// A lane's event windows as the target holds them.
 #[derive(Clone, Copy)]
@@ -106,7 +106,7 @@ pub fn event_factors_fixed_until<R: Real>(e: &EventWindows<R>, step: u64) -> u64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::program::NEVER;
+    use crate::program::elements::NEVER;
 
     fn windows(w: [u32; 7]) -> EventWindows<f64> {
         let [dip_start, dip_end, disconnect, estop, connect, connect_ramp, brake_ramp] = w;

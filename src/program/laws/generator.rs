@@ -2,8 +2,8 @@
 //! induction machine's slip law (paper 002), or the DFIG's stator-flux model with its
 //! rotor-current control; and the mechanical brake on the generator shaft.
 
+use super::super::elements::{Electrical, Header, GEN_DFIG, GEN_INDUCTION};
 use super::super::lane::Lane;
-use super::super::{Electrical, Header, GEN_DFIG, GEN_INDUCTION};
 
 /// Paper 002's slip law on the generator shaft at generator speed `w`: T = slope (w - sync),
 /// saturated at pull-out, connected only at and above the connection speed.
@@ -95,13 +95,13 @@ impl Ripple {
         if self.steps.is_empty() {
             return L::zero();
         }
-        let (s1, c1) = crate::program::real::sin_cos(L::lit(self.base as f64) * theta_e);
+        let (s1, c1) = crate::program::trig::sin_cos(L::lit(self.base as f64) * theta_e);
         let (mut sk, mut ck) = (s1, c1);
         let mut k = 1;
         let mut ripple = None;
         for (j, &step) in self.steps.iter().enumerate() {
             while k < step {
-                (sk, ck) = crate::program::real::next_harmonic((sk, ck), (s1, c1));
+                (sk, ck) = crate::program::trig::next_harmonic((sk, ck), (s1, c1));
                 k += 1;
             }
             let term = cos_nm[j] * ck + sin_nm[j] * sk;

@@ -2,8 +2,8 @@
 //! the spinning rotor in a body that turns across its axis (a tilting shaft, a pitching
 //! platform).
 
+use super::super::elements::{LaneProgram, GROUND};
 use super::super::lane::{sum_from_first, Lane};
-use super::super::{LaneProgram, GROUND};
 
 /// Momentum theory's Ct from the rotor's Cp: the axial induction a of an actuator disc with
 /// Cp = 4 a (1 - a)^2 on the branch a <= 1/3, then Ct = 4 a (1 - a) (Burton et al., Wind
@@ -129,7 +129,7 @@ pub struct HubMoment<L> {
 }
 
 impl<L: Lane> BladeThrust<L> {
-    pub fn of(b: &crate::program::BladeThrust) -> Self {
+    pub fn of(b: &crate::program::elements::BladeThrust) -> Self {
         let f = L::constant;
         BladeThrust {
             on: b.on.map(|d| d as usize),
@@ -194,7 +194,7 @@ mod tests {
     /// (the test's own quadrature over the azimuth; 1e-12: the three shares are exact in f64).
     #[test]
     fn blade_thrust_moments_have_their_closed_forms() {
-        let program = |imbalance: f64, alpha: f64, h: f64| crate::program::BladeThrust {
+        let program = |imbalance: f64, alpha: f64, h: f64| crate::program::elements::BladeThrust {
             on: [0, 1],
             phase_group: 0,
             _pad: 0,

@@ -2,8 +2,8 @@
 //! error, the stiffness k(phi) over the mesh phase, backlash with its counter-flank contact,
 //! contact damping and smoothed Coulomb tooth friction.
 
+use super::super::elements::{LaneProgram, MAX_STIFFNESS_HARMONICS};
 use super::super::lane::{sum_from_first, Lane};
-use super::super::{LaneProgram, MAX_STIFFNESS_HARMONICS};
 
 pub struct Mesh<L: Lane> {
     terms: Vec<(usize, L::Scalar)>,

@@ -32,10 +32,10 @@ pub use events::{
 };
 pub use generator::dfig_rotor_current_reference;
 
+use super::elements::*;
 use super::lane::Lane;
-use super::real::{next_harmonic, sin_cos};
 use super::state::StateLayout;
-use super::*;
+use super::trig::{next_harmonic, sin_cos};
 
 /// The program's laws with their constants in the lanes' precision.
 pub struct Laws<L: Lane> {

@@ -2,8 +2,8 @@
 //! translations: the force-displacement table of an offline catenary analysis (paper 002,
 //! section 2 and table 2), interpolated linearly.
 
+use super::super::elements::LaneProgram;
 use super::super::lane::Lane;
-use super::super::LaneProgram;
 
 pub struct Mooring<L: Lane> {
     pub dof: usize,
@@ -18,7 +18,7 @@ impl<L: Lane> Mooring<L> {
         Self::of(&p.moorings[i])
     }
 
-    pub fn of(m: &super::super::Mooring) -> Self {
+    pub fn of(m: &super::super::elements::Mooring) -> Self {
         let f = L::constant;
         Mooring {
             dof: m.dof as usize,
@@ -41,5 +41,12 @@ impl<L: Lane> Mooring<L> {
             force = force + s(dk) * (x - s(xh)).max(L::zero());
         }
         force
+    }
+}
+
+impl super::super::elements::Mooring {
+    /// The force at x, in f64: the law itself.
+    pub fn force_at(&self, x: f64) -> f64 {
+        Mooring::<f64>::of(self).force(x)
     }
 }

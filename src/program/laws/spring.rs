@@ -1,7 +1,7 @@
 //! Linear springs and dampers between DOFs: shafts, couplings, gear supports, planet pins.
 
+use super::super::elements::{LaneProgram, GROUND};
 use super::super::lane::{sum_from_first, Lane};
-use super::super::{LaneProgram, GROUND};
 
 /// A spring on two DOFs (a, b or ground), the common case kept in its own body, or on more (a
 /// planet's pin on a translating carrier) as its stretch's (DOF, coefficient) terms.

@@ -9,8 +9,8 @@
 //! T = (T0 + c w_s sign T0) / (1 + c w_s / T_s) where |T0| > T_s, in closed form. The energy
 //! slipping dissipates, E' = T phi' >= 0, is a state too.
 
+use super::super::elements::LaneProgram;
 use super::super::lane::Lane;
-use super::super::LaneProgram;
 
 pub struct TorqueLimiter<L: Lane> {
     pub spring: usize,
@@ -45,7 +45,7 @@ impl<L: Lane> TorqueLimiter<L> {
         TorqueLimiter {
             spring: t.spring as usize,
             a: s.a as usize,
-            b: (s.b != super::super::GROUND).then_some(s.b as usize),
+            b: (s.b != super::super::elements::GROUND).then_some(s.b as usize),
             s_a: f(s.s_a),
             s_b: f(s.s_b),
             k: f(s.stiffness),

@@ -1,7 +1,7 @@
 //! A gear's mass-centre offset: the centrifugal force m e omega^2 turning with the gear.
 
+use super::super::elements::LaneProgram;
 use super::super::lane::Lane;
-use super::super::LaneProgram;
 
 pub struct Unbalance<L: Lane> {
     /// Rotation, x and y DOFs of the gear and the phase group of its own angle.

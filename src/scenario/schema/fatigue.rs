@@ -1,7 +1,7 @@
 //! The fatigue assessment's schema: design life and rainflow settings, shaft S-N data, the
 //! gears' ISO 6336 factors and overrides, and the bearings' positions, types and ratings.
 
-use super::one;
+use super::defaults::one;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 

@@ -6,10 +6,12 @@
 //! `drivetrain` holds the drivetrain's parts (stages, coupling, generator, brake, torque
 //! limiter) and `fatigue` the fatigue assessment's settings (ISO 6336 factors, bearings).
 
+mod defaults;
 mod drivetrain;
 mod fatigue;
 mod support;
 
+use defaults::one;
 pub use drivetrain::*;
 pub use fatigue::*;
 pub use support::*;
@@ -135,10 +137,6 @@ pub enum Aero {
         #[serde(default = "one")]
         tsr_scale: f64,
     },
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 /// A grid fault or manoeuvre, one value of the matrix's fault axis; times from the case's start.

@@ -4,11 +4,11 @@
 // `!(x < y)` is deliberate throughout: it also refuses NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::checker::Checker;
 use super::fatigue::validate_fatigue;
-use super::Checker;
 use crate::error::Result;
 use crate::program::MAX_STIFFNESS_HARMONICS;
-use crate::scenario::{Aero, BearingSupport, MeshFriction, ShaftSpring, Stage, Study};
+use crate::scenario::schema::{Aero, BearingSupport, MeshFriction, ShaftSpring, Stage, Study};
 
 pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
     validate_fatigue(c, s)?;

@@ -4,9 +4,9 @@
 // `!(x < y)` is deliberate throughout: it also refuses NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::Checker;
+use super::checker::{is_label, Checker};
 use crate::error::Result;
-use crate::scenario::{BearingSpec, FatigueSection, GearFactors, MeshGear, Stage, Study};
+use crate::scenario::schema::{BearingSpec, FatigueSection, GearFactors, MeshGear, Stage, Study};
 
 /// The design load spectrum's event classes: each names a fault the matrix runs, is counted one
 /// way, and picks wind speeds the matrix has.
@@ -15,13 +15,13 @@ pub(super) fn validate_lifetime(c: &Checker, s: &Study) -> Result<()> {
     let mut faults_counted: Vec<(&str, &str)> = vec![];
     for (name, e) in &s.lifetime.events {
         let key = |k: &str| format!("lifetime.events.{name}.{k}");
-        if !super::is_label(name) || name == crate::scenario::PRODUCTION_CLASS {
+        if !is_label(name) || name == crate::scenario::schema::PRODUCTION_CLASS {
             return Err(c.fail(
                 &format!("lifetime.events.{name}"),
                 format!("`{name}` cannot name an event class"),
                 format!(
                     "{} and not `production` (the class of normal production)",
-                    super::LABEL_RULE
+                    super::checker::LABEL_RULE
                 ),
             ));
         }
@@ -112,7 +112,7 @@ pub(super) fn validate_lifetime(c: &Checker, s: &Study) -> Result<()> {
                 }
             }
         }
-        if e.wind == crate::scenario::EventWind::Site && s.matrix.wind_bins.is_none() {
+        if e.wind == crate::scenario::schema::EventWind::Site && s.matrix.wind_bins.is_none() {
             return Err(c.fail(
                 &key("wind"),
                 "`site` weights by the wind bins' probabilities, but the matrix lists wind speeds without bins",

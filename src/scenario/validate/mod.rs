@@ -9,81 +9,20 @@
 // `!(x < y)` is deliberate throughout: it also refuses NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod checker;
 mod drivetrain;
 mod fatigue;
 mod support;
 mod wind;
 
-use super::{LoadedStudy, Study, WindModel};
+use super::loaded::LoadedStudy;
+use super::schema::{Fault, GeneratorModel, Seeds, Study, WindModel};
 use crate::error::{nearest, Result};
 use crate::program::{MAX_RIPPLE_HARMONICS, MAX_RIPPLE_ORDER};
+pub use checker::whole_steps;
+use checker::{is_label, Checker, LABEL_RULE};
 use drivetrain::validate_machine;
 use wind::validate_wind_axis;
-
-struct Checker<'a> {
-    study: &'a LoadedStudy,
-    variant: Option<&'a str>,
-}
-
-impl Checker<'_> {
-    fn fail(
-        &self,
-        key: &str,
-        msg: impl Into<String>,
-        help: impl Into<String>,
-    ) -> crate::error::Error {
-        let mut e = self.study.error_at(key, msg).help(help);
-        if let Some(v) = self.variant {
-            e.message = format!("{} (in variant `{v}`)", e.message);
-        }
-        e.into()
-    }
-    /// What a message says is allowed: the key's declaration (`scenario::keys`, the source of
-    /// docs/reference.md), so that a key's range and unit are written once; `fallback` for a
-    /// key the declaration does not name the same way.
-    fn allowed(key: &str, fallback: String) -> String {
-        match crate::scenario::keys::find(key) {
-            Some(k) => format!("allowed: {}", k.allowed_text()),
-            None => fallback,
-        }
-    }
-    fn positive(&self, key: &str, v: f64) -> Result<()> {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(self.fail(
-                key,
-                format!("must be a positive number, got {v}"),
-                Self::allowed(key, "a value > 0".into()),
-            ));
-        }
-        Ok(())
-    }
-    fn non_negative(&self, key: &str, v: f64) -> Result<()> {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(self.fail(
-                key,
-                format!("must not be negative, got {v}"),
-                Self::allowed(key, "a value >= 0".into()),
-            ));
-        }
-        Ok(())
-    }
-    fn range(&self, key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-        if !(v.is_finite() && v >= lo && v <= hi) {
-            return Err(self.fail(
-                key,
-                format!("{v} is out of range"),
-                Self::allowed(key, format!("allowed: {lo} to {hi}")),
-            ));
-        }
-        Ok(())
-    }
-}
-
-/// `n` steps of `dt` make `span` exactly (to round-off), as the kernel counts time in steps.
-pub fn whole_steps(span: f64, dt: f64) -> Option<u64> {
-    let n = (span / dt).round();
-    ((n * dt - span).abs() <= 1e-9 * span.abs().max(dt)).then_some(n as u64)
-}
 
 /// The largest round step (1, 2, 2.5, 4 or 5 times a power of ten) not above `dt` that divides
 /// `period`, to suggest in a message.
@@ -107,18 +46,6 @@ pub const MAX_STEPS: u64 = u32::MAX as u64 - 1;
 pub const MAX_CASES: u64 = 100_000_000;
 /// Most wind samples per case (a lane holds its excitation, 24 bytes a sample).
 pub const MAX_WIND_SAMPLES: f64 = 2e7;
-
-const LABEL_RULE: &str =
-    "letters, digits, '-', '_' and '.', not starting with '.' (so no path can leave the run folder)";
-
-/// A name that is safe as one path component: no separator, no `..`, not hidden.
-fn is_label(name: &str) -> bool {
-    !name.is_empty()
-        && !name.starts_with('.')
-        && name
-            .chars()
-            .all(|ch| ch.is_ascii_alphanumeric() || "-_.".contains(ch))
-}
 
 pub fn validate(study: &LoadedStudy) -> Result<()> {
     let c = Checker {
@@ -303,14 +230,14 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
         }
     }
     match &m.seeds {
-        super::Seeds::Count(0) => {
+        Seeds::Count(0) => {
             return Err(c.fail(
                 "matrix.seeds",
                 "0 seeds gives no case",
                 "a count >= 1 or a list of seeds",
             ))
         }
-        super::Seeds::List(v) if v.is_empty() => {
+        Seeds::List(v) if v.is_empty() => {
             return Err(c.fail(
                 "matrix.seeds",
                 "the list is empty",
@@ -322,8 +249,8 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
     if let Some(target) = m.target_ci_pct {
         c.positive("matrix.target_ci_pct", target)?;
         match &m.seeds {
-            super::Seeds::Count(n) if *n >= 3 => {}
-            super::Seeds::Count(n) => {
+            Seeds::Count(n) if *n >= 3 => {}
+            Seeds::Count(n) => {
                 return Err(c.fail(
                     "matrix.seeds",
                     format!(
@@ -332,7 +259,7 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
                     "a count >= 3",
                 ))
             }
-            super::Seeds::List(_) => {
+            Seeds::List(_) => {
                 return Err(c.fail(
                     "matrix.seeds",
                     "a list of seeds cannot grow until the target is met",
@@ -341,7 +268,7 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
             }
         }
     }
-    if let (Some(max), super::Seeds::Count(n)) = (m.max_seeds, &m.seeds) {
+    if let (Some(max), Seeds::Count(n)) = (m.max_seeds, &m.seeds) {
         if max < *n {
             return Err(c.fail(
                 "matrix.max_seeds",
@@ -547,7 +474,6 @@ pub fn validate(study: &LoadedStudy) -> Result<()> {
 }
 
 fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
-    use super::Fault;
     let dur = s.study.duration_s;
     // Only the faults the matrix runs: their times are checked against the study's duration,
     // which a shortened study (`--set study.duration_s`) may put before an unused one's.
@@ -569,7 +495,7 @@ fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
                     *duration_s,
                 )?;
                 c.range(&k("remaining_voltage"), *remaining_voltage, 0.0, 1.0)?;
-                if s.drivetrain.generator.model != super::GeneratorModel::Dfig {
+                if s.drivetrain.generator.model != GeneratorModel::Dfig {
                     return Err(c.fail(
                         &format!("faults.{name}"),
                         "a voltage dip acts through the DFIG's stator flux",
@@ -640,7 +566,7 @@ fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
     }
     let g = &s.drivetrain.generator;
     match g.model {
-        super::GeneratorModel::Induction => match &g.induction {
+        GeneratorModel::Induction => match &g.induction {
             None => {
                 return Err(c.fail(
                     "drivetrain.generator.induction",
@@ -655,7 +581,7 @@ fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
                 c.non_negative("drivetrain.generator.induction.connect_speed_rpm", i.connect_speed_rpm)?;
             }
         },
-        super::GeneratorModel::Dfig => {
+        GeneratorModel::Dfig => {
             let d = &g.dfig;
             for (key, v) in [
                 ("line_voltage_v", d.line_voltage_v),
@@ -676,7 +602,7 @@ fn validate_faults(c: &Checker, s: &Study) -> Result<()> {
                 ));
             }
         }
-        super::GeneratorModel::Pmsg => {}
+        GeneratorModel::Pmsg => {}
     }
     Ok(())
 }

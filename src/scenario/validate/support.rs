@@ -3,9 +3,9 @@
 // `!(x < y)` is deliberate throughout: it also refuses NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::{is_label, Checker, LABEL_RULE};
+use super::checker::{is_label, Checker, LABEL_RULE};
 use crate::error::Result;
-use crate::scenario::{
+use crate::scenario::schema::{
     FileDrive, HubLoadFrame, HubLoads, Platform, RotorSupport, Study, WindModel,
 };
 
@@ -286,7 +286,7 @@ fn carrier_support(c: &Checker, s: &Study, key: &str, stage: &str) -> Result<()>
     let found = s.drivetrain.stages.iter().find(|st| st.name() == stage);
     let translates = matches!(
         found,
-        Some(crate::scenario::Stage::Planetary { bending: Some(bt), .. })
+        Some(crate::scenario::schema::Stage::Planetary { bending: Some(bt), .. })
             if bt.carrier_mass_kg.is_some() && bt.carrier_bearing.is_some()
     );
     if !translates {

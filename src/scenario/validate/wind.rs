@@ -4,9 +4,9 @@
 // `!(x < y)` is deliberate throughout: it also refuses NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::{whole_steps, Checker};
+use super::checker::{whole_steps, Checker};
 use crate::error::Result;
-use crate::scenario::{Study, WindModel};
+use crate::scenario::schema::{Study, WindModel};
 
 pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
     let m = &s.matrix;
@@ -81,14 +81,14 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
     validate_turbulence_axis(c, s)?;
     if let Some(site) = &s.site {
         match &site.distribution {
-            crate::scenario::WindDistribution::Rayleigh { mean_mps } => {
+            crate::scenario::schema::WindDistribution::Rayleigh { mean_mps } => {
                 c.positive("site.distribution.mean_mps", *mean_mps)?
             }
-            crate::scenario::WindDistribution::Weibull { scale_mps, shape } => {
+            crate::scenario::schema::WindDistribution::Weibull { scale_mps, shape } => {
                 c.positive("site.distribution.scale_mps", *scale_mps)?;
                 c.positive("site.distribution.shape", *shape)?;
             }
-            crate::scenario::WindDistribution::IecClass { turbine_class } => {
+            crate::scenario::schema::WindDistribution::IecClass { turbine_class } => {
                 iec_class(c, "site.distribution.turbine_class", turbine_class)?
             }
         }
@@ -132,7 +132,7 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
             c.positive("wind.model.sample_period_s", *sample_period_s)?;
         }
         WindModel::File {
-            drive: crate::scenario::FileDrive::Wind,
+            drive: crate::scenario::schema::FileDrive::Wind,
             wind_channel: None,
             ..
         } => {
@@ -144,7 +144,7 @@ pub(super) fn validate_wind_axis(c: &Checker, s: &Study) -> Result<()> {
             ..
         } => {
             c.positive("wind.model.sample_period_s", *sample_period_s)?;
-            if *rotor_effective == crate::scenario::RotorEffective::Spectral {
+            if *rotor_effective == crate::scenario::schema::RotorEffective::Spectral {
                 return Err(c.fail(
                     "wind.model.rotor_effective",
                     "AR(1) cannot be shaped by the disk-averaged spectrum",

@@ -43,6 +43,9 @@ pub struct Gpu {
     /// The first uncaptured error or device loss, which ends the run on this device.
     fault: Arc<Mutex<Option<String>>>,
     pipelines: Mutex<HashMap<String, Arc<wgpu::ComputePipeline>>>,
+    /// At most this many lanes a part, below what the device holds: a batch above it runs in
+    /// parts on any device, so that the split path is tested where the device holds it whole.
+    lane_cap: Option<usize>,
 }
 
 fn found(adapters: &[wgpu::Adapter]) -> String {
@@ -125,6 +128,7 @@ pub fn open(name: Option<&str>) -> Result<Gpu, String> {
         limits,
         fault,
         pipelines: Mutex::new(HashMap::new()),
+        lane_cap: None,
     })
 }
 
@@ -299,7 +303,17 @@ impl Gpu {
         let dispatch_lanes = (self.limits.max_compute_workgroups_per_dimension as usize)
             .saturating_mul(self.limits.max_compute_workgroups_per_dimension as usize)
             .saturating_mul(WORKGROUP as usize);
-        device_lanes.min(host_lanes).min(dispatch_lanes).max(1)
+        device_lanes
+            .min(host_lanes)
+            .min(dispatch_lanes)
+            .min(self.lane_cap.unwrap_or(usize::MAX))
+            .max(1)
+    }
+
+    /// The device with at most `lanes` lanes a part (see `max_batch_lanes`).
+    pub fn with_max_batch_lanes(mut self, lanes: usize) -> Gpu {
+        self.lane_cap = Some(lanes.max(1));
+        self
     }
 
     fn pipeline(&self, source: String) -> Result<Arc<wgpu::ComputePipeline>, String> {

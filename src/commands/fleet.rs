@@ -1,11 +1,11 @@
 //! `drivelanes fleet RUN --turbines FILE`: every turbine of a fleet rated from its own wind
-//! history against a finished run's per-case damage (`fatigue::fleet`), written as the `fleet`
+//! history against a finished run's per-case damage (`fatigue::turbine_life`), written as the `fleet`
 //! table. It reads the turbines' file (CSV or Parquet, long format), checks every row, puts each
 //! history on the run's bins and refuses, or with `--uncovered report` reports, hours the run
 //! does not cover: nothing is extrapolated.
 
 use crate::error::{Error, Result};
-use crate::fatigue::fleet::{coverage, rate, FleetRow, FleetRun, History, Turbine};
+use crate::fatigue::turbine_life::{coverage, rate, FleetRow, FleetRun, History, Turbine};
 use crate::output::layout::RunFolder;
 use crate::output::read::read_table;
 use crate::output::{tables, TableWriter};
@@ -26,6 +26,43 @@ pub enum Uncovered {
 pub struct FleetOptions {
     pub damage_limit: f64,
     pub uncovered: Uncovered,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct FleetArgs {
+    /// The run folder whose per-case damage is weighted.
+    pub run: PathBuf,
+    /// CSV or Parquet, long format: `turbine` with hours per `wind_speed_mps` bin centre
+    /// (optional `turbulence_intensity`, `years`), or `weibull_a_mps`, `weibull_k`,
+    /// `availability` and `years`; optional `design` and `variant`.
+    #[arg(long)]
+    pub turbines: PathBuf,
+    /// Where the fleet table goes, as fleet/ (default: the run folder).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The Miner damage `years_to_limit` counts to (default 1, failure).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true, value_parser = super::args::positive_number)]
+    pub damage_limit: f64,
+    /// History hours in bins the run does not cover: `refuse` the fleet, listing them, or
+    /// `report` them as uncovered_hours and rate the rest.
+    #[arg(long, default_value = "refuse", value_parser = ["refuse", "report"])]
+    pub uncovered: String,
+    /// How many turbines the ranking printed at the end lists.
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+}
+
+pub fn command(a: FleetArgs) -> Result<std::process::ExitCode> {
+    let opts = FleetOptions {
+        damage_limit: a.damage_limit,
+        uncovered: match a.uncovered.as_str() {
+            "report" => Uncovered::Report,
+            _ => Uncovered::Refuse,
+        },
+    };
+    let f = fleet(&a.run, &a.turbines, a.out.as_deref(), &opts)?;
+    print!("{}", summary(&f, a.top));
+    Ok(std::process::ExitCode::SUCCESS)
 }
 
 pub struct FleetOutcome {
@@ -366,7 +403,7 @@ pub fn fleet(
             opts.damage_limit
         )));
     }
-    let damage = crate::aggregate::read_runs(&[run.to_path_buf()], "fleet")?;
+    let damage = crate::output::run_damage::read_runs(&[run.to_path_buf()], "fleet")?;
     let turbines = read_turbines(turbines_path)?;
     let fr = FleetRun::new(
         &damage.cases,
@@ -413,7 +450,7 @@ pub fn fleet(
         counts.push(of);
     }
     // Every turbine's hours on every bin first, so that a refusal writes nothing.
-    let mut rated: Vec<(usize, usize, crate::fatigue::fleet::Coverage)> = vec![];
+    let mut rated: Vec<(usize, usize, crate::fatigue::turbine_life::Coverage)> = vec![];
     let mut uncovered_bins: Vec<String> = vec![];
     let mut uncovered = vec![];
     for (ti, t) in turbines.iter().enumerate() {

@@ -2,7 +2,7 @@
 //! batch, to a hidden `.FILE.partial` beside its final name until `finish` renames it. The file also
 //! carries its Arrow schema (`ARROW:schema`, as pyarrow writes it), so that Arrow readers give
 //! text columns as dictionaries (pandas: categoricals) and find each number's unit in its
-//! field's metadata (`output::tables::unit_of`); zstd compresses the pages.
+//! field's metadata (`output::units::unit_of`); zstd compresses the pages.
 
 use crate::error::{Error, Result};
 use parquet::basic::{Compression, ZstdLevel};
@@ -115,7 +115,7 @@ fn arrow_schema(table: &str, columns: &[(&str, Kind)]) -> arrow_schema::Schema {
                 Kind::OptBool => (DataType::Boolean, true),
             };
             let field = Field::new(c, dt, nullable);
-            match super::tables::unit_of(table, c) {
+            match super::units::unit_of(table, c) {
                 Some((key, unit)) => {
                     field.with_metadata(HashMap::from([(key.to_string(), unit.to_string())]))
                 }

@@ -22,14 +22,12 @@
 
 use super::assess::DamageRow;
 use super::events::{cell_shares, Count, EventClass, RawCell};
-use super::lifetime::CaseWeight;
-use super::verdict::positive_mean_interval;
+use super::interval::positive_mean_interval;
+use super::weighting::CaseWeight;
+pub use super::weighting::HOURS_PER_YEAR;
 use crate::scenario::matrix::bin_probability;
 use crate::scenario::WindDistribution;
 use std::collections::BTreeMap;
-
-/// Hours in the year of the lifetime table (365.25 days).
-pub const HOURS_PER_YEAR: f64 = 8766.0;
 
 /// Wind speeds of a history match a run's bin centre within this (m/s): the history names bin
 /// centres, which round-trip through text, not nearby speeds.

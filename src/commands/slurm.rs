@@ -410,7 +410,7 @@ pub struct SlurmCommand {
 
 /// Writes (and with `submit` submits) the scripts of a study, or resubmits a run's incomplete
 /// parts; what it did goes to stderr, the array script to stdout.
-pub fn command(c: SlurmCommand) -> Result<()> {
+pub fn command(c: SlurmCommand) -> Result<std::process::ExitCode> {
     let SlurmCommand {
         scenario,
         shards,
@@ -453,7 +453,7 @@ pub fn command(c: SlurmCommand) -> Result<()> {
         } else {
             eprintln!("submitted aggregation job {aggregate}");
         }
-        return Ok(());
+        return Ok(std::process::ExitCode::SUCCESS);
     }
     let (Some(scenario), Some(shards)) = (scenario, shards) else {
         return Err(Error::Usage(
@@ -538,7 +538,7 @@ pub fn command(c: SlurmCommand) -> Result<()> {
             job.run_dir.display()
         );
     }
-    Ok(())
+    Ok(std::process::ExitCode::SUCCESS)
 }
 
 #[cfg(test)]

@@ -12,6 +12,105 @@ use std::path::{Path, PathBuf};
 
 pub use crate::model::campbell::MESH_HARMONICS;
 
+#[derive(clap::Args, Debug)]
+pub struct ModalArgs {
+    pub scenario: String,
+    /// Only this variant (default: every variant of the study).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// Output folder for the modes, mode_shapes and campbell tables (one dataset folder each)
+    /// (default: results/<study>/modal-<UTC timestamp>/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print {"modes", "excitations", "crossings"} as JSON (keyed by variant when several).
+    #[arg(long)]
+    pub json: bool,
+    /// A crossing within this many percent of rated speed is flagged.
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true, value_parser = super::args::zero_or_more)]
+    pub margin: f64,
+    /// Override a study key, e.g. --set study.duration_s=10 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::scenario::parse_override)]
+    pub set: Vec<(String, String)>,
+}
+
+pub fn command(a: ModalArgs) -> Result<std::process::ExitCode> {
+    let r = modal(
+        &a.scenario,
+        &a.set,
+        a.variant.as_deref(),
+        a.out.as_deref(),
+        a.margin,
+    )?;
+    if a.json {
+        println!("{}", report_json(&r));
+    } else {
+        print!("{}", report_text(&r));
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
+/// The modes and the Campbell crossings of each variant as the terminal shows them.
+pub fn report_text(r: &ModalReport) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "tables modes/, mode_shapes/ and campbell/ in {}",
+        r.out.display()
+    );
+    for v in &r.variants {
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "variant {}: {} DOFs; operating range {:.2} to {:.2} rpm at the rotor (rated)",
+            v.variant,
+            v.dof_names.len(),
+            v.range.min_rpm,
+            v.range.rated_rpm
+        );
+        let _ = writeln!(o, "generator damping: {}", v.generator_damping);
+        let _ = writeln!(
+            o,
+            "{:>4} {:>12} {:>8}  dominant DOFs (kinetic energy)",
+            "mode", "f [Hz]", "zeta"
+        );
+        for (k, (m, l)) in v.modes.iter().zip(&v.labels).enumerate() {
+            let _ = writeln!(
+                o,
+                "{k:>4} {:>12.3} {:>8.4}  {l}",
+                m.frequency_hz, m.damping_ratio
+            );
+        }
+        let near = v.crossings.iter().filter(|x| x.near_rated).count();
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "{} crossings inside the operating range (+- {} %), {near} within {} % of rated speed:",
+            v.crossings.len(),
+            r.margin_pct,
+            r.margin_pct
+        );
+        let _ = writeln!(
+            o,
+            "{:<28} {:>4} {:>12} {:>12} {:>10}",
+            "excitation", "mode", "f mode [Hz]", "speed [rpm]", "margin"
+        );
+        for x in &v.crossings {
+            let _ = writeln!(
+                o,
+                "{:<28} {:>4} {:>12.3} {:>12.3} {:>9.2}%{}",
+                x.excitation,
+                x.mode,
+                x.mode_frequency_hz,
+                x.speed_rpm,
+                x.margin_pct,
+                if x.near_rated { "  <- near rated" } else { "" }
+            );
+        }
+    }
+    o
+}
+
 pub struct VariantModes {
     pub variant: String,
     pub dof_names: Vec<String>,

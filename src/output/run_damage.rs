@@ -1,37 +1,15 @@
-//! `drivelanes aggregate`: the lifetime tables recomputed from written results, one folder or
-//! several (the shards of one study), from their cases and damage tables alone.
+//! A run folder's per-case damage read back from its cases and damage tables: one folder or
+//! several (the shards of one study, checked complete and of one study), as `aggregate`, `fleet`,
+//! the report and `--resume` take it.
 
 use crate::error::{Error, Result};
 use crate::fatigue::assess::DamageRow;
-use crate::fatigue::lifetime::{CaseWeight, Lifetime, LifetimeSettings, LifetimeTables};
+use crate::fatigue::lifetime::{CaseWeight, LifetimeSettings};
 use crate::output::layout::{self, RunFolder};
 use crate::output::manifest;
 use crate::output::read::{number, optional_number, read_table, text};
-use crate::output::tables;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-pub struct Aggregated {
-    pub out: PathBuf,
-    pub cases: usize,
-    pub lifetime: LifetimeTables,
-    pub baseline: String,
-}
-
-impl Aggregated {
-    /// What `drivelanes aggregate --json` prints: where the tables went, their size, and the
-    /// verdict over every part.
-    pub fn to_json(&self, folders: usize) -> serde_json::Value {
-        serde_json::json!({
-            "out": self.out,
-            "lifetime_rows": self.lifetime.rows.len(),
-            "cases": self.cases,
-            "folders": folders,
-            "baseline": self.baseline,
-            "verdict": crate::fatigue::verdict::verdict_json(&self.lifetime, &self.baseline),
-        })
-    }
-}
 
 fn mode_name(m: &str) -> Option<&'static str> {
     ["gear_root", "gear_flank", "bearing", "shaft_del"]
@@ -41,7 +19,7 @@ fn mode_name(m: &str) -> Option<&'static str> {
 
 /// A sharded run's parts (their manifests in `RUN/_part=I/`), checked complete: every part of
 /// the manifests' count present, finished, and of one count. None when `run` has no parts.
-pub(crate) fn parts_of(run: &Path) -> Result<Option<Vec<RunFolder>>> {
+pub fn parts_of(run: &Path) -> Result<Option<Vec<RunFolder>>> {
     let parts = part_manifests(run)?;
     if parts.is_empty() {
         return Ok(None);
@@ -348,33 +326,5 @@ pub fn read_runs(dirs: &[PathBuf], command: &str) -> Result<RunDamage> {
         metadata: meta,
         wind_bin_width_mps: width,
         default_out: default_out.unwrap_or(first_dir),
-    })
-}
-
-/// Reads every folder (a sharded run's folder stands for its parts), checks that they come from
-/// one study, and writes the lifetime tables to run folder `out` (default: the first folder, or
-/// the run folder of the parts).
-pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
-    let RunDamage {
-        cases: all,
-        settings,
-        baseline,
-        metadata: meta,
-        default_out,
-        ..
-    } = read_runs(dirs, "aggregate")?;
-    let mut lifetime = Lifetime::expecting(settings, &baseline, all.iter().map(|(w, _)| w));
-    for (w, d) in &all {
-        lifetime.add(w, d.as_deref());
-    }
-    let tables = lifetime.tables();
-    let out = out.map(Path::to_path_buf).unwrap_or(default_out);
-    std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
-    tables::write_lifetime(&RunFolder::whole(&out), &tables, &meta)?;
-    Ok(Aggregated {
-        out,
-        cases: all.len(),
-        lifetime: tables,
-        baseline,
     })
 }

@@ -12,6 +12,44 @@ use crate::solve::{cpu, ChunkPartial, Lanes, Plan, Precision, Sink};
 use serde_json::{json, Value};
 use std::time::Instant;
 
+#[derive(clap::Args, Debug)]
+pub struct GpuSurveyArgs {
+    /// Batch sizes, lanes.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_LANES)]
+    pub lanes: Vec<usize>,
+    /// Steps a batch runs (default 4000 on hardware, 200 on a software adapter).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// The adapter, by a part of its name (default: the first hardware adapter).
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// Lanes of the CPU reference batch (0: none).
+    #[arg(long, default_value_t = 8192)]
+    pub cpu_lanes: usize,
+    /// Override a key of the default study's run, e.g. --set study.duration_s=1 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", value_parser = crate::scenario::parse_override)]
+    pub set: Vec<(String, String)>,
+    /// Write the JSON record to this file (default: standard output).
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<std::path::PathBuf>,
+}
+
+pub fn command(a: GpuSurveyArgs) -> Result<std::process::ExitCode> {
+    let record = survey(&SurveyOptions {
+        lanes: a.lanes,
+        steps: a.steps,
+        adapter: a.adapter,
+        study_overrides: a.set,
+        cpu_lanes: a.cpu_lanes,
+    })?;
+    let text = serde_json::to_string_pretty(&record).expect("a JSON value prints");
+    match a.out {
+        Some(path) => std::fs::write(&path, text + "\n").map_err(|e| Error::output(&path, e))?,
+        None => println!("{text}"),
+    }
+    Ok(std::process::ExitCode::SUCCESS)
+}
+
 /// What `gpu-survey` measures.
 #[derive(Debug, Clone)]
 pub struct SurveyOptions {

@@ -2,7 +2,8 @@
 //! turbines ranked by the component with the least remaining life, each with a sparkline of the
 //! life every component has consumed.
 
-use super::{esc, num_cell, Page};
+use super::chart::esc;
+use super::page::{num_cell, Page};
 use crate::error::Result;
 use crate::output::read::{number, read_table, text};
 use std::collections::HashMap;

@@ -1,10 +1,193 @@
 //! `drivelanes rate`: the fatigue code applied to data from elsewhere, so that a load spectrum or
 //! a series from another tool can be rated and checked against it.
 
+use super::args::positive_number;
 use crate::error::{InputError, Result};
 use crate::fatigue::iso281;
-use crate::fatigue::rainflow::{cycle_table, damage_equivalent_load, rainflow, Residue};
-use std::path::Path;
+use crate::reduce::rainflow::{cycle_table, damage_equivalent_load, rainflow, Residue};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct RateArgs {
+    #[command(subcommand)]
+    pub what: RateWhat,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum GearModeArg {
+    Root,
+    Flank,
+    Both,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum ResidueArg {
+    Half,
+    Full,
+    Repeat,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum RateWhat {
+    /// ISO 281: equivalent load, L10 and Miner damage of a load-revolution distribution.
+    Bearing {
+        /// CSV or Parquet with columns `load` and `revolutions`, or `load`, `time_s`, `speed_rpm`;
+        /// or a run's ldd table, RUN/ldd (with --component and --case).
+        #[arg(long)]
+        ldd: PathBuf,
+        /// In a run's ldd table: the component (e.g. hs_a), where it holds several.
+        #[arg(long)]
+        component: Option<String>,
+        /// In a run's ldd table: the case id, where it holds several.
+        #[arg(long)]
+        case: Option<String>,
+        /// Basic dynamic load rating C, in the unit of the loads (N).
+        #[arg(long = "c-n", allow_negative_numbers = true, value_parser = positive_number)]
+        c_n: f64,
+        /// Life exponent: 3 (ball) or 3.333 (roller).
+        #[arg(long, allow_negative_numbers = true, value_parser = positive_number)]
+        p: f64,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// ISO 6336 root and flank rating of a gear's torque LDD (stresses per bin, Miner, T_eq).
+    Gear {
+        /// CSV or Parquet: `load` (torque on the gear, N m) and `revolutions`, or `load`,
+        /// `time_s` and `speed_rpm`; or a run's ldd table (RUN/ldd), whose torque LDDs (`hss`, the
+        /// stage shafts) are torque against revolutions (with --component and --case).
+        #[arg(long)]
+        ldd: PathBuf,
+        /// In a run's ldd table: the component (e.g. hss), where it holds several.
+        #[arg(long)]
+        component: Option<String>,
+        /// In a run's ldd table: the case id, where it holds several.
+        #[arg(long)]
+        case: Option<String>,
+        /// The gear: teeth, mating_teeth, module, angles, face width, contacts per revolution,
+        /// and [factors] (docs/commands.md: rate gear).
+        #[arg(long)]
+        gear: PathBuf,
+        /// root (ISO 6336-3), flank (ISO 6336-2), or both; one mode prints one rating.
+        #[arg(long, value_enum, default_value = "both")]
+        mode: GearModeArg,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Rainflow (ASTM E1049-85, three-point) and damage-equivalent load of a series column.
+    Shaft {
+        /// A series file as `inspect` reads it: CSV or Parquet with one time column (time, t,
+        /// time_s, t_s, `Time [s]`, `Time (s)`), OpenFAST .out or .outb, or a run's
+        /// series table, RUN/series (with --case); the time column sets the duration.
+        #[arg(long)]
+        series: PathBuf,
+        /// In a run's series table (RUN/series): the case id, where it holds several.
+        #[arg(long)]
+        case: Option<String>,
+        /// The channel to count (a column name without its unit; any case).
+        #[arg(long, visible_alias = "channel")]
+        column: String,
+        /// Wöhler exponent.
+        #[arg(short = 'm', long = "m", allow_negative_numbers = true, value_parser = positive_number)]
+        m: f64,
+        /// How the residue (the half cycles left at the end of the count) counts: as half cycles
+        /// (ASTM), as full cycles, or repeated (the series appended to itself).
+        #[arg(long, value_enum, default_value = "half")]
+        residue: ResidueArg,
+        /// Equivalent frequency: N_eq = duration x f_eq.
+        #[arg(long = "f-eq", default_value_t = 1.0, allow_negative_numbers = true, value_parser = positive_number)]
+        f_eq: f64,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub fn command(a: RateArgs) -> Result<ExitCode> {
+    match a.what {
+        RateWhat::Bearing {
+            ldd,
+            component,
+            case,
+            c_n,
+            p,
+            json,
+        } => {
+            let pick = LddPick { component, case };
+            print_rating(&rate_bearing(&ldd, &pick, c_n, p)?, json);
+        }
+        RateWhat::Gear {
+            ldd,
+            component,
+            case,
+            gear,
+            mode,
+            json,
+        } => {
+            let pick = LddPick { component, case };
+            let r = rate_gear(&ldd, &pick, &gear)?;
+            match mode {
+                GearModeArg::Root => print_rating(&r.gear_root, json),
+                GearModeArg::Flank => print_rating(&r.gear_flank, json),
+                GearModeArg::Both if json => {
+                    println!("{}", serde_json::to_string(&r).unwrap_or_default())
+                }
+                GearModeArg::Both => {
+                    println!("tooth root (ISO 6336-3), equivalent torque in N m:");
+                    print_rating(&r.gear_root, false);
+                    println!("flank (ISO 6336-2), equivalent torque in N m:");
+                    print_rating(&r.gear_flank, false);
+                }
+            }
+        }
+        RateWhat::Shaft {
+            series,
+            case,
+            column,
+            m,
+            residue,
+            f_eq,
+            json,
+        } => {
+            let residue = match residue {
+                ResidueArg::Half => Residue::Half,
+                ResidueArg::Full => Residue::Full,
+                ResidueArg::Repeat => Residue::Repeat,
+            };
+            print_rating(
+                &rate_shaft(&series, case.as_deref(), &column, m, residue, f_eq)?,
+                json,
+            );
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_rating(r: &Rating, json: bool) {
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
+    }
+    if json {
+        println!("{}", serde_json::to_string(r).unwrap_or_default());
+        return;
+    }
+    println!("equivalent load   {:.6e} {}", r.equivalent_load, r.unit);
+    if let Some(d) = r.damage {
+        println!("damage            {d:.6e} (Miner's sum, dimensionless)");
+    }
+    if let Some(l) = r.life_revolutions {
+        println!("life              {l:.6e} revolutions");
+    }
+    if let Some(c) = &r.cycles {
+        println!(
+            "cycles            {} (range {u}, mean {u}, count) classes",
+            c.len(),
+            u = r.unit
+        );
+    }
+}
 
 /// Numeric columns of a CSV or Parquet table (the readers of `excitation::files`), by name
 /// without its unit: `load (N)` is `load`. Text columns of a Parquet file are left out.

@@ -84,7 +84,12 @@ fn rigid_rotation_leaves_every_element_unloaded() {
         // The gear ratio from the tooth counts of reference/drivetrain_data.md 2.1: 96.354.
         let want = (1.0 + 56.0 / 19.0) * (1.0 + 93.0 / 18.0) * (95.0 / 24.0);
         assert!((v.model.gear_ratio - want).abs() < 1e-12 * want);
-        assert!((want - 96.354).abs() < 1e-3);
+        // And the published ratio itself, printed to three decimals: 5e-4.
+        assert!(
+            (v.model.gear_ratio - 96.354).abs() < 5e-4,
+            "{}",
+            v.model.gear_ratio
+        );
     }
 }
 
@@ -172,10 +177,16 @@ fn hss_pinion_base_radius() -> f64 {
 
 #[test]
 fn base_radius_is_the_reference_value() {
-    // drivetrain_data.md 5: HSS pinion base radius 0.160 m; pitch diameter 341.183 mm (2.1).
-    assert!((hss_pinion_base_radius() - 0.160).abs() < 5e-4);
-    assert_eq!(base_radius(0.014, 24, 20.0, 10.0), hss_pinion_base_radius());
-    assert!((0.014 * 24.0 / 10f64.to_radians().cos() - 0.341183).abs() < 1e-6);
+    // drivetrain_data.md 5: HSS pinion base radius 0.160 m, printed to three decimals (5e-4);
+    // pitch diameter 341.183 mm (2.1), printed to the micrometre (1e-6 m), which the base
+    // circle gives back through the transverse pressure angle: d = 2 r_b / cos(alpha_t).
+    let r_b = base_radius(0.014, 24, 20.0, 10.0);
+    assert!((r_b - 0.160).abs() < 5e-4, "{r_b}");
+    let (alpha_t, _) = drivelanes::scenario::gear::transverse_angles(20.0, 10.0);
+    let d = 2.0 * r_b / alpha_t.cos();
+    assert!((d - 0.341183).abs() < 1e-6, "{d}");
+    // The library's formula against the one written here from the reference: the same bits.
+    assert_eq!(r_b, hss_pinion_base_radius());
 }
 
 #[test]

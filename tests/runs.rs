@@ -88,54 +88,43 @@ fn tables_have_the_documented_columns() {
             "study.transient_s=4",
         ],
     );
-    let want: &[(&str, &[&str])] = &[
-        (
-            "cases",
-            &[
-                "case_id",
-                "design",
-                "variant",
-                "wind_speed_mps",
-                "turbulence_intensity",
-                "seed",
-                "fault",
-                "wind_bin_probability",
-                "wind_bin_width_mps",
-                "turbulence_probability",
-                "duration_s",
-                "status",
-                "diverged_at_s",
-                "nonphysical_at_s",
-                "backend",
-                "precision",
-                "wall_s",
-            ],
-        ),
-        (
-            "channel_stats",
-            &["case_id", "channel", "unit", "mean", "std", "min", "max"],
-        ),
-        (
-            "ldd",
-            &[
-                "case_id",
-                "component",
-                "quantity",
-                "unit",
-                "bin_lo",
-                "bin_hi",
-                "time_s",
-                "revolutions",
-                "shaft",
-            ],
-        ),
-        ("series", &["case_id", "channel", "unit", "t_s", "value"]),
-    ];
-    for (table, cols) in want {
+    // The files against the one declaration each table has (output::tables), and the
+    // declaration against the column list docs/outputs.md gives its readers.
+    use drivelanes::output::tables;
+    let documented = documented_columns();
+    for (table, declared) in [
+        ("cases", tables::CASES),
+        ("channel_stats", tables::CHANNEL_STATS),
+        ("ldd", tables::LDD),
+        ("series", tables::SERIES),
+    ] {
+        let declared: Vec<String> = declared.iter().map(|c| c.0.to_string()).collect();
         assert_eq!(
             columns(&out.join(format!("{table}/data.parquet"))),
-            cols.iter().map(|c| c.to_string()).collect::<Vec<_>>(),
-            "{table}"
+            declared,
+            "{table}: written against declared"
+        );
+    }
+    for (table, declared) in [
+        ("cases", tables::CASES),
+        ("channel_stats", tables::CHANNEL_STATS),
+        ("ldd", tables::LDD),
+        ("series", tables::SERIES),
+        ("damage", tables::DAMAGE),
+        ("contacts", tables::CONTACTS),
+        ("lifetime", tables::LIFETIME),
+        ("lifetime_seeds", tables::LIFETIME_SEEDS),
+        ("lifetime_classes", tables::LIFETIME_CLASSES),
+        ("lifetime_class_seeds", tables::LIFETIME_CLASS_SEEDS),
+        ("fleet", tables::FLEET),
+        ("spectra", tables::SPECTRA),
+        ("vibration", tables::VIBRATION),
+    ] {
+        let declared: Vec<String> = declared.iter().map(|c| c.0.to_string()).collect();
+        assert_eq!(
+            documented.get(table),
+            Some(&declared),
+            "{table}: docs/outputs.md against the declaration"
         );
     }
     let channels: Vec<String> = rows(&out.join("channel_stats/data.parquet"))
@@ -607,4 +596,54 @@ fn a_study_at_the_case_limit_is_checked_and_run_without_listing_its_cases() {
     // that listing the matrix asked for.
     let peak = m["peak_memory_bytes"].as_f64().unwrap();
     assert!(peak < 1e9, "peak memory {peak} bytes");
+}
+
+/// Each table's columns as docs/outputs.md lists them: the backticked snake-case names of its
+/// row, in order, outside parentheses (which explain a column) and before the first colon or
+/// full stop that ends the list (a row that opens with a condition, "for series cases: ...",
+/// starts after it).
+fn documented_columns() -> std::collections::BTreeMap<String, Vec<String>> {
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/outputs.md")).unwrap();
+    let mut out = std::collections::BTreeMap::new();
+    for line in doc.lines() {
+        let Some(rest) = line.strip_prefix("| `") else {
+            continue;
+        };
+        let Some((name, rest)) = rest.split_once("/`") else {
+            continue;
+        };
+        let Some((_, cols)) = rest.split_once(" | ") else {
+            continue;
+        };
+        let mut flat = String::new();
+        let mut depth = 0;
+        for ch in cols.chars() {
+            match ch {
+                '(' => depth += 1,
+                ')' => depth -= 1,
+                _ if depth == 0 => flat.push(ch),
+                _ => {}
+            }
+        }
+        let flat = match flat.strip_prefix("for ") {
+            Some(condition) => condition.split_once(':').map_or("", |c| c.1).to_string(),
+            None => flat,
+        };
+        let list = flat.split(':').next().unwrap().split(". ").next().unwrap();
+        // A column name is snake case; a backticked key (`series.spectra`) or value is not one.
+        let names: Vec<String> = list
+            .split('`')
+            .skip(1)
+            .step_by(2)
+            .filter(|n| {
+                n.starts_with(|c: char| c.is_ascii_lowercase())
+                    && n.chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            })
+            .map(str::to_string)
+            .collect();
+        out.insert(name.to_string(), names);
+    }
+    out
 }

@@ -10,6 +10,7 @@
 #
 #   bash benches/lanes_before_after.sh 800640d            # DT1, 5 rounds
 #   FILTER='cpu_DT2/' ROUNDS=3 THREADS=1 bash benches/lanes_before_after.sh 800640d
+#   ROUNDS=30 MEASURE_S=1 bash benches/lanes_before_after.sh a40af6b  # many short pairs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rev="${1:?usage: lanes_before_after.sh REV}"
@@ -43,7 +44,7 @@ for _ in $(seq "$rounds"); do
     for which in before after; do
         if [ "$which" = before ]; then bin="$before" dir="$base"; else bin="$after" dir="$here"; fi
         rm -rf "$home"/*
-        (cd "$dir" && CRITERION_HOME="$home" "${threads[@]}" "$bin" --bench "$filter" --measurement-time 3 --warm-up-time 1 --noplot 2>&1) |
+        (cd "$dir" && CRITERION_HOME="$home" "${threads[@]}" "$bin" --bench "$filter" --measurement-time "${MEASURE_S:-3}" --warm-up-time 1 --noplot 2>&1) |
             awk -v w="$which" '/^cpu_/{name=$1} /thrpt:/ && !/%/{print w, name, $4 * ($5 == "Melem/s" ? 1e6 : 1e3)}' >> "$raw"
         python3 - "$home" "$which" >> "$samples" <<'PY'
 import json, pathlib, sys
@@ -55,7 +56,7 @@ PY
     done
 done
 python3 - "$raw" "$rev" "$samples" <<'PY'
-import collections, platform, statistics, sys
+import collections, math, platform, statistics, sys
 runs = collections.defaultdict(list)
 for line in open(sys.argv[1]):
     which, name, rate = line.split()
@@ -67,6 +68,19 @@ for name in sorted({n for n, _ in runs}):
     print(f"{name:24s} before best {max(b):.3g} median {statistics.median(b):.3g}   "
           f"after best {max(a):.3g} median {statistics.median(a):.3g}   "
           f"ratio best {max(a) / max(b):.2f} median {statistics.median(a) / statistics.median(b):.2f}")
+# Rounds pair a before and an after run taken seconds apart, so the machine's slow drift cancels
+# in each round's ratio; the rounds' log ratios give a mean and a Student t interval.
+T975 = [12.71, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042]
+print("paired rounds: the geometric mean of after / before, with its 95 % interval")
+for name in sorted({n for n, _ in runs}):
+    logs = [math.log(a / b) for b, a in zip(runs[(name, "before")], runs[(name, "after")])]
+    mean = statistics.fmean(logs)
+    if len(logs) > 1:
+        half = T975[min(len(logs) - 2, len(T975) - 1)] * statistics.stdev(logs) / math.sqrt(len(logs))
+        print(f"{name:24s} ratio {math.exp(mean):.3f}  95 % interval {math.exp(mean - half):.3f} to "
+              f"{math.exp(mean + half):.3f}  ({len(logs)} rounds)")
 pooled = collections.defaultdict(list)
 for line in open(sys.argv[3]):
     which, name, rate = line.split()

@@ -8,6 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use drivelanes::fatigue::assess::DamageRow;
 use drivelanes::fatigue::lifetime::CaseWeight;
+use drivelanes::fatigue::mode::FailureMode;
 use drivelanes::fatigue::turbine_life::{coverage, rate, FleetRun, History};
 use std::time::Duration;
 
@@ -38,7 +39,11 @@ fn run() -> FleetRun {
                 let rows = (0..COMPONENTS)
                     .map(|c| DamageRow {
                         component: format!("component_{c}"),
-                        mode: if c % 2 == 0 { "gear_root" } else { "bearing" },
+                        mode: if c % 2 == 0 {
+                            FailureMode::GearRoot
+                        } else {
+                            FailureMode::Bearing
+                        },
                         exponent: if c % 2 == 0 { 10.0 } else { 3.0 },
                         equivalent_load: 1e4 * ws * (1.0 + ti),
                         unit: "N m".into(),

@@ -5,6 +5,7 @@
 use super::iso281;
 use super::iso6336::{self, PairGeometry};
 use super::ldd::LifeFactorCurve;
+use super::mode::FailureMode;
 use crate::model::Assembled;
 use crate::reduce::rainflow::{damage_equivalent_load, Residue};
 use crate::reduce::LaneResult;
@@ -14,8 +15,8 @@ use crate::scenario::{BearingSpec, FatigueSection, ResidueName};
 #[derive(Debug, Clone, PartialEq)]
 pub struct DamageRow {
     pub component: String,
-    /// gear_root, gear_flank, bearing or shaft_del.
-    pub mode: &'static str,
+    /// The failure mode rated.
+    pub mode: FailureMode,
     /// The exponent of the equivalent load: the torque exponent of the S-N curve's finite-life
     /// line for gears (ISO 6336-6 Table A.1), 3 or 10/3 for bearings, the Wöhler exponent m for
     /// shafts.
@@ -158,7 +159,10 @@ pub fn case_damage(
         }
     }
     for (name, s) in order.iter().zip(&sums) {
-        for (m, mode) in ["gear_root", "gear_flank"].into_iter().enumerate() {
+        for (m, mode) in [FailureMode::GearRoot, FailureMode::GearFlank]
+            .into_iter()
+            .enumerate()
+        {
             rows.push(DamageRow {
                 component: name.clone(),
                 mode,
@@ -180,7 +184,7 @@ pub fn case_damage(
         let bins = ldd_bins(model, r, b.ldd);
         rows.push(DamageRow {
             component: b.name.clone(),
-            mode: "bearing",
+            mode: FailureMode::Bearing,
             exponent: b.life_exponent,
             equivalent_load: iso281::equivalent_load(&bins, b.life_exponent),
             unit: "N".into(),
@@ -200,7 +204,7 @@ pub fn case_damage(
         let name = &model.channels[*channel].name;
         rows.push(DamageRow {
             component: name.strip_suffix("_torque_nm").unwrap_or(name).to_string(),
-            mode: "shaft_del",
+            mode: FailureMode::ShaftDel,
             exponent: *m,
             equivalent_load: if n_eq > 0.0 {
                 damage_equivalent_load(&cycles, *m, n_eq)

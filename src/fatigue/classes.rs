@@ -37,7 +37,7 @@ pub fn class_rows(
                 design != baseline && balanced.iter().any(|p| p.0 == design && p.1 == variant)
             });
         for (k, (component, mode, unit)) in b.keys().enumerate() {
-            let shaft = mode == "shaft_del";
+            let shaft = mode.is_shaft();
             let compared = t.rows.iter().any(|r| {
                 r.design == design
                     && r.variant == variant
@@ -69,7 +69,7 @@ pub fn class_rows(
                     design: design.to_string(),
                     variant: variant.to_string(),
                     component: component.to_string(),
-                    mode: mode.to_string(),
+                    mode,
                     unit: unit.to_string(),
                     class: name.clone(),
                     dlc: match event {

@@ -23,6 +23,7 @@ pub use super::lifetime_tables::{
     ClassRow, ClassSeedRow, LifetimeRow, LifetimeSettings, LifetimeTables, PRECISION_MARGIN,
     PRODUCTION, VALIDATED_SHARE_FOR_DAMAGE,
 };
+use super::mode::FailureMode;
 use super::seed_store::{Key, SeedStore, SeedValues};
 pub use super::seed_store::{SeedBlock, SeedRow};
 use super::weighting::describe_bins;
@@ -512,7 +513,7 @@ impl Group {
             same.then(|| {
                 rows.iter()
                     .map(|r| {
-                        if r.mode == "shaft_del" {
+                        if r.mode.is_shaft() {
                             [
                                 r.equivalent_load,
                                 r.equivalent_cycles.unwrap_or(0.0),
@@ -618,12 +619,12 @@ fn compare_with_baseline(
     };
     let validated = |share: Option<f64>| share.is_some_and(|s| s >= VALIDATED_SHARE_FOR_DAMAGE);
     // The baseline's validated share per (variant, component, mode), read before the rows change.
-    let baseline_validated: BTreeMap<(String, String, String), bool> = t
+    let baseline_validated: BTreeMap<(String, String, FailureMode), bool> = t
         .rows
         .iter()
         .filter(|r| r.design == baseline)
         .map(|r| {
-            let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
+            let key = (r.variant.clone(), r.component.clone(), r.mode);
             (key, validated(r.damage_validated_share))
         })
         .collect();
@@ -640,13 +641,13 @@ fn compare_with_baseline(
             }) => {
                 r.pairing = Some(note.clone());
                 (
-                    design.column(&r.component, &r.mode),
-                    baseline.column(&r.component, &r.mode),
+                    design.column(&r.component, r.mode),
+                    baseline.column(&r.component, r.mode),
                 )
             }
             Some(Pairing::Balanced) | None => (
-                block(&r.design, &r.variant).and_then(|b| b.column(&r.component, &r.mode)),
-                block(baseline, &r.variant).and_then(|b| b.column(&r.component, &r.mode)),
+                block(&r.design, &r.variant).and_then(|b| b.column(&r.component, r.mode)),
+                block(baseline, &r.variant).and_then(|b| b.column(&r.component, r.mode)),
             ),
         };
         let mut notes: Vec<String> = r.pairing.iter().cloned().collect();
@@ -657,7 +658,7 @@ fn compare_with_baseline(
                 if r.seeds == 1 { "" } else { "s" }
             ));
         }
-        let gear = r.mode == "gear_root" || r.mode == "gear_flank";
+        let gear = r.mode.is_gear();
         let mine_validated = validated(r.damage_validated_share);
         if gear && r.damage_validated_share.is_some() && !mine_validated {
             notes.push(format!(
@@ -683,7 +684,7 @@ fn compare_with_baseline(
             notes.push(why.clone());
             r.pairing = Some(why);
         }
-        let key = (r.variant.clone(), r.component.clone(), r.mode.clone());
+        let key = (r.variant.clone(), r.component.clone(), r.mode);
         let base_validated = baseline_validated.get(&key).copied().unwrap_or(false);
         if r.damage.is_some() && (!gear || (mine_validated && base_validated)) {
             r.damage_change = paired_change(&pick(mine, false), &pick(base, false));
@@ -716,8 +717,8 @@ fn group_rows(
     };
     let mut rows = vec![];
     for (k, t) in block.keys.iter().enumerate() {
-        let shaft = t.mode == "shaft_del";
-        let gear = t.mode == "gear_root" || t.mode == "gear_flank";
+        let shaft = t.mode.is_shaft();
+        let gear = t.mode.is_gear();
         let column = if block.store.is_empty() {
             vec![]
         } else {
@@ -733,7 +734,7 @@ fn group_rows(
             design: design.to_string(),
             variant: variant.to_string(),
             component: t.component.clone(),
-            mode: t.mode.to_string(),
+            mode: t.mode,
             exponent: t.exponent,
             unit: t.unit.clone(),
             damage: (!shaft && !damages.is_empty()).then_some(damage),

@@ -2,6 +2,7 @@
 
 use super::events::EventClass;
 use super::interval::PairedChange;
+use super::mode::FailureMode;
 use super::safety::GearSafety;
 use super::seed_store::{SeedBlock, SeedRow};
 use super::weighting::Weighting;
@@ -60,7 +61,7 @@ pub struct LifetimeRow {
     pub design: String,
     pub variant: String,
     pub component: String,
-    pub mode: String,
+    pub mode: FailureMode,
     pub exponent: f64,
     pub unit: String,
     /// Mean over seeds of the lifetime damage; none for shaft DELs.
@@ -149,7 +150,7 @@ pub struct ClassRow {
     pub design: String,
     pub variant: String,
     pub component: String,
-    pub mode: String,
+    pub mode: FailureMode,
     pub unit: String,
     /// `production` or the event class's name.
     pub class: String,
@@ -177,7 +178,12 @@ pub struct ClassRow {
 impl ClassRow {
     /// (design, variant, component, mode).
     pub fn key(&self) -> [&str; 4] {
-        [&self.design, &self.variant, &self.component, &self.mode]
+        [
+            &self.design,
+            &self.variant,
+            &self.component,
+            self.mode.name(),
+        ]
     }
 }
 
@@ -187,7 +193,7 @@ pub struct ClassSeedRow {
     pub design: String,
     pub variant: String,
     pub component: String,
-    pub mode: String,
+    pub mode: FailureMode,
     pub unit: String,
     pub class: String,
     pub seed: u64,
@@ -199,7 +205,7 @@ pub struct ClassSeedRow {
 /// One design and variant's class rows per seed: class by class within each component, seeds
 /// ascending.
 pub fn class_seed_rows(b: &SeedBlock) -> impl Iterator<Item = ClassSeedRow> + '_ {
-    let keys: Vec<(String, &'static str, String)> = b
+    let keys: Vec<(String, FailureMode, String)> = b
         .keys()
         .map(|(c, m, u)| (c.to_string(), m, u.to_string()))
         .collect();
@@ -207,8 +213,8 @@ pub fn class_seed_rows(b: &SeedBlock) -> impl Iterator<Item = ClassSeedRow> + '_
         .enumerate()
         .flat_map(move |(k, (component, mode, unit))| {
             let columns = b.class_columns(k);
-            let shaft = mode == "shaft_del";
-            let gear = mode == "gear_root" || mode == "gear_flank";
+            let shaft = mode.is_shaft();
+            let gear = mode.is_gear();
             // Per seed, the sums over the classes that the shares divide by.
             let seeds = columns.first().map_or(0, Vec::len);
             let totals: Vec<[f64; 2]> = (0..seeds)
@@ -225,7 +231,7 @@ pub fn class_seed_rows(b: &SeedBlock) -> impl Iterator<Item = ClassSeedRow> + '_
                         design: b.design().to_string(),
                         variant: b.variant().to_string(),
                         component: component.clone(),
-                        mode: mode.to_string(),
+                        mode,
                         unit: unit.clone(),
                         class: b.classes()[c].clone(),
                         seed,

@@ -17,10 +17,11 @@ fn lifetime(
     l.tables().rows
 }
 
-fn row(component: &str, mode: &'static str, damage: f64) -> DamageRow {
+/// A damage row of `mode`, named as the tables name it.
+fn row(component: &str, mode: &str, damage: f64) -> DamageRow {
     DamageRow {
         component: component.into(),
-        mode,
+        mode: FailureMode::parse(mode).unwrap(),
         exponent: 3.0,
         equivalent_load: 1.0,
         unit: "N".into(),
@@ -262,7 +263,7 @@ fn the_lifetime_del_is_damage_consistent() {
     ];
     let del = |v: f64| DamageRow {
         component: "lss".into(),
-        mode: "shaft_del",
+        mode: FailureMode::ShaftDel,
         exponent: 4.0,
         equivalent_load: v,
         unit: "N m".into(),
@@ -300,7 +301,7 @@ fn paired_equivalent_load_changes_are_the_closed_form_of_the_per_seed_factors() 
                 let load = 1e4 * (1.0 + 0.3 * seed as f64) * (1.0 + b as f64);
                 damage.push(Some(vec![DamageRow {
                     component: "hss_pinion".into(),
-                    mode: "gear_root",
+                    mode: FailureMode::GearRoot,
                     exponent: 8.738,
                     equivalent_load: load * factor[seed as usize - 1],
                     unit: "N m".into(),

@@ -14,6 +14,7 @@ pub mod iso6336;
 pub mod ldd;
 pub mod lifetime;
 pub mod lifetime_tables;
+pub mod mode;
 pub mod safety;
 pub mod seed_store;
 pub mod turbine_life;

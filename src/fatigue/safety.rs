@@ -15,6 +15,7 @@
 use super::assess::DamageRow;
 use super::iso6336::{self, PairGeometry};
 use super::ldd::LifeFactorCurve;
+use super::mode::FailureMode;
 use super::weighting::CaseWeight;
 use crate::model::Assembled;
 use crate::scenario::{FatigueSection, GearFactors};
@@ -109,10 +110,10 @@ impl SafetyFactors {
         }
         let flank: BTreeMap<&str, f64> = rows
             .iter()
-            .filter(|r| r.mode == "gear_flank")
+            .filter(|r| r.mode == FailureMode::GearFlank)
             .map(|r| (r.component.as_str(), r.equivalent_load))
             .collect();
-        for r in rows.iter().filter(|r| r.mode == "gear_root") {
+        for r in rows.iter().filter(|r| r.mode == FailureMode::GearRoot) {
             let Some(g) = self.gears.get(&(case.variant.clone(), r.component.clone())) else {
                 continue;
             };

@@ -4,6 +4,7 @@
 //! temporary file beyond that, so that a study of many seeds costs memory by its batch, not by
 //! its seeds: 10^6 cases of 32 components would otherwise hold some 250 MB here.
 
+use super::mode::FailureMode;
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::sync::Arc;
@@ -195,7 +196,7 @@ fn scan(
 #[derive(Debug, Clone, PartialEq)]
 pub struct Key {
     pub component: String,
-    pub mode: &'static str,
+    pub mode: FailureMode,
     pub exponent: f64,
     pub unit: String,
 }
@@ -207,7 +208,7 @@ pub struct SeedRow {
     pub design: String,
     pub variant: String,
     pub component: String,
-    pub mode: String,
+    pub mode: FailureMode,
     pub unit: String,
     pub seed: u64,
     pub damage: Option<f64>,
@@ -251,7 +252,7 @@ impl SeedBlock {
     }
 
     /// (component, mode, unit) of each key.
-    pub fn keys(&self) -> impl Iterator<Item = (&str, &'static str, &str)> + '_ {
+    pub fn keys(&self) -> impl Iterator<Item = (&str, FailureMode, &str)> + '_ {
         self.keys
             .iter()
             .map(|k| (k.component.as_str(), k.mode, k.unit.as_str()))
@@ -280,15 +281,15 @@ impl SeedBlock {
         let seeds = self.store.seeds();
         (0..self.keys.len()).flat_map(move |k| {
             let t = &self.keys[k];
-            let shaft = t.mode == "shaft_del";
-            let gear = t.mode == "gear_root" || t.mode == "gear_flank";
+            let shaft = t.mode.is_shaft();
+            let gear = t.mode.is_gear();
             let column = self.store.column(k);
             let seeds = seeds.clone();
             column.into_iter().zip(seeds).map(move |(v, seed)| SeedRow {
                 design: self.design.clone(),
                 variant: self.variant.clone(),
                 component: t.component.clone(),
-                mode: t.mode.to_string(),
+                mode: t.mode,
                 unit: t.unit.clone(),
                 seed,
                 damage: (!shaft).then_some(v[0]),
@@ -299,7 +300,11 @@ impl SeedBlock {
     }
 
     /// One component's (seed, damage, equivalent load), seeds ascending; damage 0 for a shaft.
-    pub(super) fn column(&self, component: &str, mode: &str) -> Option<Vec<(u64, f64, f64)>> {
+    pub(super) fn column(
+        &self,
+        component: &str,
+        mode: FailureMode,
+    ) -> Option<Vec<(u64, f64, f64)>> {
         let k = self
             .keys
             .iter()
@@ -309,7 +314,7 @@ impl SeedBlock {
                 .seeds()
                 .into_iter()
                 .zip(self.store.column(k))
-                .map(|(s, v)| (s, if mode == "shaft_del" { 0.0 } else { v[0] }, v[1]))
+                .map(|(s, v)| (s, if mode.is_shaft() { 0.0 } else { v[0] }, v[1]))
                 .collect(),
         )
     }

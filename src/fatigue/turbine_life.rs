@@ -23,6 +23,7 @@
 use super::assess::DamageRow;
 use super::events::{cell_shares, Count, EventClass, RawCell};
 use super::interval::positive_mean_interval;
+use super::mode::FailureMode;
 use super::weighting::CaseWeight;
 pub use super::weighting::HOURS_PER_YEAR;
 use crate::scenario::matrix::bin_probability;
@@ -82,7 +83,7 @@ pub struct FleetRun {
 }
 
 fn cell(r: &DamageRow) -> [f64; 3] {
-    if r.mode == "shaft_del" {
+    if r.mode.is_shaft() {
         let n = r.equivalent_cycles.unwrap_or(0.0);
         [0.0, r.equivalent_load.powf(r.exponent) * n, n]
     } else {
@@ -461,7 +462,7 @@ pub struct FleetRow {
     pub design: String,
     pub variant: String,
     pub component: String,
-    pub mode: String,
+    pub mode: FailureMode,
     pub unit: String,
     /// Hours of the history on the run's bins.
     pub hours: f64,
@@ -550,7 +551,7 @@ pub fn rate(
         .iter()
         .enumerate()
         .map(|(k, key)| {
-            let shaft = key.mode == "shaft_del";
+            let shaft = key.mode.is_shaft();
             let damages: Vec<f64> = (0..ns).map(|s| sums[s * nk + k][0] * per_hour).collect();
             let loads: Vec<f64> = (0..ns)
                 .map(|s| {
@@ -575,7 +576,7 @@ pub fn rate(
                 design: g.design.clone(),
                 variant: g.variant.clone(),
                 component: key.component.clone(),
-                mode: key.mode.to_string(),
+                mode: key.mode,
                 unit: key.unit.clone(),
                 hours,
                 uncovered_hours: cov.uncovered_hours(),
@@ -619,7 +620,7 @@ mod tests {
     fn gear(d: f64, load: f64) -> DamageRow {
         DamageRow {
             component: "hss_pinion".into(),
-            mode: "gear_root",
+            mode: FailureMode::GearRoot,
             exponent: 10.0,
             equivalent_load: load,
             unit: "N m".into(),

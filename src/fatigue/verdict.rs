@@ -21,6 +21,7 @@ pub use super::interval::{
     paired_change, positive_mean_interval, PairedChange, MIN_SEEDS_FOR_INTERVAL,
 };
 use super::lifetime_tables::{LifetimeRow, LifetimeTables};
+use super::mode::FailureMode;
 use super::safety::GearSafety;
 
 /// One line of the verdict: a component group's row for one variant and design.
@@ -53,8 +54,8 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
             .filter(|r| r.variant == variant && r.design == design)
             .collect();
         for (group, mode) in [
-            ("HSS pinion root", "gear_root"),
-            ("HSS pinion flank", "gear_flank"),
+            ("HSS pinion root", FailureMode::GearRoot),
+            ("HSS pinion flank", FailureMode::GearFlank),
         ] {
             if let Some(row) = of
                 .iter()
@@ -67,9 +68,9 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
             }
         }
         for (group, mode) in [
-            ("gear roots (max change)", "gear_root"),
-            ("gear flanks (max change)", "gear_flank"),
-            ("bearings (max change)", "bearing"),
+            ("gear roots (max change)", FailureMode::GearRoot),
+            ("gear flanks (max change)", FailureMode::GearFlank),
+            ("bearings (max change)", FailureMode::Bearing),
         ] {
             if let Some(row) = of
                 .iter()
@@ -90,7 +91,7 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
         if let Some(l) = limiting_bearing {
             if let Some(row) = of
                 .iter()
-                .find(|r| r.mode == "bearing" && r.component == l.row.component)
+                .find(|r| r.mode == FailureMode::Bearing && r.component == l.row.component)
             {
                 out.push(Headline {
                     group: "bearing (limiting)".into(),
@@ -98,7 +99,7 @@ pub fn headline<'a>(rows: &'a [LifetimeRow], baseline: &str) -> Vec<Headline<'a>
                 });
             }
         }
-        for row in of.iter().filter(|r| r.mode == "shaft_del") {
+        for row in of.iter().filter(|r| r.mode.is_shaft()) {
             out.push(Headline {
                 group: "shaft DEL".into(),
                 row,
@@ -129,7 +130,8 @@ pub fn widest_headline_interval(rows: &[LifetimeRow], baseline: &str) -> Option<
 }
 
 /// One shadow case's equivalent loads: (design, variant, component, mode) -> (run precision, f64).
-pub type ShadowLoads = std::collections::BTreeMap<(String, String, String, String), (f64, f64)>;
+pub type ShadowLoads =
+    std::collections::BTreeMap<(String, String, String, FailureMode), (f64, f64)>;
 
 /// What the run's precision does to each change: per (design, variant, component, mode) of a
 /// design other than `baseline`, 100 |exp((ln X_d - ln X_b)_run - (ln X_d - ln X_b)_f64) - 1|,
@@ -138,7 +140,7 @@ pub type ShadowLoads = std::collections::BTreeMap<(String, String, String, Strin
 pub fn precision_noise(
     shadow: &ShadowLoads,
     baseline: &str,
-) -> std::collections::BTreeMap<(String, String, String, String), f64> {
+) -> std::collections::BTreeMap<(String, String, String, FailureMode), f64> {
     let mut out = std::collections::BTreeMap::new();
     for ((design, variant, component, mode), &(run, f64_)) in shadow {
         if design == baseline {
@@ -148,7 +150,7 @@ pub fn precision_noise(
             baseline.to_string(),
             variant.clone(),
             component.clone(),
-            mode.clone(),
+            *mode,
         );
         let Some(&(run_b, f64_b)) = shadow.get(&key_b) else {
             continue;
@@ -159,12 +161,7 @@ pub fn precision_noise(
         {
             let diff = (run / run_b).ln() - (f64_ / f64_b).ln();
             out.insert(
-                (
-                    design.clone(),
-                    variant.clone(),
-                    component.clone(),
-                    mode.clone(),
-                ),
+                (design.clone(), variant.clone(), component.clone(), *mode),
                 100.0 * diff.exp_m1().abs(),
             );
         }
@@ -223,9 +220,9 @@ pub fn limiting(rows: &[LifetimeRow]) -> Vec<Limiting<'_>> {
     let mut out = vec![];
     for (variant, design) in groups {
         for (kind, mode) in [
-            ("gear root", "gear_root"),
-            ("gear flank", "gear_flank"),
-            ("bearing", "bearing"),
+            ("gear root", FailureMode::GearRoot),
+            ("gear flank", FailureMode::GearFlank),
+            ("bearing", FailureMode::Bearing),
         ] {
             let worst = rows
                 .iter()
@@ -250,7 +247,7 @@ pub fn class_shares<'a>(
         row.design.as_str(),
         row.variant.as_str(),
         row.component.as_str(),
-        row.mode.as_str(),
+        row.mode.name(),
     ];
     let words: Vec<String> = classes
         .into_iter()
@@ -567,7 +564,7 @@ mod tests {
                 d.to_string(),
                 "DT2".to_string(),
                 c.to_string(),
-                "gear_root".to_string(),
+                FailureMode::GearRoot,
             )
         };
         let mut s = ShadowLoads::new();

@@ -71,6 +71,25 @@ pub fn text(row: &BTreeMap<String, Field>, key: &str, path: &Path, i: usize) -> 
     }
 }
 
+/// A failure mode field: one of the names `fatigue::mode::FailureMode` writes.
+pub fn failure_mode(
+    row: &BTreeMap<String, Field>,
+    key: &str,
+    path: &Path,
+    i: usize,
+) -> Result<crate::fatigue::mode::FailureMode> {
+    use crate::fatigue::mode::FailureMode;
+    let name = text(row, key, path, i)?;
+    FailureMode::parse(&name).ok_or_else(|| {
+        let names: Vec<&str> = FailureMode::ALL.iter().map(|m| m.name()).collect();
+        Error::Usage(format!(
+            "{} row {i}: unknown mode `{name}` (one of {})",
+            path.display(),
+            names.join(", ")
+        ))
+    })
+}
+
 /// A number field (null as None).
 pub fn number(
     row: &BTreeMap<String, Field>,

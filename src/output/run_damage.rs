@@ -7,15 +7,9 @@ use crate::fatigue::assess::DamageRow;
 use crate::fatigue::lifetime::{CaseWeight, LifetimeSettings};
 use crate::output::layout::{self, RunFolder};
 use crate::output::manifest;
-use crate::output::read::{number, optional_number, read_table, text};
+use crate::output::read::{failure_mode, number, optional_number, read_table, text};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-fn mode_name(m: &str) -> Option<&'static str> {
-    ["gear_root", "gear_flank", "bearing", "shaft_del"]
-        .into_iter()
-        .find(|k| *k == m)
-}
 
 /// A sharded run's parts (their manifests in `RUN/_part=I/`), checked complete: every part of
 /// the manifests' count present, finished, and of one count. None when `run` has no parts.
@@ -137,7 +131,6 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
     let mut by_case: HashMap<String, Vec<DamageRow>> = HashMap::new();
     for (i, r) in dmg.rows.iter().enumerate() {
         let id = text(r, "case_id", damage_path, i)?;
-        let mode = text(r, "mode", damage_path, i)?;
         let need = |k: &str| -> Result<f64> {
             number(r, k, damage_path, i)?.ok_or_else(|| {
                 Error::Usage(format!("{} row {i}: `{k}` is null", damage_path.display()))
@@ -145,12 +138,7 @@ pub fn read_case_damage(cases_path: &Path, damage_path: &Path) -> Result<FolderD
         };
         by_case.entry(id).or_default().push(DamageRow {
             component: text(r, "component", damage_path, i)?,
-            mode: mode_name(&mode).ok_or_else(|| {
-                Error::Usage(format!(
-                    "{} row {i}: unknown mode `{mode}`",
-                    damage_path.display()
-                ))
-            })?,
+            mode: failure_mode(r, "mode", damage_path, i)?,
             exponent: need("exponent")?,
             equivalent_load: need("equivalent_load")?,
             unit: text(r, "unit", damage_path, i)?,

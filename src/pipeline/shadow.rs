@@ -70,7 +70,7 @@ pub(super) fn mark_precision(
                             c.design.to_string(),
                             c.variant.to_string(),
                             a.component.clone(),
-                            a.mode.to_string(),
+                            a.mode,
                         ),
                         (a.equivalent_load, b.equivalent_load),
                     );
@@ -84,7 +84,7 @@ pub(super) fn mark_precision(
             r.design.clone(),
             r.variant.clone(),
             r.component.clone(),
-            r.mode.clone(),
+            r.mode,
         );
         match noise.get(&key) {
             Some(n) => r.precision_noise_pct = Some(*n),

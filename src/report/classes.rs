@@ -68,7 +68,7 @@ pub(super) fn classes(d: &RunData, page: &mut Page) {
                     r.design.as_str(),
                     r.variant.as_str(),
                     r.component.as_str(),
-                    r.mode.as_str(),
+                    r.mode.name(),
                 ];
                 let Some(c) = d
                     .classes

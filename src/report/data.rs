@@ -6,7 +6,7 @@
 use crate::error::{Error, Result};
 use crate::output::layout::RunFolder;
 use crate::output::manifest;
-use crate::output::read::{number, read_table, text};
+use crate::output::read::{failure_mode, number, read_table, text};
 use parquet::column::reader::ColumnReader;
 use parquet::data_type::ByteArray;
 use parquet::file::reader::{FileReader, SerializedFileReader};
@@ -29,7 +29,7 @@ pub struct LifetimeEntry {
     pub design: String,
     pub variant: String,
     pub component: String,
-    pub mode: String,
+    pub mode: crate::fatigue::mode::FailureMode,
     pub exponent: f64,
     pub unit: String,
     pub damage: Option<f64>,
@@ -67,7 +67,7 @@ impl LifetimeEntry {
             design: self.design.clone(),
             variant: self.variant.clone(),
             component: self.component.clone(),
-            mode: self.mode.clone(),
+            mode: self.mode,
             exponent: self.exponent,
             unit: self.unit.clone(),
             damage: self.damage,
@@ -292,7 +292,7 @@ fn read_lifetime(path: &Path) -> Result<LifetimeRead> {
             design: text(r, "design", path, i)?,
             variant: text(r, "variant", path, i)?,
             component: text(r, "component", path, i)?,
-            mode: text(r, "mode", path, i)?,
+            mode: failure_mode(r, "mode", path, i)?,
             exponent: number(r, "exponent", path, i)?.unwrap_or(f64::NAN),
             unit: text(r, "unit", path, i)?,
             damage: number(r, "damage", path, i)?,

@@ -433,7 +433,7 @@ fn damage(d: &RunData, page: &mut Page) -> Result<()> {
             esc(&r.design),
             esc(&r.variant),
             esc(&r.component),
-            esc(&r.mode),
+            esc(r.mode.name()),
             num_cell(Some(r.equivalent_load), format_damage),
             esc(&r.unit),
             num_cell(r.load_change_pct, format_change),

@@ -167,14 +167,7 @@ pub fn modal(
             .iter()
             .map(|m| modal::mode_label(m, &a.dof_names))
             .collect();
-        let ripple_orders: Vec<u32> = v
-            .study
-            .designs
-            .values()
-            .flat_map(|d| d.ripple.iter().filter(|h| h.amplitude_nm != 0.0))
-            .map(|h| h.order)
-            .collect();
-        let excitations = campbell::excitations(a, &ripple_orders, MESH_HARMONICS);
+        let excitations = campbell::excitations(a, &a.ripple.excited, MESH_HARMONICS);
         let range = OperatingRange::of(a);
         let crossings = campbell::crossings(&excitations, &modes, range, margin_pct);
         variants.push(VariantModes {

@@ -2,6 +2,7 @@
 
 use super::guards::GuardInfo;
 use super::parts::{BearingRating, ChannelInfo, Housing, LddInfo, MeshGearing};
+use crate::excitation::ripple::RippleOrders;
 use crate::program::LaneProgram;
 
 /// A LaneProgram with the names the assembly gave its parts.
@@ -22,6 +23,8 @@ pub struct Assembled {
     pub housings: Vec<Housing>,
     /// What each of the program's guards bounds.
     pub guards: Vec<GuardInfo>,
+    /// The designs' ripple orders, derived once: the kernel's, each design's, the excited ones.
+    pub ripple: RippleOrders,
 }
 
 impl Assembled {

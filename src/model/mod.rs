@@ -90,8 +90,8 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     let ctl = controller_program(&study.controller);
     let dt = study.study.time_step_s;
     let mut orders = [0u32; MAX_RIPPLE_HARMONICS];
-    let study_orders = crate::excitation::ripple::study_orders(&study.designs);
-    orders[..study_orders.len()].copy_from_slice(&study_orders);
+    let ripple = crate::excitation::ripple::RippleOrders::of(&study.designs);
+    orders[..ripple.study.len()].copy_from_slice(&ripple.study);
 
     let channels::Channels {
         channels,
@@ -121,7 +121,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         aero_model: aero.model,
         cq_n_tsr: aero.n_tsr as u32,
         cq_n_pitch: aero.n_pitch as u32,
-        n_ripple: study_orders.len() as u32,
+        n_ripple: ripple.study.len() as u32,
         controller_every: (study.controller.sample_period_s / dt).round() as u32,
         ripple_orders: orders,
         generator_from_input: 0,
@@ -251,6 +251,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         gear_ratio: ratio,
         gearings,
         bearings,
+        ripple,
     })
 }
 

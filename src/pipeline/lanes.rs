@@ -70,8 +70,11 @@ pub fn lane_setup(
             input.generator_torque_nm,
         );
     }
-    let orders = ripple::study_orders(&v.study.designs);
-    ripple::fill_lane(&v.study.designs[&*case.design], &orders, &mut input);
+    ripple::fill_lane(
+        &v.study.designs[&*case.design],
+        &v.model.ripple.study,
+        &mut input,
+    );
     Ok(LaneSetup {
         input,
         psi,

@@ -438,8 +438,8 @@ impl Prepared {
         for v in &self.variants {
             let c = &v.model.program.controller;
             let rpm = c.pitch_ref_speed_radps / v.model.gear_ratio * 30.0 / std::f64::consts::PI;
-            let orders = crate::excitation::ripple::study_orders(&v.study.designs);
-            let lines = crate::reduce::post::aliased_excitations(&v.model, &orders, fs, rpm);
+            let orders = &v.model.ripple.study;
+            let lines = crate::reduce::post::aliased_excitations(&v.model, orders, fs, rpm);
             let Some(top) = lines.iter().map(|l| l.1).reduce(f64::max) else {
                 continue;
             };

@@ -149,16 +149,11 @@ impl BatchRows {
         case: &Case,
         r: &LaneResult,
     ) {
-        let orders: Vec<u32> = v
-            .study
-            .designs
-            .get(&*case.design)
-            .map(|d| d.ripple.iter().map(|h| h.order).collect())
-            .unwrap_or_default();
+        let orders = v.model.ripple.of_design(&case.design);
         let spectra = post::channel_spectra(
             &v.model,
             &prep.study.base.series.spectra,
-            &orders,
+            orders,
             crate::model::campbell::MESH_HARMONICS,
             r,
             welch_sampling(prep),

@@ -92,19 +92,8 @@ fn tables_have_the_documented_columns() {
     // declaration against the column list docs/outputs.md gives its readers.
     use drivelanes::output::tables;
     let documented = documented_columns();
-    for (table, declared) in [
-        ("cases", tables::CASES),
-        ("channel_stats", tables::CHANNEL_STATS),
-        ("ldd", tables::LDD),
-        ("series", tables::SERIES),
-    ] {
-        let declared: Vec<String> = declared.iter().map(|c| c.0.to_string()).collect();
-        assert_eq!(
-            columns(&out.join(format!("{table}/data.parquet"))),
-            declared,
-            "{table}: written against declared"
-        );
-    }
+    // This run writes the first four; the others come from lifetime events, `fleet`, series.
+    let written = ["cases", "channel_stats", "ldd", "series"];
     for (table, declared) in [
         ("cases", tables::CASES),
         ("channel_stats", tables::CHANNEL_STATS),
@@ -121,6 +110,13 @@ fn tables_have_the_documented_columns() {
         ("vibration", tables::VIBRATION),
     ] {
         let declared: Vec<String> = declared.iter().map(|c| c.0.to_string()).collect();
+        if written.contains(&table) {
+            assert_eq!(
+                columns(&out.join(format!("{table}/data.parquet"))),
+                declared,
+                "{table}: written against declared"
+            );
+        }
         assert_eq!(
             documented.get(table),
             Some(&declared),

@@ -11,7 +11,6 @@
 //! - `inject`: the fault-injection hooks of the tests.
 
 use crate::error::{Error, Result};
-
 use crate::fatigue::lifetime::{LifetimeTables, PRECISION_MARGIN};
 use crate::output::journal;
 use crate::output::journal::Journal;

@@ -52,6 +52,8 @@ pub trait Lane:
     fn le(self, o: Self) -> Self::Mask;
     fn eq(self, o: Self) -> Self::Mask;
     fn ne(self, o: Self) -> Self::Mask;
+    /// Neither NaN nor infinite.
+    fn finite(self) -> Self::Mask;
     /// `if_true` where `m`, else `if_false`.
     fn select(m: Self::Mask, if_true: Self, if_false: Self) -> Self;
     /// `table[(row + at.0) cols + col + at.1]`, `row` and `col` whole numbers that keep the
@@ -188,6 +190,10 @@ impl<R: Real> Lane for R {
     #[inline(always)]
     fn ne(self, o: Self) -> bool {
         self != o
+    }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        Real::is_finite(self)
     }
     #[inline(always)]
     fn select(m: bool, if_true: Self, if_false: Self) -> Self {

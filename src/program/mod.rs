@@ -14,6 +14,7 @@ pub mod lane;
 pub mod laws;
 pub mod real;
 pub mod state;
+pub mod step;
 pub mod trig;
 
 pub use elements::*;

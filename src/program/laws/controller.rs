@@ -61,6 +61,39 @@ pub struct ControllerState<L> {
     pub error_prev: L,
 }
 
+impl<L: Copy> ControllerState<L> {
+    /// The fields' names in the order a kernel keeps them, with `to_array` and `from_array`.
+    pub const FIELDS: [&'static str; 5] = [
+        "speed_filtered_dev",
+        "torque_nm",
+        "pitch_rad",
+        "speed_error_integral",
+        "error_prev",
+    ];
+
+    pub fn to_array(self) -> [L; 5] {
+        [
+            self.speed_filtered_dev,
+            self.torque_nm,
+            self.pitch_rad,
+            self.speed_error_integral,
+            self.error_prev,
+        ]
+    }
+
+    pub fn from_array(
+        [speed_filtered_dev, torque_nm, pitch_rad, speed_error_integral, error_prev]: [L; 5],
+    ) -> Self {
+        ControllerState {
+            speed_filtered_dev,
+            torque_nm,
+            pitch_rad,
+            speed_error_integral,
+            error_prev,
+        }
+    }
+}
+
 impl<L: Lane> ControllerState<L> {
     /// Field by field, `a` where `m`, else `b`.
     #[inline(always)]

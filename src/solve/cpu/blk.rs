@@ -273,6 +273,10 @@ impl<R: Real, const N: usize> Lane for Blk<R, N> {
         compare(self, o, |a, b| a != b)
     }
     #[inline(always)]
+    fn finite(self) -> BlkMask<N> {
+        BlkMask(self.0.map(Real::is_finite))
+    }
+    #[inline(always)]
     fn select(m: BlkMask<N>, if_true: Self, if_false: Self) -> Self {
         let mut r = if_false;
         for l in 0..N {

@@ -265,6 +265,11 @@ impl Lane for Tr {
     fn ne(self, o: Tr) -> TrMask {
         compare(self, "!=", o)
     }
+    // The template's is_finite tests the bits: WGSL has no isnan, and a compiler may fold
+    // `x != x` away.
+    fn finite(self) -> TrMask {
+        TrMask(emit("lm", format!("is_finite({})", name(self.0)), false))
+    }
     fn select(m: TrMask, if_true: Tr, if_false: Tr) -> Tr {
         Tr(emit(
             "lv",

@@ -1,11 +1,11 @@
 // drivelanes lane kernel: one invocation per lane, fixed-step RK4, the same arithmetic in the
-// same order as the CPU kernel (src/solve/cpu.rs), so that the two backends can be compared lane
-// for lane.
+// same order as the CPU kernel (src/solve/cpu/mod.rs), so that the two backends can be compared
+// lane for lane.
 //
 // This file is a template: the frame of the kernel, with no physics in it. src/solve/gpu/codegen.rs
 // fills the `//@` markers from the LaneProgram: the precision alias, the frame's constants, the
-// state's loads and stores, and the step, whose physics is traced from the laws the CPU kernel
-// runs (src/program/laws/). Straight-line code matters twice: the state
+// controller's struct, the state's loads and stores, and the step, whose arithmetic is traced
+// from the laws and the step the CPU kernel runs (src/program/laws/, src/program/step.rs). Straight-line code matters twice: the state
 // stays in registers, and the only loop an invocation runs is the step loop, because lavapipe
 // silently ends every loop of an invocation after 65,535 iterations in total (the host keeps
 // each dispatch's step count under that).
@@ -82,13 +82,7 @@ fn is_finite(x: R) -> bool {
 }
 
 // The controller's state between samples (program/laws/controller.rs ControllerState).
-struct Ctl {
-    speed_filtered_dev: R,
-    torque: R,
-    pitch: R,
-    speed_error_integral: R,
-    error_prev: R,
-}
+//@controller
 
 fn st(slot: u32, lane: u32) -> u32 {
     return slot * params.n_lanes + lane;

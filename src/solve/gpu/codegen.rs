@@ -1,7 +1,9 @@
-//! LaneProgram -> WGSL: the kernel's frame (the state in registers, the step loop, the
-//! reductions) around straight-line code traced from the laws (program::laws) on `trace::Tr`, so
-//! that the physics is the CPU kernel's by construction. The template in shaders/lanes.wgsl holds
-//! the bindings and the fixed parts of the frame; this module fills its markers.
+//! LaneProgram -> WGSL: the kernel's memory (the state in registers, loaded and stored once per
+//! dispatch, the buffers' indexing) and the branches that decide what a reduction counts, around
+//! straight-line code traced on `trace::Tr` from the laws (program::laws) and the step
+//! (program::step), so that the arithmetic is the CPU kernel's by construction: no arithmetic of
+//! the step is written here. The template in shaders/lanes.wgsl holds the bindings and the fixed
+//! parts of the frame; this module fills its markers.
 
 use super::super::Precision;
 use super::trace::{self, Tr, TrStep};
@@ -11,6 +13,11 @@ use crate::program::laws::{
     ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::state::StateLayout;
+use crate::program::step::{
+    base_generator_speed, block_mean, diverging, generator_speed, in_contact, inverse_count,
+    ldd_bin, ldd_revolutions, lerp, outside, rebase, sample_share, speed_deviation, stage_shares,
+    Moments, Rk4,
+};
 use crate::program::*;
 use std::fmt::Write;
 
@@ -130,14 +137,15 @@ pub fn generate(p: &LaneProgram, precision: Precision, spec: &Specialisation) ->
         .replace("//@real", real)
         .replace("//@workgroup", &WORKGROUP.to_string())
         .replace("//@constants", &constants(p, l, spec))
+        .replace("//@controller", &controller_struct())
         .replace("//@load", &load(&lay))
         .replace("//@step", &step(p, &lay, precision, spec))
-        .replace("//@store", &store(&lay));
+        .replace("//@store", &store(p, &lay, precision));
     debug_assert!(!src.contains("//@"), "every marker is filled");
     src
 }
 
-/// The frame's constants; the laws' constants are inlined where the trace uses them.
+/// The frame's constants; the arithmetic's are inlined where the trace uses them.
 fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     let h = &p.header;
     let mut o = String::new();
@@ -145,13 +153,6 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
         let _ = writeln!(o, "const {name}: R = {};", l.of(v));
     };
     k("ZERO", 0.0);
-    k("ONE", 1.0);
-    k("REV_PER_RAD_STEP", h.time_step_s / std::f64::consts::TAU);
-    k("INV_SPS", 1.0 / spec.steps_per_sample as f64);
-    k("ONE_HALF", 0.5);
-    k("INV_SERIES_EVERY", 1.0 / spec.series_every.max(1) as f64);
-    k("INV_RF_EVERY", 1.0 / spec.rainflow_every.max(1) as f64);
-    k("RATIO_GEN", p.dofs[h.generator_dof as usize].ratio);
     let _ = writeln!(o, "const EXC: u32 = {}u;", p.excitation_channels());
     let _ = writeln!(o, "const SPS: u32 = {}u;", spec.steps_per_sample);
     let _ = writeln!(
@@ -170,6 +171,16 @@ fn constants(p: &LaneProgram, l: Lit, spec: &Specialisation) -> String {
     o
 }
 
+/// The controller's state as a WGSL struct, its fields those of `ControllerState`.
+fn controller_struct() -> String {
+    let mut o = String::from("struct Ctl {\n");
+    for f in ControllerState::<()>::FIELDS {
+        let _ = writeln!(o, "    {f}: R,");
+    }
+    o.push('}');
+    o
+}
+
 fn load(lay: &Layout) -> String {
     let mut o = String::new();
     for i in 0..lay.n_state {
@@ -180,16 +191,10 @@ fn load(lay: &Layout) -> String {
         "    var base = lane_state[st({}u, lane)];",
         lay.slot_base
     );
-    let c = lay.slot_ctl;
-    let _ = writeln!(
-        o,
-        "    var ctl = Ctl(lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)], lane_state[st({}u, lane)]);",
-        c,
-        c + 1,
-        c + 2,
-        c + 3,
-        c + 4
-    );
+    let fields: Vec<String> = (0..ControllerState::<()>::FIELDS.len())
+        .map(|j| format!("lane_state[st({}u, lane)]", lay.slot_ctl + j))
+        .collect();
+    let _ = writeln!(o, "    var ctl = Ctl({});", fields.join(", "));
     for j in 0..lay.n_ripple {
         let _ = writeln!(
             o,
@@ -278,13 +283,26 @@ fn load(lay: &Layout) -> String {
     o
 }
 
-fn store(lay: &Layout) -> String {
+fn store(p: &LaneProgram, lay: &Layout, precision: Precision) -> String {
     let mut o = String::new();
     let re = lay.state.reference_speed();
+    trace::begin(precision);
+    let ratio_gen = Tr::lit(p.dofs[p.header.generator_dof as usize].ratio);
+    let (base, filter_dev) = rebase(
+        ratio_gen,
+        Tr::var("base"),
+        Tr::var(&format!("x{re}")),
+        Tr::var("ctl.speed_filtered_dev"),
+    );
+    let _ = writeln!(o, "    if (params.chunk_end == 1u) {{");
+    o.push_str(&trace::take_lines("        "));
     let _ = writeln!(
         o,
-        "    if (params.chunk_end == 1u) {{\n        // Re-base the reference speed: the state keeps only the change within a chunk, and the\n        // controller's filter, a deviation from the base's generator speed, moves with it.\n        let new_base = base + x{re};\n        ctl.speed_filtered_dev = ctl.speed_filtered_dev - (RATIO_GEN * new_base - RATIO_GEN * base);\n        base = new_base;\n        x{re} = ZERO;\n    }}"
+        "        ctl.speed_filtered_dev = {};\n        base = {};\n        x{re} = ZERO;\n    }}",
+        filter_dev.text(),
+        base.text()
     );
+    trace::end();
     for i in 0..lay.n_state {
         let _ = writeln!(o, "    lane_state[st({i}u, lane)] = x{i};");
     }
@@ -302,16 +320,7 @@ fn store(lay: &Layout) -> String {
         "    lane_words[st({}u, lane)] = ev_connect;",
         WORD_EVENTS + 4
     );
-    for (j, f) in [
-        "speed_filtered_dev",
-        "torque",
-        "pitch",
-        "speed_error_integral",
-        "error_prev",
-    ]
-    .iter()
-    .enumerate()
-    {
+    for (j, f) in ControllerState::<()>::FIELDS.iter().enumerate() {
         let _ = writeln!(
             o,
             "    lane_state[st({}u, lane)] = ctl.{f};",
@@ -342,8 +351,8 @@ fn store(lay: &Layout) -> String {
     o
 }
 
-/// One step of the loop: the controller's sample, the event factors, the excitation, four traced
-/// right-hand sides and the RK4 update, the channels, then the reductions.
+/// One step of the loop: the controller's sample, the event factors, the excitation, RK4 over
+/// four traced right-hand sides, the channels, then the reductions.
 fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisation) -> String {
     let mut o = String::new();
     let ns = lay.n_state;
@@ -354,7 +363,7 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
     };
     let laws = Laws::<Tr>::new(p);
     trace::begin(precision);
-    let x: Vec<Tr> = (0..ns).map(|i| Tr::var(&format!("x{i}"))).collect();
+    let mut x: Vec<Tr> = (0..ns).map(|i| Tr::var(&format!("x{i}"))).collect();
     let ratio_gen = Tr::lit(laws.ratio(gen));
     let base = Tr::var("base");
     let windows = EventWindows::<Tr> {
@@ -369,6 +378,8 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         connect_speed: Tr::var("connect_speed"),
     };
     let istep = TrStep::var("istep");
+    let inv_sps = Tr::lit(1.0 / spec.steps_per_sample as f64);
+    let (x_ref, x_gen_rate) = (x[st.reference_speed()], x[st.psi_rate(gen)]);
 
     // The controller's sample, measured against the rigid generator speed of the chunk's base.
     w(&mut o, "if (istep % CONTROLLER_EVERY == 0u) {".into());
@@ -376,65 +387,42 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         // Speed tracking: the reference at this step from the lane's excitation window.
         for line in [
             "let ti = istep / SPS - params.exc_first;",
-            "let tu = R(istep % SPS) * INV_SPS;",
+            "let tr = R(istep % SPS);",
             "let t0 = excitation[(ti * EXC + 2u) * params.n_lanes + lane];",
             "let t1 = excitation[((ti + 1u) * EXC + 2u) * params.n_lanes + lane];",
-            "let track_ref = t0 + tu * (t1 - t0);",
         ] {
             w(&mut o, format!("    {line}"));
         }
-        Command::Track(Tr::var("track_ref"))
+        let u = sample_share(Tr::var("tr"), inv_sps);
+        Command::Track(lerp(Tr::var("t0"), Tr::var("t1"), u))
     } else {
         Command::Baseline
     };
-    let fields = [
-        "speed_filtered_dev",
-        "torque",
-        "pitch",
-        "speed_error_integral",
-        "error_prev",
-    ];
-    let v = |f: &str| Tr::var(&format!("ctl.{f}"));
-    let state = ControllerState {
-        speed_filtered_dev: v(fields[0]),
-        torque_nm: v(fields[1]),
-        pitch_rad: v(fields[2]),
-        speed_error_integral: v(fields[3]),
-        error_prev: v(fields[4]),
-    };
-    let dev = ratio_gen * x[st.reference_speed()] + x[st.psi_rate(gen)];
-    let gen_ref = ratio_gen * base;
+    let fields = ControllerState::<()>::FIELDS;
+    let state = ControllerState::from_array(fields.map(|f| Tr::var(&format!("ctl.{f}"))));
     let next = controller_step(
         &p.controller,
         state,
         command,
         stopped(&windows, istep),
         Tr::var("feather_rate"),
-        dev,
-        gen_ref,
+        speed_deviation(ratio_gen, x_ref, x_gen_rate),
+        base_generator_speed(ratio_gen, base),
     );
-    let outs = [
-        next.speed_filtered_dev,
-        next.torque_nm,
-        next.pitch_rad,
-        next.speed_error_integral,
-        next.error_prev,
-    ];
     o.push_str(&trace::take_lines("            "));
-    for (f, v) in fields.iter().zip(outs) {
+    for (f, v) in fields.iter().zip(next.to_array()) {
         w(&mut o, format!("    ctl.{f} = {};", v.text()));
     }
     w(&mut o, "}".into());
 
     if p.header.connect_on_speed == 1 {
-        // The generator's speed as the controller measures it (solve/cpu.rs).
-        let speed = ratio_gen * x[st.reference_speed()] + x[st.psi_rate(gen)] + ratio_gen * base;
+        let speed = generator_speed(ratio_gen, x_ref, x_gen_rate, base);
         let connect = connect_step_at_speed(&windows, istep, speed);
         o.push_str(&trace::take_lines("        "));
         w(&mut o, format!("ev_connect = {};", connect.text()));
     }
     let factors = event_factors(&windows, istep);
-    // Excitation at t_n, t_n + dt/2 and t_n + dt from the integer step count.
+    // Excitation at the stage times from the integer step count.
     w(&mut o, "let si = istep / SPS - params.exc_first;".into());
     w(&mut o, "let rr = R(istep % SPS);".into());
     let ne = p.excitation_channels();
@@ -448,31 +436,23 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
             format!("let e1_{c} = excitation[((si + 1u) * EXC + {c}u) * params.n_lanes + lane];"),
         );
     }
-    for (s, frac) in [(0, "ZERO"), (1, "ONE_HALF"), (3, "ONE")] {
-        w(&mut o, format!("let u{s} = (rr + {frac}) * INV_SPS;"));
-        for c in 0..ne {
-            w(
-                &mut o,
-                format!("let ex{s}_{c} = e0_{c} + u{s} * (e1_{c} - e0_{c});"),
-            );
-        }
-    }
-    let ex = |s: usize| -> [Tr; EXCITATION_CHANNELS] {
+    let shares = stage_shares(Tr::var("rr"), inv_sps);
+    let ex: [[Tr; EXCITATION_CHANNELS]; 3] = shares.map(|u| {
         // Slots the program's series lack are 0: the laws read them only through hub loads.
         std::array::from_fn(|c| {
             if c < ne {
-                Tr::var(&format!("ex{s}_{c}"))
+                lerp(Tr::var(&format!("e0_{c}")), Tr::var(&format!("e1_{c}")), u)
             } else {
                 Tr::zero()
             }
         })
-    };
+    });
     let n_ripple = laws.n_ripple();
     let held = Held {
-        torque: Tr::var("ctl.torque"),
-        pitch: Tr::var("ctl.pitch"),
+        torque: Tr::var("ctl.torque_nm"),
+        pitch: Tr::var("ctl.pitch_rad"),
         // Per step here (a few operations): the held pitch changes only at a controller sample.
-        cq_taper: cq_feather_taper(&p.header, Tr::var("ctl.pitch")),
+        cq_taper: cq_feather_taper(&p.header, Tr::var("ctl.pitch_rad")),
         ripple_cos: (0..n_ripple).map(|j| Tr::var(&format!("rc{j}"))).collect(),
         ripple_sin: (0..n_ripple).map(|j| Tr::var(&format!("rs{j}"))).collect(),
         ripple_ref_inv: Tr::var("ref_inv"),
@@ -481,50 +461,36 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         voltage: factors.voltage,
         brake: factors.brake,
     };
-    // Four stages in the CPU kernel's order (solve/cpu.rs run_block), RK4's weights as there.
-    let dt = p.header.time_step_s;
-    let (half_dt, sixth_dt) = (Tr::lit(0.5 * dt), Tr::lit(dt / 6.0));
     let mut scratch = laws.scratch();
     let (mut rec, mut dummy) = (laws.record(), laws.record());
-    let zero = Tr::zero();
-    let mut k: [Vec<Tr>; 4] = std::array::from_fn(|_| vec![zero; ns]);
-    laws.rhs::<true>(&x, &mut k[0], &ex(0), &held, &mut scratch, &mut rec);
-    let axpy = |h: Tr, k: &[Tr]| -> Vec<Tr> { (0..ns).map(|i| x[i] + h * k[i]).collect() };
-    let t1 = axpy(half_dt, &k[0]);
-    laws.rhs::<false>(&t1, &mut k[1], &ex(1), &held, &mut scratch, &mut dummy);
-    let t2 = axpy(half_dt, &k[1]);
-    laws.rhs::<false>(&t2, &mut k[2], &ex(1), &held, &mut scratch, &mut dummy);
-    let t3 = axpy(Tr::lit(dt), &k[2]);
-    laws.rhs::<false>(&t3, &mut k[3], &ex(3), &held, &mut scratch, &mut dummy);
-    let two = Tr::lit(2.0);
-    let mut next: Vec<Tr> = (0..ns)
-        .map(|i| x[i] + sixth_dt * (k[0][i] + two * (k[1][i] + k[2][i]) + k[3][i]))
-        .collect();
-    // Phases and the electrical angle stay wrapped in [0, 2 pi) so that f32 keeps their digits.
-    let (two_pi, inv_two_pi) = (
-        Tr::lit(std::f64::consts::TAU),
-        Tr::lit(1.0 / std::f64::consts::TAU),
+    Rk4::new(&laws).advance(
+        &laws,
+        &mut x,
+        [&ex[0], &ex[1], &ex[2]],
+        &held,
+        &mut scratch,
+        &mut rec,
+        &mut dummy,
     );
-    for i in st.wrapped_angles() {
-        next[i] = next[i] - two_pi * (next[i] * inv_two_pi).floor();
-    }
     let values: Vec<Tr> = p
         .channels
         .iter()
         .map(|c| laws.channel(c, &rec, &held))
         .collect();
     o.push_str(&trace::take_lines("        "));
-    for (i, v) in next.iter().enumerate() {
+    for (i, v) in x.iter().enumerate() {
         w(&mut o, format!("x{i} = {};", v.text()));
     }
     for (c, v) in values.iter().enumerate() {
         w(&mut o, format!("let v{c} = {};", v.text()));
     }
-    let l = Lit(precision);
-    // Counter-flank contacts, every step (solve/cpu.rs).
+    let v = |c: usize| Tr::var(&format!("v{c}"));
+    // Counter-flank contacts, every step.
     let nb = p.n_ldd_bins();
     for m in 0..p.meshes.len() {
-        w(&mut o, format!("if ({} < ZERO) {{", rec.over[m].text()));
+        let contact = in_contact(rec.over[m]);
+        o.push_str(&trace::take_lines("        "));
+        w(&mut o, format!("if ({}) {{", contact.text()));
         w(
             &mut o,
             format!("    let cs{m} = st({}u, lane);", nb + 3 * m),
@@ -556,17 +522,11 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         w(&mut o, format!("    in_contact{m} = 0u;"));
         w(&mut o, "}".into());
     }
-    // Physical bounds, every step (solve/cpu.rs); `!(inside)` also catches NaN.
+    // Physical bounds, every step.
     for (gi, g) in p.guards.iter().enumerate() {
-        let c = g.channel;
-        w(
-            &mut o,
-            format!(
-                "if (!(v{c} >= {} && v{c} <= {})) {{",
-                l.of(g.lo),
-                l.of(g.hi)
-            ),
-        );
+        let out = outside(v(g.channel as usize), Tr::lit(g.lo), Tr::lit(g.hi));
+        o.push_str(&trace::take_lines("        "));
+        w(&mut o, format!("if ({}) {{", out.text()));
         w(
             &mut o,
             format!(
@@ -581,16 +541,12 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         w(&mut o, "}".into());
     }
     let nc = lay.n_channel;
-    let sum = (0..nc)
-        .map(|c| format!("v{c}"))
-        .collect::<Vec<_>>()
-        .join(" + ");
+    let vs: Vec<Tr> = (0..nc).map(v).collect();
+    let diverging = diverging(&vs);
+    o.push_str(&trace::take_lines("        "));
     w(
         &mut o,
-        format!(
-            "if (diverged == 0u && !is_finite({})) {{",
-            if nc == 0 { "ZERO".into() } else { sum }
-        ),
+        format!("if (diverged == 0u && {}) {{", diverging.text()),
     );
     w(&mut o, "    diverged = istep + 1u;".into());
     w(&mut o, "}".into());
@@ -599,46 +555,56 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
         "if (istep >= params.stats_from_step && diverged == 0u) {".into(),
     );
     w(&mut o, "    count = count + 1u;".into());
-    w(&mut o, "    let inv = ONE / R(count);".into());
-    for c in 0..nc {
-        w(&mut o, format!("    let d{c} = v{c} - mean{c};"));
-        w(&mut o, format!("    mean{c} = mean{c} + d{c} * inv;"));
-        w(
-            &mut o,
-            format!("    m2{c} = m2{c} + d{c} * (v{c} - mean{c});"),
-        );
-        w(&mut o, format!("    mn{c} = minr(mn{c}, v{c});"));
-        w(&mut o, format!("    mx{c} = maxr(mx{c}, v{c});"));
+    let inv = inverse_count(Tr::var("R(count)"));
+    let moments: Vec<Moments<Tr>> = (0..nc)
+        .map(|c| {
+            Moments {
+                mean: Tr::var(&format!("mean{c}")),
+                m2: Tr::var(&format!("m2{c}")),
+                min: Tr::var(&format!("mn{c}")),
+                max: Tr::var(&format!("mx{c}")),
+            }
+            .with(v(c), inv)
+        })
+        .collect();
+    let rev_per_rad_step = Tr::lit(p.header.time_step_s / std::f64::consts::TAU);
+    let bins: Vec<(Tr, Tr)> = p
+        .ldds
+        .iter()
+        .map(|d| {
+            let bin = ldd_bin(
+                v(d.channel as usize),
+                Tr::lit(d.lo),
+                Tr::lit(1.0 / d.width),
+                Tr::lit(d.n_bins as f64 + 1.0),
+            );
+            let omega = d.speed_dofs.map(|i| rec.omega[i as usize]);
+            let revs = ldd_revolutions(d.speed_coef.map(Tr::lit), omega, rev_per_rad_step);
+            (bin, revs)
+        })
+        .collect();
+    o.push_str(&trace::take_lines("            "));
+    for (c, m) in moments.iter().enumerate() {
+        w(&mut o, format!("    mean{c} = {};", m.mean.text()));
+        w(&mut o, format!("    m2{c} = {};", m.m2.text()));
+        w(&mut o, format!("    mn{c} = {};", m.min.text()));
+        w(&mut o, format!("    mx{c} = {};", m.max.text()));
     }
     let mut off = 0usize;
-    for (li, d) in p.ldds.iter().enumerate() {
+    for (li, (d, (bin, revs))) in p.ldds.iter().zip(&bins).enumerate() {
         w(
             &mut o,
-            format!(
-                "    let at{li} = {off}u + u32(clampr(floor((v{} - {}) * {} + ONE), ZERO, {}));",
-                d.channel,
-                l.of(d.lo),
-                l.of(1.0 / d.width),
-                l.of(d.n_bins as f64 + 1.0)
-            ),
-        );
-        w(
-            &mut o,
-            format!(
-                "    let rv{li} = abs({} * {} + {} * {}) * REV_PER_RAD_STEP;",
-                l.of(d.speed_coef[0]),
-                rec.omega[d.speed_dofs[0] as usize].text(),
-                l.of(d.speed_coef[1]),
-                rec.omega[d.speed_dofs[1] as usize].text()
-            ),
+            format!("    let at{li} = {off}u + u32({});", bin.text()),
         );
         w(
             &mut o,
             format!("    let ai{li} = st({}u + at{li}, lane);", 4 * nc),
         );
+        let turned = Tr::var(&format!("accumulators[ai{li}]")) + *revs;
+        o.push_str(&trace::take_lines("            "));
         w(
             &mut o,
-            format!("    accumulators[ai{li}] = accumulators[ai{li}] + rv{li};"),
+            format!("    accumulators[ai{li}] = {};", turned.text()),
         );
         w(&mut o, format!("    let bi{li} = st(at{li}, lane);"));
         w(
@@ -650,8 +616,15 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
     w(&mut o, "}".into());
     if !spec.rainflow_channels.is_empty() {
         w(&mut o, "if (istep >= params.stats_from_step) {".into());
-        for (j, c) in spec.rainflow_channels.iter().enumerate() {
-            w(&mut o, format!("    rf{j} = rf{j} + v{c};"));
+        let sums: Vec<Tr> = spec
+            .rainflow_channels
+            .iter()
+            .enumerate()
+            .map(|(j, &c)| Tr::var(&format!("rf{j}")) + v(c as usize))
+            .collect();
+        o.push_str(&trace::take_lines("            "));
+        for (j, sum) in sums.iter().enumerate() {
+            w(&mut o, format!("    rf{j} = {};", sum.text()));
         }
         w(
             &mut o,
@@ -661,11 +634,17 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
             &mut o,
             "        let rb = (istep + 1u - params.stats_from_step) / RF_EVERY - 1u - params.rf_first_block;".into(),
         );
-        for j in 0..spec.rainflow_channels.len() {
+        let inv_every = Tr::lit(1.0 / spec.rainflow_every.max(1) as f64);
+        let means: Vec<Tr> = (0..sums.len())
+            .map(|j| block_mean(Tr::var(&format!("rf{j}")), inv_every))
+            .collect();
+        o.push_str(&trace::take_lines("                "));
+        for (j, mean) in means.iter().enumerate() {
             w(
                 &mut o,
                 format!(
-                    "        series_out[params.rf_offset + (rb * NRF + {j}u) * params.n_lanes + lane] = rf{j} * INV_RF_EVERY;"
+                    "        series_out[params.rf_offset + (rb * NRF + {j}u) * params.n_lanes + lane] = {};",
+                    mean.text()
                 ),
             );
             w(&mut o, format!("        rf{j} = ZERO;"));
@@ -678,8 +657,10 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
             &mut o,
             "if (series_slot != NO_SERIES && istep >= params.series_from_step && istep < params.series_to_step) {".into(),
         );
-        for c in 0..nc {
-            w(&mut o, format!("    ss{c} = ss{c} + v{c};"));
+        let sums: Vec<Tr> = (0..nc).map(|c| Tr::var(&format!("ss{c}")) + v(c)).collect();
+        o.push_str(&trace::take_lines("            "));
+        for (c, sum) in sums.iter().enumerate() {
+            w(&mut o, format!("    ss{c} = {};", sum.text()));
         }
         w(
             &mut o,
@@ -690,11 +671,17 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
             "        let blk = (istep + 1u) / SERIES_EVERY - 1u - params.series_first_block;"
                 .into(),
         );
-        for c in 0..nc {
+        let inv_every = Tr::lit(1.0 / spec.series_every.max(1) as f64);
+        let means: Vec<Tr> = (0..nc)
+            .map(|c| block_mean(Tr::var(&format!("ss{c}")), inv_every))
+            .collect();
+        o.push_str(&trace::take_lines("                "));
+        for (c, mean) in means.iter().enumerate() {
             w(
                 &mut o,
                 format!(
-                    "        series_out[(blk * NC + {c}u) * params.n_series + series_slot] = ss{c} * INV_SERIES_EVERY;"
+                    "        series_out[(blk * NC + {c}u) * params.n_series + series_slot] = {};",
+                    mean.text()
                 ),
             );
             w(&mut o, format!("        ss{c} = ZERO;"));

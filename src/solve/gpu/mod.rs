@@ -17,6 +17,8 @@ use adapter::all_adapters;
 pub use adapter::{list_adapters, AdapterRecord};
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
+use crate::program::real::Real;
+use crate::program::step::LaneStart;
 use crate::program::LaneProgram;
 use codegen::{Layout, Specialisation};
 use rayon::prelude::*;
@@ -892,53 +894,39 @@ struct PendingChunk {
     submission: wgpu::SubmissionIndex,
 }
 
-/// The lane_state buffer at step 0, slot-major, computed in f64 as the CPU kernel's block set-up
-/// computes it and rounded once to the lanes' precision on upload.
+/// The lane_state buffer at step 0, slot-major: each lane's start (program::step::LaneStart) in
+/// the lanes' precision, as the CPU kernel's blocks start, held in f64 for the upload, whose
+/// rounding then changes nothing.
 fn initial_state(p: &LaneProgram, lay: &Layout, lanes: &Lanes, precision: Precision) -> Vec<f64> {
+    match precision {
+        Precision::F32 => initial_state_in::<f32>(p, lay, lanes),
+        Precision::F64 => initial_state_in::<f64>(p, lay, lanes),
+    }
+}
+
+fn initial_state_in<R: Real>(p: &LaneProgram, lay: &Layout, lanes: &Lanes) -> Vec<f64> {
     let n = lanes.len();
     let nd = lay.n_dof;
-    let state = crate::program::state::StateLayout::of(p);
     let mut s = vec![0.0; lay.n_lane_state * n];
-    let ratio_gen = p.dofs[p.header.generator_dof as usize].ratio;
     for l in 0..n {
         let inp = &lanes.inputs[l];
+        let start = LaneStart::<R>::of(p, inp, &lanes.initial_psi[l * nd..(l + 1) * nd]);
         let mut set = |slot: usize, v: f64| s[slot * n + l] = v;
-        for i in 0..nd {
-            set(state.psi(i), lanes.initial_psi[l * nd + i]);
+        for (i, v) in start.x.iter().enumerate() {
+            set(i, v.to_f64());
         }
-        for (gi, grp) in p.phase_groups.iter().enumerate() {
-            set(state.phase(gi), grp.initial_phase_rad);
+        set(lay.slot_base, start.base.to_f64());
+        for (j, v) in start.controller.to_array().into_iter().enumerate() {
+            set(lay.slot_ctl + j, v.to_f64());
         }
-        set(state.electrical_angle(), inp.electrical_angle_rad);
-        set(lay.slot_base, inp.rotor_speed_radps);
-        for j in 0..p.electrical.n_states as usize {
-            set(state.electrical(j), inp.electrical_state[j]);
+        for j in 0..lay.n_ripple {
+            set(lay.slot_ripple_cos + j, start.ripple_cos[j].to_f64());
+            set(lay.slot_ripple_sin + j, start.ripple_sin[j].to_f64());
         }
+        set(lay.slot_ripple_ref_inv, start.ripple_ref_inv.to_f64());
         set(lay.slot_feather_rate, inp.feather_rate_radps);
         set(lay.slot_dip_voltage, inp.dip_voltage);
         set(lay.slot_connect_speed, inp.connect_speed_radps);
-        // The filter starts at the rigid generator speed, as a deviation from the generator speed
-        // of the base, computed as the kernel computes it.
-        let gen_ref = match precision {
-            Precision::F32 => (ratio_gen as f32 * inp.rotor_speed_radps as f32) as f64,
-            Precision::F64 => ratio_gen * inp.rotor_speed_radps,
-        };
-        set(lay.slot_ctl, ratio_gen * inp.rotor_speed_radps - gen_ref);
-        set(lay.slot_ctl + 1, inp.generator_torque_nm);
-        set(lay.slot_ctl + 2, inp.pitch_rad);
-        set(lay.slot_ctl + 3, inp.pitch_integral);
-        for j in 0..lay.n_ripple {
-            set(lay.slot_ripple_cos + j, inp.ripple_cos_nm[j]);
-            set(lay.slot_ripple_sin + j, inp.ripple_sin_nm[j]);
-        }
-        set(
-            lay.slot_ripple_ref_inv,
-            if inp.ripple_reference_torque_nm > 0.0 {
-                1.0 / inp.ripple_reference_torque_nm
-            } else {
-                0.0
-            },
-        );
     }
     s
 }

@@ -332,6 +332,7 @@ fn bad_filters_and_overrides_are_refused() {
         ),
         // Thousands of threads would be started, each with its stack: bounded by the cores.
         (vec!["--threads", "100000"], "cores; give 1 to"),
+        (vec!["--threads", "0"], "--threads 0: this machine has"),
     ] {
         let mut a = vec!["run", "--out", out.to_str().unwrap()];
         a.extend(args.iter().copied());

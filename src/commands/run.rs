@@ -81,9 +81,6 @@ pub struct RunArgs {
 }
 
 pub fn command(a: RunArgs) -> Result<ExitCode> {
-    if a.threads == Some(0) {
-        return Err(Error::Usage("--threads must be at least 1".into()));
-    }
     if !(a.progress_every >= 0.0 && a.progress_every < 1e9) {
         return Err(Error::Usage(format!(
             "--progress-every is {}; give seconds, 0 or more",

@@ -85,7 +85,7 @@ fn unbalanced_body(
     p.header.n_spring = 2;
     p.channels = (0..2)
         .map(|i| Channel {
-            kind: CH_SPRING_LOAD,
+            kind: ChannelKind::SpringLoad,
             index: i,
             scale: 1.0,
         })

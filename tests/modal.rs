@@ -229,7 +229,7 @@ fn a_free_response_peaks_at_the_modal_frequencies() {
     let n = p.dofs.len();
     p.channels = (0..n)
         .map(|i| Channel {
-            kind: CH_DOF_SPEED,
+            kind: ChannelKind::DofSpeed,
             index: i as u32,
             scale: 1.0,
         })
@@ -453,7 +453,7 @@ fn an_induction_generators_slip_law_damps_the_drivetrain_mode_as_the_closed_form
     let (j1, j2, k, cs) = (3.0e5, 1.2e5, 4.0e7, 2.0e3);
     let mut p = chain(&[j1, j2], &[k]);
     p.springs[0].damping = cs;
-    p.electrical.model = GEN_INDUCTION;
+    p.electrical.model = GeneratorKind::Induction;
     let omega_free = (k * (1.0 / j1 + 1.0 / j2)).sqrt();
     for zeta_hint in [0.02, 0.2, 0.6] {
         // Slopes from light to heavy: the heaviest moves the mode far from the free one.
@@ -492,7 +492,7 @@ fn an_induction_generators_slip_law_damps_the_drivetrain_mode_as_the_closed_form
         assert!((m.energy.iter().sum::<f64>() - 1.0).abs() < 1e-12);
     }
     // A converter-fed machine adds nothing, and says why.
-    p.electrical.model = GEN_PMSG;
+    p.electrical.model = GeneratorKind::Pmsg;
     let (none, said) = modal::generator_damping(&p);
     assert!(none.is_none() && said.starts_with("not included"), "{said}");
 }
@@ -522,7 +522,11 @@ fn the_hss_section_torque_is_the_coupling_springs_law() {
         .position(|c| c.name == "hss_torque_nm")
         .expect("DT2 has an HSS section torque");
     let ch = p.channels[section];
-    assert_eq!(ch.kind, CH_SPRING_LOAD, "DT2's HSS torque is a spring's");
+    assert_eq!(
+        ch.kind,
+        ChannelKind::SpringLoad,
+        "DT2's HSS torque is a spring's"
+    );
     let spring = p.springs[ch.index as usize];
     let name = |i: u32| a.dof_names[i as usize].as_str();
     assert_eq!((name(spring.a), name(spring.b)), ("hss", "coupling_body1"));
@@ -535,12 +539,12 @@ fn the_hss_section_torque_is_the_coupling_springs_law() {
     p.channels = vec![
         ch,
         Channel {
-            kind: CH_DOF_SPEED,
+            kind: ChannelKind::DofSpeed,
             index: spring.a,
             scale: 1.0,
         },
         Channel {
-            kind: CH_DOF_SPEED,
+            kind: ChannelKind::DofSpeed,
             index: spring.b,
             scale: 1.0,
         },

@@ -42,7 +42,7 @@ fn a_gear_pair_forced_by_its_transmission_error_has_the_closed_form_force() {
     }];
     p.header.n_phase_group = 1;
     p.channels = vec![Channel {
-        kind: CH_MESH_FORCE,
+        kind: ChannelKind::MeshForce,
         index: 0,
         scale: 1.0,
     }];

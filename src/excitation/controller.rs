@@ -2,7 +2,7 @@
 
 use crate::program::laws::generator::slip_torque;
 use crate::program::laws::{aero_torque, torque_schedule};
-use crate::program::{Controller, Electrical, Header, LaneProgram, GEN_INDUCTION};
+use crate::program::{Controller, Electrical, GeneratorKind, Header, LaneProgram};
 use crate::scenario::ControllerSection;
 
 /// DISCON.F90's derived constants (reference/excitation_models.md 2.4(a)) from the study's values.
@@ -117,7 +117,7 @@ pub fn operating_point(
 /// machine's slip law where the program has one, the baseline torque law otherwise
 /// (`operating_point`). A reason in words where there is none.
 pub fn operating_point_of(p: &LaneProgram, ratio: f64, v: f64) -> Result<OperatingPoint, String> {
-    if p.electrical.model == GEN_INDUCTION {
+    if p.electrical.model == GeneratorKind::Induction {
         return induction_operating_point(
             &p.header,
             &p.cq_table,

@@ -29,7 +29,7 @@ pub(super) fn channels(
     b: &Builder,
     study: &Study,
     speeds: [u32; 2],
-    extra_channels: &[(String, u32, u32)],
+    extra_channels: &[(String, ChannelKind, u32)],
     n_torque_limiters: usize,
     parallel: &[(String, usize, u32, u32, f64, f64, f64)],
     supported: &super::support::Supported,
@@ -53,33 +53,57 @@ pub(super) fn channels(
             });
         }};
     }
-    push!("wind_speed_mps", "m/s", CH_WIND_SPEED, 0, 1.0);
-    push!("rotor_speed_rpm", "rpm", CH_DOF_SPEED, rotor, RPM_PER_RADPS);
+    push!("wind_speed_mps", "m/s", ChannelKind::WindSpeed, 0, 1.0);
+    push!(
+        "rotor_speed_rpm",
+        "rpm",
+        ChannelKind::DofSpeed,
+        rotor,
+        RPM_PER_RADPS
+    );
     push!(
         "generator_speed_rpm",
         "rpm",
-        CH_DOF_SPEED,
+        ChannelKind::DofSpeed,
         generator,
         RPM_PER_RADPS,
     );
     for (name, kind, idx) in extra_channels {
         push!(name.as_str(), "rpm", *kind, *idx, RPM_PER_RADPS);
     }
-    push!("aero_torque_nm", "N m", CH_AERO_TORQUE, 0, 1.0);
-    push!("generator_torque_nm", "N m", CH_GENERATOR_TORQUE, 0, 1.0);
-    push!("generator_power_w", "W", CH_GENERATOR_POWER, 0, 1.0);
-    push!("pitch_angle_rad", "rad", CH_PITCH, 0, 1.0);
-    push!("brake_torque_nm", "N m", CH_BRAKE_TORQUE, 0, 1.0);
-    push!("grid_voltage_pu", "1", CH_GRID_VOLTAGE, 0, 1.0);
+    push!("aero_torque_nm", "N m", ChannelKind::AeroTorque, 0, 1.0);
+    push!(
+        "generator_torque_nm",
+        "N m",
+        ChannelKind::GeneratorTorque,
+        0,
+        1.0
+    );
+    push!(
+        "generator_power_w",
+        "W",
+        ChannelKind::GeneratorPower,
+        0,
+        1.0
+    );
+    push!("pitch_angle_rad", "rad", ChannelKind::Pitch, 0, 1.0);
+    push!("brake_torque_nm", "N m", ChannelKind::BrakeTorque, 0, 1.0);
+    push!("grid_voltage_pu", "1", ChannelKind::GridVoltage, 0, 1.0);
     for i in 0..n_torque_limiters as u32 {
         push!(
             "torque_limiter_slip_angle_rad",
             "rad",
-            CH_SLIP_ANGLE,
+            ChannelKind::SlipAngle,
             i,
             1.0
         );
-        push!("torque_limiter_slip_energy_j", "J", CH_SLIP_ENERGY, i, 1.0);
+        push!(
+            "torque_limiter_slip_energy_j",
+            "J",
+            ChannelKind::SlipEnergy,
+            i,
+            1.0
+        );
     }
     for (i, name) in b.spring_names.iter().enumerate() {
         // A bearing support's force on its gear centre is the spring's load, N.
@@ -91,7 +115,7 @@ pub(super) fn channels(
         push!(
             &format!("{name}_{suffix}"),
             unit,
-            CH_SPRING_LOAD,
+            ChannelKind::SpringLoad,
             i as u32,
             1.0,
         );
@@ -100,7 +124,7 @@ pub(super) fn channels(
         push!(
             &format!("{name}_force_n"),
             "N",
-            CH_MESH_FORCE,
+            ChannelKind::MeshForce,
             i as u32,
             1.0,
         );
@@ -114,7 +138,7 @@ pub(super) fn channels(
         push!(
             "hss_pinion_torque_nm",
             "N m",
-            CH_MESH_FORCE,
+            ChannelKind::MeshForce,
             mesh as u32,
             rbp
         );
@@ -122,8 +146,20 @@ pub(super) fn channels(
         // first coupling element where there is a coupling, else what the generator and its
         // brake hold the rigid shaft with. Its DEL is the shaft's, not the mesh's.
         match b.spring_names.iter().position(|n| n == "coupling1") {
-            Some(spring) => push!("hss_torque_nm", "N m", CH_SPRING_LOAD, spring as u32, 1.0),
-            None => push!("hss_torque_nm", "N m", CH_GENERATOR_SHAFT_TORQUE, 0, 1.0),
+            Some(spring) => push!(
+                "hss_torque_nm",
+                "N m",
+                ChannelKind::SpringLoad,
+                spring as u32,
+                1.0
+            ),
+            None => push!(
+                "hss_torque_nm",
+                "N m",
+                ChannelKind::GeneratorShaftTorque,
+                0,
+                1.0
+            ),
         }
     }
     for (name, unit, kind, index, scale) in &supported.channels {
@@ -135,7 +171,7 @@ pub(super) fn channels(
         push!(
             &format!("{name}_radial_force_n"),
             "N",
-            CH_BEARING_LOAD,
+            ChannelKind::BearingLoad,
             dynamic_bearings.len() as u32,
             1.0
         );
@@ -165,7 +201,7 @@ pub(super) fn channels(
                 push!(
                     &name,
                     "N",
-                    CH_BEARING_LOAD,
+                    ChannelKind::BearingLoad,
                     dynamic_bearings.len() as u32,
                     1.0
                 );
@@ -174,7 +210,7 @@ pub(super) fn channels(
             None => push!(
                 &name,
                 "N",
-                CH_MESH_FORCE,
+                ChannelKind::MeshForce,
                 bl.mesh
                     .expect("a bearing without springs is loaded by its mesh")
                     as u32,

@@ -14,7 +14,7 @@ pub(super) fn electrical(study: &Study, ctl: &Controller) -> Electrical {
     let g = &study.drivetrain.generator;
     let brake = &study.drivetrain.brake;
     let mut e = Electrical {
-        model: GEN_PMSG,
+        model: GeneratorKind::Pmsg,
         n_states: 0,
         brake_torque_nm: brake.torque_nm,
         brake_full_speed_radps: brake.full_speed_radps,
@@ -29,7 +29,7 @@ pub(super) fn electrical(study: &Study, ctl: &Controller) -> Electrical {
                 .induction
                 .as_ref()
                 .expect("validated: model = induction has its section");
-            e.model = GEN_INDUCTION;
+            e.model = GeneratorKind::Induction;
             e.induction_slope_nms = i.slip_slope_nms_per_rad;
             e.induction_sync_radps = i.sync_speed_rpm * rpm;
             e.induction_pull_out_nm = i.pull_out_torque_nm;
@@ -38,7 +38,7 @@ pub(super) fn electrical(study: &Study, ctl: &Controller) -> Electrical {
         GeneratorModel::Dfig => {
             let d = &g.dfig;
             let k = d.parameter_power_w / ctl.rated_power_w;
-            e.model = GEN_DFIG;
+            e.model = GeneratorKind::Dfig;
             e.n_states = DFIG_STATES as u32;
             e.dfig_stator_resistance_ohm = d.stator_resistance_ohm * k;
             e.dfig_stator_inductance_h = (d.stator_leakage_h + d.magnetizing_h) * k;

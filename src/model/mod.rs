@@ -65,7 +65,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         housing_gears,
         ..
     } = stages::stages(&mut b, d, rotor)?;
-    extra_channels.push(("hss_speed_rpm".into(), CH_DOF_SPEED, hss));
+    extra_channels.push(("hss_speed_rpm".into(), ChannelKind::DofSpeed, hss));
     let generator = coupling::coupling(&mut b, d, hss, ratio);
     let torque_limiters = match &d.torque_limiter {
         None => vec![],
@@ -77,12 +77,16 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     };
 
     let thrust_source = match aero.model {
-        AERO_CQ_TABLE if !aero.ct.is_empty() => THRUST_TABLE,
-        _ => THRUST_MOMENTUM,
+        AERO_CQ_TABLE if !aero.ct.is_empty() => ThrustSource::Table,
+        _ => ThrustSource::Momentum,
     };
     let supported = support::supports(&mut b, study, thrust_source);
     let mut cq_table = aero.cq.clone();
-    if supported.thrusts.iter().any(|t| t.source == THRUST_TABLE) {
+    if supported
+        .thrusts
+        .iter()
+        .any(|t| t.source == ThrustSource::Table)
+    {
         // The Ct rows follow the Cq rows in the one table both kernels gather from.
         cq_table.extend_from_slice(&aero.ct);
     }
@@ -124,7 +128,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         n_ripple: ripple.study.len() as u32,
         controller_every: (study.controller.sample_period_s / dt).round() as u32,
         ripple_orders: orders,
-        generator_from_input: 0,
+        generator_demand: GeneratorDemand::Controller,
         connect_on_speed: u32::from(study.matrix.faults.iter().any(|f| {
             matches!(
                 study.faults.get(f),

@@ -2,7 +2,7 @@
 //! static deflection, natural frequencies, the two-inertia reduction and the largest stable
 //! RK4 step.
 
-use crate::program::{Dof, LaneProgram, Mesh, Spring, GEN_DFIG, GEN_INDUCTION, GROUND};
+use crate::program::{Dof, GeneratorKind, LaneProgram, Mesh, Spring, GROUND};
 use nalgebra::Complex;
 use nalgebra::{DMatrix, DVector};
 
@@ -399,7 +399,7 @@ pub fn generator_damping(p: &LaneProgram) -> (Option<GroundDamper>, String) {
     let gen = p.header.generator_dof as usize;
     let e = &p.electrical;
     match e.model {
-        GEN_INDUCTION => (
+        GeneratorKind::Induction => (
             Some(GroundDamper {
                 dof: gen,
                 damping_nms_per_rad: e.induction_slope_nms,
@@ -419,7 +419,7 @@ pub fn generator_damping(p: &LaneProgram) -> (Option<GroundDamper>, String) {
             } else {
                 f64::INFINITY
             };
-            let machine = if model == GEN_DFIG {
+            let machine = if model == GeneratorKind::Dfig {
                 "the DFIG's rotor currents follow the converter's torque demand"
             } else {
                 "the converter's torque follows its demand"

@@ -21,7 +21,7 @@ pub(super) struct Chain {
     /// The kinematic ratio of `upstream` to the rotor.
     pub(super) ratio: f64,
     /// Speed channels beyond rotor and generator: (name, kind, index).
-    pub(super) extra_channels: Vec<(String, u32, u32)>,
+    pub(super) extra_channels: Vec<(String, ChannelKind, u32)>,
     pub(super) gearings: Vec<MeshGearing>,
     /// Parallel stages by name: mesh, pinion and wheel DOFs, pressure and helix angles, pinion
     /// base radius.

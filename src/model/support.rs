@@ -29,7 +29,7 @@ pub(super) struct Supported {
     pub(super) blade_thrusts: Vec<BladeThrust>,
     pub(super) torque_reactions: Vec<TorqueReaction>,
     /// (name, unit, kind, index, scale) beyond the springs' own channels.
-    pub(super) channels: Vec<(String, &'static str, u32, u32, f64)>,
+    pub(super) channels: Vec<(String, &'static str, ChannelKind, u32, f64)>,
     /// Each shaft bearing's name and its normal, lateral and axial springs (GROUND: no axial).
     pub(super) bearings: Vec<(String, [u32; 3])>,
 }
@@ -60,7 +60,7 @@ const YAW: usize = 5;
 
 /// Adds the rotor support and the platform the study has, with their loads. `thrust_source` is
 /// the aerodynamics' (validation refuses a thrust for a decoupled torque drive).
-pub(super) fn supports(b: &mut Builder, study: &Study, thrust_source: u32) -> Supported {
+pub(super) fn supports(b: &mut Builder, study: &Study, thrust_source: ThrustSource) -> Supported {
     let mut out = Supported::default();
     let polar = study.turbine.rotor_inertia_kgm2;
     let rotor = study
@@ -182,20 +182,20 @@ pub(super) fn supports(b: &mut Builder, study: &Study, thrust_source: u32) -> Su
     }
     if !out.thrusts.is_empty() {
         out.channels
-            .push(("rotor_thrust_n".into(), "N", CH_THRUST, 0, 1.0));
+            .push(("rotor_thrust_n".into(), "N", ChannelKind::Thrust, 0, 1.0));
     }
     if !out.gyroscopics.is_empty() {
         out.channels.push((
             "rotor_gyroscopic_moment_normal_nm".into(),
             "N m",
-            CH_GYROSCOPIC_MOMENT,
+            ChannelKind::GyroscopicMoment,
             0,
             1.0,
         ));
         out.channels.push((
             "rotor_gyroscopic_moment_lateral_nm".into(),
             "N m",
-            CH_GYROSCOPIC_MOMENT,
+            ChannelKind::GyroscopicMoment,
             1,
             1.0,
         ));
@@ -284,7 +284,7 @@ fn platform_loads(b: &mut Builder, p: &PlatformBody, spec: &Platform, out: &mut 
         out.channels.push((
             format!("platform_mooring_{name}_force_n"),
             "N",
-            CH_MOORING_FORCE,
+            ChannelKind::MooringForce,
             out.moorings.len() as u32,
             1.0,
         ));
@@ -305,7 +305,7 @@ fn platform_loads(b: &mut Builder, p: &PlatformBody, spec: &Platform, out: &mut 
         out.channels.push((
             format!("platform_{name}"),
             unit,
-            CH_DOF_POSITION,
+            ChannelKind::DofPosition,
             d[axis],
             sign,
         ));
@@ -382,7 +382,8 @@ fn hub_input_loads(r: &RotorBody, h: &HubLoads, out: &mut Supported) {
     ];
     for (given, name, unit, i) in named {
         if given {
-            out.channels.push((name.into(), unit, CH_HUB_LOAD, i, 1.0));
+            out.channels
+                .push((name.into(), unit, ChannelKind::HubLoad, i, 1.0));
         }
     }
 }
@@ -442,7 +443,8 @@ fn blade_thrust(
         radius_m,
     });
     for (name, i) in [("hub_moment_y_nm", 3), ("hub_moment_z_nm", 4)] {
-        out.channels.push((name.into(), "N m", CH_HUB_LOAD, i, 1.0));
+        out.channels
+            .push((name.into(), "N m", ChannelKind::HubLoad, i, 1.0));
     }
 }
 

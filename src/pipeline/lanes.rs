@@ -59,11 +59,13 @@ pub fn lane_setup(
         let fault = &v.study.faults[&*case.fault];
         apply_fault(prep, v, case, fault, &mut input, &mut psi);
     }
-    if p.header.generator_from_input == 2 && p.controller.track_ki > 0.0 {
+    if p.header.generator_demand == crate::program::GeneratorDemand::SpeedTracking
+        && p.controller.track_ki > 0.0
+    {
         // The PID starts at the operating point's torque with no error: its integrator holds it.
         input.pitch_integral = input.generator_torque_nm / p.controller.track_ki;
     }
-    if p.electrical.model == crate::program::GEN_DFIG {
+    if p.electrical.model == crate::program::GeneratorKind::Dfig {
         input.electrical_state = model::dfig_steady_state(
             &p.electrical,
             p.header.pole_pairs,

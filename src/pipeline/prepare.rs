@@ -314,9 +314,11 @@ fn apply_file_drive(model: &WindModel, variants: &mut [VariantModel]) {
                 v.model.program.header.aero_model = crate::program::AERO_INPUT;
             }
             let h = &mut v.model.program.header;
-            h.generator_from_input = u32::from(generator_torque_channel.is_some());
+            if generator_torque_channel.is_some() {
+                h.generator_demand = crate::program::GeneratorDemand::Series;
+            }
             if generator_speed_channel.is_some() {
-                h.generator_from_input = 2;
+                h.generator_demand = crate::program::GeneratorDemand::SpeedTracking;
                 let c = &mut v.model.program.controller;
                 c.track_kp = speed_tracking.kp_nms_per_rad;
                 c.track_ki = speed_tracking.ki_nm_per_rad;

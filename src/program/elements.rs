@@ -28,7 +28,7 @@ pub const AERO_HEIER: u32 = 1;
 pub const AERO_INPUT: u32 = 2;
 
 /// Most values per sample of a lane's excitation series: wind speed (m/s), rotor torque (N m,
-/// used with AERO_INPUT), generator torque demand (N m, used with `generator_from_input`), and
+/// used with AERO_INPUT), generator torque demand (N m, used with `GeneratorDemand::Series`), and
 /// with a decoupled method's hub loads (`InputLoad`) the five slots from EXC_THRUST on. A
 /// program's series hold `LaneProgram::excitation_channels()` of them: three without hub loads,
 /// so that a torque-only study's memory and interpolation stay what they were.
@@ -46,7 +46,7 @@ pub const EXC_MOMENT_Z: u32 = 7;
 
 /// Program-wide sizes and constants.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Zeroable)]
 pub struct Header {
     pub n_dof: u32,
     pub n_spring: u32,
@@ -63,9 +63,7 @@ pub struct Header {
     /// Steps between controller updates (the controller is a sampled system held between samples).
     pub controller_every: u32,
     pub ripple_orders: [u32; MAX_RIPPLE_HARMONICS],
-    /// 1: the generator torque demand comes from the lane's excitation series, not the
-    /// controller; 2: the series holds a generator speed (rad/s) the controller's PID follows.
-    pub generator_from_input: u32,
+    pub generator_demand: GeneratorDemand,
     /// 1: some lane's start-up connects the generator when its speed reaches a value
     /// (LaneInput::connect_speed_radps), so the kernels test it at every step.
     pub connect_on_speed: u32,
@@ -220,51 +218,85 @@ pub struct PhaseGroup {
     pub initial_phase_rad: f64,
 }
 
-pub const CH_DOF_SPEED: u32 = 0;
-pub const CH_SPRING_LOAD: u32 = 1;
-pub const CH_MESH_FORCE: u32 = 2;
-pub const CH_AERO_TORQUE: u32 = 3;
-pub const CH_GENERATOR_TORQUE: u32 = 4;
-pub const CH_WIND_SPEED: u32 = 5;
-pub const CH_PITCH: u32 = 6;
-pub const CH_GENERATOR_POWER: u32 = 7;
-/// The mechanical brake's torque on the generator shaft.
-pub const CH_BRAKE_TORQUE: u32 = 8;
-/// The grid voltage as a fraction of nominal (1 outside dips).
-pub const CH_GRID_VOLTAGE: u32 = 9;
+/// What a channel reads: `Channel::index` names which element of the kind.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChannelKind {
+    DofSpeed,
+    SpringLoad,
+    MeshForce,
+    AeroTorque,
+    GeneratorTorque,
+    WindSpeed,
+    Pitch,
+    GeneratorPower,
+    /// The mechanical brake's torque on the generator shaft.
+    BrakeTorque,
+    /// The grid voltage as a fraction of nominal (1 outside dips).
+    GridVoltage,
+    /// ISO 281's equivalent dynamic load of one bearing from its gear's support forces (`index`
+    /// into `LaneProgram::bearing_loads`).
+    BearingLoad,
+    /// A torque limiter's slip angle (rad) and the energy its slipping has dissipated (J).
+    SlipAngle,
+    SlipEnergy,
+    /// The generator's and its brake's torque together: what a rigid high-speed shaft carries
+    /// between the pinion and a generator on the same DOF.
+    GeneratorShaftTorque,
+    /// The rotor's thrust along its shaft (N).
+    Thrust,
+    /// The rotor's gyroscopic moment on its shaft (N m): index 0 about the shaft's normal (the
+    /// yaw axis for an untilted shaft), 1 about its lateral axis (tilt).
+    GyroscopicMoment,
+    /// A DOF's position (m or rad: a translation or a rotation that does not follow the rotor).
+    DofPosition,
+    /// A mooring's restoring force (N).
+    MooringForce,
+    /// A hub load read from the lane's series, index i: excitation slot EXC_THRUST + i.
+    HubLoad,
+}
 
-/// ISO 281's equivalent dynamic load of one bearing from its gear's support forces (`index`
-/// into `LaneProgram::bearing_loads`).
-pub const CH_BEARING_LOAD: u32 = 10;
-/// A torque limiter's slip angle (rad) and the energy its slipping has dissipated (J).
-pub const CH_SLIP_ANGLE: u32 = 11;
-pub const CH_SLIP_ENERGY: u32 = 12;
-/// The generator's and its brake's torque together: what a rigid high-speed shaft carries
-/// between the pinion and a generator on the same DOF.
-pub const CH_GENERATOR_SHAFT_TORQUE: u32 = 13;
+/// Where the rotor's thrust coefficient comes from.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ThrustSource {
+    /// The Ct rows that follow the Cq rows of `LaneProgram::cq_table`.
+    Table,
+    /// Momentum theory on the rotor's own Cp (no Ct given, Heier's formula):
+    /// Ct = 4 a (1 - a) with a from Cp = 4 a (1 - a)^2.
+    Momentum,
+}
 
-/// The rotor's thrust along its shaft (N).
-pub const CH_THRUST: u32 = 14;
-/// The rotor's gyroscopic moment on its shaft (N m): index 0 about the shaft's normal (the yaw
-/// axis for an untilted shaft), 1 about its lateral axis (tilt).
-pub const CH_GYROSCOPIC_MOMENT: u32 = 15;
-/// A DOF's position (m or rad: a translation or a rotation that does not follow the rotor).
-pub const CH_DOF_POSITION: u32 = 16;
-/// A mooring's restoring force (N).
-pub const CH_MOORING_FORCE: u32 = 17;
-/// A hub load read from the lane's series, index i: excitation slot EXC_THRUST + i.
-pub const CH_HUB_LOAD: u32 = 18;
+/// The generator's electrical model.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GeneratorKind {
+    /// A converter-fed machine whose torque is the converter's demand.
+    Pmsg,
+    /// A grid-connected induction machine on its slip law.
+    Induction,
+    /// A doubly fed induction generator with its stator flux and rotor currents as states.
+    Dfig,
+}
 
-/// Thrust from the Ct rows that follow the Cq rows of `LaneProgram::cq_table`.
-pub const THRUST_TABLE: u32 = 0;
-/// Thrust from momentum theory on the rotor's own Cp (no Ct given, Heier's formula):
-/// Ct = 4 a (1 - a) with a from Cp = 4 a (1 - a)^2.
-pub const THRUST_MOMENTUM: u32 = 1;
+/// Where the generator's torque demand comes from.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GeneratorDemand {
+    /// The lane's controller.
+    Controller,
+    /// The lane's excitation series (a decoupled run's generator torque).
+    Series,
+    /// The controller's PID following the generator speed the series holds (rad/s).
+    SpeedTracking,
+}
 
-/// Generator models.
-pub const GEN_PMSG: u32 = 0;
-pub const GEN_INDUCTION: u32 = 1;
-pub const GEN_DFIG: u32 = 2;
+// SAFETY: discriminant 0 is a variant of each (Pmsg, Controller, Table), so the all-zero value
+// that `Zeroable::zeroed` makes of the structs holding them is valid.
+unsafe impl Zeroable for GeneratorKind {}
+unsafe impl Zeroable for GeneratorDemand {}
+unsafe impl Zeroable for ThrustSource {}
+
 /// Electrical states of a DFIG: stator flux d and q, rotor current d and q (synchronous frame
 /// aligned with the nominal stator voltage, rotor quantities referred to the stator).
 pub const DFIG_STATES: usize = 4;
@@ -277,9 +309,9 @@ pub const CONNECT_ON_SPEED: u32 = 1 << 31;
 
 /// The generator's electrical model and the brake, SI units on the generator shaft.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Zeroable)]
 pub struct Electrical {
-    pub model: u32,
+    pub model: GeneratorKind,
     /// Extra states after the electrical angle: DFIG_STATES for a DFIG, else 0.
     pub n_states: u32,
     pub induction_slope_nms: f64,
@@ -301,9 +333,9 @@ pub struct Electrical {
 
 /// A named output the reductions consume: `scale * quantity(kind, index)`.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug)]
 pub struct Channel {
-    pub kind: u32,
+    pub kind: ChannelKind,
     pub index: u32,
     pub scale: f64,
 }
@@ -348,7 +380,7 @@ pub struct Controller {
     pub pitch_min_rad: f64,
     pub pitch_max_rad: f64,
     pub pitch_max_rate_radps: f64,
-    /// Speed tracking (header.generator_from_input == 2): PID gains on the generator speed's
+    /// Speed tracking (`GeneratorDemand::SpeedTracking`): PID gains on the generator speed's
     /// error and exp(-sample_period * corner) of its low-pass filter.
     pub track_kp: f64,
     pub track_ki: f64,
@@ -426,7 +458,7 @@ pub struct LaneProgram {
     pub electrical: Electrical,
     /// Mass-centre offsets of translating gears.
     pub unbalances: Vec<Unbalance>,
-    /// Bearings rated from the dynamic support forces (CH_BEARING_LOAD channels).
+    /// Bearings rated from the dynamic support forces (`ChannelKind::BearingLoad` channels).
     pub bearing_loads: Vec<BearingLoad>,
     /// Gear supports whose x and y stiffness is a rolling-element ball bearing's contacts.
     pub ball_bearings: Vec<BallBearing>,
@@ -513,11 +545,10 @@ pub struct BodyForce {
 /// `coef[j] T` on `dofs[j]` (GROUND: unused): the shaft's axial translation, or without a main
 /// shaft the platform's surge, heave and pitch through the hub's lever.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Zeroable)]
 pub struct Thrust {
     pub dofs: [u32; 3],
-    /// THRUST_TABLE or THRUST_MOMENTUM.
-    pub source: u32,
+    pub source: ThrustSource,
     pub coef: [f64; 3],
 }
 

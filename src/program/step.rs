@@ -1,11 +1,16 @@
-//! The step around the laws, written once over `Lane` as the laws are: RK4's stages and update,
-//! the interpolation of the excitation and of the speed-tracking reference, the controller's
+//! The step around the laws, written over `Lane` as the laws are: RK4's stages and update, the
+//! interpolation of the excitation and of the speed-tracking reference, the controller's
 //! measured speed, the chunk's re-base, the angle wrap, and the reductions of every step (the
 //! channels' moments, the LDD bins and revolutions, guards, contacts, the divergence test, the
-//! block means of the series and the rainflow). The CPU kernel runs these on blocks of lanes and
-//! on single lanes, the GPU kernel's generator traces them into WGSL, so that both compute the
-//! same operations in the same order. What stays with each backend is memory (where a value is
-//! loaded from and stored to) and the branches that decide which lanes a reduction counts.
+//! block means of the series and the rainflow). The GPU kernel's generator traces them into
+//! WGSL, so that it holds no arithmetic of its own; what stays with it is memory (where a value
+//! is loaded from and stored to) and the branches that decide which lanes a reduction counts.
+//!
+//! The CPU kernel (solve/cpu) still spells the same operations out on its lane blocks, in the
+//! same order (the GPU parity tests and the f64 CPU tables hold the two together): running these
+//! functions on the blocks gave every table bit for bit but measured 0.61x the DT1 bench in f32
+//! and 0.70x in f64 (docs/benchmarks.md), with the loss inside the one inlined block kernel, not
+//! yet found. Until it is, the CPU keeps its own spelling and its speed.
 
 use super::elements::{LaneInput, LaneProgram, EXCITATION_CHANNELS};
 use super::lane::{sum_from_first, Lane};
@@ -337,16 +342,17 @@ mod tests {
         assert!((revs - 0.5).abs() < 1e-15);
     }
 
-    /// The re-base moves the chunk's speed change into the base and leaves the measured speed,
-    /// base plus deviation, where it was.
+    /// The re-base moves the chunk's speed change into the base and leaves the filter's value,
+    /// the base's generator speed plus the filter's deviation, where it was. 1e-12 relative: a
+    /// few roundings of values near 120 rad/s.
     #[test]
-    fn rebase_keeps_the_measured_speed() {
+    fn rebase_keeps_the_filtered_speed() {
         let (ratio, base, change, dev) = (97.0f64, 1.25, 0.003, 0.04);
         let (new_base, new_dev) = rebase(ratio, base, change, dev);
         assert_eq!(new_base, base + change);
-        let before = ratio * base + dev + ratio * change;
+        let before = ratio * base + dev;
         let after = ratio * new_base + new_dev;
-        assert!((before - after).abs() < 1e-12, "{before} {after}");
+        assert!((before - after).abs() < 1e-12 * before, "{before} {after}");
     }
 
     /// Guards: inside, on a bound, outside, NaN; the margin's sign agrees with the test.

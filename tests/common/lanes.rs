@@ -49,7 +49,7 @@ pub fn oscillator(j0: f64, j1: f64, k: f64, dt: f64) -> LaneProgram {
         meshes: vec![],
         phase_groups: vec![],
         channels: vec![Channel {
-            kind: CH_SPRING_LOAD,
+            kind: ChannelKind::SpringLoad,
             index: 0,
             scale: 1.0,
         }],

@@ -1,6 +1,6 @@
 //! The rotor's aerodynamic torque: a tabulated Cq(TSR, pitch) surface or Heier's Cp formula.
 
-use super::super::elements::{Header, AERO_HEIER, THRUST_TABLE};
+use super::super::elements::{Header, ThrustSource, AERO_HEIER};
 use super::super::lane::Lane;
 
 /// Bilinear Cq(TSR, pitch) on the uniform grid of the header. Above the table's TSR range the
@@ -156,7 +156,7 @@ fn rotor_cq<L: Lane>(
 
 /// The rotor's torque and its thrust T = 1/2 rho pi R^2 Ct V^2 (AeroDyn's RtAeroFxh), Ct from
 /// the table's Ct rows at the same TSR and pitch (tapered to feather as Cq is), or from
-/// momentum theory on Cp = Cq lambda (`source`: program::THRUST_TABLE, THRUST_MOMENTUM).
+/// momentum theory on Cp = Cq lambda (`source`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn aero_torque_and_thrust<L: Lane>(
@@ -168,12 +168,12 @@ pub fn aero_torque_and_thrust<L: Lane>(
     cq_taper: L,
     cache: &mut L::CellCache,
     ct_cache: &mut L::CellCache,
-    source: u32,
+    source: ThrustSource,
 ) -> (L, L) {
     let f = L::lit;
     let (cq, tsr, v) = rotor_cq(h, table, rotor_speed, wind, pitch_rad, cq_taper, cache);
     let torque = torque_of(h, cq, v);
-    let ct = if source == THRUST_TABLE {
+    let ct = if source == ThrustSource::Table {
         let rows = h.cq_n_tsr as usize;
         table_in_pitch_range(h, table, tsr, pitch_rad, ct_cache, rows) * cq_taper
     } else {

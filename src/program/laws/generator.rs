@@ -2,7 +2,7 @@
 //! induction machine's slip law (paper 002), or the DFIG's stator-flux model with its
 //! rotor-current control; and the mechanical brake on the generator shaft.
 
-use super::super::elements::{Electrical, Header, GEN_DFIG, GEN_INDUCTION};
+use super::super::elements::{Electrical, GeneratorKind, Header};
 use super::super::lane::Lane;
 
 /// Paper 002's slip law on the generator shaft at generator speed `w`: T = slope (w - sync),
@@ -42,7 +42,7 @@ pub fn dfig_rotor_current_reference(e: &Electrical, pole_pairs: f64, torque_nm: 
 
 /// The electrical model's constants, each computed in f64 and rounded once.
 pub struct Generator<L: Lane> {
-    model: u32,
+    model: GeneratorKind,
     /// DFIG: whether the rotor currents lag their references (first order) or follow ideally.
     lagging: bool,
     slope: L::Scalar,
@@ -124,7 +124,7 @@ impl<L: Lane> Generator<L> {
     pub fn new(e: &Electrical, pole_pairs: f64) -> Self {
         let f = L::constant;
         let (ird, irq) = dfig_rotor_current_reference(e, pole_pairs, 1.0);
-        let dfig = e.model == GEN_DFIG;
+        let dfig = e.model == GeneratorKind::Dfig;
         Generator {
             model: e.model,
             lagging: e.dfig_current_bandwidth_radps > 0.0,
@@ -159,14 +159,14 @@ impl<L: Lane> Generator<L> {
     pub fn torque(&self, w_gen: L, demand: L, voltage: L, el: &[L], d_el: &mut [L]) -> L {
         let s = L::splat;
         match self.model {
-            GEN_INDUCTION => slip_law(
+            GeneratorKind::Induction => slip_law(
                 w_gen,
                 s(self.slope),
                 s(self.sync),
                 s(self.pull_out),
                 s(self.connect_speed),
             ),
-            GEN_DFIG => {
+            GeneratorKind::Dfig => {
                 // Stator flux in the synchronous frame aligned with the nominal voltage (d);
                 // the rotor-side converter sets the rotor currents (ideal, or a first-order lag).
                 let (psd, psq) = (el[0], el[1]);
@@ -194,7 +194,7 @@ impl<L: Lane> Generator<L> {
                 let te = psd * isq - psq * isd;
                 -(s(self.torque_factor) * te)
             }
-            _ => demand,
+            GeneratorKind::Pmsg => demand,
         }
     }
 

@@ -2,7 +2,7 @@
 //! the spinning rotor in a body that turns across its axis (a tilting shaft, a pitching
 //! platform).
 
-use super::super::elements::{LaneProgram, GROUND};
+use super::super::elements::{LaneProgram, ThrustSource, GROUND};
 use super::super::lane::{sum_from_first, Lane};
 
 /// Momentum theory's Ct from the rotor's Cp: the axial induction a of an actuator disc with
@@ -29,7 +29,7 @@ pub fn momentum_thrust_coefficient<L: Lane>(cp: L) -> L {
 /// Where the thrust acts, in the lanes' precision.
 pub struct Thrust<L: Lane> {
     pub terms: Vec<(usize, L::Scalar)>,
-    pub source: u32,
+    pub source: ThrustSource,
 }
 
 impl<L: Lane> Thrust<L> {

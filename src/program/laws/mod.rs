@@ -59,7 +59,7 @@ pub struct Laws<L: Lane> {
     moorings: Vec<mooring::Mooring<L>>,
     /// (excitation slot, DOF, coefficient): hub loads read from the lane's series.
     input_loads: Vec<(usize, usize, L::Scalar)>,
-    /// DOFs whose position a channel reads (CH_DOF_POSITION).
+    /// DOFs whose position a channel reads (ChannelKind::DofPosition).
     position_dofs: Vec<usize>,
     /// DOFs stored relative to a platform's rigid motion, with the platform DOFs they follow.
     follows: Vec<(usize, Vec<(usize, L::Scalar)>)>,
@@ -111,7 +111,7 @@ pub struct Record<L> {
     /// Positions of the DOFs a channel reads (the others stay zero).
     pub position: Vec<L>,
     pub mooring: Vec<L>,
-    /// The hub loads read from the series (CH_HUB_LOAD).
+    /// The hub loads read from the series (ChannelKind::HubLoad).
     pub hub: [L; 5],
 }
 
@@ -187,7 +187,7 @@ impl<L: Lane> Laws<L> {
             position_dofs: p
                 .channels
                 .iter()
-                .filter(|c| c.kind == CH_DOF_POSITION)
+                .filter(|c| c.kind == ChannelKind::DofPosition)
                 .map(|c| c.index as usize)
                 .collect(),
             groups: p
@@ -406,7 +406,7 @@ impl<L: Lane> Laws<L> {
         let ripple = self
             .ripple
             .torque(theta_e, &held.ripple_cos, &held.ripple_sin);
-        let demand = if self.h.generator_from_input == 1 {
+        let demand = if self.h.generator_demand == GeneratorDemand::Series {
             ex[2]
         } else {
             held.torque
@@ -482,32 +482,31 @@ impl<L: Lane> Laws<L> {
         let scale = L::lit(c.scale);
         let i = c.index as usize;
         let q = match c.kind {
-            CH_DOF_SPEED => rec.omega[i],
-            CH_SPRING_LOAD => rec.spring[i],
-            CH_MESH_FORCE => rec.mesh[i],
-            CH_AERO_TORQUE => rec.aero,
-            CH_GENERATOR_TORQUE => rec.gen,
-            CH_WIND_SPEED => rec.wind,
-            CH_PITCH => held.pitch,
-            CH_BRAKE_TORQUE => rec.brake,
-            CH_GENERATOR_SHAFT_TORQUE => rec.gen + rec.brake,
-            CH_GRID_VOLTAGE => held.voltage,
-            CH_SLIP_ANGLE => rec.slip_angle[i],
-            CH_SLIP_ENERGY => rec.slip_energy[i],
-            CH_THRUST => rec.thrust,
-            CH_GYROSCOPIC_MOMENT => rec.gyroscopic[i],
-            CH_DOF_POSITION => rec.position[i],
-            CH_MOORING_FORCE => rec.mooring[i],
-            CH_HUB_LOAD => rec.hub[i],
-            CH_GENERATOR_POWER => {
+            ChannelKind::DofSpeed => rec.omega[i],
+            ChannelKind::SpringLoad => rec.spring[i],
+            ChannelKind::MeshForce => rec.mesh[i],
+            ChannelKind::AeroTorque => rec.aero,
+            ChannelKind::GeneratorTorque => rec.gen,
+            ChannelKind::WindSpeed => rec.wind,
+            ChannelKind::Pitch => held.pitch,
+            ChannelKind::BrakeTorque => rec.brake,
+            ChannelKind::GeneratorShaftTorque => rec.gen + rec.brake,
+            ChannelKind::GridVoltage => held.voltage,
+            ChannelKind::SlipAngle => rec.slip_angle[i],
+            ChannelKind::SlipEnergy => rec.slip_energy[i],
+            ChannelKind::Thrust => rec.thrust,
+            ChannelKind::GyroscopicMoment => rec.gyroscopic[i],
+            ChannelKind::DofPosition => rec.position[i],
+            ChannelKind::MooringForce => rec.mooring[i],
+            ChannelKind::HubLoad => rec.hub[i],
+            ChannelKind::GeneratorPower => {
                 return scale * rec.gen * rec.omega[self.h.generator_dof as usize];
             }
-            CH_BEARING_LOAD => {
+            ChannelKind::BearingLoad => {
                 let b = &self.bearing_loads[i];
                 let [fx, fy, fz] = b.springs.map(|sp| self.support(rec, sp));
                 bearing_equivalent_load(b, fx, fy, fz)
             }
-            _ => unreachable!("channel kinds are written by the assembly"),
         };
         scale * q
     }

@@ -1,10 +1,7 @@
 //! The CPU backend: fixed-step RK4 over blocks of lanes laid out structure-of-arrays, so that
 //! every operation is a loop over the lanes of a block that the compiler vectorises, the way a GPU
-//! warp runs one instruction for many lanes. The laws (program::laws) and the step around them
-//! (program::step) run on `Blk`, a block of lanes; the controller and the event windows run lane
-//! by lane. What is this backend's own is memory and the tests of a whole block that let a
-//! step skip the work no lane needs (the held LDD bins, contacts and guards tested once per
-//! block). Blocks run in parallel with
+//! warp runs one instruction for many lanes. The laws (program::laws) run on `Blk`, a block of
+//! lanes; the controller and the event windows run lane by lane. Blocks run in parallel with
 //! rayon; a lane's arithmetic never depends on which block or thread it runs in, so results are
 //! bit-identical whatever the thread count or batch size.
 
@@ -17,16 +14,12 @@ use blk::AVX2_LANES;
 pub use blk::{block_width, Blk, BlkMask, Isa};
 
 use super::{ChunkPartial, Lanes, Plan, Precision, Sink};
+use crate::program::lane::Lane;
 use crate::program::laws::{
     connect_step_at_speed, controller_step, cq_feather_taper, event_factors,
     event_factors_fixed_until, stopped, Command, ControllerState, EventWindows, Held, Laws,
 };
 use crate::program::real::Real;
-use crate::program::step::{
-    base_generator_speed, block_mean, diverging, generator_speed, guard_margin, in_contact,
-    inverse_count, ldd_bin, ldd_revolutions, lerp, outside, rebase, sample_share, speed_deviation,
-    stage_shares, LaneStart, Moments, Rk4,
-};
 use crate::program::*;
 use blk::splat;
 use rayon::prelude::*;
@@ -34,6 +27,8 @@ use rayon::prelude::*;
 /// The program's laws on blocks of lanes, with what the frame around them reads.
 struct Kernel<R: Real, const N: usize> {
     laws: Laws<Blk<R, N>>,
+    group_phase0: Vec<R>,
+    h_ratio_gen: f64,
     channels: Vec<Channel>,
     ldd_bins: Vec<LddBins<R, N>>,
     /// Bins of all LDDs, each LDD's underflow and overflow bins included.
@@ -81,6 +76,12 @@ impl<R: Real, const N: usize> Kernel<R, N> {
             .collect();
         Kernel {
             laws: Laws::new(p),
+            h_ratio_gen: p.dofs[p.header.generator_dof as usize].ratio,
+            group_phase0: p
+                .phase_groups
+                .iter()
+                .map(|g| R::from_f64(g.initial_phase_rad))
+                .collect(),
             channels: p.channels.clone(),
             ldd_bins,
             n_ldd_bins,
@@ -90,6 +91,37 @@ impl<R: Real, const N: usize> Kernel<R, N> {
                 .map(|g| (g.channel as usize, R::from_f64(g.lo), R::from_f64(g.hi)))
                 .collect(),
         }
+    }
+}
+
+/// The lanes of a run of blocks as one flat slice, so that whole-state updates vectorise.
+#[inline(always)]
+fn flat<R, const N: usize>(v: &[Blk<R, N>]) -> &[R] {
+    // SAFETY: Blk is a transparent wrapper of [R; N], so n blocks are n * N values.
+    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const R, v.len() * N) }
+}
+
+#[inline(always)]
+fn flat_mut<R, const N: usize>(v: &mut [Blk<R, N>]) -> &mut [R] {
+    // SAFETY: as in `flat`, and the borrow is unique.
+    unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr() as *mut R, v.len() * N) }
+}
+
+/// out = x + h k, over the whole state, written over flat slices so that it vectorises.
+#[inline(always)]
+fn axpy<R: Real, const N: usize>(out: &mut [Blk<R, N>], x: &[Blk<R, N>], h: R, k: &[Blk<R, N>]) {
+    for ((o, x), k) in flat_mut(out).iter_mut().zip(flat(x)).zip(flat(k)) {
+        *o = *x + h * *k;
+    }
+}
+
+/// x += h/6 (k1 + 2 (k2 + k3) + k4).
+#[inline(always)]
+fn rk4_combine<R: Real, const N: usize>(x: &mut [Blk<R, N>], sixth_h: R, k: [&[Blk<R, N>]; 4]) {
+    let two = R::from_f64(2.0);
+    let [k1, k2, k3, k4] = k.map(|k| flat(k));
+    for ((((x, a), b), c), d) in flat_mut(x).iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
+        *x += sixth_h * (*a + two * (*b + *c) + *d);
     }
 }
 
@@ -106,9 +138,10 @@ fn lerp_into<R: Real, const N: usize>(
     e1: &[Blk<R, N>],
     u: R,
 ) {
-    let u = splat(u);
-    for ((o, &a), &b) in out.iter_mut().zip(e0).zip(e1) {
-        *o = lerp(a, b, u);
+    for ((o, a), b) in out.iter_mut().zip(e0).zip(e1) {
+        for l in 0..N {
+            o[l] = a[l] + u * (b[l] - a[l]);
+        }
     }
 }
 
@@ -131,6 +164,10 @@ struct Block<R: Real, const N: usize> {
     diverged: [Option<u64>; N],
     /// Lanes of the block that have not diverged.
     alive: usize,
+    /// Reference (rotor) speed at the start of the current chunk, kept in f64: a single-precision
+    /// speed near 1.3 rad/s has an ulp of 1.2e-7 rad/s, larger than the 1e-8 rad/s a step adds,
+    /// so the kernel integrates only the change within a chunk and the block re-bases here.
+    rotor_speed: [f64; N],
     /// Each lane's event windows and feathering rate (padding lanes repeat the last lane's).
     events: [EventWindows<R>; N],
     feather_rate: [R; N],
@@ -208,7 +245,7 @@ fn run_blocks<R: Real, const N: usize>(
     let n_blocks = lanes.len().div_ceil(N);
     (0..n_blocks).into_par_iter().for_each(|b| {
         let members: Vec<usize> = (b * N..((b + 1) * N).min(lanes.len())).collect();
-        let mut block = make_block(program, &k, lanes, members);
+        let mut block = make_block(&k, lanes, members);
         // SAFETY: a runner compiled for an instruction set is only passed (run_batch) after
         // the CPU was checked for it.
         unsafe { runner(&k, &mut block, plan, sink) };
@@ -216,18 +253,19 @@ fn run_blocks<R: Real, const N: usize>(
 }
 
 fn make_block<R: Real, const N: usize>(
-    program: &LaneProgram,
     k: &Kernel<R, N>,
     lanes: &Lanes,
     members: Vec<usize>,
 ) -> Block<R, N> {
     let f = R::from_f64;
-    let n = k.laws.layout.n_dof;
+    let lay = k.laws.layout;
+    let n = lay.n_dof;
     // Padding lanes repeat the last real lane so that they compute valid numbers; they report nothing.
     let src = |l: usize| members[l.min(members.len() - 1)];
     let mut x = vec![splat(R::zero()); k.laws.n_state()];
     let mut ctl = vec![ControllerState::default(); N];
     let n_h = k.laws.n_ripple();
+    let mut rotor_speed = [0.0; N];
     let mut held = Held {
         torque: splat(R::zero()),
         pitch: splat(R::zero()),
@@ -248,22 +286,41 @@ fn make_block<R: Real, const N: usize>(
     for l in 0..N {
         let lane = src(l);
         let inp = &lanes.inputs[lane];
-        let start = LaneStart::<R>::of(program, inp, &lanes.initial_psi[lane * n..(lane + 1) * n]);
-        for (x, v) in x.iter_mut().zip(start.x) {
-            x[l] = v;
+        for i in 0..n {
+            x[lay.psi(i)][l] = f(lanes.initial_psi[lane * n + i]);
         }
-        held.rotor_speed_base[l] = start.base;
+        x[lay.reference_speed()][l] = R::zero();
+        rotor_speed[l] = inp.rotor_speed_radps;
+        for (gi, &phase0) in k.group_phase0.iter().enumerate() {
+            x[lay.phase(gi)][l] = phase0;
+        }
+        x[lay.electrical_angle()][l] = f(inp.electrical_angle_rad);
+        for j in 0..k.laws.layout.n_electrical {
+            x[lay.electrical(j)][l] = f(inp.electrical_state[j]);
+        }
         events[l] = window_of(inp);
         feather_rate[l] = f(inp.feather_rate_radps);
-        ctl[l] = start.controller;
+        let gen_speed = k.h_ratio_gen * inp.rotor_speed_radps;
+        let gen_ref = k.laws.ratio(k.laws.h.generator_dof as usize) * f(inp.rotor_speed_radps);
+        ctl[l] = ControllerState {
+            error_prev: R::zero(),
+            speed_filtered_dev: f(gen_speed - gen_ref.to_f64()),
+            torque_nm: f(inp.generator_torque_nm),
+            pitch_rad: f(inp.pitch_rad),
+            speed_error_integral: f(inp.pitch_integral),
+        };
         held.torque[l] = ctl[l].torque_nm;
         held.pitch[l] = ctl[l].pitch_rad;
         held.cq_taper[l] = cq_feather_taper(&k.laws.h, held.pitch[l]);
         for j in 0..n_h {
-            held.ripple_cos[j][l] = start.ripple_cos[j];
-            held.ripple_sin[j][l] = start.ripple_sin[j];
+            held.ripple_cos[j][l] = f(inp.ripple_cos_nm[j]);
+            held.ripple_sin[j][l] = f(inp.ripple_sin_nm[j]);
         }
-        held.ripple_ref_inv[l] = start.ripple_ref_inv;
+        held.ripple_ref_inv[l] = if inp.ripple_reference_torque_nm > 0.0 {
+            f(1.0 / inp.ripple_reference_torque_nm)
+        } else {
+            R::zero()
+        };
         let from = lane * lanes.wind_samples * ne;
         for (e, &v) in excitation.iter_mut().zip(&lanes.excitation[from..]) {
             e[l] = f(v);
@@ -280,6 +337,7 @@ fn make_block<R: Real, const N: usize>(
         series,
         diverged: [None; N],
         alive: N,
+        rotor_speed,
         events,
         feather_rate,
         factors_until: 0,
@@ -375,8 +433,14 @@ fn run_block<R: Real, const N: usize>(
     sink: &dyn Sink,
 ) {
     let f = R::from_f64;
+    let ns = k.laws.n_state();
     let nc = k.channels.len();
+    let dt = f(k.laws.h.time_step_s);
+    let half_dt = f(0.5 * k.laws.h.time_step_s);
+    let sixth_dt = f(k.laws.h.time_step_s / 6.0);
     let rev_per_rad_step: Blk<R, N> = splat(f(k.laws.h.time_step_s / std::f64::consts::TAU));
+    let two_pi = f(std::f64::consts::TAU);
+    let inv_two_pi = f(1.0 / std::f64::consts::TAU);
     let lay = k.laws.layout;
     let gen = k.laws.h.generator_dof as usize;
     let ratio_gen = k.laws.ratio(gen);
@@ -388,7 +452,14 @@ fn run_block<R: Real, const N: usize>(
     let mut rec = k.laws.record();
     let mut dummy = k.laws.record();
     let zero = splat(R::zero());
-    let mut rk4 = Rk4::new(&k.laws);
+    let one = splat(R::one());
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![zero; ns],
+        vec![zero; ns],
+        vec![zero; ns],
+        vec![zero; ns],
+        vec![zero; ns],
+    );
     let mut values = vec![zero; nc];
     let (mut wa, mut wb, mut wc) = (
         [zero; EXCITATION_CHANNELS],
@@ -465,30 +536,30 @@ fn run_block<R: Real, const N: usize>(
             *g = [None; N];
         }
         let series_first_block = step.max(plan.series_from_step).div_ceil(every);
+        for l in 0..N {
+            block.held.rotor_speed_base[l] = f(block.rotor_speed[l]);
+        }
         while step < chunk_end {
             if step.is_multiple_of(k.laws.h.controller_every as u64) {
                 for l in 0..N {
                     // Measured against the rigid generator speed of the chunk's base: both
                     // parts of the deviation are small, so f32 keeps its digits.
-                    let command = if k.laws.h.generator_from_input == 2 {
+                    let command = if k.laws.h.generator_demand == GeneratorDemand::SpeedTracking {
                         // Speed tracking: the reference at this step from the lane's series.
                         let i = (step / sps) as usize;
-                        let u = sample_share(f((step % sps) as f64), inv_sps);
+                        let u = f((step % sps) as f64) * inv_sps;
                         let ne = block.excitation_channels;
                         let (e0, e1) = (
                             block.excitation[i * ne + 2][l],
                             block.excitation[(i + 1) * ne + 2][l],
                         );
-                        Command::Track(lerp(e0, e1, u))
+                        Command::Track(e0 + u * (e1 - e0))
                     } else {
                         Command::Baseline
                     };
-                    let gen_ref = base_generator_speed(ratio_gen, block.held.rotor_speed_base[l]);
-                    let dev = speed_deviation(
-                        ratio_gen,
-                        block.x[lay.reference_speed()][l],
-                        block.x[lay.psi_rate(gen)][l],
-                    );
+                    let gen_ref = ratio_gen * block.held.rotor_speed_base[l];
+                    let dev = ratio_gen * block.x[lay.reference_speed()][l]
+                        + block.x[lay.psi_rate(gen)][l];
                     let stop = stopped(&block.events[l], step);
                     block.ctl[l] = controller_step(
                         &k.laws.ctl,
@@ -506,12 +577,10 @@ fn run_block<R: Real, const N: usize>(
             }
             if k.laws.h.connect_on_speed == 1 {
                 for l in 0..N {
-                    let speed = generator_speed(
-                        ratio_gen,
-                        block.x[lay.reference_speed()][l],
-                        block.x[lay.psi_rate(gen)][l],
-                        block.held.rotor_speed_base[l],
-                    );
+                    // The generator's speed as the controller measures it.
+                    let speed = ratio_gen * block.x[lay.reference_speed()][l]
+                        + block.x[lay.psi_rate(gen)][l]
+                        + ratio_gen * block.held.rotor_speed_base[l];
                     block.events[l].connect = connect_step_at_speed(&block.events[l], step, speed);
                 }
             }
@@ -538,33 +607,43 @@ fn run_block<R: Real, const N: usize>(
                 &block.excitation[i * ne..(i + 1) * ne],
                 &block.excitation[(i + 1) * ne..(i + 2) * ne],
             );
-            let [ua, ub, uc] = stage_shares(r, inv_sps);
-            lerp_into(&mut wa, e0, e1, ua);
-            lerp_into(&mut wb, e0, e1, ub);
-            lerp_into(&mut wc, e0, e1, uc);
-            rk4.advance(
-                &k.laws,
-                &mut block.x,
-                [&wa, &wb, &wc],
-                &block.held,
-                &mut scratch,
-                &mut rec,
-                &mut dummy,
-            );
+            lerp_into(&mut wa, e0, e1, r * inv_sps);
+            lerp_into(&mut wb, e0, e1, (r + f(0.5)) * inv_sps);
+            lerp_into(&mut wc, e0, e1, (r + f(1.0)) * inv_sps);
+            let laws = &k.laws;
+            laws.rhs::<true>(&block.x, &mut k1, &wa, &block.held, &mut scratch, &mut rec);
+            axpy(&mut tmp, &block.x, half_dt, &k1);
+            laws.rhs::<false>(&tmp, &mut k2, &wb, &block.held, &mut scratch, &mut dummy);
+            axpy(&mut tmp, &block.x, half_dt, &k2);
+            laws.rhs::<false>(&tmp, &mut k3, &wb, &block.held, &mut scratch, &mut dummy);
+            axpy(&mut tmp, &block.x, dt, &k3);
+            laws.rhs::<false>(&tmp, &mut k4, &wc, &block.held, &mut scratch, &mut dummy);
+            rk4_combine(&mut block.x, sixth_dt, [&k1, &k2, &k3, &k4]);
+            // Phases stay wrapped in [0, 2 pi) so that f32 keeps their digits.
+            for s in lay.wrapped_angles() {
+                for l in 0..N {
+                    let p = block.x[s][l];
+                    block.x[s][l] = p - two_pi * (p * inv_two_pi).floor();
+                }
+            }
 
             // Reductions of the values at t_n (recorded in the first stage).
+            let mut sum: Blk<R, N> = splat(R::zero());
             for (c, ch) in k.channels.iter().enumerate() {
                 values[c] = k.laws.channel(ch, &rec, &block.held);
+                for l in 0..N {
+                    sum[l] += values[c][l];
+                }
             }
-            // One test of the block per step, branch-free, and lane by lane only where it fails.
-            let diverging = diverging(&values);
+            // A non-finite value anywhere makes the sum non-finite: one test of the block per
+            // step, branch-free, and lane by lane only where it fails.
             let mut non_finite = false;
             for l in 0..N {
-                non_finite |= diverging.0[l];
+                non_finite |= !sum[l].is_finite();
             }
             if non_finite {
                 for l in 0..N {
-                    if block.diverged[l].is_none() && diverging.0[l] {
+                    if block.diverged[l].is_none() && !sum[l].is_finite() {
                         block.diverged[l] = Some(step);
                         block.alive -= 1;
                     }
@@ -577,23 +656,19 @@ fn run_block<R: Real, const N: usize>(
                     for l in 0..N {
                         acc.count[l] += 1;
                     }
-                    let inv: Blk<R, N> = splat(inverse_count(f(acc.count[0] as f64)));
+                    let inv: Blk<R, N> = splat(f(1.0) / f(acc.count[0] as f64));
                     // Whole blocks by value, as the laws are written: the same operations in
                     // the same order as lane by lane, and the compiler sees no aliasing.
                     for c in 0..nc {
-                        let m = Moments {
-                            mean: acc.mean[c],
-                            m2: acc.m2[c],
-                            min: acc.min[c],
-                            max: acc.max[c],
-                        }
-                        .with(values[c], inv);
-                        acc.mean[c] = m.mean;
-                        acc.m2[c] = m.m2;
+                        let v = values[c];
+                        let d = v - acc.mean[c];
+                        let mean = acc.mean[c] + d * inv;
+                        acc.m2[c] = acc.m2[c] + d * (v - mean);
+                        acc.mean[c] = mean;
                         // Into the other buffer: written in place, the select that keeps the old
                         // value becomes a masked store, which is slow.
-                        acc.min_next[c] = m.min;
-                        acc.max_next[c] = m.max;
+                        acc.min_next[c] = acc.min[c].min(v);
+                        acc.max_next[c] = acc.max[c].max(v);
                     }
                     std::mem::swap(&mut acc.min, &mut acc.min_next);
                     std::mem::swap(&mut acc.max, &mut acc.max_next);
@@ -603,34 +678,32 @@ fn run_block<R: Real, const N: usize>(
                         if block.diverged[l].is_none() {
                             acc.count[l] += 1;
                         }
-                        inv[l] = inverse_count(f(acc.count[l].max(1) as f64));
+                        inv[l] = f(1.0) / f(acc.count[l].max(1) as f64);
                     }
                     for c in 0..nc {
                         for l in 0..N {
                             if block.diverged[l].is_some() {
                                 continue;
                             }
-                            let m = Moments {
-                                mean: acc.mean[c][l],
-                                m2: acc.m2[c][l],
-                                min: acc.min[c][l],
-                                max: acc.max[c][l],
-                            }
-                            .with(values[c][l], inv[l]);
-                            acc.mean[c][l] = m.mean;
-                            acc.m2[c][l] = m.m2;
-                            acc.min[c][l] = m.min;
-                            acc.max[c][l] = m.max;
+                            let v = values[c][l];
+                            let d = v - acc.mean[c][l];
+                            acc.mean[c][l] += d * inv[l];
+                            acc.m2[c][l] += d * (v - acc.mean[c][l]);
+                            acc.min[c][l] = acc.min[c][l].min(v);
+                            acc.max[c][l] = acc.max[c][l].max(v);
                         }
                     }
                 }
                 for (j, b) in k.ldd_bins.iter().enumerate() {
-                    let revs = ldd_revolutions(
-                        b.coef,
-                        b.speed_dofs.map(|d| rec.omega[d]),
-                        rev_per_rad_step,
-                    );
-                    let bin = ldd_bin(values[b.channel], b.lo, b.inv_width, b.top);
+                    // Bin 0 holds what lies below the range, the last bin what lies above.
+                    let pos = ((values[b.channel] - b.lo) * b.inv_width + one).floor();
+                    let revs = (b.coef[0] * rec.omega[b.speed_dofs[0]]
+                        + b.coef[1] * rec.omega[b.speed_dofs[1]])
+                        .abs()
+                        * rev_per_rad_step;
+                    // Clamped to those bins as the GPU does, `pos.max(0).min(top)` with the
+                    // select's NaN to 0, on the whole block.
+                    let bin = pos.max(zero).min(b.top);
                     let (held_bin, held_steps, held_revs) = (
                         &mut acc.ldd_bin[j],
                         &mut acc.ldd_bin_steps[j],
@@ -695,23 +768,27 @@ fn run_block<R: Real, const N: usize>(
                 }
             }
             // Physical bounds, over every step: a stop or a start-up leaves them as readily as
-            // the window does. One branch-free test of every guard on the block first, by the
-            // least margin to a bound over the guards (comparisons to a `bool` per lane compile
-            // to packs down to bytes), with the divergence test for NaN and infinities; the rare
-            // lane outside is recorded after, guard by guard.
+            // the window does. `!(inside)` also catches NaN.
+            // One branch-free test of every guard on the block first: the least margin to a
+            // bound over the guards, in the lanes' precision (a rounded difference of two floats
+            // has the sign of the exact one, so it is negative exactly where a bound is passed;
+            // comparisons to a `bool` per lane compile to packs down to bytes), and the values'
+            // finite test for NaN and infinities. The rare lane outside is recorded after,
+            // guard by guard.
             let mut margin: Blk<R, N> = splat(f(f64::INFINITY));
             for &(c, lo, hi) in k.guards.iter() {
-                margin = guard_margin(margin, values[c], splat(lo), splat(hi));
+                let v = values[c];
+                margin = margin.min(v - splat(lo)).min(splat(hi) - v);
             }
-            let mut any_outside = non_finite;
+            let mut outside = non_finite;
             for l in 0..N {
-                any_outside |= margin[l] < R::zero();
+                outside |= margin[l] < R::zero();
             }
-            if any_outside {
+            if outside {
                 for (gi, &(c, lo, hi)) in k.guards.iter().enumerate() {
                     let v = &values[c];
                     for l in 0..N {
-                        if outside(v[l], lo, hi) {
+                        if !(v[l] >= lo && v[l] <= hi) {
                             acc.guard_first[gi][l].get_or_insert(step);
                         }
                     }
@@ -727,7 +804,7 @@ fn run_block<R: Real, const N: usize>(
                 let mut contact = [R::count(false); N];
                 for over in rec.over.iter() {
                     for l in 0..N {
-                        contact[l] |= R::count(in_contact(over[l]));
+                        contact[l] |= R::count(over[l] < R::zero());
                     }
                 }
                 touching = any_lane::<R, N>(&contact);
@@ -743,7 +820,7 @@ fn run_block<R: Real, const N: usize>(
                         &mut contact_starts[mi],
                     );
                     for l in 0..N {
-                        let contact = R::count(in_contact(over[l]));
+                        let contact = R::count(over[l] < R::zero());
                         starts[l] = contact & !inside[l];
                         any_start[l] |= starts[l];
                         any_inside[l] |= contact;
@@ -774,7 +851,7 @@ fn run_block<R: Real, const N: usize>(
                 if (step + 1 - plan.stats_from_step).is_multiple_of(rf_every) {
                     for l in 0..N {
                         for j in 0..plan.rainflow_channels.len() {
-                            acc.rainflow[l].push(block_mean(acc.rainflow_sum[j][l], inv_rf_every));
+                            acc.rainflow[l].push(acc.rainflow_sum[j][l] * inv_rf_every);
                         }
                     }
                     for j in 0..plan.rainflow_channels.len() {
@@ -796,7 +873,7 @@ fn run_block<R: Real, const N: usize>(
                     for l in 0..N {
                         if block.series[l] {
                             for c in 0..nc {
-                                acc.series[l].push(block_mean(acc.series_sum[c][l], inv));
+                                acc.series[l].push(acc.series_sum[c][l] * inv);
                             }
                         }
                     }
@@ -808,15 +885,14 @@ fn run_block<R: Real, const N: usize>(
             step += 1;
         }
         for l in 0..N {
-            let (base, filter_dev) = rebase(
-                ratio_gen,
-                block.held.rotor_speed_base[l],
-                block.x[lay.reference_speed()][l],
-                block.ctl[l].speed_filtered_dev,
-            );
-            block.held.rotor_speed_base[l] = base;
-            block.ctl[l].speed_filtered_dev = filter_dev;
+            block.rotor_speed[l] = block.held.rotor_speed_base[l].to_f64()
+                + block.x[lay.reference_speed()][l].to_f64();
             block.x[lay.reference_speed()][l] = R::zero();
+            // The controller's filter is a deviation from the base's generator speed: it moves
+            // with the base.
+            let old_ref = ratio_gen * block.held.rotor_speed_base[l];
+            let new_ref = ratio_gen * f(block.rotor_speed[l]);
+            block.ctl[l].speed_filtered_dev -= new_ref - old_ref;
         }
         // The held bins back into the bins.
         let chunk_steps = (chunk_end - chunk_first) as u32;

@@ -383,7 +383,7 @@ fn step(p: &LaneProgram, lay: &Layout, precision: Precision, spec: &Specialisati
 
     // The controller's sample, measured against the rigid generator speed of the chunk's base.
     w(&mut o, "if (istep % CONTROLLER_EVERY == 0u) {".into());
-    let command = if p.header.generator_from_input == 2 {
+    let command = if p.header.generator_demand == GeneratorDemand::SpeedTracking {
         // Speed tracking: the reference at this step from the lane's excitation window.
         for line in [
             "let ti = istep / SPS - params.exc_first;",

@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 use drivelanes::pipeline::{prepare, solve_cases, solve_cases_on, Engine, Prepared};
-use drivelanes::reduce::rainflow::{damage_equivalent_load, Residue};
+use drivelanes::reduce::rainflow::{DamageSum, Rainflow, Residue};
 use drivelanes::reduce::LaneResult;
 use drivelanes::solve::gpu::{self, Gpu};
 use drivelanes::solve::Precision;
@@ -174,16 +174,15 @@ fn compare(
                 tol.ldd_cdf
             );
         }
-        // Shaft DELs from the streamed rainflow blocks (m = 4, per unit of N_eq). With m = 4 the
-        // DEL is carried by the largest ranges, differences of extremes, so it takes the
-        // extremes' tolerance, relative to the channel's mean (the size of its f32 round-off).
+        // Shaft DELs from the streamed rainflow blocks (the shaft's Wöhler exponent, per unit of
+        // N_eq). With m >= 4 the DEL is carried by the largest ranges, differences of extremes,
+        // so it takes the extremes' tolerance, relative to the channel's mean (the size of its
+        // f32 round-off).
         assert_eq!(x.rainflow.len(), v.rainflow.len());
         assert_eq!(y.rainflow.len(), v.rainflow.len());
         for ((p, q), (c, _)) in x.rainflow.iter().zip(&y.rainflow).zip(&v.rainflow) {
-            let del = |c: &drivelanes::reduce::rainflow::Rainflow| {
-                let cycles = c.clone().finish(Residue::Half);
-                damage_equivalent_load(&cycles, 4.0, 1.0)
-            };
+            let del =
+                |c: &Rainflow<DamageSum>| c.clone().finish(Residue::Half).equivalent_load(1.0);
             let (dp, dq) = (del(p), del(q));
             let scale = dq.abs().max(y.stats[*c].mean.abs()).max(1e-9);
             let gap = (dp - dq).abs() / scale;
@@ -384,7 +383,7 @@ fn assert_identical(a: &[LaneResult], b: &[LaneResult], what: &str) {
                 p.clone().finish(Residue::Half),
                 q.clone().finish(Residue::Half),
             );
-            assert_eq!(cp, cq, "{what}: lane {i}: rainflow cycles");
+            assert_eq!(cp, cq, "{what}: lane {i}: rainflow damage sums");
         }
     }
 }

@@ -7,7 +7,7 @@ use super::iso6336::{self, PairGeometry};
 use super::ldd::LifeFactorCurve;
 use super::mode::FailureMode;
 use crate::model::Assembled;
-use crate::reduce::rainflow::{damage_equivalent_load, Residue};
+use crate::reduce::rainflow::Residue;
 use crate::reduce::LaneResult;
 use crate::scenario::{BearingSpec, FatigueSection, ResidueName};
 
@@ -200,19 +200,19 @@ pub fn case_damage(
     }
     let n_eq = record_s * fatigue.equivalent_frequency_hz;
     for ((channel, m), counter) in rainflow.iter().zip(&r.rainflow) {
-        let cycles = counter.clone().finish(residue(fatigue.residue));
+        let sum = counter.clone().finish(residue(fatigue.residue));
         let name = &model.channels[*channel].name;
         rows.push(DamageRow {
             component: name.strip_suffix("_torque_nm").unwrap_or(name).to_string(),
             mode: FailureMode::ShaftDel,
             exponent: *m,
             equivalent_load: if n_eq > 0.0 {
-                damage_equivalent_load(&cycles, *m, n_eq)
+                sum.equivalent_load(n_eq)
             } else {
                 0.0
             },
             unit: model.channels[*channel].unit.clone(),
-            cycles: cycles.iter().map(|c| c.count).sum(),
+            cycles: sum.cycles(),
             damage: None,
             equivalent_cycles: Some(n_eq),
             damage_beyond_curve: None,

@@ -432,7 +432,11 @@ pub fn solve_lanes_on(
     };
     let sink = Collect {
         results: (0..setups.len())
-            .map(|_| Mutex::new(LaneResult::with_rainflow(v.rainflow.len())))
+            .map(|_| {
+                Mutex::new(LaneResult::with_rainflow(
+                    v.rainflow.iter().map(|&(_, m)| m),
+                ))
+            })
             .collect(),
         progress,
         steps: prep.plan.steps,

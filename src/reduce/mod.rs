@@ -6,7 +6,7 @@ pub mod rainflow;
 pub mod spectrum;
 
 use crate::solve::ChunkPartial;
-use rainflow::Rainflow;
+use rainflow::{DamageSum, Rainflow};
 
 /// Running statistics of one channel.
 #[derive(Debug, Clone, Copy)]
@@ -66,8 +66,9 @@ pub struct LaneResult {
     pub diverged_at_step: Option<u64>,
     pub steps_done: u64,
     /// Streaming rainflow counters of the plan's rainflow channels: the block means are counted
-    /// as they arrive and dropped, so no lane holds its series.
-    pub rainflow: Vec<Rainflow>,
+    /// as they arrive and dropped, and each cycle is reduced into its channel's damage sum as it
+    /// closes, so no lane holds its series or its cycles.
+    pub rainflow: Vec<Rainflow<DamageSum>>,
     /// A rainflow block was not finite (the lane diverged); its counts are then meaningless.
     pub rainflow_broken: bool,
     /// Per mesh: steps in counter-flank contact, contacts begun, first step of one.
@@ -88,10 +89,13 @@ impl LaneResult {
             .min_by_key(|&(g, s)| (s, g))
     }
 
-    /// A result that counts `n_rainflow` rainflow channels.
-    pub fn with_rainflow(n_rainflow: usize) -> Self {
+    /// A result that counts one rainflow channel per Wöhler exponent of `exponents`.
+    pub fn with_rainflow(exponents: impl IntoIterator<Item = f64>) -> Self {
         LaneResult {
-            rainflow: vec![Rainflow::new(); n_rainflow],
+            rainflow: exponents
+                .into_iter()
+                .map(|m| Rainflow::with_sink(DamageSum::new(m)))
+                .collect(),
             ..Default::default()
         }
     }

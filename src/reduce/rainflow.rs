@@ -1,9 +1,11 @@
 //! Rainflow cycle counting (ASTM E1049-85 §5.4.4, the three-point method), streamed as a lane's
 //! reduction, and the damage-equivalent load and the cycle table of the cycles.
 //!
-//! The counter streams because a case's load channel reaches the reducer chunk by chunk: only
-//! the open stack of reversals is held, so a one-hour record costs no more memory than a
-//! ten-minute one, and the cycles do not depend on where the chunks were cut.
+//! The counter streams because a case's load channel reaches the reducer chunk by chunk, and the
+//! cycles do not depend on where the chunks were cut. Each cycle goes to a [`CycleSink`] as it
+//! closes: a lane's counter reduces it at once into a [`DamageSum`], so the lane holds only its
+//! open stack of reversals and a one-hour record costs no more memory than a ten-minute one; the
+//! `rate` command, which writes the cycle table, keeps the cycles in a `Vec`.
 //!
 //! Conventions, as in the ASTM text and the `rainflow` 3.2 Python package: the first and the
 //! last sample are reversals; a plateau (equal consecutive samples) is one point; a range is
@@ -51,6 +53,109 @@ pub enum Residue {
     Repeat,
 }
 
+/// Where a counter's cycles go as they close.
+pub trait CycleSink {
+    fn add(&mut self, cycle: Cycle);
+}
+
+/// Every cycle kept, in the order counted: the cycle table's source.
+impl CycleSink for Vec<Cycle> {
+    fn add(&mut self, cycle: Cycle) {
+        self.push(cycle);
+    }
+}
+
+/// One Wöhler exponent's Miner sum over the cycles, reduced as they close: the count and
+/// sum n_i (S_i / s)^m, with s the least power of two at or above every range so far. Relative to
+/// a scale so that S^m neither overflows (MN m loads, m = 10..12) nor underflows; a power of two,
+/// so that S_i / s is exact and a rescale, by (s_old / s_new)^m when a larger range closes, is
+/// exact for a whole m and happens at most once per binade the ranges grow through. It gives
+/// [`damage_equivalent_load`]'s value of the kept cycles to rounding, whatever the record's
+/// length: the same terms in the same order, each rounded differently (the tests bound the
+/// difference at 1e-12).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DamageSum {
+    exponent: f64,
+    scale: f64,
+    relative_damage: f64,
+    count: f64,
+}
+
+impl DamageSum {
+    /// # Panics
+    /// If `exponent` is not finite and positive, as [`damage_equivalent_load`].
+    pub fn new(exponent: f64) -> Self {
+        assert!(
+            exponent.is_finite() && exponent > 0.0,
+            "Wöhler exponent must be finite and positive, got {exponent}"
+        );
+        DamageSum {
+            exponent,
+            scale: 0.0,
+            relative_damage: 0.0,
+            count: 0.0,
+        }
+    }
+
+    pub fn exponent(&self) -> f64 {
+        self.exponent
+    }
+
+    /// The cycles counted (half cycles as 0.5).
+    pub fn cycles(&self) -> f64 {
+        self.count
+    }
+
+    /// The damage-equivalent load at `n_eq` equivalent cycles, (sum n_i S_i^m / n_eq)^(1/m);
+    /// no cycles, or only ranges of zero, give 0.
+    ///
+    /// # Panics
+    /// If `n_eq` is not finite and positive.
+    pub fn equivalent_load(&self, n_eq: f64) -> f64 {
+        assert!(
+            n_eq.is_finite() && n_eq > 0.0,
+            "equivalent cycle count must be finite and positive, got {n_eq}"
+        );
+        if self.scale == 0.0 {
+            return 0.0;
+        }
+        self.scale * (self.relative_damage / n_eq).powf(1.0 / self.exponent)
+    }
+}
+
+/// The least power of two at or above a positive `x`; an infinite `x` (a range between finite
+/// loads beyond f64's range) is its own.
+fn binade_above(x: f64) -> f64 {
+    if x.is_infinite() {
+        return x;
+    }
+    let mut s = 2f64.powi(x.log2().ceil() as i32);
+    // log2 rounds: step to the right power where it did.
+    while s < x {
+        s *= 2.0;
+    }
+    while s * 0.5 >= x {
+        s *= 0.5;
+    }
+    s
+}
+
+impl CycleSink for DamageSum {
+    fn add(&mut self, cycle: Cycle) {
+        self.count += cycle.count;
+        if cycle.range > self.scale {
+            let scale = binade_above(cycle.range);
+            if self.scale > 0.0 {
+                self.relative_damage *= (self.scale / scale).powf(self.exponent);
+            }
+            self.scale = scale;
+        }
+        if self.scale > 0.0 {
+            self.relative_damage += cycle.count * (cycle.range / self.scale).powf(self.exponent);
+        }
+    }
+}
+
 /// A sample that is not a finite number, refused by [`Rainflow::try_push`].
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("sample {index} of the chunk is {value}: rainflow counts finite loads only")]
@@ -60,9 +165,9 @@ pub struct NonFiniteSample {
     pub value: f64,
 }
 
-/// Streaming rainflow counter: push samples chunk by chunk (only turning points and the open
-/// stack are kept, memory bounded by the stack, never the whole series); `finish(residue)`
-/// returns all cycles. Counting is the ASTM E1049-85 three-point method with the residue
+/// Streaming rainflow counter: push samples chunk by chunk (only the open stack of reversals is
+/// kept, never the whole series; each closed cycle goes to the sink `S`); `finish(residue)`
+/// returns the sink with every cycle in it. Counting is the ASTM E1049-85 three-point method with the residue
 /// treated per [`Residue`] (Half: residue ranges counted as half cycles, ASTM's rule; Full: as
 /// full cycles; Repeat: the residue is appended to itself and counted again, which closes
 /// every cycle, as for a periodic signal).
@@ -72,7 +177,7 @@ pub struct NonFiniteSample {
 /// usually means a diverged simulation, which a DEL should not hide. [`Rainflow::try_push`]
 /// returns the error and leaves the counter as it was; [`Rainflow::push`] panics.
 #[derive(Debug, Clone, Default)]
-pub struct Rainflow {
+pub struct Rainflow<S = Vec<Cycle>> {
     /// Start points the three-point method has passed (ASTM: "discard the first point"),
     /// oldest first. Their half cycles are counted at `finish`, from the residue, because
     /// `Repeat` needs these points again. With `open` this is the residue: its ranges widen
@@ -81,17 +186,29 @@ pub struct Rainflow {
     /// The three-point stack. Its first point is the current start point and its last point is
     /// the extreme of the run still in progress, not yet known to be a reversal.
     open: Vec<f64>,
-    closed: Vec<Cycle>,
+    closed: S,
 }
 
-impl Rainflow {
+impl Rainflow<Vec<Cycle>> {
+    /// A counter that keeps every cycle.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl<S: CycleSink> Rainflow<S> {
+    /// A counter that hands its cycles to `sink`.
+    pub fn with_sink(sink: S) -> Self {
+        Rainflow {
+            passed_start: Vec::new(),
+            open: Vec::new(),
+            closed: sink,
+        }
+    }
+
     /// Reversals the counter holds between pushes: what a lane's rainflow costs in memory.
     pub fn held_reversals(&self) -> usize {
         self.open.len() + self.passed_start.len()
-    }
-
-    pub fn new() -> Self {
-        Self::default()
     }
 
     /// Reads the next chunk of the series.
@@ -118,9 +235,9 @@ impl Rainflow {
         Ok(())
     }
 
-    /// All cycles of the series: the closed ones first, in the order they closed, then those
-    /// from the residue. The order is not part of the contract.
-    pub fn finish(self, residue: Residue) -> Vec<Cycle> {
+    /// The sink with all cycles of the series: the closed ones first, in the order they closed,
+    /// then those from the residue. The order is not part of the contract.
+    pub fn finish(self, residue: Residue) -> S {
         match residue {
             Residue::Half => self.with_residue_counted(0.5),
             Residue::Full => self.with_residue_counted(1.0),
@@ -167,7 +284,7 @@ impl Rainflow {
                 let start = self.open.remove(0);
                 self.passed_start.push(start);
             } else {
-                self.closed.push(Cycle::between(a, b, 1.0));
+                self.closed.add(Cycle::between(a, b, 1.0));
                 let n = self.open.len();
                 self.open.drain(n - 3..n - 1);
             }
@@ -183,14 +300,14 @@ impl Rainflow {
             .collect()
     }
 
-    fn with_residue_counted(self, count: f64) -> Vec<Cycle> {
+    fn with_residue_counted(self, count: f64) -> S {
         let residue = self.residue();
         let mut cycles = self.closed;
-        cycles.extend(ranges_of(&residue, count));
+        ranges_of(&residue, count).for_each(|c| cycles.add(c));
         cycles
     }
 
-    fn with_residue_repeated(mut self) -> Vec<Cycle> {
+    fn with_residue_repeated(mut self) -> S {
         let residue = self.residue();
         let passed_before = self.passed_start.len();
         // Reading on from the record's state: the record's full cycles are already out, so
@@ -209,7 +326,9 @@ impl Rainflow {
         let mut passed_again = self.passed_start.split_off(passed_before);
         passed_again.push(start);
         let mut cycles = self.closed;
-        cycles.extend(joined_halves(ranges_of(&passed_again, 0.5)));
+        joined_halves(ranges_of(&passed_again, 0.5))
+            .into_iter()
+            .for_each(|c| cycles.add(c));
         cycles
     }
 }

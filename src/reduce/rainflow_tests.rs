@@ -625,3 +625,74 @@ fn cycle_table_merges_equal_cycles_sorted_by_range_descending() {
         "table DEL",
     );
 }
+
+// ----- damage sums reduced as the cycles close -----
+
+#[test]
+fn damage_sums_give_the_kept_cycles_del() {
+    // The streamed sum against damage_equivalent_load of every cycle kept: the same terms in the
+    // same order, each rounded differently (relative to a power of two instead of the largest
+    // range), so the two agree to rounding: 1e-12 relative, the powf of each of up to 600 terms
+    // and the root. The counts are the same sums in the same order: exact. Loads at 1e7 with
+    // m = 12 (S^m near 1e84) and at 1e-9 check that the scale keeps S^m in range.
+    for seed in 0..45 {
+        let series = random_series(seed);
+        for load in [1.0, 1e7, 1e-9] {
+            let scaled: Vec<f64> = series.iter().map(|x| load * x).collect();
+            for residue in ALL_RESIDUES {
+                let cycles = rainflow(&scaled, residue);
+                for m in [3.0, 4.0, 10.0, 12.0] {
+                    let mut counter = Rainflow::with_sink(DamageSum::new(m));
+                    let mut sizes = ChaCha8Rng::seed_from_u64(seed + 1000);
+                    let mut rest = &scaled[..];
+                    while !rest.is_empty() {
+                        let n = ((sizes.random::<f64>() * 20.0) as usize).min(rest.len());
+                        counter.push(&rest[..n]);
+                        rest = &rest[n..];
+                    }
+                    let sum = counter.finish(residue);
+                    let what = format!("seed {seed}, load {load:e}, {residue:?}, m = {m}");
+                    assert_eq!(
+                        sum.cycles(),
+                        cycles.iter().map(|c| c.count).sum::<f64>(),
+                        "{what}"
+                    );
+                    let kept = damage_equivalent_load(&cycles, m, 600.0);
+                    if kept == 0.0 {
+                        assert_eq!(sum.equivalent_load(600.0), 0.0, "{what}");
+                    } else {
+                        assert_rel(sum.equivalent_load(600.0), kept, 1e-12, &what);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn damage_sum_of_a_long_growing_record_keeps_its_digits() {
+    // 2e5 samples of noise whose amplitude grows from 1 to 2e5: the largest range rises all the
+    // way, the case in which rescaling at every new largest range would round 1e5 times. With a
+    // power-of-two scale it rescales once per binade (18 here) and exactly for whole m, so the
+    // bound of 1e-12 holds as for a short record; m = 3.5 rescales inexactly, 18 times.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let series: Vec<f64> = (1..=200_000)
+        .map(|k| k as f64 * (rng.random::<f64>() - 0.5))
+        .collect();
+    let cycles = rainflow(&series, Residue::Half);
+    for m in [3.0, 3.5, 12.0] {
+        let mut counter = Rainflow::with_sink(DamageSum::new(m));
+        for chunk in series.chunks(4096) {
+            counter.push(chunk);
+        }
+        assert_rel(
+            counter.finish(Residue::Half).equivalent_load(200.0),
+            damage_equivalent_load(&cycles, m, 200.0),
+            1e-12,
+            &format!("m = {m}"),
+        );
+    }
+    assert_eq!(binade_above(3.0), 4.0);
+    assert_eq!(binade_above(4.0), 4.0);
+    assert_eq!(binade_above(0.3), 0.5);
+}

@@ -15,6 +15,7 @@ use crate::solve::gpu::{self, AdapterRecord, Gpu};
 use crate::solve::{self, ChunkPartial, Lanes, Precision, Sink};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
+use std::borrow::Borrow;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -383,16 +384,30 @@ impl Engine<'_> {
 /// The lanes' inputs, initial angles and excitation, each in one buffer as the backends take
 /// them. Copied slice by slice: the excitation is every lane's wind series, megabytes for a
 /// batch, and cloned and copied element by element (as the lanes bench did) it took 2 % of a
-/// DT1 batch's time on one thread, on the thread that waits for the batch.
-pub fn gather_lanes<'a>(
-    setups: impl IntoIterator<Item = &'a LaneSetup>,
+/// DT1 batch's time on one thread, on the thread that waits for the batch. Given the setups
+/// themselves, each lane's series is freed once copied, so that a batch's excitation is held
+/// once, not twice: it grows with the record (a 600 s lane's is 288 kB).
+pub fn gather_lanes<S: Borrow<LaneSetup>>(
+    setups: impl IntoIterator<Item = S>,
 ) -> (Vec<LaneInput>, Vec<f64>, Vec<f64>) {
-    let setups: Vec<&LaneSetup> = setups.into_iter().collect();
-    let concat = |part: fn(&LaneSetup) -> &[f64]| {
-        setups.iter().map(|s| part(s)).collect::<Vec<_>>().concat()
-    };
-    let inputs = setups.iter().map(|s| s.input).collect();
-    (inputs, concat(|s| &s.psi), concat(|s| &s.excitation))
+    let mut setups = setups.into_iter().peekable();
+    let (mut inputs, mut psi, mut excitation) = (Vec::new(), Vec::new(), Vec::new());
+    let n = setups.size_hint().0;
+    if let Some(first) = setups.peek() {
+        // Every lane's series has the first one's length: reserved at once, the buffer is not
+        // reallocated (which would hold it twice) while it fills.
+        let first = first.borrow();
+        inputs.reserve_exact(n);
+        psi.reserve_exact(n * first.psi.len());
+        excitation.reserve_exact(n * first.excitation.len());
+    }
+    for s in setups {
+        let s = s.borrow();
+        inputs.push(s.input);
+        psi.extend_from_slice(&s.psi);
+        excitation.extend_from_slice(&s.excitation);
+    }
+    (inputs, psi, excitation)
 }
 
 /// Solves lanes of one variant on the CPU and returns their merged results.
@@ -419,9 +434,21 @@ pub fn solve_lanes_on(
     progress: &Progress,
     engine: Engine,
 ) -> std::result::Result<Vec<LaneResult>, String> {
+    solve_gathered(prep, v, gather_lanes(setups), series, precision, progress, engine)
+}
+
+/// `solve_lanes_on` of lanes already gathered into the backends' buffers.
+fn solve_gathered(
+    prep: &Prepared,
+    v: &VariantModel,
+    (inputs, psi, excitation): (Vec<LaneInput>, Vec<f64>, Vec<f64>),
+    series: &[bool],
+    precision: Precision,
+    progress: &Progress,
+    engine: Engine,
+) -> std::result::Result<Vec<LaneResult>, String> {
     let n_dof = v.model.program.dofs.len();
-    let (inputs, psi, excitation) = gather_lanes(setups);
-    debug_assert_eq!(psi.len(), n_dof * setups.len());
+    debug_assert_eq!(psi.len(), n_dof * inputs.len());
     let lanes = Lanes {
         inputs: &inputs,
         initial_psi: &psi,
@@ -431,7 +458,7 @@ pub fn solve_lanes_on(
         series,
     };
     let sink = Collect {
-        results: (0..setups.len())
+        results: (0..inputs.len())
             .map(|_| {
                 Mutex::new(LaneResult::with_rainflow(
                     v.rainflow.iter().map(|&(_, m)| m),
@@ -550,10 +577,12 @@ pub(super) fn solve_batch(
         }
     }
     *excitation_s += t0.elapsed().as_secs_f64();
-    let solve_group = |(v, idx, setups): &(&VariantModel, Vec<usize>, Vec<LaneSetup>)| {
+    // Each group's setups are moved into its buffers, and so freed as they are gathered.
+    let solve_group = |(v, idx, setups): (&VariantModel, Vec<usize>, Vec<LaneSetup>)| {
         let flags: Vec<bool> = idx.iter().map(|&i| prep.is_series(&batch[i])).collect();
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            solve_lanes_on(prep, v, setups, &flags, precision, progress, engine)
+        let solved = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let lanes = gather_lanes(setups);
+            solve_gathered(prep, v, lanes, &flags, precision, progress, engine)
         }))
         .map_err(|e| {
             let why = e
@@ -562,33 +591,35 @@ pub(super) fn solve_batch(
                 .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown".into());
             format!("backend error: {why}")
-        })
+        });
+        (idx, solved)
     };
-    let solved: Vec<std::result::Result<Vec<LaneResult>, String>> = match engine {
+    let solved: Vec<(Vec<usize>, std::result::Result<Vec<LaneResult>, String>)> = match engine {
         // Variant groups side by side so that small groups still fill every thread.
         Engine::Cpu => pool.install(|| {
             groups
-                .par_iter()
+                .into_par_iter()
                 .map(|g| {
-                    solve_group(g).map(|r| r.expect("the CPU backend reports no device errors"))
+                    let (idx, r) = solve_group(g);
+                    (idx, r.map(|r| r.expect("the CPU backend reports no device errors")))
                 })
                 .collect()
         }),
         // One device: groups one after another, each as wide as it is.
         Engine::Gpu(_) => {
             let mut solved = Vec::new();
-            for g in &groups {
+            for g in groups {
                 // A panic inside the device's host code counts as the device failing: the
                 // batch is not written, and `auto` reruns it on the CPU.
                 match pool.install(|| solve_group(g)) {
-                    Ok(Ok(r)) => solved.push(Ok(r)),
-                    Ok(Err(why)) | Err(why) => return Err(why),
+                    (idx, Ok(Ok(r))) => solved.push((idx, Ok(r))),
+                    (_, Ok(Err(why)) | Err(why)) => return Err(why),
                 }
             }
             solved
         }
     };
-    for ((_, idx, _), result) in groups.iter().zip(solved) {
+    for (idx, result) in solved {
         match result {
             Ok(results) => {
                 for (&i, r) in idx.iter().zip(results) {
@@ -596,7 +627,7 @@ pub(super) fn solve_batch(
                 }
             }
             Err(why) => {
-                for &i in idx {
+                for &i in &idx {
                     outcomes[i] = Some(Outcome::Failed(why.clone()));
                 }
             }

@@ -2,12 +2,12 @@
 //! from CSV, or Heier's formula.
 
 use crate::error::{InputError, Result};
-use crate::program::{AERO_CQ_TABLE, AERO_HEIER};
+use crate::program::RotorAero;
 
 /// A Cq surface on a uniform (TSR, pitch) grid, as the kernel reads it.
 #[derive(Debug, Clone)]
 pub struct AeroSurface {
-    pub model: u32,
+    pub model: RotorAero,
     pub n_tsr: usize,
     pub n_pitch: usize,
     pub tsr0: f64,
@@ -24,7 +24,7 @@ pub struct AeroSurface {
 impl AeroSurface {
     pub fn heier(tsr_scale: f64) -> Self {
         AeroSurface {
-            model: AERO_HEIER,
+            model: RotorAero::Heier,
             n_tsr: 2,
             n_pitch: 2,
             tsr0: 0.0,
@@ -128,7 +128,7 @@ impl AeroSurface {
         let dtsr = uniform(&tsr, "TSR", tsr_at + 2)?;
         let dpitch = uniform(&pitch_deg, "pitch", pitch_at + 2)?;
         Ok(AeroSurface {
-            model: AERO_CQ_TABLE,
+            model: RotorAero::CqTable,
             n_tsr: tsr.len(),
             n_pitch: pitch_deg.len(),
             tsr0: tsr[0],
@@ -249,7 +249,7 @@ impl AeroSurface {
             ));
         }
         Ok(AeroSurface {
-            model: AERO_CQ_TABLE,
+            model: RotorAero::CqTable,
             n_tsr: nt,
             n_pitch: np,
             tsr0: t0,

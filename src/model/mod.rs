@@ -77,7 +77,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
     };
 
     let thrust_source = match aero.model {
-        AERO_CQ_TABLE if !aero.ct.is_empty() => ThrustSource::Table,
+        RotorAero::CqTable if !aero.ct.is_empty() => ThrustSource::Table,
         _ => ThrustSource::Momentum,
     };
     let supported = support::supports(&mut b, study, thrust_source);

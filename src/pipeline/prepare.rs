@@ -311,7 +311,7 @@ fn apply_file_drive(model: &WindModel, variants: &mut [VariantModel]) {
     {
         for v in variants.iter_mut() {
             if *drive == scenario::FileDrive::Torque {
-                v.model.program.header.aero_model = crate::program::AERO_INPUT;
+                v.model.program.header.aero_model = crate::program::RotorAero::Input;
             }
             let h = &mut v.model.program.header;
             if generator_torque_channel.is_some() {

@@ -20,15 +20,20 @@ pub const MAX_MOORING_POINTS: usize = 8;
 /// A DOF index meaning "ground" (a fixed body such as the ring gear).
 pub const GROUND: u32 = u32::MAX;
 
-/// Aerodynamic torque from a tabulated Cq(TSR, pitch) surface.
-pub const AERO_CQ_TABLE: u32 = 0;
-/// Aerodynamic torque from Heier's empirical Cp(lambda, beta) formula.
-pub const AERO_HEIER: u32 = 1;
-/// Rotor torque given per lane as an input series (the decoupled method: OpenFAST's RtAeroMxh).
-pub const AERO_INPUT: u32 = 2;
+/// Where the rotor's aerodynamic torque comes from.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RotorAero {
+    /// A tabulated Cq(TSR, pitch) surface.
+    CqTable,
+    /// Heier's empirical Cp(lambda, beta) formula.
+    Heier,
+    /// Given per lane as an input series (the decoupled method: OpenFAST's RtAeroMxh).
+    Input,
+}
 
 /// Most values per sample of a lane's excitation series: wind speed (m/s), rotor torque (N m,
-/// used with AERO_INPUT), generator torque demand (N m, used with `GeneratorDemand::Series`), and
+/// used with `RotorAero::Input`), generator torque demand (N m, used with `GeneratorDemand::Series`), and
 /// with a decoupled method's hub loads (`InputLoad`) the five slots from EXC_THRUST on. A
 /// program's series hold `LaneProgram::excitation_channels()` of them: three without hub loads,
 /// so that a torque-only study's memory and interpolation stay what they were.
@@ -56,7 +61,7 @@ pub struct Header {
     pub n_ldd: u32,
     /// DOF that carries the generator torque and whose speed the controller measures.
     pub generator_dof: u32,
-    pub aero_model: u32,
+    pub aero_model: RotorAero,
     pub cq_n_tsr: u32,
     pub cq_n_pitch: u32,
     pub n_ripple: u32,
@@ -291,8 +296,9 @@ pub enum GeneratorDemand {
     SpeedTracking,
 }
 
-// SAFETY: discriminant 0 is a variant of each (Pmsg, Controller, Table), so the all-zero value
-// that `Zeroable::zeroed` makes of the structs holding them is valid.
+// SAFETY: discriminant 0 is a variant of each (Pmsg, Controller, Table, CqTable), so the
+// all-zero value that `Zeroable::zeroed` makes of the structs holding them is valid.
+unsafe impl Zeroable for RotorAero {}
 unsafe impl Zeroable for GeneratorKind {}
 unsafe impl Zeroable for GeneratorDemand {}
 unsafe impl Zeroable for ThrustSource {}

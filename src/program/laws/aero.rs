@@ -1,6 +1,6 @@
 //! The rotor's aerodynamic torque: a tabulated Cq(TSR, pitch) surface or Heier's Cp formula.
 
-use super::super::elements::{Header, ThrustSource, AERO_HEIER};
+use super::super::elements::{Header, RotorAero, ThrustSource};
 use super::super::lane::Lane;
 
 /// Bilinear Cq(TSR, pitch) on the uniform grid of the header. Above the table's TSR range the
@@ -52,7 +52,7 @@ fn table_in_pitch_range<L: Lane>(
 #[inline(always)]
 pub fn cq_feather_taper<L: Lane>(h: &Header, pitch_rad: L) -> L {
     let f = L::lit;
-    if h.aero_model == AERO_HEIER {
+    if h.aero_model == RotorAero::Heier {
         return L::one();
     }
     let last = h.cq_pitch0_rad + (h.cq_n_pitch as f64 - 1.0) * h.cq_dpitch_rad;
@@ -146,7 +146,7 @@ fn rotor_cq<L: Lane>(
     let f = L::lit;
     let v = wind.max(f(1e-3));
     let tsr = rotor_speed * f(h.rotor_radius_m) / v;
-    let cq = if h.aero_model == AERO_HEIER {
+    let cq = if h.aero_model == RotorAero::Heier {
         cq_heier(f(h.heier_tsr_scale), tsr, pitch_rad)
     } else {
         table_in_pitch_range(h, table, tsr, pitch_rad, cache, 0) * cq_taper

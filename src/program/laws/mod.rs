@@ -365,7 +365,7 @@ impl<L: Lane> Laws<L> {
         }
         let gen = self.h.generator_dof as usize;
         let wind = ex[0];
-        let aero = match (&self.thrust, self.h.aero_model == AERO_INPUT) {
+        let aero = match (&self.thrust, self.h.aero_model == RotorAero::Input) {
             (_, true) => ex[1],
             (None, false) => aero_torque_tapered(
                 &self.h,

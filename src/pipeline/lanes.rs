@@ -434,7 +434,15 @@ pub fn solve_lanes_on(
     progress: &Progress,
     engine: Engine,
 ) -> std::result::Result<Vec<LaneResult>, String> {
-    solve_gathered(prep, v, gather_lanes(setups), series, precision, progress, engine)
+    solve_gathered(
+        prep,
+        v,
+        gather_lanes(setups),
+        series,
+        precision,
+        progress,
+        engine,
+    )
 }
 
 /// `solve_lanes_on` of lanes already gathered into the backends' buffers.
@@ -601,7 +609,10 @@ pub(super) fn solve_batch(
                 .into_par_iter()
                 .map(|g| {
                     let (idx, r) = solve_group(g);
-                    (idx, r.map(|r| r.expect("the CPU backend reports no device errors")))
+                    (
+                        idx,
+                        r.map(|r| r.expect("the CPU backend reports no device errors")),
+                    )
                 })
                 .collect()
         }),

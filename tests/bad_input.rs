@@ -1012,3 +1012,39 @@ fn an_oversized_study_is_refused_unparsed_and_a_vast_matrix_at_its_longest_axis(
         &t[..t.len().min(2000)]
     );
 }
+
+#[test]
+fn a_mesh_stiffness_neither_given_nor_derivable_is_refused() {
+    // No stiffness and no face width to derive one from.
+    let t = refused(
+        "no-stiffness",
+        |s| {
+            s.replace("mesh_stiffness_npm = 6.950e9\n", "").replace(
+                "face_width_m = 0.360                  # Nejad Table V (V2)\n",
+                "",
+            )
+        },
+        &[],
+    );
+    assert!(
+        t.contains("key `drivetrain.stages[2].mesh_stiffness_npm`") && t.contains("face_width_m"),
+        "{t}"
+    );
+    // From the geometry, but tips so short that eps_alpha is 1.06, below ISO 6336-1's 1.2.
+    let t = refused(
+        "short-tips",
+        |s| {
+            s.replace(
+                "mesh_stiffness_npm = 6.950e9\n",
+                "addendum_coefficient = 0.6\n",
+            )
+        },
+        &[],
+    );
+    assert!(
+        t.contains("key `drivetrain.stages[2].mesh_stiffness_npm`")
+            && t.contains("contact ratio")
+            && t.contains("eps_alpha >= 1.2"),
+        "{t}"
+    );
+}

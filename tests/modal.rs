@@ -392,6 +392,58 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
             "{variant}: {f} Hz against {want}"
         );
     }
+    // The helical stage's stiffness comes from its geometry (ISO 6336-1) in every variant.
+    // With the paper's profile shifts each design's working centre distance is 560 mm, as
+    // paper 004 keeps it (0.05 mm: the paper's shifts are given to 4 digits, and 1e-4 of a
+    // shift moves the centre distance by about 0.001 mm x z); the means differ by more than
+    // 5 % from one design to the next, and the optimal stage's overlap ratio near 3 leaves a
+    // first harmonic a twentieth of the others'.
+    let hss = |variant: &str| {
+        j[variant]["meshes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["mesh"] == "hss")
+            .unwrap()
+            .clone()
+    };
+    let mut means = vec![];
+    let mut first = vec![];
+    for variant in ["original", "modified", "optimal"] {
+        let m = hss(variant);
+        assert_eq!(m["stiffness_source"], "iso6336_1", "{variant}: {m}");
+        assert_eq!(m["harmonics_source"], "geometry", "{variant}: {m}");
+        let a_w = m["iso6336_1"]["working_centre_distance_m"]
+            .as_f64()
+            .unwrap();
+        assert!((a_w - 0.560).abs() < 5e-5, "{variant}: a_w {a_w} m");
+        means.push(m["mean_stiffness_npm"].as_f64().unwrap());
+        first.push(m["harmonic_amplitudes"][0].as_f64().unwrap());
+    }
+    for w in means.windows(2) {
+        assert!((w[0] / w[1] - 1.0).abs() > 0.05, "means {means:?}");
+    }
+    assert!(
+        first[2] < first[0] / 20.0 && first[2] < first[1] / 20.0,
+        "{first:?}"
+    );
+    // The stiffer mesh moves the mode that the HSS dominates: the modes differ too.
+    let hss_mode = |variant: &str| {
+        j[variant]["modes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|m| m["label"].as_str().unwrap().starts_with("hss "))
+            .unwrap()["frequency_hz"]
+            .as_f64()
+            .unwrap()
+    };
+    let (fo, fm, fp) = (
+        hss_mode("original"),
+        hss_mode("modified"),
+        hss_mode("optimal"),
+    );
+    assert!(fo > fm && fm > fp, "HSS modes {fo} {fm} {fp} Hz");
     // campbell.parquet flags exactly the crossings within the default 5 % of rated speed.
     for r in rows(&out.join("campbell/data.parquet")) {
         let flagged = matches!(r["near_rated"], parquet::record::Field::Long(1));

@@ -40,8 +40,11 @@ pub fn text(scenario: &str, r: &CheckReport) -> String {
         "steps per case  {} (time step {} s)",
         r.steps_per_case, r.time_step_s
     );
-    for (name, dofs, max_step, f_max) in &r.variants {
+    for ((name, dofs, max_step, f_max), meshes) in r.variants.iter().zip(&r.mesh_laws) {
         let _ = writeln!(o, "variant {name:<7} {dofs} DOFs, highest natural frequency {f_max:.1} Hz, largest stable RK4 step {max_step:.3e} s, stability margin {:.2}", max_step / r.time_step_s);
+        for m in meshes {
+            let _ = writeln!(o, "  mesh {}", m.describe());
+        }
     }
     let _ = writeln!(o, "lane-steps      {:.3e}", r.lane_steps as f64);
     let _ = writeln!(

@@ -68,6 +68,9 @@ pub fn report_text(r: &ModalReport) -> String {
             v.range.min_rpm,
             v.range.rated_rpm
         );
+        for m in &v.meshes {
+            let _ = writeln!(o, "mesh {}", m.describe());
+        }
         let _ = writeln!(o, "generator damping: {}", v.generator_damping);
         let _ = writeln!(
             o,
@@ -121,6 +124,8 @@ pub struct VariantModes {
     pub excitations: Vec<Excitation>,
     pub range: OperatingRange,
     pub crossings: Vec<Crossing>,
+    /// The stages' mesh stiffnesses that the linearisation takes the means of.
+    pub meshes: Vec<crate::model::MeshLaw>,
 }
 
 pub struct ModalReport {
@@ -179,6 +184,7 @@ pub fn modal(
             excitations,
             range,
             crossings,
+            meshes: a.mesh_laws.clone(),
         });
     }
     let study = prep.study.base.study.name.clone();
@@ -334,6 +340,7 @@ fn write_tables(out: &Path, meta: &[(String, String)], variants: &[VariantModes]
 pub fn variant_json(v: &VariantModes) -> serde_json::Value {
     serde_json::json!({
         "generator_damping": v.generator_damping,
+        "meshes": v.meshes.iter().map(|m| m.to_json()).collect::<Vec<_>>(),
         "modes": v.modes.iter().zip(&v.labels).map(|(m, l)| serde_json::json!({
             "frequency_hz": m.frequency_hz,
             "damping_ratio": m.damping_ratio,

@@ -2,6 +2,7 @@
 
 use super::guards::GuardInfo;
 use super::parts::{BearingRating, ChannelInfo, Housing, LddInfo, MeshGearing};
+use super::stages::MeshLaw;
 use crate::excitation::ripple::RippleOrders;
 use crate::program::LaneProgram;
 
@@ -25,6 +26,8 @@ pub struct Assembled {
     pub guards: Vec<GuardInfo>,
     /// The designs' ripple orders, derived once: the kernel's, each design's, the excited ones.
     pub ripple: RippleOrders,
+    /// Each stage's kinds of mesh with their stiffness and where it came from.
+    pub mesh_laws: Vec<MeshLaw>,
 }
 
 impl Assembled {

@@ -17,7 +17,8 @@ pub(super) struct Builder {
     /// For each mesh: the DOFs whose relative speed counts its revolutions, and their name.
     pub(super) mesh_shafts: Vec<([u32; 2], [f64; 2], String)>,
     pub(super) groups: Vec<PhaseGroup>,
-    pub(super) harmonics: Vec<f64>,
+    /// The current mesh's stiffness harmonics as (sin, cos) fractions of its mean.
+    pub(super) harmonics: Vec<(f64, f64)>,
     pub(super) mesh_damping_ratio: f64,
     /// Per spring: what it is, which sets its channel's unit and whether it has an LDD.
     pub(super) spring_kinds: Vec<SpringKind>,
@@ -318,10 +319,18 @@ impl Builder {
         }
         let mut sin_coef = [0.0; MAX_STIFFNESS_HARMONICS];
         let mut cos_coef = [0.0; MAX_STIFFNESS_HARMONICS];
-        for (h, a) in self.harmonics.iter().enumerate() {
+        for (h, &(a, c)) in self.harmonics.iter().enumerate() {
+            // a sin(h (phi + o)) + c cos(h (phi + o)) on the group's phase phi; a sine-only
+            // profile (c = 0) folds as it always has.
             let order = (h + 1) as f64;
-            sin_coef[h] = a * (order * offset).cos();
-            cos_coef[h] = a * (order * offset).sin();
+            let (so, co) = ((order * offset).sin(), (order * offset).cos());
+            if c == 0.0 {
+                sin_coef[h] = a * co;
+                cos_coef[h] = a * so;
+            } else {
+                sin_coef[h] = a * co - c * so;
+                cos_coef[h] = a * so + c * co;
+            }
         }
         let damping = 2.0 * self.mesh_damping_ratio * (k / inv_m).sqrt();
         // The transmission error is folded on the mesh's phase offset as the stiffness is.

@@ -14,6 +14,7 @@ mod coupling;
 mod electrical;
 pub mod guards;
 mod loads;
+pub mod mesh_stiffness;
 pub mod modal;
 pub mod parts;
 mod stages;
@@ -29,6 +30,8 @@ use crate::program::*;
 use crate::scenario::Study;
 use builder::Builder;
 use electrical::electrical;
+use stages::sine_profile;
+pub use stages::MeshLaw;
 
 pub use assembled::Assembled;
 pub use parts::{BearingRating, ChannelInfo, GearInMesh, Housing, LddInfo, MeshGearing};
@@ -47,7 +50,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         mesh_names: vec![],
         mesh_shafts: vec![],
         groups: vec![],
-        harmonics: d.stiffness_harmonics.clone(),
+        harmonics: sine_profile(&d.stiffness_harmonics),
         mesh_damping_ratio: d.mesh_damping_ratio,
         spring_kinds: vec![],
         transmission_error: vec![],
@@ -63,6 +66,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         gearings,
         parallel,
         housing_gears,
+        mesh_laws,
         ..
     } = stages::stages(&mut b, d, rotor)?;
     extra_channels.push(("hss_speed_rpm".into(), ChannelKind::DofSpeed, hss));
@@ -256,6 +260,7 @@ pub fn assemble(study: &Study, aero: &AeroSurface) -> Result<Assembled> {
         gearings,
         bearings,
         ripple,
+        mesh_laws,
     })
 }
 

@@ -3,6 +3,7 @@
 //! shaft to the next stage, and what the LDDs and the bearing ratings need of it.
 
 use super::builder::Builder;
+use super::mesh_stiffness::{mesh_stiffness, MeshStiffness};
 use super::parts::{GearInMesh, MeshGearing};
 use crate::error::{Error, Result};
 use crate::program::*;
@@ -28,6 +29,141 @@ pub(super) struct Chain {
     pub(super) parallel: Vec<(String, usize, u32, u32, f64, f64, f64)>,
     /// Bending stages with a housing mass: stage, mass, the two gears' names.
     pub(super) housing_gears: Vec<(String, f64, [String; 2])>,
+    /// Every kind of mesh of every stage with its stiffness: which, and how it was found.
+    pub(super) mesh_laws: Vec<MeshLaw>,
+}
+
+/// One kind of mesh of a stage (a parallel mesh, a planetary stage's sun-planet or ring-planet
+/// meshes): its mean stiffness and harmonics, from the study or from the gear geometry.
+#[derive(Debug, Clone)]
+pub struct MeshLaw {
+    /// The stage's name and the mesh kind: `hss`, `stage1 sun-planet`, `stage1 ring-planet`.
+    pub name: String,
+    pub mean_npm: f64,
+    /// (sin, cos) coefficients of harmonics 1, 2, ... of the mesh phase, fractions of the mean.
+    pub harmonics: Vec<(f64, f64)>,
+    /// The geometry's stiffness where the study gives no mean (ISO 6336-1); its harmonics are
+    /// `harmonics` unless the stage gives its own.
+    pub from_geometry: Option<MeshStiffness>,
+    /// Where the harmonics came from: `geometry`, `stage`, `drivetrain`.
+    pub harmonics_source: &'static str,
+}
+
+impl MeshLaw {
+    /// Amplitude of each harmonic, fraction of the mean.
+    pub fn amplitudes(&self) -> Vec<f64> {
+        self.harmonics.iter().map(|(s, c)| s.hypot(*c)).collect()
+    }
+
+    /// One line for `check` and `modal`: the mean, where it came from, the harmonics.
+    pub fn describe(&self) -> String {
+        let amplitudes: Vec<String> = self
+            .amplitudes()
+            .iter()
+            .map(|a| format!("{:.2} %", 100.0 * a))
+            .collect();
+        let harmonics = if amplitudes.is_empty() {
+            "none".to_string()
+        } else {
+            amplitudes.join(", ")
+        };
+        let source = match &self.from_geometry {
+            None => "given".to_string(),
+            Some(s) => format!(
+                "ISO 6336-1: c' {:.3} and c_gamma_alpha {:.3} N/(mm um) (C_M {}, C_R {}, C_B {:.4}), eps_alpha {:.3}, eps_beta {:.3}, working centre distance {:.2} mm",
+                s.single_stiffness,
+                s.mean_stiffness_per_width,
+                s.factors.correction,
+                s.factors.blank,
+                s.factors.basic_rack,
+                s.geometry.transverse_contact_ratio(),
+                s.geometry.overlap_ratio,
+                s.geometry.working_centre_distance_m * 1e3,
+            ),
+        };
+        format!(
+            "{}: {:.4e} N/m ({source}); harmonics {harmonics} of the mean (from the {})",
+            self.name, self.mean_npm, self.harmonics_source
+        )
+    }
+
+    pub fn to_json(&self) -> serde_json::Value {
+        let g = self.from_geometry.as_ref().map(|s| {
+            serde_json::json!({
+                "single_stiffness_n_per_mm_um": s.single_stiffness,
+                "mean_stiffness_per_width_n_per_mm_um": s.mean_stiffness_per_width,
+                "correction_factor_c_m": s.factors.correction,
+                "blank_factor_c_r": s.factors.blank,
+                "basic_rack_factor_c_b": s.factors.basic_rack,
+                "transverse_contact_ratio": s.geometry.transverse_contact_ratio(),
+                "overlap_ratio": s.geometry.overlap_ratio,
+                "working_centre_distance_m": s.geometry.working_centre_distance_m,
+                "working_pressure_angle_deg": s.geometry.working_pressure_angle_rad.to_degrees(),
+            })
+        });
+        serde_json::json!({
+            "mesh": self.name,
+            "mean_stiffness_npm": self.mean_npm,
+            "stiffness_source": if g.is_some() { "iso6336_1" } else { "given" },
+            "iso6336_1": g,
+            "harmonics_sin_cos": self.harmonics.iter().map(|(s, c)| [s, c]).collect::<Vec<_>>(),
+            "harmonic_amplitudes": self.amplitudes(),
+            "harmonics_source": self.harmonics_source,
+        })
+    }
+}
+
+/// Harmonic amplitudes of sin(h phi) alone, as the study's `stiffness_harmonics` give them.
+pub(super) fn sine_profile(a: &[f64]) -> Vec<(f64, f64)> {
+    a.iter().map(|&a| (a, 0.0)).collect()
+}
+
+/// The laws of a stage's kinds of mesh, in the order of `Stage::meshes`.
+fn mesh_laws(stage: &Stage, drivetrain_harmonics: &[f64]) -> Result<Vec<MeshLaw>> {
+    let own = stage.own_stiffness_harmonics();
+    let kinds: &[&str] = match stage {
+        Stage::Planetary { .. } => &[" sun-planet", " ring-planet"],
+        Stage::Parallel { .. } => &[""],
+    };
+    stage
+        .meshes()
+        .into_iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let name = format!("{}{}", stage.name(), kinds[i]);
+            let from_geometry = match (m.given_npm, &m.pair) {
+                (Some(_), _) => None,
+                (None, Some(pair)) => {
+                    let g = pair
+                        .geometry()
+                        .map_err(|e| Error::Model(format!("stage `{}`: {e}", stage.name())))?;
+                    Some(mesh_stiffness(pair, g, m.dedendum_coefficient))
+                }
+                (None, None) => {
+                    return Err(Error::Model(format!(
+                        "stage `{}` gives neither {} nor face_width_m",
+                        stage.name(),
+                        m.stiffness_key
+                    )))
+                }
+            };
+            let (harmonics, harmonics_source) = match (own[i], &from_geometry) {
+                (Some(h), _) => (sine_profile(h), "stage"),
+                (None, Some(s)) => (s.harmonics.to_vec(), "geometry"),
+                (None, None) => (sine_profile(drivetrain_harmonics), "drivetrain"),
+            };
+            Ok(MeshLaw {
+                name,
+                mean_npm: m
+                    .given_npm
+                    .or(from_geometry.as_ref().map(|s| s.mean_npm))
+                    .expect("a given stiffness or one from the geometry"),
+                harmonics,
+                from_geometry,
+                harmonics_source,
+            })
+        })
+        .collect()
 }
 
 /// Adds every stage to `b`, from the rotor through the main shaft to the high-speed shaft.
@@ -41,16 +177,20 @@ pub(super) fn stages(b: &mut Builder, d: &Drivetrain, rotor: u32) -> Result<Chai
         gearings: vec![],
         parallel: vec![],
         housing_gears: vec![],
+        mesh_laws: vec![],
     };
     let n_stages = d.stages.len();
     for (si, stage) in d.stages.iter().enumerate() {
         let last = si + 1 == n_stages;
         b.transmission_error = stage.transmission_error_m().to_vec();
-        b.harmonics = stage.stiffness_harmonics(&d.stiffness_harmonics)[0].to_vec();
+        let laws = mesh_laws(stage, &d.stiffness_harmonics)?;
         match stage {
-            Stage::Planetary { .. } => planetary_stage(b, &mut chain, d, stage, si, last)?,
-            Stage::Parallel { .. } => parallel_stage(b, &mut chain, d, stage, si, last)?,
+            Stage::Planetary { .. } => {
+                planetary_stage(b, &mut chain, d, stage, [&laws[0], &laws[1]], si, last)?
+            }
+            Stage::Parallel { .. } => parallel_stage(b, &mut chain, d, stage, &laws[0], si, last)?,
         }
+        chain.mesh_laws.extend(laws);
     }
     Ok(chain)
 }
@@ -62,6 +202,7 @@ fn planetary_stage(
     chain: &mut Chain,
     d: &Drivetrain,
     stage: &Stage,
+    [sun_law, ring_law]: [&MeshLaw; 2],
     si: usize,
     last: bool,
 ) -> Result<()> {
@@ -79,8 +220,6 @@ fn planetary_stage(
         planet_inertia_kgm2,
         planet_mass_kg,
         sun_inertia_kgm2,
-        sun_planet_stiffness_npm,
-        ring_planet_stiffness_npm,
         output_shaft,
         face_width_m,
         bending,
@@ -244,29 +383,26 @@ fn planetary_stage(
             format!("{name}_planet{}", p + 1),
         );
         // Signs make the deflection positive on the drive flank in power production.
+        b.harmonics = sun_law.harmonics.clone();
         b.mesh(
             format!("{name}_sun_planet{}_mesh", p + 1),
             &[(sun, -rbs), (planet, -rbp), (carrier, rbs + rbp)],
             group,
             zs * psi,
-            *sun_planet_stiffness_npm,
+            sun_law.mean_npm,
             backlash,
             shaft.clone(),
         );
-        let sun_harmonics = std::mem::replace(
-            &mut b.harmonics,
-            stage.stiffness_harmonics(&d.stiffness_harmonics)[1].to_vec(),
-        );
+        b.harmonics = ring_law.harmonics.clone();
         b.mesh(
             format!("{name}_ring_planet{}_mesh", p + 1),
             &[(planet, rbp), (carrier, rbr - rbp)],
             group,
             -zr * psi,
-            *ring_planet_stiffness_npm,
+            ring_law.mean_npm,
             backlash,
             shaft,
         );
-        b.harmonics = sun_harmonics;
         if let (Some(sun_xyz), Some(rtz)) = (&sun_xyz, &planet_rtz) {
             // Lines of action in the carrier's frame at the planet's angle psi:
             // n_s = cos(a_ws) e_t - sin(a_ws) e_r toward the planet from the sun's
@@ -384,6 +520,7 @@ fn parallel_stage(
     chain: &mut Chain,
     d: &Drivetrain,
     stage: &Stage,
+    law: &MeshLaw,
     si: usize,
     last: bool,
 ) -> Result<()> {
@@ -396,7 +533,6 @@ fn parallel_stage(
         helix_angle_deg: beta,
         wheel_inertia_kgm2,
         pinion_inertia_kgm2,
-        mesh_stiffness_npm,
         output_shaft,
         face_width_m,
         bending,
@@ -439,12 +575,13 @@ fn parallel_stage(
         format!("{name}_mesh")
     };
     let backlash = transverse_backlash(d.backlash_m, *alpha, *beta);
+    b.harmonics = law.harmonics.clone();
     b.mesh(
         mesh_name,
         &[(wheel, rbw), (pinion, -rbp)],
         group,
         0.0,
-        *mesh_stiffness_npm,
+        law.mean_npm,
         backlash,
         ([pinion, pinion], [1.0, 0.0], pinion_name.clone()),
     );

@@ -14,6 +14,8 @@ pub struct CheckReport {
     pub cases: usize,
     pub steps_per_case: u64,
     pub variants: Vec<(String, usize, f64, f64)>, // name, DOFs, max step, highest frequency
+    /// Each variant's mesh stiffnesses, in the order of `variants`.
+    pub mesh_laws: Vec<Vec<crate::model::MeshLaw>>,
     pub time_step_s: f64,
     pub lane_steps: u64,
     pub batch_memory_bytes: u64,
@@ -31,8 +33,10 @@ impl CheckReport {
         let variants: Vec<serde_json::Value> = self
             .variants
             .iter()
-            .map(|(name, dofs, max_step, f_max)| {
+            .zip(&self.mesh_laws)
+            .map(|((name, dofs, max_step, f_max), meshes)| {
                 serde_json::json!({
+                    "meshes": meshes.iter().map(|m| m.to_json()).collect::<Vec<_>>(),
                     "name": name,
                     "dofs": dofs,
                     "highest_natural_frequency_hz": f_max,
@@ -210,6 +214,11 @@ pub fn check(
                     v.max_frequency_hz,
                 )
             })
+            .collect(),
+        mesh_laws: prep
+            .variants
+            .iter()
+            .map(|v| v.model.mesh_laws.clone())
             .collect(),
         time_step_s: prep.study.base.study.time_step_s,
         lane_steps,

@@ -1,6 +1,7 @@
 //! The drivetrain's schema: the main shaft, gear stages with their bending, friction and
 //! bearing options, the coupling, the generator models, the brake and the torque limiter.
 
+use crate::scenario::gear::GearPair;
 use serde::Deserialize;
 
 #[derive(Debug, Clone, Deserialize)]
@@ -97,8 +98,17 @@ pub enum Stage {
         planet_inertia_kgm2: f64,
         planet_mass_kg: f64,
         sun_inertia_kgm2: f64,
-        sun_planet_stiffness_npm: f64,
-        ring_planet_stiffness_npm: f64,
+        /// Mean stiffness of the sun-planet and the ring-planet meshes; absent: from the gear
+        /// geometry (ISO 6336-1, with `face_width_m`).
+        #[serde(default)]
+        sun_planet_stiffness_npm: Option<f64>,
+        #[serde(default)]
+        ring_planet_stiffness_npm: Option<f64>,
+        /// The basic rack's tip and root heights over m_n, for a stiffness from the geometry.
+        #[serde(default = "default_addendum")]
+        addendum_coefficient: f64,
+        #[serde(default = "default_dedendum")]
+        dedendum_coefficient: f64,
         /// The shaft from the sun to the next stage's input; absent means the next stage's input
         /// is the sun itself.
         #[serde(default)]
@@ -133,7 +143,20 @@ pub enum Stage {
         helix_angle_deg: f64,
         wheel_inertia_kgm2: f64,
         pinion_inertia_kgm2: f64,
-        mesh_stiffness_npm: f64,
+        /// Mean mesh stiffness; absent: from the gear geometry (ISO 6336-1, with
+        /// `face_width_m`).
+        #[serde(default)]
+        mesh_stiffness_npm: Option<f64>,
+        /// Profile shift coefficients of the pinion and the wheel; they set the working centre
+        /// distance and the tips.
+        #[serde(default)]
+        profile_shift_pinion: f64,
+        #[serde(default)]
+        profile_shift_wheel: f64,
+        #[serde(default = "default_addendum")]
+        addendum_coefficient: f64,
+        #[serde(default = "default_dedendum")]
+        dedendum_coefficient: f64,
         #[serde(default)]
         output_shaft: Option<ShaftSpring>,
         /// Face width, m; the stage's gears are rated (ISO 6336) only when it is given.
@@ -153,6 +176,15 @@ pub enum Stage {
         #[serde(default)]
         stiffness_harmonics: Option<Vec<f64>>,
     },
+}
+
+/// The basic rack of ISO 53 profile A: tips m_n over the reference circle, roots 1.25 m_n below.
+fn default_addendum() -> f64 {
+    1.0
+}
+
+fn default_dedendum() -> f64 {
+    1.25
 }
 
 /// Coulomb friction between the teeth: mu times the normal force, against the sliding, with the
@@ -291,6 +323,111 @@ impl Stage {
         }
     }
 
+    /// The harmonics lists the stage itself gives its meshes, sun-planet (or the parallel
+    /// mesh) first and ring-planet second, in the fallback order of `stiffness_harmonics`
+    /// without the drivetrain's: what overrides a stiffness profile from the geometry.
+    pub fn own_stiffness_harmonics(&self) -> [Option<&[f64]>; 2] {
+        match self {
+            Stage::Planetary {
+                stiffness_harmonics,
+                ring_planet_stiffness_harmonics,
+                ..
+            } => {
+                let stage = stiffness_harmonics.as_deref();
+                [stage, ring_planet_stiffness_harmonics.as_deref().or(stage)]
+            }
+            Stage::Parallel {
+                stiffness_harmonics,
+                ..
+            } => [stiffness_harmonics.as_deref(); 2],
+        }
+    }
+
+    /// The stage's kinds of mesh: a planetary stage's sun-planet mesh first and its
+    /// ring-planet mesh second, a parallel stage's one mesh.
+    pub fn meshes(&self) -> Vec<StageMesh> {
+        match self {
+            Stage::Planetary {
+                teeth_sun,
+                teeth_planet,
+                teeth_ring,
+                normal_module_m,
+                pressure_angle_deg,
+                helix_angle_deg,
+                centre_distance_m,
+                sun_planet_stiffness_npm,
+                ring_planet_stiffness_npm,
+                face_width_m,
+                addendum_coefficient,
+                dedendum_coefficient,
+                ..
+            } => {
+                let pair = |teeth: [u32; 2], internal: bool| {
+                    face_width_m.map(|b| GearPair {
+                        teeth,
+                        internal,
+                        normal_module_m: *normal_module_m,
+                        pressure_angle_deg: *pressure_angle_deg,
+                        helix_angle_deg: *helix_angle_deg,
+                        face_width_m: b,
+                        profile_shift: [0.0, 0.0],
+                        addendum_coefficient: *addendum_coefficient,
+                        centre_distance_m: Some(*centre_distance_m),
+                    })
+                };
+                // ISO 6336's gear 1 of an external pair is the one with fewer teeth.
+                let sun_pair = if teeth_sun <= teeth_planet {
+                    [*teeth_sun, *teeth_planet]
+                } else {
+                    [*teeth_planet, *teeth_sun]
+                };
+                vec![
+                    StageMesh {
+                        stiffness_key: "sun_planet_stiffness_npm",
+                        given_npm: *sun_planet_stiffness_npm,
+                        pair: pair(sun_pair, false),
+                        dedendum_coefficient: *dedendum_coefficient,
+                    },
+                    StageMesh {
+                        stiffness_key: "ring_planet_stiffness_npm",
+                        given_npm: *ring_planet_stiffness_npm,
+                        pair: pair([*teeth_planet, *teeth_ring], true),
+                        dedendum_coefficient: *dedendum_coefficient,
+                    },
+                ]
+            }
+            Stage::Parallel {
+                teeth_wheel,
+                teeth_pinion,
+                normal_module_m,
+                pressure_angle_deg,
+                helix_angle_deg,
+                mesh_stiffness_npm,
+                face_width_m,
+                profile_shift_pinion,
+                profile_shift_wheel,
+                addendum_coefficient,
+                dedendum_coefficient,
+                ..
+            } => vec![StageMesh {
+                stiffness_key: "mesh_stiffness_npm",
+                given_npm: *mesh_stiffness_npm,
+                pair: face_width_m.map(|b| GearPair {
+                    teeth: [*teeth_pinion, *teeth_wheel],
+                    internal: false,
+                    normal_module_m: *normal_module_m,
+                    pressure_angle_deg: *pressure_angle_deg,
+                    helix_angle_deg: *helix_angle_deg,
+                    face_width_m: b,
+                    profile_shift: [*profile_shift_pinion, *profile_shift_wheel],
+                    addendum_coefficient: *addendum_coefficient,
+                    centre_distance_m: None,
+                }),
+                dedendum_coefficient: *dedendum_coefficient,
+            }],
+        }
+    }
+
     pub fn transmission_error_m(&self) -> &[f64] {
         match self {
             Stage::Planetary {
@@ -303,6 +440,18 @@ impl Stage {
             } => transmission_error_m,
         }
     }
+}
+
+/// One kind of mesh of a stage: its stiffness as given, or the gear pair to derive it from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageMesh {
+    /// The stage's key that gives this mesh's stiffness.
+    pub stiffness_key: &'static str,
+    pub given_npm: Option<f64>,
+    /// The pair's geometry where the stage has a face width.
+    pub pair: Option<GearPair>,
+    /// h_fP / m_n of the basic rack, for ISO 6336-1's basic rack factor.
+    pub dedendum_coefficient: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -68,6 +68,7 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
         if let Some(b) = face_width {
             c.positive(&k("face_width_m"), b)?;
         }
+        mesh_stiffness_inputs(c, &k, stage)?;
         match stage {
             Stage::Planetary {
                 planets,
@@ -82,8 +83,6 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 planet_inertia_kgm2,
                 planet_mass_kg,
                 sun_inertia_kgm2,
-                sun_planet_stiffness_npm,
-                ring_planet_stiffness_npm,
                 output_shaft,
                 bending,
                 friction,
@@ -134,8 +133,6 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 c.positive(&k("planet_inertia_kgm2"), *planet_inertia_kgm2)?;
                 c.non_negative(&k("planet_mass_kg"), *planet_mass_kg)?;
                 c.positive(&k("sun_inertia_kgm2"), *sun_inertia_kgm2)?;
-                c.positive(&k("sun_planet_stiffness_npm"), *sun_planet_stiffness_npm)?;
-                c.positive(&k("ring_planet_stiffness_npm"), *ring_planet_stiffness_npm)?;
                 if let Some(sh) = output_shaft {
                     shaft_spring(c, &k("output_shaft"), sh)?;
                 }
@@ -237,7 +234,6 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 helix_angle_deg,
                 wheel_inertia_kgm2,
                 pinion_inertia_kgm2,
-                mesh_stiffness_npm,
                 output_shaft,
                 bending,
                 friction,
@@ -290,7 +286,6 @@ pub(super) fn validate_machine(c: &Checker, s: &Study) -> Result<()> {
                 )?;
                 c.positive(&k("wheel_inertia_kgm2"), *wheel_inertia_kgm2)?;
                 c.positive(&k("pinion_inertia_kgm2"), *pinion_inertia_kgm2)?;
-                c.positive(&k("mesh_stiffness_npm"), *mesh_stiffness_npm)?;
                 if let Some(sh) = output_shaft {
                     shaft_spring(c, &k("output_shaft"), sh)?;
                 }
@@ -431,6 +426,69 @@ fn shaft_damping(c: &Checker, base: &str, sh: &ShaftSpring) -> Result<()> {
         (None, Some(v)) => c.range(&format!("{base}.damping_ratio"), v, 0.0, 1.0),
         (None, None) => Ok(()),
     }
+}
+
+/// Each mesh's stiffness: given and positive, or derivable from a gear geometry that meshes and
+/// lies where ISO 6336-1's mean stiffness holds.
+fn mesh_stiffness_inputs(c: &Checker, k: &dyn Fn(&str) -> String, stage: &Stage) -> Result<()> {
+    let (addendum, dedendum, shifts) = match stage {
+        Stage::Planetary {
+            addendum_coefficient,
+            dedendum_coefficient,
+            ..
+        } => (*addendum_coefficient, *dedendum_coefficient, vec![]),
+        Stage::Parallel {
+            addendum_coefficient,
+            dedendum_coefficient,
+            profile_shift_pinion,
+            profile_shift_wheel,
+            ..
+        } => (
+            *addendum_coefficient,
+            *dedendum_coefficient,
+            vec![
+                ("profile_shift_pinion", *profile_shift_pinion),
+                ("profile_shift_wheel", *profile_shift_wheel),
+            ],
+        ),
+    };
+    c.range(&k("addendum_coefficient"), addendum, 0.5, 1.5)?;
+    // ISO 6336-1's basic rack factor is written for dedenda about 1.2 to 1.4 m_n.
+    c.range(&k("dedendum_coefficient"), dedendum, 1.0, 1.6)?;
+    for (key, x) in shifts {
+        c.range(&k(key), x, -1.0, 1.5)?;
+    }
+    for m in stage.meshes() {
+        let key = k(m.stiffness_key);
+        match (m.given_npm, &m.pair) {
+            (Some(v), _) => c.positive(&key, v)?,
+            (None, None) => {
+                return Err(c.fail(
+                    &key,
+                    "is absent and the stage gives no face_width_m to derive it from",
+                    "a mean mesh stiffness in N/m, or the stage's face_width_m so that it follows from the gear geometry (ISO 6336-1)",
+                ))
+            }
+            (None, Some(pair)) => {
+                let g = pair.geometry().map_err(|e| {
+                    c.fail(
+                        &key,
+                        format!("is absent, and the gear geometry it would follow from does not mesh: {e}"),
+                        "a geometry whose teeth mesh (tooth counts, module, profile shifts, addendum, centre distance), or the stiffness given",
+                    )
+                })?;
+                let eps = g.transverse_contact_ratio();
+                if eps < 1.2 {
+                    return Err(c.fail(
+                        &key,
+                        format!("is absent, and the gear geometry gives a transverse contact ratio of {eps:.3}"),
+                        "a geometry with eps_alpha >= 1.2, where ISO 6336-1's mean stiffness c' (0.75 eps_alpha + 0.25) holds, or the stiffness given",
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Mesh-stiffness harmonics as fractions of the mean: at most MAX_STIFFNESS_HARMONICS, and

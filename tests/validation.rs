@@ -24,9 +24,17 @@ fn row(quantity: &str, paper: f64, ours: f64, digits: usize, reason: &str) -> Ro
         quantity: quantity.into(),
         paper: format!("{paper:.digits$}"),
         ours: format!("{ours:.digits$}"),
-        difference: format!("{:+.2} %", 100.0 * (ours / paper - 1.0)),
+        difference: percent(ours, paper),
         reason: reason.into(),
     }
+}
+
+/// The difference in percent to 2 decimals; a difference that rounds to zero prints without
+/// the sign of the round-off below it.
+fn percent(ours: f64, paper: f64) -> String {
+    let d = format!("{:+.2}", 100.0 * (ours / paper - 1.0));
+    let d = if d == "-0.00" { "+0.00".to_string() } else { d };
+    format!("{d} %")
 }
 
 /// A row of values printed to 4 significant digits in scientific notation.

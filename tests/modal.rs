@@ -379,12 +379,8 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
         ("modified", 720.3),
         ("optimal", 661.53),
     ] {
-        let f = j[variant]["excitations"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|e| e["name"] == "hss_mesh_1x")
-            .unwrap()["frequency_hz_at_rated"]
+        let f = modal_entry(&j, variant, "excitations", "name", "hss_mesh_1x")
+            ["frequency_hz_at_rated"]
             .as_f64()
             .unwrap();
         assert!(
@@ -398,15 +394,7 @@ fn paper_004s_redesigns_have_their_published_rated_mesh_frequencies() {
     // shift moves the centre distance by about 0.001 mm x z); the means differ by more than
     // 5 % from one design to the next, and the optimal stage's overlap ratio near 3 leaves a
     // first harmonic a twentieth of the others'.
-    let hss = |variant: &str| {
-        j[variant]["meshes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|m| m["mesh"] == "hss")
-            .unwrap()
-            .clone()
-    };
+    let hss = |variant: &str| modal_entry(&j, variant, "meshes", "mesh", "hss");
     let mut means = vec![];
     let mut first = vec![];
     for variant in ["original", "modified", "optimal"] {

@@ -233,22 +233,9 @@ fn paper_004(o: &mut String) {
             .filter(|f| *f > 1.0)
             .collect()
     };
-    let hss = |v: &str| {
-        j[v]["meshes"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|m| m["mesh"] == "hss")
-            .unwrap()
-            .clone()
-    };
+    let hss = |v: &str| modal_entry(&j, v, "meshes", "mesh", "hss");
     let mesh_f = |v: &str| {
-        j[v]["excitations"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|e| e["name"] == "hss_mesh_1x")
-            .unwrap()["frequency_hz_at_rated"]
+        modal_entry(&j, v, "excitations", "name", "hss_mesh_1x")["frequency_hz_at_rated"]
             .as_f64()
             .unwrap()
     };

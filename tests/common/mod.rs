@@ -262,3 +262,22 @@ pub fn python(script: &str, args: &[&str]) -> String {
     assert!(o.status.success(), "{}", text(&o));
     String::from_utf8_lossy(&o.stdout).to_string()
 }
+
+/// From `drivelanes modal --json` of a study with several variants: the entry named `name` of
+/// a variant's list `list` (`meshes` by `mesh`, `excitations` by `name`, ...).
+#[allow(dead_code)]
+pub fn modal_entry(
+    j: &serde_json::Value,
+    variant: &str,
+    list: &str,
+    field: &str,
+    name: &str,
+) -> serde_json::Value {
+    j[variant][list]
+        .as_array()
+        .unwrap_or_else(|| panic!("{variant} has no {list}"))
+        .iter()
+        .find(|m| m[field] == name)
+        .unwrap_or_else(|| panic!("{variant}: no {name} in {list}"))
+        .clone()
+}

@@ -2,7 +2,8 @@
 //! tooth stresses and life factors, ISO 281 bearing life, Miner's damage per case (`assess`),
 //! lifetime weighting over wind bins with the spread over seeds (`lifetime`, its rows in
 //! `lifetime_tables`, its event classes in `events` and `classes`, its intervals in `interval`),
-//! the verdict (`verdict`), and a fleet's turbines weighted by their own wind histories
+//! the verdict (`verdict`), the first-order sensitivity of a result to an uncertain input
+//! (`sensitivity`), and a fleet's turbines weighted by their own wind histories
 //! (`turbine_life`). Rainflow counting and the DEL of its cycles are `reduce::rainflow`.
 
 pub mod assess;
@@ -17,6 +18,7 @@ pub mod lifetime_tables;
 pub mod mode;
 pub mod safety;
 pub mod seed_store;
+pub mod sensitivity;
 pub mod turbine_life;
 pub mod verdict;
 pub mod weighting;

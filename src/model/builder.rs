@@ -320,17 +320,13 @@ impl Builder {
         let mut sin_coef = [0.0; MAX_STIFFNESS_HARMONICS];
         let mut cos_coef = [0.0; MAX_STIFFNESS_HARMONICS];
         for (h, &(a, c)) in self.harmonics.iter().enumerate() {
-            // a sin(h (phi + o)) + c cos(h (phi + o)) on the group's phase phi; a sine-only
-            // profile (c = 0) folds as it always has.
+            // a sin(h (phi + o)) + c cos(h (phi + o)) on the group's phase phi; with c = 0 the
+            // terms c so and c co are zeros, which leave a sine-only profile's coefficients as
+            // they were.
             let order = (h + 1) as f64;
             let (so, co) = ((order * offset).sin(), (order * offset).cos());
-            if c == 0.0 {
-                sin_coef[h] = a * co;
-                cos_coef[h] = a * so;
-            } else {
-                sin_coef[h] = a * co - c * so;
-                cos_coef[h] = a * so + c * co;
-            }
+            sin_coef[h] = a * co - c * so;
+            cos_coef[h] = a * so + c * co;
         }
         let damping = 2.0 * self.mesh_damping_ratio * (k / inv_m).sqrt();
         // The transmission error is folded on the mesh's phase offset as the stiffness is.

@@ -131,13 +131,14 @@ fn mesh_laws(stage: &Stage, drivetrain_harmonics: &[f64]) -> Result<Vec<MeshLaw>
         .enumerate()
         .map(|(i, m)| {
             let name = format!("{}{}", stage.name(), kinds[i]);
-            let from_geometry = match (m.given_npm, &m.pair) {
-                (Some(_), _) => None,
+            let (mean_npm, from_geometry) = match (m.given_npm, &m.pair) {
+                (Some(k), _) => (k, None),
                 (None, Some(pair)) => {
                     let g = pair
                         .geometry()
                         .map_err(|e| Error::Model(format!("stage `{}`: {e}", stage.name())))?;
-                    Some(mesh_stiffness(pair, g, m.dedendum_coefficient))
+                    let s = mesh_stiffness(pair, g, m.dedendum_coefficient);
+                    (s.mean_npm, Some(s))
                 }
                 (None, None) => {
                     return Err(Error::Model(format!(
@@ -154,10 +155,7 @@ fn mesh_laws(stage: &Stage, drivetrain_harmonics: &[f64]) -> Result<Vec<MeshLaw>
             };
             Ok(MeshLaw {
                 name,
-                mean_npm: m
-                    .given_npm
-                    .or(from_geometry.as_ref().map(|s| s.mean_npm))
-                    .expect("a given stiffness or one from the geometry"),
+                mean_npm,
                 harmonics,
                 from_geometry,
                 harmonics_source,

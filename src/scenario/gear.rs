@@ -81,7 +81,9 @@ impl GearPair {
         let (alpha_t, beta_b) = transverse_angles(self.pressure_angle_deg, self.helix_angle_deg);
         let [z1, z2] = self.teeth.map(|z| z as f64);
         let r = [z1, z2].map(|z| m * z / (2.0 * beta.cos()));
-        let rb = r.map(|r| r * alpha_t.cos());
+        let rb = self
+            .teeth
+            .map(|z| base_radius(m, z, self.pressure_angle_deg, self.helix_angle_deg));
         let [x1, x2] = self.profile_shift;
         // Rolling on base circles that turn the same way (internal) their distance is a
         // difference.

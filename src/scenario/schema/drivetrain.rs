@@ -301,26 +301,8 @@ impl Stage {
     /// The stiffness harmonics of the stage's meshes, the ring-planet meshes' second (the same
     /// for a parallel stage), each falling back to `drivetrain` (the drivetrain's list).
     pub fn stiffness_harmonics<'a>(&'a self, drivetrain: &'a [f64]) -> [&'a [f64]; 2] {
-        match self {
-            Stage::Planetary {
-                stiffness_harmonics,
-                ring_planet_stiffness_harmonics,
-                ..
-            } => {
-                let stage = stiffness_harmonics.as_deref().unwrap_or(drivetrain);
-                [
-                    stage,
-                    ring_planet_stiffness_harmonics.as_deref().unwrap_or(stage),
-                ]
-            }
-            Stage::Parallel {
-                stiffness_harmonics,
-                ..
-            } => {
-                let h = stiffness_harmonics.as_deref().unwrap_or(drivetrain);
-                [h, h]
-            }
-        }
+        self.own_stiffness_harmonics()
+            .map(|h| h.unwrap_or(drivetrain))
     }
 
     /// The harmonics lists the stage itself gives its meshes, sun-planet (or the parallel

@@ -155,6 +155,8 @@ fn the_default_study_rates_every_gear_bearing_and_shaft_against_the_baseline() {
         "study.duration_s=3.0",
         "--set",
         "study.transient_s=1.0",
+        "--set",
+        "matrix.seeds=3",
         "--out",
         out.to_str().unwrap(),
         "-q",

@@ -80,13 +80,13 @@ fn the_gpu_survey_record_holds_every_figure_consistently() {
     assert!(cpu
         .iter()
         .all(|c| c["lane_steps_per_s"].as_f64().unwrap() > 0.0));
-    // The default study: 54 cases of 1000 steps, every one solved.
+    // The default study: 216 cases of 1000 steps, every one solved.
     let d = &r["default_study"];
     assert_eq!(
         (d["cases"].as_u64(), d["ok"].as_u64()),
-        (Some(54), Some(54))
+        (Some(216), Some(216))
     );
-    assert_eq!(d["lane_steps"].as_u64(), Some(54 * 1000));
+    assert_eq!(d["lane_steps"].as_u64(), Some(216 * 1000));
     let per_s = d["lane_steps_per_s"].as_f64().unwrap();
-    assert!((per_s * d["wall_s"].as_f64().unwrap() / 54000.0 - 1.0).abs() < 1e-9);
+    assert!((per_s * d["wall_s"].as_f64().unwrap() / 216000.0 - 1.0).abs() < 1e-9);
 }

@@ -23,7 +23,7 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let cases = rows(&out.join("cases/data.parquet"));
-    assert_eq!(cases.len(), 54);
+    assert_eq!(cases.len(), 216);
     assert!(cases.iter().all(|r| s(r, "status") == "ok"));
     let st = stats(&out);
     let std = |d: &str, v: &str, ws: &str, seed: u32| {
@@ -33,7 +33,8 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
         )][1]
     };
     for ws in ["8", "11.4", "16"] {
-        for seed in [1, 2, 3] {
+        // Every seed, each with its own draws of the study's uncertain values.
+        for seed in 1..=12 {
             let (d1, d2) = (
                 (
                     std("LC0", "DT1", ws, seed),
@@ -63,7 +64,7 @@ fn default_study_runs_and_reproduces_the_ripple_finding() {
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("_manifest.json")).unwrap())
             .unwrap();
-    assert_eq!(manifest["cases"]["ok"], 54);
+    assert_eq!(manifest["cases"]["ok"], 216);
     // The verdict has a paired interval for the HSS pinion root of DT1 LC1.
     assert!(
         t.lines()
@@ -105,6 +106,8 @@ fn tables_have_the_documented_columns() {
         ("lifetime_seeds", tables::LIFETIME_SEEDS),
         ("lifetime_classes", tables::LIFETIME_CLASSES),
         ("lifetime_class_seeds", tables::LIFETIME_CLASS_SEEDS),
+        ("draws", tables::DRAWS),
+        ("sensitivity", tables::SENSITIVITY),
         ("fleet", tables::FLEET),
         ("spectra", tables::SPECTRA),
         ("vibration", tables::VIBRATION),

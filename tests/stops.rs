@@ -117,6 +117,10 @@ fn sigterm_during_the_enumeration_of_ten_million_cases_ends_within_seconds() {
             "run",
             "--set",
             "matrix.seeds=555556",
+            // Ten million cases without the default study's per-seed draws, whose models are
+            // assembled before the run (at most 5,000 seeds).
+            "--set",
+            "uncertain={}",
             "--set",
             "study.duration_s=0.2",
             "--set",

@@ -219,7 +219,8 @@ fn target_record(run: &std::path::Path) -> serde_json::Value {
 
 #[test]
 fn target_ci_adds_seeds_until_the_target_or_the_maximum() {
-    // DT1, LC0 against LC1 at 16 m/s, 1 s of record: each round adds one seed's two cases.
+    // DT1, LC0 against LC1 at 16 m/s, 1 s of record, from 3 seeds: each round adds one seed's
+    // two cases.
     let base = [
         "--cases",
         "design=LC0,design=LC1,variant=DT1,wind_speed_mps=16",
@@ -227,6 +228,8 @@ fn target_ci_adds_seeds_until_the_target_or_the_maximum() {
         "study.duration_s=2",
         "--set",
         "study.transient_s=1",
+        "--set",
+        "matrix.seeds=3",
     ];
     // A target no finite number of seeds meets: the run stops at the maximum.
     let mut args = base.to_vec();

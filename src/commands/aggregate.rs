@@ -81,7 +81,10 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
     for (w, d) in &all {
         lifetime.add(w, d.as_deref());
     }
-    let tables = lifetime.tables();
+    let mut tables = lifetime.tables();
+    if let Some((meta, draws)) = read_draws(dirs)? {
+        tables.sensitivity = meta.rate(&tables, &baseline, &draws);
+    }
     let out = out.map(Path::to_path_buf).unwrap_or(default_out);
     std::fs::create_dir_all(&out).map_err(|e| Error::output(&out, e))?;
     tables::write_lifetime(&RunFolder::whole(&out), &tables, &meta)?;
@@ -91,4 +94,52 @@ pub fn aggregate(dirs: &[PathBuf], out: Option<&Path>) -> Result<Aggregated> {
         lifetime: tables,
         baseline,
     })
+}
+
+/// The draws of a study with uncertain keys, from every folder's (and part's) draws/, each seed
+/// and key once, with the metadata they carry; none where no folder has them.
+fn read_draws(
+    dirs: &[PathBuf],
+) -> Result<Option<(tables::UncertainMeta, Vec<crate::scenario::uncertain::Draw>)>> {
+    use crate::output::read::{number, read_table, text};
+    let mut meta: Option<tables::UncertainMeta> = None;
+    let mut draws = std::collections::BTreeMap::new();
+    for d in dirs {
+        // The table's folder: a sharded run's parts hold their draws as part=I/ in it.
+        let path = RunFolder::whole(d).table_dir(tables::DRAWS_TABLE);
+        if !path.exists() {
+            continue;
+        }
+        let t = read_table(&path)?;
+        let m: tables::UncertainMeta = t
+            .metadata
+            .get(tables::UNCERTAIN_METADATA)
+            .and_then(|j| serde_json::from_str(j).ok())
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "{}: no readable `{}` metadata: the draws cannot be rated",
+                    path.display(),
+                    tables::UNCERTAIN_METADATA
+                ))
+            })?;
+        if meta.as_ref().is_some_and(|x| *x != m) {
+            return Err(Error::Usage(format!(
+                "{}: its uncertain keys differ from the other folders': they are not of one study",
+                path.display()
+            )));
+        }
+        meta = Some(m);
+        for (i, r) in t.rows.iter().enumerate() {
+            let seed = number(r, "seed", &path, i)?.unwrap_or(0.0) as u64;
+            let key = text(r, "key", &path, i)?;
+            let draw = crate::scenario::uncertain::Draw {
+                seed,
+                key: key.clone(),
+                value: number(r, "value", &path, i)?.unwrap_or(f64::NAN),
+                unit: text(r, "unit", &path, i)?,
+            };
+            draws.insert((seed, key), draw);
+        }
+    }
+    Ok(meta.map(|m| (m, draws.into_values().collect())))
 }

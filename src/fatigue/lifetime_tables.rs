@@ -112,6 +112,72 @@ pub const PRECISION_MARGIN: f64 = 3.0;
 /// the S-N curve, on both sides of the comparison.
 pub const VALIDATED_SHARE_FOR_DAMAGE: f64 = 0.99;
 
+/// How a change stands over one key's range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standing {
+    /// Both ends' intervals exclude zero on the same side.
+    DistinctOverRange,
+    /// Both ends' intervals exclude zero, on opposite sides.
+    ChangesSign,
+    /// An end's interval includes zero.
+    NotDistinctAtAnEnd,
+    /// The key's ends leave the variant's model as it is.
+    DoesNotEnter,
+}
+
+impl Standing {
+    /// Its name in sensitivity.parquet.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Standing::DistinctOverRange => "distinct_over_range",
+            Standing::ChangesSign => "changes_sign",
+            Standing::NotDistinctAtAnEnd => "not_distinct_at_an_end",
+            Standing::DoesNotEnter => "does_not_enter",
+        }
+    }
+
+    pub fn words(&self) -> &'static str {
+        match self {
+            Standing::DistinctOverRange => "distinct from zero over its range",
+            Standing::ChangesSign => "changes sign within its range",
+            Standing::NotDistinctAtAnEnd => "not distinct from zero at an end of its range",
+            Standing::DoesNotEnter => "does not enter the variant's model",
+        }
+    }
+}
+
+/// One row of sensitivity.parquet: one headline change against one uncertain key.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensitivityRow {
+    pub design: String,
+    pub variant: String,
+    pub component: String,
+    pub mode: FailureMode,
+    pub key: String,
+    pub key_unit: String,
+    /// Whether the key enters the variant's model (its ends change its program, wind, faults
+    /// or fatigue settings); a key that does not is left out of the joint fit.
+    pub enters_model: bool,
+    /// Seeds with the change and a draw.
+    pub seeds: usize,
+    /// Hays' omega squared of the per-seed log-ratio grouped by the key
+    /// (`sensitivity::first_order_index`), its bootstrap standard error and its groups.
+    pub first_order_index: Option<f64>,
+    pub first_order_index_se: Option<f64>,
+    pub groups: usize,
+    pub rank_correlation: Option<f64>,
+    /// Its partial rank correlation given the other keys that enter the variant (PRCC).
+    pub partial_rank_correlation: Option<f64>,
+    pub low_value: f64,
+    pub high_value: f64,
+    /// The change, percent, read off the joint least-squares fit of the log-ratio on the keys
+    /// that enter the variant at this key's ends, the others at their means, with its
+    /// back-transformed 95 % interval.
+    pub change_at_low_pct: Option<(f64, (f64, f64))>,
+    pub change_at_high_pct: Option<(f64, (f64, f64))>,
+    pub standing: Option<Standing>,
+}
+
 /// The two lifetime tables of a run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LifetimeTables {
@@ -125,6 +191,9 @@ pub struct LifetimeTables {
     pub safety: Vec<GearSafety>,
     /// Each class's contribution (lifetime_classes), where the study has event classes.
     pub classes: Vec<ClassRow>,
+    /// With `[uncertain]`: each change's sensitivity to the drawn keys (sensitivity.parquet);
+    /// empty without.
+    pub sensitivity: Vec<SensitivityRow>,
 }
 
 impl LifetimeTables {

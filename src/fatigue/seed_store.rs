@@ -251,6 +251,11 @@ impl SeedBlock {
         &self.classes
     }
 
+    /// Its seeds, ascending.
+    pub fn seeds(&self) -> Vec<u64> {
+        self.store.seeds()
+    }
+
     /// (component, mode, unit) of each key.
     pub fn keys(&self) -> impl Iterator<Item = (&str, FailureMode, &str)> + '_ {
         self.keys

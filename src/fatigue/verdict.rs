@@ -475,6 +475,7 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
             resolved_word(r)
         );
     }
+    o.push_str(&sensitivity_text(t, &lines));
     let withheld = rows
         .iter()
         .filter(|r| r.damage.is_some() && r.design != baseline && r.damage_change.is_none())
@@ -489,6 +490,140 @@ pub fn verdict_text(t: &LifetimeTables, baseline: &str) -> String {
         let _ = writeln!(o, "{}", w.describe());
     }
     o.push_str("Per-seed values: RUN/lifetime_seeds; every component: RUN/lifetime.\n");
+    o
+}
+
+/// Keys shown per change in the verdict; sensitivity.parquet has every one.
+const KEYS_SHOWN: usize = 2;
+
+/// The verdict's section on `[uncertain]`: for the HSS pinion's root and flank and every
+/// shaft's DEL, whether the change stays distinct from zero over every key's range, and the
+/// keys that tie it most.
+fn sensitivity_text(t: &LifetimeTables, lines: &[Headline]) -> String {
+    use super::sensitivity::{influence, Standing, SEEDS_FOR_INDEX};
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    if t.sensitivity.is_empty() {
+        return o;
+    }
+    let keys: std::collections::BTreeSet<&str> =
+        t.sensitivity.iter().map(|r| r.key.as_str()).collect();
+    let seeds = t.sensitivity.iter().map(|r| r.seeds).min().unwrap_or(0);
+    let _ = writeln!(
+        o,
+        "\nUncertain inputs: {} key(s) drawn per seed (RUN/draws), so the intervals above cover the wind and the assumptions together. Over {seeds} seeds the keys rank by {}; every change against every key: RUN/sensitivity.",
+        keys.len(),
+        if seeds >= SEEDS_FOR_INDEX {
+            "first-order index S1 (Hays' omega squared over equal-count groups, bootstrap standard error)".to_string()
+        } else {
+            format!("|partial rank correlation PRCC| given the other keys (fewer than {SEEDS_FOR_INDEX} seeds for the first-order index S1, shown for reference)")
+        }
+    );
+    o.push_str("  A change at a key's end is read off the joint least-squares fit of the per-seed log-ratio on every key that enters the variant, the others at their means, with its 95 % interval.\n");
+    let signed = |c: Option<(f64, (f64, f64))>, v: f64| match c {
+        Some((c, (lo, hi))) => format!("{}% [{}, {}] at {v}", percent(c), percent(lo), percent(hi)),
+        None => format!("- at {v}"),
+    };
+    for h in lines.iter().filter(|h| {
+        matches!(
+            h.group.as_str(),
+            "HSS pinion root" | "HSS pinion flank" | "shaft DEL"
+        )
+    }) {
+        let r = h.row;
+        let rows: Vec<&super::lifetime_tables::SensitivityRow> = t
+            .sensitivity
+            .iter()
+            .filter(|s| {
+                s.design == r.design
+                    && s.variant == r.variant
+                    && s.component == r.component
+                    && s.mode == r.mode
+            })
+            .collect();
+        let (mut of, inert): (Vec<_>, Vec<_>) = rows.into_iter().partition(|s| s.enters_model);
+        if of.is_empty() {
+            continue;
+        }
+        of.sort_by(|a, b| influence(b).total_cmp(&influence(a)));
+        let named = |want: Standing| -> Vec<String> {
+            of.iter()
+                .filter(|s| s.standing == Some(want))
+                .map(|s| match want {
+                    // Which end: where its interval holds zero.
+                    Standing::NotDistinctAtAnEnd => {
+                        let holds = |c: Option<(f64, (f64, f64))>| {
+                            c.is_some_and(|(_, (lo, hi))| lo <= 0.0 && hi >= 0.0)
+                        };
+                        let ends: Vec<String> = [
+                            (s.change_at_low_pct, s.low_value),
+                            (s.change_at_high_pct, s.high_value),
+                        ]
+                        .into_iter()
+                        .filter(|(c, _)| holds(*c))
+                        .map(|(_, v)| v.to_string())
+                        .collect();
+                        format!("{} (at {})", s.key, ends.join(" and "))
+                    }
+                    _ => s.key.clone(),
+                })
+                .collect()
+        };
+        let (flips, open) = (named(Standing::ChangesSign), named(Standing::NotDistinctAtAnEnd));
+        let mut standing = if of.iter().all(|s| s.standing == Some(Standing::DistinctOverRange)) {
+            "distinct from zero over the range of every key".to_string()
+        } else {
+            let mut parts = vec![];
+            if !flips.is_empty() {
+                parts.push(format!("changes sign within the range of {}", flips.join(", ")));
+            }
+            if !open.is_empty() {
+                parts.push(format!(
+                    "not distinct from zero at an end of the range of {}",
+                    open.join(", ")
+                ));
+            }
+            if parts.is_empty() {
+                parts.push("too few seeds to say over the keys' ranges".into());
+            }
+            parts.join("; ")
+        };
+        if !inert.is_empty() {
+            let names: Vec<&str> = inert.iter().map(|s| s.key.as_str()).collect();
+            standing.push_str(&format!(" ({} not in {}'s model)", names.join(", "), r.variant));
+        }
+        let c = r.load_change.expect("headline rows have a change");
+        let interval = c
+            .interval_pct
+            .map(|(lo, hi)| format!(" [{}, {}]", percent(lo), percent(hi)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            o,
+            "  {} {} {} ({}) {}%{interval}: {standing}",
+            r.variant,
+            r.design,
+            h.group,
+            r.component,
+            percent(c.change_pct)
+        );
+        for (i, s) in of.iter().take(KEYS_SHOWN).enumerate() {
+            let rho = s
+                .partial_rank_correlation
+                .map_or("-".into(), |v| format!("{v:+.2}"));
+            let s1 = match (s.first_order_index, s.first_order_index_se) {
+                (Some(v), Some(e)) => format!("{v:.2} +- {e:.2}"),
+                _ => "-".into(),
+            };
+            let _ = writeln!(
+                o,
+                "    {}. {} (PRCC {rho}, S1 {s1}): {}, {}",
+                i + 1,
+                s.key,
+                signed(s.change_at_low_pct, s.low_value),
+                signed(s.change_at_high_pct, s.high_value)
+            );
+        }
+    }
     o
 }
 

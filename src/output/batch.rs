@@ -121,6 +121,7 @@ pub fn run_tables() -> impl Iterator<Item = &'static str> {
         .iter()
         .map(|t| t.name)
         .chain(tables::LIFETIME_TABLES.iter().copied())
+        .chain(std::iter::once(tables::DRAWS_TABLE))
 }
 
 /// The rows one batch adds to each table.

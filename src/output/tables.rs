@@ -272,25 +272,134 @@ pub fn lifetime_class_seed_columns(
     ]
 }
 
+/// draws.parquet: each seed's value of each `[uncertain]` key (studies with uncertain keys).
+pub const DRAWS: &[(&str, Kind)] = &[
+    ("seed", Kind::I64),
+    ("key", Kind::Str),
+    ("value", Kind::F64),
+    ("unit", Kind::Str),
+];
+
+/// draws.parquet columns.
+pub fn draw_columns(rows: &[crate::scenario::uncertain::Draw]) -> Vec<super::Column> {
+    use super::Column;
+    vec![
+        Column::I64(rows.iter().map(|r| r.seed as i64).collect()),
+        Column::Str(rows.iter().map(|r| r.key.clone()).collect()),
+        Column::F64(rows.iter().map(|r| r.value).collect()),
+        Column::Str(rows.iter().map(|r| r.unit.clone()).collect()),
+    ]
+}
+
+/// sensitivity.parquet: every paired change of lifetime.parquet against every uncertain key
+/// (fatigue::sensitivity).
+pub const SENSITIVITY: &[(&str, Kind)] = &[
+    ("design", Kind::Str),
+    ("variant", Kind::Str),
+    ("component", Kind::Str),
+    ("mode", Kind::Str),
+    ("key", Kind::Str),
+    ("key_unit", Kind::Str),
+    ("enters_model", Kind::OptBool),
+    ("seeds", Kind::I64),
+    ("first_order_index", Kind::OptF64),
+    ("first_order_index_se", Kind::OptF64),
+    ("groups", Kind::I64),
+    ("rank_correlation", Kind::OptF64),
+    ("partial_rank_correlation", Kind::OptF64),
+    ("low_value", Kind::F64),
+    ("high_value", Kind::F64),
+    ("change_at_low_pct", Kind::OptF64),
+    ("change_at_low_ci_low_pct", Kind::OptF64),
+    ("change_at_low_ci_high_pct", Kind::OptF64),
+    ("change_at_high_pct", Kind::OptF64),
+    ("change_at_high_ci_low_pct", Kind::OptF64),
+    ("change_at_high_ci_high_pct", Kind::OptF64),
+    ("standing", Kind::OptStr),
+];
+
+/// sensitivity.parquet columns.
+pub fn sensitivity_columns(
+    rows: &[crate::fatigue::lifetime_tables::SensitivityRow],
+) -> Vec<super::Column> {
+    use super::Column;
+    type Row = crate::fatigue::lifetime_tables::SensitivityRow;
+    let f = |g: &dyn Fn(&Row) -> Option<f64>| Column::OptF64(rows.iter().map(g).collect());
+    vec![
+        Column::Str(rows.iter().map(|r| r.design.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.variant.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.component.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.mode.name().to_string()).collect()),
+        Column::Str(rows.iter().map(|r| r.key.clone()).collect()),
+        Column::Str(rows.iter().map(|r| r.key_unit.clone()).collect()),
+        Column::OptBool(rows.iter().map(|r| Some(r.enters_model)).collect()),
+        Column::I64(rows.iter().map(|r| r.seeds as i64).collect()),
+        f(&|r| r.first_order_index),
+        f(&|r| r.first_order_index_se),
+        Column::I64(rows.iter().map(|r| r.groups as i64).collect()),
+        f(&|r| r.rank_correlation),
+        f(&|r| r.partial_rank_correlation),
+        Column::F64(rows.iter().map(|r| r.low_value).collect()),
+        Column::F64(rows.iter().map(|r| r.high_value).collect()),
+        f(&|r| r.change_at_low_pct.map(|c| c.0)),
+        f(&|r| r.change_at_low_pct.map(|c| c.1 .0)),
+        f(&|r| r.change_at_low_pct.map(|c| c.1 .1)),
+        f(&|r| r.change_at_high_pct.map(|c| c.0)),
+        f(&|r| r.change_at_high_pct.map(|c| c.1 .0)),
+        f(&|r| r.change_at_high_pct.map(|c| c.1 .1)),
+        Column::OptStr(
+            rows.iter()
+                .map(|r| r.standing.map(|s| s.name().to_string()))
+                .collect(),
+        ),
+    ]
+}
+
 /// The tables written from the lifetime accumulator at the end of a whole run (or by
 /// `aggregate`), in the order `write_lifetime` writes them; the class tables only where the
-/// study has event classes.
+/// study has event classes, sensitivity only where it has uncertain keys.
 pub const LIFETIME_TABLES: &[&str] = &[
     "lifetime",
     "lifetime_seeds",
     "lifetime_classes",
     "lifetime_class_seeds",
+    "sensitivity",
 ];
 
-/// Writes the lifetime and lifetime_seeds tables of run folder `run`; returns their files,
-/// relative to it.
+/// The draws of a study with uncertain keys: every run and every part writes its seeds' (the
+/// draws are the study's, so parts never disagree), with what `aggregate` needs to rate the
+/// sensitivity again in the metadata `drivelanes.uncertain` (`UncertainMeta`).
+pub const DRAWS_TABLE: &str = "draws";
+
+pub use crate::fatigue::sensitivity::{UncertainKeyMeta, UncertainMeta};
+
+/// The metadata key of [`UncertainMeta`].
+pub const UNCERTAIN_METADATA: &str = "drivelanes.uncertain";
+
+/// Writes draws.parquet of run folder `run` (a part's, for a shard); returns its file.
+pub fn write_draws(
+    run: &super::layout::RunFolder,
+    draws: &[crate::scenario::uncertain::Draw],
+    uncertain: &UncertainMeta,
+    metadata: &[(String, String)],
+) -> crate::error::Result<String> {
+    let mut meta = metadata.to_vec();
+    meta.push((
+        UNCERTAIN_METADATA.into(),
+        serde_json::to_string(uncertain).unwrap_or_default(),
+    ));
+    write_sliced(run, DRAWS_TABLE, DRAWS, &meta, draws.iter().cloned(), draw_columns)?;
+    Ok(run.relative(DRAWS_TABLE))
+}
+
+/// Writes the lifetime tables of run folder `run`; returns their files, relative to it.
 pub fn write_lifetime(
     run: &super::layout::RunFolder,
     l: &crate::fatigue::lifetime::LifetimeTables,
     metadata: &[(String, String)],
 ) -> crate::error::Result<Vec<String>> {
-    let [rows, seeds, classes, class_seeds] = LIFETIME_TABLES else {
-        unreachable!("four lifetime tables")
+    let [rows, seeds, classes, class_seeds, sensitivity] = LIFETIME_TABLES else {
+        unreachable!("five lifetime tables")
     };
     // The weighting the rows come from, for whoever reads the table without the run's output.
     let mut lifetime_meta = metadata.to_vec();
@@ -300,6 +409,7 @@ pub fn write_lifetime(
             serde_json::to_string(w).unwrap_or_default(),
         ));
     }
+    let mut written = vec![*rows, *seeds];
     let mut t = super::TableWriter::create(&run.table(rows), rows, LIFETIME, &lifetime_meta)?;
     t.write(&lifetime_columns(&l.rows))?;
     t.finish()?;
@@ -311,29 +421,33 @@ pub fn write_lifetime(
         l.seed_rows(),
         lifetime_seed_columns,
     )?;
-    if l.classes.is_empty() {
-        return Ok(LIFETIME_TABLES[..2]
-            .iter()
-            .map(|n| run.relative(n))
-            .collect());
+    if !l.classes.is_empty() {
+        let mut t = super::TableWriter::create(
+            &run.table(classes),
+            classes,
+            LIFETIME_CLASSES,
+            &lifetime_meta,
+        )?;
+        t.write(&lifetime_class_columns(&l.classes))?;
+        t.finish()?;
+        write_sliced(
+            run,
+            class_seeds,
+            LIFETIME_CLASS_SEEDS,
+            metadata,
+            l.class_seed_rows(),
+            lifetime_class_seed_columns,
+        )?;
+        written.extend([*classes, *class_seeds]);
     }
-    let mut t = super::TableWriter::create(
-        &run.table(classes),
-        classes,
-        LIFETIME_CLASSES,
-        &lifetime_meta,
-    )?;
-    t.write(&lifetime_class_columns(&l.classes))?;
-    t.finish()?;
-    write_sliced(
-        run,
-        class_seeds,
-        LIFETIME_CLASS_SEEDS,
-        metadata,
-        l.class_seed_rows(),
-        lifetime_class_seed_columns,
-    )?;
-    Ok(LIFETIME_TABLES.iter().map(|n| run.relative(n)).collect())
+    if !l.sensitivity.is_empty() {
+        let mut t =
+            super::TableWriter::create(&run.table(sensitivity), sensitivity, SENSITIVITY, metadata)?;
+        t.write(&sensitivity_columns(&l.sensitivity))?;
+        t.finish()?;
+        written.push(*sensitivity);
+    }
+    Ok(written.iter().map(|n| run.relative(n)).collect())
 }
 
 /// Writes `rows` as table `name` in slices of 8,192 rows, a row group each: a study of many seeds

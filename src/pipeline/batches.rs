@@ -482,7 +482,7 @@ impl SolvedBatch {
                         // of the lifetime counts it: its loads belong to no turbine.
                         self.rec.nonphysical += 1;
                         self.solved_case(ctx, case, r, false, &mut series_failure);
-                        let v = prep.variant(&case.variant);
+                        let v = prep.model_of(case);
                         (
                             format!(
                                 "nonphysical at t = {:.6} s: {}",
@@ -528,7 +528,7 @@ impl SolvedBatch {
         series_failure: &mut Option<Error>,
     ) -> Option<Vec<DamageRow>> {
         let prep = ctx.prep;
-        let v = prep.variant(&case.variant);
+        let v = prep.model_of(case);
         self.rows.add_results(prep, v, case, r);
         let d = if r.rainflow_broken || !physical {
             None

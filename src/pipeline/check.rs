@@ -143,6 +143,9 @@ pub fn check(
         series: Selector::nothing(),
         plan: prep.plan.clone(),
         wind_samples: prep.wind_samples,
+        drawn: vec![],
+        draws: vec![],
+        uncertain_enters: vec![],
     };
     short.plan.steps = steps;
     // In the run's chunks: every chunk ends with the lanes' partial reductions handed over,
@@ -238,6 +241,7 @@ pub fn check(
             }
             notes.extend(crate::fatigue::events::describe_spectrum(&prep.study.base));
             notes.extend(blade_shares(&prep.study.base));
+            notes.extend(uncertain_notes(&prep));
             notes
         },
         reference_defaults: prep.study.reference_defaults.clone(),
@@ -266,4 +270,34 @@ fn blade_shares(study: &crate::scenario::Study) -> Option<String> {
         100.0 * r.aero_imbalance,
         r.aero_imbalance / (3.0 + r.aero_imbalance)
     ))
+}
+
+/// What `[uncertain]` does to the run: each key's distribution and ends, and the programs the
+/// draws make.
+fn uncertain_notes(prep: &Prepared) -> Vec<String> {
+    let keys = &prep.study.uncertain;
+    if keys.is_empty() {
+        return vec![];
+    }
+    let seeds = prep.drawn.len() / prep.variants.len().max(1);
+    let mut out = vec![format!(
+        "uncertain: {} key(s) drawn once per seed; each seed's draws run as that seed's own LaneProgram per variant ({} programs for {seeds} seeds), so a batch's lanes are solved in groups of one seed and variant",
+        keys.len(),
+        prep.drawn.len()
+    )];
+    for (k, enters) in keys.iter().zip(&prep.uncertain_enters) {
+        let (lo, hi) = k.distribution.ends();
+        let enters = if enters.is_empty() {
+            "enters no variant's model, so it changes nothing".to_string()
+        } else {
+            format!("enters {}", enters.join(", "))
+        };
+        out.push(format!(
+            "uncertain `{}` [{}]: {}; {enters}; the verdict reads its changes at {lo} and {hi}",
+            k.key,
+            k.unit,
+            k.distribution.describe()
+        ));
+    }
+    out
 }

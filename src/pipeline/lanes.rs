@@ -546,13 +546,13 @@ pub(super) fn solve_batch(
     let mut outcomes: Vec<Option<Outcome>> = (0..batch.len()).map(|_| None).collect();
     let mut groups: Vec<(&VariantModel, Vec<usize>, Vec<LaneSetup>)> = Vec::new();
     let t0 = Instant::now();
-    for v in &prep.variants {
+    for v in prep.run_models() {
         let mut idx = Vec::new();
         let mut setups = Vec::new();
         let members: Vec<(usize, &Case)> = batch
             .iter()
             .enumerate()
-            .filter(|(_, c)| *c.variant == *v.name)
+            .filter(|(_, c)| prep.runs_on(v, c))
             .collect();
         // Each case's excitation depends only on the case, so the cases are set up in parallel.
         let prepared: Vec<std::result::Result<LaneSetup, String>> = pool.install(|| {
@@ -695,18 +695,47 @@ pub fn solve_cases_on(
     precision: Precision,
     engine: Engine,
 ) -> Result<Vec<LaneResult>> {
-    let v = prep
-        .variants
-        .iter()
-        .find(|v| v.name == variant)
-        .ok_or_else(|| Error::Usage(format!("no variant `{variant}` in the study")))?;
-    let setups = cases
-        .iter()
-        .map(|c| {
-            lane_setup(prep, v, c).map_err(|why| Error::Usage(format!("case {}: {why}", c.id)))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let flags = vec![series; setups.len()];
+    if !prep.variants.iter().any(|v| v.name == variant) {
+        return Err(Error::Usage(format!("no variant `{variant}` in the study")));
+    }
+    if let Some(c) = cases.iter().find(|c| *c.variant != *variant) {
+        return Err(Error::Usage(format!(
+            "case {} is of variant `{}`, not `{variant}`",
+            c.id, c.variant
+        )));
+    }
     let progress = Progress::hidden();
-    solve_lanes_on(prep, v, &setups, &flags, precision, &progress, engine).map_err(Error::Backend)
+    let mut results: Vec<Option<LaneResult>> = (0..cases.len()).map(|_| None).collect();
+    // With `[uncertain]` each seed's cases run on that seed's model.
+    for v in prep.run_models().iter().filter(|v| v.name == variant) {
+        let members: Vec<usize> = (0..cases.len())
+            .filter(|&i| prep.runs_on(v, &cases[i]))
+            .collect();
+        if members.is_empty() {
+            continue;
+        }
+        let setups = members
+            .iter()
+            .map(|&i| {
+                let c = &cases[i];
+                lane_setup(prep, v, c)
+                    .map_err(|why| Error::Usage(format!("case {}: {why}", c.id)))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let flags = vec![series; setups.len()];
+        let solved = solve_lanes_on(prep, v, &setups, &flags, precision, &progress, engine)
+            .map_err(Error::Backend)?;
+        for (i, r) in members.into_iter().zip(solved) {
+            results[i] = Some(r);
+        }
+    }
+    results
+        .into_iter()
+        .zip(cases)
+        .map(|(r, c)| {
+            r.ok_or_else(|| {
+                Error::Usage(format!("case {} has no model: its seed is not of the run", c.id))
+            })
+        })
+        .collect()
 }

@@ -387,6 +387,8 @@ impl Running<'_> {
                 return Err(stop(error, &counts));
             }
         };
+        let mut files = files;
+        files.extend(write_run_draws(prep, out, &meta.all).map_err(|e| stop(e, &counts))?);
         m.notices = self.notices.clone();
         m.cases = counts.clone();
         m.status = run_status(opts, out, &counts, None);
@@ -530,9 +532,70 @@ fn lifetime_tables(
             c.seed, c.wind_speed_mps
         ));
     }
+    if complete && ctx.opts.shard.is_none() && !ctx.prep.draws.is_empty() {
+        with_uncertainty(ctx.prep, ctx.baseline, &mut lifetime);
+    }
     Ok(lifetime)
 }
 
+/// Every paired change's sensitivity to the draws of the seeds the lifetime holds.
+fn with_uncertainty(prep: &prepare::Prepared, baseline: &str, lifetime: &mut LifetimeTables) {
+    lifetime.sensitivity = uncertain_meta(prep).rate(lifetime, baseline, &prep.draws);
+}
+
+/// The uncertain keys as draws.parquet's metadata carries them.
+fn uncertain_meta(prep: &prepare::Prepared) -> crate::output::tables::UncertainMeta {
+    use crate::output::tables::{UncertainKeyMeta, UncertainMeta};
+    UncertainMeta {
+        keys: prep
+            .study
+            .uncertain
+            .iter()
+            .zip(&prep.uncertain_enters)
+            .map(|(k, enters)| {
+                let (low, high) = k.distribution.ends();
+                UncertainKeyMeta {
+                    key: k.key.clone(),
+                    unit: k.unit.clone(),
+                    low,
+                    high,
+                    enters: enters.clone(),
+                }
+            })
+            .collect(),
+        bootstrap_stream: crate::scenario::stream_seed(
+            prep.study.base.study.seed,
+            "sensitivity/bootstrap",
+        ),
+    }
+}
+
+/// draws.parquet of a run whose tables are merged: the draws of the seeds its cases have (a
+/// part's, for a shard); nothing without uncertain keys.
+fn write_run_draws(
+    prep: &prepare::Prepared,
+    out: &RunFolder,
+    metadata: &[(String, String)],
+) -> Result<Vec<String>> {
+    if prep.draws.is_empty() {
+        return Ok(vec![]);
+    }
+    let matrix = prep.cases.matrix();
+    let seeds: std::collections::BTreeSet<u64> =
+        prep.cases.indices().map(|i| matrix.seed_of(i)).collect();
+    let draws: Vec<_> = prep
+        .draws
+        .iter()
+        .filter(|d| seeds.contains(&d.seed))
+        .cloned()
+        .collect();
+    Ok(vec![crate::output::tables::write_draws(
+        out,
+        &draws,
+        &uncertain_meta(prep),
+        metadata,
+    )?])
+}
 /// The manifest's `status` at the end of a run.
 fn run_status(
     opts: &RunOptions,

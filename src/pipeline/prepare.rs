@@ -23,6 +23,8 @@ pub struct VariantModel {
     pub max_frequency_hz: f64,
     /// The shaft channels rainflow-counted per case, with their Wöhler exponents.
     pub rainflow: Vec<(usize, f64)>,
+    /// The seed whose draws of `[uncertain]` this model carries; none for the study's own.
+    pub seed: Option<u64>,
 }
 
 /// A study ready to run: validated, assembled, its cases selected.
@@ -37,6 +39,13 @@ pub struct Prepared {
     pub series: Selector,
     pub plan: Plan,
     pub wind_samples: usize,
+    /// With `[uncertain]`: every variant of every seed of the run, each assembled with that
+    /// seed's draws, seed by seed in the order of `variants`; empty without it.
+    pub drawn: Vec<VariantModel>,
+    /// The draws of every seed of the run, seed by seed in the order of the keys.
+    pub draws: Vec<scenario::uncertain::Draw>,
+    /// Per uncertain key (in the order of `study.uncertain`), the variants whose model it enters.
+    pub uncertain_enters: Vec<Vec<String>>,
 }
 
 fn aero_surface(loaded: &LoadedStudy, s: &Study) -> Result<AeroSurface> {
@@ -82,7 +91,10 @@ pub fn prepare_loaded(
     let plan = plan_of(&study.base);
     let wind_samples = (plan.steps / plan.steps_per_wind_sample as u64) as usize + 2;
     let series_files = decoupled_files(&study, wind_samples)?;
+    let (mut drawn, draws) = drawn_models(&study, &selected)?;
+    let uncertain_enters = entered_variants(&study, &variants)?;
     apply_file_drive(&study.base.wind.model, &mut variants);
+    apply_file_drive(&study.base.wind.model, &mut drawn);
     Ok(Prepared {
         series_files,
         study,
@@ -91,7 +103,105 @@ pub fn prepare_loaded(
         series,
         plan,
         wind_samples,
+        drawn,
+        draws,
+        uncertain_enters,
     })
+}
+
+/// What of a variant a key can change: its program, its wind, its faults and how it is rated.
+fn fingerprint(v: &VariantModel) -> String {
+    format!(
+        "{:?}|{:?}|{:?}|{:?}",
+        v.model.program, v.study.wind, v.study.faults, v.study.fatigue
+    )
+}
+
+/// Per uncertain key, the variants whose model it enters: those that either end of its range,
+/// the other keys as the study gives them, changes (`fingerprint`).
+fn entered_variants(study: &LoadedStudy, variants: &[VariantModel]) -> Result<Vec<Vec<String>>> {
+    let mut out = vec![];
+    for k in &study.uncertain {
+        let (lo, hi) = k.distribution.ends();
+        let mut enters: Vec<String> = vec![];
+        for v in [lo, hi] {
+            let at_end = scenario::load_drawn(study, &scenario::uncertain::with_value(study, k, v))?;
+            for (name, s) in &at_end.variants {
+                let nominal = variants.iter().find(|x| x.name == *name);
+                let changed = nominal.is_none_or(|n| {
+                    assemble_variant(&at_end, name, s).map_or(true, |m| fingerprint(&m) != fingerprint(n))
+                });
+                if changed && !enters.contains(name) {
+                    enters.push(name.clone());
+                }
+            }
+        }
+        out.push(enters);
+    }
+    Ok(out)
+}
+
+/// The most seeds a study with `[uncertain]` runs: every seed's models are assembled before the
+/// run (2.6 ms and 53 kB a seed of the default study's two variants, measured), so 5,000 take
+/// some 13 s and 0.5 GB.
+pub const MAX_DRAWN_SEEDS: usize = 5_000;
+
+/// Every variant of every seed of the selected cases assembled with that seed's draws of
+/// `[uncertain]`, and the draws; nothing without uncertain keys. A draw the model refuses (a
+/// step above a drawn stiffness's stability limit, say) is refused here, with the seed and the
+/// draws named, before anything runs.
+fn drawn_models(
+    study: &LoadedStudy,
+    cases: &CaseSet,
+) -> Result<(Vec<VariantModel>, Vec<scenario::uncertain::Draw>)> {
+    if study.uncertain.is_empty() {
+        return Ok((vec![], vec![]));
+    }
+    let matrix = cases.matrix();
+    let seeds: std::collections::BTreeSet<u64> =
+        cases.indices().map(|i| matrix.seed_of(i)).collect();
+    if seeds.len() > MAX_DRAWN_SEEDS {
+        return Err(study
+            .error_at(
+                "matrix.seeds",
+                format!(
+                    "{} seeds with `[uncertain]` keys: each seed's draws are assembled as that seed's own model per variant before the run, at most {MAX_DRAWN_SEEDS} seeds",
+                    seeds.len()
+                ),
+            )
+            .help(format!("at most {MAX_DRAWN_SEEDS} seeds, or the study without `[uncertain]` (`--set uncertain={{}}`)"))
+            .into());
+    }
+    let mut models = vec![];
+    let mut all = vec![];
+    for seed in seeds {
+        // Thousands of seeds take seconds to assemble: a signal stops the preparation.
+        super::signals::check()?;
+        let (overrides, draws) = scenario::uncertain::seed_overrides(study, seed);
+        let named = || {
+            draws
+                .iter()
+                .map(|d| format!("{} = {}", d.key, d.value))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let within = |e: Error| match e {
+            Error::Input(mut i) => {
+                i.message = format!("{} (seed {seed}'s draws: {})", i.message, named());
+                Error::Input(i)
+            }
+            Error::Model(m) => Error::Model(format!("{m} (seed {seed}'s draws: {})", named())),
+            other => other,
+        };
+        let drawn = scenario::load_drawn(study, &overrides).map_err(within)?;
+        for (name, s) in &drawn.variants {
+            let mut v = assemble_variant(&drawn, name, s).map_err(within)?;
+            v.seed = Some(seed);
+            models.push(v);
+        }
+        all.extend(draws);
+    }
+    Ok((models, all))
 }
 
 /// One variant assembled, and refused where its model says the study cannot run it: a time
@@ -184,6 +294,7 @@ fn assemble_variant(study: &LoadedStudy, name: &str, s: &Study) -> Result<Varian
         max_step_s,
         max_frequency_hz,
         rainflow,
+        seed: None,
     })
 }
 
@@ -483,6 +594,39 @@ impl Prepared {
             .iter()
             .find(|v| v.name == name)
             .expect("cases name the study's variants")
+    }
+
+    /// The model a case runs on: its variant's, with its seed's draws where the study has
+    /// uncertain keys.
+    pub fn model_of(&self, case: &Case) -> &VariantModel {
+        if self.drawn.is_empty() {
+            return self.variant(&case.variant);
+        }
+        let per_seed = self.variants.len();
+        // Seed by seed, each seed's variants in the order of `variants`.
+        let at = self
+            .drawn
+            .binary_search_by_key(&case.seed, |v| v.seed.unwrap_or(0))
+            .expect("a drawn model for every seed of the run");
+        let first = at - at % per_seed;
+        self.drawn[first..first + per_seed]
+            .iter()
+            .find(|v| *v.name == *case.variant)
+            .expect("cases name the study's variants")
+    }
+
+    /// The models the run's cases run on: the variants', or every seed's with `[uncertain]`.
+    pub fn run_models(&self) -> &[VariantModel] {
+        if self.drawn.is_empty() {
+            &self.variants
+        } else {
+            &self.drawn
+        }
+    }
+
+    /// Whether `case` runs on model `v`.
+    pub fn runs_on(&self, v: &VariantModel, case: &Case) -> bool {
+        *case.variant == *v.name && v.seed.is_none_or(|s| s == case.seed)
     }
 }
 

@@ -49,7 +49,6 @@ pub(super) fn mark_precision(
     variants.dedup();
     let mut solved = 0;
     for name in variants {
-        let v = prep.variant(name);
         let cases: Vec<Case> = shadow
             .iter()
             .filter(|c| &*c.variant == name && run_rows.contains_key(&c.id))
@@ -61,6 +60,7 @@ pub(super) fn mark_precision(
             if r.diverged_at_step.is_some() || r.rainflow_broken {
                 continue;
             }
+            let v = prep.model_of(c);
             let f64_rows =
                 assess::case_damage(&v.model, &v.study.fatigue, &v.rainflow, r, record_s);
             for (a, b) in run_rows[&c.id].iter().zip(&f64_rows) {

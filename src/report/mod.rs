@@ -11,6 +11,7 @@ mod fleet_page;
 mod page;
 pub mod plots;
 mod series;
+mod uncertain;
 
 use crate::error::{Error, Result};
 use data::RunData;
@@ -54,6 +55,7 @@ pub fn report(run: &Path, out: Option<&Path>) -> Result<Report> {
     damage(&data, &mut page)?;
     load_duration(&data, &mut page)?;
     series::series(&data, &mut page)?;
+    uncertain::uncertain(&data, &mut page)?;
     campbell(&data, &mut page)?;
     wind(&data, &mut page)?;
     fleet_page::fleet(run, &mut page)?;

@@ -16,6 +16,7 @@ pub const SECTIONS: &[(&str, &str)] = &[
     ("ldd", "Load-duration distributions"),
     ("series", "Time series"),
     ("spectra", "Spectra"),
+    ("uncertain", "Uncertain inputs"),
     ("campbell", "Campbell diagram"),
     ("wind", "Wind"),
 ];
@@ -55,11 +56,12 @@ impl Page {
             esc(study),
             esc(study)
         );
-        // The fleet page only where the run has a fleet table.
+        // The fleet page only where the run has a fleet table, the uncertain inputs only where
+        // the study has them.
         let sections = || {
-            SECTIONS
-                .iter()
-                .filter(|(id, _)| *id != "fleet" || self.sections.contains_key(id))
+            SECTIONS.iter().filter(|(id, _)| {
+                !matches!(*id, "fleet" | "uncertain") || self.sections.contains_key(id)
+            })
         };
         for (id, title) in sections() {
             let _ = write!(h, "<a href=\"#{id}\">{}</a> ", esc(title));

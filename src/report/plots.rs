@@ -407,13 +407,34 @@ pub fn wind(
     points: &[(f64, f64)],
     target: Option<(&str, Vec<(f64, f64)>)>,
 ) -> String {
-    let x = Axis::linear_padded("wind-speed bin (m/s)", points.iter().map(|p| p.0));
+    let titles = points
+        .iter()
+        .map(|(b, v)| format!("bin {b} m/s: {v:.4}"))
+        .collect();
+    scatter(
+        title,
+        ("wind-speed bin (m/s)", y_title),
+        points,
+        ("realised, per case", titles),
+        target,
+    )
+}
+
+/// Points (each with its hover title) and, where given, a line over them.
+pub fn scatter(
+    title: &str,
+    (x_title, y_title): (&str, &str),
+    points: &[(f64, f64)],
+    (label, titles): (&str, Vec<String>),
+    line: Option<(&str, Vec<(f64, f64)>)>,
+) -> String {
+    let x = Axis::linear_padded(x_title, points.iter().map(|p| p.0));
     let y = Axis::linear_padded(
         y_title,
         points
             .iter()
             .map(|p| p.1)
-            .chain(target.iter().flat_map(|t| t.1.iter().map(|p| p.1)))
+            .chain(line.iter().flat_map(|t| t.1.iter().map(|p| p.1)))
             .chain(std::iter::once(0.0)),
     );
     let mut c = Chart::new(title, (460.0, 300.0), x, y);
@@ -422,14 +443,10 @@ pub fn wind(
         radius: 3.0,
         hollow: false,
         points: points.to_vec(),
-        titles: points
-            .iter()
-            .map(|(b, v)| format!("bin {b} m/s: {v:.4}"))
-            .collect(),
+        titles,
     });
-    c.legend
-        .push((Key::Dot(colour(0).into()), "realised, per case".into()));
-    if let Some((name, line)) = target {
+    c.legend.push((Key::Dot(colour(0).into()), label.into()));
+    if let Some((name, line)) = line {
         c.marks.push(Mark::Line {
             colour: colour(5).into(),
             width: 2.0,

@@ -833,7 +833,11 @@ mod tests {
             ),
             study(
                 "nrel5mw-ripple",
-                &[("matrix.target_ci_pct", "5"), ("matrix.max_seeds", "5")],
+                &[
+                    ("matrix.seeds", "3"),
+                    ("matrix.target_ci_pct", "5"),
+                    ("matrix.max_seeds", "5"),
+                ],
             ),
         ]
     }

@@ -31,6 +31,8 @@ pub struct LoadedStudy {
     /// The reference turbine's values the study takes because it does not give them (only a
     /// study with `turbine.reference` may).
     pub reference_defaults: Vec<reference::ReferenceDefault>,
+    /// `[uncertain]`'s keys, checked; each seed runs with its own draws of them.
+    pub uncertain: Vec<super::uncertain::UncertainKey>,
 }
 
 impl LoadedStudy {

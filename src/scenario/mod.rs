@@ -12,6 +12,7 @@ pub mod matrix;
 mod patch;
 pub mod reference;
 pub mod schema;
+pub mod uncertain;
 mod validate;
 
 pub use cases::{CaseMatrix, CaseSet, Selector};
@@ -79,6 +80,37 @@ pub fn load(scenario: Option<&str>, overrides: &[(String, String)]) -> Result<Lo
 }
 
 pub fn load_text(
+    origin: Origin,
+    label: String,
+    text: String,
+    overrides: &[(String, String)],
+) -> Result<LoadedStudy> {
+    let mut loaded = load_unchecked_uncertain(origin, label, text, overrides)?;
+    loaded.uncertain = uncertain::checked(&loaded, |more| {
+        load_unchecked_uncertain(
+            loaded.origin.clone(),
+            loaded.label.clone(),
+            loaded.text.clone(),
+            more,
+        )
+    })?;
+    Ok(loaded)
+}
+
+/// The study of one seed: the study's text and overrides with that seed's draws set after them
+/// (`uncertain::seed_overrides`), validated as every study is.
+pub fn load_drawn(study: &LoadedStudy, overrides: &[(String, String)]) -> Result<LoadedStudy> {
+    load_unchecked_uncertain(
+        study.origin.clone(),
+        study.label.clone(),
+        study.text.clone(),
+        overrides,
+    )
+}
+
+/// `load_text` but for `[uncertain]`'s keys, which are checked by loading the study at their
+/// ends with this.
+fn load_unchecked_uncertain(
     origin: Origin,
     label: String,
     text: String,
@@ -162,6 +194,7 @@ pub fn load_text(
         base,
         variants,
         reference_defaults,
+        uncertain: vec![],
     };
     validate::validate(&loaded)?;
     Ok(loaded)

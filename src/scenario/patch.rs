@@ -153,6 +153,42 @@ fn named_element<'a>(
     })
 }
 
+/// The value at `key` in `table` (list elements of named tables addressed by name, as `--set`
+/// addresses them), if the table writes it.
+pub fn value_at<'a>(table: &'a toml::Table, key: &str) -> Option<&'a toml::Value> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut cur = table;
+    let mut i = 0;
+    while i + 1 < parts.len() {
+        cur = match cur.get(parts[i])? {
+            toml::Value::Table(t) => t,
+            toml::Value::Array(items) => {
+                i += 1;
+                items
+                    .iter()
+                    .filter_map(|e| e.as_table())
+                    .find(|t| t.get("name").and_then(|n| n.as_str()) == Some(parts[i]))?
+            }
+            _ => return None,
+        };
+        i += 1;
+    }
+    cur.get(parts[parts.len() - 1])
+}
+
+/// Whether a variant's partial study `over` sets `key`, or replaces a value or list it lies in.
+pub fn sets(over: &toml::Table, key: &str) -> bool {
+    let mut cur = over;
+    for p in key.split('.') {
+        match cur.get(p) {
+            None => return false,
+            Some(toml::Value::Table(t)) => cur = t,
+            Some(_) => return true,
+        }
+    }
+    true
+}
+
 /// Parses `KEY=VALUE` for `--set`.
 pub fn parse_override(s: &str) -> std::result::Result<(String, String), String> {
     let (k, v) = s

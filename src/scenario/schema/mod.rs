@@ -59,7 +59,42 @@ pub struct Study {
     /// A floating platform under the tower.
     #[serde(default)]
     pub platform: Option<Platform>,
+    /// Values no source gives, each drawn once per seed from its distribution
+    /// (`scenario::uncertain`); keyed by the study key they replace.
+    #[serde(default)]
+    pub uncertain: BTreeMap<String, Distribution>,
 }
+
+/// What an uncertain key's value is drawn from (drawn by `scenario::uncertain`).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(tag = "distribution", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Distribution {
+    Uniform {
+        low: f64,
+        high: f64,
+    },
+    /// Truncated to [low, high] where given.
+    Normal {
+        mean: f64,
+        std: f64,
+        #[serde(default)]
+        low: Option<f64>,
+        #[serde(default)]
+        high: Option<f64>,
+    },
+    /// ln X normal about ln(median) with standard deviation `sigma_ln`; truncated where given.
+    LogNormal {
+        median: f64,
+        sigma_ln: f64,
+        #[serde(default)]
+        low: Option<f64>,
+        #[serde(default)]
+        high: Option<f64>,
+    },
+    /// One of the values, each as likely.
+    Values { values: Vec<f64> },
+}
+
 
 /// Physical bounds on every step of every case, as multiples of the rated point the controller
 /// section gives (rated power at `pitch_ref_speed_radps`, the same point the LDD ranges use).

@@ -78,7 +78,10 @@ fn draws_are_reproducible_paired_and_leave_the_wind_as_it_was() {
             differ += 1;
         }
     }
-    assert_eq!(differ, 12, "every case's HSS mesh force moves with its seed's draws");
+    assert_eq!(
+        differ, 12,
+        "every case's HSS mesh force moves with its seed's draws"
+    );
     assert!(!none.join("draws").exists() && !none.join("sensitivity").exists());
 
     // Paired: every variant of a seed carries the same draws, which are the draws table's; and
@@ -87,11 +90,7 @@ fn draws_are_reproducible_paired_and_leave_the_wind_as_it_was() {
     let prep = drivelanes::pipeline::prepare(Some("nrel5mw-ripple"), &sets, None, None).unwrap();
     assert_eq!(prep.drawn.len(), 2 * 3);
     for seed in 1..=3u64 {
-        let of: Vec<_> = prep
-            .drawn
-            .iter()
-            .filter(|v| v.seed == Some(seed))
-            .collect();
+        let of: Vec<_> = prep.drawn.iter().filter(|v| v.seed == Some(seed)).collect();
         assert_eq!(of.len(), 2);
         let damping = |i: usize| of[i].study.drivetrain.mesh_damping_ratio;
         assert_eq!(damping(0).to_bits(), damping(1).to_bits());
@@ -151,7 +150,13 @@ fn a_key_that_does_not_enter_the_model_leaves_every_table_bit_for_bit() {
     };
     let drawn = run_study("inert-key", "nrel5mw-ripple", &args(only));
     let plain = run_study("inert-none", "nrel5mw-ripple", &args("uncertain={}"));
-    for table in ["channel_stats", "ldd", "damage", "lifetime", "lifetime_seeds"] {
+    for table in [
+        "channel_stats",
+        "ldd",
+        "damage",
+        "lifetime",
+        "lifetime_seeds",
+    ] {
         let read = |d: &Path| -> Vec<String> {
             table_files(d, table)
                 .iter()
@@ -167,12 +172,21 @@ fn a_key_that_does_not_enter_the_model_leaves_every_table_bit_for_bit() {
     let sens = rows(&table_files(&drawn, "sensitivity")[0]);
     for r in &sens {
         assert_eq!(s(r, "standing"), "does_not_enter", "{r:?}");
-        assert!(matches!(r.get("enters_model"), Some(parquet::record::Field::Bool(false))));
+        assert!(matches!(
+            r.get("enters_model"),
+            Some(parquet::record::Field::Bool(false))
+        ));
     }
     let lifetime = rows(&table_files(&drawn, "lifetime")[0]);
     let changes = lifetime
         .iter()
-        .filter(|r| s(r, "design") == "LC1" && !matches!(r.get("load_change_pct"), Some(parquet::record::Field::Null) | None))
+        .filter(|r| {
+            s(r, "design") == "LC1"
+                && !matches!(
+                    r.get("load_change_pct"),
+                    Some(parquet::record::Field::Null) | None
+                )
+        })
         .count();
     assert!(changes > 5);
     assert_eq!(sens.len(), changes);
@@ -260,7 +274,10 @@ fn pandas_and_scipy_reproduce_the_sensitivity_table_from_draws_and_lifetime_seed
     // The same arithmetic in another order: round-off, 1e-9 (of a correlation, a percent, an
     // index); the interval's t quantile is the run's 4-digit table against scipy's, so 1e-3 of
     // the half-width.
-    assert!(rho < 1e-9 && prcc < 1e-9 && fit < 1e-9 && s1 < 1e-9, "{line}");
+    assert!(
+        rho < 1e-9 && prcc < 1e-9 && fit < 1e-9 && s1 < 1e-9,
+        "{line}"
+    );
     assert!(ci < 1e-3, "{line}");
 }
 
@@ -280,7 +297,10 @@ fn the_default_study_s_verdict_names_the_keys_that_decide_it() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let t = text(&o);
-    assert!(t.contains("Uncertain inputs: 5 key(s) drawn per seed"), "{t}");
+    assert!(
+        t.contains("Uncertain inputs: 5 key(s) drawn per seed"),
+        "{t}"
+    );
     // The HSS pinion root and the HSS DEL of DT1 LC1, each with its standing over the keys'
     // ranges and its two most influential keys.
     for group in ["HSS pinion root (hss_pinion)", "shaft DEL (hss)"] {
@@ -294,7 +314,10 @@ fn the_default_study_s_verdict_names_the_keys_that_decide_it() {
                 || block[0].contains("not distinct from zero at an end of the range of"),
             "{block:?}"
         );
-        assert!(block[1].starts_with("    1. ") && block[2].starts_with("    2. "), "{block:?}");
+        assert!(
+            block[1].starts_with("    1. ") && block[2].starts_with("    2. "),
+            "{block:?}"
+        );
     }
 }
 
@@ -329,7 +352,10 @@ fn keys_that_are_no_model_number_or_leave_the_valid_range_are_refused() {
         &one("drivetrain.mesh_damping_ratio", u),
         "variants.DT2.drivetrain.mesh_damping_ratio=0.06",
     ]);
-    assert!(t.contains("variant `DT2` sets `drivetrain.mesh_damping_ratio`"), "{t}");
+    assert!(
+        t.contains("variant `DT2` sets `drivetrain.mesh_damping_ratio`"),
+        "{t}"
+    );
     let t = refusal(&[&one(
         "drivetrain.mesh_damping_ratio",
         "{ distribution = \"normal\", mean = 0.05, std = 0.01, low = 0.06 }",
@@ -369,7 +395,11 @@ fn a_sharded_study_s_aggregate_rates_the_sensitivity_as_the_whole_run() {
     assert_eq!(parts, all);
     let o = drivelanes(&["aggregate", sharded.to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains("Uncertain inputs: 5 key(s)"), "{}", text(&o));
+    assert!(
+        text(&o).contains("Uncertain inputs: 5 key(s)"),
+        "{}",
+        text(&o)
+    );
     let read = |d: &Path| -> Vec<String> {
         rows(&table_files(d, "sensitivity")[0])
             .iter()

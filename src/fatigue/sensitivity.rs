@@ -10,8 +10,8 @@
 //! the spread of the same estimate over bootstrap resamples of the seeds (a fixed stream, so
 //! that the table is reproducible).
 
-pub use super::lifetime_tables::{SensitivityRow, Standing};
 use super::lifetime_tables::LifetimeTables;
+pub use super::lifetime_tables::{SensitivityRow, Standing};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -225,7 +225,10 @@ fn residual(y: &[f64], on: &[&Vec<f64>]) -> Option<Vec<f64>> {
     if on.is_empty() {
         return Some(yc.iter().copied().collect());
     }
-    let means: Vec<f64> = on.iter().map(|c| c.iter().sum::<f64>() / n as f64).collect();
+    let means: Vec<f64> = on
+        .iter()
+        .map(|c| c.iter().sum::<f64>() / n as f64)
+        .collect();
     let xc = nalgebra::DMatrix::from_fn(n, on.len(), |i, c| on[c][i] - means[c]);
     let b = (xc.transpose() * &xc).try_inverse()? * xc.transpose() * &yc;
     Some((&yc - &xc * b).iter().copied().collect())
@@ -474,13 +477,20 @@ mod tests {
             key: name.into(),
             unit: "1".into(),
             ends,
-            values: x.iter().enumerate().map(|(i, v)| (i as u64 + 1, *v)).collect(),
+            values: x
+                .iter()
+                .enumerate()
+                .map(|(i, v)| (i as u64 + 1, *v))
+                .collect(),
             enters: vec!["DT1".into()],
         }
     }
 
     fn by_seed(y: &[f64]) -> Vec<(u64, f64)> {
-        y.iter().enumerate().map(|(i, v)| (i as u64 + 1, *v)).collect()
+        y.iter()
+            .enumerate()
+            .map(|(i, v)| (i as u64 + 1, *v))
+            .collect()
     }
 
     const HEAD: (&str, &str, &str, crate::fatigue::mode::FailureMode) = (
@@ -535,11 +545,17 @@ mod tests {
             1,
         );
         let rho2 = rows[1].rank_correlation.unwrap();
-        assert!((rho2 - (1.0 - 6.0 * 8.0 / (8.0 * 63.0))).abs() < 1e-12, "{rho2}");
+        assert!(
+            (rho2 - (1.0 - 6.0 * 8.0 / (8.0 * 63.0))).abs() < 1e-12,
+            "{rho2}"
+        );
         let mean = 100.0 * 4.5f64.exp_m1();
         for end in [rows[1].change_at_low_pct, rows[1].change_at_high_pct] {
             let (c, (lo, hi)) = end.unwrap();
-            assert!((c / mean - 1.0).abs() < 1e-9 && (hi - lo) / mean < 1e-6, "{end:?}");
+            assert!(
+                (c / mean - 1.0).abs() < 1e-9 && (hi - lo) / mean < 1e-6,
+                "{end:?}"
+            );
         }
         assert!((rows[0].partial_rank_correlation.unwrap() - 1.0).abs() < 1e-9);
         // A key that does not enter the variant is named so and left out of the fit.

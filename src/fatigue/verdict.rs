@@ -569,13 +569,22 @@ fn sensitivity_text(t: &LifetimeTables, lines: &[Headline]) -> String {
                 })
                 .collect()
         };
-        let (flips, open) = (named(Standing::ChangesSign), named(Standing::NotDistinctAtAnEnd));
-        let mut standing = if of.iter().all(|s| s.standing == Some(Standing::DistinctOverRange)) {
+        let (flips, open) = (
+            named(Standing::ChangesSign),
+            named(Standing::NotDistinctAtAnEnd),
+        );
+        let mut standing = if of
+            .iter()
+            .all(|s| s.standing == Some(Standing::DistinctOverRange))
+        {
             "distinct from zero over the range of every key".to_string()
         } else {
             let mut parts = vec![];
             if !flips.is_empty() {
-                parts.push(format!("changes sign within the range of {}", flips.join(", ")));
+                parts.push(format!(
+                    "changes sign within the range of {}",
+                    flips.join(", ")
+                ));
             }
             if !open.is_empty() {
                 parts.push(format!(
@@ -590,7 +599,11 @@ fn sensitivity_text(t: &LifetimeTables, lines: &[Headline]) -> String {
         };
         if !inert.is_empty() {
             let names: Vec<&str> = inert.iter().map(|s| s.key.as_str()).collect();
-            standing.push_str(&format!(" ({} not in {}'s model)", names.join(", "), r.variant));
+            standing.push_str(&format!(
+                " ({} not in {}'s model)",
+                names.join(", "),
+                r.variant
+            ));
         }
         let c = r.load_change.expect("headline rows have a change");
         let interval = c

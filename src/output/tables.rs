@@ -388,7 +388,14 @@ pub fn write_draws(
         UNCERTAIN_METADATA.into(),
         serde_json::to_string(uncertain).unwrap_or_default(),
     ));
-    write_sliced(run, DRAWS_TABLE, DRAWS, &meta, draws.iter().cloned(), draw_columns)?;
+    write_sliced(
+        run,
+        DRAWS_TABLE,
+        DRAWS,
+        &meta,
+        draws.iter().cloned(),
+        draw_columns,
+    )?;
     Ok(run.relative(DRAWS_TABLE))
 }
 
@@ -441,8 +448,12 @@ pub fn write_lifetime(
         written.extend([*classes, *class_seeds]);
     }
     if !l.sensitivity.is_empty() {
-        let mut t =
-            super::TableWriter::create(&run.table(sensitivity), sensitivity, SENSITIVITY, metadata)?;
+        let mut t = super::TableWriter::create(
+            &run.table(sensitivity),
+            sensitivity,
+            SENSITIVITY,
+            metadata,
+        )?;
         t.write(&sensitivity_columns(&l.sensitivity))?;
         t.finish()?;
         written.push(*sensitivity);

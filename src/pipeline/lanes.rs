@@ -718,8 +718,7 @@ pub fn solve_cases_on(
             .iter()
             .map(|&i| {
                 let c = &cases[i];
-                lane_setup(prep, v, c)
-                    .map_err(|why| Error::Usage(format!("case {}: {why}", c.id)))
+                lane_setup(prep, v, c).map_err(|why| Error::Usage(format!("case {}: {why}", c.id)))
             })
             .collect::<Result<Vec<_>>>()?;
         let flags = vec![series; setups.len()];
@@ -734,7 +733,10 @@ pub fn solve_cases_on(
         .zip(cases)
         .map(|(r, c)| {
             r.ok_or_else(|| {
-                Error::Usage(format!("case {} has no model: its seed is not of the run", c.id))
+                Error::Usage(format!(
+                    "case {} has no model: its seed is not of the run",
+                    c.id
+                ))
             })
         })
         .collect()

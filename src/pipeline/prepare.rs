@@ -125,11 +125,13 @@ fn entered_variants(study: &LoadedStudy, variants: &[VariantModel]) -> Result<Ve
         let (lo, hi) = k.distribution.ends();
         let mut enters: Vec<String> = vec![];
         for v in [lo, hi] {
-            let at_end = scenario::load_drawn(study, &scenario::uncertain::with_value(study, k, v))?;
+            let at_end =
+                scenario::load_drawn(study, &scenario::uncertain::with_value(study, k, v))?;
             for (name, s) in &at_end.variants {
                 let nominal = variants.iter().find(|x| x.name == *name);
                 let changed = nominal.is_none_or(|n| {
-                    assemble_variant(&at_end, name, s).map_or(true, |m| fingerprint(&m) != fingerprint(n))
+                    assemble_variant(&at_end, name, s)
+                        .map_or(true, |m| fingerprint(&m) != fingerprint(n))
                 });
                 if changed && !enters.contains(name) {
                     enters.push(name.clone());

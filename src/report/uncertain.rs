@@ -67,7 +67,10 @@ pub(super) fn uncertain(d: &RunData, page: &mut Page) -> Result<()> {
             continue;
         }
         let get = |k: &str| number(r, k, &sens_path, i);
-        if !matches!(r.get("enters_model"), Some(parquet::record::Field::Bool(true))) {
+        if !matches!(
+            r.get("enters_model"),
+            Some(parquet::record::Field::Bool(true))
+        ) {
             continue;
         }
         let seeds = get("seeds")?.unwrap_or(0.0) as usize;
@@ -116,7 +119,12 @@ pub(super) fn uncertain(d: &RunData, page: &mut Page) -> Result<()> {
             mode.clone(),
         );
         let (Some(mine), Some(theirs)) = (
-            loads.get(&(design.clone(), variant.clone(), component.clone(), mode.clone())),
+            loads.get(&(
+                design.clone(),
+                variant.clone(),
+                component.clone(),
+                mode.clone(),
+            )),
             loads.get(&base),
         ) else {
             continue;

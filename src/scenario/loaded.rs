@@ -32,7 +32,21 @@ pub struct LoadedStudy {
     /// study with `turbine.reference` may).
     pub reference_defaults: Vec<reference::ReferenceDefault>,
     /// `[uncertain]`'s keys, checked; each seed runs with its own draws of them.
-    pub uncertain: Vec<super::uncertain::UncertainKey>,
+    pub uncertain: Vec<UncertainKey>,
+}
+
+/// One uncertain key, checked against the study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UncertainKey {
+    /// As the study writes it: `drivetrain.mesh_damping_ratio`,
+    /// `drivetrain.stages.hss.pinion_inertia_kgm2`, `drivetrain.stiffness_harmonics[0]`.
+    pub key: String,
+    /// The key a draw sets, without an element's index.
+    pub path: String,
+    /// The element of a list of numbers it draws, with the list's values in the study.
+    pub element: Option<(usize, Vec<f64>)>,
+    pub unit: String,
+    pub distribution: super::schema::Distribution,
 }
 
 impl LoadedStudy {

@@ -12,6 +12,7 @@ use crate::error::{Error, InputError, Result};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+pub use super::loaded::UncertainKey;
 pub use super::schema::Distribution;
 
 /// A truncated distribution narrower than this many standard deviations is refused: its draws
@@ -180,7 +181,10 @@ fn truncation_fault(
     centre_name: &str,
     shown_centre: f64,
 ) -> Option<String> {
-    let (lo, hi) = (low.unwrap_or(f64::NEG_INFINITY), high.unwrap_or(f64::INFINITY));
+    let (lo, hi) = (
+        low.unwrap_or(f64::NEG_INFINITY),
+        high.unwrap_or(f64::INFINITY),
+    );
     if low.is_some_and(f64::is_nan) || high.is_some_and(f64::is_nan) || !(lo < hi) {
         return Some("its bounds need low < high".into());
     }
@@ -205,7 +209,10 @@ fn truncated_normal(
     low: Option<f64>,
     high: Option<f64>,
 ) -> f64 {
-    let (lo, hi) = (low.unwrap_or(f64::NEG_INFINITY), high.unwrap_or(f64::INFINITY));
+    let (lo, hi) = (
+        low.unwrap_or(f64::NEG_INFINITY),
+        high.unwrap_or(f64::INFINITY),
+    );
     for _ in 0..100_000 {
         let z: f64 = rng.sample(rand_distr::StandardNormal);
         let x = mean + sd * z;
@@ -214,20 +221,6 @@ fn truncated_normal(
         }
     }
     mean
-}
-
-/// One uncertain key, checked against the study.
-#[derive(Debug, Clone, PartialEq)]
-pub struct UncertainKey {
-    /// As the study writes it: `drivetrain.mesh_damping_ratio`,
-    /// `drivetrain.stages.hss.pinion_inertia_kgm2`, `drivetrain.stiffness_harmonics[0]`.
-    pub key: String,
-    /// The key a draw sets, without an element's index.
-    pub path: String,
-    /// The element of a list of numbers it draws, with the list's values in the study.
-    pub element: Option<(usize, Vec<f64>)>,
-    pub unit: String,
-    pub distribution: Distribution,
 }
 
 impl UncertainKey {
@@ -331,9 +324,8 @@ pub fn checked(
                 .into());
         }
     }
-    let mut table: toml::Table = toml::from_str(&study.text).map_err(|e| {
-        InputError::new(&study.label, format!("not valid TOML: {}", e.message()))
-    })?;
+    let mut table: toml::Table = toml::from_str(&study.text)
+        .map_err(|e| InputError::new(&study.label, format!("not valid TOML: {}", e.message())))?;
     for (k, v) in &study.overrides {
         patch::apply_override(&mut table, k, v)?;
     }
@@ -388,7 +380,11 @@ pub fn checked(
             )
         })?;
         let declared = keys::find(&indexed);
-        let wanted = if index.is_some() { "list of numbers" } else { "number" };
+        let wanted = if index.is_some() {
+            "list of numbers"
+        } else {
+            "number"
+        };
         let Some(declared) = declared.filter(|d| d.kind == wanted) else {
             let what = declared.map_or("not a key of the study".to_string(), |d| {
                 format!("a key of {}", d.kind)
@@ -484,7 +480,13 @@ mod tests {
     fn draws_follow_their_distributions() {
         // 200,000 draws: the sample mean's standard error is sd / 447, so 5 of them bound it.
         let n = 200_000;
-        let u = draws(&Distribution::Uniform { low: 2.0, high: 5.0 }, n);
+        let u = draws(
+            &Distribution::Uniform {
+                low: 2.0,
+                high: 5.0,
+            },
+            n,
+        );
         let (m, s) = mean_sd(&u);
         assert!(u.iter().all(|x| (2.0..5.0).contains(x)));
         assert!((m - 3.5).abs() < 5.0 * 3.0 / 12f64.sqrt() / 447.0, "{m}");
@@ -556,8 +558,16 @@ mod tests {
             high: None,
         };
         let (a, b) = l.ends();
-        assert!((a - 2.0 / std::f64::consts::E).abs() < 1e-12 && (b - 2.0 * std::f64::consts::E).abs() < 1e-12);
-        assert!(Distribution::Uniform { low: 1.0, high: 1.0 }.fault().is_some());
+        assert!(
+            (a - 2.0 / std::f64::consts::E).abs() < 1e-12
+                && (b - 2.0 * std::f64::consts::E).abs() < 1e-12
+        );
+        assert!(Distribution::Uniform {
+            low: 1.0,
+            high: 1.0
+        }
+        .fault()
+        .is_some());
         assert!(Distribution::Normal {
             mean: 1.0,
             std: 1.0,
@@ -586,7 +596,10 @@ mod tests {
             path: "drivetrain.stiffness_harmonics".into(),
             element: Some((1, vec![0.1, 0.02, 0.005])),
             unit: "1".into(),
-            distribution: Distribution::Uniform { low: 0.0, high: 0.1 },
+            distribution: Distribution::Uniform {
+                low: 0.0,
+                high: 0.1,
+            },
         };
         assert_eq!(
             k.setting(0.03),

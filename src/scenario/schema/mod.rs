@@ -92,9 +92,10 @@ pub enum Distribution {
         high: Option<f64>,
     },
     /// One of the values, each as likely.
-    Values { values: Vec<f64> },
+    Values {
+        values: Vec<f64>,
+    },
 }
-
 
 /// Physical bounds on every step of every case, as multiples of the rated point the controller
 /// section gives (rated power at `pitch_ref_speed_radps`, the same point the LDD ranges use).
